@@ -1,19 +1,27 @@
 //! `Simulation::step` runs without allocating once set up: a counting global allocator (per
 //! thread) sees zero allocations over many control ticks, for the default integrator and for
-//! the paper's Euler, on the Fig. 9 system (position + pose + range of motion).
+//! the paper's Euler, on the Fig. 9 system (position + pose + range of motion), on two arms
+//! under one gate, and on a long chain. Euler's setup on a long chain stays O(n) in memory.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use pmp::figures::fig9_reach;
-use pmp::synergy::Integrator;
+use nalgebra::Vector3;
+use pmp::chain::{Model, Pose, synthetic};
+use pmp::field::{PositionField, RangeOfMotion};
+use pmp::figures::{START_DEG, fig9_reach};
+use pmp::synergy::{Gate, Integrator, Scene, Simulation};
 
 struct Counting;
-thread_local! { static ALLOCATIONS: Cell<usize> = const { Cell::new(0) }; }
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+    static BYTES: Cell<usize> = const { Cell::new(0) };
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        BYTES.with(|c| c.set(c.get() + layout.size()));
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -21,6 +29,7 @@ unsafe impl GlobalAlloc for Counting {
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
         ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        BYTES.with(|c| c.set(c.get() + new_size));
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -47,4 +56,63 @@ fn control_loop_steps_do_not_allocate() {
     let before = ALLOCATIONS.with(|c| c.get());
     drop(std::hint::black_box(vec![0u8; 8]));
     assert!(ALLOCATIONS.with(|c| c.get()) > before, "the counter counts");
+}
+
+/// 1 ms ticks through a whole 1 s gesture must not allocate.
+fn assert_ticks_do_not_allocate(mut sim: Simulation, what: &str) {
+    sim.step(1e-3).unwrap();
+    let before = ALLOCATIONS.with(|c| c.get());
+    for _ in 0..1100 {
+        sim.step(1e-3).unwrap();
+    }
+    let count = ALLOCATIONS.with(|c| c.get()) - before;
+    assert_eq!(count, 0, "{what}: {count} allocations in 1100 control ticks");
+    assert!(sim.time() > 1.0 && sim.stats().evaluations > 100, "{what}: the ticks did integrate");
+}
+
+#[test]
+fn two_arms_under_one_gate_do_not_allocate() {
+    // Fig. 7's scene: two bodies with different models, one shared gate.
+    for integrator in [Integrator::default(), Integrator::Euler { dt: 1e-4 }] {
+        let mut scene = Scene::new();
+        let gate = scene.add_gate(Gate::terminal(0.0, 1.0).unwrap());
+        let q0: Vec<f64> = START_DEG.iter().map(|d| d.to_radians()).collect();
+        for (name, model, x) in [("right", Model::paper_arm(), 0.2), ("left", Model::paper_arm_left(), -0.2)] {
+            let model = model.placed_at(&Pose::translation(x, 0.0, 0.0));
+            let hand = model.frame_id("hand_tip").unwrap();
+            let body = scene.add_body(name, model, q0.clone()).unwrap();
+            let goal = Vector3::new(0.0, -0.6, 0.35);
+            scene.add_field(body, gate, PositionField::reach(hand, goal, gate, 1.0, 50.0).unwrap()).unwrap();
+            scene.add_field(body, gate, RangeOfMotion::new(1.0, 50.0).unwrap()).unwrap();
+        }
+        assert_ticks_do_not_allocate(Simulation::new(scene, integrator).unwrap(), &format!("bimanual {integrator:?}"));
+    }
+}
+
+/// A snake of `n` joints reaching with its tip under one gate, stepped by Euler.
+fn snake_simulation(n: usize) -> Simulation {
+    let snake = synthetic::spatial_snake(n, 2.0).unwrap();
+    let tip = snake.frame_id("tip").unwrap();
+    let q0: Vec<f64> = (0..n).map(|i| 0.01 * ((i % 7) as f64 - 3.0)).collect();
+    let mut scene = Scene::new();
+    let body = scene.add_body("snake", snake, q0).unwrap();
+    let gate = scene.add_gate(Gate::terminal(0.0, 1.0).unwrap());
+    let goal = Vector3::new(0.5, 0.5, 1.0);
+    scene.add_field(body, gate, PositionField::reach(tip, goal, gate, 1.0, 50.0).unwrap()).unwrap();
+    Simulation::new(scene, Integrator::Euler { dt: 1e-4 }).unwrap()
+}
+
+#[test]
+fn euler_on_a_long_chain_is_allocation_free_and_linear_in_memory() {
+    assert_ticks_do_not_allocate(snake_simulation(256), "256-joint snake, Euler");
+    // Setup memory: the model, its workspace and the simulation's vectors are O(n), a few
+    // hundred bytes per joint (poses of 96 B, axes, per-joint scalars, a 6×n Jacobian). A dense
+    // n×n stiffness and its factors (4 matrices) would be 4·8·n = 131 kB per joint at n = 4096.
+    // Bound: 4 kB per joint, 30× below the dense cost and 4× above the linear one.
+    let n = 4096;
+    let before = BYTES.with(|c| c.get());
+    let sim = snake_simulation(n);
+    let bytes = BYTES.with(|c| c.get()) - before;
+    assert!(bytes <= 4096 * n, "{n}-joint Euler setup allocated {bytes} bytes ({} per joint)", bytes / n);
+    drop(sim);
 }

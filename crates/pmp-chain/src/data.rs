@@ -19,7 +19,19 @@ pub struct Data {
     node_pose: Vec<Pose>,
     /// World unit axis zᵢ of each joint.
     node_axis: Vec<Vector3<f64>>,
-    frame_pose: Vec<Pose>,
+    /// Where each frame's pose lives: a frame with an identity offset *is* its joint's pose
+    /// (most link frames), so only the others are stored and updated. On long chains this
+    /// halves the memory `update` writes.
+    frame_slot: Vec<FrameSlot>,
+    /// Poses of the frames stored in their own slot, and which frame each one is.
+    own_pose: Vec<Pose>,
+    own_frame: Vec<usize>,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum FrameSlot {
+    Node(usize),
+    Own(usize),
 }
 
 impl Data {
@@ -28,8 +40,27 @@ impl Data {
         Self {
             node_pose: vec![Pose::identity(); model.nodes.len()],
             node_axis: vec![Vector3::zeros(); model.nodes.len()],
-            frame_pose: vec![Pose::identity(); model.frames.len()],
+            frame_slot: Vec::new(),
+            own_pose: Vec::new(),
+            own_frame: Vec::new(),
         }
+        .with_frames(model)
+    }
+
+    fn with_frames(mut self, model: &Model) -> Self {
+        for (k, f) in model.frames.iter().enumerate() {
+            let slot = match f.node {
+                Some(j) if f.offset_is_identity => FrameSlot::Node(j),
+                _ => {
+                    self.own_frame.push(k);
+                    // Base-attached frames never move: their pose is set once, here.
+                    self.own_pose.push(f.offset);
+                    FrameSlot::Own(self.own_pose.len() - 1)
+                }
+            };
+            self.frame_slot.push(slot);
+        }
+        self
     }
 
     /// Forward kinematics at configuration `q`: one pass over the joints in topological order,
@@ -54,8 +85,15 @@ impl Data {
             } else {
                 parent * n.origin
             };
-            // The axis is invariant under the joint's own motion: read it before moving.
-            self.node_axis[i] = pose.rotation * n.axis.into_inner();
+            // The axis is invariant under the joint's own motion: read it before moving. A
+            // coordinate axis is a column of the rotation: no product needed.
+            let m = pose.rotation.matrix();
+            self.node_axis[i] = match n.axis_kind {
+                AxisKind::X => m.column(0).into_owned(),
+                AxisKind::Y => m.column(1).into_owned(),
+                AxisKind::Z => m.column(2).into_owned(),
+                AxisKind::General => pose.rotation * n.axis.into_inner(),
+            };
             let value = n.multiplier * q[n.variable] + n.offset;
             match n.kind {
                 JointKind::Revolute => rotate_about(&mut pose, n, value),
@@ -64,29 +102,31 @@ impl Data {
             self.node_pose[i] = pose;
             previous = pose;
         }
-        for (pose, f) in self.frame_pose.iter_mut().zip(&model.frames) {
-            *pose = match f.node {
-                Some(j) if f.offset_is_identity => self.node_pose[j],
-                Some(j) => self.node_pose[j] * f.offset,
-                None => f.offset,
-            };
+        for (pose, &k) in self.own_pose.iter_mut().zip(&self.own_frame) {
+            let f = &model.frames[k];
+            if let Some(j) = f.node {
+                *pose = self.node_pose[j] * f.offset;
+            }
         }
         Ok(())
     }
 
     /// World pose of a frame.
     pub fn frame_pose(&self, frame: FrameId) -> &Pose {
-        &self.frame_pose[frame.0]
+        match self.frame_slot[frame.0] {
+            FrameSlot::Node(j) => &self.node_pose[j],
+            FrameSlot::Own(k) => &self.own_pose[k],
+        }
     }
 
     /// World position of a frame's origin.
     pub fn frame_position(&self, frame: FrameId) -> Point3<f64> {
-        self.frame_pose[frame.0].translation.vector.into()
+        self.frame_pose(frame).translation.vector.into()
     }
 
     /// World position of a point given in a frame's coordinates.
     pub fn frame_point(&self, frame: FrameId, local: &Point3<f64>) -> Point3<f64> {
-        self.frame_pose[frame.0] * local
+        self.frame_pose(frame) * local
     }
 
     /// World origin oᵢ and unit axis zᵢ of moving joint `index` (0 ≤ index < joint_count).

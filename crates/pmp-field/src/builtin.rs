@@ -97,6 +97,13 @@ impl Field for PositionField {
         let force = self.stiffness.apply(&(self.target.value(clock.sigma) - p.coords));
         state.data.add_force_curvature(state.model, self.frame, &p, &force, -1.0, h);
     }
+    fn add_stiffness_product(&self, state: &State, _: &Clock, v: &[f64], out: &mut [f64]) -> bool {
+        // Jᵀ K (J v): two O(n) passes (the curvature term is left out, see the trait).
+        let p = self.position(state);
+        let jv = state.data.point_velocity(state.model, self.frame, &p, v);
+        state.data.add_force_torques(state.model, self.frame, &p, &self.stiffness.apply(&jv), out);
+        true
+    }
     fn task(&self, state: &State, clock: &Clock) -> Option<TaskSample> {
         let p = self.position(state).coords;
         let goal = self.target.goal();
@@ -195,6 +202,15 @@ impl Field for PoseField {
         let jac = &*jacobian;
         add_quadratic(jac.ncols(), |j| a * jac.fixed_view::<3, 1>(3, j), &self.stiffness.matrix(), h);
     }
+    fn add_stiffness_product(&self, state: &State, _: &Clock, v: &[f64], out: &mut [f64]) -> bool {
+        // J_ρᵀ K (J_ρ v) with J_ρ = G R_refᵀ J_ω, as moments: two O(n) passes.
+        let Ok(rho) = self.rho(state) else { return true };
+        let g = rotation::rodrigues_rate(&rho);
+        let omega = self.reference.inverse() * state.data.angular_velocity(state.model, self.frame, v);
+        let moment = self.reference * (g.transpose() * self.stiffness.apply(&(g * omega)));
+        state.data.add_moment_torques(state.model, self.frame, &moment, out);
+        true
+    }
     fn task(&self, state: &State, clock: &Clock) -> Option<TaskSample> {
         let rho = self.rho(state).ok()?;
         let goal = self.target.goal();
@@ -283,6 +299,12 @@ impl Field for RangeOfMotion {
             h[(i, i)] += self.k * (up + down) / dq;
         }
     }
+    fn add_stiffness_product(&self, state: &State, _: &Clock, v: &[f64], out: &mut [f64]) -> bool {
+        for (i, up, down, dq) in self.terms(state) {
+            out[i] += self.k * (up + down) / dq * v[i];
+        }
+        true
+    }
 }
 
 /// A joint-space attractor to a rest posture: τ = k (q_rest − q). Cheap; useful to choose
@@ -327,5 +349,9 @@ impl Field for PostureField {
         for i in 0..state.model.dof() {
             h[(i, i)] += self.k;
         }
+    }
+    fn add_stiffness_product(&self, _: &State, _: &Clock, v: &[f64], out: &mut [f64]) -> bool {
+        out.iter_mut().zip(v).for_each(|(o, x)| *o += self.k * x);
+        true
     }
 }

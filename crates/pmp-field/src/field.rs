@@ -91,6 +91,16 @@ pub trait Field: Send + Sync + std::fmt::Debug {
         let _ = (state, clock, jacobian, h);
     }
 
+    /// out += H v for the stiffness H of [`add_stiffness`](Self::add_stiffness) (its
+    /// Gauss–Newton part Jᵀ K J suffices), without forming H: O(n) instead of O(n²). The
+    /// paper's Euler scheme uses it for its saturation rate, so that a step stays O(n) on long
+    /// chains. Return `false` (the default) if the field does not provide it: the scheduler then
+    /// forms H densely. A field without stiffness returns `true` and adds nothing.
+    fn add_stiffness_product(&self, state: &State, clock: &Clock, v: &[f64], out: &mut [f64]) -> bool {
+        let _ = (state, clock, v, out);
+        false
+    }
+
     /// The task this field serves, for records and the final report (`None` for fields that
     /// serve no target, such as range of motion).
     fn task(&self, state: &State, clock: &Clock) -> Option<TaskSample> {

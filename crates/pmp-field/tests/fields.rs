@@ -353,6 +353,60 @@ fn position_stiffness_is_exact_where_the_force_vanishes() {
     println!("position stiffness: worst |H + ∂τ/∂q| / tol = {worst:.3}");
 }
 
+#[test]
+fn stiffness_products_are_the_gauss_newton_matrix_applied() {
+    // add_stiffness_product must equal (JᵀKJ)·v for position, (J_ρᵀKJ_ρ)·v for pose (J_ρ = G J_ω,
+    // Eq. A26, with the reference rotation folded in), and the dense diagonal for range of
+    // motion and posture: each built here from the test's own 6×7 Jacobian. Far from the
+    // target (random goals), so that the position field's dense H (with curvature) would not
+    // do. Round-off: ~3·7 roundings of terms ≤ ‖K‖(1 + r)²L²|v| per entry.
+    let arm = Model::paper_arm();
+    let hand = arm.frame_id("hand_tip").unwrap();
+    let mut rng = Rng(71);
+    for n in 0..SAMPLES {
+        let q = rng.posture(&arm, 0.1);
+        let v: Vec<f64> = (0..arm.dof()).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        let vnorm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let data = data_at(&arm, &q);
+        let state = State { model: &arm, data: &data, q: &q };
+        let p = data.frame_position(hand);
+        let j = data.jacobian(&arm, hand, &p);
+        let (jl, ja) = (j.fixed_rows::<3>(0).into_owned(), j.fixed_rows::<3>(3).into_owned());
+        let k = rng.spd(50.0);
+        let reference = Rotation3::from_scaled_axis(rng.vector(1.0));
+        let product = |field: &dyn Field| {
+            let mut out = vec![0.0; arm.dof()];
+            assert!(field.add_stiffness_product(&state, &CLOCK, &v, &mut out), "{} offers a product", field.name());
+            out
+        };
+        let check = |name: &str, got: &[f64], want: &nalgebra::DVector<f64>, scale: f64| {
+            let tol = 64.0 * EPS * scale * vnorm;
+            for (i, (g, w)) in got.iter().zip(want.iter()).enumerate() {
+                assert!((g - w).abs() <= tol, "posture {n}: {name} product[{i}] = {g} vs {w} (tol {tol:e})");
+            }
+        };
+        let vd = nalgebra::DVector::from_column_slice(&v);
+
+        let position = PositionField::new(hand, fixed(rng.vector(1.0)), Stiffness::Matrix(k)).unwrap();
+        check("position", &product(&position), &(jl.transpose() * k * &jl * &vd), k.norm() * L * L);
+
+        let mut pose =
+            PoseField::new(hand, fixed(rng.vector(0.5)), Stiffness::Matrix(k)).unwrap().relative_to(reference);
+        pose.begin(&state).unwrap();
+        let rho = rotation::rodrigues_from_rotation(&(reference.inverse() * data.frame_pose(hand).rotation)).unwrap();
+        let j_rho = rotation::rodrigues_rate(&rho) * reference.inverse().matrix() * &ja;
+        let r = rho.norm();
+        check("pose", &product(&pose), &(j_rho.transpose() * k * &j_rho * &vd), k.norm() * (1.0 + r).powi(4));
+
+        let rom = RangeOfMotion::new(1.0, 50.0).unwrap();
+        let h = stiffness(&rom, &arm, &q);
+        check("range of motion", &product(&rom), &(&h * &vd), h.amax());
+
+        let posture = PostureField::new(vec![0.1; arm.dof()], 3.0).unwrap();
+        check("posture", &product(&posture), &(&vd * 3.0), 3.0);
+    }
+}
+
 fn invalid<T: std::fmt::Debug>(r: Result<T, FieldError>) -> bool {
     matches!(r, Err(FieldError::Invalid { .. }))
 }

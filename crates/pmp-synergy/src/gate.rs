@@ -116,6 +116,11 @@ impl Gate {
     /// Γ = 30τ² / (T s (10 − 15s + 6s²)) with s = 1 − τ (ξ̇/(1 − ξ) simplified by s²).
     fn gamma_at_remaining(duration: f64, s: f64) -> f64 {
         let tau = 1.0 - s;
+        Self::gamma_at(duration, s, tau)
+    }
+
+    /// The same with the elapsed fraction τ given to full precision.
+    fn gamma_at(duration: f64, s: f64, tau: f64) -> f64 {
         30.0 * tau * tau / (duration * s * (10.0 - 15.0 * s + 6.0 * s * s))
     }
 
@@ -158,58 +163,74 @@ impl Gate {
     }
 
     /// The time at which the progress reaches `sigma` (the inverse of [`sigma`](Self::sigma);
-    /// the deadline for σ = ∞). Solves ln ξ(s) = −σ for the remaining fraction s by guarded
+    /// the deadline for σ = ∞). Solves ξ(s) = e^(−σ) for the remaining fraction s by guarded
     /// Newton steps, accurate to round-off.
     pub fn time_at_sigma(&self, sigma: f64) -> f64 {
-        match *self {
-            Self::Terminal { t0, duration } => t0 + duration * (1.0 - Self::remaining_at_sigma(sigma)),
-            Self::Constant { t0, rate } => {
-                if rate > 0.0 {
-                    t0 + sigma / rate
-                } else {
-                    f64::INFINITY
-                }
-            }
-        }
+        self.clock_at_sigma(sigma).0
     }
 
     /// Γ expressed at progress σ (accurate near the deadline, where t cannot resolve s).
     pub fn gamma_at_sigma(&self, sigma: f64) -> f64 {
+        self.clock_at_sigma(sigma).1
+    }
+
+    /// (t, Γ) at progress σ with one inversion: what a σ-time integrator needs at every stage.
+    pub fn clock_at_sigma(&self, sigma: f64) -> (f64, f64) {
         match *self {
-            Self::Terminal { duration, .. } => {
-                let s = Self::remaining_at_sigma(sigma);
-                if s == 0.0 { f64::INFINITY } else { Self::gamma_at_remaining(duration, s) }
+            Self::Terminal { t0, duration } => {
+                let (s, tau) = Self::remaining_at_sigma(sigma);
+                let gamma = if s == 0.0 { f64::INFINITY } else { Self::gamma_at(duration, s, tau) };
+                (t0 + duration * tau, gamma)
             }
-            Self::Constant { rate, .. } => rate,
+            Self::Constant { t0, rate } => {
+                let t = if rate > 0.0 { t0 + sigma / rate } else { f64::INFINITY };
+                (t, rate)
+            }
         }
     }
 
-    fn remaining_at_sigma(sigma: f64) -> f64 {
+    /// (s, τ): the remaining and elapsed fractions of the gate at progress σ, each to full
+    /// relative precision.
+    fn remaining_at_sigma(sigma: f64) -> (f64, f64) {
         if sigma <= 0.0 {
-            return 1.0;
+            return (1.0, 0.0);
         }
         if sigma == f64::INFINITY {
-            return 0.0;
+            return (0.0, 1.0);
         }
-        // g(s) = ln ξ(s) + σ is increasing in s; near 0, ξ(s) ≈ 10 s³.
-        let target = -sigma;
-        let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
-        let mut s = ((-sigma).exp() / 10.0).cbrt().min(1.0);
-        for _ in 0..60 {
-            let f = min_jerk(s);
-            let g = f.ln() - target;
-            if g.abs() < 1e-15 {
-                break;
+        // Solve ξ(x) = c in whichever of s (remaining) and τ = 1 − s (elapsed) is the smaller,
+        // where ξ ≈ 10x³ and the cube-root guess is already close: c = e^(−σ) late in the gate,
+        // c = 1 − e^(−σ) early (the symmetry 1 − ξ(τ) = ξ(1 − τ)). Guarded Newton steps on the
+        // polynomial converge in a few iterations; both sides are ~c, so x keeps full relative
+        // precision. Past σ ≈ 700, c underflows: s ≈ (e^(−σ)/10)^⅓ is then exact to rounding.
+        let late = sigma > std::f64::consts::LN_2;
+        let c = if late { (-sigma).exp() } else { -(-sigma).exp_m1() };
+        // x ≈ (c/10)^⅓, computed in logs: e^(−σ) underflows long before x does.
+        let ln_c = if late { -sigma } else { c.ln() };
+        let mut x = ((ln_c - std::f64::consts::LN_10) / 3.0).exp().min(0.5);
+        if c > 0.0 {
+            let (mut lo, mut hi) = (0.0_f64, 0.5_f64);
+            for _ in 0..60 {
+                let g = min_jerk(x) - c;
+                if g == 0.0 {
+                    break;
+                }
+                if g > 0.0 {
+                    hi = x;
+                } else {
+                    lo = x;
+                }
+                let dg = 30.0 * x * x * (1.0 - x) * (1.0 - x);
+                let next = x - g / dg;
+                // The bracket is inclusive: a converged step lands on the bound it just set.
+                let next = if next >= lo && next <= hi && dg > 0.0 { next } else { 0.5 * (lo + hi) };
+                let step = (next - x).abs();
+                x = next;
+                if step <= 2.0 * f64::EPSILON * x {
+                    break;
+                }
             }
-            if g > 0.0 {
-                hi = s;
-            } else {
-                lo = s;
-            }
-            let dg = 30.0 * s * s * (1.0 - s) * (1.0 - s) / f;
-            let next = s - g / dg;
-            s = if next > lo && next < hi && dg.is_finite() { next } else { 0.5 * (lo + hi) };
         }
-        s
+        if late { (x, 1.0 - x) } else { (1.0 - x, x) }
     }
 }

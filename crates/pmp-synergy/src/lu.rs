@@ -3,12 +3,16 @@
 
 /// Factors `a` in place; returns false if it is singular to working precision.
 pub(crate) fn factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> bool {
+    debug_assert!(a.len() == n * n && piv.len() >= n);
     for k in 0..n {
-        let (mut p, mut best) = (k, a[k + k * n].abs());
-        for i in k + 1..n {
-            let v = a[i + k * n].abs();
-            if v > best {
-                (p, best) = (i, v);
+        // Column slices (no per-element bounds checks): the pivot column k and the columns
+        // right of it, updated by a rank-one step.
+        let (left, right) = a.split_at_mut((k + 1) * n);
+        let col_k = &mut left[k * n..];
+        let (mut p, mut best) = (k, col_k[k].abs());
+        for (i, v) in col_k.iter().enumerate().skip(k + 1) {
+            if v.abs() > best {
+                (p, best) = (i, v.abs());
             }
         }
         if best == 0.0 || !best.is_finite() {
@@ -16,20 +20,19 @@ pub(crate) fn factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> bool {
         }
         piv[k] = p;
         if p != k {
-            for j in 0..n {
-                a.swap(k + j * n, p + j * n);
+            col_k.swap(k, p);
+            for col in left[..k * n].chunks_exact_mut(n).chain(right.chunks_exact_mut(n)) {
+                col.swap(k, p);
             }
         }
-        let d = a[k + k * n];
-        for i in k + 1..n {
-            a[i + k * n] /= d;
-        }
-        for j in k + 1..n {
-            let akj = a[k + j * n];
+        let col_k = &mut left[k * n..];
+        let d = col_k[k];
+        col_k[k + 1..].iter_mut().for_each(|x| *x /= d);
+        let multipliers = &col_k[k + 1..];
+        for col in right.chunks_exact_mut(n) {
+            let akj = col[k];
             if akj != 0.0 {
-                for i in k + 1..n {
-                    a[i + j * n] -= a[i + k * n] * akj;
-                }
+                col[k + 1..].iter_mut().zip(multipliers).for_each(|(x, m)| *x -= m * akj);
             }
         }
     }
@@ -39,21 +42,20 @@ pub(crate) fn factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> bool {
 /// Solves in place with the factors of [`factor`]. The factorisation swaps whole rows
 /// (multipliers included), so every swap is applied to b before forward substitution.
 pub(crate) fn solve(a: &[f64], n: usize, piv: &[usize], b: &mut [f64]) {
+    debug_assert!(a.len() == n * n && b.len() == n);
     for (k, &p) in piv.iter().enumerate().take(n) {
         b.swap(k, p);
     }
-    for k in 0..n {
-        let bk = b[k];
-        for i in k + 1..n {
-            b[i] -= a[i + k * n] * bk;
-        }
+    for (k, col) in a.chunks_exact(n).enumerate() {
+        let (head, tail) = b.split_at_mut(k + 1);
+        let bk = head[k];
+        tail.iter_mut().zip(&col[k + 1..]).for_each(|(x, m)| *x -= m * bk);
     }
-    for k in (0..n).rev() {
-        b[k] /= a[k + k * n];
-        let bk = b[k];
-        for i in 0..k {
-            b[i] -= a[i + k * n] * bk;
-        }
+    for (k, col) in a.chunks_exact(n).enumerate().rev() {
+        let (head, tail) = b.split_at_mut(k);
+        tail[0] /= col[k];
+        let bk = tail[0];
+        head.iter_mut().zip(&col[..k]).for_each(|(x, u)| *x -= u * bk);
     }
 }
 

@@ -142,6 +142,10 @@ struct BodyWork {
     piv: Vec<usize>,
     power: Vec<f64>,
     power_tmp: Vec<f64>,
+    /// Every field on the body applies its stiffness as a product (O(n)): Euler's saturation
+    /// rate needs no dense H, and the n×n buffers above stay empty unless the adaptive
+    /// integrator needs them.
+    matrix_free: bool,
     worst_violation: f64,
 }
 
@@ -216,26 +220,39 @@ impl Simulation {
                 tau: vec![0.0; n],
                 tmp: vec![0.0; n],
                 jac: Matrix6xX::zeros(n),
-                h: DMatrix::zeros(n, n),
-                hf: DMatrix::zeros(n, n),
+                h: DMatrix::zeros(0, 0),
+                hf: DMatrix::zeros(0, 0),
                 rate: 0.0,
-                ch: vec![0.0; n * n],
-                lu: vec![0.0; n * n],
+                ch: Vec::new(),
+                lu: Vec::new(),
                 piv: vec![0; n],
                 power: vec![1.0; n],
                 power_tmp: vec![0.0; n],
+                matrix_free: true,
                 worst_violation: 0.0,
             });
             y.extend_from_slice(&b.q0);
         }
+        let sigma0 = vec![0.0; scene.gates.len()];
         for binding in &mut scene.bindings {
-            let (b, w) = (&scene.bodies[binding.body], &bodies[binding.body]);
+            let (b, w) = (&scene.bodies[binding.body], &mut bodies[binding.body]);
             let state = State { model: &b.model, data: &w.data, q: &b.q0 };
             binding.field.begin(&state).map_err(|e| SynergyError::Field {
                 body: b.name.clone(),
                 field: binding.field.name().to_owned(),
                 source: e,
             })?;
+            // Probe once whether the field offers its stiffness as a product.
+            let clock = Clock { t: 0.0, sigma: &sigma0 };
+            w.matrix_free &= binding.field.add_stiffness_product(&state, &clock, &w.power_tmp, &mut w.tmp);
+        }
+        for w in &mut bodies {
+            if matches!(integrator, Integrator::Adaptive { .. }) || !w.matrix_free {
+                let n = w.dof;
+                (w.h, w.hf) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+                (w.ch, w.lu) = (vec![0.0; n * n], vec![0.0; n * n]);
+            }
+            w.tmp.fill(0.0);
         }
         let mut events: Vec<f64> = scene.gates.iter().flat_map(|g| [Some(g.start()), g.end()]).flatten().collect();
         events.sort_by(f64::total_cmp);
@@ -347,9 +364,7 @@ impl Simulation {
                 }
             }
             Mode::Gate(star) => {
-                let lead = self.scene.gates[star];
-                let t = lead.time_at_sigma(x);
-                let gamma_star = lead.gamma_at_sigma(x);
+                let (t, gamma_star) = self.scene.gates[star].clock_at_sigma(x);
                 self.t = t;
                 for (g, gate) in self.scene.gates.iter().enumerate() {
                     if g == star {
@@ -402,16 +417,21 @@ impl Simulation {
         let clock = Clock { t: self.t, sigma: &self.sigma };
         for (bi, (body, w)) in self.scene.bodies.iter().zip(self.bodies.iter_mut()).enumerate() {
             let q = &y[w.offset..w.offset + w.dof];
-            w.h.fill(0.0);
+            w.h.as_mut_slice().fill(0.0);
             let state = State { model: &body.model, data: &w.data, q };
             for binding in self.scene.bindings.iter().filter(|b| b.body == bi) {
                 let weight = self.weights[binding.gate];
                 if weight == 0.0 {
                     continue;
                 }
-                w.hf.fill(0.0);
+                // Fields add into H: at unit weight (the lead gate in σ-time) directly.
+                if weight == 1.0 {
+                    binding.field.add_stiffness(&state, &clock, &mut w.jac, &mut w.h);
+                    continue;
+                }
+                w.hf.as_mut_slice().fill(0.0);
                 binding.field.add_stiffness(&state, &clock, &mut w.jac, &mut w.hf);
-                w.h.iter_mut().zip(w.hf.iter()).for_each(|(h, f)| *h += weight * f);
+                w.h.as_mut_slice().iter_mut().zip(w.hf.as_slice()).for_each(|(h, f)| *h += weight * f);
             }
             let n = w.dof;
             match &body.compliance {
@@ -719,8 +739,7 @@ impl Simulation {
                 .update(&body.model, &y[w.offset..w.offset + w.dof])
                 .map_err(|e| SynergyError::StepFailed { t: self.t, reason: e.to_string() })?;
         }
-        self.eval_stiffness(&y);
-        update_max_rates(&mut self.bodies);
+        self.update_rates(&y);
         self.set_saturated_weights(self.t, dt);
         let mut f = std::mem::take(&mut self.f0);
         let r = self.eval(&y, &mut f);
@@ -745,6 +764,35 @@ impl Simulation {
         Ok(())
     }
 
+    /// Euler's saturation rate Λ = λmax(C·H) of every body (unit gate weights, FK current at
+    /// `y`): matrix-free in O(n) when every field offers its stiffness as a product, else from
+    /// the dense H.
+    fn update_rates(&mut self, y: &[f64]) {
+        if self.bodies.iter().any(|w| !w.matrix_free) {
+            self.eval_stiffness(y);
+        }
+        let clock = Clock { t: self.t, sigma: &self.sigma };
+        for (bi, (body, w)) in self.scene.bodies.iter().zip(self.bodies.iter_mut()).enumerate() {
+            let (n, q) = (w.dof, &y[w.offset..w.offset + w.dof]);
+            let (data, ch, tau) = (&w.data, &w.ch, &mut w.tau);
+            let bindings = &self.scene.bindings;
+            w.rate = power_iterations(&mut w.power, &mut w.power_tmp, |v, out| {
+                if !w.matrix_free {
+                    for (i, o) in out.iter_mut().enumerate() {
+                        *o = (0..n).map(|j| ch[i + j * n] * v[j]).sum();
+                    }
+                    return;
+                }
+                tau.fill(0.0);
+                let state = State { model: &body.model, data, q };
+                for binding in bindings.iter().filter(|b| b.body == bi) {
+                    binding.field.add_stiffness_product(&state, &clock, v, tau);
+                }
+                body.compliance.apply(tau, out);
+            });
+        }
+    }
+
     // ---------------------------------------------------------------- records
 
     fn track_limits(&mut self) {
@@ -759,7 +807,7 @@ impl Simulation {
     }
 
     /// Euler's gates: Γ_eff,g(t) = min(Γ_g(t), 1/(dt·Λ_g)), Λ_g the largest rate λmax(C·H) of
-    /// the bodies that gate g drives (from the last `update_max_rates`).
+    /// the bodies that gate g drives (from the last `update_rates`).
     fn set_saturated_weights(&mut self, t: f64, dt: f64) {
         for (g, gate) in self.scene.gates.iter().enumerate() {
             let lambda = self
@@ -972,29 +1020,26 @@ impl Simulation {
     }
 }
 
-/// λmax(C·H) per body by a few warm-started power iterations (C·H has real non-negative
-/// eigenvalues: it is similar to C^½ H C^½).
-fn update_max_rates(bodies: &mut [BodyWork]) {
-    for w in bodies {
-        let n = w.dof;
-        w.rate = 0.0;
-        for _ in 0..4 {
-            for i in 0..n {
-                w.power_tmp[i] = (0..n).map(|j| w.ch[i + j * n] * w.power[j]).sum();
-            }
-            let norm = w.power_tmp.iter().map(|x| x * x).sum::<f64>().sqrt();
-            let prev = w.power.iter().map(|x| x * x).sum::<f64>().sqrt();
-            if norm == 0.0 || prev == 0.0 {
-                w.power.iter_mut().for_each(|x| *x = 1.0);
-                w.rate = 0.0;
-                break;
-            }
-            w.rate = norm / prev;
-            for (p, t) in w.power.iter_mut().zip(&w.power_tmp) {
-                *p = t / norm;
-            }
+/// Power iterations per Euler step. Warm-started from the previous step's vector, whose matrix
+/// differs by O(dt), the estimate converges over the first steps and then tracks λmax.
+const POWER_ITERATIONS: usize = 1;
+
+/// A few warm-started power iterations for λmax(C·H) (C·H has real non-negative eigenvalues:
+/// it is similar to C^½ H C^½). `apply(v, out)` sets out = C·H·v.
+fn power_iterations(power: &mut [f64], tmp: &mut [f64], mut apply: impl FnMut(&[f64], &mut [f64])) -> f64 {
+    let mut rate = 0.0;
+    for _ in 0..POWER_ITERATIONS {
+        apply(power, tmp);
+        let norm = tmp.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let prev = power.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if norm == 0.0 || prev == 0.0 || !norm.is_finite() {
+            power.iter_mut().for_each(|x| *x = 1.0);
+            return if norm.is_finite() { 0.0 } else { f64::INFINITY };
         }
+        rate = norm / prev;
+        power.iter_mut().zip(tmp.iter()).for_each(|(p, t)| *p = t / norm);
     }
+    rate
 }
 
 #[cfg(test)]
