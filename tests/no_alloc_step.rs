@@ -89,8 +89,8 @@ fn two_arms_under_one_gate_do_not_allocate() {
     }
 }
 
-/// A snake of `n` joints reaching with its tip under one gate, stepped by Euler.
-fn snake_simulation(n: usize) -> Simulation {
+/// A snake of `n` joints reaching with its tip under one gate.
+fn snake_simulation(n: usize, integrator: Integrator) -> Simulation {
     let snake = synthetic::spatial_snake(n, 2.0).unwrap();
     let tip = snake.frame_id("tip").unwrap();
     let q0: Vec<f64> = (0..n).map(|i| 0.01 * ((i % 7) as f64 - 3.0)).collect();
@@ -99,20 +99,25 @@ fn snake_simulation(n: usize) -> Simulation {
     let gate = scene.add_gate(Gate::terminal(0.0, 1.0).unwrap());
     let goal = Vector3::new(0.5, 0.5, 1.0);
     scene.add_field(body, gate, PositionField::reach(tip, goal, gate, 1.0, 50.0).unwrap()).unwrap();
-    Simulation::new(scene, Integrator::Euler { dt: 1e-4 }).unwrap()
+    scene.add_field(body, gate, RangeOfMotion::new(1.0, 50.0).unwrap()).unwrap();
+    Simulation::new(scene, integrator).unwrap()
 }
 
 #[test]
-fn euler_on_a_long_chain_is_allocation_free_and_linear_in_memory() {
-    assert_ticks_do_not_allocate(snake_simulation(256), "256-joint snake, Euler");
-    // Setup memory: the model, its workspace and the simulation's vectors are O(n), a few
-    // hundred bytes per joint (poses of 96 B, axes, per-joint scalars, a 6×n Jacobian). A dense
-    // n×n stiffness and its factors (4 matrices) would be 4·8·n = 131 kB per joint at n = 4096.
-    // Bound: 4 kB per joint, 30× below the dense cost and 4× above the linear one.
-    let n = 4096;
-    let before = BYTES.with(|c| c.get());
-    let sim = snake_simulation(n);
-    let bytes = BYTES.with(|c| c.get()) - before;
-    assert!(bytes <= 4096 * n, "{n}-joint Euler setup allocated {bytes} bytes ({} per joint)", bytes / n);
-    drop(sim);
+fn long_chains_step_without_allocating_in_linear_memory() {
+    // Both integrators: Euler's saturation and the adaptive stages (GMRES on stiffness products
+    // above 48 DoF) use O(n) workspaces.
+    for integrator in [Integrator::Euler { dt: 1e-4 }, Integrator::default()] {
+        assert_ticks_do_not_allocate(snake_simulation(256, integrator), &format!("256-joint snake, {integrator:?}"));
+        // Setup memory: the model, its workspace and the simulation's vectors are O(n), a few
+        // hundred bytes per joint (poses of 96 B, axes, per-joint scalars, a 6×n Jacobian, a
+        // 25-vector Krylov basis). A dense n×n stiffness and its factors (4 matrices) would be
+        // 4·8·n = 131 kB per joint at n = 4096. Bound: 4 kB per joint, 30× below the dense cost.
+        let n = 4096;
+        let before = BYTES.with(|c| c.get());
+        let sim = snake_simulation(n, integrator);
+        let bytes = BYTES.with(|c| c.get()) - before;
+        assert!(bytes <= 4096 * n, "{integrator:?}: {n}-joint setup allocated {bytes} bytes ({} per joint)", bytes / n);
+        drop(sim);
+    }
 }

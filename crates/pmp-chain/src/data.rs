@@ -63,6 +63,14 @@ impl Data {
         self
     }
 
+    /// Copies another workspace of the same model into this one without allocating (a
+    /// snapshot of the kinematics at some posture). Panics if the models differ in size.
+    pub fn copy_from(&mut self, other: &Data) {
+        self.node_pose.copy_from_slice(&other.node_pose);
+        self.node_axis.copy_from_slice(&other.node_axis);
+        self.own_pose.copy_from_slice(&other.own_pose);
+    }
+
     /// Forward kinematics at configuration `q`: one pass over the joints in topological order,
     /// then one over the frames. Rejects a wrong length or a non-finite value.
     pub fn update(&mut self, model: &Model, q: &[f64]) -> Result<(), ChainError> {

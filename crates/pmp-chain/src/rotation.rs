@@ -51,3 +51,8 @@ pub fn rodrigues_angle(rho: &Vector3<f64>) -> f64 {
 pub fn rodrigues_rate(rho: &Vector3<f64>) -> Matrix3<f64> {
     (Matrix3::identity() + rho * rho.transpose() - rho.cross_matrix()) * 0.5
 }
+
+/// G(ρ)ᵀ φ = ½ (φ + ρ(ρ·φ) + ρ × φ) without forming G: the moment of a pose force φ.
+pub fn rodrigues_rate_transpose_times(rho: &Vector3<f64>, phi: &Vector3<f64>) -> Vector3<f64> {
+    (phi + rho * rho.dot(phi) + rho.cross(phi)) * 0.5
+}

@@ -80,5 +80,10 @@ fn rate_matrix_maps_world_angular_velocity() {
         let fd = (plus - minus) / (2.0 * h);
         // |ρ| ≤ tan(1.5) ≈ 14: round-off ε|ρ|/h ≈ 3e-9, truncation h²|ρ|³ ≈ 3e-9.
         assert!((rodrigues_rate(&rho) * omega - fd).norm() <= 1e-7 * rho.norm_squared().max(1.0), "θ = {theta}");
+        // The matrix-free Gᵀφ equals the matrix product: a few roundings of terms ≤ |ρ|²|φ|.
+        let phi = Vector3::new(-0.2, 0.9, 0.4);
+        let direct = rodrigues_rate_transpose_times(&rho, &phi);
+        let matrix = rodrigues_rate(&rho).transpose() * phi;
+        assert!((direct - matrix).norm() <= 8.0 * f64::EPSILON * (1.0 + rho.norm_squared()), "θ = {theta}");
     }
 }

@@ -172,8 +172,17 @@ impl PoseField {
     }
 
     fn rho(&self, state: &State) -> Result<Vector3<f64>, FieldError> {
-        let r = self.reference.inverse() * state.data.frame_pose(self.frame).rotation;
-        Ok(rotation::rodrigues_from_rotation(&r)?)
+        let r = &state.data.frame_pose(self.frame).rotation;
+        // The paper's convention (R_ref = I) skips a 3×3 product per evaluation.
+        if self.reference == Rotation3::identity() {
+            return Ok(rotation::rodrigues_from_rotation(r)?);
+        }
+        Ok(rotation::rodrigues_from_rotation(&(self.reference.inverse() * r))?)
+    }
+
+    /// A vector of the reference frame in world coordinates.
+    fn to_world(&self, v: Vector3<f64>) -> Vector3<f64> {
+        if self.reference == Rotation3::identity() { v } else { self.reference * v }
     }
 }
 
@@ -189,7 +198,7 @@ impl Field for PoseField {
     fn add_torques(&self, state: &State, clock: &Clock, tau: &mut [f64]) -> Result<(), FieldError> {
         let rho = self.rho(state)?;
         let phi = self.stiffness.apply(&(self.target.value(clock.sigma) - rho));
-        let moment = self.reference * (rotation::rodrigues_rate(&rho).transpose() * phi);
+        let moment = self.to_world(rotation::rodrigues_rate_transpose_times(&rho, &phi));
         state.data.add_moment_torques(state.model, self.frame, &moment, tau);
         Ok(())
     }

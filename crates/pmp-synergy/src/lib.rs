@@ -11,6 +11,7 @@
 pub mod analysis;
 mod error;
 mod gate;
+mod krylov;
 mod lu;
 mod record;
 mod report;

@@ -10,10 +10,14 @@
 //!   step is a ROS34PW2 Rosenbrock W-step (order 3, L-stable, embedded error estimate). Its
 //!   Jacobian is the fields' Gauss–Newton stiffness; a W-method keeps its order with such an
 //!   approximation. The σ-time flow is stiff: the hand field's
-//!   rate K₂|J|² ≈ 100 is set against the target's 1.
+//!   rate K₂|J|² ≈ 100 is set against the target's 1. Bodies of up to 48 DoF factor the dense
+//!   W (with the fields' curvature terms); longer chains solve each stage by GMRES on the
+//!   fields' stiffness products (`Field::add_stiffness_product`), O(n) per product and memory,
+//!   which converges in a few products because H is low-rank plus diagonal.
 //! * [`Integrator::Euler`] is the paper's forward Euler. Its gates are saturated so that it
 //!   stays stable: Γ_eff = min(Γ, 1/(dt·Λ)), where Λ is the largest eigenvalue of C·H (H the
-//!   fields' stiffness), i.e. the fastest rate of the Γ-normalised linearised flow. The targets
+//!   fields' stiffness), i.e. the fastest rate of the Γ-normalised linearised flow, tracked by
+//!   one warm-started power iteration per step on stiffness products: a step is O(n). The targets
 //!   follow the saturated progress σ_eff = Σ dt·Γ_eff, so near the deadline Euler stops short
 //!   by e^{−(K₁/B)·σ_eff}: that is the paper's scheme, faithfully.
 
@@ -24,8 +28,10 @@ use nalgebra::{DMatrix, Matrix6xX};
 use pmp_chain::Data;
 use pmp_field::{Clock, State, TaskKind, TaskSample};
 
+use crate::krylov::Gmres;
 use crate::record::{BodySample, Record, Sample, TaskTrace};
 use crate::report::{BodyReport, Report, Stats, TaskReport};
+use crate::scene::{Binding, Body};
 use crate::{Compliance, Scene, SynergyError, lu};
 
 /// How a gesture is integrated.
@@ -116,6 +122,15 @@ const TASK_SETTLED_RATE: f64 = 1e-11;
 /// σ ≈ 8. A wider horizon would smooth it at the cost of target accuracy.
 const DEADLINE_HORIZON: f64 = 1e-6;
 
+/// Bodies with more DoF than this solve their implicit stages matrix-free (GMRES on stiffness
+/// products, O(n) per product) when every field offers products; smaller ones factor the dense
+/// n×n matrix, which there is cheaper and also carries the fields' curvature terms.
+const DENSE_MAX_DOF: usize = 48;
+/// GMRES: Krylov dimension, restarts and relative residual of the stage solves.
+const KRYLOV_DIM: usize = 24;
+const KRYLOV_RESTARTS: usize = 4;
+const KRYLOV_RTOL: f64 = 1e-10;
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Mode {
     /// Independent variable t.
@@ -146,7 +161,48 @@ struct BodyWork {
     /// rate needs no dense H, and the n×n buffers above stay empty unless the adaptive
     /// integrator needs them.
     matrix_free: bool,
+    /// The adaptive integrator's matrix-free stage solver (long chains), else `None`.
+    krylov: Option<Box<KrylovBody>>,
     worst_violation: f64,
+}
+
+/// What a matrix-free stage solve needs: the kinematics where W is taken (the step's start;
+/// the stage evaluations overwrite the body's own `Data`), and GMRES.
+struct KrylovBody {
+    gmres: Gmres,
+    data0: Data,
+    q0: Vec<f64>,
+    rhs: Vec<f64>,
+    product: Vec<f64>,
+}
+
+/// out = C·Σ_g w_g H_g·v for one body from its fields' stiffness products at `data` (`tau` is
+/// scratch).
+#[allow(clippy::too_many_arguments)]
+fn stiffness_product(
+    body: &Body,
+    index: usize,
+    bindings: &[Binding],
+    weights: &[f64],
+    clock: &Clock,
+    data: &Data,
+    q: &[f64],
+    v: &[f64],
+    tau: &mut [f64],
+    out: &mut [f64],
+) {
+    tau.fill(0.0);
+    let state = State { model: &body.model, data, q };
+    for binding in bindings.iter().filter(|b| b.body == index) {
+        let weight = weights[binding.gate];
+        if weight == 0.0 {
+            continue;
+        }
+        out.fill(0.0);
+        binding.field.add_stiffness_product(&state, clock, v, out);
+        tau.iter_mut().zip(out.iter()).for_each(|(t, o)| *t += weight * o);
+    }
+    body.compliance.apply(tau, out);
 }
 
 /// A running gesture: the scene, its state (t, every body's q, every gate's progress σ) and
@@ -169,6 +225,10 @@ pub struct Simulation {
     fsub: Vec<f64>,
     stages: [Vec<f64>; 4],
     y_new: Vec<f64>,
+    /// The clock where the matrix-free bodies' W was taken (gate weights, progress, t).
+    weights0: Vec<f64>,
+    sigma0: Vec<f64>,
+    t0: f64,
     /// The last accepted step size and the mode it was measured in (t or a gate's σ).
     step_guess: Option<(Mode, f64)>,
     stats: Stats,
@@ -229,6 +289,7 @@ impl Simulation {
                 power: vec![1.0; n],
                 power_tmp: vec![0.0; n],
                 matrix_free: true,
+                krylov: None,
                 worst_violation: 0.0,
             });
             y.extend_from_slice(&b.q0);
@@ -246,9 +307,18 @@ impl Simulation {
             let clock = Clock { t: 0.0, sigma: &sigma0 };
             w.matrix_free &= binding.field.add_stiffness_product(&state, &clock, &w.power_tmp, &mut w.tmp);
         }
-        for w in &mut bodies {
-            if matches!(integrator, Integrator::Adaptive { .. }) || !w.matrix_free {
-                let n = w.dof;
+        for (w, b) in bodies.iter_mut().zip(&scene.bodies) {
+            let n = w.dof;
+            let adaptive = matches!(integrator, Integrator::Adaptive { .. });
+            if adaptive && w.matrix_free && n > DENSE_MAX_DOF {
+                w.krylov = Some(Box::new(KrylovBody {
+                    gmres: Gmres::new(n, KRYLOV_DIM.min(n)),
+                    data0: Data::new(&b.model),
+                    q0: vec![0.0; n],
+                    rhs: vec![0.0; n],
+                    product: vec![0.0; n],
+                }));
+            } else if adaptive || !w.matrix_free {
                 (w.h, w.hf) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
                 (w.ch, w.lu) = (vec![0.0; n * n], vec![0.0; n * n]);
             }
@@ -276,6 +346,9 @@ impl Simulation {
             fsub: vec![0.0; m],
             stages: std::array::from_fn(|_| vec![0.0; m]),
             y_new: vec![0.0; m],
+            weights0: vec![0.0; g],
+            sigma0: vec![0.0; g],
+            t0: t,
             step_guess: None,
             stats: Stats::default(),
             recorder: None,
@@ -415,8 +488,17 @@ impl Simulation {
     fn eval_stiffness(&mut self, y: &[f64]) {
         self.stats.stiffness_evaluations += 1;
         let clock = Clock { t: self.t, sigma: &self.sigma };
+        self.weights0.copy_from_slice(&self.weights);
+        self.sigma0.copy_from_slice(&self.sigma);
+        self.t0 = self.t;
         for (bi, (body, w)) in self.scene.bodies.iter().zip(self.bodies.iter_mut()).enumerate() {
             let q = &y[w.offset..w.offset + w.dof];
+            if let Some(kb) = &mut w.krylov {
+                // W is applied later as products at this posture: keep its kinematics.
+                kb.data0.copy_from(&w.data);
+                kb.q0.copy_from_slice(q);
+                continue;
+            }
             w.h.as_mut_slice().fill(0.0);
             let state = State { model: &body.model, data: &w.data, q };
             for binding in self.scene.bindings.iter().filter(|b| b.body == bi) {
@@ -459,7 +541,7 @@ impl Simulation {
     /// LU-factors I + γh·C·H (= I − γhW) for every body; false if singular (C·H may have
     /// negative eigenvalues where a field's curvature destabilises: a smaller h avoids it).
     fn factor(&mut self, gamma_h: f64) -> bool {
-        for w in &mut self.bodies {
+        for w in self.bodies.iter_mut().filter(|w| w.krylov.is_none()) {
             let n = w.dof;
             for (l, c) in w.lu.iter_mut().zip(&w.ch) {
                 *l = gamma_h * c;
@@ -512,13 +594,39 @@ impl Simulation {
                 }
             }
             let mut k = std::mem::take(&mut self.stages[i]);
-            for w in &self.bodies {
+            let clock0 = Clock { t: self.t0, sigma: &self.sigma0 };
+            for (bi, (body, w)) in self.scene.bodies.iter().zip(self.bodies.iter_mut()).enumerate() {
                 let (o, n) = (w.offset, w.dof);
+                let Some(kb) = &mut w.krylov else {
+                    for r in 0..n {
+                        let chg: f64 = (0..n).map(|c| w.ch[r + c * n] * ysub[o + c]).sum();
+                        k[o + r] = h * (fsub[o + r] - chg);
+                    }
+                    lu::solve(&w.lu, n, &w.piv, &mut k[o..o + n]);
+                    continue;
+                };
+                let KrylovBody { gmres, data0, q0, rhs, product } = &mut **kb;
+                let mut apply = |v: &[f64], out: &mut [f64]| {
+                    let w0 = &self.weights0;
+                    let bindings = &self.scene.bindings;
+                    stiffness_product(body, bi, bindings, w0, &clock0, data0, q0, v, &mut w.tmp, out);
+                };
+                apply(&ysub[o..o + n], product);
                 for r in 0..n {
-                    let chg: f64 = (0..n).map(|c| w.ch[r + c * n] * ysub[o + c]).sum();
-                    k[o + r] = h * (fsub[o + r] - chg);
+                    rhs[r] = h * (fsub[o + r] - product[r]);
                 }
-                lu::solve(&w.lu, n, &w.piv, &mut k[o..o + n]);
+                let gh = GAMMA * h;
+                let solved = gmres.solve(rhs, &mut k[o..o + n], KRYLOV_RTOL, KRYLOV_RESTARTS, |v, out| {
+                    apply(v, out);
+                    out.iter_mut().zip(v).for_each(|(o, v)| *o = v + gh * *o);
+                });
+                if solved.is_none() {
+                    // Treated like a singular W: the step is rejected and retried smaller.
+                    self.stages[i] = k;
+                    self.ysub = ysub;
+                    self.fsub = fsub;
+                    return Ok(f64::INFINITY);
+                }
             }
             self.stages[i] = k;
         }
@@ -1045,6 +1153,54 @@ fn power_iterations(power: &mut [f64], tmp: &mut [f64], mut apply: impl FnMut(&[
 #[cfg(test)]
 mod tests {
     use super::ros34pw2::*;
+    use super::*;
+    use crate::Gate;
+    use nalgebra::Vector3;
+    use pmp_chain::synthetic;
+    use pmp_field::{PositionField, RangeOfMotion};
+
+    /// A 60-joint snake reaching with its tip, range of motion on every joint.
+    fn snake(tolerance: f64) -> Simulation {
+        let n = 60;
+        let model = synthetic::spatial_snake(n, 2.0).unwrap();
+        let tip = model.frame_id("tip").unwrap();
+        let q0: Vec<f64> = (0..n).map(|i| 0.02 * ((i % 5) as f64 - 2.0)).collect();
+        let mut scene = Scene::new();
+        let body = scene.add_body("snake", model, q0).unwrap();
+        let gate = scene.add_gate(Gate::terminal(0.0, 1.0).unwrap());
+        let goal = Vector3::new(0.6, -0.4, 1.2);
+        scene.add_field(body, gate, PositionField::reach(tip, goal, gate, 1.0, 50.0).unwrap()).unwrap();
+        scene.add_field(body, gate, RangeOfMotion::new(1.0, 50.0).unwrap()).unwrap();
+        Simulation::new(scene, Integrator::Adaptive { tolerance }).unwrap()
+    }
+
+    /// The matrix-free stage solves (GMRES on stiffness products) against the dense LU of the
+    /// same body: two W-methods on one ODE, W = Gauss–Newton vs W with the curvature term. Both
+    /// keep order 3, so at tolerance 1e-9 their postures agree to the integration error; a wrong
+    /// stage solve would leave an O(1) difference or fail the step control.
+    #[test]
+    fn matrix_free_stages_match_the_dense_solve() {
+        let options = RunOptions { record_interval: None, ..Default::default() };
+        let mut krylov = snake(1e-9);
+        assert!(krylov.bodies[0].krylov.is_some(), "60 DoF with product fields is matrix-free");
+        let k = krylov.run(&options).unwrap();
+        let mut dense = snake(1e-9);
+        let n = dense.bodies[0].dof;
+        let w = &mut dense.bodies[0];
+        w.krylov = None;
+        (w.h, w.hf) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+        (w.ch, w.lu) = (vec![0.0; n * n], vec![0.0; n * n]);
+        let d = dense.run(&options).unwrap();
+        let diff =
+            k.report.bodies[0].q.iter().zip(&d.report.bodies[0].q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        // Global error ≲ 100 × the local tolerance (1 + |q|) over the gesture's ~100 steps.
+        assert!(diff <= 1e-6, "matrix-free vs dense posture: {diff:e}");
+        assert!(k.report.tasks[0].error <= 1e-6 && d.report.tasks[0].error <= 1e-6, "both reach");
+        println!(
+            "matrix-free {} evaluations, dense {}, |Δq| {diff:e}",
+            k.report.stats.evaluations, d.report.stats.evaluations
+        );
+    }
 
     /// The order-3 conditions of a Rosenbrock method (Hairer & Wanner IV.7) with βᵢⱼ = aᵢⱼ + gᵢⱼ,
     /// and the order-2 conditions of the embedded solution: guards against a mistyped digit.
