@@ -3,6 +3,8 @@
 //!
 //! Units: SI (m, s, rad) unless a name says `deg`.
 
+use std::sync::{Arc, OnceLock};
+
 use nalgebra::{Rotation3, Vector3};
 use pmp_chain::{Data, Model, Pose, synthetic};
 use pmp_field::{GateId, MovingTarget, PoseField, PositionField, RangeOfMotion, Stiffness, Stroke};
@@ -289,7 +291,10 @@ impl Reach {
 
     /// The reach as a ready [`Simulation`] (for control-loop use with `step`).
     pub fn simulation(&self) -> Result<Simulation, SynergyError> {
-        let arm = Model::paper_arm();
+        // Built once and shared by every reach: building a model (names, maps) costs more
+        // than a covert gesture's integration.
+        static ARM: OnceLock<Arc<Model>> = OnceLock::new();
+        let arm = ARM.get_or_init(|| Arc::new(Model::paper_arm())).clone();
         let hand = arm.frame_id("hand_tip").expect("paper arm");
         let mut scene = Scene::new();
         let body = scene.add_body("right", arm, self.q0.clone())?;

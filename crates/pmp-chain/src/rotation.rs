@@ -56,3 +56,13 @@ pub fn rodrigues_rate(rho: &Vector3<f64>) -> Matrix3<f64> {
 pub fn rodrigues_rate_transpose_times(rho: &Vector3<f64>, phi: &Vector3<f64>) -> Vector3<f64> {
     (phi + rho * rho.dot(phi) + rho.cross(phi)) * 0.5
 }
+
+/// The angle (rad, in [0, π]) of the rotation from ρ_a to ρ_b, from their quaternions
+/// (1, ρ)/√(1 + |ρ|²): q̄_a q_b ∝ (1 + a·b, b − a − a×b), angle 2·atan2(|v|, |w|). Accurate for
+/// tiny angles, where acos((tr R − 1)/2) loses half the digits (and can give NaN when the
+/// trace rounds above 3).
+pub fn rodrigues_angle_between(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    let w = 1.0 + a.dot(b);
+    let v = b - a - a.cross(b);
+    2.0 * v.norm().atan2(w.abs())
+}

@@ -87,3 +87,27 @@ fn rate_matrix_maps_world_angular_velocity() {
         assert!((direct - matrix).norm() <= 8.0 * f64::EPSILON * (1.0 + rho.norm_squared()), "θ = {theta}");
     }
 }
+
+/// The angle between two Rodrigues vectors against nalgebra's angle of R_aᵀ R_b (moderate
+/// angles, where acos is accurate to ~1e-12), and exactly at tiny angles.
+#[test]
+fn angle_between_rodrigues_vectors() {
+    let axis = Unit::new_normalize(Vector3::new(0.3, -1.0, 0.4));
+    let other = Unit::new_normalize(Vector3::new(-0.7, 0.2, 0.5));
+    for (ta, tb) in [(0.3, 1.2), (2.0, -1.0), (-2.9, 2.9), (0.0, 1.0)] {
+        let (ra, rb) = (Rotation3::from_axis_angle(&axis, ta), Rotation3::from_axis_angle(&other, tb));
+        let (a, b) = (rodrigues_from_rotation(&ra).unwrap(), rodrigues_from_rotation(&rb).unwrap());
+        let reference = (ra.inverse() * rb).angle();
+        assert!((rodrigues_angle_between(&a, &b) - reference).abs() <= 1e-10, "θa = {ta}, θb = {tb}");
+    }
+    // A rotation by δ about any axis after ρ_a: the angle is δ to a few ε relative.
+    let a = rodrigues_from_rotation(&Rotation3::from_axis_angle(&axis, 1.1)).unwrap();
+    for delta in [1e-12, 1e-9, 1e-6] {
+        let rb = Rotation3::from_axis_angle(&axis, 1.1) * Rotation3::from_axis_angle(&other, delta);
+        let b = rodrigues_from_rotation(&rb).unwrap();
+        let angle = rodrigues_angle_between(&a, &b);
+        // ρ carries ~ε|ρ| absolute round-off, i.e. ~1e-16 rad of angle.
+        assert!((angle - delta).abs() <= 1e-15 + 1e-9 * delta, "δ = {delta}: {angle}");
+    }
+    assert_eq!(rodrigues_angle_between(&a, &a), 0.0);
+}

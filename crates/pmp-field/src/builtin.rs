@@ -223,8 +223,7 @@ impl Field for PoseField {
     fn task(&self, state: &State, clock: &Clock) -> Option<TaskSample> {
         let rho = self.rho(state).ok()?;
         let goal = self.target.goal();
-        let r = rotation::rotation_from_rodrigues(&rho);
-        let error = (rotation::rotation_from_rodrigues(&goal).inverse() * r).angle();
+        let error = rotation::rodrigues_angle_between(&goal, &rho);
         Some(TaskSample {
             kind: TaskKind::Pose,
             value: rho,

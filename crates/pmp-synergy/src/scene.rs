@@ -1,5 +1,7 @@
 //! A scene: bodies, gates, and fields bound to gates.
 
+use std::sync::Arc;
+
 use nalgebra::DMatrix;
 use pmp_chain::Model;
 use pmp_field::{Field, GateId};
@@ -57,11 +59,12 @@ impl Compliance {
 }
 
 /// A body: a kinematic model (an arm, a tree with a shared torso, a free point…), its
-/// initial posture and its compliance.
+/// initial posture and its compliance. The model is shared, not copied: a batch of gestures of
+/// one robot holds one model.
 #[derive(Debug, Clone)]
 pub struct Body {
     pub name: String,
-    pub model: Model,
+    pub model: Arc<Model>,
     pub q0: Vec<f64>,
     pub compliance: Compliance,
 }
@@ -101,8 +104,10 @@ impl Scene {
         Self::default()
     }
 
-    /// Adds a body at posture `q0` with C = I.
-    pub fn add_body(&mut self, name: &str, model: Model, q0: Vec<f64>) -> Result<BodyId, SynergyError> {
+    /// Adds a body at posture `q0` with C = I. `model` is a [`Model`] or an `Arc<Model>` shared
+    /// with other scenes.
+    pub fn add_body(&mut self, name: &str, model: impl Into<Arc<Model>>, q0: Vec<f64>) -> Result<BodyId, SynergyError> {
+        let model = model.into();
         model.check_configuration(&q0).map_err(|e| SynergyError::Body { body: name.to_owned(), source: e })?;
         self.bodies.push(Body { name: name.to_owned(), model, q0, compliance: Compliance::Identity });
         Ok(BodyId(self.bodies.len() - 1))
