@@ -3,39 +3,14 @@
 //! the paper's Euler, on the Fig. 9 system (position + pose + range of motion), on two arms
 //! under one gate, and on a long chain. Euler's setup on a long chain stays O(n) in memory.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use nalgebra::Vector3;
 use pmp::chain::{Model, Pose, synthetic};
 use pmp::field::{PositionField, RangeOfMotion};
 use pmp::figures::{START_DEG, fig9_reach};
 use pmp::synergy::{Gate, Integrator, Scene, Simulation};
 
-struct Counting;
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-    static BYTES: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        BYTES.with(|c| c.set(c.get() + layout.size()));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.with(|c| c.set(c.get() + 1));
-        BYTES.with(|c| c.set(c.get() + new_size));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: pmp_testkit::Counting = pmp_testkit::Counting;
 
 #[test]
 fn control_loop_steps_do_not_allocate() {
@@ -43,29 +18,29 @@ fn control_loop_steps_do_not_allocate() {
         let mut sim = fig9_reach(integrator).simulation().unwrap();
         // First tick outside the count (nothing is lazily allocated, but be fair to caches).
         sim.step(1e-3).unwrap();
-        let before = ALLOCATIONS.with(|c| c.get());
+        let before = pmp_testkit::allocations();
         // 1 ms control ticks through the whole gesture, deadline included.
         for _ in 0..1100 {
             sim.step(1e-3).unwrap();
         }
-        let count = ALLOCATIONS.with(|c| c.get()) - before;
+        let count = pmp_testkit::allocations() - before;
         assert_eq!(count, 0, "{integrator:?}: {count} allocations in 1100 control ticks");
         assert!(sim.time() > 1.0);
         assert!(sim.stats().evaluations > 100, "the ticks did integrate");
     }
-    let before = ALLOCATIONS.with(|c| c.get());
+    let before = pmp_testkit::allocations();
     drop(std::hint::black_box(vec![0u8; 8]));
-    assert!(ALLOCATIONS.with(|c| c.get()) > before, "the counter counts");
+    assert!(pmp_testkit::allocations() > before, "the counter counts");
 }
 
 /// 1 ms ticks through a whole 1 s gesture must not allocate.
 fn assert_ticks_do_not_allocate(mut sim: Simulation, what: &str) {
     sim.step(1e-3).unwrap();
-    let before = ALLOCATIONS.with(|c| c.get());
+    let before = pmp_testkit::allocations();
     for _ in 0..1100 {
         sim.step(1e-3).unwrap();
     }
-    let count = ALLOCATIONS.with(|c| c.get()) - before;
+    let count = pmp_testkit::allocations() - before;
     assert_eq!(count, 0, "{what}: {count} allocations in 1100 control ticks");
     assert!(sim.time() > 1.0 && sim.stats().evaluations > 100, "{what}: the ticks did integrate");
 }
@@ -114,9 +89,9 @@ fn long_chains_step_without_allocating_in_linear_memory() {
         // 25-vector Krylov basis). A dense n×n stiffness and its factors (4 matrices) would be
         // 4·8·n = 131 kB per joint at n = 4096. Bound: 4 kB per joint, 30× below the dense cost.
         let n = 4096;
-        let before = BYTES.with(|c| c.get());
+        let before = pmp_testkit::bytes();
         let sim = snake_simulation(n, integrator);
-        let bytes = BYTES.with(|c| c.get()) - before;
+        let bytes = pmp_testkit::bytes() - before;
         assert!(bytes <= 4096 * n, "{integrator:?}: {n}-joint setup allocated {bytes} bytes ({} per joint)", bytes / n);
         drop(sim);
     }

@@ -34,6 +34,11 @@ enum Command {
     Run(commands::run::Args),
     /// Regenerate the paper's Figs. 2, 3, 4, 6, 7, 8, 9 as PNG, with summary.json.
     Figures(commands::figures::Args),
+    /// Reach a chain's tip to target poses by covert gestures, in parallel; success rate and timing.
+    #[command(long_about = commands::reach::LONG_ABOUT)]
+    Reach(commands::reach::Args),
+    /// Measure step costs: `pmp bench scaling` times PMP and a DLS baseline from 7 to 4096 DoF.
+    Bench(commands::bench::Args),
 }
 
 fn main() -> ExitCode {
@@ -43,6 +48,8 @@ fn main() -> ExitCode {
         Command::Fk(args) => commands::fk::run(args),
         Command::Run(args) => commands::run::run(args),
         Command::Figures(args) => commands::figures::run(args),
+        Command::Reach(args) => commands::reach::run(args),
+        Command::Bench(args) => commands::bench::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -279,12 +279,13 @@ impl RangeOfMotion {
             // nearer limit) directly; the other is e^(−γ) divided by it, with no overflow.
             let a = (q - l.upper) / dq;
             let b = -(q - l.lower) / dq;
+            // When even the larger term underflows (γ ≳ 1490 at mid-range), both are 0, not 0/0.
             let (up, down) = if a >= b {
                 let up = a.min(MAX_EXPONENT).exp();
-                (up, self.exp_neg_gamma / up)
+                (up, if up > 0.0 { self.exp_neg_gamma / up } else { 0.0 })
             } else {
                 let down = b.min(MAX_EXPONENT).exp();
-                (self.exp_neg_gamma / down, down)
+                (if down > 0.0 { self.exp_neg_gamma / down } else { 0.0 }, down)
             };
             Some((i, up, down, dq))
         })

@@ -258,6 +258,33 @@ fn range_of_motion_is_eq_10_and_the_gradient_of_its_energy() {
 }
 
 #[test]
+fn range_of_motion_stays_finite_for_steep_barriers() {
+    // With γ large, both barrier terms underflow at mid-range: the torque must be 0 there (the
+    // exact value e^(−γ/2)·… is below the smallest double), not 0/0; near a limit it is the
+    // exact single exponential, whose other term is e^(−γ)/e⁺ < 1e-300.
+    let arm = Model::paper_arm();
+    for gamma in [1e3, 2e3, 1e5] {
+        let mut field = RangeOfMotion::new(1.0, gamma).unwrap();
+        let mid = arm.mid_configuration();
+        // At mid-range both exponents are −γ/2 (to a rounding of ~2εγ, which e^x turns into a
+        // relative 2εγ): |τ| ≤ e^(−γ/2)(1 + 4εγ), exactly 0 once that underflows.
+        let bound = (-gamma / 2.0).exp() * (1.0 + 4.0 * EPS * gamma);
+        let tau = torques(&mut field, &arm, &mid);
+        assert!(tau.iter().all(|t| t.abs() <= bound), "γ = {gamma}: mid-range torque {tau:?}");
+        let l = arm.variables()[3].limits.unwrap();
+        let mut q = mid.clone();
+        q[3] = l.upper - 2.0 * (l.upper - l.lower) / gamma;
+        let tau = torques(&mut field, &arm, &q);
+        let want = -(-2.0_f64).exp();
+        // The exponent (q − q_max)/Δq carries the roundings of q and q − q_max (≲ 2ε|q_max|)
+        // divided by Δq; e^x turns that absolute error into a relative one.
+        let dq = (l.upper - l.lower) / gamma;
+        let tol = want.abs() * (4.0 * EPS * l.upper.abs() / dq + 4.0 * EPS);
+        assert!((tau[3] - want).abs() <= tol, "γ = {gamma}: τ₃ = {} vs {want}", tau[3]);
+    }
+}
+
+#[test]
 fn range_of_motion_stiffness_is_exact_and_diagonal() {
     let arm = Model::paper_arm();
     let (k, gamma) = (1.0, 50.0);

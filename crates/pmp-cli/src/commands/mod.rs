@@ -1,6 +1,8 @@
 //! One module per subcommand.
 
+pub mod bench;
 pub mod figures;
 pub mod fk;
 pub mod inspect;
+pub mod reach;
 pub mod run;

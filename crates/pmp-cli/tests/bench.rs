@@ -1,0 +1,54 @@
+//! `pmp bench scaling`: the issue's JSON keys, one entry per DoF, the DLS form named, a text
+//! table with the slopes, and clear errors.
+
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn pmp(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pmp")).args(args).output().unwrap()
+}
+
+fn stdout(out: &Output) -> String {
+    assert!(out.status.success(), "pmp failed: {}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout.clone()).unwrap()
+}
+
+#[test]
+fn scaling_json_has_the_issue_keys() {
+    let out = stdout(&pmp(&["bench", "scaling", "--dof", "7,16,32", "--min-time-ms", "5", "--json"]));
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["dof"], serde_json::json!([7, 16, 32]));
+    for key in ["pmp_ns", "dls_ns"] {
+        let ns = v[key].as_array().unwrap();
+        assert_eq!(ns.len(), 3, "{key}");
+        assert!(ns.iter().all(|x| x.as_f64().unwrap() > 0.0), "{key}: {ns:?}");
+    }
+    for key in ["pmp_slope", "dls_slope"] {
+        assert!(v[key].as_f64().unwrap().is_finite(), "{key}");
+    }
+    assert_eq!(v["dls_form"], serde_json::json!(["task_space", "task_space", "task_space"]));
+}
+
+#[test]
+fn scaling_text_prints_a_row_per_dof_and_the_slopes() {
+    let out = stdout(&pmp(&["bench", "scaling", "--dof", "8,24", "--min-time-ms", "5"]));
+    assert!(out.lines().any(|l| l.trim_start().starts_with("8 ")), "{out}");
+    assert!(out.lines().any(|l| l.trim_start().starts_with("24 ")), "{out}");
+    assert!(out.contains("slope") && out.contains("16 to 4096"), "{out}");
+}
+
+#[test]
+fn scaling_rejects_bad_sizes() {
+    for (args, needle) in [
+        (&["bench", "scaling", "--dof", "0"][..], "joints"),
+        (&["bench", "scaling", "--dof", "20000"][..], "joints"),
+        (&["bench", "scaling", "--dof", "7", "--min-time-ms", "0"][..], "min-time-ms"),
+    ] {
+        let out = pmp(args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        assert!(err.contains(needle), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}

@@ -1,0 +1,59 @@
+//! # pmp-reach
+//!
+//! Covert reaching: a chain's tip to target positions or poses by PMP gestures, one at a time
+//! or in parallel batches. A [`Reacher`] holds a model, its tip frame and [`ReachOptions`]
+//! (mode, start posture, gains, gate duration, integrator, tolerances). Each
+//! [`Reacher::reach`] builds one scene (position field, Rodrigues pose field in pose mode and
+//! the range-of-motion barrier under one terminal gate), runs it without records and checks the
+//! final posture by an independent forward kinematics: errors, joint limits, reached or not,
+//! wall time. [`Reacher::reach_all`] runs a batch on all cores (rayon); [`run_batch`] does the
+//! same for arbitrary scenes. [`random_reachable_targets`] makes reachable test targets and
+//! [`Summary`] the success rate and timing percentiles of a batch.
+//!
+//! ## Defaults
+//!
+//! Tuned on 1000 random reachable targets per robot (postures uniform inside the limits,
+//! seed 1), start at mid-range, `pmp reach … --random 1000 --threads 1` on a 2-core machine
+//! (µs depend on the machine and the integrator's speed; evaluations do not):
+//!
+//! | robot | mode | reached | median µs | p95 µs | median evaluations |
+//! | --- | --- | --- | --- | --- | --- |
+//! | Panda | pose | 99.9 % | 72 | 1175 | 76 |
+//! | Panda | position | 100 % | 34 | 76 | 41 |
+//! | UR5 | pose | 100 % | 61 | 145 | 74 |
+//! | UR5 | position | 100 % | 37 | 49 | 52 |
+//! | iiwa 14 | pose | 100 % | 67 | 147 | 71 |
+//! | iiwa 14 | position | 100 % | 40 | 66 | 49 |
+//! | paper arm | pose | 99.8 % | 64 | 812 | 68 |
+//! | paper arm | position | 100 % | 38 | 128 | 45 |
+//!
+//! A single gesture from mid-range (`attempts: 1`) reaches 80 % of the Panda pose targets:
+//! the misses are caught at joint limits (most) or converge slowly near the stretched-elbow
+//! singularity; see [`Reacher::reach`] for how later attempts recover them.
+//!
+//! ```
+//! use pmp_chain::Model;
+//! use pmp_reach::{ReachOptions, Reacher, Summary};
+//! let reacher = Reacher::new(Model::paper_arm(), "hand_tip", ReachOptions::default()).unwrap();
+//! let targets = reacher.random_targets(8, 42).unwrap();
+//! let summary = Summary::of(&reacher.reach_all(&targets));
+//! println!("{:.0} % reached, median {:.0} µs", 100.0 * summary.success_rate, summary.median_micros);
+//! ```
+
+#![warn(missing_docs)]
+
+mod batch;
+mod error;
+mod reacher;
+mod summary;
+mod target;
+mod watchdog;
+
+pub use batch::{run_batch, with_threads};
+pub use error::{ReachError, TargetError};
+pub use reacher::{
+    Gains, Mode, REFINE_ORIENTATION_RAD, REFINE_POSITION_M, REFINE_STIFFNESS, RESTART_SPREAD, ReachOptions,
+    ReachResult, Reacher, Start,
+};
+pub use summary::{Summary, median, percentile};
+pub use target::{ORTHONORMAL_TOLERANCE, SplitMix64, Target, random_reachable_targets};

@@ -1,0 +1,559 @@
+//! [`Reacher`]: one covert PMP gesture per target, alone or in parallel batches.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion};
+use pmp_chain::{Data, FrameId, Model};
+use pmp_field::{PoseField, PositionField, RangeOfMotion};
+use pmp_synergy::{Gate, Integrator, RunOptions, Scene, Simulation, SynergyError};
+use rayon::prelude::*;
+
+use crate::watchdog::{self, Watchdog};
+use crate::{ReachError, SplitMix64, Target};
+
+/// What the tip must reach.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Mode {
+    /// Position and orientation (position field + Rodrigues pose field + range of motion).
+    #[default]
+    Pose,
+    /// Position only (position field + range of motion); a target rotation is ignored.
+    Position,
+}
+
+/// The posture every gesture starts from.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum Start {
+    /// The middle of every joint range (0 for unlimited joints).
+    #[default]
+    Mid,
+    /// q = 0 (which may lie outside some ranges, e.g. the Panda's joint 4).
+    Zero,
+    /// A given posture, one value per degree of freedom (rad, m).
+    Posture(Vec<f64>),
+}
+
+/// The gains of the gesture's fields (C = I, B = 1).
+///
+/// The defaults were tuned on random reachable targets of the robots in `robots/` (see the
+/// crate docs for the table): success first, then cost.
+/// * K₁ = K₃ = 100: the targets arrive by σ ≈ 0.05, so the gesture is almost a pure gradient
+///   flow and settles early (K₁ = K₃ = 1 takes twice the evaluations for the same success).
+/// * K₂ = K₄ = 500: the cheapest at full success; 2000 and 5000 cost 20 % and 40 % more
+///   evaluations for ±1 target in 1000; the paper's 50 and 15 leave more targets to the
+///   later attempts.
+/// * K_RoM = 1, γ = 500: a barrier that acts only within range/500 (≈ 0.01 rad) of a limit,
+///   so that targets whose postures lie near a limit are met to 1e-4 m, yet strong enough to
+///   stop the task at the limit (γ = 50: 40 % more evaluations and fewer reached).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gains {
+    /// K₁/B: rate of the position target's approach, per unit of gate progress σ.
+    pub k1: f64,
+    /// K₂: stiffness of the position field (N/m on the tip).
+    pub k2: f64,
+    /// K₃/B: rate of the pose target's approach.
+    pub k3: f64,
+    /// K₄: stiffness of the pose field (on the Rodrigues vector).
+    pub k4: f64,
+    /// K_RoM: strength of the range-of-motion barrier (Eq. 10).
+    pub k_rom: f64,
+    /// γ: sharpness of the barrier; it acts within (range)/γ of each limit.
+    pub gamma: f64,
+}
+
+impl Default for Gains {
+    fn default() -> Self {
+        Self { k1: 100.0, k2: 500.0, k3: 100.0, k4: 500.0, k_rom: 1.0, gamma: 500.0 }
+    }
+}
+
+/// Options of a [`Reacher`]. `Default` gives the tuned defaults: [`Gains::default`], T = 1 s,
+/// `Integrator::Adaptive { tolerance: 3e-2 }`, 32 attempts of at most 1000 evaluations each.
+///
+/// Why a tolerance of 3e-2: only the end posture of a covert gesture matters, and it is an
+/// equilibrium that the L-stable steps converge to whatever the path's accuracy; 1e-2 costs
+/// 15 % more evaluations and 3e-3 45 % more for the same success; 1e-1 saves 4 % but
+/// reaches fewer paper-arm targets.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReachOptions {
+    /// Position and orientation, or position only.
+    pub mode: Mode,
+    /// The posture the first gesture starts from.
+    pub start: Start,
+    /// The fields' gains.
+    pub gains: Gains,
+    /// Gate duration T (s). A covert gesture integrates in the gate's progress σ, where the
+    /// flow dq/dσ = C·τ does not depend on T: T only labels time.
+    pub duration: f64,
+    /// How each gesture is integrated.
+    pub integrator: Integrator,
+    /// Reached when the final position error is at most this (m).
+    pub position_tolerance: f64,
+    /// Reached (pose mode) when the final orientation error is at most this (rad).
+    pub orientation_tolerance: f64,
+    /// Gestures tried per target, at least 1 (see [`Reacher::reach`]): the first from the start
+    /// posture, each further one only if the previous did not reach the target. They cost
+    /// only on hard targets (and on unreachable ones, which try them all).
+    pub attempts: usize,
+    /// Derivative evaluations one gesture may spend before it is abandoned (`None`: no limit).
+    /// If no gesture of a reach ran to its end, the first one is run again without a limit, so
+    /// that the result still reports an honest residual.
+    pub evaluation_budget: Option<usize>,
+}
+
+impl Default for ReachOptions {
+    fn default() -> Self {
+        Self {
+            mode: Mode::Pose,
+            start: Start::Mid,
+            gains: Gains::default(),
+            duration: 1.0,
+            integrator: Integrator::Adaptive { tolerance: 3e-2 },
+            position_tolerance: 1e-4,
+            orientation_tolerance: 1e-3,
+            attempts: 32,
+            evaluation_budget: Some(1000),
+        }
+    }
+}
+
+/// What one reach achieved, measured on the final posture by an independent forward
+/// kinematics (not taken from the gesture's report, whose tolerances differ).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReachResult {
+    /// Position error ≤ tolerance, orientation error ≤ tolerance (pose mode) and
+    /// [`within_limits`](Self::within_limits).
+    pub reached: bool,
+    /// The final posture.
+    pub q: Vec<f64>,
+    /// |p_tip(q) − p_target| (m).
+    pub position_error_m: f64,
+    /// The angle of R_targetᵀ·R_tip(q) (rad); `None` in position mode.
+    pub orientation_error_rad: Option<f64>,
+    /// Every limited joint of the final posture lies inside its range (bounds included).
+    pub within_limits: bool,
+    /// Wall time of the whole reach, scene setup included (µs).
+    pub micros: f64,
+    /// Derivative evaluations of the integration, over all attempts (the cost measure that does
+    /// not depend on the machine).
+    pub evaluations: usize,
+    /// Gestures run (1 when the first one reached the target).
+    pub attempts: usize,
+}
+
+/// Reaches a chain's tip to targets by covert PMP gestures, from one start posture.
+///
+/// Each [`reach`](Self::reach) builds one scene: one body, one terminal gate Γ(0, T), and
+/// bound to it a position field, a Rodrigues pose field (pose mode) and the range-of-motion
+/// barrier; it runs the gesture without records and checks the final posture. Reaches are
+/// independent and deterministic, so [`reach_all`](Self::reach_all) runs them in parallel
+/// with the same results as [`reach_sequential`](Self::reach_sequential), bit for bit.
+///
+/// ```
+/// use pmp_chain::Model;
+/// use pmp_reach::{Reacher, ReachOptions};
+/// let arm = Model::paper_arm();
+/// let reacher = Reacher::new(arm, "hand_tip", ReachOptions::default()).unwrap();
+/// let targets = reacher.random_targets(4, 1).unwrap();
+/// for r in reacher.reach_all(&targets) {
+///     let r = r.unwrap();
+///     println!("reached {} with {:.1e} m in {:.0} µs", r.reached, r.position_error_m, r.micros);
+/// }
+/// ```
+#[derive(Debug, Clone)]
+pub struct Reacher {
+    model: Model,
+    tip: FrameId,
+    options: ReachOptions,
+    q0: Vec<f64>,
+    start_rotation: Rotation3<f64>,
+    restarts: Vec<Vec<f64>>,
+}
+
+/// A failed gesture that ended inside the limits at most this far from the target (m)…
+pub const REFINE_POSITION_M: f64 = 1e-2;
+/// …and (pose mode) at most this far in orientation (rad) is followed by a corrective one…
+pub const REFINE_ORIENTATION_RAD: f64 = 5e-2;
+/// …whose K₂ and K₄ are this many times stiffer: the flow's slowest rate scales with them.
+pub const REFINE_STIFFNESS: f64 = 1000.0;
+/// Fresh start postures of later attempts: mid-range ± this fraction of each half range
+/// (± this fraction of π for unlimited joints), uniformly at random from a fixed seed.
+pub const RESTART_SPREAD: f64 = 0.5;
+const RESTART_SEED: u64 = 0x0005_EED0_FAE5_7A27;
+
+/// The fresh start postures, the same for every target (so a reach is a pure function of its
+/// target and options).
+fn restart_postures(model: &Model, count: usize) -> Vec<Vec<f64>> {
+    let mut rng = SplitMix64::new(RESTART_SEED);
+    (0..count)
+        .map(|_| {
+            model
+                .variables()
+                .iter()
+                .map(|v| {
+                    let u = 2.0 * rng.next_f64() - 1.0;
+                    match v.limits {
+                        Some(l) => l.mid() + RESTART_SPREAD * 0.5 * (l.upper - l.lower) * u,
+                        None => RESTART_SPREAD * std::f64::consts::PI * u,
+                    }
+                })
+                .collect()
+        })
+        .collect()
+}
+
+pub(crate) fn check_frame(model: &Model, frame: FrameId) -> Result<(), ReachError> {
+    if frame.index() < model.frames().len() {
+        Ok(())
+    } else {
+        Err(ReachError::Tip(pmp_chain::ChainError::UnknownFrame(format!("#{}", frame.index()))))
+    }
+}
+
+fn check_positive(name: &'static str, value: f64) -> Result<(), ReachError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(ReachError::Option { name, value, reason: "must be finite and positive" })
+    }
+}
+
+fn check_options(o: &ReachOptions) -> Result<(), ReachError> {
+    let g = o.gains;
+    for (name, v) in [("k1", g.k1), ("k2", g.k2), ("k3", g.k3), ("k4", g.k4), ("k_rom", g.k_rom), ("gamma", g.gamma)] {
+        check_positive(name, v)?;
+    }
+    if o.evaluation_budget == Some(0) {
+        return Err(ReachError::Option { name: "evaluation_budget", value: 0.0, reason: "must be at least 1" });
+    }
+    if o.attempts == 0 {
+        return Err(ReachError::Option { name: "attempts", value: 0.0, reason: "must be at least 1" });
+    }
+    check_positive("duration", o.duration)?;
+    match o.integrator {
+        Integrator::Adaptive { tolerance } => check_positive("integrator tolerance", tolerance)?,
+        Integrator::Euler { dt } => check_positive("Euler step", dt)?,
+    }
+    for (name, v) in [("position_tolerance", o.position_tolerance), ("orientation_tolerance", o.orientation_tolerance)]
+    {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(ReachError::Option { name, value: v, reason: "must be finite and non-negative" });
+        }
+    }
+    Ok(())
+}
+
+/// θ of a rotation matrix, accurate at every angle: atan2(sin θ, cos θ) with sin θ from the
+/// skew part (acos of the trace alone loses half the digits near 0).
+pub(crate) fn rotation_angle(r: &Matrix3<f64>) -> f64 {
+    let s = 0.5
+        * ((r[(2, 1)] - r[(1, 2)]).powi(2) + (r[(0, 2)] - r[(2, 0)]).powi(2) + (r[(1, 0)] - r[(0, 1)]).powi(2)).sqrt();
+    let c = 0.5 * (r.trace() - 1.0);
+    s.atan2(c)
+}
+
+impl Reacher {
+    /// A reacher of frame `tip` of `model` (whose base is the frame targets are expressed in).
+    pub fn new(model: Model, tip: &str, options: ReachOptions) -> Result<Self, ReachError> {
+        let frame = model.frame_id(tip).map_err(ReachError::Tip)?;
+        Self::with_frame(model, frame, options)
+    }
+
+    /// As [`new`](Self::new), with the tip given by id.
+    pub fn with_frame(model: Model, tip: FrameId, options: ReachOptions) -> Result<Self, ReachError> {
+        check_frame(&model, tip)?;
+        check_options(&options)?;
+        let q0 = match &options.start {
+            Start::Mid => model.mid_configuration(),
+            Start::Zero => vec![0.0; model.dof()],
+            Start::Posture(q) => {
+                if q.len() != model.dof() {
+                    return Err(ReachError::StartLength { expected: model.dof(), got: q.len() });
+                }
+                if let Some(index) = q.iter().position(|x| !x.is_finite()) {
+                    return Err(ReachError::StartNonFinite { index, value: q[index] });
+                }
+                q.clone()
+            }
+        };
+        let mut data = Data::new(&model);
+        data.update(&model, &q0).map_err(ReachError::Tip)?;
+        let start_rotation = data.frame_pose(tip).rotation;
+        let restarts = restart_postures(&model, options.attempts.saturating_sub(1));
+        Ok(Self { model, tip, options, q0, start_rotation, restarts })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The tip frame.
+    pub fn tip(&self) -> FrameId {
+        self.tip
+    }
+
+    /// The options.
+    pub fn options(&self) -> &ReachOptions {
+        &self.options
+    }
+
+    /// The start posture every gesture begins from.
+    pub fn start_posture(&self) -> &[f64] {
+        &self.q0
+    }
+
+    /// `count` random reachable targets of this reacher's tip (see
+    /// [`random_reachable_targets`](crate::random_reachable_targets)).
+    pub fn random_targets(&self, count: usize, seed: u64) -> Result<Vec<Target>, ReachError> {
+        crate::random_reachable_targets(&self.model, self.tip, count, seed)
+    }
+
+    /// The scene of the first gesture toward `target`: one body at the start posture, one
+    /// terminal gate Γ(0, T), the position field, the pose field (pose mode) and the
+    /// range-of-motion barrier.
+    pub fn scene(&self, target: &Target) -> Result<Scene, ReachError> {
+        self.scene_from(target, &self.q0, &self.start_rotation, &self.options.gains)
+    }
+
+    fn scene_from(
+        &self,
+        target: &Target,
+        q0: &[f64],
+        start_rotation: &Rotation3<f64>,
+        g: &Gains,
+    ) -> Result<Scene, ReachError> {
+        Ok(self.scene_with(target, q0, start_rotation, g, None)?.0)
+    }
+
+    fn scene_with(
+        &self,
+        target: &Target,
+        q0: &[f64],
+        start_rotation: &Rotation3<f64>,
+        g: &Gains,
+        budget: Option<usize>,
+    ) -> Result<(Scene, Option<Arc<AtomicUsize>>), ReachError> {
+        let mut scene = Scene::new();
+        let body = scene.add_body("robot", self.model.clone(), q0.to_vec())?;
+        let gate = Gate::terminal(0.0, self.options.duration).map_err(pmp_synergy::SynergyError::from)?;
+        let gate = scene.add_gate(gate);
+        scene.add_field(body, gate, PositionField::reach(self.tip, target.target_position(), gate, g.k1, g.k2)?)?;
+        if self.options.mode == Mode::Pose {
+            let goal = target.target_rotation().ok_or(ReachError::MissingRotation)?;
+            // ρ is measured from the geodesic midpoint of the start and goal rotations, so both
+            // ends have |ρ| = tan(θ/4) ≤ 1 for any θ ≤ π, far from the half turn where
+            // ρ = tan(θ/2)·u diverges (a world-frame ρ would meet it on every target that
+            // points the flange down: that is a half turn about a horizontal axis). ρ_start
+            // = −ρ_goal, so the straight moving target ρ_T(σ) is the geodesic itself.
+            // Through the quaternion: its angle is atan2-based, exact near 0 and never NaN.
+            let half = UnitQuaternion::from_rotation_matrix(&(start_rotation.inverse() * goal)).scaled_axis() * 0.5;
+            let reference = start_rotation * Rotation3::from_scaled_axis(half);
+            let relative = reference.inverse() * goal;
+            let field = PoseField::reach(self.tip, &relative, gate, g.k3, g.k4)?.relative_to(reference);
+            scene.add_field(body, gate, field)?;
+        }
+        scene.add_field(body, gate, RangeOfMotion::new(g.k_rom, g.gamma)?)?;
+        let counter = match budget {
+            Some(b) => {
+                let (watchdog, counter) = Watchdog::new(b);
+                scene.add_field(body, gate, watchdog)?;
+                Some(counter)
+            }
+            None => None,
+        };
+        Ok((scene, counter))
+    }
+
+    /// One covert gesture from `q0`: the final posture (`None` if it spent its evaluation
+    /// budget) and the derivative evaluations.
+    fn gesture(
+        &self,
+        target: &Target,
+        q0: &[f64],
+        gains: &Gains,
+        budget: Option<usize>,
+    ) -> Result<(Option<Vec<f64>>, usize), ReachError> {
+        let start_rotation = if q0 == self.q0.as_slice() {
+            self.start_rotation
+        } else {
+            let mut data = Data::new(&self.model);
+            data.update(&self.model, q0).map_err(ReachError::Tip)?;
+            data.frame_pose(self.tip).rotation
+        };
+        let (scene, counter) = self.scene_with(target, q0, &start_rotation, gains, budget)?;
+        let options = RunOptions {
+            until: None,
+            record_interval: None,
+            position_tolerance: self.options.position_tolerance,
+            pose_tolerance: self.options.orientation_tolerance,
+        };
+        match Simulation::new(scene, self.options.integrator)?.run(&options) {
+            Ok(outcome) => {
+                let evaluations = outcome.report.stats.evaluations;
+                let q = outcome.report.bodies.into_iter().next().map(|b| b.q).unwrap_or_default();
+                Ok((Some(q), evaluations))
+            }
+            Err(SynergyError::Field { field, .. }) if field == watchdog::NAME => {
+                Ok((None, counter.map_or(0, |c| c.load(Ordering::Relaxed))))
+            }
+            Err(e) => Err(e.into()),
+        }
+    }
+
+    /// Reaches one target with covert gestures. An unreachable target gives
+    /// `reached == false` with the residual of the best attempt, not an error.
+    ///
+    /// The first gesture starts at the start posture. If it does not reach the target and
+    /// more [`attempts`](ReachOptions::attempts) are allowed, the next gesture is
+    /// * a *corrective sub-movement* from where the last one ended, with K₂ and K₄
+    ///   [`REFINE_STIFFNESS`] times stiffer, when that posture is inside the limits and within
+    ///   [`REFINE_POSITION_M`] and [`REFINE_ORIENTATION_RAD`] of the target (a slow final
+    ///   approach: near the stretched-elbow singularity the flow's rate falls with the
+    ///   distance to the workspace boundary);
+    /// * otherwise a gesture from a fresh posture (the same seeded sequence for every target:
+    ///   mid-range ± [`RESTART_SPREAD`] of each half range), since the last one was caught
+    ///   at a joint limit on its way (the flange roll driven the short way round into its
+    ///   limit, a wrist flip blocked at the Panda's joint-6 limit, …): a gradient flow from
+    ///   one posture reaches ~80 % of random Panda pose targets, 2 attempts ~90 %, 4 ~96 %,
+    ///   32 ~99.9 %.
+    ///
+    /// Each gesture may spend [`evaluation_budget`](ReachOptions::evaluation_budget)
+    /// evaluations: a gesture that reaches its target needs at most ~650 (1000 random targets
+    /// of each robot), one caught at a limit may spend 10⁴–10⁶ in rejected steps.
+    ///
+    /// The result is that of the first gesture that reached the target, or else of the best
+    /// attempt (inside the limits first, then the smallest error relative to the tolerances);
+    /// `evaluations`, `attempts` and `micros` count every gesture. A gesture that fails with an
+    /// error counts as an attempt; the error is returned only if no attempt ran to its end.
+    pub fn reach(&self, target: &Target) -> Result<ReachResult, ReachError> {
+        let clock = Instant::now();
+        if self.options.mode == Mode::Pose && target.target_rotation().is_none() {
+            return Err(ReachError::MissingRotation);
+        }
+        let base = self.options.gains;
+        let stiff = Gains { k2: base.k2 * REFINE_STIFFNESS, k4: base.k4 * REFINE_STIFFNESS, ..base };
+        let mut q0 = self.q0.clone();
+        let mut refining = false;
+        let mut restarts = self.restarts.iter();
+        let mut evaluations = 0;
+        let mut best: Option<ReachResult> = None;
+        let mut first_error = None;
+        let mut ran = 0;
+        for _ in 0..self.options.attempts {
+            ran += 1;
+            let gains = if refining { &stiff } else { &base };
+            let ended = self.gesture(target, &q0, gains, self.options.evaluation_budget).and_then(|(q, e)| {
+                evaluations += e;
+                q.map(|q| self.evaluate(target, q)).transpose()
+            });
+            let result = match ended {
+                Ok(Some(r)) => r,
+                // Budget spent or failed: a fresh start, if any is left.
+                outcome => {
+                    if let Err(e) = outcome {
+                        first_error.get_or_insert(e);
+                    }
+                    refining = false;
+                    match restarts.next() {
+                        Some(q) => q0.clone_from(q),
+                        None => break,
+                    }
+                    continue;
+                }
+            };
+            if result.reached {
+                best = Some(result);
+                break;
+            }
+            let near = result.within_limits
+                && result.position_error_m <= REFINE_POSITION_M
+                && result.orientation_error_rad.is_none_or(|e| e <= REFINE_ORIENTATION_RAD);
+            if near && !refining {
+                refining = true;
+                q0.clone_from(&result.q);
+            } else {
+                refining = false;
+                if let Some(q) = restarts.next() {
+                    q0.clone_from(q);
+                }
+            }
+            if best.as_ref().is_none_or(|b| self.rank(&result) < self.rank(b)) {
+                best = Some(result);
+            }
+        }
+        if best.is_none() && first_error.is_none() {
+            // Every gesture spent its budget: the first one again, to its end, for an honest
+            // residual.
+            ran += 1;
+            let (q, e) = self.gesture(target, &self.q0, &base, None)?;
+            evaluations += e;
+            best = q.map(|q| self.evaluate(target, q)).transpose()?;
+        }
+        let mut result = match (best, first_error) {
+            (Some(b), _) => b,
+            (None, Some(e)) => return Err(e),
+            // A gesture without a budget has no watchdog: it ends or fails. Kept as an error
+            // rather than a panic all the same.
+            (None, None) => {
+                return Err(SynergyError::Integrator("the unbudgeted gesture did not end".into()).into());
+            }
+        };
+        result.evaluations = evaluations;
+        result.attempts = ran;
+        result.micros = clock.elapsed().as_secs_f64() * 1e6;
+        Ok(result)
+    }
+
+    /// Orders failed attempts: inside the limits first, then by the error relative to the
+    /// tolerances (a tolerance of 0 counts as 1e-12 to keep the ratio finite).
+    fn rank(&self, r: &ReachResult) -> (bool, f64) {
+        let p = r.position_error_m / self.options.position_tolerance.max(1e-12);
+        let o = r.orientation_error_rad.map_or(0.0, |e| e / self.options.orientation_tolerance.max(1e-12));
+        (!r.within_limits, p.max(o))
+    }
+
+    /// Checks posture `q` against `target` by forward kinematics: errors, limits, reached.
+    /// (`micros`, `evaluations` and `attempts` are 0.)
+    pub fn evaluate(&self, target: &Target, q: Vec<f64>) -> Result<ReachResult, ReachError> {
+        let mut data = Data::new(&self.model);
+        data.update(&self.model, &q).map_err(ReachError::Tip)?;
+        let pose = data.frame_pose(self.tip);
+        let position_error_m = (pose.translation.vector - target.target_position()).norm();
+        let orientation_error_rad = match self.options.mode {
+            Mode::Position => None,
+            Mode::Pose => {
+                let goal = target.target_rotation().ok_or(ReachError::MissingRotation)?;
+                Some(rotation_angle(&(goal.matrix().transpose() * pose.rotation.matrix())))
+            }
+        };
+        let within_limits =
+            self.model.variables().iter().zip(&q).all(|(v, x)| v.limits.is_none_or(|l| l.margin(*x) >= 0.0));
+        let reached = within_limits
+            && position_error_m <= self.options.position_tolerance
+            && orientation_error_rad.is_none_or(|e| e <= self.options.orientation_tolerance);
+        Ok(ReachResult {
+            reached,
+            q,
+            position_error_m,
+            orientation_error_rad,
+            within_limits,
+            micros: 0.0,
+            evaluations: 0,
+            attempts: 0,
+        })
+    }
+
+    /// Reaches every target in parallel on the current rayon pool (all cores unless called
+    /// inside [`with_threads`](crate::with_threads)). Results are in target order.
+    pub fn reach_all(&self, targets: &[Target]) -> Vec<Result<ReachResult, ReachError>> {
+        targets.par_iter().map(|t| self.reach(t)).collect()
+    }
+
+    /// Reaches every target one after the other on the calling thread.
+    pub fn reach_sequential(&self, targets: &[Target]) -> Vec<Result<ReachResult, ReachError>> {
+        targets.iter().map(|t| self.reach(t)).collect()
+    }
+}

@@ -1,0 +1,65 @@
+//! Test support for the pmp workspace (dev-dependency only, not published).
+//!
+//! [`Counting`] is a global allocator that counts, per thread, the allocations and bytes it
+//! serves, so a test can assert that a hot path allocates nothing (the test harness's other
+//! threads do not interfere). Install it in a test binary with
+//!
+//! ```ignore
+//! #[global_allocator]
+//! static GLOBAL: pmp_testkit::Counting = pmp_testkit::Counting;
+//! ```
+//!
+//! and measure with [`allocations_in`] or [`bytes_in`].
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+    static BYTES: Cell<usize> = const { Cell::new(0) };
+}
+
+/// The system allocator, counting what it serves on each thread.
+pub struct Counting;
+
+// SAFETY: every call is forwarded unchanged to the system allocator; the counters are
+// thread-local cells that never allocate.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        BYTES.with(|c| c.set(c.get() + layout.size()));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        BYTES.with(|c| c.set(c.get() + new_size));
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+/// Allocations (and reallocations) made on this thread so far.
+pub fn allocations() -> usize {
+    ALLOCATIONS.with(|c| c.get())
+}
+
+/// Bytes requested on this thread so far (allocations plus reallocations' new sizes).
+pub fn bytes() -> usize {
+    BYTES.with(|c| c.get())
+}
+
+/// The allocations `f` makes on this thread.
+pub fn allocations_in(f: impl FnOnce()) -> usize {
+    let before = allocations();
+    f();
+    allocations() - before
+}
+
+/// The bytes `f` requests on this thread, and its result.
+pub fn bytes_in<T>(f: impl FnOnce() -> T) -> (usize, T) {
+    let before = bytes();
+    let value = f();
+    (bytes() - before, value)
+}
