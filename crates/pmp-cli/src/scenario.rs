@@ -223,6 +223,7 @@ impl Scenario {
                 Some(t) => positive("tolerances.pose_deg", t)?.to_radians(),
                 None => defaults.pose_tolerance,
             },
+            stop_when_reached: false,
         };
         if self.bodies.is_empty() {
             return Err(CliError("bodies: a scenario needs at least one [[bodies]] entry".into()));

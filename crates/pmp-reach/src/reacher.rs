@@ -164,7 +164,8 @@ pub struct ReachResult {
 /// ```
 #[derive(Debug, Clone)]
 pub struct Reacher {
-    model: Model,
+    /// Shared with every gesture's scene (no copy per target).
+    model: Arc<Model>,
     tip: FrameId,
     options: ReachOptions,
     q0: Vec<f64>,
@@ -256,13 +257,15 @@ pub(crate) fn rotation_angle(r: &Matrix3<f64>) -> f64 {
 
 impl Reacher {
     /// A reacher of frame `tip` of `model` (whose base is the frame targets are expressed in).
-    pub fn new(model: Model, tip: &str, options: ReachOptions) -> Result<Self, ReachError> {
+    pub fn new(model: impl Into<Arc<Model>>, tip: &str, options: ReachOptions) -> Result<Self, ReachError> {
+        let model = model.into();
         let frame = model.frame_id(tip).map_err(ReachError::Tip)?;
         Self::with_frame(model, frame, options)
     }
 
     /// As [`new`](Self::new), with the tip given by id.
-    pub fn with_frame(model: Model, tip: FrameId, options: ReachOptions) -> Result<Self, ReachError> {
+    pub fn with_frame(model: impl Into<Arc<Model>>, tip: FrameId, options: ReachOptions) -> Result<Self, ReachError> {
+        let model = model.into();
         check_frame(&model, tip)?;
         check_options(&options)?;
         let q0 = match &options.start {
@@ -389,6 +392,8 @@ impl Reacher {
             record_interval: None,
             position_tolerance: self.options.position_tolerance,
             pose_tolerance: self.options.orientation_tolerance,
+            // Only the final posture matters: the gesture ends once the tolerances are met.
+            stop_when_reached: true,
         };
         match Simulation::new(scene, self.options.integrator)?.run(&options) {
             Ok(outcome) => {

@@ -61,11 +61,22 @@ pub struct RunOptions {
     pub position_tolerance: f64,
     /// A pose task is reached when its final angle error is at most this (rad).
     pub pose_tolerance: f64,
+    /// End each deadline segment of the adaptive integrator as soon as every task is within
+    /// its tolerance of its goal; the posture then holds until the deadline. For covert
+    /// reaching, where only the final posture matters: the flow's last stretch only refines
+    /// what is already reached. Off by default (the gesture runs to its deadline).
+    pub stop_when_reached: bool,
 }
 
 impl Default for RunOptions {
     fn default() -> Self {
-        Self { until: None, record_interval: Some(0.005), position_tolerance: 1e-3, pose_tolerance: 1e-3 }
+        Self {
+            until: None,
+            record_interval: Some(0.005),
+            position_tolerance: 1e-3,
+            pose_tolerance: 1e-3,
+            stop_when_reached: false,
+        }
     }
 }
 
@@ -233,6 +244,8 @@ pub struct Simulation {
     step_guess: Option<(Mode, f64)>,
     stats: Stats,
     recorder: Option<Recorder>,
+    /// While a `run` with `stop_when_reached` lasts: its (position, pose) tolerances.
+    stop_tolerances: Option<(f64, f64)>,
     converged: bool,
 }
 
@@ -352,6 +365,7 @@ impl Simulation {
             step_guess: None,
             stats: Stats::default(),
             recorder: None,
+            stop_tolerances: None,
             converged: true,
         })
     }
@@ -413,7 +427,10 @@ impl Simulation {
         let first = self.sample_current()?;
         record.samples.push(first);
         self.recorder = Some(Recorder { interval, origin: self.t, index: 1, record });
+        self.stop_tolerances =
+            options.stop_when_reached.then_some((options.position_tolerance, options.pose_tolerance));
         let result = self.advance_to(until);
+        self.stop_tolerances = None;
         let mut recorder = self.recorder.take().expect("recorder set above");
         result?;
         if recorder.record.samples.last().is_none_or(|s| s.t < self.t) {
@@ -664,6 +681,21 @@ impl Simulation {
         })
     }
 
+    /// With `stop_when_reached`: whether every task is within its tolerance of its goal (the
+    /// kinematics of the current state are current). Always false without it.
+    fn tasks_reached(&self) -> bool {
+        let Some((position, pose)) = self.stop_tolerances else { return false };
+        let clock = Clock { t: self.t, sigma: &self.sigma };
+        self.scene.bindings.iter().all(|binding| {
+            let (body, w) = (&self.scene.bodies[binding.body], &self.bodies[binding.body]);
+            let state = State { model: &body.model, data: &w.data, q: &self.y[w.offset..w.offset + w.dof] };
+            binding
+                .field
+                .task(&state, &clock)
+                .is_none_or(|task| task.error <= if task.kind == TaskKind::Pose { pose } else { position })
+        })
+    }
+
     /// Sets the clock at x and refreshes what every step starts from: f0 = f(x, y) and C·H.
     fn refresh_at(&mut self, mode: Mode, x: f64) -> Result<(), SynergyError> {
         self.set_clock(mode, x);
@@ -699,7 +731,10 @@ impl Simulation {
         let mut rejections = 0;
         let settled = |f0: &[f64]| f0.iter().fold(0.0_f64, |m, v| m.max(v.abs())) < CONVERGED_RATE;
         loop {
-            if x >= x1 || (deadline && x - x0 > 1.0 && (settled(&self.f0) || self.tasks_settled())) {
+            if x >= x1
+                || (deadline && x - x0 > 1.0 && (settled(&self.f0) || self.tasks_settled()))
+                || (deadline && self.tasks_reached())
+            {
                 break;
             }
             // While recording, no step spans more than one record interval of real time: cubic

@@ -1,0 +1,54 @@
+//! `RunOptions::stop_when_reached`: a covert gesture ends once every task is within its
+//! tolerance, holds that posture to the deadline, and spends fewer evaluations than the full
+//! flow (which refines the tasks far below any tolerance as σ → ∞).
+
+use nalgebra::Vector3;
+use pmp_chain::{Data, Model};
+use pmp_field::{PoseField, PositionField, RangeOfMotion};
+use pmp_synergy::{Gate, Integrator, RunOptions, Scene, Simulation};
+
+fn reach() -> Simulation {
+    let arm = Model::paper_arm();
+    let hand = arm.frame_id("hand_tip").unwrap();
+    // The goal: the hand pose at a feasible posture (reachable by construction).
+    let goal_q: Vec<f64> = [-10.0_f64, 30.0, 60.0, 70.0, 20.0, 5.0, -10.0].iter().map(|d| d.to_radians()).collect();
+    let mut data = Data::new(&arm);
+    data.update(&arm, &goal_q).unwrap();
+    let goal = *data.frame_pose(hand);
+    let q0 = vec![0.0, 0.0, 0.0, 30f64.to_radians(), 0.0, 0.0, 0.0];
+    let mut scene = Scene::new();
+    let body = scene.add_body("arm", arm, q0).unwrap();
+    let gate = scene.add_gate(Gate::terminal(0.0, 1.0).unwrap());
+    let position: Vector3<f64> = goal.translation.vector;
+    scene.add_field(body, gate, PositionField::reach(hand, position, gate, 1.0, 50.0).unwrap()).unwrap();
+    scene.add_field(body, gate, PoseField::reach(hand, &goal.rotation, gate, 1.0, 15.0).unwrap()).unwrap();
+    scene.add_field(body, gate, RangeOfMotion::new(1.0, 50.0).unwrap()).unwrap();
+    Simulation::new(scene, Integrator::default()).unwrap()
+}
+
+#[test]
+fn a_covert_reach_stops_once_its_tasks_are_within_tolerance() {
+    let (position_tolerance, pose_tolerance) = (1e-4, 1e-3);
+    let options = |stop| RunOptions {
+        record_interval: None,
+        position_tolerance,
+        pose_tolerance,
+        stop_when_reached: stop,
+        ..RunOptions::default()
+    };
+    let full = reach().run(&options(false)).unwrap().report;
+    let stopped = reach().run(&options(true)).unwrap().report;
+    for report in [&full, &stopped] {
+        assert!(report.reached, "{report:?}");
+        assert_eq!(report.final_time, 1.0, "the posture holds to the deadline");
+    }
+    // The early end is the whole point: the full flow keeps refining (to ~1e-7 m here).
+    assert!(
+        stopped.stats.evaluations < full.stats.evaluations,
+        "stopped {} vs full {} evaluations",
+        stopped.stats.evaluations,
+        full.stats.evaluations
+    );
+    assert!(stopped.tasks.iter().all(|t| t.error <= t.tolerance));
+    println!("evaluations: full {}, stopped {}", full.stats.evaluations, stopped.stats.evaluations);
+}
