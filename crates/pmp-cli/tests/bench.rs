@@ -1,18 +1,11 @@
 //! `pmp bench scaling`: the issue's JSON keys, one entry per DoF, the DLS form named, a text
 //! table with the slopes, and clear errors.
 
-use std::process::{Command, Output};
+#[allow(dead_code, reason = "each test binary uses a part of the helpers")]
+mod common;
 
+use common::{pmp, stdout};
 use serde_json::Value;
-
-fn pmp(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pmp")).args(args).output().unwrap()
-}
-
-fn stdout(out: &Output) -> String {
-    assert!(out.status.success(), "pmp failed: {}", String::from_utf8_lossy(&out.stderr));
-    String::from_utf8(out.stdout.clone()).unwrap()
-}
 
 #[test]
 fn scaling_json_has_the_issue_keys() {

@@ -1,6 +1,7 @@
 //! `pmp figures`: the PNGs are real plots and `summary.json` meets the bounds of
 //! tests/paper_figures.rs (the same `pmp::figures` functions, default integrator).
 
+#[allow(dead_code, reason = "each test binary uses a part of the helpers")]
 mod common;
 
 use common::{assert_real_plot, pmp, scratch};

@@ -1,33 +1,14 @@
 //! `pmp reach` end to end: JSON equal to the library's results, clear errors on bad input.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+#[allow(dead_code, reason = "each test binary uses a part of the helpers")]
+mod common;
 
+use std::path::PathBuf;
+
+use common::{fails, pmp, robot, stdout};
 use pmp_reach::{Mode, ReachOptions, ReachResult, Reacher, Summary, Target};
 use pmp_urdf::Robot;
 use serde_json::{Value, json};
-
-fn robot(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../robots").join(name).display().to_string()
-}
-
-fn pmp(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pmp")).args(args).output().unwrap()
-}
-
-fn stdout(out: &Output) -> String {
-    assert!(out.status.success(), "pmp failed: {}", String::from_utf8_lossy(&out.stderr));
-    String::from_utf8(out.stdout.clone()).unwrap()
-}
-
-/// A failure: non-zero exit, a message naming `needle`, no panic.
-fn fails(args: &[&str], needle: &str) {
-    let out = pmp(args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "{args:?} succeeded");
-    assert!(err.contains(needle), "{args:?}: stderr {err:?} does not mention {needle:?}");
-    assert!(!err.contains("panicked") && !err.contains("RUST_BACKTRACE"), "{args:?} panicked: {err}");
-}
 
 fn scratch(name: &str, contents: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("pmp-reach-test-{}", std::process::id()));

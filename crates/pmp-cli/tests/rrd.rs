@@ -2,7 +2,7 @@
 //! documented entities, one skeleton per sample on the timeline `t`.
 #![cfg(feature = "rerun")]
 
-#[allow(dead_code, reason = "the PNG helpers are for the other tests")]
+#[allow(dead_code, reason = "each test binary uses a part of the helpers")]
 mod common;
 
 use std::collections::BTreeMap;

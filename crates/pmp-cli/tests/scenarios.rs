@@ -1,6 +1,7 @@
 //! `pmp run`: every file in `scenarios/` runs and reaches its goals; broken scenarios get
 //! messages that name the offending key.
 
+#[allow(dead_code, reason = "each test binary uses a part of the helpers")]
 mod common;
 
 use std::path::{Path, PathBuf};

@@ -1,4 +1,4 @@
-//! Helpers shared by the `pmp run` and `pmp figures` tests.
+//! Helpers shared by the `pmp` binary's tests (each test binary uses a part of them).
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -6,6 +6,26 @@ use std::process::{Command, Output};
 /// Runs the `pmp` binary.
 pub fn pmp(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_pmp")).args(args).output().expect("the pmp binary runs")
+}
+
+/// The path of a robot file in the repository's `robots/`.
+pub fn robot(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../robots").join(name).display().to_string()
+}
+
+/// The standard output of a run that must succeed.
+pub fn stdout(out: &Output) -> String {
+    assert!(out.status.success(), "pmp failed: {}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout.clone()).unwrap()
+}
+
+/// A failure: non-zero exit, a message naming `needle`, no panic.
+pub fn fails(args: &[&str], needle: &str) {
+    let out = pmp(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{args:?} succeeded");
+    assert!(err.contains(needle), "{args:?}: stderr {err:?} does not mention {needle:?}");
+    assert!(!err.contains("panicked") && !err.contains("RUST_BACKTRACE"), "{args:?} panicked: {err}");
 }
 
 /// A fresh, empty folder under the target directory's temp space.
