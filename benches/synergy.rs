@@ -137,7 +137,13 @@ fn bench(c: &mut Criterion) {
 
     let mut group = c.benchmark_group("synergy/fig9/gesture");
     group.sample_size(20);
-    for (name, integrator) in [("default", Integrator::default()), ("euler_1e-4", Integrator::Euler { dt: 1e-4 })] {
+    // "covert_2e-3": the loosest tolerance whose final errors still meet ≤ 1e-6 m and ≤ 1e-4°
+    // (2e-3 gives 3.8e-7 m and 8.9e-5°; 5e-3 gives 7.6e-7 m but 1.6e-4°).
+    for (name, integrator) in [
+        ("default", Integrator::default()),
+        ("covert_2e-3", Integrator::Adaptive { tolerance: 2e-3 }),
+        ("euler_1e-4", Integrator::Euler { dt: 1e-4 }),
+    ] {
         let mut r = fig9_reach(integrator);
         r.record_interval = None;
         group.bench_function(name, |b| b.iter(|| black_box(r.run().unwrap().report.tasks[0].error)));

@@ -27,6 +27,14 @@ pub fn rotation_from_rodrigues(rho: &Vector3<f64>) -> Rotation3<f64> {
 /// (w, v) with w ≥ 0 as ρ = v / w, which equals Eq. (15) (1 + tr R = 4w²) but stays accurate
 /// at large angles where 1 + tr R cancels.
 pub fn rodrigues_from_rotation(rotation: &Rotation3<f64>) -> Result<Vector3<f64>, ChainError> {
+    let m = rotation.matrix();
+    let trace = m.trace();
+    // Below 120° (tr R > 0), Eq. (15) itself is accurate, 1 + tr R ∈ (1, 4] does not cancel,
+    // and it needs one division where the quaternion needs a square root and four.
+    if trace > 0.0 {
+        let skew = Vector3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]);
+        return Ok(skew * (1.0 / (1.0 + trace)));
+    }
     let q = UnitQuaternion::from_rotation_matrix(rotation);
     let (w, v) = if q.w < 0.0 { (-q.w, -q.imag()) } else { (q.w, q.imag()) };
     // w = cos(θ/2); θ > π − m  ⇔  w < sin(m/2).

@@ -224,6 +224,7 @@ impl Scenario {
                 None => defaults.pose_tolerance,
             },
             stop_when_reached: false,
+            max_evaluations: None,
         };
         if self.bodies.is_empty() {
             return Err(CliError("bodies: a scenario needs at least one [[bodies]] entry".into()));

@@ -68,6 +68,10 @@ impl PositionField {
     }
 
     fn position(&self, state: &State) -> Point3<f64> {
+        // Most fields act on the frame origin: skip the point transform.
+        if self.point == Point3::origin() {
+            return state.data.frame_position(self.frame);
+        }
         state.data.frame_point(self.frame, &self.point)
     }
 }
@@ -134,7 +138,8 @@ impl Field for PositionField {
 pub struct PoseField {
     name: String,
     frame: FrameId,
-    reference: Rotation3<f64>,
+    /// R_ref; `None` is the identity (the paper's world convention), which skips its products.
+    reference: Option<Rotation3<f64>>,
     target: MovingTarget,
     stiffness: Stiffness,
 }
@@ -143,7 +148,7 @@ impl PoseField {
     /// Attracts the Rodrigues vector of `frame` (relative to the world) to `target`.
     pub fn new(frame: FrameId, target: MovingTarget, stiffness: Stiffness) -> Result<Self, FieldError> {
         stiffness.check("pose field")?;
-        Ok(Self { name: "pose".into(), frame, reference: Rotation3::identity(), target, stiffness })
+        Ok(Self { name: "pose".into(), frame, reference: None, target, stiffness })
     }
 
     /// The paper's pose reach (Fig. 9): goal rotation under `gate`, isotropic K₃/B and K₄.
@@ -161,7 +166,7 @@ impl PoseField {
 
     /// Measures ρ relative to `reference` (targets must be expressed relative to it too).
     pub fn relative_to(mut self, reference: Rotation3<f64>) -> Self {
-        self.reference = reference;
+        self.reference = (reference != Rotation3::identity()).then_some(reference);
         self
     }
 
@@ -173,16 +178,20 @@ impl PoseField {
 
     fn rho(&self, state: &State) -> Result<Vector3<f64>, FieldError> {
         let r = &state.data.frame_pose(self.frame).rotation;
-        // The paper's convention (R_ref = I) skips a 3×3 product per evaluation.
-        if self.reference == Rotation3::identity() {
-            return Ok(rotation::rodrigues_from_rotation(r)?);
+        match &self.reference {
+            None => Ok(rotation::rodrigues_from_rotation(r)?),
+            Some(reference) => Ok(rotation::rodrigues_from_rotation(&(reference.inverse() * r))?),
         }
-        Ok(rotation::rodrigues_from_rotation(&(self.reference.inverse() * r))?)
     }
 
-    /// A vector of the reference frame in world coordinates.
+    /// A world vector in the reference frame: R_refᵀ v.
+    fn to_reference(&self, v: Vector3<f64>) -> Vector3<f64> {
+        self.reference.map_or(v, |r| r.inverse() * v)
+    }
+
+    /// A vector of the reference frame in world coordinates: R_ref v.
     fn to_world(&self, v: Vector3<f64>) -> Vector3<f64> {
-        if self.reference == Rotation3::identity() { v } else { self.reference * v }
+        self.reference.map_or(v, |r| r * v)
     }
 }
 
@@ -207,7 +216,7 @@ impl Field for PoseField {
         let p = state.data.frame_position(self.frame);
         state.data.jacobian_into(state.model, self.frame, &p, jacobian);
         // J_ρ = G(ρ) R_refᵀ J_ω.
-        let a = rotation::rodrigues_rate(&rho) * self.reference.inverse().matrix();
+        let a = rotation::rodrigues_rate(&rho) * self.reference.map_or(Matrix3::identity(), |r| *r.inverse().matrix());
         let jac = &*jacobian;
         add_quadratic(jac.ncols(), |j| a * jac.fixed_view::<3, 1>(3, j), &self.stiffness.matrix(), h);
     }
@@ -215,8 +224,8 @@ impl Field for PoseField {
         // J_ρᵀ K (J_ρ v) with J_ρ = G R_refᵀ J_ω, as moments: two O(n) passes.
         let Ok(rho) = self.rho(state) else { return true };
         let g = rotation::rodrigues_rate(&rho);
-        let omega = self.reference.inverse() * state.data.angular_velocity(state.model, self.frame, v);
-        let moment = self.reference * (g.transpose() * self.stiffness.apply(&(g * omega)));
+        let omega = self.to_reference(state.data.angular_velocity(state.model, self.frame, v));
+        let moment = self.to_world(g.transpose() * self.stiffness.apply(&(g * omega)));
         state.data.add_moment_torques(state.model, self.frame, &moment, out);
         true
     }
@@ -234,7 +243,7 @@ impl Field for PoseField {
     }
     fn task_velocity(&self, state: &State, qdot: &[f64]) -> Option<Vector3<f64>> {
         let rho = self.rho(state).ok()?;
-        let omega = self.reference.inverse() * state.data.angular_velocity(state.model, self.frame, qdot);
+        let omega = self.to_reference(state.data.angular_velocity(state.model, self.frame, qdot));
         Some(rotation::rodrigues_rate(&rho) * omega)
     }
     fn gates(&self) -> Vec<GateId> {
@@ -266,19 +275,21 @@ impl RangeOfMotion {
         Ok(Self { k, gamma, exp_neg_gamma: (-gamma).exp() })
     }
 
-    /// (e⁺, e⁻) = (exp((q − q_max)/Δq), exp(−(q − q_min)/Δq)) and Δq, per limited variable.
+    /// (e⁺, e⁻) = (exp((q − q_max)/Δq), exp(−(q − q_min)/Δq)) and 1/Δq, per limited variable.
     fn terms<'a>(&'a self, state: &'a State) -> impl Iterator<Item = (usize, f64, f64, f64)> + 'a {
         state.model.variables().iter().enumerate().filter_map(move |(i, v)| {
             let l = v.limits?;
-            let dq = (l.upper - l.lower) / self.gamma;
-            if dq <= 0.0 {
+            let range = l.upper - l.lower;
+            if range <= 0.0 {
                 return None;
             }
+            // One division per joint (1/Δq), not three: they dominate the field's cost.
+            let inv_dq = self.gamma / range;
             let q = state.q[i];
             // The two exponents always sum to −γ: one exp serves both. Take the larger one (the
             // nearer limit) directly; the other is e^(−γ) divided by it, with no overflow.
-            let a = (q - l.upper) / dq;
-            let b = -(q - l.lower) / dq;
+            let a = (q - l.upper) * inv_dq;
+            let b = (l.lower - q) * inv_dq;
             // When even the larger term underflows (γ ≳ 1490 at mid-range), both are 0, not 0/0.
             let (up, down) = if a >= b {
                 let up = a.min(MAX_EXPONENT).exp();
@@ -287,7 +298,7 @@ impl RangeOfMotion {
                 let down = b.min(MAX_EXPONENT).exp();
                 (if down > 0.0 { self.exp_neg_gamma / down } else { 0.0 }, down)
             };
-            Some((i, up, down, dq))
+            Some((i, up, down, inv_dq))
         })
     }
 }
@@ -304,13 +315,13 @@ impl Field for RangeOfMotion {
     }
     fn add_stiffness(&self, state: &State, _: &Clock, _: &mut Matrix6xX<f64>, h: &mut DMatrix<f64>) {
         // −∂τᵢ/∂qᵢ = K (e⁺ + e⁻)/Δq > 0: exact, and diagonal.
-        for (i, up, down, dq) in self.terms(state) {
-            h[(i, i)] += self.k * (up + down) / dq;
+        for (i, up, down, inv_dq) in self.terms(state) {
+            h[(i, i)] += self.k * (up + down) * inv_dq;
         }
     }
     fn add_stiffness_product(&self, state: &State, _: &Clock, v: &[f64], out: &mut [f64]) -> bool {
-        for (i, up, down, dq) in self.terms(state) {
-            out[i] += self.k * (up + down) / dq * v[i];
+        for (i, up, down, inv_dq) in self.terms(state) {
+            out[i] += self.k * (up + down) * inv_dq * v[i];
         }
         true
     }

@@ -47,7 +47,6 @@ mod error;
 mod reacher;
 mod summary;
 mod target;
-mod watchdog;
 
 pub use batch::{run_batch, with_threads};
 pub use error::{ReachError, TargetError};

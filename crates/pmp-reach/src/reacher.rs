@@ -1,7 +1,6 @@
 //! [`Reacher`]: one covert PMP gesture per target, alone or in parallel batches.
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion};
@@ -10,7 +9,6 @@ use pmp_field::{PoseField, PositionField, RangeOfMotion};
 use pmp_synergy::{Gate, Integrator, RunOptions, Scene, Simulation, SynergyError};
 use rayon::prelude::*;
 
-use crate::watchdog::{self, Watchdog};
 use crate::{ReachError, SplitMix64, Target};
 
 /// What the tip must reach.
@@ -328,7 +326,7 @@ impl Reacher {
         start_rotation: &Rotation3<f64>,
         g: &Gains,
     ) -> Result<Scene, ReachError> {
-        Ok(self.scene_with(target, q0, start_rotation, g, None)?.0)
+        self.scene_with(target, q0, start_rotation, g)
     }
 
     fn scene_with(
@@ -337,8 +335,7 @@ impl Reacher {
         q0: &[f64],
         start_rotation: &Rotation3<f64>,
         g: &Gains,
-        budget: Option<usize>,
-    ) -> Result<(Scene, Option<Arc<AtomicUsize>>), ReachError> {
+    ) -> Result<Scene, ReachError> {
         let mut scene = Scene::new();
         let body = scene.add_body("robot", self.model.clone(), q0.to_vec())?;
         let gate = Gate::terminal(0.0, self.options.duration).map_err(pmp_synergy::SynergyError::from)?;
@@ -359,15 +356,7 @@ impl Reacher {
             scene.add_field(body, gate, field)?;
         }
         scene.add_field(body, gate, RangeOfMotion::new(g.k_rom, g.gamma)?)?;
-        let counter = match budget {
-            Some(b) => {
-                let (watchdog, counter) = Watchdog::new(b);
-                scene.add_field(body, gate, watchdog)?;
-                Some(counter)
-            }
-            None => None,
-        };
-        Ok((scene, counter))
+        Ok(scene)
     }
 
     /// One covert gesture from `q0`: the final posture (`None` if it spent its evaluation
@@ -386,7 +375,7 @@ impl Reacher {
             data.update(&self.model, q0).map_err(ReachError::Tip)?;
             data.frame_pose(self.tip).rotation
         };
-        let (scene, counter) = self.scene_with(target, q0, &start_rotation, gains, budget)?;
+        let scene = self.scene_with(target, q0, &start_rotation, gains)?;
         let options = RunOptions {
             until: None,
             record_interval: None,
@@ -394,6 +383,7 @@ impl Reacher {
             pose_tolerance: self.options.orientation_tolerance,
             // Only the final posture matters: the gesture ends once the tolerances are met.
             stop_when_reached: true,
+            max_evaluations: budget,
         };
         match Simulation::new(scene, self.options.integrator)?.run(&options) {
             Ok(outcome) => {
@@ -401,9 +391,7 @@ impl Reacher {
                 let q = outcome.report.bodies.into_iter().next().map(|b| b.q).unwrap_or_default();
                 Ok((Some(q), evaluations))
             }
-            Err(SynergyError::Field { field, .. }) if field == watchdog::NAME => {
-                Ok((None, counter.map_or(0, |c| c.load(Ordering::Relaxed))))
-            }
+            Err(SynergyError::EvaluationBudget { budget, .. }) => Ok((None, budget)),
             Err(e) => Err(e.into()),
         }
     }
@@ -500,8 +488,8 @@ impl Reacher {
         let mut result = match (best, first_error) {
             (Some(b), _) => b,
             (None, Some(e)) => return Err(e),
-            // A gesture without a budget has no watchdog: it ends or fails. Kept as an error
-            // rather than a panic all the same.
+            // A gesture without a budget ends or fails. Kept as an error rather than a panic
+            // all the same.
             (None, None) => {
                 return Err(SynergyError::Integrator("the unbudgeted gesture did not end".into()).into());
             }

@@ -26,4 +26,6 @@ pub enum SynergyError {
     NoDuration,
     #[error("integration failed at t = {t} s: {reason}")]
     StepFailed { t: f64, reason: String },
+    #[error("the gesture spent its budget of {budget} evaluations at t = {t} s")]
+    EvaluationBudget { budget: usize, t: f64 },
 }

@@ -66,6 +66,10 @@ pub struct RunOptions {
     /// reaching, where only the final posture matters: the flow's last stretch only refines
     /// what is already reached. Off by default (the gesture runs to its deadline).
     pub stop_when_reached: bool,
+    /// Abort with [`SynergyError::EvaluationBudget`] after this many derivative evaluations
+    /// (`None`: no limit). A covert gesture caught against a joint limit can spend 10⁴–10⁶
+    /// evaluations on rejected steps; a caller with other options (a restart) stops it early.
+    pub max_evaluations: Option<usize>,
 }
 
 impl Default for RunOptions {
@@ -76,6 +80,7 @@ impl Default for RunOptions {
             position_tolerance: 1e-3,
             pose_tolerance: 1e-3,
             stop_when_reached: false,
+            max_evaluations: None,
         }
     }
 }
@@ -246,6 +251,8 @@ pub struct Simulation {
     recorder: Option<Recorder>,
     /// While a `run` with `stop_when_reached` lasts: its (position, pose) tolerances.
     stop_tolerances: Option<(f64, f64)>,
+    /// While a `run` with `max_evaluations` lasts: (the count at which it aborts, the budget).
+    budget: Option<(usize, usize)>,
     converged: bool,
 }
 
@@ -366,6 +373,7 @@ impl Simulation {
             stats: Stats::default(),
             recorder: None,
             stop_tolerances: None,
+            budget: None,
             converged: true,
         })
     }
@@ -429,8 +437,9 @@ impl Simulation {
         self.recorder = Some(Recorder { interval, origin: self.t, index: 1, record });
         self.stop_tolerances =
             options.stop_when_reached.then_some((options.position_tolerance, options.pose_tolerance));
+        self.budget = options.max_evaluations.map(|b| (self.stats.evaluations.saturating_add(b), b));
         let result = self.advance_to(until);
-        self.stop_tolerances = None;
+        (self.stop_tolerances, self.budget) = (None, None);
         let mut recorder = self.recorder.take().expect("recorder set above");
         result?;
         if recorder.record.samples.last().is_none_or(|s| s.t < self.t) {
@@ -471,6 +480,11 @@ impl Simulation {
 
     /// out = Σ_g w_g C τ_g at state `y` (clock already set). Also refreshes every body's FK.
     fn eval(&mut self, y: &[f64], out: &mut [f64]) -> Result<(), SynergyError> {
+        if let Some((limit, budget)) = self.budget
+            && self.stats.evaluations >= limit
+        {
+            return Err(SynergyError::EvaluationBudget { budget, t: self.t });
+        }
         self.stats.evaluations += 1;
         let clock = Clock { t: self.t, sigma: &self.sigma };
         for (bi, (body, w)) in self.scene.bodies.iter().zip(self.bodies.iter_mut()).enumerate() {
@@ -484,13 +498,19 @@ impl Simulation {
                 if weight == 0.0 {
                     continue;
                 }
-                w.tmp.fill(0.0);
                 let state = State { model: &body.model, data: &w.data, q };
-                binding.field.add_torques(&state, &clock, &mut w.tmp).map_err(|e| SynergyError::Field {
+                let field_error = |e| SynergyError::Field {
                     body: body.name.clone(),
                     field: binding.field.name().to_owned(),
                     source: e,
-                })?;
+                };
+                // At unit weight (the lead gate in σ-time) a field adds into τ directly.
+                if weight == 1.0 {
+                    binding.field.add_torques(&state, &clock, &mut w.tau).map_err(field_error)?;
+                    continue;
+                }
+                w.tmp.fill(0.0);
+                binding.field.add_torques(&state, &clock, &mut w.tmp).map_err(field_error)?;
                 w.tau.iter_mut().zip(&w.tmp).for_each(|(t, x)| *t += weight * x);
             }
             body.compliance.apply(&w.tau, &mut out[w.offset..w.offset + w.dof]);

@@ -1,11 +1,12 @@
-//! `RunOptions::stop_when_reached`: a covert gesture ends once every task is within its
+//! Covert-run options. `stop_when_reached`: a gesture ends once every task is within its
 //! tolerance, holds that posture to the deadline, and spends fewer evaluations than the full
-//! flow (which refines the tasks far below any tolerance as σ → ∞).
+//! flow (which refines the tasks far below any tolerance as σ → ∞). `max_evaluations`: a
+//! typed abort once the budget is spent.
 
 use nalgebra::Vector3;
 use pmp_chain::{Data, Model};
 use pmp_field::{PoseField, PositionField, RangeOfMotion};
-use pmp_synergy::{Gate, Integrator, RunOptions, Scene, Simulation};
+use pmp_synergy::{Gate, Integrator, RunOptions, Scene, Simulation, SynergyError};
 
 fn reach() -> Simulation {
     let arm = Model::paper_arm();
@@ -51,4 +52,18 @@ fn a_covert_reach_stops_once_its_tasks_are_within_tolerance() {
     );
     assert!(stopped.tasks.iter().all(|t| t.error <= t.tolerance));
     println!("evaluations: full {}, stopped {}", full.stats.evaluations, stopped.stats.evaluations);
+}
+
+#[test]
+fn an_evaluation_budget_ends_the_gesture_with_a_typed_error() {
+    // The whole gesture takes 667 evaluations (see above): a budget of 100 must stop it, at
+    // exactly 100, and a budget above the need must not.
+    let options = |budget| RunOptions { record_interval: None, max_evaluations: Some(budget), ..RunOptions::default() };
+    let mut sim = reach();
+    match sim.run(&options(100)) {
+        Err(SynergyError::EvaluationBudget { budget: 100, t }) => assert!(t > 0.0 && t < 1.0, "t = {t}"),
+        other => panic!("expected a spent budget, got {other:?}"),
+    }
+    assert_eq!(sim.stats().evaluations, 100);
+    assert!(reach().run(&options(10_000)).unwrap().report.reached);
 }
