@@ -18,14 +18,14 @@
 //!
 //! | robot | mode | reached | median µs | p95 µs | median evaluations |
 //! | --- | --- | --- | --- | --- | --- |
-//! | Panda | pose | 99.9 % | 72 | 1175 | 76 |
-//! | Panda | position | 100 % | 34 | 76 | 41 |
-//! | UR5 | pose | 100 % | 61 | 145 | 74 |
-//! | UR5 | position | 100 % | 37 | 49 | 52 |
-//! | iiwa 14 | pose | 100 % | 67 | 147 | 71 |
-//! | iiwa 14 | position | 100 % | 40 | 66 | 49 |
-//! | paper arm | pose | 99.8 % | 64 | 812 | 68 |
-//! | paper arm | position | 100 % | 38 | 128 | 45 |
+//! | Panda | pose | 99.9 % | 59 | 971 | 67 |
+//! | Panda | position | 100 % | 22 | 61 | 29 |
+//! | UR5 | pose | 100 % | 49 | 130 | 64 |
+//! | UR5 | position | 100 % | 25 | 39 | 40 |
+//! | iiwa 14 | pose | 100 % | 52 | 123 | 62 |
+//! | iiwa 14 | position | 100 % | 27 | 50 | 36 |
+//! | paper arm | pose | 99.8 % | 49 | 742 | 57 |
+//! | paper arm | position | 100 % | 24 | 108 | 32 |
 //!
 //! A single gesture from mid-range (`attempts: 1`) reaches 80 % of the Panda pose targets:
 //! the misses are caught at joint limits (most) or converge slowly near the stretched-elbow

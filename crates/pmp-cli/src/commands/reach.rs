@@ -27,7 +27,8 @@ parallel on all cores.
 
 Each gesture starts from the start posture under one terminal gate Γ(0, T) with a position
 field (K1, K2), a Rodrigues pose field (K3, K4; pose mode) and the range-of-motion barrier
-(K_RoM, γ), and runs without records. The final posture is checked by forward kinematics:
+(K_RoM, γ), and runs without records; it ends as soon as every task is within its tolerance
+(only the final posture matters). The final posture is checked by forward kinematics:
 a target is reached when the position error is ≤ 1e-4 m, the orientation error (pose mode)
 ≤ 1e-3 rad, and every joint is inside its limits. Targets are in the base link's frame.
 A gesture that misses is followed (up to --attempts) by a corrective one from where it
@@ -39,7 +40,7 @@ Targets file: a JSON list of {\"position\": [x, y, z], \"rotation\": [[r00, r01,
 accepts targets without \"rotation\" and ignores it).
 
 Defaults, tuned on 1000 random reachable targets of each robot in robots/ (success first,
-then evaluations; Panda pose: 99.9 % reached, median 76 evaluations):
+then evaluations; Panda pose: 99.9 % reached, median 67 evaluations):
   K1 = K3 = 100    the targets arrive by σ ≈ 0.05: an almost pure gradient flow that settles
                    early (K1 = K3 = 1 takes 2x the evaluations for the same success)
   K2 = K4 = 500    the cheapest at full success: 2000 and 5000 cost 20 % and 40 % more for
