@@ -182,6 +182,7 @@ impl ModelBuilder {
                 variable: usize::MAX,
                 multiplier: 1.0,
                 offset: 0.0,
+                run_start: index,
             },
             limits,
             mimic: spec.mimic,
@@ -243,6 +244,10 @@ impl ModelBuilder {
                 variables[var].limits = Some(merged);
             }
         }
-        Ok(Model { name, nodes: nodes.into_iter().map(|p| p.node).collect(), frames, variables })
+        let mut nodes: Vec<JointNode> = nodes.into_iter().map(|p| p.node).collect();
+        for i in 0..nodes.len() {
+            nodes[i].run_start = if i > 0 && nodes[i].parent == Some(i - 1) { nodes[i - 1].run_start } else { i };
+        }
+        Ok(Model { name, nodes, frames, variables })
     }
 }

@@ -152,9 +152,11 @@ impl Data {
     ) {
         let mut node = model.frames[frame.0].node;
         while let Some(j) = node {
-            let n = &model.nodes[j];
-            visit(n, &self.node_pose[j].translation.vector, &self.node_axis[j]);
-            node = n.parent;
+            let start = model.nodes[j].run_start;
+            for i in (start..=j).rev() {
+                visit(&model.nodes[i], &self.node_pose[i].translation.vector, &self.node_axis[i]);
+            }
+            node = model.nodes[start].parent;
         }
     }
 

@@ -80,6 +80,10 @@ pub(crate) struct JointNode {
     pub variable: usize,
     pub multiplier: f64,
     pub offset: f64,
+    /// The first node of the serial run ending here: every node in `run_start + 1..=self`
+    /// has the previous node as parent. Ancestor walks then visit runs as index ranges, not
+    /// as a chain of dependent parent loads.
+    pub run_start: usize,
 }
 
 /// Axis classification for the update's fast paths: a rotation about a coordinate axis
