@@ -242,22 +242,8 @@ pub fn fig4_with(s: &Scribble) -> FigResult<Fig4> {
 
 // ------------------------------------------------------------------------------ arm figures
 
-/// The paper's gains (§5): K₁ = 1, K₂ = 50, K₃ = 1, K₄ = 15, K_RoM = 1, γ = 50, C = I, B = 1.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Gains {
-    pub k1: f64,
-    pub k2: f64,
-    pub k3: f64,
-    pub k4: f64,
-    pub k_rom: f64,
-    pub gamma: f64,
-}
-
-impl Default for Gains {
-    fn default() -> Self {
-        Self { k1: 1.0, k2: 50.0, k3: 1.0, k4: 15.0, k_rom: 1.0, gamma: 50.0 }
-    }
-}
+/// The gains of the arm figures: [`Gains::PAPER`] by default (§5), with C = I and B = 1.
+pub use pmp_field::Gains;
 
 /// The start posture of Figs. 6, 8, 9 (deg): arm down, elbow bent 30°.
 pub const START_DEG: [f64; 7] = [0.0, 0.0, 0.0, 30.0, 0.0, 0.0, 0.0];

@@ -3,7 +3,7 @@
 //! ρ = tan(θ/2)·u for a rotation of angle θ ∈ [0, π) about the unit axis u (Eq. 13). It
 //! diverges at θ = π, so a rotation within [`HALF_TURN_MARGIN`] of a half turn has no
 //! Rodrigues vector here: [`rodrigues_from_rotation`] returns
-//! [`ChainError::HalfTurn`](crate::ChainError::HalfTurn) instead of a huge, inaccurate vector.
+//! [`ChainError::HalfTurn`] instead of a huge, inaccurate vector.
 //! (A pose field avoids the problem by measuring rotations relative to a reference close to
 //! the gesture, not to the world.)
 
@@ -16,7 +16,7 @@ use crate::ChainError;
 pub const HALF_TURN_MARGIN: f64 = 1e-6;
 
 /// Eq. (14): the rotation matrix of a Rodrigues vector,
-/// R = ((1 − ρᵀρ) I + 2ρρᵀ + 2[ρ]×) / (1 + ρᵀρ). Defined for every finite ρ.
+/// R = ((1 − ρᵀρ) I + 2ρρᵀ + 2\[ρ\]×) / (1 + ρᵀρ). Defined for every finite ρ.
 pub fn rotation_from_rodrigues(rho: &Vector3<f64>) -> Rotation3<f64> {
     let n2 = rho.norm_squared();
     let m = (Matrix3::identity() * (1.0 - n2) + rho * rho.transpose() * 2.0 + rho.cross_matrix() * 2.0) / (1.0 + n2);
@@ -50,8 +50,8 @@ pub fn rodrigues_angle(rho: &Vector3<f64>) -> f64 {
     2.0 * rho.norm().atan()
 }
 
-/// The rate matrix G(ρ) = ½ (I + ρρᵀ − [ρ]×) with ρ̇ = G(ρ) ω for the world-frame angular
-/// velocity ω (Ṙ = [ω]× R). Hence J_ρ = G(ρ) J_ω (Eq. A26 without the 63 partial derivatives
+/// The rate matrix G(ρ) = ½ (I + ρρᵀ − \[ρ\]×) with ρ̇ = G(ρ) ω for the world-frame angular
+/// velocity ω (Ṙ = \[ω\]× R). Hence J_ρ = G(ρ) J_ω (Eq. A26 without the 63 partial derivatives
 /// of A27–A38) and J_ρᵀ Φ = J_ωᵀ (G(ρ)ᵀ Φ): a pose force is a moment M = Gᵀ Φ.
 ///
 /// Derivation: with q = (w, v), q̇ = ½ (0, ω) ⊗ q gives ẇ = −½ ω·v, v̇ = ½ (w ω + ω × v), and

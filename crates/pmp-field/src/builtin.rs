@@ -133,7 +133,7 @@ impl Field for PositionField {
 /// ρ is measured relative to a reference rotation R_ref: ρ = ρ(R_refᵀ R_ee). The default
 /// R_ref = I is the paper's (world) convention. A reference near the gesture (e.g. the goal)
 /// keeps ρ away from the half-turn singularity for any goal orientation. J_ρᵀ Φ is computed
-/// as a moment M = R_ref G(ρ)ᵀ Φ with G = ½(I + ρρᵀ − [ρ]×), so no 3×n J_ρ is formed.
+/// as a moment M = R_ref G(ρ)ᵀ Φ with G = ½(I + ρρᵀ − \[ρ\]×), so no 3×n J_ρ is formed.
 #[derive(Debug, Clone)]
 pub struct PoseField {
     name: String,

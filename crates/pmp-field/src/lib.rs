@@ -17,8 +17,10 @@
 
 mod builtin;
 mod field;
+mod gains;
 mod target;
 
 pub use builtin::{PoseField, PositionField, PostureField, RangeOfMotion};
 pub use field::{Clock, Field, FieldError, GateId, State, TaskKind, TaskSample};
+pub use gains::Gains;
 pub use target::{MovingTarget, Stiffness, Stroke};

@@ -50,9 +50,12 @@ mod target;
 
 pub use batch::{run_batch, with_threads};
 pub use error::{ReachError, TargetError};
+/// The gains type, shared with the paper's figures ([`Gains::PAPER`]); the reach's own
+/// defaults are [`TUNED_GAINS`].
+pub use pmp_field::Gains;
 pub use reacher::{
-    Gains, Mode, REFINE_ORIENTATION_RAD, REFINE_POSITION_M, REFINE_STIFFNESS, RESTART_SPREAD, ReachOptions,
-    ReachResult, Reacher, Start,
+    Mode, REFINE_ORIENTATION_RAD, REFINE_POSITION_M, REFINE_STIFFNESS, RESTART_SPREAD, ReachOptions, ReachResult,
+    Reacher, Start, TUNED_GAINS,
 };
 pub use summary::{Summary, median, percentile};
 pub use target::{ORTHONORMAL_TOLERANCE, SplitMix64, Target, random_reachable_targets};

@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion};
 use pmp_chain::{Data, FrameId, Model};
-use pmp_field::{PoseField, PositionField, RangeOfMotion};
+use pmp_field::{Gains, PoseField, PositionField, RangeOfMotion};
 use pmp_synergy::{Gate, Integrator, RunOptions, Scene, Simulation, SynergyError};
 use rayon::prelude::*;
 
@@ -33,10 +33,10 @@ pub enum Start {
     Posture(Vec<f64>),
 }
 
-/// The gains of the gesture's fields (C = I, B = 1).
+/// The reach's tuned gains (C = I, B = 1), the default of [`ReachOptions::gains`].
 ///
-/// The defaults were tuned on random reachable targets of the robots in `robots/` (see the
-/// crate docs for the table): success first, then cost.
+/// Tuned on random reachable targets of the robots in `robots/` (see the crate docs for the
+/// table): success first, then cost.
 /// * K₁ = K₃ = 100: the targets arrive by σ ≈ 0.05, so the gesture is almost a pure gradient
 ///   flow and settles early (K₁ = K₃ = 1 takes twice the evaluations for the same success).
 /// * K₂ = K₄ = 500: the cheapest at full success; 2000 and 5000 cost 20 % and 40 % more
@@ -45,29 +45,9 @@ pub enum Start {
 /// * K_RoM = 1, γ = 500: a barrier that acts only within range/500 (≈ 0.01 rad) of a limit,
 ///   so that targets whose postures lie near a limit are met to 1e-4 m, yet strong enough to
 ///   stop the task at the limit (γ = 50: 40 % more evaluations and fewer reached).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Gains {
-    /// K₁/B: rate of the position target's approach, per unit of gate progress σ.
-    pub k1: f64,
-    /// K₂: stiffness of the position field (N/m on the tip).
-    pub k2: f64,
-    /// K₃/B: rate of the pose target's approach.
-    pub k3: f64,
-    /// K₄: stiffness of the pose field (on the Rodrigues vector).
-    pub k4: f64,
-    /// K_RoM: strength of the range-of-motion barrier (Eq. 10).
-    pub k_rom: f64,
-    /// γ: sharpness of the barrier; it acts within (range)/γ of each limit.
-    pub gamma: f64,
-}
+pub const TUNED_GAINS: Gains = Gains { k1: 100.0, k2: 500.0, k3: 100.0, k4: 500.0, k_rom: 1.0, gamma: 500.0 };
 
-impl Default for Gains {
-    fn default() -> Self {
-        Self { k1: 100.0, k2: 500.0, k3: 100.0, k4: 500.0, k_rom: 1.0, gamma: 500.0 }
-    }
-}
-
-/// Options of a [`Reacher`]. `Default` gives the tuned defaults: [`Gains::default`], T = 1 s,
+/// Options of a [`Reacher`]. `Default` gives the tuned defaults: [`TUNED_GAINS`], T = 1 s,
 /// `Integrator::Adaptive { tolerance: 3e-2 }`, 32 attempts of at most 1000 evaluations each.
 ///
 /// Why a tolerance of 3e-2: only the end posture of a covert gesture matters, and it is an
@@ -106,7 +86,7 @@ impl Default for ReachOptions {
         Self {
             mode: Mode::Pose,
             start: Start::Mid,
-            gains: Gains::default(),
+            gains: TUNED_GAINS,
             duration: 1.0,
             integrator: Integrator::Adaptive { tolerance: 3e-2 },
             position_tolerance: 1e-4,

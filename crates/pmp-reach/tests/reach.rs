@@ -127,9 +127,9 @@ fn bad_inputs_are_typed_errors() {
     ));
     assert!(matches!(Reacher::new(panda(), "no_such_link", ReachOptions::default()), Err(ReachError::Tip(_))));
     let bad = |options: ReachOptions| Reacher::new(panda(), "panda_link8", options).unwrap_err();
-    let gains = Gains { k2: -1.0, ..Gains::default() };
+    let gains = Gains { k2: -1.0, ..TUNED_GAINS };
     assert!(matches!(bad(ReachOptions { gains, ..ReachOptions::default() }), ReachError::Option { name: "k2", .. }));
-    let gains = Gains { gamma: f64::INFINITY, ..Gains::default() };
+    let gains = Gains { gamma: f64::INFINITY, ..TUNED_GAINS };
     assert!(matches!(bad(ReachOptions { gains, ..ReachOptions::default() }), ReachError::Option { name: "gamma", .. }));
     assert!(matches!(bad(ReachOptions { attempts: 0, ..ReachOptions::default() }), ReachError::Option { .. }));
     assert!(matches!(bad(ReachOptions { duration: 0.0, ..ReachOptions::default() }), ReachError::Option { .. }));
