@@ -296,17 +296,7 @@ impl Reacher {
     /// terminal gate Γ(0, T), the position field, the pose field (pose mode) and the
     /// range-of-motion barrier.
     pub fn scene(&self, target: &Target) -> Result<Scene, ReachError> {
-        self.scene_from(target, &self.q0, &self.start_rotation, &self.options.gains)
-    }
-
-    fn scene_from(
-        &self,
-        target: &Target,
-        q0: &[f64],
-        start_rotation: &Rotation3<f64>,
-        g: &Gains,
-    ) -> Result<Scene, ReachError> {
-        self.scene_with(target, q0, start_rotation, g)
+        self.scene_with(target, &self.q0, &self.start_rotation, &self.options.gains)
     }
 
     fn scene_with(
