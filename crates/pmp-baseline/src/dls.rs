@@ -249,41 +249,14 @@ impl DlsStep {
         match self.form {
             Form::JointSpace => {
                 let mut a = MatMut::from_column_major_slice_mut(&mut self.gram, n, n);
-                // Only the lower triangle: the Cholesky reads no more, and it halves the O(n²m).
-                triangular::matmul(
-                    a.rb_mut(),
-                    BlockStructure::TriangularLower,
-                    Accum::Replace,
-                    j.transpose(),
-                    BlockStructure::Rectangular,
-                    j,
-                    BlockStructure::Rectangular,
-                    1.0,
-                    Par::Seq,
-                );
-                add_to_diagonal(a.rb_mut(), lambda2);
-                llt::factor::cholesky_in_place(a.rb_mut(), Default::default(), Par::Seq, stack, Default::default())
-                    .map_err(|err| BaselineError::Factorization(format!("{err:?}")))?;
+                damped_cholesky(a.rb_mut(), j.transpose(), lambda2, stack)?;
                 let mut g = MatMut::from_column_major_slice_mut(&mut self.delta, n, 1);
                 matmul(g.rb_mut(), Accum::Replace, j.transpose(), e, 1.0, Par::Seq);
                 llt::solve::solve_in_place(a.rb(), g, Par::Seq, stack);
             }
             Form::TaskSpace | Form::Auto => {
                 let mut a = MatMut::from_column_major_slice_mut(&mut self.gram, m, m);
-                triangular::matmul(
-                    a.rb_mut(),
-                    BlockStructure::TriangularLower,
-                    Accum::Replace,
-                    j,
-                    BlockStructure::Rectangular,
-                    j.transpose(),
-                    BlockStructure::Rectangular,
-                    1.0,
-                    Par::Seq,
-                );
-                add_to_diagonal(a.rb_mut(), lambda2);
-                llt::factor::cholesky_in_place(a.rb_mut(), Default::default(), Par::Seq, stack, Default::default())
-                    .map_err(|err| BaselineError::Factorization(format!("{err:?}")))?;
+                damped_cholesky(a.rb_mut(), j, lambda2, stack)?;
                 self.task_rhs.copy_from_slice(&self.error.as_slice()[..m]);
                 let mut y = MatMut::from_column_major_slice_mut(&mut self.task_rhs, m, 1);
                 llt::solve::solve_in_place(a.rb(), y.rb_mut(), Par::Seq, stack);
@@ -314,10 +287,32 @@ impl DlsStep {
 }
 
 /// a += s·I on the diagonal (the damping λ²I).
-fn add_to_diagonal(mut a: MatMut<'_, f64>, s: f64) {
+/// a ← the Cholesky factor (lower) of x xᵀ + λ²I, in place: the damped Gram matrix of either
+/// form (x = J for task space, x = Jᵀ for joint space).
+fn damped_cholesky(
+    mut a: MatMut<'_, f64>,
+    x: MatRef<'_, f64>,
+    lambda2: f64,
+    stack: &mut MemStack,
+) -> Result<(), BaselineError> {
+    // Only the lower triangle: the Cholesky reads no more, and it halves the Gram product.
+    triangular::matmul(
+        a.rb_mut(),
+        BlockStructure::TriangularLower,
+        Accum::Replace,
+        x,
+        BlockStructure::Rectangular,
+        x.transpose(),
+        BlockStructure::Rectangular,
+        1.0,
+        Par::Seq,
+    );
     for i in 0..a.nrows() {
-        a[(i, i)] += s;
+        a[(i, i)] += lambda2;
     }
+    llt::factor::cholesky_in_place(a, Default::default(), Par::Seq, stack, Default::default())
+        .map(|_| ())
+        .map_err(|err| BaselineError::Factorization(format!("{err:?}")))
 }
 
 /// Clamps every limited variable of `model` into its range: the standard way a DLS solver
