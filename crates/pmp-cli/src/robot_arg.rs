@@ -27,3 +27,23 @@ pub fn load(arg: &str) -> Result<Loaded, CliError> {
         None => Ok(Loaded::Urdf(Robot::from_file(arg)?)),
     }
 }
+
+/// The chain of `loaded` from `base` (default: the robot's root link) to `tip`, as a model
+/// whose base is the chain's base. A built-in model has one base, its own: another is an error.
+pub fn chain(loaded: Loaded, base: Option<&str>, tip: &str) -> Result<Model, CliError> {
+    match loaded {
+        Loaded::Urdf(robot) => {
+            let base = base.unwrap_or(robot.root());
+            Ok(robot.chain(base, tip)?.into_model())
+        }
+        Loaded::Builtin(model) => {
+            let root = model.frames().next().unwrap_or_default().to_owned();
+            if base.is_some_and(|b| b != root) {
+                return Err(CliError(format!(
+                    "a built-in model has only its own base `{root}` (use a URDF such as robots/paper_arm.urdf for other bases)"
+                )));
+            }
+            Ok(model)
+        }
+    }
+}

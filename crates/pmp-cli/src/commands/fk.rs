@@ -47,28 +47,15 @@ struct Chain {
     joints: Vec<String>,
 }
 
+/// The chain of `ROBOT` from `base` to `tip`, with its columns: every variable of a URDF
+/// chain (selected from base to tip), the variables that move the tip of a built-in model.
 fn chain(loaded: Loaded, base: Option<&str>, tip: &str) -> Result<Chain, CliError> {
-    match loaded {
-        Loaded::Urdf(robot) => {
-            let base = base.unwrap_or(robot.root());
-            let model = robot.chain(base, tip)?.into_model();
-            let tip = model.frame_id(tip)?;
-            let joints = model.variables().iter().map(|v| v.name.clone()).collect();
-            Ok(Chain { columns: (0..model.dof()).collect(), model, tip, joints })
-        }
-        Loaded::Builtin(model) => {
-            let root = model.frames().next().unwrap_or_default().to_owned();
-            if base.is_some_and(|b| b != root) {
-                return Err(CliError(format!(
-                    "a built-in model can only be evaluated from its base `{root}` (use a URDF such as robots/paper_arm.urdf for other bases)"
-                )));
-            }
-            let tip = model.frame_id(tip)?;
-            let columns = model.variables_moving(tip);
-            let joints = columns.iter().map(|&c| model.variables()[c].name.clone()).collect();
-            Ok(Chain { model, tip, columns, joints })
-        }
-    }
+    let whole = matches!(loaded, Loaded::Urdf(_));
+    let model = robot_arg::chain(loaded, base, tip)?;
+    let tip = model.frame_id(tip)?;
+    let columns = if whole { (0..model.dof()).collect() } else { model.variables_moving(tip) };
+    let joints = columns.iter().map(|&c| model.variables()[c].name.clone()).collect();
+    Ok(Chain { model, tip, columns, joints })
 }
 
 fn parse_q(text: &str) -> Result<Vec<f64>, CliError> {

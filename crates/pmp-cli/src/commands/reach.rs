@@ -18,7 +18,7 @@ use serde_json::Value;
 
 use crate::CliError;
 use crate::output::emit;
-use crate::robot_arg::{self, Loaded, ROBOT_HELP};
+use crate::robot_arg::{self, ROBOT_HELP};
 
 /// The long help: what the command does and why its defaults are what they are.
 pub const LONG_ABOUT: &str = "\
@@ -118,24 +118,6 @@ pub struct Args {
 }
 
 /// The chain: a model whose base is the chain's base, and its tip frame name.
-fn chain(loaded: Loaded, base: Option<&str>, tip: &str) -> Result<Model, CliError> {
-    match loaded {
-        Loaded::Urdf(robot) => {
-            let base = base.unwrap_or(robot.root());
-            Ok(robot.chain(base, tip)?.into_model())
-        }
-        Loaded::Builtin(model) => {
-            let root = model.frames().next().unwrap_or_default().to_owned();
-            if base.is_some_and(|b| b != root) {
-                return Err(CliError(format!(
-                    "a built-in model can only reach from its base `{root}` (use a URDF such as robots/paper_arm.urdf for other bases)"
-                )));
-            }
-            Ok(model)
-        }
-    }
-}
-
 fn parse_list(option: &str, text: &str) -> Result<Vec<f64>, CliError> {
     text.split(',')
         .map(|t| match t.trim().parse::<f64>() {
@@ -335,7 +317,7 @@ fn text(results: &[Result<ReachResult, ReachError>], summary: &Summary, wall_s: 
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
-    let model = chain(robot_arg::load(&args.robot)?, args.base.as_deref(), &args.tip)?;
+    let model = robot_arg::chain(robot_arg::load(&args.robot)?, args.base.as_deref(), &args.tip)?;
     let mode = match args.mode {
         ModeArg::Pose => Mode::Pose,
         ModeArg::Position => Mode::Position,
