@@ -603,6 +603,8 @@ impl Simulation {
         let mut ysub = std::mem::take(&mut self.ysub);
         let mut fsub = std::mem::take(&mut self.fsub);
         let mut result = Ok(());
+        // False once a matrix-free stage solve fails to converge.
+        let mut stages_solved = true;
         for i in 0..4 {
             // Stage input y₀ + Σ aᵢⱼ kⱼ and its derivative.
             if i == 0 {
@@ -658,18 +660,22 @@ impl Simulation {
                     out.iter_mut().zip(v).for_each(|(o, v)| *o = v + gh * *o);
                 });
                 if solved.is_none() {
-                    // Treated like a singular W: the step is rejected and retried smaller.
-                    self.stages[i] = k;
-                    self.ysub = ysub;
-                    self.fsub = fsub;
-                    return Ok(f64::INFINITY);
+                    stages_solved = false;
+                    break;
                 }
             }
             self.stages[i] = k;
+            if !stages_solved {
+                break;
+            }
         }
         self.ysub = ysub;
         self.fsub = fsub;
         result?;
+        if !stages_solved {
+            // Treated like a singular W: the step is rejected and retried smaller.
+            return Ok(f64::INFINITY);
+        }
         // Root-mean-square of the scaled local error estimates (Hairer & Wanner's norm).
         let mut sum = 0.0_f64;
         for (idx, y) in self.y_new.iter_mut().enumerate() {
