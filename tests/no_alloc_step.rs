@@ -15,25 +15,15 @@ static GLOBAL: pmp_testkit::Counting = pmp_testkit::Counting;
 #[test]
 fn control_loop_steps_do_not_allocate() {
     for integrator in [Integrator::default(), Integrator::Euler { dt: 1e-4 }] {
-        let mut sim = fig9_reach(integrator).simulation().unwrap();
-        // First tick outside the count (nothing is lazily allocated, but be fair to caches).
-        sim.step(1e-3).unwrap();
-        let before = pmp_testkit::allocations();
-        // 1 ms control ticks through the whole gesture, deadline included.
-        for _ in 0..1100 {
-            sim.step(1e-3).unwrap();
-        }
-        let count = pmp_testkit::allocations() - before;
-        assert_eq!(count, 0, "{integrator:?}: {count} allocations in 1100 control ticks");
-        assert!(sim.time() > 1.0);
-        assert!(sim.stats().evaluations > 100, "the ticks did integrate");
+        assert_ticks_do_not_allocate(fig9_reach(integrator).simulation().unwrap(), &format!("Fig. 9, {integrator:?}"));
     }
     let before = pmp_testkit::allocations();
     drop(std::hint::black_box(vec![0u8; 8]));
     assert!(pmp_testkit::allocations() > before, "the counter counts");
 }
 
-/// 1 ms ticks through a whole 1 s gesture must not allocate.
+/// 1 ms control ticks through a whole 1 s gesture, deadline included, must not allocate. The
+/// first tick is outside the count (nothing is lazily allocated, but be fair to caches).
 fn assert_ticks_do_not_allocate(mut sim: Simulation, what: &str) {
     sim.step(1e-3).unwrap();
     let before = pmp_testkit::allocations();
