@@ -182,6 +182,17 @@ struct BodyWork {
     worst_violation: f64,
 }
 
+impl BodyWork {
+    /// Forms the stiffness densely (H, C·H and the LU of the stage matrix, n×n each) instead of
+    /// as products.
+    fn use_dense_stiffness(&mut self) {
+        let n = self.dof;
+        self.krylov = None;
+        (self.h, self.hf) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+        (self.ch, self.lu) = (vec![0.0; n * n], vec![0.0; n * n]);
+    }
+}
+
 /// What a matrix-free stage solve needs: the kinematics where W is taken (the step's start;
 /// the stage evaluations overwrite the body's own `Data`), and GMRES.
 struct KrylovBody {
@@ -339,8 +350,7 @@ impl Simulation {
                     product: vec![0.0; n],
                 }));
             } else if adaptive || !w.matrix_free {
-                (w.h, w.hf) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
-                (w.ch, w.lu) = (vec![0.0; n * n], vec![0.0; n * n]);
+                w.use_dense_stiffness();
             }
             w.tmp.fill(0.0);
         }
@@ -1246,11 +1256,7 @@ mod tests {
         assert!(krylov.bodies[0].krylov.is_some(), "60 DoF with product fields is matrix-free");
         let k = krylov.run(&options).unwrap();
         let mut dense = snake(1e-9);
-        let n = dense.bodies[0].dof;
-        let w = &mut dense.bodies[0];
-        w.krylov = None;
-        (w.h, w.hf) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
-        (w.ch, w.lu) = (vec![0.0; n * n], vec![0.0; n * n]);
+        dense.bodies[0].use_dense_stiffness();
         let d = dense.run(&options).unwrap();
         let diff =
             k.report.bodies[0].q.iter().zip(&d.report.bodies[0].q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
