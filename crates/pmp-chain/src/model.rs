@@ -211,6 +211,19 @@ impl Model {
         vars
     }
 
+    /// The number of moving joints (mimic joints included) on the tree path between frames
+    /// `a` and `b`: 0 when they are rigidly attached to each other, 1 for neighbouring links
+    /// (as self-collision checks count adjacency).
+    pub fn joints_between(&self, a: FrameId, b: FrameId) -> usize {
+        let ancestors = |frame: FrameId| {
+            std::iter::successors(self.frames[frame.0].node, |&j| self.nodes[j].parent).collect::<Vec<_>>()
+        };
+        let (a, b) = (ancestors(a), ancestors(b));
+        // Both lists end at a root; the common tail is the shared ancestry.
+        let common = a.iter().rev().zip(b.iter().rev()).take_while(|(x, y)| x == y).count();
+        a.len() + b.len() - 2 * common
+    }
+
     /// Checks a configuration: right length, every value finite.
     pub fn check_configuration(&self, q: &[f64]) -> Result<(), ChainError> {
         if q.len() != self.dof() {

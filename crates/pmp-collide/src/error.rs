@@ -60,6 +60,15 @@ pub enum CollideError {
         /// What is wrong.
         reason: String,
     },
+    /// A collision field that cannot be set up: a link name it does not know, a reference
+    /// posture that does not fit the body, a barrier that is not finite and positive.
+    #[error("{field}: {reason}")]
+    BadField {
+        /// The field (`obstacles`, `self_collision`, `body_collision`) or the barrier.
+        field: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// An obstacle's mesh file could not be made into a convex hull.
     #[error("obstacle `{name}`: {source}")]
     ObstacleMesh {

@@ -5,13 +5,14 @@ use std::sync::Arc;
 
 use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3};
 use parry3d_f64::query;
-use parry3d_f64::shape::{Ball, SharedShape, SupportMap};
-use pmp_chain::{FrameId, Pose};
+use parry3d_f64::shape::SupportMap;
+use pmp_chain::FrameId;
 use pmp_field::{Clock, Field, FieldError, State};
 
 use crate::convert::{point_from_parry, pose_to_parry};
-use crate::support::ClimbingHull;
-use crate::{BoundingCapsule, CollideError, CollisionModel, Sphere, World, bounding_capsule, cover_spheres};
+use crate::pairs::add_point_stiffness;
+use crate::part::{CENTRE, Part};
+use crate::{CollideError, CollisionModel, World};
 
 /// The barrier of the collision fields, in the spirit of Eq. 10's range of motion: a
 /// repulsion f(d) = k (d₀/d − 1)² at clearance 0 < d < d₀, zero beyond the influence distance
@@ -28,16 +29,13 @@ pub struct Barrier {
     gain: f64,
 }
 
-/// A ball obstacle's centre, as a support map.
-const CENTRE: Ball = Ball { radius: 0.0 };
-
 /// The barrier law holds below this fraction of d₀ (see [`Barrier`]).
 const FLOOR: f64 = 1e-4;
 
 impl Barrier {
     /// d₀ = `influence` (m) and k = `gain`, both finite and positive.
     pub fn new(influence: f64, gain: f64) -> Result<Self, CollideError> {
-        let bad = |reason: String| CollideError::BadObstacle { name: "barrier".to_owned(), reason };
+        let bad = |reason: String| CollideError::BadField { field: "barrier".to_owned(), reason };
         if !(influence.is_finite() && influence > 0.0) {
             return Err(bad(format!("the influence distance {influence} must be finite and > 0")));
         }
@@ -78,102 +76,6 @@ impl Barrier {
     }
 }
 
-/// A shape of a body that a field keeps away from obstacles: a link's collision shape (or its
-/// bounding capsule), placed in the link frame, with a bounding ball for the broad phase.
-#[derive(Debug, Clone)]
-struct Part {
-    frame: FrameId,
-    link: String,
-    placement: Pose,
-    shape: SharedShape,
-    /// Bounding ball in the link frame.
-    center: Point3<f64>,
-    radius: f64,
-    /// Balls in the link frame whose union's hull is the shape (its vertices for polyhedra):
-    /// against a half-space, each is a contact of its own (see [`ObstacleField`]).
-    cover: Vec<Sphere>,
-    /// A capsule in the link frame that contains the shape: the second, tighter cull. When
-    /// the shape *is* a ball or a capsule, `exact` says so, and distances to ball obstacles
-    /// are taken in closed form from it.
-    capsule: BoundingCapsule,
-    exact: bool,
-    /// For a large hull: its support map by hill climbing, shared by clones of the field.
-    climber: Option<Arc<ClimbingHull>>,
-}
-
-impl Part {
-    fn new(frame: FrameId, link: &str, placement: Pose, shape: SharedShape) -> Self {
-        let ball = shape.compute_local_bounding_sphere();
-        let c = ball.center();
-        let center = placement * Point3::new(c.x, c.y, c.z);
-        let mut cover = Vec::new();
-        cover_spheres(&*shape, &placement, &mut cover);
-        // A ball or a capsule is its own bounding capsule, exactly.
-        let own = match (shape.as_ball(), shape.as_capsule()) {
-            (Some(b), _) => Some(BoundingCapsule {
-                a: placement * Point3::origin(),
-                b: placement * Point3::origin(),
-                radius: b.radius,
-            }),
-            (_, Some(c)) => {
-                let (a, b) = (point_from_parry(c.segment.a), point_from_parry(c.segment.b));
-                Some(BoundingCapsule { a: placement * a, b: placement * b, radius: c.radius })
-            }
-            _ => None,
-        };
-        let exact = own.is_some();
-        let fallback = BoundingCapsule { a: center, b: center, radius: ball.radius() };
-        let capsule = own.or_else(|| bounding_capsule(&cover)).unwrap_or(fallback);
-        let climber = shape.as_convex_polyhedron().and_then(ClimbingHull::new).map(Arc::new);
-        let radius = ball.radius();
-        Self { frame, link: link.to_owned(), placement, shape, center, radius, cover, capsule, exact, climber }
-    }
-
-    /// Against the half-space {x : n·x ≤ n·o}: calls `f(point, clearance)` for every cover ball
-    /// closer than `horizon`. Each vertex (or cover ball) of the shape is a contact of its own,
-    /// so that a face pressed on a table feels a smooth sum of pushes instead of one that jumps
-    /// from corner to corner as the face tilts.
-    fn plane_proximities(
-        &self,
-        frame_pose: &Pose,
-        n: &Vector3<f64>,
-        o: &Point3<f64>,
-        horizon: f64,
-        mut f: impl FnMut(Point3<f64>, f64),
-    ) {
-        if n.dot(&(frame_pose * self.center - o)) - self.radius > horizon {
-            return;
-        }
-        for cover in &self.cover {
-            let c = frame_pose * cover.center;
-            let distance = n.dot(&(c - o)) - cover.radius;
-            if distance < horizon {
-                f(c - cover.radius * n, distance);
-            }
-        }
-    }
-
-    /// The closest points of this part, a ball or a capsule (`exact`), at `frame_pose` and a
-    /// ball obstacle (`center`, `radius`, world), in closed form.
-    fn ball_contact(
-        &self,
-        frame_pose: &Pose,
-        center: &Point3<f64>,
-        radius: f64,
-    ) -> Option<(Point3<f64>, Vector3<f64>, f64)> {
-        let (a, b) = (frame_pose * self.capsule.a, frame_pose * self.capsule.b);
-        let ab = b - a;
-        let len2 = ab.norm_squared();
-        let t = if len2 > 0.0 { ((center - a).dot(&ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
-        let axis = a + t * ab;
-        let offset = center - axis;
-        let gap = offset.norm();
-        // A centre on the axis has no normal: let parry's general query decide.
-        let normal = (gap > 1e-12 * (1.0 + self.capsule.radius)).then(|| offset / gap)?;
-        Some((axis + self.capsule.radius * normal, normal, gap - self.capsule.radius - radius))
-    }
-}
-
 /// The closest points of a link shape and an obstacle, within the influence distance.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Proximity {
@@ -189,15 +91,16 @@ pub struct Proximity {
     pub distance: f64,
 }
 
-/// The smallest clearance between a body and the obstacles, with where it is.
+/// The smallest clearance between a body and what it must keep away from (obstacles, its own
+/// links, another body's links), with where it is.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Clearance {
     /// Signed distance (m): negative when shapes penetrate.
     pub distance: f64,
-    /// The link.
+    /// The body's link.
     pub link: String,
-    /// The obstacle.
-    pub obstacle: String,
+    /// The obstacle, or the other link.
+    pub other: String,
 }
 
 /// Keeps a body's links away from the obstacles of a [`World`]: for every (link shape,
@@ -236,27 +139,22 @@ pub struct ObstacleField {
 impl ObstacleField {
     /// Every collision shape of `model` (convex hulls for meshes) against `world`.
     pub fn new(model: &CollisionModel, world: Arc<World>, barrier: Barrier) -> Self {
-        let parts = model.shapes().map(|s| Part::new(s.frame(), s.link(), *s.placement(), s.shape().clone())).collect();
+        let parts = Part::shapes(model);
         Self { name: "obstacles".to_owned(), parts, world, barrier }
     }
 
     /// The bounding capsule of every link that has collision shapes, against `world`: a
     /// cheaper, more conservative proxy (see [`LinkGeometry::bounding_capsule`](crate::LinkGeometry::bounding_capsule)).
     pub fn capsules(model: &CollisionModel, world: Arc<World>, barrier: Barrier) -> Self {
-        let parts = model
-            .links()
-            .iter()
-            .filter(|l| !l.shapes().is_empty())
-            .filter_map(|l| Some(Part::new(l.frame(), l.name(), Pose::identity(), l.bounding_capsule(0.0)?.shape())))
-            .collect();
+        let parts = Part::capsules(model);
         Self { name: "obstacles".to_owned(), parts, world, barrier }
     }
 
     /// Keeps only the shapes of the links named in `links`; an unknown name is an error.
     pub fn only_links(mut self, links: &[&str]) -> Result<Self, CollideError> {
         if let Some(missing) = links.iter().find(|l| !self.parts.iter().any(|p| p.link == **l)) {
-            return Err(CollideError::BadObstacle {
-                name: self.name,
+            return Err(CollideError::BadField {
+                field: self.name,
                 reason: format!("no collision shape on a link named `{missing}`"),
             });
         }
@@ -384,7 +282,7 @@ impl ObstacleField {
         best.map(|p| Clearance {
             distance: p.distance,
             link: state.model.frame_name(p.frame).to_owned(),
-            obstacle: self.world.obstacles()[p.obstacle].name().to_owned(),
+            other: self.world.obstacles()[p.obstacle].name().to_owned(),
         })
     }
 }
@@ -407,17 +305,7 @@ impl Field for ObstacleField {
         // Gauss–Newton: H += κ g gᵀ with g = ∂d/∂q = −Jₚᵀ n and κ = −f′(d) ≥ 0 (symmetric PSD).
         self.for_each_proximity(state, clock.t, self.barrier.influence, |p| {
             let (_, kappa) = self.barrier.force(p.distance);
-            state.data.jacobian_into(state.model, p.frame, &p.point, jacobian);
-            let g = |j: usize| p.normal.dot(&jacobian.fixed_view::<3, 1>(0, j));
-            let n = jacobian.ncols();
-            for j in 0..n {
-                let gj = kappa * g(j);
-                if gj != 0.0 {
-                    for i in 0..n {
-                        h[(i, j)] += g(i) * gj;
-                    }
-                }
-            }
+            add_point_stiffness(state, p.frame, &p.point, &p.normal, kappa, jacobian, h);
         });
     }
 

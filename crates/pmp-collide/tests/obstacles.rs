@@ -310,7 +310,7 @@ fn a_half_space_is_solid_below_its_plane() {
     let s = state(model, &mut data, &[]);
     let c = field.clearance(&s, 0.0).unwrap();
     assert!((c.distance - 0.05).abs() < 1e-12, "{c:?}");
-    assert_eq!((c.link.as_str(), c.obstacle.as_str()), ("l", "floor"));
+    assert_eq!((c.link.as_str(), c.other.as_str()), ("l", "floor"));
     let mut seen = Vec::new();
     field.for_each_proximity(&s, 0.0, 0.1, |p| seen.push(p));
     assert!((seen[0].normal - Vector3::new(0.0, 0.0, -1.0)).norm() < 1e-12, "{:?}", seen[0]);

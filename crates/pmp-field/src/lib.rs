@@ -9,18 +9,20 @@
 //! Implement [`Field`] for a new task: only [`Field::add_torques`] is required. A field may
 //! act at any point of any link (obstacle distance) and may use a task space that is not the
 //! chain's own forward kinematics (a learned forward model). `examples/custom_field.rs`
-//! shows both.
+//! shows both. A [`CouplingField`] acts between two bodies (two arms kept apart).
 //!
 //! Block A of the paper (the moving target, Eqs. 4 and 16) is a [`MovingTarget`]. Its value is
 //! an exact function of the progress σ of its gates, so no integrator ever approximates it.
 //! Strokes are superposed as displacements (Figs. 3–4).
 
 mod builtin;
+mod coupling;
 mod field;
 mod gains;
 mod target;
 
 pub use builtin::{PoseField, PositionField, PostureField, RangeOfMotion};
+pub use coupling::{CouplingField, Side};
 pub use field::{Clock, Field, FieldError, GateId, State, TaskKind, TaskSample};
 pub use gains::Gains;
 pub use target::{MovingTarget, Stiffness, Stroke};

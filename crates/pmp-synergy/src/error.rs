@@ -14,6 +14,8 @@ pub enum SynergyError {
     UnknownBody(usize),
     #[error("field `{field}` refers to gate {gate}, which the scene does not have")]
     UnknownGate { field: String, gate: usize },
+    #[error("coupling field `{field}` binds body `{body}` to itself (use a single-body field)")]
+    SameBody { field: String, body: String },
     #[error("compliance of body `{body}`: {reason}")]
     Compliance { body: String, reason: String },
     #[error(transparent)]

@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use nalgebra::DMatrix;
 use pmp_chain::Model;
-use pmp_field::{Field, GateId};
+use pmp_field::{CouplingField, Field, GateId};
 
 use crate::{Gate, SynergyError};
 
@@ -75,6 +75,14 @@ pub(crate) struct Binding {
     pub field: Box<dyn Field>,
 }
 
+/// A field between two bodies, bound to a gate.
+pub(crate) struct Coupling {
+    pub a: usize,
+    pub b: usize,
+    pub gate: usize,
+    pub field: Box<dyn CouplingField>,
+}
+
 /// Everything a gesture needs: bodies, gates and the fields bound to them.
 ///
 /// ```
@@ -96,6 +104,7 @@ pub struct Scene {
     pub(crate) bodies: Vec<Body>,
     pub(crate) gates: Vec<Gate>,
     pub(crate) bindings: Vec<Binding>,
+    pub(crate) couplings: Vec<Coupling>,
 }
 
 impl Scene {
@@ -138,6 +147,32 @@ impl Scene {
             }
         }
         self.bindings.push(Binding { body: body.0, gate: gate.0, field: Box::new(field) });
+        Ok(())
+    }
+
+    /// Binds a field between bodies `a` and `b` (two different bodies) to `gate`: its torques
+    /// on both are gated by that gate's Γ.
+    pub fn add_coupling(
+        &mut self,
+        a: BodyId,
+        b: BodyId,
+        gate: GateId,
+        field: impl CouplingField + 'static,
+    ) -> Result<(), SynergyError> {
+        for body in [a, b] {
+            if body.0 >= self.bodies.len() {
+                return Err(SynergyError::UnknownBody(body.0));
+            }
+        }
+        if a == b {
+            return Err(SynergyError::SameBody { field: field.name().to_owned(), body: self.bodies[a.0].name.clone() });
+        }
+        for g in std::iter::once(gate).chain(field.gates()) {
+            if g.0 >= self.gates.len() {
+                return Err(SynergyError::UnknownGate { field: field.name().to_owned(), gate: g.0 });
+            }
+        }
+        self.couplings.push(Coupling { a: a.0, b: b.0, gate: gate.0, field: Box::new(field) });
         Ok(())
     }
 

@@ -1,7 +1,8 @@
 //! Running a scene: derivative evaluation, integrators, `step` and `run`.
 //!
-//! The flow is q̇_b = C_b Σ_g Γ_g(t) τ_{b,g}(q_b, σ(t)) for every body b (Eqs. 11, 18), with each
-//! moving target an exact function of its gates' progress σ (block A, see `pmp-field`).
+//! The flow is q̇_b = C_b Σ_g Γ_g(t) τ_{b,g}(q, σ(t)) for every body b (Eqs. 11, 18), with each
+//! moving target an exact function of its gates' progress σ (block A, see `pmp-field`). τ_{b,g}
+//! sums the fields on body b and the couplings between b and another body.
 //!
 //! * [`Integrator::Adaptive`] (the default) is gate-aware. Between gate events (starts and
 //!   deadlines), when the next event is a gate's deadline, it integrates in that gate's
@@ -26,12 +27,12 @@
 
 use nalgebra::{DMatrix, Matrix6xX};
 use pmp_chain::Data;
-use pmp_field::{Clock, State, TaskKind, TaskSample};
+use pmp_field::{Clock, Side, State, TaskKind, TaskSample};
 
 use crate::krylov::Gmres;
 use crate::record::{BodySample, Record, Sample, TaskTrace};
 use crate::report::{BodyReport, Report, Stats, TaskReport};
-use crate::scene::{Binding, Body};
+use crate::scene::{Binding, Body, Coupling};
 use crate::{Compliance, Scene, SynergyError, lu};
 
 /// How a gesture is integrated.
@@ -232,6 +233,66 @@ fn stiffness_product(
     body.compliance.apply(tau, out);
 }
 
+/// The two bodies of a coupling, mutably (they are different: `Scene::add_coupling` checks).
+fn pair_mut(works: &mut [BodyWork], a: usize, b: usize) -> (&mut BodyWork, &mut BodyWork) {
+    if a < b {
+        let (left, right) = works.split_at_mut(b);
+        (&mut left[a], &mut right[0])
+    } else {
+        let (left, right) = works.split_at_mut(a);
+        (&mut right[0], &mut left[b])
+    }
+}
+
+/// Both bodies' states for a coupling at `y` (their FK current).
+fn coupling_states<'a>(
+    scene: &'a Scene,
+    coupling: &Coupling,
+    wa: &'a Data,
+    wb: &'a Data,
+    qa: &'a [f64],
+    qb: &'a [f64],
+) -> (State<'a>, State<'a>) {
+    let (ba, bb) = (&scene.bodies[coupling.a], &scene.bodies[coupling.b]);
+    (State { model: &ba.model, data: wa, q: qa }, State { model: &bb.model, data: wb, q: qb })
+}
+
+/// τ += w_g × every coupling's torques, for both of its bodies (FK current at `y`; each body's
+/// `tmp` is scratch).
+fn add_coupling_torques(
+    scene: &Scene,
+    works: &mut [BodyWork],
+    weights: &[f64],
+    clock: &Clock,
+    y: &[f64],
+) -> Result<(), SynergyError> {
+    for c in &scene.couplings {
+        let weight = weights[c.gate];
+        if weight == 0.0 {
+            continue;
+        }
+        let (wa, wb) = pair_mut(works, c.a, c.b);
+        let (qa, qb) = (&y[wa.offset..wa.offset + wa.dof], &y[wb.offset..wb.offset + wb.dof]);
+        let (sa, sb) = coupling_states(scene, c, &wa.data, &wb.data, qa, qb);
+        wa.tmp.fill(0.0);
+        wb.tmp.fill(0.0);
+        c.field.add_torques(&sa, &sb, clock, &mut wa.tmp, &mut wb.tmp).map_err(|e| SynergyError::Field {
+            body: format!("{} + {}", scene.bodies[c.a].name, scene.bodies[c.b].name),
+            field: c.field.name().to_owned(),
+            source: e,
+        })?;
+        for w in [wa, wb] {
+            w.tau.iter_mut().zip(&w.tmp).for_each(|(t, x)| *t += weight * x);
+        }
+    }
+    Ok(())
+}
+
+/// The other body of coupling `c`, seen from body `bi`.
+fn partner_index(c: &Coupling, bi: usize) -> usize {
+    if c.a == bi { c.b } else { c.a }
+}
+
 /// A running gesture: the scene, its state (t, every body's q, every gate's progress σ) and
 /// preallocated workspaces. [`step`](Self::step) advances it for a control loop without
 /// allocating; [`run`](Self::run) simulates to the end and returns a record and a report.
@@ -337,6 +398,24 @@ impl Simulation {
             // Probe once whether the field offers its stiffness as a product.
             let clock = Clock { t: 0.0, sigma: &sigma0 };
             w.matrix_free &= binding.field.add_stiffness_product(&state, &clock, &w.power_tmp, &mut w.tmp);
+        }
+        for c in &mut scene.couplings {
+            let (wa, wb) = (&bodies[c.a], &bodies[c.b]);
+            let (ba, bb) = (&scene.bodies[c.a], &scene.bodies[c.b]);
+            let sa = State { model: &ba.model, data: &wa.data, q: &ba.q0 };
+            let sb = State { model: &bb.model, data: &wb.data, q: &bb.q0 };
+            c.field.begin(&sa, &sb).map_err(|e| SynergyError::Field {
+                body: format!("{} + {}", ba.name, bb.name),
+                field: c.field.name().to_owned(),
+                source: e,
+            })?;
+            let clock = Clock { t: 0.0, sigma: &sigma0 };
+            let products = [(Side::A, wa), (Side::B, wb)].map(|(side, w)| {
+                let (v, mut out) = (vec![0.0; w.dof], vec![0.0; w.dof]);
+                c.field.add_stiffness_product(&sa, &sb, &clock, side, &v, &mut out)
+            });
+            bodies[c.a].matrix_free &= products[0];
+            bodies[c.b].matrix_free &= products[1];
         }
         for (w, b) in bodies.iter_mut().zip(&scene.bodies) {
             let n = w.dof;
@@ -523,6 +602,9 @@ impl Simulation {
                 binding.field.add_torques(&state, &clock, &mut w.tmp).map_err(field_error)?;
                 w.tau.iter_mut().zip(&w.tmp).for_each(|(t, x)| *t += weight * x);
             }
+        }
+        add_coupling_torques(&self.scene, &mut self.bodies, &self.weights, &clock, y)?;
+        for (body, w) in self.scene.bodies.iter().zip(&self.bodies) {
             body.compliance.apply(&w.tau, &mut out[w.offset..w.offset + w.dof]);
         }
         if out.iter().any(|x| !x.is_finite()) {
@@ -561,6 +643,34 @@ impl Simulation {
                 w.hf.as_mut_slice().fill(0.0);
                 binding.field.add_stiffness(&state, &clock, &mut w.jac, &mut w.hf);
                 w.h.as_mut_slice().iter_mut().zip(w.hf.as_slice()).for_each(|(h, f)| *h += weight * f);
+            }
+        }
+        // Couplings add their diagonal blocks (dense bodies only: a matrix-free body's stage
+        // solve leaves them out, which a W-method allows).
+        for c in &self.scene.couplings {
+            let weight = self.weights[c.gate];
+            if weight == 0.0 {
+                continue;
+            }
+            let (wa, wb) = pair_mut(&mut self.bodies, c.a, c.b);
+            let (qa, qb) = (&y[wa.offset..wa.offset + wa.dof], &y[wb.offset..wb.offset + wb.dof]);
+            let (sa, sb) = coupling_states(&self.scene, c, &wa.data, &wb.data, qa, qb);
+            let blocks = [
+                (Side::A, &mut wa.jac, &mut wa.hf, &mut wa.h, wa.krylov.is_none()),
+                (Side::B, &mut wb.jac, &mut wb.hf, &mut wb.h, wb.krylov.is_none()),
+            ];
+            for (side, jac, hf, h, dense) in blocks {
+                if !dense {
+                    continue;
+                }
+                hf.as_mut_slice().fill(0.0);
+                c.field.add_stiffness(&sa, &sb, &clock, side, jac, hf);
+                h.as_mut_slice().iter_mut().zip(hf.as_slice()).for_each(|(h, f)| *h += weight * f);
+            }
+        }
+        for (body, w) in self.scene.bodies.iter().zip(self.bodies.iter_mut()) {
+            if w.krylov.is_some() {
+                continue;
             }
             let n = w.dof;
             match &body.compliance {
@@ -850,10 +960,12 @@ impl Simulation {
                     let t = self.t;
                     let next = self.events.iter().copied().find(|&e| e > t).unwrap_or(f64::INFINITY);
                     let seg_end = next.min(until);
-                    let moving = self.scene.bindings.iter().any(|b| {
-                        let g = &self.scene.gates[b.gate];
+                    let open = |gate: usize| {
+                        let g = &self.scene.gates[gate];
                         g.start() <= t && g.end().is_none_or(|e| e > t)
-                    });
+                    };
+                    let moving = self.scene.bindings.iter().any(|b| open(b.gate))
+                        || self.scene.couplings.iter().any(|c| open(c.gate));
                     if !moving {
                         if seg_end == f64::INFINITY {
                             self.t = until;
@@ -951,10 +1063,15 @@ impl Simulation {
             self.eval_stiffness(y);
         }
         let clock = Clock { t: self.t, sigma: &self.sigma };
-        for (bi, (body, w)) in self.scene.bodies.iter().zip(self.bodies.iter_mut()).enumerate() {
+        for bi in 0..self.bodies.len() {
+            let (left, rest) = self.bodies.split_at_mut(bi);
+            let (w, right) = rest.split_first_mut().expect("body bi exists");
+            let other = |k: usize| if k < bi { &left[k] } else { &right[k - bi - 1] };
+            let body = &self.scene.bodies[bi];
             let (n, q) = (w.dof, &y[w.offset..w.offset + w.dof]);
             let (data, ch, tau) = (&w.data, &w.ch, &mut w.tau);
             let bindings = &self.scene.bindings;
+            let scene = &self.scene;
             w.rate = power_iterations(&mut w.power, &mut w.power_tmp, |v, out| {
                 if !w.matrix_free {
                     for (i, o) in out.iter_mut().enumerate() {
@@ -966,6 +1083,19 @@ impl Simulation {
                 let state = State { model: &body.model, data, q };
                 for binding in bindings.iter().filter(|b| b.body == bi) {
                     binding.field.add_stiffness_product(&state, &clock, v, tau);
+                }
+                for c in scene.couplings.iter().filter(|c| c.a == bi || c.b == bi) {
+                    let (side, partner) = if c.a == bi { (Side::A, other(c.b)) } else { (Side::B, other(c.a)) };
+                    let partner_state = State {
+                        model: &scene.bodies[partner_index(c, bi)].model,
+                        data: &partner.data,
+                        q: &y[partner.offset..partner.offset + partner.dof],
+                    };
+                    let (sa, sb) = match side {
+                        Side::A => (state, partner_state),
+                        Side::B => (partner_state, state),
+                    };
+                    c.field.add_stiffness_product(&sa, &sb, &clock, side, v, tau);
                 }
                 body.compliance.apply(tau, out);
             });
@@ -994,7 +1124,9 @@ impl Simulation {
                 .bindings
                 .iter()
                 .filter(|b| b.gate == g)
-                .map(|b| self.bodies[b.body].rate)
+                .map(|b| b.body)
+                .chain(self.scene.couplings.iter().filter(|c| c.gate == g).flat_map(|c| [c.a, c.b]))
+                .map(|b| self.bodies[b].rate)
                 .fold(0.0_f64, f64::max);
             let gamma = gate.gamma(t);
             self.weights[g] = if lambda > 0.0 { gamma.min(1.0 / (dt * lambda)) } else { gamma };
