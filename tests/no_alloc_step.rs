@@ -123,3 +123,92 @@ fn obstacle_fields_do_not_allocate() {
         }
     }
 }
+
+#[test]
+fn self_collision_and_body_coupling_do_not_allocate() {
+    // The humanoid's two hands swapping places (its arms cross, the self-collision field keeps
+    // them apart), and two paper arms (URDF, with collision
+    // shapes) reaching for one point (the body–body coupling keeps them apart, their stages
+    // factored together), under both integrators. Each run is checked to have engaged its field.
+    use pmp_collide::{Barrier, BodyCollisionField, CollisionModel, SelfCollisionField};
+    // A wide influence (25 cm): the fields must be engaged over much of the counted ticks.
+    let barrier = Barrier::new(0.25, 0.2).unwrap();
+    let humanoid = pmp_urdf::Robot::from_file(concat!(env!("CARGO_MANIFEST_DIR"), "/robots/humanoid.urdf")).unwrap();
+    let humanoid =
+        humanoid.select(&pmp_urdf::Selection::new("pelvis").tip("right_hand_tip").tip("left_hand_tip")).unwrap();
+    let collision = CollisionModel::from_robot(&humanoid).unwrap();
+    let model = humanoid.model().clone();
+    let q0 = model.mid_configuration();
+    let field = SelfCollisionField::new(&collision, &model, &q0, barrier).unwrap();
+    for integrator in [Integrator::default(), Integrator::Euler { dt: 1e-4 }] {
+        let mut scene = Scene::new();
+        let body = scene.add_body("humanoid", model.clone(), q0.clone()).unwrap();
+        let gate = scene.add_gate(Gate::terminal(0.0, 1.0).unwrap());
+        let mut data = pmp::chain::Data::new(&model);
+        data.update(&model, &q0).unwrap();
+        let (r, l) = (model.frame_id("right_hand_tip").unwrap(), model.frame_id("left_hand_tip").unwrap());
+        // Crossing: each hand to where the other starts.
+        let (pr, pl) = (data.frame_position(r).coords, data.frame_position(l).coords);
+        for (hand, goal) in [(r, pl), (l, pr)] {
+            scene.add_field(body, gate, PositionField::reach(hand, goal, gate, 1.0, 50.0).unwrap()).unwrap();
+        }
+        scene.add_field(body, gate, RangeOfMotion::new(1.0, 50.0).unwrap()).unwrap();
+        scene.add_field(body, gate, field.clone()).unwrap();
+        let sim = Simulation::new(scene, integrator).unwrap();
+        let closest = assert_ticks_do_not_allocate_watching(sim, &format!("self-collision, {integrator:?}"), |sim| {
+            let mut d = pmp::chain::Data::new(&model);
+            d.update(&model, sim.q(0)).unwrap();
+            field.clearance(&pmp::field::State { model: &model, data: &d, q: sim.q(0) }).unwrap().distance
+        });
+        assert!(closest < 0.25, "self-collision, {integrator:?}: the field never engaged ({closest} m)");
+    }
+
+    let arm = pmp_urdf::Robot::from_file(concat!(env!("CARGO_MANIFEST_DIR"), "/robots/paper_arm.urdf")).unwrap();
+    let arm = arm.chain(arm.root(), "hand_tip").unwrap();
+    let collision = CollisionModel::from_robot(&arm).unwrap();
+    let field = BodyCollisionField::new(&collision, &collision, barrier);
+    let q0: Vec<f64> = START_DEG.iter().map(|d| d.to_radians()).collect();
+    let models = [0.2, -0.2].map(|x| arm.model().placed_at(&Pose::translation(x, 0.0, 0.0)));
+    for integrator in [Integrator::default(), Integrator::Euler { dt: 1e-4 }] {
+        let mut scene = Scene::new();
+        let gate = scene.add_gate(Gate::terminal(0.0, 1.0).unwrap());
+        let mut ids = Vec::new();
+        for (name, model) in ["right", "left"].iter().zip(&models) {
+            let hand = model.frame_id("hand_tip").unwrap();
+            let body = scene.add_body(name, model.clone(), q0.clone()).unwrap();
+            let goal = Vector3::new(0.0, -0.6, 0.35);
+            scene.add_field(body, gate, PositionField::reach(hand, goal, gate, 1.0, 50.0).unwrap()).unwrap();
+            ids.push(body);
+        }
+        scene.add_coupling(ids[0], ids[1], gate, field.clone()).unwrap();
+        let sim = Simulation::new(scene, integrator).unwrap();
+        let closest = assert_ticks_do_not_allocate_watching(sim, &format!("two arms, {integrator:?}"), |sim| {
+            let (mut da, mut db) = (pmp::chain::Data::new(&models[0]), pmp::chain::Data::new(&models[1]));
+            da.update(&models[0], sim.q(0)).unwrap();
+            db.update(&models[1], sim.q(1)).unwrap();
+            let sa = pmp::field::State { model: &models[0], data: &da, q: sim.q(0) };
+            let sb = pmp::field::State { model: &models[1], data: &db, q: sim.q(1) };
+            field.clearance(&sa, &sb).unwrap().distance
+        });
+        assert!(closest < 0.25, "two arms, {integrator:?}: the coupling never engaged ({closest} m)");
+    }
+}
+
+/// As `assert_ticks_do_not_allocate`, counting only the ticks themselves: every 10 ticks,
+/// outside the count, `watch` looks at the state. Returns the smallest value it saw.
+fn assert_ticks_do_not_allocate_watching(mut sim: Simulation, what: &str, watch: impl Fn(&Simulation) -> f64) -> f64 {
+    sim.step(1e-3).unwrap();
+    let mut smallest = watch(&sim);
+    let mut count = 0;
+    for k in 0..1100 {
+        let before = pmp_testkit::allocations();
+        sim.step(1e-3).unwrap();
+        count += pmp_testkit::allocations() - before;
+        if k % 10 == 9 {
+            smallest = smallest.min(watch(&sim));
+        }
+    }
+    assert_eq!(count, 0, "{what}: {count} allocations in 1100 control ticks");
+    assert!(sim.time() > 1.0 && sim.stats().evaluations > 100, "{what}: the ticks did integrate");
+    smallest
+}

@@ -7,28 +7,39 @@
 //! - for each position task: `world/<body>/<field>/path` (the whole hand path, static),
 //!   `…/target_path` (the moving target's whole path, static), `…/goal` (static point) and,
 //!   per sample, `…/hand` and `…/target` (points);
+//! - `world/obstacles/<name>`: each obstacle's surface (a triangle mesh; a half-space as a
+//!   2 m patch of its boundary), static for a fixed obstacle and per sample for a moving one;
 //! - time series: `plots/speed/<body>/<field>` (|ẋ|, m/s for positions; the samples at
 //!   interior gate deadlines, where the record holds q̇ = 0, are left out as in gesture.png),
 //!   `plots/distance/<body>/<field>` (m), `plots/pose_error/<body>/<field>` (deg),
 //!   `plots/error/<body>/<field>` (other tasks),
 //!   `plots/gamma/<gate>` (Γ, 1/s, clipped at [`GAMMA_CLIP`](crate::commands::run::GAMMA_CLIP)
 //!   as in gesture.png) and
-//!   `plots/torque/<body>/<field>` (|τ| before gating).
+//!   `plots/torque/<body>/<field>` (|τ| before gating), and `plots/clearance/<body>` (m, when
+//!   the scenario measures clearance).
 
 use std::path::Path;
 
 use nalgebra::Vector3;
-use pmp_chain::{Data, FrameId, Model};
+use pmp_chain::{Data, FrameId, Model, Pose};
+use pmp_collide::World;
 use pmp_field::TaskKind;
 use pmp_synergy::{Body, Record};
 use pmp_viz::{Color, GREY, PALETTE};
-use rerun::{EntityPath, EntityPathPart, LineStrip3D, LineStrips3D, Points3D, RecordingStream, Scalars};
+use rerun::{EntityPath, EntityPathPart, LineStrip3D, LineStrips3D, Mesh3D, Points3D, RecordingStream, Scalars};
 
 use crate::CliError;
+use crate::clearance::BodyClearance;
 use crate::commands::run::{clipped, speeds_without_deadlines};
 
 /// The application id shown by the viewer.
 pub const APP_ID: &str = "pmp";
+
+/// What a scene holds besides its bodies: its obstacles and the clearances measured.
+pub struct Surroundings<'a> {
+    pub world: &'a World,
+    pub clearance: &'a [BodyClearance],
+}
 
 /// Writes the recording of `record` (whose bodies are `bodies`, in order) to `path`.
 pub fn write_rrd(
@@ -37,11 +48,12 @@ pub fn write_rrd(
     bodies: &[Body],
     gate_names: &[String],
     deadlines: &[f64],
+    around: &Surroundings,
 ) -> Result<(), CliError> {
     let fail = |e: &dyn std::fmt::Display| CliError(format!("cannot write `{}`: {e}", path.display()));
     // `enabled(true)`: the `RERUN=off` environment variable must not silently skip the file.
     let rec = rerun::RecordingStreamBuilder::new(APP_ID).enabled(true).save(path).map_err(|e| fail(&e))?;
-    log_gesture(&rec, record, bodies, gate_names, deadlines).map_err(|e| match e {
+    log_gesture(&rec, record, bodies, gate_names, deadlines, around).map_err(|e| match e {
         LogError::Rerun(e) => fail(&e),
         LogError::Cli(e) => e,
     })?;
@@ -113,13 +125,29 @@ pub fn skeleton_strips(model: &Model, data: &Data) -> Vec<Vec<FrameId>> {
     strips
 }
 
+/// An obstacle's surface at `pose`, world coordinates.
+fn obstacle_mesh(mesh: &(Vec<nalgebra::Point3<f64>>, Vec<[u32; 3]>), pose: &Pose) -> Mesh3D {
+    let (points, triangles) = mesh;
+    Mesh3D::new(points.iter().map(|p| xyz(&(pose * p).coords)))
+        .with_triangle_indices(triangles.iter().map(|t| (t[0], t[1], t[2])))
+        .with_albedo_factor((GREY.0, GREY.1, GREY.2, 160))
+}
+
 fn log_gesture(
     rec: &RecordingStream,
     record: &Record,
     bodies: &[Body],
     gate_names: &[String],
     deadlines: &[f64],
+    around: &Surroundings,
 ) -> Result<(), LogError> {
+    let t0 = record.samples.first().map_or(0.0, |s| s.t);
+    let meshes: Vec<_> = around.world.obstacles().iter().map(|o| o.surface_mesh()).collect();
+    for (o, mesh) in around.world.obstacles().iter().zip(&meshes) {
+        if let (Some(mesh), false) = (mesh, o.is_moving()) {
+            rec.log_static(entity(&["world", "obstacles", o.name()]), &obstacle_mesh(mesh, &o.pose_at(t0)))?;
+        }
+    }
     let kind = |f: usize| record.samples.first().and_then(|s| s.tasks.get(f)?.task).map(|task| task.kind);
     let plot_entity = |what: &str, f: usize| {
         let info = &record.fields[f];
@@ -236,6 +264,16 @@ fn log_gesture(
         for (g, name) in gate_names.iter().enumerate() {
             if let Some(&gamma) = gammas[g].get(k) {
                 rec.log(entity(&["plots", "gamma", name]), &Scalars::single(gamma))?;
+            }
+        }
+        for (o, mesh) in around.world.obstacles().iter().zip(&meshes) {
+            if let (Some(mesh), true) = (mesh, o.is_moving()) {
+                rec.log(entity(&["world", "obstacles", o.name()]), &obstacle_mesh(mesh, &o.pose_at(sample.t)))?;
+            }
+        }
+        for c in around.clearance {
+            if let Some(&Some(d)) = c.samples.get(k) {
+                rec.log(entity(&["plots", "clearance", &c.body]), &Scalars::single(d))?;
             }
         }
     }

@@ -8,14 +8,19 @@
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use pmp_chain::{Data, Model, Pose};
 use pmp_field::{GateId, MovingTarget, PoseField, PositionField, PostureField, RangeOfMotion, Stiffness, Stroke};
+use pmp_collide::{Barrier, BodyCollisionField, CollisionModel, ObstacleField, SelfCollisionField, World};
 use pmp_synergy::{Compliance, Gate, Integrator, RunOptions, Scene, Simulation};
+use pmp_urdf::{Robot, Selection};
 use serde::Deserialize;
 
 use crate::CliError;
+use crate::clearance::{Watch, WatchedBody};
+use crate::obstacles::{ObstacleSpec, build_world};
 use crate::robot_arg::{self, Loaded};
 
 /// A scenario file as written.
@@ -39,6 +44,8 @@ pub struct Scenario {
     pub gates: Vec<GateSpec>,
     #[serde(default)]
     pub tasks: Vec<TaskSpec>,
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleSpec>,
 }
 
 /// `[integrator]`: `kind = "adaptive"` (with `tolerance`) or `kind = "euler"` (with `dt`).
@@ -74,8 +81,10 @@ pub struct BodySpec {
     pub robot: String,
     /// URDF only: the chain's base link (default: the robot's root).
     pub base: Option<String>,
-    /// URDF only: the chain's tip link (required for a URDF).
+    /// URDF only: the chain's tip link (a URDF needs `tip` or `tips`).
     pub tip: Option<String>,
+    /// URDF only: several tips, for a tree (two arms on one torso); variables in tip order.
+    pub tips: Option<Vec<String>>,
     /// Where the body's base sits in the world (m).
     pub translation: Option<[f64; 3]>,
     /// Initial posture (deg, or m for prismatic joints), base to tip. Default: mid-range.
@@ -107,8 +116,13 @@ pub struct GateSpec {
 pub struct TaskSpec {
     /// Name in records and reports (default: the kind).
     pub name: Option<String>,
+    /// The body (every kind but `body_collision`).
+    #[serde(default)]
     pub body: String,
-    /// `position`, `pose`, `range_of_motion` or `posture`.
+    /// body_collision: the two bodies kept apart.
+    pub bodies: Option<Vec<String>>,
+    /// `position`, `pose`, `range_of_motion`, `posture`, `obstacles`, `self_collision` or
+    /// `body_collision`.
     pub kind: TaskKindSpec,
     /// The gate whose Γ gates this field.
     pub gate: String,
@@ -141,6 +155,25 @@ pub struct TaskSpec {
     pub gamma: Option<f64>,
     /// posture: rest posture (deg), default the body's start posture.
     pub rest_deg: Option<Vec<f64>>,
+    /// obstacles, self_collision, body_collision: influence distance d₀ (m), default 0.1.
+    pub influence: Option<f64>,
+    /// obstacles: only these links' shapes.
+    pub links: Option<Vec<String>>,
+    /// obstacles, self_collision, body_collision: `shapes` (default) or `capsules`.
+    pub model: Option<CollisionKindSpec>,
+    /// self_collision: link pairs allowed to touch.
+    pub allow: Option<Vec<[String; 2]>>,
+}
+
+/// Which collision geometry a collision field uses.
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum CollisionKindSpec {
+    /// The links' collision shapes (mesh hulls, primitives).
+    #[default]
+    Shapes,
+    /// One bounding capsule per link: cheaper, more conservative.
+    Capsules,
 }
 
 /// The kinds of task a scenario can ask for.
@@ -151,6 +184,9 @@ pub enum TaskKindSpec {
     Pose,
     RangeOfMotion,
     Posture,
+    Obstacles,
+    SelfCollision,
+    BodyCollision,
 }
 
 /// A ready scenario: the simulation and how to run it.
@@ -161,21 +197,25 @@ pub struct Built {
     pub gate_names: Vec<String>,
     /// Via points of each record field (empty for single-goal tasks), in record field order.
     pub via: Vec<(String, String, Vec<Vector3<f64>>)>,
+    /// The scenario's obstacles (possibly none).
+    pub world: Arc<World>,
+    /// The clearance checks, when the scenario has obstacles or collision tasks.
+    pub watch: Option<Watch>,
 }
 
-fn err(path: &str, message: impl std::fmt::Display) -> CliError {
+pub(crate) fn err(path: &str, message: impl std::fmt::Display) -> CliError {
     CliError(format!("{path}: {message}"))
 }
 
-fn finite(path: &str, v: f64) -> Result<f64, CliError> {
+pub(crate) fn finite(path: &str, v: f64) -> Result<f64, CliError> {
     if v.is_finite() { Ok(v) } else { Err(err(path, format!("must be a finite number, got {v}"))) }
 }
 
-fn positive(path: &str, v: f64) -> Result<f64, CliError> {
+pub(crate) fn positive(path: &str, v: f64) -> Result<f64, CliError> {
     if v.is_finite() && v > 0.0 { Ok(v) } else { Err(err(path, format!("must be finite and positive, got {v}"))) }
 }
 
-fn vec3(path: &str, v: [f64; 3]) -> Result<Vector3<f64>, CliError> {
+pub(crate) fn vec3(path: &str, v: [f64; 3]) -> Result<Vector3<f64>, CliError> {
     for (i, x) in v.iter().enumerate() {
         finite(&format!("{path}[{i}]"), *x)?;
     }
@@ -196,6 +236,10 @@ struct BuiltBody {
     name: String,
     model: Model,
     q0: Vec<f64>,
+    /// The URDF selection the model was cut from (`None` for a built-in model).
+    robot: Option<Robot>,
+    /// Its collision shapes, loaded when the scenario has obstacles or collision tasks.
+    collision: Option<CollisionModel>,
 }
 
 impl Scenario {
@@ -295,7 +339,7 @@ impl Scenario {
             if bodies.iter().any(|x| x.name == b.name) {
                 return Err(err(&format!("{path}.name"), format!("duplicate body name `{}`", b.name)));
             }
-            let model = load_body(b, dir, &path)?;
+            let (model, robot) = load_body(b, dir, &path)?;
             let model = match b.translation {
                 Some(t) => {
                     let t = vec3(&format!("{path}.translation"), t)?;
@@ -326,12 +370,45 @@ impl Scenario {
                 }
                 scene.set_compliance(id, Compliance::Diagonal(c.clone())).map_err(|e| err(&path, e))?;
             }
-            bodies.push(BuiltBody { name: b.name.clone(), model, q0 });
+            bodies.push(BuiltBody { name: b.name.clone(), model, q0, robot, collision: None });
         }
+
+        let world = Arc::new(build_world(&self.obstacles, dir)?);
+        let collides = |k: TaskKindSpec| {
+            matches!(k, TaskKindSpec::Obstacles | TaskKindSpec::SelfCollision | TaskKindSpec::BodyCollision)
+        };
+        let needs_collision = !self.obstacles.is_empty() || self.tasks.iter().any(|t| collides(t.kind));
+        if needs_collision {
+            for (i, b) in bodies.iter_mut().enumerate() {
+                if let Some(robot) = &b.robot {
+                    let collision = CollisionModel::from_robot(robot).map_err(|e| err(&format!("bodies[{i}].robot"), e))?;
+                    b.collision = Some(collision);
+                }
+            }
+        }
+        let mut allowed: Vec<Vec<(String, String)>> = vec![Vec::new(); bodies.len()];
 
         let mut via = Vec::new();
         for (i, t) in self.tasks.iter().enumerate() {
             let path = format!("tasks[{i}]");
+            if t.kind == TaskKindSpec::BodyCollision {
+                self.check_keys(t, &path)?;
+                let gate = single_gate(&gates, &t.gate, &format!("{path}.gate"))?;
+                let (a, b) = two_bodies(t, &bodies, &path)?;
+                let barrier = barrier(t, &path)?;
+                let (ca, cb) = (shapes_of(&bodies[a], &path)?, shapes_of(&bodies[b], &path)?);
+                let field = match t.model.unwrap_or_default() {
+                    CollisionKindSpec::Shapes => BodyCollisionField::new(ca, cb, barrier),
+                    CollisionKindSpec::Capsules => BodyCollisionField::capsules(ca, cb, barrier),
+                };
+                let field = field.named(t.name.as_deref().unwrap_or("body_collision"));
+                let (a, b) = (pmp_synergy::BodyId(a), pmp_synergy::BodyId(b));
+                scene.add_coupling(a, b, gate, field).map_err(|e| err(&path, e))?;
+                continue;
+            }
+            if t.body.is_empty() {
+                return Err(err(&format!("{path}.body"), "missing: which body the task acts on"));
+            }
             let Some(bi) = bodies.iter().position(|b| b.name == t.body) else {
                 let known: Vec<&str> = bodies.iter().map(|b| b.name.as_str()).collect();
                 return Err(err(
@@ -339,12 +416,7 @@ impl Scenario {
                     format!("unknown body `{}` (bodies: {})", t.body, known.join(", ")),
                 ));
             };
-            let gate = *gates
-                .get(t.gate.as_str())
-                .filter(|ids| ids.len() == 1)
-                .ok_or_else(|| unknown_gate(&format!("{path}.gate"), &t.gate, &gates, false))?
-                .first()
-                .expect("one gate");
+            let gate = single_gate(&gates, &t.gate, &format!("{path}.gate"))?;
             let body = &bodies[bi];
             let name = t.name.clone().unwrap_or_else(|| kind_name(t.kind).to_owned());
             if matches!(t.kind, TaskKindSpec::RangeOfMotion | TaskKindSpec::Posture) && t.name.is_some() {
@@ -465,12 +537,62 @@ impl Scenario {
                     scene.add_field(id, gate, field).map_err(|e| err(&path, e))?;
                     via.push((body.name.clone(), name, Vec::new()));
                 }
+                TaskKindSpec::Obstacles => {
+                    let barrier = barrier(t, &path)?;
+                    let collision = shapes_of(body, &path)?;
+                    let field = match t.model.unwrap_or_default() {
+                        CollisionKindSpec::Shapes => ObstacleField::new(collision, world.clone(), barrier),
+                        CollisionKindSpec::Capsules => ObstacleField::capsules(collision, world.clone(), barrier),
+                    };
+                    let field = match &t.links {
+                        Some(links) => {
+                            let links: Vec<&str> = links.iter().map(String::as_str).collect();
+                            field.only_links(&links).map_err(|e| err(&format!("{path}.links"), e))?
+                        }
+                        None => field,
+                    };
+                    scene.add_field(id, gate, field.named(&name)).map_err(|e| err(&path, e))?;
+                    via.push((body.name.clone(), name, Vec::new()));
+                }
+                TaskKindSpec::SelfCollision => {
+                    let barrier = barrier(t, &path)?;
+                    let collision = shapes_of(body, &path)?;
+                    let make = match t.model.unwrap_or_default() {
+                        CollisionKindSpec::Shapes => SelfCollisionField::new,
+                        CollisionKindSpec::Capsules => SelfCollisionField::capsules,
+                    };
+                    let pairs: Vec<(&str, &str)> =
+                        t.allow.iter().flatten().map(|[a, b]| (a.as_str(), b.as_str())).collect();
+                    let field = make(collision, &body.model, &body.q0, barrier)
+                        .and_then(|f| f.allow(&pairs))
+                        .map_err(|e| err(&format!("{path}.allow"), e))?;
+                    allowed[bi].extend(pairs.iter().map(|(a, b)| ((*a).to_owned(), (*b).to_owned())));
+                    scene.add_field(id, gate, field.named(&name)).map_err(|e| err(&path, e))?;
+                    via.push((body.name.clone(), name, Vec::new()));
+                }
+                TaskKindSpec::BodyCollision => unreachable!("handled above"),
             }
         }
+        let watch = if needs_collision {
+            let watched: Vec<WatchedBody> = bodies
+                .iter()
+                .zip(&allowed)
+                .map(|(b, allowed)| WatchedBody {
+                    name: &b.name,
+                    model: &b.model,
+                    collision: b.collision.as_ref().filter(|c| c.shape_count() > 0),
+                    q0: &b.q0,
+                    allowed,
+                })
+                .collect();
+            Some(Watch::new(&watched, world.clone()).map_err(|e| CliError(e.to_string()))?)
+        } else {
+            None
+        };
         // Record fields are ordered by body, then by binding order: reorder `via` to match.
         via.sort_by_key(|(b, _, _)| bodies.iter().position(|x| &x.name == b));
         let simulation = Simulation::new(scene, integrator).map_err(|e| CliError(e.to_string()))?;
-        Ok(Built { simulation, options, gate_names, via })
+        Ok(Built { simulation, options, gate_names, via, world, watch })
     }
 
     /// Rejects keys that do not belong to a task's kind (serde cannot: the kind is a value).
@@ -491,6 +613,11 @@ impl Scenario {
             ("k", t.k.is_some()),
             ("gamma", t.gamma.is_some()),
             ("rest_deg", t.rest_deg.is_some()),
+            ("influence", t.influence.is_some()),
+            ("links", t.links.is_some()),
+            ("model", t.model.is_some()),
+            ("allow", t.allow.is_some()),
+            ("bodies", t.bodies.is_some()),
         ];
         let allowed: &[&str] = match t.kind {
             TaskKindSpec::Position => {
@@ -499,6 +626,9 @@ impl Scenario {
             TaskKindSpec::Pose => &["frame", "goal_posture_deg", "axis", "angle_deg", "matrix", "k1", "k2"],
             TaskKindSpec::RangeOfMotion => &["k", "gamma"],
             TaskKindSpec::Posture => &["k", "rest_deg"],
+            TaskKindSpec::Obstacles => &["influence", "k", "links", "model"],
+            TaskKindSpec::SelfCollision => &["influence", "k", "model", "allow"],
+            TaskKindSpec::BodyCollision => &["bodies", "influence", "k", "model"],
         };
         match present.iter().find(|(key, set)| *set && !allowed.contains(key)) {
             Some((key, _)) => Err(err(
@@ -516,7 +646,61 @@ fn kind_name(kind: TaskKindSpec) -> &'static str {
         TaskKindSpec::Pose => "pose",
         TaskKindSpec::RangeOfMotion => "range_of_motion",
         TaskKindSpec::Posture => "posture",
+        TaskKindSpec::Obstacles => "obstacles",
+        TaskKindSpec::SelfCollision => "self_collision",
+        TaskKindSpec::BodyCollision => "body_collision",
     }
+}
+
+/// The single gate named `name` (not a stroke sequence).
+fn single_gate(gates: &HashMap<&str, Vec<GateId>>, name: &str, path: &str) -> Result<GateId, CliError> {
+    let ids = gates.get(name).filter(|ids| ids.len() == 1).ok_or_else(|| unknown_gate(path, name, gates, false))?;
+    Ok(ids[0])
+}
+
+/// A collision task's barrier: `influence` d₀ (m, default 0.1) and gain `k` (default 1).
+fn barrier(t: &TaskSpec, path: &str) -> Result<Barrier, CliError> {
+    let influence = positive(&format!("{path}.influence"), t.influence.unwrap_or(0.1))?;
+    let k = positive(&format!("{path}.k"), t.k.unwrap_or(1.0))?;
+    Barrier::new(influence, k).map_err(|e| err(path, e))
+}
+
+/// A body's collision shapes, or why it has none.
+fn shapes_of<'a>(body: &'a BuiltBody, path: &str) -> Result<&'a CollisionModel, CliError> {
+    match &body.collision {
+        Some(c) if c.shape_count() > 0 => Ok(c),
+        Some(_) => Err(err(path, format!("body `{}` has no collision shapes in its URDF", body.name))),
+        None => Err(err(
+            path,
+            format!(
+                "body `{}` is a built-in model without collision shapes (use a URDF, such as robots/paper_arm.urdf)",
+                body.name
+            ),
+        )),
+    }
+}
+
+/// The two bodies of a `body_collision` task.
+fn two_bodies(t: &TaskSpec, bodies: &[BuiltBody], path: &str) -> Result<(usize, usize), CliError> {
+    if !t.body.is_empty() {
+        return Err(err(&format!("{path}.body"), "a body_collision task names its two `bodies`"));
+    }
+    let key = format!("{path}.bodies");
+    let names = t.bodies.as_deref().ok_or_else(|| err(&key, "missing: the two bodies to keep apart"))?;
+    let [a, b] = names else {
+        return Err(err(&key, format!("{} names: give two bodies", names.len())));
+    };
+    let find = |name: &str| {
+        bodies.iter().position(|x| x.name == name).ok_or_else(|| {
+            let known: Vec<&str> = bodies.iter().map(|b| b.name.as_str()).collect();
+            err(&key, format!("unknown body `{name}` (bodies: {})", known.join(", ")))
+        })
+    };
+    let (a, b) = (find(a)?, find(b)?);
+    if a == b {
+        return Err(err(&key, "the two bodies must differ (keep a body's own links apart with self_collision)"));
+    }
+    Ok((a, b))
 }
 
 fn unknown_gate(path: &str, name: &str, gates: &HashMap<&str, Vec<GateId>>, sequence: bool) -> CliError {
@@ -529,26 +713,32 @@ fn unknown_gate(path: &str, name: &str, gates: &HashMap<&str, Vec<GateId>>, sequ
     }
 }
 
-fn load_body(b: &BodySpec, dir: &Path, path: &str) -> Result<Model, CliError> {
+fn load_body(b: &BodySpec, dir: &Path, path: &str) -> Result<(Model, Option<Robot>), CliError> {
     let robot = if b.robot.starts_with("builtin:") { PathBuf::from(&b.robot) } else { dir.join(&b.robot) };
     let loaded = robot_arg::load(robot.to_str().unwrap_or(&b.robot)).map_err(|e| err(&format!("{path}.robot"), e))?;
     match loaded {
         Loaded::Builtin(model) => {
-            if let Some(key) = [("base", &b.base), ("tip", &b.tip)].iter().find(|(_, v)| v.is_some()).map(|(k, _)| k) {
+            let keys = [("base", b.base.is_some()), ("tip", b.tip.is_some()), ("tips", b.tips.is_some())];
+            if let Some((key, _)) = keys.iter().find(|(_, set)| *set) {
                 return Err(err(
                     &format!("{path}.{key}"),
-                    "a built-in robot is used whole (base and tip are for URDFs)",
+                    "a built-in robot is used whole (base and tips are for URDFs)",
                 ));
             }
-            Ok(model)
+            Ok((model, None))
         }
         Loaded::Urdf(robot) => {
-            let tip =
-                b.tip.as_deref().ok_or_else(|| err(&format!("{path}.tip"), "a URDF body needs `tip` (a link)"))?;
+            let tips: Vec<&str> = match (&b.tip, &b.tips) {
+                (Some(tip), None) => vec![tip.as_str()],
+                (None, Some(tips)) if !tips.is_empty() => tips.iter().map(String::as_str).collect(),
+                (Some(_), Some(_)) => return Err(err(&format!("{path}.tips"), "give `tip` or `tips`, not both")),
+                _ => return Err(err(&format!("{path}.tip"), "a URDF body needs `tip` (a link) or `tips`")),
+            };
             let base = b.base.as_deref().unwrap_or(robot.root());
-            let chain = robot.chain(base, tip).map_err(|e| err(path, e))?;
+            let selection = tips.iter().fold(Selection::new(base), |s, t| s.tip(t));
+            let chain = robot.select(&selection).map_err(|e| err(path, e))?;
             robot_arg::print_warnings(&format!("{path}.robot"), chain.warnings());
-            Ok(chain.into_model())
+            Ok((chain.model().clone(), Some(chain)))
         }
     }
 }
@@ -581,7 +771,7 @@ fn frame_pose(model: &Model, q: &[f64], frame: pmp_chain::FrameId) -> Pose {
     *data.frame_pose(frame)
 }
 
-fn rotation_matrix(path: &str, m: [[f64; 3]; 3]) -> Result<Rotation3<f64>, CliError> {
+pub(crate) fn rotation_matrix(path: &str, m: [[f64; 3]; 3]) -> Result<Rotation3<f64>, CliError> {
     for (i, row) in m.iter().enumerate() {
         vec3(&format!("{path}[{i}]"), *row)?;
     }

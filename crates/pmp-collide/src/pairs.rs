@@ -433,6 +433,31 @@ impl CouplingField for BodyCollisionField {
         });
     }
 
+    fn add_cross_stiffness(
+        &self,
+        a: &State,
+        b: &State,
+        _clock: &Clock,
+        jac_a: &mut Matrix6xX<f64>,
+        jac_b: &mut Matrix6xX<f64>,
+        h_ab: &mut DMatrix<f64>,
+    ) {
+        // H_ab = κ g_a g_bᵀ with g_a = −J_aᵀ n, g_b = J_bᵀ n (the blocks of κ g gᵀ, g = ∂d/∂q).
+        self.for_each_proximity(a, b, self.barrier.influence(), |p| {
+            let (_, kappa) = self.barrier.force(p.distance);
+            a.data.jacobian_into(a.model, p.frame_a, &p.point_a, jac_a);
+            b.data.jacobian_into(b.model, p.frame_b, &p.point_b, jac_b);
+            for j in 0..jac_b.ncols() {
+                let gb = kappa * p.normal.dot(&jac_b.fixed_view::<3, 1>(0, j));
+                if gb != 0.0 {
+                    for i in 0..jac_a.ncols() {
+                        h_ab[(i, j)] -= p.normal.dot(&jac_a.fixed_view::<3, 1>(0, i)) * gb;
+                    }
+                }
+            }
+        });
+    }
+
     fn add_stiffness_product(&self, a: &State, b: &State, _clock: &Clock, side: Side, v: &[f64], out: &mut [f64]) -> bool {
         // Side a: H_a v = J_aᵀ (κ (n·J_a v) n); side b likewise.
         self.for_each_proximity(a, b, self.barrier.influence(), |p| {

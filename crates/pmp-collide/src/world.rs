@@ -177,6 +177,35 @@ impl Obstacle {
         self.bound
     }
 
+    /// Its surface as triangles in its own frame, for pictures (the rerun recording): balls,
+    /// capsules and cylinders tessellated, boxes and hulls as they are, a half-space as a
+    /// 2 m × 2 m patch of its boundary round its point. `None` for another parry shape.
+    pub fn surface_mesh(&self) -> Option<(Vec<Point3<f64>>, Vec<[u32; 3]>)> {
+        let s = &self.shape;
+        let (vertices, triangles) = if let Some(b) = s.as_ball() {
+            b.to_trimesh(24, 12)
+        } else if let Some(c) = s.as_cuboid() {
+            c.to_trimesh()
+        } else if let Some(c) = s.as_capsule() {
+            c.to_trimesh(24, 8)
+        } else if let Some(c) = s.as_cylinder() {
+            c.to_trimesh(32)
+        } else if let Some(h) = s.as_convex_polyhedron() {
+            h.to_trimesh()
+        } else if let Some(h) = s.as_halfspace() {
+            // Two in-plane axes orthogonal to the normal.
+            let n = Vector3::new(h.normal.x, h.normal.y, h.normal.z);
+            let u = n.cross(&if n.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() }).normalize();
+            let v = n.cross(&u);
+            let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)];
+            let points = corners.iter().map(|&(a, b)| Point3::from(a * u + b * v)).collect();
+            return Some((points, vec![[0, 1, 2], [0, 2, 3]]));
+        } else {
+            return None;
+        };
+        Some((vertices.iter().map(|v| Point3::new(v.x, v.y, v.z)).collect(), triangles))
+    }
+
     /// Its pose (world ← shape) at time `t`.
     pub fn pose_at(&self, t: f64) -> Pose {
         match &self.motion {

@@ -302,6 +302,50 @@ fn body_collision_torques_are_minus_the_gradient_and_products_match_the_blocks()
             assert!((out[i] - dense[i]).abs() <= 1e-12 * hm.amax(), "{side:?} {i}: {} vs {}", out[i], dense[i]);
         }
     }
+    // The cross block is Σ κ g_a g_bᵀ over the close pairs, g = ∂d/∂q by central differences
+    // of each pair's clearance (pairs come in a fixed order). Truncation is O(h²), negligible;
+    // GJK's distances (cylinders here) carry ≈ 1e-11 m of noise, which a 2·10⁻⁶ rad difference
+    // turns into ≈ 1e-5 of a gradient of order 1 m/rad: hence 1e-4 relative.
+    let distances = |qa: &[f64], qb: &[f64]| {
+        let (mut da, mut db) = (Data::new(&a), Data::new(&b));
+        let (sa, sb) = (state(&a, &mut da, qa), state(&b, &mut db, qb));
+        let mut d = Vec::new();
+        field.for_each_proximity(&sa, &sb, field.barrier().influence(), |p| d.push(p.distance));
+        d
+    };
+    let d0 = distances(&qa, &qb);
+    let grad = |of_a: bool| -> Vec<Vec<f64>> {
+        (0..7)
+            .map(|i| {
+                let (mut pa, mut ma, mut pb, mut mb) = (qa.clone(), qa.clone(), qb.clone(), qb.clone());
+                if of_a {
+                    pa[i] += h;
+                    ma[i] -= h;
+                } else {
+                    pb[i] += h;
+                    mb[i] -= h;
+                }
+                let (up, down) = (distances(&pa, &pb), distances(&ma, &mb));
+                assert_eq!((up.len(), down.len()), (d0.len(), d0.len()), "the same pairs nearby");
+                up.iter().zip(&down).map(|(u, d)| (u - d) / (2.0 * h)).collect()
+            })
+            .collect()
+    };
+    let (ga, gb) = (grad(true), grad(false));
+    let mut expected = DMatrix::zeros(7, 7);
+    for (p, d) in d0.iter().enumerate() {
+        let kappa = field.barrier().force(*d).1;
+        for i in 0..7 {
+            for j in 0..7 {
+                expected[(i, j)] += kappa * ga[i][p] * gb[j][p];
+            }
+        }
+    }
+    let mut cross = DMatrix::zeros(7, 7);
+    let (mut ja, mut jb) = (Matrix6xX::zeros(7), Matrix6xX::zeros(7));
+    field.add_cross_stiffness(&sa, &sb, &CLOCK, &mut ja, &mut jb, &mut cross);
+    assert!(cross.amax() > 0.0);
+    assert!((&cross - &expected).amax() <= 1e-4 * cross.amax(), "cross block\n{cross}\nvs\n{expected}");
     // The report's clearance is the smallest pair distance.
     let c = field.clearance(&sa, &sb).unwrap();
     let mut min = f64::INFINITY;

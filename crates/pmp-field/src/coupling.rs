@@ -22,10 +22,12 @@ pub enum Side {
 /// and spreads each body's share with that body's compliance. Scenes of more bodies bind one
 /// coupling per pair.
 ///
-/// **Stiffness.** An implicit integrator solves each body's stage on its own, so a coupling
-/// gives only the diagonal blocks of its stiffness, −∂τ_a/∂q_a and −∂τ_b/∂q_b (Gauss–Newton
-/// parts suffice). The cross blocks are left out; the integrator is a W-method, which keeps its
-/// order with any approximation of the Jacobian.
+/// **Stiffness.** The coupling's stiffness H = −∂(τ_a, τ_b)/∂(q_a, q_b) is given by blocks
+/// (Gauss–Newton parts suffice, symmetric positive semi-definite as a whole): the diagonal
+/// blocks with [`add_stiffness`](Self::add_stiffness) and the cross block H_ab with
+/// [`add_cross_stiffness`](Self::add_cross_stiffness) (H_ba = H_abᵀ). The adaptive integrator
+/// factors coupled bodies together with all of them; Euler's saturation rate and matrix-free
+/// (long-chain) stages use the diagonal blocks.
 pub trait CouplingField: Send + Sync + std::fmt::Debug {
     /// A short name for records and messages.
     fn name(&self) -> &str;
@@ -58,6 +60,22 @@ pub trait CouplingField: Send + Sync + std::fmt::Debug {
         h: &mut DMatrix<f64>,
     ) {
         let _ = (a, b, clock, side, jacobian, h);
+    }
+
+    /// H_ab += the cross block −∂τ_a/∂q_b (dof_a × dof_b); `jac_a`, `jac_b` are 6×dof scratch
+    /// buffers of each body. The default adds nothing (the bodies are then stiff only within
+    /// themselves, which the integrator tolerates at the cost of smaller steps).
+    #[allow(clippy::too_many_arguments)]
+    fn add_cross_stiffness(
+        &self,
+        a: &State,
+        b: &State,
+        clock: &Clock,
+        jac_a: &mut Matrix6xX<f64>,
+        jac_b: &mut Matrix6xX<f64>,
+        h_ab: &mut DMatrix<f64>,
+    ) {
+        let _ = (a, b, clock, jac_a, jac_b, h_ab);
     }
 
     /// out += H v for body `side`'s block, without forming it (as

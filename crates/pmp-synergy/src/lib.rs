@@ -9,6 +9,7 @@
 //! curvature, the power law, peak timing.
 
 pub mod analysis;
+mod cluster;
 mod error;
 mod gate;
 mod krylov;

@@ -29,6 +29,7 @@ use nalgebra::{DMatrix, Matrix6xX};
 use pmp_chain::Data;
 use pmp_field::{Clock, Side, State, TaskKind, TaskSample};
 
+use crate::cluster::{self, Cluster};
 use crate::krylov::Gmres;
 use crate::record::{BodySample, Record, Sample, TaskTrace};
 use crate::report::{BodyReport, Report, Stats, TaskReport};
@@ -180,6 +181,8 @@ struct BodyWork {
     matrix_free: bool,
     /// The adaptive integrator's matrix-free stage solver (long chains), else `None`.
     krylov: Option<Box<KrylovBody>>,
+    /// The cluster of coupled bodies whose stages it solves with (adaptive, dense bodies).
+    cluster: Option<usize>,
     worst_violation: f64,
 }
 
@@ -304,6 +307,7 @@ pub struct Simulation {
     sigma: Vec<f64>,
     weights: Vec<f64>,
     bodies: Vec<BodyWork>,
+    clusters: Vec<Cluster>,
     events: Vec<f64>,
     // Adaptive-step buffers.
     f0: Vec<f64>,
@@ -382,6 +386,7 @@ impl Simulation {
                 power_tmp: vec![0.0; n],
                 matrix_free: true,
                 krylov: None,
+                cluster: None,
                 worst_violation: 0.0,
             });
             y.extend_from_slice(&b.q0);
@@ -433,6 +438,14 @@ impl Simulation {
             }
             w.tmp.fill(0.0);
         }
+        let adaptive = matches!(integrator, Integrator::Adaptive { .. });
+        let offsets: Vec<usize> = bodies.iter().map(|w| w.offset).collect();
+        let clusters = cluster::clusters(&scene, &offsets, |b| adaptive && bodies[b].krylov.is_none());
+        for (ci, c) in clusters.iter().enumerate() {
+            for m in &c.members {
+                bodies[m.body].cluster = Some(ci);
+            }
+        }
         let mut events: Vec<f64> = scene.gates.iter().flat_map(|g| [Some(g.start()), g.end()]).flatten().collect();
         events.sort_by(f64::total_cmp);
         events.dedup();
@@ -447,6 +460,7 @@ impl Simulation {
             sigma: vec![0.0; g],
             weights: vec![0.0; g],
             bodies,
+            clusters,
             events,
             f0: vec![0.0; m],
             f_prev: vec![0.0; m],
@@ -691,6 +705,43 @@ impl Simulation {
                 }
             }
         }
+        self.cluster_stiffness(y);
+    }
+
+    /// Every cluster's C·H: its bodies' blocks and the couplings' cross blocks, at `y` (each
+    /// body's C·H already formed, clock set).
+    fn cluster_stiffness(&mut self, y: &[f64]) {
+        let clock = Clock { t: self.t, sigma: &self.sigma };
+        for cl in &mut self.clusters {
+            let n = cl.n;
+            cl.ch.fill(0.0);
+            for m in &cl.members {
+                let w = &self.bodies[m.body];
+                for j in 0..m.dof {
+                    for i in 0..m.dof {
+                        cl.ch[(m.at + i) + (m.at + j) * n] = w.ch[i + j * m.dof];
+                    }
+                }
+            }
+            let mut cross = std::mem::take(&mut cl.cross);
+            for (index, block) in &mut cross {
+                let c = &self.scene.couplings[*index];
+                let weight = self.weights[c.gate];
+                if weight == 0.0 {
+                    continue;
+                }
+                block.fill(0.0);
+                let (wa, wb) = pair_mut(&mut self.bodies, c.a, c.b);
+                let (qa, qb) = (&y[wa.offset..wa.offset + wa.dof], &y[wb.offset..wb.offset + wb.dof]);
+                let (sa, sb) = coupling_states(&self.scene, c, &wa.data, &wb.data, qa, qb);
+                c.field.add_cross_stiffness(&sa, &sb, &clock, &mut wa.jac, &mut wb.jac, block);
+                *block *= weight;
+                let (ca, cb) = (&self.scene.bodies[c.a].compliance, &self.scene.bodies[c.b].compliance);
+                cl.add_block(c.a, c.b, ca, block, false);
+                cl.add_block(c.b, c.a, cb, block, true);
+            }
+            cl.cross = cross;
+        }
     }
 
     // ---------------------------------------------------------------- adaptive
@@ -698,7 +749,19 @@ impl Simulation {
     /// LU-factors I + γh·C·H (= I − γhW) for every body; false if singular (C·H may have
     /// negative eigenvalues where a field's curvature destabilises: a smaller h avoids it).
     fn factor(&mut self, gamma_h: f64) -> bool {
-        for w in self.bodies.iter_mut().filter(|w| w.krylov.is_none()) {
+        for cl in &mut self.clusters {
+            let n = cl.n;
+            for (l, c) in cl.lu.iter_mut().zip(&cl.ch) {
+                *l = gamma_h * c;
+            }
+            for i in 0..n {
+                cl.lu[i + i * n] += 1.0;
+            }
+            if !lu::factor(&mut cl.lu, n, &mut cl.piv) {
+                return false;
+            }
+        }
+        for w in self.bodies.iter_mut().filter(|w| w.krylov.is_none() && w.cluster.is_none()) {
             let n = w.dof;
             for (l, c) in w.lu.iter_mut().zip(&w.ch) {
                 *l = gamma_h * c;
@@ -756,6 +819,9 @@ impl Simulation {
             let clock0 = Clock { t: self.t0, sigma: &self.sigma0 };
             for (bi, (body, w)) in self.scene.bodies.iter().zip(self.bodies.iter_mut()).enumerate() {
                 let (o, n) = (w.offset, w.dof);
+                if w.cluster.is_some() {
+                    continue; // solved with its cluster below
+                }
                 let Some(kb) = &mut w.krylov else {
                     for r in 0..n {
                         let chg: f64 = (0..n).map(|c| w.ch[r + c * n] * ysub[o + c]).sum();
@@ -782,6 +848,23 @@ impl Simulation {
                 if solved.is_none() {
                     stages_solved = false;
                     break;
+                }
+            }
+            for cl in &mut self.clusters {
+                let n = cl.n;
+                for m in &cl.members {
+                    cl.g[m.at..m.at + m.dof].copy_from_slice(&ysub[m.offset..m.offset + m.dof]);
+                }
+                for m in &cl.members {
+                    for r in 0..m.dof {
+                        let row = m.at + r;
+                        let chg: f64 = (0..n).map(|c| cl.ch[row + c * n] * cl.g[c]).sum();
+                        cl.rhs[row] = h * (fsub[m.offset + r] - chg);
+                    }
+                }
+                lu::solve(&cl.lu, n, &cl.piv, &mut cl.rhs);
+                for m in &cl.members {
+                    k[m.offset..m.offset + m.dof].copy_from_slice(&cl.rhs[m.at..m.at + m.dof]);
                 }
             }
             self.stages[i] = k;
@@ -816,15 +899,21 @@ impl Simulation {
     }
 
     /// Whether every task's value has stopped moving: |dx/dx_clock| < TASK_SETTLED_RATE with
-    /// the kinematics and f0 of the current state (no allocation).
+    /// the kinematics and f0 of the current state (no allocation). A scene whose fields serve
+    /// no task (range of motion alone, a coupling) has no task to judge by: only its posture
+    /// settles.
     fn tasks_settled(&self) -> bool {
-        self.scene.bindings.iter().all(|binding| {
+        let mut tasks = 0;
+        let settled = self.scene.bindings.iter().all(|binding| {
             let (body, w) = (&self.scene.bodies[binding.body], &self.bodies[binding.body]);
             let q = &self.y[w.offset..w.offset + w.dof];
             let qdot = &self.f0[w.offset..w.offset + w.dof];
             let state = State { model: &body.model, data: &w.data, q };
-            binding.field.task_velocity(&state, qdot).is_none_or(|v| v.norm() < TASK_SETTLED_RATE)
-        })
+            let velocity = binding.field.task_velocity(&state, qdot);
+            tasks += usize::from(velocity.is_some());
+            velocity.is_none_or(|v| v.norm() < TASK_SETTLED_RATE)
+        });
+        settled && tasks > 0
     }
 
     /// With `stop_when_reached`: whether every task is within its tolerance of its goal (the
@@ -1125,8 +1214,12 @@ impl Simulation {
                 .iter()
                 .filter(|b| b.gate == g)
                 .map(|b| b.body)
-                .chain(self.scene.couplings.iter().filter(|c| c.gate == g).flat_map(|c| [c.a, c.b]))
                 .map(|b| self.bodies[b].rate)
+                // Coupled bodies: λmax of the whole (PSD) stiffness is at most the sum of its
+                // diagonal blocks' (‖H_ab‖ ≤ √(λ_a λ_b)).
+                .chain(
+                    self.scene.couplings.iter().filter(|c| c.gate == g).map(|c| self.bodies[c.a].rate + self.bodies[c.b].rate),
+                )
                 .fold(0.0_f64, f64::max);
             let gamma = gate.gamma(t);
             self.weights[g] = if lambda > 0.0 { gamma.min(1.0 / (dt * lambda)) } else { gamma };

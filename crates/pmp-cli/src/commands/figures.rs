@@ -126,11 +126,12 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         &[String::from("Γ")],
         &[1.0],
         &[],
+        None,
     );
     save(&fig6, out, "fig6.png", &mut written)?;
 
     let o7 = figures::fig7(integrator).map_err(|e| fail("fig7", e))?;
-    let fig7 = gesture_figure("Fig. 7: bimanual reach, one Γ command", &o7, &[String::from("Γ")], &[1.0], &[]);
+    let fig7 = gesture_figure("Fig. 7: bimanual reach, one Γ command", &o7, &[String::from("Γ")], &[1.0], &[], None);
     save(&fig7, out, "fig7.png", &mut written)?;
 
     let o8 = figures::fig8_reach(true, integrator).run().map_err(|e| fail("fig8", e))?;
@@ -140,6 +141,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         &[String::from("Γ")],
         &[1.0],
         &[],
+        None,
     );
     fig8.push(rom_torque_panel(figures::Gains::default().k_rom, figures::Gains::default().gamma));
     save(&fig8, out, "fig8.png", &mut written)?;
@@ -147,7 +149,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let mut reach9 = figures::fig9_reach(integrator);
     reach9.record_interval = Some(0.001);
     let o9 = reach9.run().map_err(|e| fail("fig9", e))?;
-    let fig9 = gesture_figure("Fig. 9: position + pose + range of motion", &o9, &[String::from("Γ")], &[1.0], &[]);
+    let fig9 = gesture_figure("Fig. 9: position + pose + range of motion", &o9, &[String::from("Γ")], &[1.0], &[], None);
     save(&fig9, out, "fig9.png", &mut written)?;
 
     let summary = Summary {

@@ -6,3 +6,4 @@ pub mod fk;
 pub mod inspect;
 pub mod reach;
 pub mod run;
+pub mod scenery;

@@ -16,6 +16,8 @@ use pmp_viz::{Color, Figure, GREY, Legend, PALETTE, Panel, Series};
 use serde::Serialize;
 
 use crate::CliError;
+use crate::clearance::BodyClearance;
+use crate::commands::scenery::{ClearanceJson, Collisions, clearance_panel, draw_obstacles};
 use crate::output::emit;
 use crate::scenario;
 
@@ -45,17 +47,19 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError(format!("cannot create the output folder `{}`: {e}", args.out.display())))?;
     let name = args.scenario.display().to_string();
+    let clearance = built.watch.as_ref().map(|w| w.measure(&outcome.record)).unwrap_or_default();
+    let collisions = Collisions { world: &built.world, clearance: &clearance };
     let files = [
         write(
             &args.out.join("report.json"),
-            &report_json(&name, &spec.description, &outcome.report, &built.gate_names),
+            &report_json(&name, &spec.description, &outcome.report, &built.gate_names, &clearance),
         )?,
-        write(&args.out.join("record.csv"), &record_csv(&outcome.record, &built.gate_names))?,
+        write(&args.out.join("record.csv"), &record_csv(&outcome.record, &built.gate_names, &clearance))?,
         {
             let path = args.out.join("gesture.png");
             let title = if spec.description.is_empty() { name.clone() } else { spec.description.clone() };
             let deadlines: Vec<f64> = simulation.scene().gates().iter().filter_map(|g| g.end()).collect();
-            gesture_figure(&title, &outcome, &built.gate_names, &deadlines, &built.via)
+            gesture_figure(&title, &outcome, &built.gate_names, &deadlines, &built.via, Some(&collisions))
                 .save_png(&path)
                 .map_err(|e| CliError(e.to_string()))?;
             path
@@ -65,13 +69,15 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let rrd = {
         let path = args.out.join("gesture.rrd");
         let deadlines: Vec<f64> = simulation.scene().gates().iter().filter_map(|g| g.end()).collect();
-        crate::rrd::write_rrd(&path, &outcome.record, simulation.scene().bodies(), &built.gate_names, &deadlines)?;
+        let around = crate::rrd::Surroundings { world: &built.world, clearance: &clearance };
+        let bodies = simulation.scene().bodies();
+        crate::rrd::write_rrd(&path, &outcome.record, bodies, &built.gate_names, &deadlines, &around)?;
         Some(path)
     };
     #[cfg(not(feature = "rerun"))]
     let rrd: Option<PathBuf> = None;
     if !args.quiet {
-        let mut text = summary(&name, &outcome.report, elapsed);
+        let mut text = summary(&name, &outcome.report, elapsed, &clearance);
         let _ = writeln!(
             text,
             "wrote {}",
@@ -104,7 +110,7 @@ fn kind_str(kind: TaskKind) -> &'static str {
 }
 
 /// The human summary printed after a run.
-pub fn summary(name: &str, report: &Report, elapsed_s: f64) -> String {
+pub fn summary(name: &str, report: &Report, elapsed_s: f64, clearance: &[BodyClearance]) -> String {
     let yes = |b: bool| if b { "yes" } else { "NO" };
     let mut s = String::new();
     let _ = writeln!(
@@ -140,6 +146,21 @@ pub fn summary(name: &str, report: &Report, elapsed_s: f64) -> String {
             b.worst_limit_violation.to_degrees()
         );
     }
+    for c in clearance {
+        if let Some(m) = &c.min {
+            let _ = writeln!(
+                s,
+                "  {}: smallest clearance {:.4} m ({} to {} {}, t = {:.3} s){}",
+                c.body,
+                m.distance,
+                m.link,
+                m.kind,
+                m.other,
+                m.t,
+                if c.penetrations > 0 { format!("  PENETRATING in {} samples", c.penetrations) } else { String::new() }
+            );
+        }
+    }
     s
 }
 
@@ -166,6 +187,9 @@ struct BodyJson<'a> {
     limit_margins_rad: &'a [Option<f64>],
     min_limit_margin_rad: f64,
     worst_limit_violation_rad: f64,
+    /// Only when the scenario has obstacles or collision tasks.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    clearance: Option<ClearanceJson<'a>>,
 }
 
 #[derive(Serialize)]
@@ -193,7 +217,13 @@ struct ReportJson<'a> {
 }
 
 /// `report.json`: the report with units in the key names.
-pub fn report_json(scenario: &str, description: &str, r: &Report, gates: &[String]) -> String {
+pub fn report_json(
+    scenario: &str,
+    description: &str,
+    r: &Report,
+    gates: &[String],
+    clearance: &[BodyClearance],
+) -> String {
     let json = ReportJson {
         scenario,
         description,
@@ -228,6 +258,7 @@ pub fn report_json(scenario: &str, description: &str, r: &Report, gates: &[Strin
                 limit_margins_rad: &b.limit_margins,
                 min_limit_margin_rad: b.min_limit_margin,
                 worst_limit_violation_rad: b.worst_limit_violation,
+                clearance: clearance.iter().find(|c| c.body == b.name).and_then(ClearanceJson::of),
             })
             .collect(),
         stats: StatsJson {
@@ -244,8 +275,9 @@ pub fn report_json(scenario: &str, description: &str, r: &Report, gates: &[Strin
 }
 
 /// `record.csv`: `t_s`, Γ per gate, q per body and joint, each task's value, moving target,
-/// error and speed, each field's torque norm.
-pub fn record_csv(record: &Record, gates: &[String]) -> String {
+/// error and speed, each field's torque norm, and each body's smallest clearance when the
+/// scenario measures it.
+pub fn record_csv(record: &Record, gates: &[String], clearance: &[BodyClearance]) -> String {
     let mut head: Vec<String> = vec!["t_s".into()];
     head.extend(gates.iter().map(|g| format!("gamma.{g}_1/s")));
     let Some(first) = record.samples.first() else { return head.join(",") + "\n" };
@@ -270,9 +302,10 @@ pub fn record_csv(record: &Record, gates: &[String]) -> String {
         }
         head.push(format!("{id}.torque_norm"));
     }
+    head.extend(clearance.iter().map(|c| format!("{}.clearance_m", c.body)));
     let mut out = head.join(",");
     out.push('\n');
-    for s in &record.samples {
+    for (k, s) in record.samples.iter().enumerate() {
         let mut row: Vec<String> = vec![s.t.to_string()];
         row.extend(s.gamma.iter().map(f64::to_string));
         for b in &s.bodies {
@@ -293,6 +326,7 @@ pub fn record_csv(record: &Record, gates: &[String]) -> String {
             }
             row.push(trace.torque_norm.to_string());
         }
+        row.extend(clearance.iter().map(|c| c.samples[k].map(|d| d.to_string()).unwrap_or_default()));
         out.push_str(&row.join(","));
         out.push('\n');
     }
@@ -377,6 +411,7 @@ pub fn gesture_figure(
     gate_names: &[String],
     deadlines: &[f64],
     via: &[(String, String, Vec<Vector3<f64>>)],
+    collisions: Option<&Collisions>,
 ) -> Figure {
     let record = &outcome.record;
     let t = record.times();
@@ -396,7 +431,14 @@ pub fn gesture_figure(
             cloud.extend(record.task_values(f));
             cloud.extend(record.moving_targets(f));
         }
-        let (mean, e1, e2) = principal_plane(&cloud);
+        // The obstacles' centres too, so that the plane shows the path against them.
+        let mut plane_cloud = cloud.clone();
+        if let Some(c) = collisions {
+            let t0 = t.first().copied().unwrap_or(0.0);
+            let centres = c.world.obstacles().iter().filter(|o| o.shape().as_halfspace().is_none());
+            plane_cloud.extend(centres.map(|o| o.pose_at(t0).translation.vector));
+        }
+        let (mean, e1, e2) = principal_plane(&plane_cloud);
         let project = |p: &Vector3<f64>| ((p - mean).dot(&e1), (p - mean).dot(&e2));
         let mut panel = Panel::new("hand path (plane of largest motion)")
             .x_label(&direction_label(&e1))
@@ -421,6 +463,15 @@ pub fn gesture_figure(
             if let Some(task) = outcome.report.task(&record.fields[f].body, &record.fields[f].name) {
                 panel.push(Series::crosses(once("goal"), vec![project(&task.goal)]).color(Color(0, 0, 0)));
             }
+        }
+        if let Some(c) = collisions.filter(|c| !c.world.obstacles().is_empty()) {
+            let (us, vs): (Vec<f64>, Vec<f64>) = cloud.iter().map(project).unzip();
+            let span = |x: &[f64]| {
+                let (lo, hi) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
+                let pad = 0.25 * (hi - lo).max(0.1);
+                (lo - pad, hi + pad)
+            };
+            draw_obstacles(&mut panel, c.world, &t, &project, (&mean, &e1, &e2), (span(&us), span(&vs)));
         }
         fig.push(panel.equal_aspect().legend(Legend::UpperRight));
 
@@ -449,6 +500,9 @@ pub fn gesture_figure(
         }
         push_scaled_gamma(&mut dist, record, &t, top);
         fig.push(dist);
+    }
+    if let Some(panel) = collisions.and_then(|c| clearance_panel(&t, c.clearance, record.bodies.len() > 1)) {
+        fig.push(panel);
     }
     if !poses.is_empty() {
         let mut panel = Panel::new("pose error").x_label("t (s)").y_label("angle to the goal (deg)");

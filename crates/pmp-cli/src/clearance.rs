@@ -1,0 +1,147 @@
+//! Clearance over a recorded gesture: every body's shapes against the obstacles, against its
+//! own other links and against the other bodies, sample by sample.
+//!
+//! It is measured whether or not the scenario asks for a collision field, with the shapes
+//! themselves (never the capsule proxies): a scenario run without its collision task then shows
+//! how it would collide.
+
+use std::sync::Arc;
+
+use pmp_chain::{Data, Model};
+use pmp_collide::{Barrier, BodyCollisionField, CollisionModel, ObstacleField, SelfCollisionField, World};
+use pmp_field::State;
+use pmp_synergy::Record;
+
+/// What one body is checked against.
+struct Watched {
+    obstacles: Option<ObstacleField>,
+    own: Option<SelfCollisionField>,
+}
+
+/// The clearance checks of a scene.
+pub struct Watch {
+    models: Vec<Model>,
+    names: Vec<String>,
+    bodies: Vec<Watched>,
+    pairs: Vec<(usize, usize, BodyCollisionField)>,
+}
+
+/// A body's body: its model, name, collision shapes (if any), start posture and the link pairs
+/// its self-collision check leaves out besides the rigid, adjacent and touching ones.
+pub struct WatchedBody<'a> {
+    pub name: &'a str,
+    pub model: &'a Model,
+    pub collision: Option<&'a CollisionModel>,
+    pub q0: &'a [f64],
+    pub allowed: &'a [(String, String)],
+}
+
+/// Where and when a body came closest.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Closest {
+    /// Signed clearance (m): negative when shapes penetrate.
+    pub distance: f64,
+    pub link: String,
+    /// The obstacle, the body's own other link, or `body/link` of another body.
+    pub other: String,
+    /// `obstacle`, `self` or `body`.
+    pub kind: &'static str,
+    pub t: f64,
+}
+
+/// A body's clearance over a gesture.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyClearance {
+    pub body: String,
+    /// The smallest clearance per sample (`None` where nothing was measured).
+    pub samples: Vec<Option<f64>>,
+    /// The smallest over the gesture.
+    pub min: Option<Closest>,
+    /// Samples with clearance < 0.
+    pub penetrations: usize,
+}
+
+impl Watch {
+    /// Checks for `bodies` against `world`. The barrier of the fields is irrelevant here: only
+    /// their geometry is used.
+    pub fn new(bodies: &[WatchedBody], world: Arc<World>) -> Result<Self, pmp_collide::CollideError> {
+        let barrier = Barrier::new(1.0, 1.0)?;
+        let mut watched = Vec::new();
+        for b in bodies {
+            let Some(collision) = b.collision else {
+                watched.push(Watched { obstacles: None, own: None });
+                continue;
+            };
+            let obstacles = (!world.obstacles().is_empty())
+                .then(|| ObstacleField::new(collision, world.clone(), barrier));
+            let allowed: Vec<(&str, &str)> = b.allowed.iter().map(|(x, y)| (x.as_str(), y.as_str())).collect();
+            let own = SelfCollisionField::new(collision, b.model, b.q0, barrier)?.allow(&allowed)?;
+            watched.push(Watched { obstacles, own: (!own.link_pairs().is_empty()).then_some(own) });
+        }
+        let mut pairs = Vec::new();
+        for (i, a) in bodies.iter().enumerate() {
+            for (j, b) in bodies.iter().enumerate().skip(i + 1) {
+                if let (Some(ca), Some(cb)) = (a.collision, b.collision) {
+                    pairs.push((i, j, BodyCollisionField::new(ca, cb, barrier)));
+                }
+            }
+        }
+        Ok(Self {
+            models: bodies.iter().map(|b| b.model.clone()).collect(),
+            names: bodies.iter().map(|b| b.name.to_owned()).collect(),
+            bodies: watched,
+            pairs,
+        })
+    }
+
+    /// Every body's clearance at every sample of `record`.
+    pub fn measure(&self, record: &Record) -> Vec<BodyClearance> {
+        let mut out: Vec<BodyClearance> = self
+            .names
+            .iter()
+            .map(|n| BodyClearance { body: n.clone(), samples: Vec::new(), min: None, penetrations: 0 })
+            .collect();
+        let mut data: Vec<Data> = self.models.iter().map(Data::new).collect();
+        for s in &record.samples {
+            for ((d, m), b) in data.iter_mut().zip(&self.models).zip(&s.bodies) {
+                d.update(m, &b.q).expect("recorded postures fit their models");
+            }
+            let state = |i: usize| State { model: &self.models[i], data: &data[i], q: &s.bodies[i].q };
+            let mut best: Vec<Option<Closest>> = vec![None; self.models.len()];
+            let mut offer = |i: usize, c: Closest| {
+                if best[i].as_ref().is_none_or(|b| c.distance < b.distance) {
+                    best[i] = Some(c);
+                }
+            };
+            for (i, w) in self.bodies.iter().enumerate() {
+                let found = w.obstacles.as_ref().and_then(|f| f.clearance(&state(i), s.t));
+                if let Some(c) = found {
+                    offer(i, Closest { distance: c.distance, link: c.link, other: c.other, kind: "obstacle", t: s.t });
+                }
+                if let Some(c) = w.own.as_ref().and_then(|f| f.clearance(&state(i))) {
+                    offer(i, Closest { distance: c.distance, link: c.link, other: c.other, kind: "self", t: s.t });
+                }
+            }
+            for (i, j, field) in &self.pairs {
+                if let Some(c) = field.clearance(&state(*i), &state(*j)) {
+                    let (ni, nj) = (&self.names[*i], &self.names[*j]);
+                    let (d, t) = (c.distance, s.t);
+                    let other = format!("{nj}/{}", c.other);
+                    offer(*i, Closest { distance: d, link: c.link.clone(), other, kind: "body", t });
+                    let other = format!("{ni}/{}", c.link);
+                    offer(*j, Closest { distance: d, link: c.other, other, kind: "body", t });
+                }
+            }
+            for (o, b) in out.iter_mut().zip(best) {
+                o.samples.push(b.as_ref().map(|c| c.distance));
+                if let Some(c) = b {
+                    o.penetrations += usize::from(c.distance < 0.0);
+                    if o.min.as_ref().is_none_or(|m| c.distance < m.distance) {
+                        o.min = Some(c);
+                    }
+                }
+            }
+        }
+        out
+    }
+}

@@ -1,0 +1,148 @@
+//! What `pmp run` shows of obstacles and clearances: outlines of the obstacles in the hand-path
+//! panel, a clearance-over-time panel, and the clearance entries of report.json.
+
+use nalgebra::Vector3;
+use pmp_collide::{Sphere, World, cover_spheres};
+use pmp_viz::{Color, GREY, PALETTE, Panel, Series, Style};
+use serde::Serialize;
+
+use crate::clearance::BodyClearance;
+
+/// The obstacles and the measured clearances of a run, for its figure.
+pub struct Collisions<'a> {
+    pub world: &'a World,
+    pub clearance: &'a [BodyClearance],
+}
+
+/// Points on a circle of `radius` round `c` in the plot plane (for balls and capsule ends).
+fn circle(c: (f64, f64), radius: f64) -> impl Iterator<Item = (f64, f64)> {
+    (0..32).map(move |k| {
+        let a = 2.0 * std::f64::consts::PI * k as f64 / 32.0;
+        (c.0 + radius * a.cos(), c.1 + radius * a.sin())
+    })
+}
+
+/// The convex hull of 2-D points (monotone chain), closed (first point repeated).
+fn hull_2d(mut points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    points.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    points.dedup();
+    if points.len() < 3 {
+        return points;
+    }
+    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0);
+    let mut hull: Vec<(f64, f64)> = Vec::new();
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &(f64, f64)>> =
+            if pass == 0 { Box::new(points.iter()) } else { Box::new(points.iter().rev()) };
+        for &p in iter {
+            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0 {
+                hull.pop();
+            }
+            hull.push(p);
+        }
+        hull.pop();
+    }
+    if let Some(&first) = hull.first() {
+        hull.push(first);
+    }
+    hull
+}
+
+/// Adds each obstacle's outline (its silhouette projected on the plot plane, at the start of
+/// the gesture) to the path panel, and the path of a moving obstacle's centre, dashed.
+/// The plane is mean + u e1 + v e2 (`axes`), `project` maps world points to (u, v), and
+/// `bounds` = ((u_min, u_max), (v_min, v_max)) spans the trace of a half-space.
+pub fn draw_obstacles(
+    panel: &mut Panel,
+    world: &World,
+    times: &[f64],
+    project: &dyn Fn(&Vector3<f64>) -> (f64, f64),
+    axes: (&Vector3<f64>, &Vector3<f64>, &Vector3<f64>),
+    bounds: ((f64, f64), (f64, f64)),
+) {
+    let (mean, e1, e2) = axes;
+    let t0 = times.first().copied().unwrap_or(0.0);
+    for (i, o) in world.obstacles().iter().enumerate() {
+        let label = if i == 0 { "obstacles" } else { "" };
+        let pose = o.pose_at(t0);
+        if let Some(h) = o.shape().as_halfspace() {
+            // The trace of n·x = n·o on the plane mean + u e1 + v e2.
+            let n = pose.rotation * Vector3::new(h.normal.x, h.normal.y, h.normal.z);
+            let rhs = n.dot(&(pose.translation.vector - mean));
+            let (a, b) = (n.dot(e1), n.dot(e2));
+            let ((u0, u1), (v0, v1)) = bounds;
+            let line: Vec<(f64, f64)> = if b.abs() >= a.abs() && b != 0.0 {
+                [u0, u1].iter().map(|&u| (u, (rhs - a * u) / b)).collect()
+            } else if a != 0.0 {
+                [v0, v1].iter().map(|&v| ((rhs - b * v) / a, v)).collect()
+            } else {
+                continue; // parallel to the plot plane
+            };
+            panel.push(Series::line(label, line).color(GREY));
+            continue;
+        }
+        let mut spheres: Vec<Sphere> = Vec::new();
+        cover_spheres(&**o.shape(), &pose, &mut spheres);
+        let mut points = Vec::new();
+        for s in &spheres {
+            let c = project(&s.center.coords);
+            if s.radius > 0.0 {
+                points.extend(circle(c, s.radius));
+            } else {
+                points.push(c);
+            }
+        }
+        panel.push(Series::line(label, hull_2d(points)).color(GREY));
+        if o.is_moving() {
+            let path: Vec<(f64, f64)> = times.iter().map(|&t| project(&o.pose_at(t).translation.vector)).collect();
+            panel.push(Series::dashed("", path).color(GREY).style(Style::Dashed(1)));
+        }
+    }
+}
+
+/// Clearance over time per body, with the zero line (below it, shapes penetrate).
+pub fn clearance_panel(times: &[f64], clearance: &[BodyClearance], many_bodies: bool) -> Option<Panel> {
+    if clearance.iter().all(|c| c.samples.iter().all(Option::is_none)) {
+        return None;
+    }
+    let mut panel = Panel::new("clearance (below 0: penetration)").x_label("t (s)").y_label("clearance (m)");
+    for (b, c) in clearance.iter().enumerate() {
+        let points: Vec<(f64, f64)> =
+            times.iter().zip(&c.samples).map(|(&t, d)| (t, d.unwrap_or(f64::NAN))).collect();
+        let label = if many_bodies { c.body.clone() } else { "smallest clearance".into() };
+        panel.push(Series::line(&label, points).color(PALETTE[b % PALETTE.len()]));
+    }
+    let ends = (times.first().copied().unwrap_or(0.0), times.last().copied().unwrap_or(1.0));
+    panel.push(Series::dashed("", vec![(ends.0, 0.0), (ends.1, 0.0)]).color(Color(0, 0, 0)).style(Style::Dashed(1)));
+    Some(panel)
+}
+
+/// A body's clearance entries in report.json.
+#[derive(Serialize)]
+pub struct ClearanceJson<'a> {
+    /// The smallest clearance over the gesture (m), negative when shapes penetrated.
+    pub min_clearance_m: f64,
+    pub link: &'a str,
+    /// The obstacle, the body's own other link, or `body/link`.
+    pub other: &'a str,
+    /// `obstacle`, `self` or `body`.
+    pub kind: &'static str,
+    pub t_s: f64,
+    /// Samples with clearance < 0.
+    pub penetrations: usize,
+}
+
+impl<'a> ClearanceJson<'a> {
+    pub fn of(c: &'a BodyClearance) -> Option<Self> {
+        let m = c.min.as_ref()?;
+        Some(Self {
+            min_clearance_m: m.distance,
+            link: &m.link,
+            other: &m.other,
+            kind: m.kind,
+            t_s: m.t,
+            penetrations: c.penetrations,
+        })
+    }
+}

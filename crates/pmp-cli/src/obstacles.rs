@@ -1,0 +1,187 @@
+//! `[[obstacles]]` of a scenario: shapes with a pose and an optional motion, built into a
+//! `pmp_collide::World` shared by every body of the scene.
+
+use std::path::Path;
+
+use nalgebra::{Rotation3, Translation3, Unit};
+use pmp_chain::Pose;
+use pmp_collide::{Motion, Obstacle, World};
+use serde::Deserialize;
+
+use crate::CliError;
+use crate::scenario::{err, finite, positive, rotation_matrix, vec3};
+
+/// `[[obstacles]]`: a named shape in the world, sizes in URDF conventions.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    pub name: String,
+    pub shape: ShapeSpec,
+    /// sphere, capsule, cylinder: radius (m).
+    pub radius: Option<f64>,
+    /// capsule, cylinder: length along the shape's z (m; a capsule's caps excluded).
+    pub length: Option<f64>,
+    /// box: full side lengths (m).
+    pub size: Option<[f64; 3]>,
+    /// plane: the outward normal; the solid is {x : normal·x ≤ offset}.
+    pub normal: Option<[f64; 3]>,
+    /// plane: offset along the normal (m).
+    pub offset: Option<f64>,
+    /// mesh: a mesh file (STL, COLLADA, OBJ), relative to the scenario; its convex hull is used.
+    pub file: Option<String>,
+    /// mesh: scale per axis (default 1 1 1).
+    pub scale: Option<[f64; 3]>,
+    /// Position of the shape's centre in the world (m), default the origin.
+    pub translation: Option<[f64; 3]>,
+    /// Orientation: an axis with an angle (deg), or a rotation matrix (rows).
+    pub axis: Option<[f64; 3]>,
+    pub angle_deg: Option<f64>,
+    pub matrix: Option<[[f64; 3]; 3]>,
+    /// A constant velocity (m/s) from `t0` (s, default 0).
+    pub velocity: Option<[f64; 3]>,
+    pub t0: Option<f64>,
+    /// Piecewise-linear positions [[t, x, y, z], …] (times increasing).
+    pub waypoints: Option<Vec<[f64; 4]>>,
+}
+
+/// The shapes an obstacle may take.
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ShapeSpec {
+    Sphere,
+    Box,
+    Capsule,
+    Cylinder,
+    Plane,
+    Mesh,
+}
+
+impl ShapeSpec {
+    fn name(self) -> &'static str {
+        match self {
+            ShapeSpec::Sphere => "sphere",
+            ShapeSpec::Box => "box",
+            ShapeSpec::Capsule => "capsule",
+            ShapeSpec::Cylinder => "cylinder",
+            ShapeSpec::Plane => "plane",
+            ShapeSpec::Mesh => "mesh",
+        }
+    }
+
+    /// The size keys of the shape.
+    fn keys(self) -> &'static [&'static str] {
+        match self {
+            ShapeSpec::Sphere => &["radius"],
+            ShapeSpec::Box => &["size"],
+            ShapeSpec::Capsule | ShapeSpec::Cylinder => &["radius", "length"],
+            ShapeSpec::Plane => &["normal", "offset"],
+            ShapeSpec::Mesh => &["file", "scale"],
+        }
+    }
+}
+
+/// Builds the world of `specs` (mesh files relative to `dir`).
+pub fn build_world(specs: &[ObstacleSpec], dir: &Path) -> Result<World, CliError> {
+    let mut world = World::new();
+    for (i, o) in specs.iter().enumerate() {
+        let path = format!("obstacles[{i}]");
+        let obstacle = build(o, dir, &path)?;
+        world.add(obstacle).map_err(|e| err(&format!("{path}.name"), e))?;
+    }
+    Ok(world)
+}
+
+fn build(o: &ObstacleSpec, dir: &Path, path: &str) -> Result<Obstacle, CliError> {
+    let key = |k: &str| format!("{path}.{k}");
+    let present = [
+        ("radius", o.radius.is_some()),
+        ("length", o.length.is_some()),
+        ("size", o.size.is_some()),
+        ("normal", o.normal.is_some()),
+        ("offset", o.offset.is_some()),
+        ("file", o.file.is_some()),
+        ("scale", o.scale.is_some()),
+    ];
+    let allowed = o.shape.keys();
+    if let Some((k, _)) = present.iter().find(|(k, set)| *set && !allowed.contains(k)) {
+        return Err(err(
+            &key(k),
+            format!("not a key of a `{}` obstacle (its sizes: {})", o.shape.name(), allowed.join(", ")),
+        ));
+    }
+    let need = |k: &str, v: Option<f64>| v.ok_or_else(|| err(&key(k), format!("missing: a `{}` needs it", o.shape.name())));
+    let translation = vec3(&key("translation"), o.translation.unwrap_or([0.0; 3]))?;
+    let rotation = match (o.axis, o.angle_deg, o.matrix) {
+        (None, None, None) => Rotation3::identity(),
+        (Some(axis), Some(angle), None) => {
+            let a = Unit::try_new(vec3(&key("axis"), axis)?, 1e-12).ok_or_else(|| err(&key("axis"), "must not be zero"))?;
+            Rotation3::from_axis_angle(&a, finite(&key("angle_deg"), angle)?.to_radians())
+        }
+        (None, None, Some(m)) => rotation_matrix(&key("matrix"), m)?,
+        _ => return Err(err(path, "give the rotation as `axis` with `angle_deg`, or as `matrix`")),
+    };
+    let pose = Pose::from_parts(Translation3::from(translation), rotation.into());
+    let collide = |e: pmp_collide::CollideError| err(path, e);
+    let obstacle = match o.shape {
+        ShapeSpec::Sphere => {
+            let r = positive(&key("radius"), need("radius", o.radius)?)?;
+            Obstacle::new(&o.name, pmp_collide::SharedShape::ball(r), pose).map_err(collide)?
+        }
+        ShapeSpec::Box => {
+            let size = o.size.ok_or_else(|| err(&key("size"), "missing: a `box` needs it"))?;
+            let size = vec3(&key("size"), size)?;
+            for (c, v) in size.iter().enumerate() {
+                positive(&format!("{}[{c}]", key("size")), *v)?;
+            }
+            Obstacle::cuboid(&o.name, size, pose).map_err(collide)?
+        }
+        ShapeSpec::Capsule | ShapeSpec::Cylinder => {
+            let r = positive(&key("radius"), need("radius", o.radius)?)?;
+            let l = finite(&key("length"), need("length", o.length)?)?;
+            if o.shape == ShapeSpec::Capsule {
+                Obstacle::capsule(&o.name, r, l, pose).map_err(collide)?
+            } else {
+                Obstacle::cylinder(&o.name, r, positive(&key("length"), l)?, pose).map_err(collide)?
+            }
+        }
+        ShapeSpec::Plane => {
+            if o.translation.is_some() || o.axis.is_some() || o.matrix.is_some() {
+                return Err(err(path, "a plane is placed by `normal` and `offset` only"));
+            }
+            let n = vec3(&key("normal"), o.normal.ok_or_else(|| err(&key("normal"), "missing: a `plane` needs it"))?)?;
+            let offset = finite(&key("offset"), need("offset", o.offset)?)?;
+            Obstacle::half_space(&o.name, n, offset).map_err(collide)?
+        }
+        ShapeSpec::Mesh => {
+            let file = o.file.as_deref().ok_or_else(|| err(&key("file"), "missing: a `mesh` needs it"))?;
+            let scale = vec3(&key("scale"), o.scale.unwrap_or([1.0; 3]))?;
+            Obstacle::convex_mesh(&o.name, &dir.join(file), scale, pose).map_err(collide)?
+        }
+    };
+    let motion = match (o.velocity, &o.waypoints) {
+        (None, None) => {
+            if o.t0.is_some() {
+                return Err(err(&key("t0"), "only a moving obstacle (with `velocity`) has a start time"));
+            }
+            return Ok(obstacle);
+        }
+        (Some(v), None) => Motion::Velocity {
+            t0: finite(&key("t0"), o.t0.unwrap_or(0.0))?,
+            velocity: vec3(&key("velocity"), v)?,
+        },
+        (None, Some(points)) => {
+            if o.translation.is_some() {
+                return Err(err(&key("translation"), "a waypoint motion gives the positions: drop `translation`"));
+            }
+            let mut path_points = Vec::new();
+            for (k, p) in points.iter().enumerate() {
+                let t = finite(&format!("{}[{k}]", key("waypoints")), p[0])?;
+                path_points.push((t, vec3(&format!("{}[{k}]", key("waypoints")), [p[1], p[2], p[3]])?));
+            }
+            Motion::Waypoints(path_points)
+        }
+        (Some(_), Some(_)) => return Err(err(path, "give `velocity` or `waypoints`, not both")),
+    };
+    obstacle.moving(motion).map_err(|e| err(path, e))
+}
+
