@@ -12,6 +12,13 @@
 //! `crowded`, every obstacle 10–22 cm from a link origin (dozens of pairs within d₀);
 //! `scattered`, centres uniform in the workspace box [−0.8, 0.8]² × [0, 1.2] m; `none-within`,
 //! every obstacle beyond d₀ (the broad phase alone).
+//!
+//! `self_collision/humanoid`: one evaluation of the self-collision field on the humanoid
+//! (robots/humanoid.urdf, 8 shapes, both arms) at a posture with several pairs within d₀;
+//! `body_collision/two-pandas`: the body–body coupling between two Pandas (robots/panda.urdf,
+//! 52 primitives each) 0.9 m apart at postures with several pairs within d₀;
+//! `gesture/reach-around-pole`: the whole covert gesture of scenarios/reach_around_pole.toml
+//! (the Panda round a pole: position, obstacles, range of motion; 2 s, adaptive, no record).
 
 use std::hint::black_box;
 use std::sync::Arc;
@@ -142,5 +149,143 @@ fn bench_field(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench, bench_field);
+/// The first of `tries` seeded random postures of `model` (uniform in its limits) at which
+/// `close(q)` holds.
+fn find_posture(model: &pmp_chain::Model, seed: u64, close: impl Fn(&[f64]) -> bool) -> Vec<f64> {
+    let mut s = seed;
+    for _ in 0..100_000 {
+        let q: Vec<f64> = model
+            .variables()
+            .iter()
+            .map(|v| v.limits.map_or(0.0, |l| l.lower + (l.upper - l.lower) * uniform(&mut s)))
+            .collect();
+        if close(&q) {
+            return q;
+        }
+    }
+    panic!("no posture found");
+}
+
+fn bench_pairs(c: &mut Criterion) {
+    use pmp_collide::{BodyCollisionField, SelfCollisionField};
+    use pmp_field::CouplingField;
+    let barrier = Barrier::new(0.1, 1.0).unwrap();
+    let clock = Clock { t: 0.0, sigma: &[] };
+
+    let humanoid = Robot::from_file(concat!(env!("CARGO_MANIFEST_DIR"), "/robots/humanoid.urdf")).unwrap();
+    let humanoid =
+        humanoid.select(&pmp_urdf::Selection::new("pelvis").tip("right_hand_tip").tip("left_hand_tip")).unwrap();
+    let shapes = CollisionModel::from_robot(&humanoid).unwrap();
+    let model = humanoid.model();
+    let field = SelfCollisionField::new(&shapes, model, &model.mid_configuration(), barrier).unwrap();
+    let mut data = Data::new(model);
+    let count = |data: &mut Data, q: &[f64]| {
+        data.update(model, q).unwrap();
+        let mut n = 0;
+        field.for_each_proximity(&State { model, data, q }, 0.1, |p| n += usize::from(p.distance > 0.0));
+        n
+    };
+    let q = find_posture(model, 7, |q| count(&mut Data::new(model), q) >= 3);
+    let pairs = count(&mut data, &q);
+    println!("self_collision/humanoid: {} watched link pairs, {pairs} shape pairs within d₀", field.link_pairs().len());
+    let state = State { model, data: &data, q: &q };
+    let mut tau = vec![0.0; model.dof()];
+    c.bench_function("self_collision/humanoid", |b| {
+        b.iter(|| field.add_torques(black_box(&state), &clock, black_box(&mut tau)).unwrap())
+    });
+
+    let panda = Robot::from_file(concat!(env!("CARGO_MANIFEST_DIR"), "/robots/panda.urdf")).unwrap();
+    let panda = panda.chain("panda_link0", "panda_link8").unwrap();
+    let shapes = CollisionModel::from_robot(&panda).unwrap();
+    let a = panda.model().clone();
+    let b = panda.model().placed_at(&Pose::translation(0.9, 0.0, 0.0));
+    let field = BodyCollisionField::new(&shapes, &shapes, barrier);
+    let count = |qa: &[f64], qb: &[f64]| {
+        let (mut da, mut db) = (Data::new(&a), Data::new(&b));
+        da.update(&a, qa).unwrap();
+        db.update(&b, qb).unwrap();
+        let mut n = 0;
+        let (sa, sb) = (State { model: &a, data: &da, q: qa }, State { model: &b, data: &db, q: qb });
+        field.for_each_proximity(&sa, &sb, 0.1, |p| n += usize::from(p.distance > 0.0));
+        n
+    };
+    // Arm a leans toward b (+x), b toward a: a posture pair with several close shapes.
+    let qa = find_posture(&a, 11, |q| {
+        let mut d = Data::new(&a);
+        d.update(&a, q).unwrap();
+        d.frame_position(a.frame_id("panda_link8").unwrap()).x > 0.4
+    });
+    let qb = find_posture(&b, 13, |q| count(&qa, q) >= 4);
+    let (mut da, mut db) = (Data::new(&a), Data::new(&b));
+    da.update(&a, &qa).unwrap();
+    db.update(&b, &qb).unwrap();
+    println!("body_collision/two-pandas: {} shapes each, {} shape pairs within d₀", shapes.shape_count(), count(&qa, &qb));
+    let (sa, sb) = (State { model: &a, data: &da, q: &qa }, State { model: &b, data: &db, q: &qb });
+    let (mut ta, mut tb) = (vec![0.0; 7], vec![0.0; 7]);
+    c.bench_function("body_collision/two-pandas", |bch| {
+        bch.iter(|| field.add_torques(black_box(&sa), black_box(&sb), &clock, &mut ta, &mut tb).unwrap())
+    });
+}
+
+/// scenarios/reach_around_pole.toml, built in code: what a gesture needs, loaded once.
+struct PoleGesture {
+    model: Arc<pmp_chain::Model>,
+    shapes: CollisionModel,
+    world: Arc<World>,
+    q0: Vec<f64>,
+    goal: Vector3<f64>,
+}
+
+impl PoleGesture {
+    fn load() -> Self {
+        let panda = Robot::from_file(concat!(env!("CARGO_MANIFEST_DIR"), "/robots/panda.urdf")).unwrap();
+        let panda = panda.chain("panda_link0", "panda_link8").unwrap();
+        let shapes = CollisionModel::from_robot(&panda).unwrap();
+        let model = panda.model().clone();
+        let deg = |v: [f64; 7]| v.map(f64::to_radians).to_vec();
+        let mut data = Data::new(&model);
+        data.update(&model, &deg([30.0, 30.0, 0.0, -90.0, 0.0, 120.0, 45.0])).unwrap();
+        let goal = data.frame_position(model.frame_id("panda_link8").unwrap()).coords;
+        let mut world = World::new();
+        world.add(Obstacle::cylinder("pole", 0.04, 1.0, Pose::translation(0.53, 0.02, 0.5)).unwrap()).unwrap();
+        let q0 = deg([-40.0, 0.0, 0.0, -130.0, 0.0, 130.0, 45.0]);
+        Self { model: Arc::new(model), shapes, world: Arc::new(world), q0, goal }
+    }
+
+    /// A fresh simulation of the gesture (fields built from the loaded parts).
+    fn simulation(&self) -> pmp_synergy::Simulation {
+        use pmp_field::{PositionField, RangeOfMotion};
+        use pmp_synergy::{Gate, Integrator, Scene, Simulation};
+        let flange = self.model.frame_id("panda_link8").unwrap();
+        let mut scene = Scene::new();
+        let body = scene.add_body("panda", self.model.clone(), self.q0.clone()).unwrap();
+        let gate = scene.add_gate(Gate::terminal(0.0, 2.0).unwrap());
+        scene.add_field(body, gate, PositionField::reach(flange, self.goal, gate, 1.0, 50.0).unwrap()).unwrap();
+        let avoid = ObstacleField::new(&self.shapes, self.world.clone(), Barrier::new(0.1, 1.0).unwrap());
+        scene.add_field(body, gate, avoid).unwrap();
+        scene.add_field(body, gate, RangeOfMotion::new(1.0, 50.0).unwrap()).unwrap();
+        Simulation::new(scene, Integrator::default()).unwrap()
+    }
+}
+
+fn bench_gesture(c: &mut Criterion) {
+    let options = pmp_synergy::RunOptions { record_interval: None, ..Default::default() };
+    let gesture = PoleGesture::load();
+    let outcome = gesture.simulation().run(&options).unwrap();
+    let r = &outcome.report;
+    println!(
+        "gesture/reach-around-pole: reached {}, error {:.2e} m, {} evaluations, {} stiffness evaluations, {} steps",
+        r.reached,
+        r.tasks[0].error,
+        r.stats.evaluations,
+        r.stats.stiffness_evaluations,
+        r.stats.steps
+    );
+    let mut group = c.benchmark_group("gesture");
+    group.sample_size(20);
+    group.bench_function("reach-around-pole", |b| b.iter(|| gesture.simulation().run(black_box(&options)).unwrap()));
+    group.finish();
+}
+
+criterion_group!(benches, bench, bench_field, bench_pairs, bench_gesture);
 criterion_main!(benches);

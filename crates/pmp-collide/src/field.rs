@@ -240,19 +240,23 @@ impl ObstacleField {
                         f(Proximity { frame: part.frame, obstacle: index, point, normal, distance: c.dist });
                     }
                 };
-                if let (Some(climber), Some(map)) = (&part.climber, support_map) {
-                    // GJK (EPA when penetrating) on the climbing support map, the obstacle
-                    // first as below. A ball is met by its centre, a radius further: its
-                    // surface witness would inherit GJK's direction error, its centre does not.
+                if let (Some((part_map, part_inflate)), Some(map)) = (part.support_map(), support_map) {
+                    // GJK (EPA when penetrating) on the two support maps, the obstacle first as
+                    // below. Balls are met by their centres and capsules by their axes, a radius
+                    // further: GJK is exact on those cores, and a ball's surface witness would
+                    // inherit its direction error.
                     let pos12 = parry_obstacle.inv_mul(&world);
-                    let (map, inflate): (&dyn SupportMap, f64) = match ball {
+                    let (map, obstacle_inflate): (&dyn SupportMap, f64) = match ball {
                         Some((_, radius)) => (&CENTRE, radius),
                         None => (map, 0.0),
                     };
+                    let inflate = part_inflate + obstacle_inflate;
                     let contact =
-                        query::details::contact_support_map_support_map(&pos12, map, &**climber, horizon + inflate);
+                        query::details::contact_support_map_support_map(&pos12, map, part_map, horizon + inflate);
                     if let Some(mut c) = contact {
                         c.transform_by_mut(&parry_obstacle, &world);
+                        // From the part's core to its surface (normal2 points out of it).
+                        c.point2 += c.normal2 * part_inflate;
                         c.dist -= inflate;
                         report(&c);
                     }

@@ -39,6 +39,8 @@ pub(crate) struct Part {
     pub(crate) exact: bool,
     /// For a large hull: its support map by hill climbing, shared by clones of the field.
     pub(crate) climber: Option<Arc<ClimbingHull>>,
+    /// For a capsule: its axis, which GJK meets exactly (a polytope), a radius further.
+    pub(crate) axis: Option<Segment>,
 }
 
 impl Part {
@@ -66,7 +68,8 @@ impl Part {
         let capsule = own.or_else(|| bounding_capsule(&cover)).unwrap_or(fallback);
         let climber = shape.as_convex_polyhedron().and_then(ClimbingHull::new).map(Arc::new);
         let radius = ball.radius();
-        Self { frame, link: link.to_owned(), placement, shape, center, radius, cover, capsule, exact, climber }
+        let axis = shape.as_capsule().map(|c| c.segment);
+        Self { frame, link: link.to_owned(), placement, shape, center, radius, cover, capsule, exact, climber, axis }
     }
 
     /// Against the half-space {x : n·x ≤ n·o}: calls `f(point, clearance)` for every cover ball
@@ -128,11 +131,15 @@ impl Part {
             .collect()
     }
 
-    /// Its support map for GJK and how much to inflate it: a ball's centre and its radius,
-    /// a large hull's hill climber, or the shape's own map.
-    fn support_map(&self) -> Option<(&dyn SupportMap, f64)> {
+    /// Its support map for GJK and how much to inflate it: a ball's centre or a capsule's axis
+    /// and its radius (GJK converges exactly on points and segments, slowly on rounded
+    /// shapes), a large hull's hill climber, or the shape's own map.
+    pub(crate) fn support_map(&self) -> Option<(&dyn SupportMap, f64)> {
         if let Some(ball) = self.shape.as_ball() {
             return Some((&CENTRE, ball.radius));
+        }
+        if let (Some(axis), Some(c)) = (&self.axis, self.shape.as_capsule()) {
+            return Some((axis, c.radius));
         }
         match &self.climber {
             Some(climber) => Some((&**climber, 0.0)),
