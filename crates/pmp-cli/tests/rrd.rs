@@ -25,10 +25,15 @@ fn run_writes_a_rerun_recording_that_decodes_to_the_gesture() {
     let size = std::fs::metadata(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display())).len();
     assert!(size > 1000, "{}: only {size} bytes", path.display());
 
-    // Rows per entity and the largest time on `t` (ns), from the decoded chunks.
+    let (rows, t_max) = decode(&path);
+    check_fig6(&out, &rows, &t_max);
+}
+
+/// Rows per entity and the largest time on `t` (ns), from the decoded chunks.
+fn decode(path: &Path) -> (BTreeMap<EntityPath, usize>, BTreeMap<EntityPath, i64>) {
     let mut rows: BTreeMap<EntityPath, usize> = BTreeMap::new();
     let mut t_max: BTreeMap<EntityPath, i64> = BTreeMap::new();
-    let reader = std::io::BufReader::new(std::fs::File::open(&path).unwrap());
+    let reader = std::io::BufReader::new(std::fs::File::open(path).unwrap());
     let mut store_info = false;
     for msg in re_log_encoding::DecoderApp::decode_eager(reader).expect("an RRD stream") {
         match msg.expect("a well-formed message") {
@@ -48,7 +53,10 @@ fn run_writes_a_rerun_recording_that_decodes_to_the_gesture() {
         }
     }
     assert!(store_info, "no store info in {}", path.display());
+    (rows, t_max)
+}
 
+fn check_fig6(out: &Path, rows: &BTreeMap<EntityPath, usize>, t_max: &BTreeMap<EntityPath, i64>) {
     // One row per record sample for the animated entities.
     let csv = std::fs::read_to_string(out.join("record.csv")).unwrap();
     let samples = csv.lines().count() - 1;
@@ -77,6 +85,64 @@ fn run_writes_a_rerun_recording_that_decodes_to_the_gesture() {
     for e in ["world/right/hand/path", "world/right/hand/target_path", "world/right/hand/goal"] {
         assert_eq!(rows.get(&EntityPath::from(e)), Some(&1), "{e}: rows per entity {rows:?}");
     }
+}
+
+#[test]
+fn obstacles_are_in_the_recording_and_moving_ones_move() {
+    // A ball crossing at 0.1 m/s and a fixed floor: the ball's mesh is logged at every sample,
+    // the floor's once (static), and the clearance as a time series.
+    let out = scratch("rrd_obstacles");
+    std::fs::create_dir_all(&out).unwrap();
+    let arm = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/paper_arm.urdf");
+    let scenario = out.join("obstacles.toml");
+    std::fs::write(
+        &scenario,
+        format!(
+            r#"[[bodies]]
+name = "arm"
+robot = "{}"
+tip = "hand_tip"
+[[gates]]
+name = "reach"
+duration = 1.0
+[[obstacles]]
+name = "ball"
+shape = "sphere"
+radius = 0.08
+translation = [0.3, -0.3, 0.3]
+velocity = [0.0, 0.1, 0.0]
+[[obstacles]]
+name = "floor"
+shape = "plane"
+normal = [0, 0, 1]
+offset = -0.6
+[[tasks]]
+name = "hand"
+body = "arm"
+kind = "position"
+frame = "hand_tip"
+goal_offset = [0.2, 0.2, 0.1]
+gate = "reach"
+[[tasks]]
+body = "arm"
+kind = "obstacles"
+gate = "reach"
+"#,
+            arm.display()
+        ),
+    )
+    .unwrap();
+    let o = pmp(&["run", scenario.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (rows, t_max) = decode(&out.join("gesture.rrd"));
+    let samples = std::fs::read_to_string(out.join("record.csv")).unwrap().lines().count() - 1;
+    for e in ["world/obstacles/ball", "plots/clearance/arm"] {
+        assert_eq!(rows.get(&EntityPath::from(e)), Some(&samples), "{e}: rows per entity {rows:?}");
+        assert!(t_max.contains_key(&EntityPath::from(e)), "{e} is on the timeline");
+    }
+    let floor = EntityPath::from("world/obstacles/floor");
+    assert_eq!(rows.get(&floor), Some(&1), "the fixed floor once: {rows:?}");
+    assert!(!t_max.contains_key(&floor), "the fixed floor is static");
 }
 
 #[test]
