@@ -219,7 +219,11 @@ fn bench_pairs(c: &mut Criterion) {
     let (mut da, mut db) = (Data::new(&a), Data::new(&b));
     da.update(&a, &qa).unwrap();
     db.update(&b, &qb).unwrap();
-    println!("body_collision/two-pandas: {} shapes each, {} shape pairs within d₀", shapes.shape_count(), count(&qa, &qb));
+    println!(
+        "body_collision/two-pandas: {} shapes each, {} shape pairs within d₀",
+        shapes.shape_count(),
+        count(&qa, &qb)
+    );
     let (sa, sb) = (State { model: &a, data: &da, q: &qa }, State { model: &b, data: &db, q: &qb });
     let (mut ta, mut tb) = (vec![0.0; 7], vec![0.0; 7]);
     c.bench_function("body_collision/two-pandas", |bch| {
@@ -275,11 +279,7 @@ fn bench_gesture(c: &mut Criterion) {
     let r = &outcome.report;
     println!(
         "gesture/reach-around-pole: reached {}, error {:.2e} m, {} evaluations, {} stiffness evaluations, {} steps",
-        r.reached,
-        r.tasks[0].error,
-        r.stats.evaluations,
-        r.stats.stiffness_evaluations,
-        r.stats.steps
+        r.reached, r.tasks[0].error, r.stats.evaluations, r.stats.stiffness_evaluations, r.stats.steps
     );
     let mut group = c.benchmark_group("gesture");
     group.sample_size(20);

@@ -1,9 +1,13 @@
 //! Clearance over a recorded gesture: every body's shapes against the obstacles, against its
 //! own other links and against the other bodies, sample by sample.
 //!
-//! It is measured whether or not the scenario asks for a collision field, with the shapes
-//! themselves (never the capsule proxies): a scenario run without its collision task then shows
-//! how it would collide.
+//! It is measured with the shapes themselves (never the capsule proxies), whether or not the
+//! scenario has the collision field: against the obstacles whenever there are any; against the
+//! body's own links when it has a self-collision task; against the other bodies when there is
+//! a body–body task (each of the last two also with `measure_clearance`). A scenario run without
+//! its collision task then shows how it would collide, and a permanent near-contact of two links
+//! (the Panda's links 5 and 7 are 3 mm apart over most of joint 6) does not hide the clearance a
+//! scenario is about.
 
 use std::sync::Arc;
 
@@ -34,6 +38,8 @@ pub struct WatchedBody<'a> {
     pub collision: Option<&'a CollisionModel>,
     pub q0: &'a [f64],
     pub allowed: &'a [(String, String)],
+    /// Whether to measure its links against each other.
+    pub own: bool,
 }
 
 /// Where and when a body came closest.
@@ -64,7 +70,8 @@ pub struct BodyClearance {
 impl Watch {
     /// Checks for `bodies` against `world`. The barrier of the fields is irrelevant here: only
     /// their geometry is used.
-    pub fn new(bodies: &[WatchedBody], world: Arc<World>) -> Result<Self, pmp_collide::CollideError> {
+    /// `pairs`: whether to measure every pair of bodies against each other.
+    pub fn new(bodies: &[WatchedBody], world: Arc<World>, pairs: bool) -> Result<Self, pmp_collide::CollideError> {
         let barrier = Barrier::new(1.0, 1.0)?;
         let mut watched = Vec::new();
         for b in bodies {
@@ -72,14 +79,18 @@ impl Watch {
                 watched.push(Watched { obstacles: None, own: None });
                 continue;
             };
-            let obstacles = (!world.obstacles().is_empty())
-                .then(|| ObstacleField::new(collision, world.clone(), barrier));
+            let obstacles =
+                (!world.obstacles().is_empty()).then(|| ObstacleField::new(collision, world.clone(), barrier));
             let allowed: Vec<(&str, &str)> = b.allowed.iter().map(|(x, y)| (x.as_str(), y.as_str())).collect();
-            let own = SelfCollisionField::new(collision, b.model, b.q0, barrier)?.allow(&allowed)?;
-            watched.push(Watched { obstacles, own: (!own.link_pairs().is_empty()).then_some(own) });
+            let own = match b.own {
+                true => Some(SelfCollisionField::new(collision, b.model, b.q0, barrier)?.allow(&allowed)?),
+                false => None,
+            };
+            watched.push(Watched { obstacles, own: own.filter(|f| !f.link_pairs().is_empty()) });
         }
+        let measure_pairs = pairs;
         let mut pairs = Vec::new();
-        for (i, a) in bodies.iter().enumerate() {
+        for (i, a) in bodies.iter().enumerate().filter(|_| measure_pairs) {
             for (j, b) in bodies.iter().enumerate().skip(i + 1) {
                 if let (Some(ca), Some(cb)) = (a.collision, b.collision) {
                     pairs.push((i, j, BodyCollisionField::new(ca, cb, barrier)));

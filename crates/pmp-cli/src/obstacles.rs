@@ -109,18 +109,20 @@ fn build(o: &ObstacleSpec, dir: &Path, path: &str) -> Result<Obstacle, CliError>
             format!("not a key of a `{}` obstacle (its sizes: {})", o.shape.name(), allowed.join(", ")),
         ));
     }
-    let need = |k: &str, v: Option<f64>| v.ok_or_else(|| err(&key(k), format!("missing: a `{}` needs it", o.shape.name())));
+    let need =
+        |k: &str, v: Option<f64>| v.ok_or_else(|| err(&key(k), format!("missing: a `{}` needs it", o.shape.name())));
     let translation = vec3(&key("translation"), o.translation.unwrap_or([0.0; 3]))?;
     let rotation = match (o.axis, o.angle_deg, o.matrix) {
         (None, None, None) => Rotation3::identity(),
         (Some(axis), Some(angle), None) => {
-            let a = Unit::try_new(vec3(&key("axis"), axis)?, 1e-12).ok_or_else(|| err(&key("axis"), "must not be zero"))?;
+            let a =
+                Unit::try_new(vec3(&key("axis"), axis)?, 1e-12).ok_or_else(|| err(&key("axis"), "must not be zero"))?;
             Rotation3::from_axis_angle(&a, finite(&key("angle_deg"), angle)?.to_radians())
         }
         (None, None, Some(m)) => rotation_matrix(&key("matrix"), m)?,
         _ => return Err(err(path, "give the rotation as `axis` with `angle_deg`, or as `matrix`")),
     };
-    let pose = Pose::from_parts(Translation3::from(translation), rotation.into());
+    let pose = Pose::from_parts(Translation3::from(translation), rotation);
     let collide = |e: pmp_collide::CollideError| err(path, e);
     let obstacle = match o.shape {
         ShapeSpec::Sphere => {
@@ -165,10 +167,9 @@ fn build(o: &ObstacleSpec, dir: &Path, path: &str) -> Result<Obstacle, CliError>
             }
             return Ok(obstacle);
         }
-        (Some(v), None) => Motion::Velocity {
-            t0: finite(&key("t0"), o.t0.unwrap_or(0.0))?,
-            velocity: vec3(&key("velocity"), v)?,
-        },
+        (Some(v), None) => {
+            Motion::Velocity { t0: finite(&key("t0"), o.t0.unwrap_or(0.0))?, velocity: vec3(&key("velocity"), v)? }
+        }
         (None, Some(points)) => {
             if o.translation.is_some() {
                 return Err(err(&key("translation"), "a waypoint motion gives the positions: drop `translation`"));
@@ -184,4 +185,3 @@ fn build(o: &ObstacleSpec, dir: &Path, path: &str) -> Result<Obstacle, CliError>
     };
     obstacle.moving(motion).map_err(|e| err(path, e))
 }
-

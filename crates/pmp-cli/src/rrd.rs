@@ -126,7 +126,7 @@ pub fn skeleton_strips(model: &Model, data: &Data) -> Vec<Vec<FrameId>> {
 }
 
 /// An obstacle's surface at `pose`, world coordinates.
-fn obstacle_mesh(mesh: &(Vec<nalgebra::Point3<f64>>, Vec<[u32; 3]>), pose: &Pose) -> Mesh3D {
+fn obstacle_mesh(mesh: &pmp_collide::TriangleMesh, pose: &Pose) -> Mesh3D {
     let (points, triangles) = mesh;
     Mesh3D::new(points.iter().map(|p| xyz(&(pose * p).coords)))
         .with_triangle_indices(triangles.iter().map(|t| (t[0], t[1], t[2])))

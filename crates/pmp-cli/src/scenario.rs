@@ -12,8 +12,8 @@ use std::sync::Arc;
 
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use pmp_chain::{Data, Model, Pose};
-use pmp_field::{GateId, MovingTarget, PoseField, PositionField, PostureField, RangeOfMotion, Stiffness, Stroke};
 use pmp_collide::{Barrier, BodyCollisionField, CollisionModel, ObstacleField, SelfCollisionField, World};
+use pmp_field::{GateId, MovingTarget, PoseField, PositionField, PostureField, RangeOfMotion, Stiffness, Stroke};
 use pmp_synergy::{Compliance, Gate, Integrator, RunOptions, Scene, Simulation};
 use pmp_urdf::{Robot, Selection};
 use serde::Deserialize;
@@ -46,6 +46,10 @@ pub struct Scenario {
     pub tasks: Vec<TaskSpec>,
     #[serde(default)]
     pub obstacles: Vec<ObstacleSpec>,
+    /// Measure every body's clearance even without obstacles or collision tasks (default false):
+    /// a scenario run without its self- or body-collision task then shows how it would collide.
+    #[serde(default)]
+    pub measure_clearance: bool,
 }
 
 /// `[integrator]`: `kind = "adaptive"` (with `tolerance`) or `kind = "euler"` (with `dt`).
@@ -199,7 +203,7 @@ pub struct Built {
     pub via: Vec<(String, String, Vec<Vector3<f64>>)>,
     /// The scenario's obstacles (possibly none).
     pub world: Arc<World>,
-    /// The clearance checks, when the scenario has obstacles or collision tasks.
+    /// The clearance checks, when the scenario has obstacles or collision tasks (or `measure_clearance`).
     pub watch: Option<Watch>,
 }
 
@@ -377,11 +381,13 @@ impl Scenario {
         let collides = |k: TaskKindSpec| {
             matches!(k, TaskKindSpec::Obstacles | TaskKindSpec::SelfCollision | TaskKindSpec::BodyCollision)
         };
-        let needs_collision = !self.obstacles.is_empty() || self.tasks.iter().any(|t| collides(t.kind));
+        let needs_collision =
+            self.measure_clearance || !self.obstacles.is_empty() || self.tasks.iter().any(|t| collides(t.kind));
         if needs_collision {
             for (i, b) in bodies.iter_mut().enumerate() {
                 if let Some(robot) = &b.robot {
-                    let collision = CollisionModel::from_robot(robot).map_err(|e| err(&format!("bodies[{i}].robot"), e))?;
+                    let collision =
+                        CollisionModel::from_robot(robot).map_err(|e| err(&format!("bodies[{i}].robot"), e))?;
                     b.collision = Some(collision);
                 }
             }
@@ -574,6 +580,9 @@ impl Scenario {
             }
         }
         let watch = if needs_collision {
+            let has = |kind: TaskKindSpec, body: &str| {
+                self.tasks.iter().any(|t| t.kind == kind && (body.is_empty() || t.body == body))
+            };
             let watched: Vec<WatchedBody> = bodies
                 .iter()
                 .zip(&allowed)
@@ -583,9 +592,11 @@ impl Scenario {
                     collision: b.collision.as_ref().filter(|c| c.shape_count() > 0),
                     q0: &b.q0,
                     allowed,
+                    own: self.measure_clearance || has(TaskKindSpec::SelfCollision, &b.name),
                 })
                 .collect();
-            Some(Watch::new(&watched, world.clone()).map_err(|e| CliError(e.to_string()))?)
+            let pairs = self.measure_clearance || has(TaskKindSpec::BodyCollision, "");
+            Some(Watch::new(&watched, world.clone(), pairs).map_err(|e| CliError(e.to_string()))?)
         } else {
             None
         };

@@ -73,6 +73,6 @@ pub use capsule::{BoundingCapsule, CYLINDER_RIM_POINTS, Sphere, bounding_capsule
 pub use error::{CollideError, MeshError};
 pub use field::{Barrier, Clearance, ObstacleField, Proximity};
 pub use mesh::{MeshHull, MeshInfo, MeshVertices, load_mesh_vertices, mesh_hull};
-pub use pairs::{BodyCollisionField, ExcludedPair, Exclusion, PairProximity, SelfCollisionField};
 pub use model::{CollisionModel, LinkGeometry, LinkShape, ShapeSource};
-pub use world::{Motion, Obstacle, ObstacleMotion, World};
+pub use pairs::{BodyCollisionField, ExcludedPair, Exclusion, PairProximity, SelfCollisionField};
+pub use world::{Motion, Obstacle, ObstacleMotion, TriangleMesh, World};

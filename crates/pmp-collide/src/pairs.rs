@@ -264,9 +264,9 @@ impl Field for SelfCollisionField {
         self.for_each_proximity(state, self.barrier.influence(), |p| {
             let (_, kappa) = self.barrier.force(p.distance);
             let (m, d) = (state.model, state.data);
-            let rate = p.normal.dot(
-                &(d.point_velocity(m, p.frame_b, &p.point_b, v) - d.point_velocity(m, p.frame_a, &p.point_a, v)),
-            );
+            let rate = p
+                .normal
+                .dot(&(d.point_velocity(m, p.frame_b, &p.point_b, v) - d.point_velocity(m, p.frame_a, &p.point_a, v)));
             d.add_force_torques(m, p.frame_b, &p.point_b, &(kappa * rate * p.normal), out);
             d.add_force_torques(m, p.frame_a, &p.point_a, &(-kappa * rate * p.normal), out);
         });
@@ -458,7 +458,15 @@ impl CouplingField for BodyCollisionField {
         });
     }
 
-    fn add_stiffness_product(&self, a: &State, b: &State, _clock: &Clock, side: Side, v: &[f64], out: &mut [f64]) -> bool {
+    fn add_stiffness_product(
+        &self,
+        a: &State,
+        b: &State,
+        _clock: &Clock,
+        side: Side,
+        v: &[f64],
+        out: &mut [f64],
+    ) -> bool {
         // Side a: H_a v = J_aᵀ (κ (n·J_a v) n); side b likewise.
         self.for_each_proximity(a, b, self.barrier.influence(), |p| {
             let (_, kappa) = self.barrier.force(p.distance);

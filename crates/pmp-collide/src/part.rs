@@ -5,8 +5,8 @@ use std::sync::Arc;
 
 use nalgebra::{Point3, Vector3};
 use parry3d_f64::math::Pose as ParryPose;
-use parry3d_f64::query::{self, ClosestPoints};
 use parry3d_f64::query::details::closest_points_segment_segment;
+use parry3d_f64::query::{self, ClosestPoints};
 use parry3d_f64::shape::{Ball, Segment, SharedShape, SupportMap};
 use pmp_chain::{FrameId, Pose};
 
@@ -172,7 +172,8 @@ pub(crate) fn pair_contact(a: &Part, pose_a: &Pose, b: &Part, pose_b: &Pose, hor
     if ca.distance_to(&cb) > horizon {
         return None;
     }
-    if a.exact && b.exact
+    if a.exact
+        && b.exact
         && let Some(c) = capsule_contact(&ca, &cb)
     {
         return (c.distance < horizon).then_some(c);

@@ -39,6 +39,10 @@ pub enum Motion {
     Custom(Arc<dyn ObstacleMotion>),
 }
 
+/// A triangle mesh: vertices and triangles as index triples (counter-clockwise seen from
+/// outside).
+pub type TriangleMesh = (Vec<Point3<f64>>, Vec<[u32; 3]>);
+
 /// An obstacle: a parry shape, its pose in the world and how that pose changes.
 #[derive(Debug, Clone)]
 pub struct Obstacle {
@@ -180,7 +184,7 @@ impl Obstacle {
     /// Its surface as triangles in its own frame, for pictures (the rerun recording): balls,
     /// capsules and cylinders tessellated, boxes and hulls as they are, a half-space as a
     /// 2 m × 2 m patch of its boundary round its point. `None` for another parry shape.
-    pub fn surface_mesh(&self) -> Option<(Vec<Point3<f64>>, Vec<[u32; 3]>)> {
+    pub fn surface_mesh(&self) -> Option<TriangleMesh> {
         let s = &self.shape;
         let (vertices, triangles) = if let Some(b) = s.as_ball() {
             b.to_trimesh(24, 12)

@@ -70,11 +70,8 @@ fn exclusions_follow_the_joint_tree_and_the_reference_posture() {
     let mut rng = Rng::new(17);
     let mut contact_seen = false;
     for _ in 0..20 {
-        let q: Vec<f64> = model
-            .variables()
-            .iter()
-            .map(|v| v.limits.map_or(0.0, |l| rng.uniform(l.lower, l.upper)))
-            .collect();
+        let q: Vec<f64> =
+            model.variables().iter().map(|v| v.limits.map_or(0.0, |l| rng.uniform(l.lower, l.upper))).collect();
         let field = SelfCollisionField::new(&collision, model, &q, barrier).unwrap();
         let mut data = Data::new(model);
         data.update(model, &q).unwrap();
@@ -141,11 +138,8 @@ fn crossed_arms(model: &Model, field: &SelfCollisionField) -> Vec<f64> {
     let mut rng = Rng::new(23);
     let mut data = Data::new(model);
     for _ in 0..20000 {
-        let q: Vec<f64> = model
-            .variables()
-            .iter()
-            .map(|v| v.limits.map_or(0.0, |l| rng.uniform(l.lower, l.upper)))
-            .collect();
+        let q: Vec<f64> =
+            model.variables().iter().map(|v| v.limits.map_or(0.0, |l| rng.uniform(l.lower, l.upper))).collect();
         let s = state(model, &mut data, &q);
         let (mut close, mut min) = (0, f64::INFINITY);
         field.for_each_proximity(&s, 0.1, |p| {
@@ -231,7 +225,7 @@ fn two_arms() -> (Model, Model, BodyCollisionField) {
     let collision = CollisionModel::from_robot(&robot).unwrap();
     let a = robot.model().clone();
     let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI);
-    let b = robot.model().placed_at(&Pose::from_parts(Translation3::new(0.0, -0.9, 0.0), turn.into()));
+    let b = robot.model().placed_at(&Pose::from_parts(Translation3::new(0.0, -0.9, 0.0), turn));
     let field = BodyCollisionField::new(&collision, &collision, Barrier::new(0.15, 0.5).unwrap());
     (a, b, field)
 }
@@ -395,7 +389,7 @@ fn hull_to_hull_witnesses_agree_with_brute_force() {
         let field = BodyCollisionField::new(&ca, &cb, Barrier::new(1.0, 1.0).unwrap());
         for _ in 0..10 {
             let rotation = Rotation3::new(rng.vector(std::f64::consts::PI));
-            let pose = Pose::from_parts(Translation3::from(rng.vector(1.0).normalize() * 0.3), rotation.into());
+            let pose = Pose::from_parts(Translation3::from(rng.vector(1.0).normalize() * 0.3), rotation);
             let mb = mb.placed_at(&pose);
             let (mut da, mut db) = (Data::new(&ma), Data::new(&mb));
             let (sa, sb) = (state(&ma, &mut da, &[]), state(&mb, &mut db, &[]));

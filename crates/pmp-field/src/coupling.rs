@@ -81,7 +81,15 @@ pub trait CouplingField: Send + Sync + std::fmt::Debug {
     /// out += H v for body `side`'s block, without forming it (as
     /// [`Field::add_stiffness_product`](crate::Field::add_stiffness_product)). Return `false`
     /// (the default) if not provided.
-    fn add_stiffness_product(&self, a: &State, b: &State, clock: &Clock, side: Side, v: &[f64], out: &mut [f64]) -> bool {
+    fn add_stiffness_product(
+        &self,
+        a: &State,
+        b: &State,
+        clock: &Clock,
+        side: Side,
+        v: &[f64],
+        out: &mut [f64],
+    ) -> bool {
         let _ = (a, b, clock, side, v, out);
         false
     }

@@ -47,7 +47,14 @@ impl Cluster {
 
     /// Adds `compliance` · `block` (rows of body `row`, columns of body `col`) into `ch`;
     /// `transposed` uses blockᵀ.
-    pub fn add_block(&mut self, row: usize, col: usize, compliance: &Compliance, block: &DMatrix<f64>, transposed: bool) {
+    pub fn add_block(
+        &mut self,
+        row: usize,
+        col: usize,
+        compliance: &Compliance,
+        block: &DMatrix<f64>,
+        transposed: bool,
+    ) {
         let (r, c) = (*self.member(row), *self.member(col));
         let n = self.n;
         for j in 0..c.dof {

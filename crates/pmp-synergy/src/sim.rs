@@ -1070,7 +1070,12 @@ impl Simulation {
                     let clock_ok = lead.is_some_and(|star| {
                         let gs = self.scene.gates[star];
                         gs.gamma(t) > 0.0
-                            || self.scene.gates.iter().all(|g| g.gamma(t) == 0.0 || g.start() >= gs.start())
+                            || self.scene.gates.iter().all(|g| {
+                                // A constant gate already open weighs Γ/Γ* → ∞ while Γ* rises
+                                // from 0 (0/0 at the start itself).
+                                let constant_open = g.end().is_none() && g.start() <= t;
+                                !constant_open && (g.gamma(t) == 0.0 || g.start() >= gs.start())
+                            })
                     });
                     match lead {
                         Some(star) if clock_ok => {
@@ -1218,7 +1223,11 @@ impl Simulation {
                 // Coupled bodies: λmax of the whole (PSD) stiffness is at most the sum of its
                 // diagonal blocks' (‖H_ab‖ ≤ √(λ_a λ_b)).
                 .chain(
-                    self.scene.couplings.iter().filter(|c| c.gate == g).map(|c| self.bodies[c.a].rate + self.bodies[c.b].rate),
+                    self.scene
+                        .couplings
+                        .iter()
+                        .filter(|c| c.gate == g)
+                        .map(|c| self.bodies[c.a].rate + self.bodies[c.b].rate),
                 )
                 .fold(0.0_f64, f64::max);
             let gamma = gate.gamma(t);

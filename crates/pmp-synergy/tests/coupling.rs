@@ -35,7 +35,15 @@ impl CouplingField for HandSpring {
         Ok(())
     }
 
-    fn add_stiffness(&self, a: &State, b: &State, _: &Clock, side: Side, jac: &mut Matrix6xX<f64>, h: &mut DMatrix<f64>) {
+    fn add_stiffness(
+        &self,
+        a: &State,
+        b: &State,
+        _: &Clock,
+        side: Side,
+        jac: &mut Matrix6xX<f64>,
+        h: &mut DMatrix<f64>,
+    ) {
         // Each block is k Jᵀ J of its own hand.
         let (s, frame) = match side {
             Side::A => (a, self.hand_a),
@@ -125,5 +133,3 @@ fn bad_couplings_are_typed_errors() {
     let e = scene.add_coupling(a, b, pmp_field::GateId(3), spring()).unwrap_err();
     assert!(matches!(e, SynergyError::UnknownGate { gate: 3, .. }), "{e}");
 }
-
-

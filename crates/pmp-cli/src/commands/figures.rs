@@ -149,7 +149,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let mut reach9 = figures::fig9_reach(integrator);
     reach9.record_interval = Some(0.001);
     let o9 = reach9.run().map_err(|e| fail("fig9", e))?;
-    let fig9 = gesture_figure("Fig. 9: position + pose + range of motion", &o9, &[String::from("Γ")], &[1.0], &[], None);
+    let fig9 =
+        gesture_figure("Fig. 9: position + pose + range of motion", &o9, &[String::from("Γ")], &[1.0], &[], None);
     save(&fig9, out, "fig9.png", &mut written)?;
 
     let summary = Summary {

@@ -108,8 +108,7 @@ pub fn clearance_panel(times: &[f64], clearance: &[BodyClearance], many_bodies: 
     }
     let mut panel = Panel::new("clearance (below 0: penetration)").x_label("t (s)").y_label("clearance (m)");
     for (b, c) in clearance.iter().enumerate() {
-        let points: Vec<(f64, f64)> =
-            times.iter().zip(&c.samples).map(|(&t, d)| (t, d.unwrap_or(f64::NAN))).collect();
+        let points: Vec<(f64, f64)> = times.iter().zip(&c.samples).map(|(&t, d)| (t, d.unwrap_or(f64::NAN))).collect();
         let label = if many_bodies { c.body.clone() } else { "smallest clearance".into() };
         panel.push(Series::line(&label, points).color(PALETTE[b % PALETTE.len()]));
     }
