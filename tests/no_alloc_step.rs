@@ -212,3 +212,38 @@ fn assert_ticks_do_not_allocate_watching(mut sim: Simulation, what: &str, watch:
     assert!(sim.time() > 1.0 && sim.stats().evaluations > 100, "{what}: the ticks did integrate");
     smallest
 }
+
+#[test]
+fn learned_fields_do_not_allocate() {
+    // A learned position field (Eqs. A18, A23) and a learned pose field (A29–A30 through a
+    // rotation network), with range of motion, on the paper arm, under one gate, for both
+    // integrators. The networks are briefly trained: allocation does not depend on weights.
+    use pmp_neural::{Babbling, LearnedPoseField, LearnedPositionField, ModelSource, Output, Training};
+    use std::sync::Arc;
+    let learn = |output| {
+        let mut arm = ModelSource::new(Model::paper_arm(), "hand_tip", output).unwrap();
+        let data = Babbling { samples: 300, ..Babbling::default() }.run(&mut arm).unwrap();
+        let training = Training { hidden: vec![16, 16], adam_epochs: 2, lbfgs_iterations: 5, ..Training::default() };
+        Arc::new(training.train(&data).unwrap())
+    };
+    let (position, rotation) = (learn(Output::Position), learn(Output::Rotation));
+    for integrator in [Integrator::default(), Integrator::Euler { dt: 1e-4 }] {
+        let mut scene = Scene::new();
+        let gate = scene.add_gate(Gate::terminal(0.0, 1.0).unwrap());
+        let q0: Vec<f64> = START_DEG.iter().map(|d: &f64| d.to_radians()).collect();
+        let goal = Vector3::from_column_slice(&position.predict(&q0)) + Vector3::new(0.2, -0.3, -0.2);
+        let body = scene.add_body("arm", Model::paper_arm(), q0).unwrap();
+        scene
+            .add_field(body, gate, LearnedPositionField::reach(position.clone(), goal, gate, 1.0, 50.0).unwrap())
+            .unwrap();
+        let turn = nalgebra::Rotation3::from_euler_angles(0.2, -0.1, 0.3);
+        scene
+            .add_field(body, gate, LearnedPoseField::reach(rotation.clone(), &turn, gate, 1.0, 15.0).unwrap())
+            .unwrap();
+        scene.add_field(body, gate, RangeOfMotion::new(1.0, 50.0).unwrap()).unwrap();
+        assert_ticks_do_not_allocate(
+            Simulation::new(scene, integrator).unwrap(),
+            &format!("learned fields, {integrator:?}"),
+        );
+    }
+}

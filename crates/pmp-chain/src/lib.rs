@@ -37,7 +37,7 @@ pub use builder::{JointSpec, ModelBuilder};
 pub use data::Data;
 pub use error::ChainError;
 pub use model::{FrameId, JointKind, Limits, Model, Variable};
-pub use paper_arm::{PAPER_ARM_DOF, PAPER_L1, PAPER_L2, PAPER_L3};
+pub use paper_arm::{PAPER_ARM_DOF, PAPER_L1, PAPER_L2, PAPER_L3, PaperArmDimensions};
 
 /// Rigid transform used throughout: a rotation matrix and a translation (nalgebra).
 pub type Pose = nalgebra::IsometryMatrix3<f64>;

@@ -26,26 +26,55 @@ const JOINTS: [(&str, &str, [f64; 3], f64, f64); 7] = [
     ("wrist_roll", "hand", [1.0, 0.0, 0.0], -70.0, 80.0),
 ];
 
-fn build(name: &str, mirror: bool) -> Model {
+/// The paper arm's dimensions: link lengths and a calibration offset at the elbow, for arms of
+/// other sizes and for "true" arms that differ from the nominal model (appendix A3's model
+/// correction). [`Default`] is the paper's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PaperArmDimensions {
+    /// Humerus, forearm and hand lengths (m).
+    pub l1: f64,
+    pub l2: f64,
+    pub l3: f64,
+    /// A fixed rotation (rad) about the elbow axis between the upper arm and the elbow joint:
+    /// the true elbow angle is q₄ + offset.
+    pub elbow_offset: f64,
+}
+
+impl Default for PaperArmDimensions {
+    fn default() -> Self {
+        Self { l1: PAPER_L1, l2: PAPER_L2, l3: PAPER_L3, elbow_offset: 0.0 }
+    }
+}
+
+fn build(name: &str, mirror: bool, dims: &PaperArmDimensions) -> Result<Model, crate::ChainError> {
     // Mirroring through the plane x = 0 (S = diag(−1, 1, 1)) maps the rotation about a by θ
     // to the rotation about −S·a by the same θ: q_left = q_right gives the mirror image.
     let mirror_axis = |a: [f64; 3]| {
         let a = Vector3::from(a);
         if mirror { Vector3::new(a.x, -a.y, -a.z) } else { a }
     };
-    let offsets = [0.0, 0.0, 0.0, PAPER_L1, PAPER_L2, 0.0, 0.0];
+    for (what, l) in [("l1", dims.l1), ("l2", dims.l2), ("l3", dims.l3), ("elbow offset", dims.elbow_offset)] {
+        if !l.is_finite() {
+            return Err(crate::ChainError::NonFinite { what: format!("paper arm {what}") });
+        }
+    }
+    let offsets = [0.0, 0.0, 0.0, dims.l1, dims.l2, 0.0, 0.0];
     let mut b = ModelBuilder::new(name, "base");
     let mut parent = "base";
-    for ((joint, link, axis, lo, hi), z) in JOINTS.iter().zip(offsets) {
-        let spec = JointSpec::revolute(joint, parent, link)
-            .at(0.0, 0.0, z)
-            .axis(mirror_axis(*axis))
-            .limits(lo.to_radians(), hi.to_radians());
-        b.add_joint(spec).expect("the built-in arm is well formed");
+    for (k, ((joint, link, axis, lo, hi), z)) in JOINTS.iter().zip(offsets).enumerate() {
+        let axis = mirror_axis(*axis);
+        let mut origin = Pose::translation(0.0, 0.0, z);
+        if k == 3 && dims.elbow_offset != 0.0 {
+            origin.rotation =
+                nalgebra::Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(axis), dims.elbow_offset);
+        }
+        let spec =
+            JointSpec::revolute(joint, parent, link).origin(origin).axis(axis).limits(lo.to_radians(), hi.to_radians());
+        b.add_joint(spec)?;
         parent = link;
     }
-    b.add_frame("hand_tip", "hand", Pose::translation(0.0, 0.0, PAPER_L3)).expect("the built-in arm is well formed");
-    b.build().expect("the built-in arm is well formed")
+    b.add_frame("hand_tip", "hand", Pose::translation(0.0, 0.0, dims.l3))?;
+    b.build()
 }
 
 impl Model {
@@ -64,13 +93,20 @@ impl Model {
     /// Reading x as lateral and z as down along the hanging arm, + pitch abducts, + roll
     /// flexes the shoulder forward and + elbow flexes the forearm forward.
     pub fn paper_arm() -> Model {
-        build("paper_arm_right", false)
+        build("paper_arm_right", false, &PaperArmDimensions::default()).expect("the built-in arm is well formed")
+    }
+
+    /// The right paper arm with other dimensions (same joints, axes and ranges). A "true" arm
+    /// with an upper arm 4 % long, a forearm 3 % short and the elbow 2° off:
+    /// `Model::paper_arm_with(&PaperArmDimensions { l1: 0.52, l2: 0.485, elbow_offset: 2f64.to_radians(), ..Default::default() })`.
+    pub fn paper_arm_with(dims: &PaperArmDimensions) -> Result<Model, crate::ChainError> {
+        build("paper_arm_right", false, dims)
     }
 
     /// The mirror image of [`paper_arm`](Self::paper_arm) through the plane x = 0: the same
     /// q gives the mirrored posture (positions (x, y, z) ↦ (−x, y, z)), with the same ranges.
     /// Place the two arms at their shoulders with [`Model::placed_at`].
     pub fn paper_arm_left() -> Model {
-        build("paper_arm_left", true)
+        build("paper_arm_left", true, &PaperArmDimensions::default()).expect("the built-in arm is well formed")
     }
 }

@@ -1,0 +1,26 @@
+//! Typed errors of babbling, training, files and learned fields.
+
+use pmp_chain::ChainError;
+
+/// Everything that can go wrong in pmp-neural.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum NeuralError {
+    #[error(transparent)]
+    Chain(#[from] ChainError),
+    #[error("no samples: {0}")]
+    NoSamples(String),
+    #[error("sample {index}: {what} is not finite")]
+    NonFinite { index: usize, what: String },
+    #[error("bad option: {0}")]
+    BadOption(String),
+    #[error("recorded data, line {line}: {reason}")]
+    BadData { line: usize, reason: String },
+    #[error("network file `{path}`: {reason}")]
+    BadFile { path: String, reason: String },
+    #[error("the network has {inputs} inputs but the body has {dof} degrees of freedom")]
+    DofMismatch { inputs: usize, dof: usize },
+    #[error("the network was trained on joints {network:?} but the body's are {body:?}")]
+    JointMismatch { network: Vec<String>, body: Vec<String> },
+    #[error("a {expected} field needs a network that outputs a {expected}, this one outputs a {got}")]
+    OutputMismatch { expected: &'static str, got: &'static str },
+}

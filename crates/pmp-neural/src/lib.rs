@@ -1,0 +1,39 @@
+//! # pmp-neural
+//!
+//! The learned forward model of the paper's appendix A3: a body that does not trust its
+//! kinematic model learns one by **babbling** (pseudo-random movements within its joint
+//! ranges, recording where its hand goes), trains a feed-forward network on the recorded
+//! (q, x) pairs by back-propagation, and then runs **the same network** both ways:
+//!
+//! * forwards for x(q) (Eq. A18) and ṗ = J q̇ (Eq. A21),
+//! * backwards for τ = Jᵀ F (Eq. A23),
+//!
+//! with the hidden gains g′(ĥ) of one forward pass shared by both products. Fields on a
+//! learned model ([`LearnedPositionField`], [`LearnedPoseField`]) plug into scenes exactly like
+//! the analytic ones. Because babbling measures the real body, the learned model corrects a
+//! wrong kinematic model: `examples/learned_model.rs` reaches with a network trained on a
+//! miscalibrated arm.
+//!
+//! ```no_run
+//! use pmp_chain::Model;
+//! use pmp_neural::{Babbling, ModelSource, Output, Training};
+//!
+//! let mut arm = ModelSource::new(Model::paper_arm(), "hand_tip", Output::Position)?;
+//! let data = Babbling { samples: 20_000, ..Babbling::default() }.run(&mut arm)?;
+//! let network = Training::default().train(&data)?;
+//! network.save("hand.safetensors")?;
+//! # Ok::<(), pmp_neural::NeuralError>(())
+//! ```
+
+mod babble;
+mod error;
+mod field;
+mod file;
+mod network;
+mod train;
+
+pub use babble::{Babbling, Dataset, ModelSource, Source, uniform_postures};
+pub use error::NeuralError;
+pub use field::{LearnedPoseField, LearnedPositionField};
+pub use network::{Activation, Architecture, Network, Output, Scaling, Workspace};
+pub use train::{Training, TrainingReport, evaluate};
