@@ -25,3 +25,9 @@ impl From<pmp_chain::ChainError> for CliError {
         Self(e.to_string())
     }
 }
+
+impl From<pmp_neural::NeuralError> for CliError {
+    fn from(e: pmp_neural::NeuralError) -> Self {
+        Self(e.to_string())
+    }
+}

@@ -39,6 +39,9 @@ enum Command {
     /// Reach a chain's tip to target poses by covert gestures, in parallel; success rate and timing.
     #[command(long_about = commands::reach::LONG_ABOUT)]
     Reach(commands::reach::Args),
+    /// Learn a chain's forward model by babbling, train a network on it, test it, save it (.safetensors).
+    #[command(long_about = commands::learn::LONG_ABOUT)]
+    Learn(commands::learn::Args),
     /// Measure step costs: `pmp bench scaling` times PMP and a DLS baseline from 7 to 4096 DoF.
     Bench(commands::bench::Args),
 }
@@ -51,6 +54,7 @@ fn main() -> ExitCode {
         Command::Run(args) => commands::run::run(args),
         Command::Figures(args) => commands::figures::run(args),
         Command::Reach(args) => commands::reach::run(args),
+        Command::Learn(args) => commands::learn::run(args),
         Command::Bench(args) => commands::bench::run(args),
     };
     match result {

@@ -14,6 +14,7 @@ use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use pmp_chain::{Data, Model, Pose};
 use pmp_collide::{Barrier, BodyCollisionField, CollisionModel, ObstacleField, SelfCollisionField, World};
 use pmp_field::{GateId, MovingTarget, PoseField, PositionField, PostureField, RangeOfMotion, Stiffness, Stroke};
+use pmp_neural::{LearnedPoseField, LearnedPositionField, Network, Output};
 use pmp_synergy::{Compliance, Gate, Integrator, RunOptions, Scene, Simulation};
 use pmp_urdf::{Robot, Selection};
 use serde::Deserialize;
@@ -130,7 +131,8 @@ pub struct TaskSpec {
     pub kind: TaskKindSpec,
     /// The gate whose Γ gates this field.
     pub gate: String,
-    /// position/pose: the frame (link or frame name of the body).
+    /// position/pose: the frame (link or frame name of the body); optional with `model` (the
+    /// network's frame).
     pub frame: Option<String>,
     /// position: goal in world coordinates (m).
     pub goal: Option<[f64; 3]>,
@@ -164,14 +166,15 @@ pub struct TaskSpec {
     /// obstacles: only these links' shapes.
     pub links: Option<Vec<String>>,
     /// obstacles, self_collision, body_collision: `shapes` (default) or `capsules`.
-    pub model: Option<CollisionKindSpec>,
+    /// position/pose: a network file written by `pmp learn` (relative to the scenario file):
+    /// the field then acts on the learned forward model instead of the body's kinematics.
+    pub model: Option<String>,
     /// self_collision: link pairs allowed to touch.
     pub allow: Option<Vec<[String; 2]>>,
 }
 
-/// Which collision geometry a collision field uses.
-#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq, Default)]
-#[serde(rename_all = "snake_case")]
+/// Which collision geometry a collision field uses (the `model` key of a collision task).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum CollisionKindSpec {
     /// The links' collision shapes (mesh hulls, primitives).
     #[default]
@@ -395,6 +398,8 @@ impl Scenario {
         let mut allowed: Vec<Vec<(String, String)>> = vec![Vec::new(); bodies.len()];
 
         let mut via = Vec::new();
+        // Learned models, loaded once per file (several tasks may share one).
+        let mut networks: HashMap<PathBuf, Arc<Network>> = HashMap::new();
         for (i, t) in self.tasks.iter().enumerate() {
             let path = format!("tasks[{i}]");
             if t.kind == TaskKindSpec::BodyCollision {
@@ -403,7 +408,7 @@ impl Scenario {
                 let (a, b) = two_bodies(t, &bodies, &path)?;
                 let barrier = barrier(t, &path)?;
                 let (ca, cb) = (shapes_of(&bodies[a], &path)?, shapes_of(&bodies[b], &path)?);
-                let field = match t.model.unwrap_or_default() {
+                let field = match collision_kind(t, &path)? {
                     CollisionKindSpec::Shapes => BodyCollisionField::new(ca, cb, barrier),
                     CollisionKindSpec::Capsules => BodyCollisionField::capsules(ca, cb, barrier),
                 };
@@ -432,7 +437,13 @@ impl Scenario {
             self.check_keys(t, &path)?;
             match t.kind {
                 TaskKindSpec::Position => {
-                    let frame = frame(body, t, &path)?;
+                    // On a learned model, the network's prediction stands in for the kinematics
+                    // wherever the task needs the frame's position (start, goal posture).
+                    let on = task_model(t, body, &self.bodies[bi], dir, &mut networks, &path)?;
+                    let position_at = |q: &[f64]| match &on {
+                        TaskModel::Kinematics(f) => frame_pose(&body.model, q, *f).translation.vector,
+                        TaskModel::Learned(n) => Vector3::from_column_slice(&n.predict(q)),
+                    };
                     let k1 = positive(&format!("{path}.k1"), t.k1.unwrap_or(1.0))?;
                     let k2 = positive(&format!("{path}.k2"), t.k2.unwrap_or(50.0))?;
                     let alpha = finite(&format!("{path}.alpha_deg"), t.alpha_deg.unwrap_or(0.0))?;
@@ -442,7 +453,6 @@ impl Scenario {
                         Stiffness::rotated(k1, alpha.to_radians())
                     }
                     .map_err(|e| err(&format!("{path}.alpha_deg"), e))?;
-                    let start = || frame_pose(&body.model, &body.q0, frame).translation.vector;
                     let (target, points) = match (&t.via, t.goal, t.goal_offset, &t.goal_posture_deg) {
                         (Some(points), None, None, None) => {
                             let seq = t.strokes.as_deref().ok_or_else(|| {
@@ -476,12 +486,12 @@ impl Scenario {
                             (MovingTarget::toward(gate, g, rate).map_err(|e| err(&path, e))?, Vec::new())
                         }
                         (None, None, Some(offset), None) => {
-                            let g = start() + vec3(&format!("{path}.goal_offset"), offset)?;
+                            let g = position_at(&body.q0) + vec3(&format!("{path}.goal_offset"), offset)?;
                             (MovingTarget::toward(gate, g, rate).map_err(|e| err(&path, e))?, Vec::new())
                         }
                         (None, None, None, Some(q)) => {
                             let q = posture(body, q, &format!("{path}.goal_posture_deg"))?;
-                            let g = frame_pose(&body.model, &q, frame).translation.vector;
+                            let g = position_at(&q);
                             (MovingTarget::toward(gate, g, rate).map_err(|e| err(&path, e))?, Vec::new())
                         }
                         _ => {
@@ -491,14 +501,24 @@ impl Scenario {
                             ));
                         }
                     };
-                    let field = PositionField::new(frame, target, Stiffness::isotropic(k2).map_err(|e| err(&path, e))?)
-                        .map_err(|e| err(&path, e))?
-                        .named(&name);
-                    scene.add_field(id, gate, field).map_err(|e| err(&path, e))?;
+                    let stiffness = Stiffness::isotropic(k2).map_err(|e| err(&path, e))?;
+                    match on {
+                        TaskModel::Kinematics(f) => {
+                            let field =
+                                PositionField::new(f, target, stiffness).map_err(|e| err(&path, e))?.named(&name);
+                            scene.add_field(id, gate, field).map_err(|e| err(&path, e))?;
+                        }
+                        TaskModel::Learned(n) => {
+                            let field = LearnedPositionField::new(n, target, stiffness)
+                                .map_err(|e| err(&format!("{path}.model"), e))?
+                                .named(&name);
+                            scene.add_field(id, gate, field).map_err(|e| err(&path, e))?;
+                        }
+                    }
                     via.push((body.name.clone(), name, points));
                 }
                 TaskKindSpec::Pose => {
-                    let frame = frame(body, t, &path)?;
+                    let on = task_model(t, body, &self.bodies[bi], dir, &mut networks, &path)?;
                     let k3 = positive(&format!("{path}.k1"), t.k1.unwrap_or(1.0))?;
                     let k4 = positive(&format!("{path}.k2"), t.k2.unwrap_or(15.0))?;
                     let rotation = match (t.axis, t.angle_deg, t.matrix, &t.goal_posture_deg) {
@@ -512,7 +532,11 @@ impl Scenario {
                         (None, None, Some(m), None) => rotation_matrix(&format!("{path}.matrix"), m)?,
                         (None, None, None, Some(q)) => {
                             let q = posture(body, q, &format!("{path}.goal_posture_deg"))?;
-                            frame_pose(&body.model, &q, frame).rotation
+                            match &on {
+                                TaskModel::Kinematics(f) => frame_pose(&body.model, &q, *f).rotation,
+                                // The rotation the network predicts there, made orthonormal.
+                                TaskModel::Learned(n) => nearest_rotation(&Matrix3::from_row_slice(&n.predict(&q))),
+                            }
                         }
                         _ => {
                             return Err(err(
@@ -521,9 +545,19 @@ impl Scenario {
                             ));
                         }
                     };
-                    let field =
-                        PoseField::reach(frame, &rotation, gate, k3, k4).map_err(|e| err(&path, e))?.named(&name);
-                    scene.add_field(id, gate, field).map_err(|e| err(&path, e))?;
+                    match on {
+                        TaskModel::Kinematics(f) => {
+                            let field =
+                                PoseField::reach(f, &rotation, gate, k3, k4).map_err(|e| err(&path, e))?.named(&name);
+                            scene.add_field(id, gate, field).map_err(|e| err(&path, e))?;
+                        }
+                        TaskModel::Learned(n) => {
+                            let field = LearnedPoseField::reach(n, &rotation, gate, k3, k4)
+                                .map_err(|e| err(&format!("{path}.model"), e))?
+                                .named(&name);
+                            scene.add_field(id, gate, field).map_err(|e| err(&path, e))?;
+                        }
+                    }
                     via.push((body.name.clone(), name, Vec::new()));
                 }
                 TaskKindSpec::RangeOfMotion => {
@@ -546,7 +580,7 @@ impl Scenario {
                 TaskKindSpec::Obstacles => {
                     let barrier = barrier(t, &path)?;
                     let collision = shapes_of(body, &path)?;
-                    let field = match t.model.unwrap_or_default() {
+                    let field = match collision_kind(t, &path)? {
                         CollisionKindSpec::Shapes => ObstacleField::new(collision, world.clone(), barrier),
                         CollisionKindSpec::Capsules => ObstacleField::capsules(collision, world.clone(), barrier),
                     };
@@ -563,7 +597,7 @@ impl Scenario {
                 TaskKindSpec::SelfCollision => {
                     let barrier = barrier(t, &path)?;
                     let collision = shapes_of(body, &path)?;
-                    let make = match t.model.unwrap_or_default() {
+                    let make = match collision_kind(t, &path)? {
                         CollisionKindSpec::Shapes => SelfCollisionField::new,
                         CollisionKindSpec::Capsules => SelfCollisionField::capsules,
                     };
@@ -631,10 +665,19 @@ impl Scenario {
             ("bodies", t.bodies.is_some()),
         ];
         let allowed: &[&str] = match t.kind {
-            TaskKindSpec::Position => {
-                &["frame", "goal", "goal_offset", "goal_posture_deg", "via", "strokes", "k1", "alpha_deg", "k2"]
-            }
-            TaskKindSpec::Pose => &["frame", "goal_posture_deg", "axis", "angle_deg", "matrix", "k1", "k2"],
+            TaskKindSpec::Position => &[
+                "frame",
+                "goal",
+                "goal_offset",
+                "goal_posture_deg",
+                "via",
+                "strokes",
+                "k1",
+                "alpha_deg",
+                "k2",
+                "model",
+            ],
+            TaskKindSpec::Pose => &["frame", "goal_posture_deg", "axis", "angle_deg", "matrix", "k1", "k2", "model"],
             TaskKindSpec::RangeOfMotion => &["k", "gamma"],
             TaskKindSpec::Posture => &["k", "rest_deg"],
             TaskKindSpec::Obstacles => &["influence", "k", "links", "model"],
@@ -660,6 +703,18 @@ fn kind_name(kind: TaskKindSpec) -> &'static str {
         TaskKindSpec::Obstacles => "obstacles",
         TaskKindSpec::SelfCollision => "self_collision",
         TaskKindSpec::BodyCollision => "body_collision",
+    }
+}
+
+/// A collision task's `model`: `shapes` (default) or `capsules`.
+fn collision_kind(t: &TaskSpec, path: &str) -> Result<CollisionKindSpec, CliError> {
+    match t.model.as_deref() {
+        None | Some("shapes") => Ok(CollisionKindSpec::Shapes),
+        Some("capsules") => Ok(CollisionKindSpec::Capsules),
+        Some(other) => Err(err(
+            &format!("{path}.model"),
+            format!("unknown collision model `{other}` of a `{}` task (known: shapes, capsules)", kind_name(t.kind)),
+        )),
     }
 }
 
@@ -752,6 +807,109 @@ fn load_body(b: &BodySpec, dir: &Path, path: &str) -> Result<(Model, Option<Robo
             Ok((chain.model().clone(), Some(chain)))
         }
     }
+}
+
+/// What a position or pose task measures: a frame of the body's kinematics, or the output of a
+/// learned forward model.
+enum TaskModel {
+    Kinematics(pmp_chain::FrameId),
+    Learned(Arc<Network>),
+}
+
+/// The task's `model`: the network file (loaded once, through `cache`), checked against the
+/// body (same joints in the same order, an output of the task's kind, the task's `frame` if
+/// given); without `model`, the task's frame of the body's kinematics.
+fn task_model(
+    t: &TaskSpec,
+    body: &BuiltBody,
+    spec: &BodySpec,
+    dir: &Path,
+    cache: &mut HashMap<PathBuf, Arc<Network>>,
+    path: &str,
+) -> Result<TaskModel, CliError> {
+    let Some(file) = &t.model else { return Ok(TaskModel::Kinematics(frame(body, t, path)?)) };
+    let key = format!("{path}.model");
+    let file = dir.join(file);
+    let network = match cache.get(&file) {
+        Some(n) => n.clone(),
+        None => {
+            let n = Arc::new(Network::load(&file).map_err(|e| err(&key, e))?);
+            cache.insert(file.clone(), n.clone());
+            n
+        }
+    };
+    let shown = file.display();
+    let (expected, got) =
+        (if t.kind == TaskKindSpec::Pose { Output::Rotation } else { Output::Position }, network.architecture().output);
+    if expected != got {
+        let what = |o: Output| if o == Output::Position { "position" } else { "rotation" };
+        return Err(err(
+            &key,
+            format!(
+                "`{shown}` predicts a {} but a `{}` task needs a {} (pmp learn --output {})",
+                what(got),
+                kind_name(t.kind),
+                what(expected),
+                what(expected)
+            ),
+        ));
+    }
+    let joints: Vec<&str> = body.model.variables().iter().map(|v| v.name.as_str()).collect();
+    if network.inputs() != body.model.dof() {
+        return Err(err(
+            &key,
+            format!(
+                "`{shown}` has {} inputs but body `{}` has {} degrees of freedom ({}): it was trained on another body",
+                network.inputs(),
+                body.name,
+                body.model.dof(),
+                joints.join(", ")
+            ),
+        ));
+    }
+    if network.joints() != joints {
+        return Err(err(
+            &key,
+            format!(
+                "`{shown}` was trained on joints {} but body `{}` has {}",
+                network.joints().join(", "),
+                body.name,
+                joints.join(", ")
+            ),
+        ));
+    }
+    if let Some(f) = &t.frame
+        && f != network.frame()
+    {
+        return Err(err(
+            &format!("{path}.frame"),
+            format!("`{f}`, but `{shown}` models frame `{}` (drop `frame` or make them agree)", network.frame()),
+        ));
+    }
+    // The network predicts positions in the frame of the body it babbled on: a body placed
+    // elsewhere would need its goals moved into that frame (rotations are unaffected).
+    if t.kind == TaskKindSpec::Position && spec.translation.is_some_and(|v| v != [0.0; 3]) {
+        return Err(err(
+            &key,
+            format!(
+                "body `{}` has a `translation`, but a learned model predicts positions relative to the base it babbled on: place the body at the origin",
+                body.name
+            ),
+        ));
+    }
+    Ok(TaskModel::Learned(network))
+}
+
+/// The rotation nearest to `m` (Frobenius norm), by SVD: a network's rotation matrix is only
+/// nearly orthonormal.
+fn nearest_rotation(m: &Matrix3<f64>) -> Rotation3<f64> {
+    let svd = m.svd(true, true);
+    let (u, v_t) = (svd.u.expect("computed"), svd.v_t.expect("computed"));
+    let mut d = Matrix3::identity();
+    if (u * v_t).determinant() < 0.0 {
+        d[(2, 2)] = -1.0;
+    }
+    Rotation3::from_matrix_unchecked(u * d * v_t)
 }
 
 fn frame(body: &BuiltBody, t: &TaskSpec, path: &str) -> Result<pmp_chain::FrameId, CliError> {

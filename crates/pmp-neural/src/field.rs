@@ -24,6 +24,21 @@ struct Scratch {
     ws: Workspace,
     /// Jᵀ (dof × outputs) for dense stiffness.
     jt: DMatrix<f64>,
+    /// The posture of the last forward pass in `ws`: an integrator asks for torques and
+    /// stiffness at the same q, and the second call reuses the pass (and its gains).
+    at: Vec<f64>,
+}
+
+impl Scratch {
+    /// Eq. (A18) at q, or the pass already in the workspace if it was at q.
+    fn forward(&mut self, network: &Network, q: &[f64]) -> &[f64] {
+        if self.at.as_slice() != q {
+            network.forward(q, &mut self.ws);
+            self.at.clear();
+            self.at.extend_from_slice(q);
+        }
+        self.ws.output()
+    }
 }
 
 impl Learned {
@@ -33,7 +48,11 @@ impl Learned {
             let name = |o: Output| if o == Output::Position { "position" } else { "rotation" };
             return Err(NeuralError::OutputMismatch { expected: name(expected), got: name(got) });
         }
-        let scratch = Scratch { ws: network.workspace(), jt: DMatrix::zeros(network.inputs(), network.outputs()) };
+        let scratch = Scratch {
+            ws: network.workspace(),
+            jt: DMatrix::zeros(network.inputs(), network.outputs()),
+            at: Vec::with_capacity(network.inputs()),
+        };
         Ok(Self { network, scratch: Mutex::new(scratch) })
     }
 
@@ -120,7 +139,7 @@ impl LearnedPositionField {
     }
 
     fn position(&self, s: &mut Scratch, q: &[f64]) -> Vector3<f64> {
-        Vector3::from_column_slice(self.learned.network.forward(q, &mut s.ws))
+        Vector3::from_column_slice(s.forward(&self.learned.network, q))
     }
 }
 
@@ -145,7 +164,8 @@ impl Field for LearnedPositionField {
     fn add_stiffness(&self, state: &State, _: &Clock, _: &mut Matrix6xX<f64>, h: &mut DMatrix<f64>) {
         // Gauss–Newton: H += Jᵀ K J with the network's own J.
         let s = &mut *self.learned.lock();
-        self.learned.network.jacobian_transpose_into(state.q, &mut s.ws, &mut s.jt);
+        self.position(s, state.q);
+        self.learned.network.jacobian_transpose_from_gains(&mut s.ws, &mut s.jt);
         add_quadratic(&s.jt, &self.stiffness.matrix(), h);
     }
     fn add_stiffness_product(&self, state: &State, _: &Clock, v: &[f64], out: &mut [f64]) -> bool {
@@ -237,7 +257,7 @@ impl LearnedPoseField {
 
     /// M = R_refᵀ Y and ρ(M) (Eq. A29), after a forward pass into `s`.
     fn rho(&self, s: &mut Scratch, q: &[f64]) -> (Matrix3<f64>, Vector3<f64>) {
-        let y = self.learned.network.forward(q, &mut s.ws);
+        let y = s.forward(&self.learned.network, q);
         let m = self.reference.transpose() * Matrix3::from_row_slice(y);
         let d = 1.0 + m.trace();
         (m, Vector3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]) / d)

@@ -133,30 +133,60 @@ impl Layer {
     /// out = W x (+ b if `bias`).
     #[inline]
     fn apply(&self, x: &[f64], bias: bool, out: &mut [f64]) {
+        gemv(&self.by_col, self.rows, self.cols, x, out);
         if bias {
-            out.copy_from_slice(&self.bias);
-        } else {
-            out.fill(0.0);
-        }
-        for (c, xc) in x.iter().enumerate() {
-            axpy(*xc, &self.by_col[c * self.rows..(c + 1) * self.rows], out);
+            out.iter_mut().zip(&self.bias).for_each(|(o, b)| *o += b);
         }
     }
 
-    /// out = Wᵀ y.
+    /// out = Wᵀ y (W row-major is Wᵀ column-major).
     #[inline]
     fn apply_transpose(&self, y: &[f64], out: &mut [f64]) {
-        out.fill(0.0);
-        for (r, yr) in y.iter().enumerate() {
-            axpy(*yr, &self.by_row[r * self.cols..(r + 1) * self.cols], out);
-        }
+        gemv(&self.by_row, self.cols, self.rows, y, out);
     }
 }
 
+/// out = A x for A (m × n) column-major: eight outputs at a time held in registers while the
+/// columns stream past, so each output is loaded and stored once (not once per column).
+/// Compiled twice: with AVX2 + FMA, chosen at run time when the CPU has them (≈ 2× faster
+/// here), and for the baseline target. The two round differently (fused multiply–adds).
 #[inline]
-fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
-    for (yi, xi) in y.iter_mut().zip(x) {
-        *yi += a * xi;
+fn gemv(a: &[f64], m: usize, n: usize, x: &[f64], out: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+        // SAFETY: the CPU has the features the function is compiled for.
+        return unsafe { gemv_avx2(a, m, n, x, out) };
+    }
+    gemv_body::<false>(a, m, n, x, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn gemv_avx2(a: &[f64], m: usize, n: usize, x: &[f64], out: &mut [f64]) {
+    gemv_body::<true>(a, m, n, x, out)
+}
+
+#[inline(always)]
+fn gemv_body<const FMA: bool>(a: &[f64], m: usize, n: usize, x: &[f64], out: &mut [f64]) {
+    let (a, x, out) = (&a[..m * n], &x[..n], &mut out[..m]);
+    let mut rb = 0;
+    while rb + 8 <= m {
+        let mut acc = [0.0f64; 8];
+        for (c, xc) in x.iter().enumerate() {
+            let col: &[f64; 8] = a[c * m + rb..c * m + rb + 8].try_into().expect("8 rows");
+            for k in 0..8 {
+                acc[k] = if FMA { xc.mul_add(col[k], acc[k]) } else { acc[k] + xc * col[k] };
+            }
+        }
+        out[rb..rb + 8].copy_from_slice(&acc);
+        rb += 8;
+    }
+    for r in rb..m {
+        let mut sum = 0.0;
+        for (c, xc) in x.iter().enumerate() {
+            sum = if FMA { xc.mul_add(a[c * m + r], sum) } else { sum + xc * a[c * m + r] };
+        }
+        out[r] = sum;
     }
 }
 
@@ -191,6 +221,13 @@ pub struct Workspace {
     y: Vec<f64>,
     a: Vec<f64>,
     b: Vec<f64>,
+}
+
+impl Workspace {
+    /// The output of the last forward pass.
+    pub fn output(&self) -> &[f64] {
+        &self.y
+    }
 }
 
 impl Network {
@@ -345,6 +382,11 @@ impl Network {
     /// Jᵀ (inputs × outputs) into `jt` without allocating: column k is Eq. (A23) with F = e_k.
     pub(crate) fn jacobian_transpose_into(&self, q: &[f64], ws: &mut Workspace, jt: &mut DMatrix<f64>) {
         self.forward(q, ws);
+        self.jacobian_transpose_from_gains(ws, jt);
+    }
+
+    /// Jᵀ at the posture of the last forward pass (its gains are in `ws`).
+    pub(crate) fn jacobian_transpose_from_gains(&self, ws: &mut Workspace, jt: &mut DMatrix<f64>) {
         let mut unit = [0.0; 9];
         let m = self.outputs();
         for k in 0..m {
