@@ -169,25 +169,47 @@ fn gemv_avx2(a: &[f64], m: usize, n: usize, x: &[f64], out: &mut [f64]) {
 #[inline(always)]
 fn gemv_body<const FMA: bool>(a: &[f64], m: usize, n: usize, x: &[f64], out: &mut [f64]) {
     let (a, x, out) = (&a[..m * n], &x[..n], &mut out[..m]);
+    // 32 rows at a time: eight independent vector accumulators hide the multiply–add latency
+    // (one accumulator per 4 rows would wait on itself at every column).
     let mut rb = 0;
+    while rb + 32 <= m {
+        block::<FMA, 32>(a, m, x, rb, out);
+        rb += 32;
+    }
     while rb + 8 <= m {
-        let mut acc = [0.0f64; 8];
-        for (c, xc) in x.iter().enumerate() {
-            let col: &[f64; 8] = a[c * m + rb..c * m + rb + 8].try_into().expect("8 rows");
-            for k in 0..8 {
-                acc[k] = if FMA { xc.mul_add(col[k], acc[k]) } else { acc[k] + xc * col[k] };
-            }
-        }
-        out[rb..rb + 8].copy_from_slice(&acc);
+        block::<FMA, 8>(a, m, x, rb, out);
         rb += 8;
     }
-    for r in rb..m {
-        let mut sum = 0.0;
+    if rb < m {
+        // The last rows (< 8: a 3-output layer, a 7-joint input), still interleaved.
+        let rem = m - rb;
+        let mut acc = [0.0f64; 8];
         for (c, xc) in x.iter().enumerate() {
-            sum = if FMA { xc.mul_add(a[c * m + r], sum) } else { sum + xc * a[c * m + r] };
+            let col = &a[c * m + rb..c * m + m];
+            for k in 0..rem {
+                acc[k] = madd::<FMA>(*xc, col[k], acc[k]);
+            }
         }
-        out[r] = sum;
+        out[rb..].copy_from_slice(&acc[..rem]);
     }
+}
+
+#[inline(always)]
+fn block<const FMA: bool, const B: usize>(a: &[f64], m: usize, x: &[f64], rb: usize, out: &mut [f64]) {
+    let mut acc = [0.0f64; B];
+    for (c, xc) in x.iter().enumerate() {
+        let col: &[f64; B] = a[c * m + rb..c * m + rb + B].try_into().expect("B rows");
+        for k in 0..B {
+            acc[k] = madd::<FMA>(*xc, col[k], acc[k]);
+        }
+    }
+    out[rb..rb + B].copy_from_slice(&acc);
+}
+
+/// x·y + z: fused where the CPU has FMA.
+#[inline(always)]
+fn madd<const FMA: bool>(x: f64, y: f64, z: f64) -> f64 {
+    if FMA { x.mul_add(y, z) } else { z + x * y }
 }
 
 /// A trained forward model q ↦ x(q) of one frame of one body (Eq. A18).
