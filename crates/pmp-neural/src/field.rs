@@ -93,6 +93,14 @@ fn add_quadratic(jt: &DMatrix<f64>, k: &Matrix3<f64>, h: &mut DMatrix<f64>) {
     }
 }
 
+/// The paper's reach: a single stroke to `goal` under `gate` with isotropic rate K₁/B (K₃/B)
+/// and field stiffness K₂ (K₄), as the analytic fields' `reach` builds them.
+fn reach_target(gate: GateId, goal: Vector3<f64>, rate: f64, k: f64) -> Result<(MovingTarget, Stiffness), NeuralError> {
+    let invalid = |e: FieldError| NeuralError::BadOption(e.to_string());
+    let target = MovingTarget::toward(gate, goal, Stiffness::isotropic(rate).map_err(invalid)?).map_err(invalid)?;
+    Ok((target, Stiffness::isotropic(k).map_err(invalid)?))
+}
+
 /// Eq. (7) on a learned forward model: F = K₂ (p_T − x(q)), τ = Jᵀ F by Eq. (A23).
 #[derive(Debug, Clone)]
 pub struct LearnedPositionField {
@@ -121,10 +129,8 @@ impl LearnedPositionField {
         k1_over_b: f64,
         k2: f64,
     ) -> Result<Self, NeuralError> {
-        let invalid = |e: FieldError| NeuralError::BadOption(e.to_string());
-        let target =
-            MovingTarget::toward(gate, goal, Stiffness::isotropic(k1_over_b).map_err(invalid)?).map_err(invalid)?;
-        Self::new(network, target, Stiffness::isotropic(k2).map_err(invalid)?)
+        let (target, stiffness) = reach_target(gate, goal, k1_over_b, k2)?;
+        Self::new(network, target, stiffness)
     }
 
     /// Renames the field (records and messages).
@@ -236,11 +242,9 @@ impl LearnedPoseField {
         k3_over_b: f64,
         k4: f64,
     ) -> Result<Self, NeuralError> {
-        let invalid = |e: FieldError| NeuralError::BadOption(e.to_string());
         let pi = rotation::rodrigues_from_rotation(goal)?;
-        let target =
-            MovingTarget::toward(gate, pi, Stiffness::isotropic(k3_over_b).map_err(invalid)?).map_err(invalid)?;
-        Self::new(network, target, Stiffness::isotropic(k4).map_err(invalid)?)
+        let (target, stiffness) = reach_target(gate, pi, k3_over_b, k4)?;
+        Self::new(network, target, stiffness)
     }
 
     /// Measures ρ relative to `reference` (targets must be expressed relative to it too).

@@ -326,8 +326,12 @@ impl Network {
             let h = &mut rest[..self.layers[l].rows];
             self.layers[l].apply(input, true, h);
             let gain = &mut ws.gain[ws.starts[l]..ws.starts[l + 1]];
-            for (hj, gj) in h.iter_mut().zip(gain) {
-                (*hj, *gj) = g.eval(*hj);
+            // The match outside the loop: each loop is then one activation, vectorised.
+            match g {
+                Activation::Tanh => h.iter_mut().zip(gain).for_each(|(hj, gj)| (*hj, *gj) = Activation::Tanh.eval(*hj)),
+                Activation::Algebraic => {
+                    h.iter_mut().zip(gain).for_each(|(hj, gj)| (*hj, *gj) = Activation::Algebraic.eval(*hj))
+                }
             }
         }
         let last = &self.layers[hidden];
@@ -397,17 +401,13 @@ impl Network {
     pub fn jacobian(&self, q: &[f64]) -> DMatrix<f64> {
         let mut ws = self.workspace();
         let mut jt = DMatrix::zeros(self.inputs(), self.outputs());
-        self.jacobian_transpose_into(q, &mut ws, &mut jt);
+        self.forward(q, &mut ws);
+        self.jacobian_transpose_from_gains(&mut ws, &mut jt);
         jt.transpose()
     }
 
-    /// Jᵀ (inputs × outputs) into `jt` without allocating: column k is Eq. (A23) with F = e_k.
-    pub(crate) fn jacobian_transpose_into(&self, q: &[f64], ws: &mut Workspace, jt: &mut DMatrix<f64>) {
-        self.forward(q, ws);
-        self.jacobian_transpose_from_gains(ws, jt);
-    }
-
-    /// Jᵀ at the posture of the last forward pass (its gains are in `ws`).
+    /// Jᵀ (inputs × outputs) at the posture of the last forward pass, from its gains in `ws`,
+    /// without allocating: column k is Eq. (A23) with F = e_k.
     pub(crate) fn jacobian_transpose_from_gains(&self, ws: &mut Workspace, jt: &mut DMatrix<f64>) {
         let mut unit = [0.0; 9];
         let m = self.outputs();

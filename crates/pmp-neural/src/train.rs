@@ -284,7 +284,7 @@ impl Training {
 
         // Phase 2, full-batch L-BFGS from Adam's best weights.
         values.copy_from_slice(&best.values);
-        let mut memory = Lbfgs::new(layout.len, self.memory);
+        let mut memory = Lbfgs::new(self.memory);
         let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(train.len().div_ceil(CHUNK));
         let mut works: Vec<(Batch, Vec<f64>)> =
             (0..threads).map(|_| (Batch::new(&widths, CHUNK.min(train.len())), vec![0.0; layout.len])).collect();
@@ -378,7 +378,7 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 impl Lbfgs {
-    fn new(_len: usize, capacity: usize) -> Self {
+    fn new(capacity: usize) -> Self {
         Self { s: Vec::new(), y: Vec::new(), rho: Vec::new(), alpha: vec![0.0; capacity], capacity }
     }
 
