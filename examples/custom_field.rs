@@ -107,7 +107,7 @@ impl Field for LinearModelField {
     }
     fn add_torques(&self, state: &State, clock: &Clock, tau: &mut [f64]) -> Result<(), FieldError> {
         // Eq. (7) in model space: τ = Aᵀ K (x_T − x).
-        let force = self.stiffness.apply(&(self.target.value(clock.sigma) - self.predict(state.q)));
+        let force = self.stiffness.apply(&(self.target.value(clock) - self.predict(state.q)));
         for (j, t) in tau.iter_mut().enumerate() {
             *t += self.a.column(j).dot(&force);
         }
@@ -123,11 +123,11 @@ impl Field for LinearModelField {
         }
     }
     fn task(&self, state: &State, clock: &Clock) -> Option<TaskSample> {
-        let (value, goal) = (self.predict(state.q), self.target.goal());
+        let (value, goal) = (self.predict(state.q), self.target.goal(clock.t));
         Some(TaskSample {
             kind: TaskKind::Position,
             value,
-            moving_target: self.target.value(clock.sigma),
+            moving_target: self.target.value(clock),
             goal,
             error: (goal - value).norm(),
         })

@@ -111,7 +111,7 @@ pub fn superposed_strokes(
         .iter()
         .map(|&ti| {
             let sigma: Vec<f64> = gates.iter().map(|g| g.sigma(ti)).collect();
-            target.value(&sigma)
+            target.value(&pmp_field::Clock { t: ti, sigma: &sigma })
         })
         .collect();
     let speed = analysis::speed(&t, &path);

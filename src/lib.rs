@@ -17,7 +17,8 @@ pub mod figures;
 pub mod prelude {
     pub use pmp_chain::{Data, FrameId, Model, Pose};
     pub use pmp_field::{
-        Field, GateId, MovingTarget, PoseField, PositionField, PostureField, RangeOfMotion, Stiffness,
+        Field, GateId, Goal, GoalPath, Interpolation, MovingTarget, PoseField, PositionField, PostureField,
+        RangeOfMotion, Stiffness, Waypoints,
     };
-    pub use pmp_synergy::{Compliance, Gate, Integrator, RunOptions, Scene, Simulation};
+    pub use pmp_synergy::{Compliance, FieldId, Gate, Integrator, Retiming, RunOptions, Scene, Simulation};
 }

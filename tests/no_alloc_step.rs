@@ -5,9 +5,10 @@
 
 use nalgebra::Vector3;
 use pmp::chain::{Model, Pose, synthetic};
+use pmp::field::Goal;
 use pmp::field::{PositionField, RangeOfMotion};
 use pmp::figures::{START_DEG, fig9_reach};
-use pmp::synergy::{Gate, Integrator, Scene, Simulation};
+use pmp::synergy::{FieldId, Gate, Integrator, Retiming, Scene, Simulation};
 
 #[global_allocator]
 static GLOBAL: pmp_testkit::Counting = pmp_testkit::Counting;
@@ -33,6 +34,31 @@ fn assert_ticks_do_not_allocate(mut sim: Simulation, what: &str) {
     let count = pmp_testkit::allocations() - before;
     assert_eq!(count, 0, "{what}: {count} allocations in 1100 control ticks");
     assert!(sim.time() > 1.0 && sim.stats().evaluations > 100, "{what}: the ticks did integrate");
+}
+
+/// Changing the goal from the control loop (every 10 ticks, keeping the deadline, and once with
+/// a new gate) allocates nothing either: the target restarts in place and the gate events are
+/// rebuilt in their own capacity.
+#[test]
+fn changing_the_goal_in_the_loop_does_not_allocate() {
+    for integrator in [Integrator::default(), Integrator::Euler { dt: 1e-4 }] {
+        let mut sim = fig9_reach(integrator).simulation().unwrap();
+        let hand = FieldId(0);
+        assert_eq!(sim.scene().field(hand).map(|f| f.2), Some("position"));
+        sim.step(1e-3).unwrap();
+        let before = pmp_testkit::allocations();
+        for k in 0..1100 {
+            if k % 10 == 0 && k < 800 {
+                let goal = Vector3::new(0.3, -0.5, 0.6 + 0.002 * (k % 20) as f64);
+                let timing = if k == 300 { Retiming::NewGate { duration: 0.8 } } else { Retiming::KeepDeadline };
+                sim.retarget(hand, Goal::Point(goal), timing).unwrap();
+            }
+            sim.step(1e-3).unwrap();
+        }
+        let count = pmp_testkit::allocations() - before;
+        assert_eq!(count, 0, "{integrator:?}: {count} allocations in 1100 ticks with 80 changes of goal");
+        assert!(sim.time() > 1.1, "the ticks did integrate");
+    }
 }
 
 #[test]

@@ -179,7 +179,7 @@ fn build(o: &ObstacleSpec, dir: &Path, path: &str) -> Result<Obstacle, CliError>
                 let t = finite(&format!("{}[{k}]", key("waypoints")), p[0])?;
                 path_points.push((t, vec3(&format!("{}[{k}]", key("waypoints")), [p[1], p[2], p[3]])?));
             }
-            Motion::Waypoints(path_points)
+            Motion::Waypoints(pmp_field::Waypoints::new(path_points).map_err(|e| err(&key("waypoints"), e))?)
         }
         (Some(_), Some(_)) => return Err(err(path, "give `velocity` or `waypoints`, not both")),
     };

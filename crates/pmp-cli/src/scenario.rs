@@ -13,9 +13,12 @@ use std::sync::Arc;
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 use pmp_chain::{Data, Model, Pose};
 use pmp_collide::{Barrier, BodyCollisionField, CollisionModel, ObstacleField, SelfCollisionField, World};
-use pmp_field::{GateId, MovingTarget, PoseField, PositionField, PostureField, RangeOfMotion, Stiffness, Stroke};
+use pmp_field::{
+    GateId, Goal, Interpolation, MovingTarget, PoseField, PositionField, PostureField, RangeOfMotion, Stiffness,
+    Stroke, Waypoints,
+};
 use pmp_neural::{LearnedPoseField, LearnedPositionField, Network, Output};
-use pmp_synergy::{Compliance, Gate, Integrator, RunOptions, Scene, Simulation};
+use pmp_synergy::{Compliance, FieldId, Gate, Integrator, RunOptions, Scene, Simulation};
 use pmp_urdf::{Robot, Selection};
 use serde::Deserialize;
 
@@ -23,6 +26,9 @@ use crate::CliError;
 use crate::clearance::{Watch, WatchedBody};
 use crate::obstacles::{ObstacleSpec, build_world};
 use crate::robot_arg::{self, Loaded};
+
+mod events;
+pub use events::EventSpec;
 
 /// A scenario file as written.
 #[derive(Debug, Deserialize)]
@@ -47,6 +53,9 @@ pub struct Scenario {
     pub tasks: Vec<TaskSpec>,
     #[serde(default)]
     pub obstacles: Vec<ObstacleSpec>,
+    /// Changes of goal in mid-gesture.
+    #[serde(default)]
+    pub events: Vec<EventSpec>,
     /// Measure every body's clearance even without obstacles or collision tasks (default false):
     /// a scenario run without its self- or body-collision task then shows how it would collide.
     #[serde(default)]
@@ -140,6 +149,11 @@ pub struct TaskSpec {
     pub goal_offset: Option<[f64; 3]>,
     /// position/pose: goal = the frame's position/rotation at this posture of the body (deg).
     pub goal_posture_deg: Option<Vec<f64>>,
+    /// position: a moving goal, piecewise linear through [t, x, y, z] waypoints (s, m), met at
+    /// the deadline.
+    pub goal_waypoints: Option<Vec<[f64; 4]>>,
+    /// position: how `goal_waypoints` are passed, `linear` (default) or `cubic` (smooth speed).
+    pub goal_interpolation: Option<InterpolationSpec>,
     /// position: via points (m), one stroke each, timed by the stroke sequence `strokes`.
     pub via: Option<Vec<[f64; 3]>>,
     /// position: the stroke-sequence gate for `via` (as many gates as via points).
@@ -171,6 +185,14 @@ pub struct TaskSpec {
     pub model: Option<String>,
     /// self_collision: link pairs allowed to touch.
     pub allow: Option<Vec<[String; 2]>>,
+}
+
+/// `goal_interpolation`: how a moving goal passes its waypoints.
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum InterpolationSpec {
+    Linear,
+    Cubic,
 }
 
 /// Which collision geometry a collision field uses (the `model` key of a collision task).
@@ -208,6 +230,8 @@ pub struct Built {
     pub world: Arc<World>,
     /// The clearance checks, when the scenario has obstacles or collision tasks (or `measure_clearance`).
     pub watch: Option<Watch>,
+    /// When the scenario's events change a goal (s), for the plots.
+    pub event_times: Vec<f64>,
 }
 
 pub(crate) fn err(path: &str, message: impl std::fmt::Display) -> CliError {
@@ -398,6 +422,8 @@ impl Scenario {
         let mut allowed: Vec<Vec<(String, String)>> = vec![Vec::new(); bodies.len()];
 
         let mut via = Vec::new();
+        // Position and pose tasks, for the events that change their goals.
+        let mut goal_tasks: Vec<GoalTask> = Vec::new();
         // Learned models, loaded once per file (several tasks may share one).
         let mut networks: HashMap<PathBuf, Arc<Network>> = HashMap::new();
         for (i, t) in self.tasks.iter().enumerate() {
@@ -440,10 +466,7 @@ impl Scenario {
                     // On a learned model, the network's prediction stands in for the kinematics
                     // wherever the task needs the frame's position (start, goal posture).
                     let on = task_model(t, body, &self.bodies[bi], dir, &mut networks, &path)?;
-                    let position_at = |q: &[f64]| match &on {
-                        TaskModel::Kinematics(f) => frame_pose(&body.model, q, *f).translation.vector,
-                        TaskModel::Learned(n) => Vector3::from_column_slice(&n.predict(q)),
-                    };
+                    let position_at = |q: &[f64]| position_of(&on, body, q);
                     let k1 = positive(&format!("{path}.k1"), t.k1.unwrap_or(1.0))?;
                     let k2 = positive(&format!("{path}.k2"), t.k2.unwrap_or(50.0))?;
                     let alpha = finite(&format!("{path}.alpha_deg"), t.alpha_deg.unwrap_or(0.0))?;
@@ -453,8 +476,9 @@ impl Scenario {
                         Stiffness::rotated(k1, alpha.to_radians())
                     }
                     .map_err(|e| err(&format!("{path}.alpha_deg"), e))?;
-                    let (target, points) = match (&t.via, t.goal, t.goal_offset, &t.goal_posture_deg) {
-                        (Some(points), None, None, None) => {
+                    let keys = GoalKeys::of_task(t);
+                    let (target, points) = match &t.via {
+                        Some(points) if !keys.any_point() => {
                             let seq = t.strokes.as_deref().ok_or_else(|| {
                                 err(
                                     &format!("{path}.strokes"),
@@ -481,83 +505,65 @@ impl Scenario {
                             let strokes = pts.iter().zip(ids).map(|(p, g)| Stroke { gate: *g, to: *p, rate }).collect();
                             (MovingTarget::through(strokes).map_err(|e| err(&path, e))?, pts)
                         }
-                        (None, Some(goal), None, None) => {
-                            let g = vec3(&format!("{path}.goal"), goal)?;
-                            (MovingTarget::toward(gate, g, rate).map_err(|e| err(&path, e))?, Vec::new())
-                        }
-                        (None, None, Some(offset), None) => {
-                            let g = position_at(&body.q0) + vec3(&format!("{path}.goal_offset"), offset)?;
-                            (MovingTarget::toward(gate, g, rate).map_err(|e| err(&path, e))?, Vec::new())
-                        }
-                        (None, None, None, Some(q)) => {
-                            let q = posture(body, q, &format!("{path}.goal_posture_deg"))?;
-                            let g = position_at(&q);
-                            (MovingTarget::toward(gate, g, rate).map_err(|e| err(&path, e))?, Vec::new())
-                        }
-                        _ => {
-                            return Err(err(
-                                &path,
-                                "a position task needs exactly one of `goal`, `goal_offset`, `goal_posture_deg`, `via`",
-                            ));
+                        via => {
+                            let goal = if via.is_some() { None } else { point_goal(&keys, &position_at, body, &path)? };
+                            let target = match goal {
+                                Some(Goal::Point(g)) => MovingTarget::toward(gate, g, rate),
+                                Some(Goal::Path(p)) => {
+                                    MovingTarget::toward(gate, p.at(0.0), rate).map(|m| m.ending_on(p))
+                                }
+                                _ => {
+                                    return Err(err(
+                                        &path,
+                                        "a position task needs exactly one of `goal`, `goal_offset`, `goal_posture_deg`, \
+                                         `goal_waypoints`, `via`",
+                                    ));
+                                }
+                            };
+                            (target.map_err(|e| err(&path, e))?, Vec::new())
                         }
                     };
                     let stiffness = Stiffness::isotropic(k2).map_err(|e| err(&path, e))?;
-                    match on {
+                    let field = match on.clone() {
                         TaskModel::Kinematics(f) => {
                             let field =
                                 PositionField::new(f, target, stiffness).map_err(|e| err(&path, e))?.named(&name);
-                            scene.add_field(id, gate, field).map_err(|e| err(&path, e))?;
+                            scene.add_field(id, gate, field).map_err(|e| err(&path, e))?
                         }
                         TaskModel::Learned(n) => {
                             let field = LearnedPositionField::new(n, target, stiffness)
                                 .map_err(|e| err(&format!("{path}.model"), e))?
                                 .named(&name);
-                            scene.add_field(id, gate, field).map_err(|e| err(&path, e))?;
+                            scene.add_field(id, gate, field).map_err(|e| err(&path, e))?
                         }
-                    }
+                    };
+                    goal_tasks.push(GoalTask { body: bi, name: name.clone(), pose: false, field, on });
                     via.push((body.name.clone(), name, points));
                 }
                 TaskKindSpec::Pose => {
                     let on = task_model(t, body, &self.bodies[bi], dir, &mut networks, &path)?;
                     let k3 = positive(&format!("{path}.k1"), t.k1.unwrap_or(1.0))?;
                     let k4 = positive(&format!("{path}.k2"), t.k2.unwrap_or(15.0))?;
-                    let rotation = match (t.axis, t.angle_deg, t.matrix, &t.goal_posture_deg) {
-                        (Some(axis), Some(angle), None, None) => {
-                            let a = vec3(&format!("{path}.axis"), axis)?;
-                            let angle = finite(&format!("{path}.angle_deg"), angle)?;
-                            let a = Unit::try_new(a, 1e-12)
-                                .ok_or_else(|| err(&format!("{path}.axis"), "must not be zero"))?;
-                            Rotation3::from_axis_angle(&a, angle.to_radians())
-                        }
-                        (None, None, Some(m), None) => rotation_matrix(&format!("{path}.matrix"), m)?,
-                        (None, None, None, Some(q)) => {
-                            let q = posture(body, q, &format!("{path}.goal_posture_deg"))?;
-                            match &on {
-                                TaskModel::Kinematics(f) => frame_pose(&body.model, &q, *f).rotation,
-                                // The rotation the network predicts there, made orthonormal.
-                                TaskModel::Learned(n) => nearest_rotation(&Matrix3::from_row_slice(&n.predict(&q))),
-                            }
-                        }
-                        _ => {
-                            return Err(err(
-                                &path,
-                                "a pose task needs exactly one of `axis` with `angle_deg`, `matrix`, `goal_posture_deg`",
-                            ));
-                        }
-                    };
-                    match on {
+                    let rotation = rotation_goal(&GoalKeys::of_task(t), &on, body, &path)?.ok_or_else(|| {
+                        err(
+                            &path,
+                            "a pose task needs exactly one of `axis` with `angle_deg`, `matrix`, `goal_posture_deg`",
+                        )
+                    })?;
+                    let field = match on.clone() {
                         TaskModel::Kinematics(f) => {
                             let field =
                                 PoseField::reach(f, &rotation, gate, k3, k4).map_err(|e| err(&path, e))?.named(&name);
-                            scene.add_field(id, gate, field).map_err(|e| err(&path, e))?;
+                            scene.add_field(id, gate, field).map_err(|e| err(&path, e))?
                         }
                         TaskModel::Learned(n) => {
                             let field = LearnedPoseField::reach(n, &rotation, gate, k3, k4)
                                 .map_err(|e| err(&format!("{path}.model"), e))?
                                 .named(&name);
-                            scene.add_field(id, gate, field).map_err(|e| err(&path, e))?;
+                            scene.add_field(id, gate, field).map_err(|e| err(&path, e))?
                         }
-                    }
+                    };
+                    goal_tasks.push(GoalTask { body: bi, name: name.clone(), pose: true, field, on });
                     via.push((body.name.clone(), name, Vec::new()));
                 }
                 TaskKindSpec::RangeOfMotion => {
@@ -636,8 +642,9 @@ impl Scenario {
         };
         // Record fields are ordered by body, then by binding order: reorder `via` to match.
         via.sort_by_key(|(b, _, _)| bodies.iter().position(|x| &x.name == b));
-        let simulation = Simulation::new(scene, integrator).map_err(|e| CliError(e.to_string()))?;
-        Ok(Built { simulation, options, gate_names, via, world, watch })
+        let mut simulation = Simulation::new(scene, integrator).map_err(|e| CliError(e.to_string()))?;
+        let event_times = events::schedule(&self.events, &goal_tasks, &bodies, &mut simulation)?;
+        Ok(Built { simulation, options, gate_names, via, world, watch, event_times })
     }
 
     /// Rejects keys that do not belong to a task's kind (serde cannot: the kind is a value).
@@ -647,6 +654,8 @@ impl Scenario {
             ("goal", t.goal.is_some()),
             ("goal_offset", t.goal_offset.is_some()),
             ("goal_posture_deg", t.goal_posture_deg.is_some()),
+            ("goal_waypoints", t.goal_waypoints.is_some()),
+            ("goal_interpolation", t.goal_interpolation.is_some()),
             ("via", t.via.is_some()),
             ("strokes", t.strokes.is_some()),
             ("axis", t.axis.is_some()),
@@ -670,6 +679,8 @@ impl Scenario {
                 "goal",
                 "goal_offset",
                 "goal_posture_deg",
+                "goal_waypoints",
+                "goal_interpolation",
                 "via",
                 "strokes",
                 "k1",
@@ -811,6 +822,7 @@ fn load_body(b: &BodySpec, dir: &Path, path: &str) -> Result<(Model, Option<Robo
 
 /// What a position or pose task measures: a frame of the body's kinematics, or the output of a
 /// learned forward model.
+#[derive(Clone)]
 enum TaskModel {
     Kinematics(pmp_chain::FrameId),
     Learned(Arc<Network>),
@@ -902,6 +914,124 @@ fn task_model(
 
 /// The rotation nearest to `m` (Frobenius norm), by SVD: a network's rotation matrix is only
 /// nearly orthonormal.
+/// A position or pose task, for the events that change its goal.
+struct GoalTask {
+    body: usize,
+    name: String,
+    pose: bool,
+    field: FieldId,
+    on: TaskModel,
+}
+
+/// The keys that give a goal, in a task or in an event.
+struct GoalKeys<'a> {
+    goal: Option<[f64; 3]>,
+    goal_offset: Option<[f64; 3]>,
+    goal_posture_deg: Option<&'a Vec<f64>>,
+    goal_waypoints: Option<&'a Vec<[f64; 4]>>,
+    goal_interpolation: Option<InterpolationSpec>,
+    axis: Option<[f64; 3]>,
+    angle_deg: Option<f64>,
+    matrix: Option<[[f64; 3]; 3]>,
+}
+
+impl<'a> GoalKeys<'a> {
+    fn of_task(t: &'a TaskSpec) -> Self {
+        Self {
+            goal: t.goal,
+            goal_offset: t.goal_offset,
+            goal_posture_deg: t.goal_posture_deg.as_ref(),
+            goal_waypoints: t.goal_waypoints.as_ref(),
+            goal_interpolation: t.goal_interpolation,
+            axis: t.axis,
+            angle_deg: t.angle_deg,
+            matrix: t.matrix,
+        }
+    }
+
+    /// Whether any key of a point goal is given.
+    fn any_point(&self) -> bool {
+        self.goal.is_some()
+            || self.goal_offset.is_some()
+            || self.goal_posture_deg.is_some()
+            || self.goal_waypoints.is_some()
+    }
+}
+
+/// A position goal from exactly one of `goal`, `goal_offset` (from the frame's position at the
+/// start posture), `goal_posture_deg`, `goal_waypoints`; `None` if none or several are given.
+fn point_goal(
+    keys: &GoalKeys,
+    position_at: &dyn Fn(&[f64]) -> Vector3<f64>,
+    body: &BuiltBody,
+    path: &str,
+) -> Result<Option<Goal>, CliError> {
+    if keys.goal_interpolation.is_some() && keys.goal_waypoints.is_none() {
+        return Err(err(&format!("{path}.goal_interpolation"), "only `goal_waypoints` are interpolated"));
+    }
+    Ok(Some(match (keys.goal, keys.goal_offset, keys.goal_posture_deg, keys.goal_waypoints) {
+        (Some(goal), None, None, None) => Goal::Point(vec3(&format!("{path}.goal"), goal)?),
+        (None, Some(offset), None, None) => {
+            Goal::Point(position_at(&body.q0) + vec3(&format!("{path}.goal_offset"), offset)?)
+        }
+        (None, None, Some(q), None) => {
+            Goal::Point(position_at(&posture(body, q, &format!("{path}.goal_posture_deg"))?))
+        }
+        (None, None, None, Some(points)) => {
+            let key = format!("{path}.goal_waypoints");
+            let points = points
+                .iter()
+                .enumerate()
+                .map(|(k, p)| {
+                    Ok((finite(&format!("{key}[{k}]"), p[0])?, vec3(&format!("{key}[{k}]"), [p[1], p[2], p[3]])?))
+                })
+                .collect::<Result<Vec<_>, CliError>>()?;
+            let interpolation = match keys.goal_interpolation {
+                Some(InterpolationSpec::Cubic) => Interpolation::Cubic,
+                Some(InterpolationSpec::Linear) | None => Interpolation::Linear,
+            };
+            Goal::Path(Arc::new(Waypoints::new(points).map_err(|e| err(&key, e))?.interpolated(interpolation)))
+        }
+        _ => return Ok(None),
+    }))
+}
+
+/// A pose goal from exactly one of `axis` with `angle_deg`, `matrix`, `goal_posture_deg` (the
+/// rotation the task's frame, or its learned model, has there); `None` if none or several.
+fn rotation_goal(
+    keys: &GoalKeys,
+    on: &TaskModel,
+    body: &BuiltBody,
+    path: &str,
+) -> Result<Option<Rotation3<f64>>, CliError> {
+    Ok(Some(match (keys.axis, keys.angle_deg, keys.matrix, keys.goal_posture_deg) {
+        (Some(axis), Some(angle), None, None) => {
+            let a = vec3(&format!("{path}.axis"), axis)?;
+            let angle = finite(&format!("{path}.angle_deg"), angle)?;
+            let a = Unit::try_new(a, 1e-12).ok_or_else(|| err(&format!("{path}.axis"), "must not be zero"))?;
+            Rotation3::from_axis_angle(&a, angle.to_radians())
+        }
+        (None, None, Some(m), None) => rotation_matrix(&format!("{path}.matrix"), m)?,
+        (None, None, None, Some(q)) => {
+            let q = posture(body, q, &format!("{path}.goal_posture_deg"))?;
+            match on {
+                TaskModel::Kinematics(f) => frame_pose(&body.model, &q, *f).rotation,
+                // The rotation the network predicts there, made orthonormal.
+                TaskModel::Learned(n) => nearest_rotation(&Matrix3::from_row_slice(&n.predict(&q))),
+            }
+        }
+        _ => return Ok(None),
+    }))
+}
+
+/// The frame's position at posture `q`: by the body's kinematics or by its learned model.
+fn position_of(on: &TaskModel, body: &BuiltBody, q: &[f64]) -> Vector3<f64> {
+    match on {
+        TaskModel::Kinematics(f) => frame_pose(&body.model, q, *f).translation.vector,
+        TaskModel::Learned(n) => Vector3::from_column_slice(&n.predict(q)),
+    }
+}
+
 fn nearest_rotation(m: &Matrix3<f64>) -> Rotation3<f64> {
     let svd = m.svd(true, true);
     let (u, v_t) = (svd.u.expect("computed"), svd.v_t.expect("computed"));

@@ -52,6 +52,12 @@ fn every_scenario_runs_and_reaches_its_goals() {
                 assert!((1e-3..=5e-3).contains(&e), "fig8 residual {e}");
             }
             "fig7" => assert_eq!(tasks.len(), 2),
+            // The goal changed at 0.4 s: the residual at the deadline is the integrator's
+            // tracking lag (tolerance 1e-5 rad on a ~1 m arm: ~1e-6 m), not the old goal.
+            "retarget" => {
+                let e = tasks[0]["error"].as_f64().unwrap();
+                assert!(e <= 1e-5, "retarget residual {e}");
+            }
             "fig9" => {
                 assert!(tasks[0]["error"].as_f64().unwrap() <= 1e-4);
                 assert!(tasks[1]["error_deg"].as_f64().unwrap() <= 0.005);
@@ -200,6 +206,52 @@ fn broken_scenarios_name_the_problem() {
             assert!(err.contains(needle), "{name}: `{needle}` not in: {err}");
         }
     }
+}
+
+#[test]
+fn broken_events_name_the_problem() {
+    let base = scenario("", "name = \"hand\"\ngoal = [0.3, -0.5, 0.6]");
+    let event = |body: &str| format!("{base}\n[[events]]\n{body}\n");
+    let cases: [(&str, String, &[&str]); 8] = [
+        (
+            "unknown_task",
+            event("t = 0.4\ntask = \"hnd\"\ngoal = [0, 0, 0.5]"),
+            &["events[0].task", "`hnd`", "right/hand"],
+        ),
+        ("no_goal", event("t = 0.4\ntask = \"hand\""), &["events[0]", "exactly one of"]),
+        ("rotation_goal", event("t = 0.4\ntask = \"hand\"\naxis = [0, 0, 1]\nangle_deg = 30"), &["position task"]),
+        ("nan_time", event("t = nan\ntask = \"hand\"\ngoal = [0, 0, 0.5]"), &["events[0].t", "finite"]),
+        (
+            "duration_without_new_gate",
+            event("t = 0.4\ntask = \"hand\"\ngoal = [0, 0, 0.5]\nduration = 1"),
+            &["events[0].duration", "new_gate"],
+        ),
+        (
+            "new_gate_without_duration",
+            event("t = 0.4\ntask = \"hand\"\ngoal = [0, 0, 0.5]\npolicy = \"new_gate\""),
+            &["events[0].duration", "missing"],
+        ),
+        (
+            "bad_policy",
+            event("t = 0.4\ntask = \"hand\"\ngoal = [0, 0, 0.5]\npolicy = \"later\""),
+            &["unknown variant `later`"],
+        ),
+        (
+            "interpolation_without_waypoints",
+            scenario("", "goal = [0.3, -0.5, 0.6]\ngoal_interpolation = \"cubic\""),
+            &["tasks[0].goal_interpolation", "goal_waypoints"],
+        ),
+    ];
+    for (name, text, needles) in &cases {
+        let err = broken(name, text);
+        for needle in *needles {
+            assert!(err.contains(needle), "{name}: `{needle}` not in: {err}");
+        }
+    }
+    // A new gate too long for the gesture's speed at the event fails the run with the bound.
+    let late = event("t = 0.9\ntask = \"hand\"\ngoal = [0.3, -0.5, 0.5]\npolicy = \"new_gate\"\nduration = 2");
+    let err = broken("too_long", &late);
+    assert!(err.contains("at most") && err.contains("t = 0.9"), "{err}");
 }
 
 #[test]

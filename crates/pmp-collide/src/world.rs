@@ -7,6 +7,7 @@ use std::sync::Arc;
 use nalgebra::{Point3, Translation3, Unit, Vector3};
 use parry3d_f64::shape::SharedShape;
 use pmp_chain::Pose;
+use pmp_field::{GoalPath, Waypoints};
 
 use crate::CollideError;
 use crate::convert::{self, vector_to_parry};
@@ -32,9 +33,9 @@ pub enum Motion {
         /// Its velocity (m/s, world).
         velocity: Vector3<f64>,
     },
-    /// Its position follows the piecewise-linear path through `(t, position)` waypoints (times
-    /// increasing), held before the first and after the last; its orientation stays.
-    Waypoints(Vec<(f64, Vector3<f64>)>),
+    /// Its position follows a path of `(t, position)` waypoints (pmp-field's, checked when
+    /// made), held before the first and after the last; its orientation stays.
+    Waypoints(Waypoints),
     /// A user's motion, replacing the obstacle's pose.
     Custom(Arc<dyn ObstacleMotion>),
 }
@@ -143,13 +144,6 @@ impl Obstacle {
             Motion::Velocity { t0, velocity } if !(t0.is_finite() && velocity.iter().all(|v| v.is_finite())) => {
                 return Err(bad("its velocity and start time must be finite"));
             }
-            Motion::Waypoints(w) if w.is_empty() => return Err(bad("it needs at least one waypoint")),
-            Motion::Waypoints(w) if w.iter().any(|(t, p)| !(t.is_finite() && p.iter().all(|v| v.is_finite()))) => {
-                return Err(bad("its waypoints must be finite"));
-            }
-            Motion::Waypoints(w) if w.windows(2).any(|p| p[1].0 <= p[0].0) => {
-                return Err(bad("its waypoint times must increase"));
-            }
             _ => {}
         }
         self.motion = motion;
@@ -215,17 +209,7 @@ impl Obstacle {
         match &self.motion {
             Motion::Fixed => self.pose,
             Motion::Velocity { t0, velocity } => Translation3::from(velocity * (t - t0).max(0.0)) * self.pose,
-            Motion::Waypoints(points) => {
-                let at = match points.partition_point(|(ti, _)| *ti <= t) {
-                    0 => points[0].1,
-                    i if i == points.len() => points[i - 1].1,
-                    i => {
-                        let ((ta, a), (tb, b)) = (points[i - 1], points[i]);
-                        a + (b - a) * ((t - ta) / (tb - ta))
-                    }
-                };
-                Pose::from_parts(Translation3::from(at), self.pose.rotation)
-            }
+            Motion::Waypoints(w) => Pose::from_parts(Translation3::from(w.at(t)), self.pose.rotation),
             Motion::Custom(m) => m.pose(t),
         }
     }

@@ -257,7 +257,7 @@ fn obstacles_move_as_their_motions_say() {
     assert_eq!(v.pose_at(0.2).translation.vector, Vector3::new(1.0, 0.0, 0.0));
     assert!((v.pose_at(1.0).translation.vector - Vector3::new(1.0, 1.0, 0.0)).norm() < 1e-15);
     let path = vec![(0.0, Vector3::zeros()), (1.0, Vector3::new(1.0, 0.0, 0.0)), (3.0, Vector3::new(1.0, 2.0, 0.0))];
-    let w = ball().moving(Motion::Waypoints(path)).unwrap();
+    let w = ball().moving(Motion::Waypoints(pmp_field::Waypoints::new(path).unwrap())).unwrap();
     assert_eq!(w.pose_at(-1.0).translation.vector, Vector3::zeros());
     assert!((w.pose_at(0.25).translation.vector - Vector3::new(0.25, 0.0, 0.0)).norm() < 1e-15);
     assert!((w.pose_at(2.0).translation.vector - Vector3::new(1.0, 1.0, 0.0)).norm() < 1e-15);
@@ -285,7 +285,8 @@ fn bad_obstacles_are_typed_errors() {
     bad(Obstacle::half_space("f", Vector3::zeros(), 0.0), "normal");
     bad(Obstacle::convex_mesh("m", &fixture("nowhere.stl"), Vector3::repeat(1.0), Pose::identity()), "nowhere.stl");
     let ball = Obstacle::ball("b", 0.1, Point3::origin()).unwrap();
-    bad(ball.clone().moving(Motion::Waypoints(vec![(1.0, Vector3::zeros()), (1.0, Vector3::x())])), "increase");
+    // Waypoint paths are checked when made (pmp_field::Waypoints::new): times must increase.
+    assert!(pmp_field::Waypoints::new(vec![(1.0, Vector3::zeros()), (1.0, Vector3::x())]).is_err());
     bad(ball.clone().moving(Motion::Velocity { t0: 0.0, velocity: Vector3::new(f64::NAN, 0.0, 0.0) }), "finite");
     let mut world = World::new();
     world.add(ball.clone()).unwrap();

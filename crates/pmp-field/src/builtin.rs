@@ -5,7 +5,7 @@ use nalgebra::{DMatrix, Matrix3, Matrix6xX, Point3, Rotation3, Vector3};
 use pmp_chain::{FrameId, rotation};
 
 use crate::target::{check_gain, invalid};
-use crate::{Clock, Field, FieldError, GateId, MovingTarget, State, Stiffness, TaskKind, TaskSample};
+use crate::{Clock, Field, FieldError, GateId, Goal, MovingTarget, State, Stiffness, TaskKind, TaskSample};
 
 /// H += Aᵀ S A for a 3×n matrix A given column by column (no allocation).
 fn add_quadratic(n: usize, column: impl Fn(usize) -> Vector3<f64>, s: &Matrix3<f64>, h: &mut DMatrix<f64>) {
@@ -87,7 +87,7 @@ impl Field for PositionField {
     }
     fn add_torques(&self, state: &State, clock: &Clock, tau: &mut [f64]) -> Result<(), FieldError> {
         let p = self.position(state);
-        let force = self.stiffness.apply(&(self.target.value(clock.sigma) - p.coords));
+        let force = self.stiffness.apply(&(self.target.value(clock) - p.coords));
         state.data.add_force_torques(state.model, self.frame, &p, &force, tau);
         Ok(())
     }
@@ -98,7 +98,7 @@ impl Field for PositionField {
         // (non-symmetric) K keeps its rotation, which implicit steps need to damp the field's curl.
         let jac = &*jacobian;
         add_quadratic(jac.ncols(), |j| jac.fixed_view::<3, 1>(0, j).into_owned(), &self.stiffness.matrix(), h);
-        let force = self.stiffness.apply(&(self.target.value(clock.sigma) - p.coords));
+        let force = self.stiffness.apply(&(self.target.value(clock) - p.coords));
         state.data.add_force_curvature(state.model, self.frame, &p, &force, -1.0, h);
     }
     fn add_stiffness_product(&self, state: &State, _: &Clock, v: &[f64], out: &mut [f64]) -> bool {
@@ -110,11 +110,11 @@ impl Field for PositionField {
     }
     fn task(&self, state: &State, clock: &Clock) -> Option<TaskSample> {
         let p = self.position(state).coords;
-        let goal = self.target.goal();
+        let goal = self.target.goal(clock.t);
         Some(TaskSample {
             kind: TaskKind::Position,
             value: p,
-            moving_target: self.target.value(clock.sigma),
+            moving_target: self.target.value(clock),
             goal,
             error: (goal - p).norm(),
         })
@@ -124,6 +124,9 @@ impl Field for PositionField {
     }
     fn gates(&self) -> Vec<GateId> {
         self.target.gates()
+    }
+    fn retarget(&mut self, clock: &Clock, gamma: &[f64], gate: GateId, goal: &Goal) -> Result<(), FieldError> {
+        self.target.retarget(clock, gamma, gate, goal)
     }
 }
 
@@ -206,7 +209,7 @@ impl Field for PoseField {
     }
     fn add_torques(&self, state: &State, clock: &Clock, tau: &mut [f64]) -> Result<(), FieldError> {
         let rho = self.rho(state)?;
-        let phi = self.stiffness.apply(&(self.target.value(clock.sigma) - rho));
+        let phi = self.stiffness.apply(&(self.target.value(clock) - rho));
         let moment = self.to_world(rotation::rodrigues_rate_transpose_times(&rho, &phi));
         state.data.add_moment_torques(state.model, self.frame, &moment, tau);
         Ok(())
@@ -231,15 +234,9 @@ impl Field for PoseField {
     }
     fn task(&self, state: &State, clock: &Clock) -> Option<TaskSample> {
         let rho = self.rho(state).ok()?;
-        let goal = self.target.goal();
+        let goal = self.target.goal(clock.t);
         let error = rotation::rodrigues_angle_between(&goal, &rho);
-        Some(TaskSample {
-            kind: TaskKind::Pose,
-            value: rho,
-            moving_target: self.target.value(clock.sigma),
-            goal,
-            error,
-        })
+        Some(TaskSample { kind: TaskKind::Pose, value: rho, moving_target: self.target.value(clock), goal, error })
     }
     fn task_velocity(&self, state: &State, qdot: &[f64]) -> Option<Vector3<f64>> {
         let rho = self.rho(state).ok()?;
@@ -248,6 +245,15 @@ impl Field for PoseField {
     }
     fn gates(&self) -> Vec<GateId> {
         self.target.gates()
+    }
+    fn retarget(&mut self, clock: &Clock, gamma: &[f64], gate: GateId, goal: &Goal) -> Result<(), FieldError> {
+        let Goal::Rotation(r) = goal else {
+            return Err(invalid(&self.name, "a pose task takes a rotation as its goal".into()));
+        };
+        // The goal as ρ relative to the reference, like the target (Eq. 16).
+        let relative = self.reference.map_or(*r, |reference| reference.inverse() * r);
+        let rho = rotation::rodrigues_from_rotation(&relative)?;
+        self.target.retarget(clock, gamma, gate, &Goal::Point(rho))
     }
 }
 

@@ -3,6 +3,8 @@
 use nalgebra::{DMatrix, Matrix6xX, Vector3};
 use pmp_chain::{ChainError, Data, Model};
 
+use crate::Goal;
+
 /// Index of a gate in a scene. Fields and targets refer to gates by id. The scheduler owns
 /// the gates themselves and tells fields their progress through a [`Clock`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -117,5 +119,14 @@ pub trait Field: Send + Sync + std::fmt::Debug {
     /// The gates this field's targets depend on, besides the gate it is bound to (strokes).
     fn gates(&self) -> Vec<GateId> {
         Vec::new()
+    }
+
+    /// Changes the task's goal in mid-gesture: its moving target continues from its current
+    /// value and velocity toward `goal`, and arrives when `gate` closes (see
+    /// [`MovingTarget::retarget`](crate::MovingTarget::retarget)). `clock` is now, `gamma[g]`
+    /// each gate's Γ now. The default refuses: the field has no goal to change.
+    fn retarget(&mut self, clock: &Clock, gamma: &[f64], gate: GateId, goal: &Goal) -> Result<(), FieldError> {
+        let _ = (clock, gamma, gate, goal);
+        Err(FieldError::Invalid { field: self.name().to_owned(), reason: "it has no goal to change".into() })
     }
 }

@@ -25,4 +25,4 @@ pub use builtin::{PoseField, PositionField, PostureField, RangeOfMotion};
 pub use coupling::{CouplingField, Side};
 pub use field::{Clock, Field, FieldError, GateId, State, TaskKind, TaskSample};
 pub use gains::Gains;
-pub use target::{MovingTarget, Stiffness, Stroke};
+pub use target::{Goal, GoalPath, Interpolation, MovingTarget, Stiffness, Stroke, Waypoints};

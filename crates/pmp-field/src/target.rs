@@ -1,8 +1,11 @@
-//! Block A: the moving target, Eqs. (4) and (16), and stroke superposition (Figs. 3–4).
+//! Block A: the moving target, Eqs. (4) and (16), stroke superposition (Figs. 3–4), goals that
+//! move, and changes of goal in mid-gesture.
+
+use std::sync::Arc;
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::{FieldError, GateId};
+use crate::{Clock, FieldError, GateId};
 
 /// A stiffness matrix K (Eqs. 1, 4, 7). Targets use it as K₁/B, fields as K₂ or K₄.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -105,6 +108,146 @@ pub struct Stroke {
     pub rate: Stiffness,
 }
 
+/// A goal that moves with time: a partner's hand at a hand-over, a conveyor. A target
+/// following it meets the goal's position at the deadline (see [`MovingTarget::ending_on`]).
+pub trait GoalPath: Send + Sync + std::fmt::Debug {
+    /// The goal at time `t` (s). Must be finite.
+    fn at(&self, t: f64) -> Vector3<f64>;
+
+    /// Its velocity at `t` (m/s), for a change of goal that keeps the target's velocity. The
+    /// default differentiates [`at`](Self::at) numerically.
+    fn velocity(&self, t: f64) -> Vector3<f64> {
+        let h = 1e-6 * (1.0 + t.abs());
+        (self.at(t + h) - self.at(t - h)) / (2.0 * h)
+    }
+}
+
+/// How a [`Waypoints`] path passes its points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Interpolation {
+    /// Straight segments at constant speed: the velocity jumps at every waypoint, and so does
+    /// the speed of a hand following it.
+    #[default]
+    Linear,
+    /// Cubic Hermite (Catmull–Rom) segments: the velocity at a waypoint is the chord of its
+    /// neighbours, 0 at the first and the last. C¹: a hand following it keeps a smooth speed,
+    /// and comes to rest where the path ends.
+    Cubic,
+}
+
+/// A path through `(t, point)` waypoints, held before the first and after the last.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Waypoints {
+    points: Vec<(f64, Vector3<f64>)>,
+    interpolation: Interpolation,
+}
+
+impl Waypoints {
+    /// Checked: at least one waypoint, all finite, times strictly increasing. Linear segments.
+    pub fn new(points: Vec<(f64, Vector3<f64>)>) -> Result<Self, FieldError> {
+        if points.is_empty() {
+            return Err(invalid("waypoints", "need at least one waypoint".into()));
+        }
+        if points.iter().any(|(t, p)| !(t.is_finite() && p.iter().all(|x| x.is_finite()))) {
+            return Err(invalid("waypoints", "times and points must be finite".into()));
+        }
+        if points.windows(2).any(|w| w[1].0 <= w[0].0) {
+            return Err(invalid("waypoints", "times must increase".into()));
+        }
+        Ok(Self { points, interpolation: Interpolation::Linear })
+    }
+
+    /// The same waypoints passed with `interpolation`.
+    pub fn interpolated(mut self, interpolation: Interpolation) -> Self {
+        self.interpolation = interpolation;
+        self
+    }
+
+    /// The waypoints.
+    pub fn points(&self) -> &[(f64, Vector3<f64>)] {
+        &self.points
+    }
+
+    /// The segment index i with t in [tᵢ₋₁, tᵢ), 0 before the first, len after the last.
+    fn segment(&self, t: f64) -> usize {
+        self.points.partition_point(|(ti, _)| *ti <= t)
+    }
+
+    /// The velocity a cubic path has at waypoint k.
+    fn tangent(&self, k: usize) -> Vector3<f64> {
+        if k == 0 || k + 1 >= self.points.len() {
+            return Vector3::zeros();
+        }
+        let ((ta, a), (tb, b)) = (self.points[k - 1], self.points[k + 1]);
+        (b - a) / (tb - ta)
+    }
+
+    /// Position and velocity at `t`.
+    fn eval(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
+        let i = self.segment(t);
+        if i == 0 || i == self.points.len() {
+            return (self.points[i.saturating_sub(1)].1, Vector3::zeros());
+        }
+        let ((ta, a), (tb, b)) = (self.points[i - 1], self.points[i]);
+        let h = tb - ta;
+        let u = (t - ta) / h;
+        match self.interpolation {
+            Interpolation::Linear => (a + (b - a) * u, (b - a) / h),
+            Interpolation::Cubic => {
+                let (ma, mb) = (self.tangent(i - 1) * h, self.tangent(i) * h);
+                let (u2, u3) = (u * u, u * u * u);
+                let p = a * (2.0 * u3 - 3.0 * u2 + 1.0)
+                    + ma * (u3 - 2.0 * u2 + u)
+                    + b * (3.0 * u2 - 2.0 * u3)
+                    + mb * (u3 - u2);
+                let v = a * (6.0 * u2 - 6.0 * u)
+                    + ma * (3.0 * u2 - 4.0 * u + 1.0)
+                    + b * (6.0 * u - 6.0 * u2)
+                    + mb * (3.0 * u2 - 2.0 * u);
+                (p, v / h)
+            }
+        }
+    }
+}
+
+impl GoalPath for Waypoints {
+    fn at(&self, t: f64) -> Vector3<f64> {
+        self.eval(t).0
+    }
+    /// Exact (right-continuous at waypoints of a linear path).
+    fn velocity(&self, t: f64) -> Vector3<f64> {
+        self.eval(t).1
+    }
+}
+
+/// A new goal for a task in mid-gesture (see [`Field::retarget`](crate::Field::retarget)).
+#[derive(Debug, Clone)]
+pub enum Goal {
+    /// A point (position tasks, world coordinates).
+    Point(Vector3<f64>),
+    /// A point that moves (position tasks): met at the deadline.
+    Path(Arc<dyn GoalPath>),
+    /// An orientation (pose tasks, world coordinates).
+    Rotation(nalgebra::Rotation3<f64>),
+}
+
+/// Block A after a change of goal at progress σₑ of gate `gate`: from its value c there it
+/// continues toward the new goal P′ and keeps its velocity,
+///
+/// p_T(s) = P′ − e^(−sK)(P′ − c) + s e^(−sK) w,   s = σ − σₑ,
+///
+/// the solution of Eq. (4) toward P′ plus a term that carries the old velocity and dies out
+/// by the deadline (s → ∞). w = vₑ/Γₑ − K(P′ − c) makes dp_T/dσ, hence dp_T/dt, continuous.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Restart {
+    gate: GateId,
+    sigma: f64,
+    from: Vector3<f64>,
+    to: Vector3<f64>,
+    bend: Vector3<f64>,
+    rate: Stiffness,
+}
+
 /// Block A: the moving target p_T(t) of a task.
 ///
 /// With strokes i = 1…m aiming at via points P₁…P_m from p₀, the target is the superposition
@@ -112,12 +255,24 @@ pub struct Stroke {
 /// exact solution of Eq. (4) for each stroke, as a function of its gate's progress σᵢ. With one
 /// stroke and K₁ = B it is the minimum-jerk polynomial p₀ + (P − p₀)·ξ(t). Overlapping gates
 /// blend strokes smoothly and miss the intermediate via points, as in Fig. 3.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// The final via point may move ([`ending_on`](Self::ending_on)): p_T = P(t) − e^(−σK)(P(t) − p₀)
+/// for one stroke, which meets P at the deadline (σ = ∞). The goal may also change in
+/// mid-gesture ([`retarget`](Self::retarget)); the target then continues from where it is.
+#[derive(Debug, Clone)]
 pub struct MovingTarget {
     /// p₀ fixed by the user, or `None` to start where the task is when the gesture begins.
     fixed_start: Option<Vector3<f64>>,
     start: Vector3<f64>,
     strokes: Vec<Stroke>,
+    /// A moving final goal, replacing the last via point.
+    path: Option<Arc<dyn GoalPath>>,
+    restart: Option<Restart>,
+}
+
+/// t·exp(−σK)v with t·0 = 0 at σ = ∞.
+fn carried(rate: &Stiffness, s: f64, v: &Vector3<f64>) -> Vector3<f64> {
+    if s == f64::INFINITY { Vector3::zeros() } else { s * rate.decay(s, v) }
 }
 
 impl MovingTarget {
@@ -135,7 +290,7 @@ impl MovingTarget {
             check_vector("moving target", &s.to)?;
             s.rate.check("moving target")?;
         }
-        Ok(Self { fixed_start: None, start: Vector3::zeros(), strokes })
+        Ok(Self { fixed_start: None, start: Vector3::zeros(), strokes, path: None, restart: None })
     }
 
     /// Starts from `p0` rather than from the task's value when the gesture begins.
@@ -146,31 +301,109 @@ impl MovingTarget {
         Ok(self)
     }
 
+    /// Makes the final goal follow `path` (the last stroke's via point is ignored): the task
+    /// meets the path's position at the deadline.
+    pub fn ending_on(mut self, path: Arc<dyn GoalPath>) -> Self {
+        self.path = Some(path);
+        self
+    }
+
     /// Sets p₀ to the task value at the beginning of the gesture (unless fixed by the user).
     pub fn begin(&mut self, current: Vector3<f64>) {
         self.start = self.fixed_start.unwrap_or(current);
     }
 
-    /// p_T for the gate progresses `sigma` (indexed by gate id).
-    pub fn value(&self, sigma: &[f64]) -> Vector3<f64> {
+    /// The final goal at time `t`.
+    pub fn goal(&self, t: f64) -> Vector3<f64> {
+        match (&self.path, &self.restart) {
+            (Some(path), _) => path.at(t),
+            (None, Some(r)) => r.to,
+            (None, None) => self.strokes.last().map_or(self.start, |s| s.to),
+        }
+    }
+
+    /// dP/dt of a moving goal (0 for a fixed one).
+    fn goal_velocity(&self, t: f64) -> Vector3<f64> {
+        self.path.as_ref().map_or_else(Vector3::zeros, |p| p.velocity(t))
+    }
+
+    /// p_T at `clock` (gate progresses indexed by gate id).
+    pub fn value(&self, clock: &Clock) -> Vector3<f64> {
+        let goal = self.goal(clock.t);
+        if let Some(r) = &self.restart {
+            let s = (clock.sigma[r.gate.0] - r.sigma).max(0.0);
+            return goal - r.rate.decay(s, &(goal - r.from)) + carried(&r.rate, s, &r.bend);
+        }
         let mut p = self.start;
         let mut from = self.start;
-        for s in &self.strokes {
-            let d = s.to - from;
-            p += d - s.rate.decay(sigma[s.gate.0], &d);
-            from = s.to;
+        let last = self.strokes.len() - 1;
+        for (i, s) in self.strokes.iter().enumerate() {
+            let to = if i == last { goal } else { s.to };
+            let d = to - from;
+            p += d - s.rate.decay(clock.sigma[s.gate.0], &d);
+            from = to;
         }
         p
+    }
+
+    /// dp_T/dt at `clock`, with `gamma[g]` = Γ_g now (0 where a gate's Γ is infinite: its
+    /// strokes have arrived).
+    pub fn velocity(&self, clock: &Clock, gamma: &[f64]) -> Vector3<f64> {
+        let finite = |g: GateId| if gamma[g.0].is_finite() { gamma[g.0] } else { 0.0 };
+        let (goal, goal_velocity) = (self.goal(clock.t), self.goal_velocity(clock.t));
+        if let Some(r) = &self.restart {
+            let s = (clock.sigma[r.gate.0] - r.sigma).max(0.0);
+            // d/dσ of P′ − e^(−sK)(P′ − c) + s e^(−sK) w, and the goal's own motion.
+            let along = r.rate.apply(&r.rate.decay(s, &(goal - r.from))) + r.rate.decay(s, &r.bend)
+                - r.rate.apply(&carried(&r.rate, s, &r.bend));
+            return finite(r.gate) * along + goal_velocity - r.rate.decay(s, &goal_velocity);
+        }
+        let mut v = Vector3::zeros();
+        let mut from = self.start;
+        let last = self.strokes.len() - 1;
+        for (i, s) in self.strokes.iter().enumerate() {
+            let sigma = clock.sigma[s.gate.0];
+            let to = if i == last { goal } else { s.to };
+            let d = to - from;
+            v += finite(s.gate) * s.rate.apply(&s.rate.decay(sigma, &d));
+            if i == last {
+                v += goal_velocity - s.rate.decay(sigma, &goal_velocity);
+            }
+            from = to;
+        }
+        v
+    }
+
+    /// Changes the goal now (at `clock`, Γ of every gate in `gamma`): the target continues from
+    /// its current value toward `goal` under `gate`, with its current velocity, and reaches it
+    /// when `gate` closes. Strokes not yet drawn are dropped. Where Γ of `gate` is 0 now (the
+    /// gate has not opened) the target starts from rest, which it is then unless other gates
+    /// move it. `goal` is a point or a moving point (a pose target's ρ is a point too).
+    pub fn retarget(&mut self, clock: &Clock, gamma: &[f64], gate: GateId, goal: &Goal) -> Result<(), FieldError> {
+        let (goal, path) = match goal {
+            Goal::Point(p) => (*p, None),
+            Goal::Path(path) => (path.at(clock.t), Some(path.clone())),
+            Goal::Rotation(_) => {
+                return Err(invalid("moving target", "takes a point as its goal, not a rotation".into()));
+            }
+        };
+        check_vector("new goal", &goal)?;
+        let sigma = clock.sigma[gate.0];
+        if !sigma.is_finite() {
+            return Err(invalid("moving target", "its gate has closed: the gesture is over".into()));
+        }
+        let (c, v) = (self.value(clock), self.velocity(clock, gamma));
+        let rate = self.restart.map_or_else(|| self.strokes.last().expect("one stroke at least").rate, |r| r.rate);
+        self.path = path;
+        let g = gamma[gate.0];
+        let bend = if g > 0.0 && g.is_finite() { v / g - rate.apply(&(goal - c)) } else { Vector3::zeros() };
+        self.restart = Some(Restart { gate, sigma, from: c, to: goal, bend, rate });
+        Ok(())
     }
 
     /// The start p₀ (after [`begin`](Self::begin)).
     pub fn start(&self) -> Vector3<f64> {
         self.start
-    }
-
-    /// The final via point.
-    pub fn goal(&self) -> Vector3<f64> {
-        self.strokes.last().map_or(self.start, |s| s.to)
     }
 
     /// The strokes.
@@ -180,6 +413,6 @@ impl MovingTarget {
 
     /// The gates the target depends on (one per stroke), for `Field::gates`.
     pub fn gates(&self) -> Vec<GateId> {
-        self.strokes.iter().map(|s| s.gate).collect()
+        self.strokes.iter().map(|s| s.gate).chain(self.restart.map(|r| r.gate)).collect()
     }
 }

@@ -6,7 +6,7 @@ use std::sync::{Arc, Mutex, MutexGuard};
 
 use nalgebra::{DMatrix, Matrix3, Matrix6xX, Rotation3, Vector3};
 use pmp_chain::rotation;
-use pmp_field::{Clock, Field, FieldError, GateId, MovingTarget, State, Stiffness, TaskKind, TaskSample};
+use pmp_field::{Clock, Field, FieldError, GateId, Goal, MovingTarget, State, Stiffness, TaskKind, TaskSample};
 
 use crate::{Network, NeuralError, Output, Workspace};
 
@@ -163,7 +163,7 @@ impl Field for LearnedPositionField {
         let s = &mut *self.learned.lock();
         // One forward pass; Jᵀ F reuses its hidden gains (Eqs. A18, A23).
         let x = self.position(s, state.q);
-        let force = self.stiffness.apply(&(self.target.value(clock.sigma) - x));
+        let force = self.stiffness.apply(&(self.target.value(clock) - x));
         self.learned.network.add_transpose_product(&mut s.ws, force.as_slice(), tau);
         Ok(())
     }
@@ -186,11 +186,11 @@ impl Field for LearnedPositionField {
     }
     fn task(&self, state: &State, clock: &Clock) -> Option<TaskSample> {
         let x = self.position(&mut self.learned.lock(), state.q);
-        let goal = self.target.goal();
+        let goal = self.target.goal(clock.t);
         Some(TaskSample {
             kind: TaskKind::Position,
             value: x,
-            moving_target: self.target.value(clock.sigma),
+            moving_target: self.target.value(clock),
             goal,
             error: (goal - x).norm(),
         })
@@ -204,6 +204,9 @@ impl Field for LearnedPositionField {
     }
     fn gates(&self) -> Vec<GateId> {
         self.target.gates()
+    }
+    fn retarget(&mut self, clock: &Clock, gamma: &[f64], gate: GateId, goal: &Goal) -> Result<(), FieldError> {
+        self.target.retarget(clock, gamma, gate, goal)
     }
 }
 
@@ -305,7 +308,7 @@ impl Field for LearnedPoseField {
     fn add_torques(&self, state: &State, clock: &Clock, tau: &mut [f64]) -> Result<(), FieldError> {
         let s = &mut *self.learned.lock();
         let (m, rho) = self.rho(s, state.q);
-        let phi = self.stiffness.apply(&(self.target.value(clock.sigma) - rho));
+        let phi = self.stiffness.apply(&(self.target.value(clock) - rho));
         let mut f = [0.0; 9];
         self.output_force(&m, &rho, &phi, &mut f);
         self.learned.network.add_transpose_product(&mut s.ws, &f, tau);
@@ -337,11 +340,11 @@ impl Field for LearnedPoseField {
     }
     fn task(&self, state: &State, clock: &Clock) -> Option<TaskSample> {
         let (_, rho) = self.rho(&mut self.learned.lock(), state.q);
-        let goal = self.target.goal();
+        let goal = self.target.goal(clock.t);
         Some(TaskSample {
             kind: TaskKind::Pose,
             value: rho,
-            moving_target: self.target.value(clock.sigma),
+            moving_target: self.target.value(clock),
             goal,
             error: rotation::rodrigues_angle_between(&goal, &rho),
         })
@@ -353,5 +356,17 @@ impl Field for LearnedPoseField {
     }
     fn gates(&self) -> Vec<GateId> {
         self.target.gates()
+    }
+    fn retarget(&mut self, clock: &Clock, gamma: &[f64], gate: GateId, goal: &Goal) -> Result<(), FieldError> {
+        let Goal::Rotation(r) = goal else {
+            return Err(FieldError::Invalid {
+                field: self.name.clone(),
+                reason: "a pose task takes a rotation".into(),
+            });
+        };
+        // ρ of the goal relative to the reference, as the target is (Eq. 16).
+        let relative = Rotation3::from_matrix_unchecked(self.reference.transpose() * r.matrix());
+        let rho = rotation::rodrigues_from_rotation(&relative)?;
+        self.target.retarget(clock, gamma, gate, &Goal::Point(rho))
     }
 }

@@ -30,4 +30,8 @@ pub enum SynergyError {
     StepFailed { t: f64, reason: String },
     #[error("the gesture spent its budget of {budget} evaluations at t = {t} s")]
     EvaluationBudget { budget: usize, t: f64 },
+    #[error("no field with index {0}")]
+    UnknownField(usize),
+    #[error("cannot change the goal of field `{field}` at t = {t} s: {reason}")]
+    Retarget { field: String, t: f64, reason: String },
 }

@@ -15,6 +15,11 @@ pub enum GateError {
     Start(f64),
     #[error("constant gate rate must be finite and non-negative, got {0}")]
     Rate(f64),
+    #[error(
+        "a gate moving at Γ = {gamma:.3}/s cannot be stretched to {duration} s without a jump in speed: \
+         at most {longest:.3} s from now"
+    )]
+    TooLong { gamma: f64, duration: f64, longest: f64 },
 }
 
 /// A gate: data, not code. Many fields on many bodies may share one.
@@ -24,6 +29,11 @@ pub enum Gate {
     Terminal { t0: f64, duration: f64 },
     /// Γ = `rate` for t > t₀: an ungated, exponential field (Eq. 2).
     Constant { t0: f64, rate: f64 },
+    /// A gate taken over in mid-course ([`Gate::retimed`]): Γ of a terminal gate of
+    /// `duration` closing at `end` (kept exactly as asked, not as t₀ + T rounds), its progress
+    /// raised by `offset` so that σ continues from where the gate it replaces left it. Valid
+    /// from the moment of the change on.
+    Resumed { end: f64, duration: f64, offset: f64 },
 }
 
 /// ξ(τ) = τ³(10 − 15τ + 6τ²).
@@ -64,10 +74,39 @@ impl Gate {
         (0..count).map(|i| Self::terminal(t0 + advance * i as f64, duration)).collect()
     }
 
-    /// When the gate opens.
+    /// This gate re-timed at `t` to close `duration` seconds later, with Γ continuous: the
+    /// speed of everything it drives does not jump. A minimum-jerk gate opened at t₀' for T'
+    /// with Γ(t) = Γₑ and deadline t + `duration`. In its elapsed fraction τ, Γ·(time left) =
+    /// h(τ) = 30τ²/(1 + 3τ + 6τ²), which rises from 0 to 3: so τ solves the quadratic
+    /// h(τ) = a = Γₑ·duration, and a < 3 bounds the duration (a gate cannot slow down). Before
+    /// the gate opens (Γₑ = 0) it is a fresh gate from `t`. σ continues from its value now.
+    pub fn retimed(&self, t: f64, duration: f64) -> Result<Self, GateError> {
+        if !t.is_finite() {
+            return Err(GateError::Start(t));
+        }
+        if !(duration.is_finite() && duration > 0.0) {
+            return Err(GateError::Duration(duration));
+        }
+        let (gamma, sigma) = (self.gamma(t), self.sigma(t));
+        let end = t + duration;
+        if gamma == 0.0 || !sigma.is_finite() {
+            return Ok(Self::Resumed { end, duration, offset: if sigma.is_finite() { sigma } else { 0.0 } });
+        }
+        let a = gamma * duration;
+        if a >= 3.0 {
+            return Err(GateError::TooLong { gamma, duration, longest: 3.0 / gamma });
+        }
+        let tau = (3.0 * a + (15.0 * a * (8.0 - a)).sqrt()) / (60.0 - 12.0 * a);
+        let total = duration / (1.0 - tau);
+        let offset = sigma - Self::Resumed { end, duration: total, offset: 0.0 }.sigma(t);
+        Ok(Self::Resumed { end, duration: total, offset })
+    }
+
+    /// When the gate opens (a resumed gate: when its course would have begun).
     pub fn start(&self) -> f64 {
         match *self {
             Self::Terminal { t0, .. } | Self::Constant { t0, .. } => t0,
+            Self::Resumed { end, duration, .. } => end - duration,
         }
     }
 
@@ -75,6 +114,7 @@ impl Gate {
     pub fn end(&self) -> Option<f64> {
         match *self {
             Self::Terminal { t0, duration } => Some(t0 + duration),
+            Self::Resumed { end, .. } => Some(end),
             Self::Constant { .. } => None,
         }
     }
@@ -84,32 +124,33 @@ impl Gate {
         (1.0 - (t - t0) / duration).clamp(0.0, 1.0)
     }
 
-    /// The minimum-jerk profile ξ(t): 0 before the gate, 1 from its deadline on (a constant
-    /// gate has no profile: 0).
-    pub fn xi(&self, t: f64) -> f64 {
+    /// (s, T, σ offset) at `t` for a terminal or resumed gate (a resumed gate counts s from its
+    /// exact deadline).
+    fn course_at(&self, t: f64) -> Option<(f64, f64, f64)> {
         match *self {
-            Self::Terminal { t0, duration } => 1.0 - min_jerk(Self::remaining(t0, duration, t)),
-            Self::Constant { .. } => 0.0,
+            Self::Terminal { t0, duration } => Some((Self::remaining(t0, duration, t), duration, 0.0)),
+            Self::Resumed { end, duration, offset } => Some((((end - t) / duration).clamp(0.0, 1.0), duration, offset)),
+            Self::Constant { .. } => None,
+        }
+    }
+
+    /// The minimum-jerk profile ξ(t): 0 before the gate, 1 from its deadline on (a constant
+    /// gate has no profile: 0). A resumed gate's: 1 − e^(−σ).
+    pub fn xi(&self, t: f64) -> f64 {
+        match self.course_at(t) {
+            Some((s, _, offset)) => 1.0 - (-offset).exp() * min_jerk(s),
+            None => 0.0,
         }
     }
 
     /// Γ(t), Eq. (A1). 0 outside (t₀, t₀ + T); finite inside, diverging like 3/(t₀ + T − t).
     pub fn gamma(&self, t: f64) -> f64 {
-        match *self {
-            Self::Terminal { t0, duration } => {
-                if t <= t0 || t >= t0 + duration {
-                    return 0.0;
-                }
-                let s = Self::remaining(t0, duration, t);
-                Self::gamma_at_remaining(duration, s)
-            }
-            Self::Constant { t0, rate } => {
-                if t > t0 {
-                    rate
-                } else {
-                    0.0
-                }
-            }
+        if let Self::Constant { t0, rate } = *self {
+            return if t > t0 { rate } else { 0.0 };
+        }
+        match self.course_at(t) {
+            Some((s, duration, _)) if s > 0.0 && s < 1.0 => Self::gamma_at_remaining(duration, s),
+            _ => 0.0,
         }
     }
 
@@ -124,42 +165,38 @@ impl Gate {
         30.0 * tau * tau / (duration * s * (10.0 - 15.0 * s + 6.0 * s * s))
     }
 
-    /// Progress σ(t) = ∫_{-∞}^{t} Γ = −ln(1 − ξ(t)): 0 before the gate, ∞ from its deadline on.
+    /// Progress σ(t) = ∫_{-∞}^{t} Γ = −ln(1 − ξ(t)): 0 before the gate, ∞ from its deadline on
+    /// (a resumed gate: its offset added).
     pub fn sigma(&self, t: f64) -> f64 {
-        match *self {
-            Self::Terminal { t0, duration } => {
-                if t <= t0 {
-                    return 0.0;
-                }
-                let s = Self::remaining(t0, duration, t);
-                if s == 0.0 {
-                    f64::INFINITY
-                } else if s > 0.5 {
-                    // Early on ξ is small: −ln(1 − ξ) = −ln_1p(−ξ) keeps full relative accuracy.
-                    -(-min_jerk(1.0 - s)).ln_1p()
-                } else {
-                    -min_jerk(s).ln()
-                }
-            }
-            Self::Constant { t0, rate } => rate * (t - t0).max(0.0),
+        if let Self::Constant { t0, rate } = *self {
+            return rate * (t - t0).max(0.0);
         }
+        let Some((s, _, offset)) = self.course_at(t) else { return 0.0 };
+        offset
+            + if s == 1.0 {
+                0.0
+            } else if s == 0.0 {
+                f64::INFINITY
+            } else if s > 0.5 {
+                // Early on ξ is small: −ln(1 − ξ) = −ln_1p(−ξ) keeps full relative accuracy.
+                -(-min_jerk(1.0 - s)).ln_1p()
+            } else {
+                -min_jerk(s).ln()
+            }
     }
 
     /// The exact integral ∫_a^b Γ dt = σ(b) − σ(a) (∞ if b reaches the deadline).
     pub fn integral(&self, a: f64, b: f64) -> f64 {
-        match *self {
-            Self::Terminal { t0, duration } => {
-                let (sa, sb) = (Self::remaining(t0, duration, a), Self::remaining(t0, duration, b));
-                if sb == 0.0 && sa > 0.0 {
-                    return f64::INFINITY;
-                }
-                if sa == sb {
-                    return 0.0;
-                }
-                (min_jerk(sa) / min_jerk(sb)).ln()
-            }
-            Self::Constant { .. } => self.sigma(b) - self.sigma(a),
+        let (Some((sa, ..)), Some((sb, ..))) = (self.course_at(a), self.course_at(b)) else {
+            return self.sigma(b) - self.sigma(a);
+        };
+        if sb == 0.0 && sa > 0.0 {
+            return f64::INFINITY;
         }
+        if sa == sb {
+            return 0.0;
+        }
+        (min_jerk(sa) / min_jerk(sb)).ln()
     }
 
     /// The time at which the progress reaches `sigma` (the inverse of [`sigma`](Self::sigma);
@@ -176,17 +213,18 @@ impl Gate {
 
     /// (t, Γ) at progress σ with one inversion: what a σ-time integrator needs at every stage.
     pub fn clock_at_sigma(&self, sigma: f64) -> (f64, f64) {
-        match *self {
-            Self::Terminal { t0, duration } => {
-                let (s, tau) = Self::remaining_at_sigma(sigma);
-                let gamma = if s == 0.0 { f64::INFINITY } else { Self::gamma_at(duration, s, tau) };
-                (t0 + duration * tau, gamma)
-            }
-            Self::Constant { t0, rate } => {
-                let t = if rate > 0.0 { t0 + sigma / rate } else { f64::INFINITY };
-                (t, rate)
-            }
-        }
+        let (end, duration, offset) = match *self {
+            Self::Constant { t0, rate } => return (if rate > 0.0 { t0 + sigma / rate } else { f64::INFINITY }, rate),
+            Self::Terminal { t0, duration } => (t0 + duration, duration, 0.0),
+            Self::Resumed { end, duration, offset } => (end, duration, offset),
+        };
+        let (s, tau) = Self::remaining_at_sigma(sigma - offset);
+        let gamma = if s == 0.0 { f64::INFINITY } else { Self::gamma_at(duration, s, tau) };
+        let t = match *self {
+            Self::Terminal { t0, .. } => t0 + duration * tau,
+            _ => end - duration * s,
+        };
+        (t, gamma)
     }
 
     /// (s, τ): the remaining and elapsed fractions of the gate at progress σ, each to full

@@ -5,8 +5,10 @@
 //! **fields** bound to gates. A [`Simulation`] integrates the synergy
 //! q̇_b = C_b Σ_g Γ_g(t) Σ_{f∈g} τ_f (Eqs. 11, 18). Use [`Simulation::step`] in a control
 //! loop (allocation-free), or [`Simulation::run`] for a covert simulation that returns a
-//! [`Record`] and an honest [`Report`]. [`analysis`] measures what came out: speed,
-//! curvature, the power law, peak timing.
+//! [`Record`] and an honest [`Report`]. [`Simulation::retarget`] changes a task's goal in
+//! mid-gesture (a partner moved the cup), at once or at a scheduled time
+//! ([`Simulation::schedule`]). [`analysis`] measures what came out: speed, curvature, the power
+//! law, peak timing.
 
 pub mod analysis;
 mod cluster;
@@ -23,5 +25,5 @@ pub use error::SynergyError;
 pub use gate::{Gate, GateError, min_jerk};
 pub use record::{BodySample, FieldInfo, Record, Sample, TaskTrace};
 pub use report::{BodyReport, Report, Stats, TaskReport};
-pub use scene::{Body, BodyId, Compliance, Scene};
-pub use sim::{Integrator, Outcome, RunOptions, Simulation};
+pub use scene::{Body, BodyId, Compliance, FieldId, Scene};
+pub use sim::{Integrator, Outcome, Retiming, RunOptions, Simulation};

@@ -8,6 +8,11 @@ use pmp_field::{CouplingField, Field, GateId};
 
 use crate::{Gate, SynergyError};
 
+/// A field bound in a [`Scene`] (returned by [`Scene::add_field`]): how a control loop or a
+/// scheduled event names the task whose goal it changes ([`Simulation::retarget`](crate::Simulation::retarget)).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct FieldId(pub usize);
+
 /// Index of a body in a [`Scene`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct BodyId(pub usize);
@@ -137,7 +142,12 @@ impl Scene {
     }
 
     /// Binds `field` to `gate` on `body`: its torques are gated by that gate's Γ.
-    pub fn add_field(&mut self, body: BodyId, gate: GateId, field: impl Field + 'static) -> Result<(), SynergyError> {
+    pub fn add_field(
+        &mut self,
+        body: BodyId,
+        gate: GateId,
+        field: impl Field + 'static,
+    ) -> Result<FieldId, SynergyError> {
         if body.0 >= self.bodies.len() {
             return Err(SynergyError::UnknownBody(body.0));
         }
@@ -147,7 +157,7 @@ impl Scene {
             }
         }
         self.bindings.push(Binding { body: body.0, gate: gate.0, field: Box::new(field) });
-        Ok(())
+        Ok(FieldId(self.bindings.len() - 1))
     }
 
     /// Binds a field between bodies `a` and `b` (two different bodies) to `gate`: its torques
@@ -181,8 +191,13 @@ impl Scene {
         &self.bodies
     }
 
-    /// The gates.
+    /// The gates (after a re-timing in a [`Simulation`](crate::Simulation), as re-timed).
     pub fn gates(&self) -> &[Gate] {
         &self.gates
+    }
+
+    /// The body, gate and name of a bound field.
+    pub fn field(&self, id: FieldId) -> Option<(BodyId, GateId, &str)> {
+        self.bindings.get(id.0).map(|b| (BodyId(b.body), GateId(b.gate), b.field.name()))
     }
 }

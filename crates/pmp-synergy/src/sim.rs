@@ -27,14 +27,14 @@
 
 use nalgebra::{DMatrix, Matrix6xX};
 use pmp_chain::Data;
-use pmp_field::{Clock, Side, State, TaskKind, TaskSample};
+use pmp_field::{Clock, GateId, Goal, Side, State, TaskKind, TaskSample};
 
 use crate::cluster::{self, Cluster};
 use crate::krylov::Gmres;
 use crate::record::{BodySample, Record, Sample, TaskTrace};
 use crate::report::{BodyReport, Report, Stats, TaskReport};
 use crate::scene::{Binding, Body, Coupling};
-use crate::{Compliance, Scene, SynergyError, lu};
+use crate::{Compliance, FieldId, Gate, Scene, SynergyError, lu};
 
 /// How a gesture is integrated.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -50,6 +50,26 @@ impl Default for Integrator {
     fn default() -> Self {
         Integrator::Adaptive { tolerance: 1e-5 }
     }
+}
+
+/// How a change of goal in mid-gesture is timed ([`Simulation::retarget`]). In both, the task's
+/// moving target continues from its current value and velocity, so the hand speed does not jump.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Retiming {
+    /// The gesture still ends at the deadline of the task's gate.
+    KeepDeadline,
+    /// The task's gate is re-timed to close `duration` seconds from now, with Γ continuous
+    /// ([`Gate::retimed`]). Every field bound to that gate follows the new time course (range
+    /// of motion, other tasks sharing it): give a task its own gate to re-time it alone.
+    NewGate { duration: f64 },
+}
+
+/// A change of goal waiting for its time.
+struct Scheduled {
+    t: f64,
+    field: FieldId,
+    goal: Goal,
+    timing: Retiming,
 }
 
 /// Options of [`Simulation::run`].
@@ -330,6 +350,10 @@ pub struct Simulation {
     /// While a `run` with `max_evaluations` lasts: (the count at which it aborts, the budget).
     budget: Option<(usize, usize)>,
     converged: bool,
+    /// Changes of goal to apply at their times, in time order.
+    scheduled: Vec<Scheduled>,
+    /// Γ of every gate at a change of goal (scratch).
+    gamma_now: Vec<f64>,
 }
 
 struct Recorder {
@@ -446,9 +470,9 @@ impl Simulation {
                 bodies[m.body].cluster = Some(ci);
             }
         }
-        let mut events: Vec<f64> = scene.gates.iter().flat_map(|g| [Some(g.start()), g.end()]).flatten().collect();
-        events.sort_by(f64::total_cmp);
-        events.dedup();
+        // Re-timing a gate replaces its two events: the capacity never grows.
+        let mut events = Vec::with_capacity(2 * scene.gates.len());
+        gate_events(&scene.gates, &mut events);
         let t = events.first().copied().unwrap_or(0.0).min(0.0);
         let m = y.len();
         let g = scene.gates.len();
@@ -478,7 +502,65 @@ impl Simulation {
             stop_tolerances: None,
             budget: None,
             converged: true,
+            scheduled: Vec::new(),
+            gamma_now: vec![0.0; g],
         })
+    }
+
+    /// Changes the goal of the task served by `field` now (from a control loop, between
+    /// [`step`](Self::step)s): its moving target continues from its current value and velocity
+    /// toward `goal` ([`Goal::Point`] or [`Goal::Path`] for a position task, [`Goal::Rotation`]
+    /// for a pose task), timed by `timing`. The posture and the hand speed are continuous. No
+    /// allocation (a [`Goal::Path`] is allocated by the caller).
+    ///
+    /// Errors: an unknown field, a field without a goal, a goal of the wrong kind or not
+    /// finite, a gate that has already closed (the gesture is over: start a new one), a
+    /// [`Retiming::NewGate`] duration that is not positive or too long for the gate to slow
+    /// down to without a jump in speed ([`GateError::TooLong`](crate::GateError::TooLong)).
+    pub fn retarget(&mut self, field: FieldId, goal: Goal, timing: Retiming) -> Result<(), SynergyError> {
+        let t = self.t;
+        let binding = self.scene.bindings.get(field.0).ok_or(SynergyError::UnknownField(field.0))?;
+        let g = binding.gate;
+        let fail = |reason: String| SynergyError::Retarget { field: binding.field.name().to_owned(), t, reason };
+        let gate = self.scene.gates[g];
+        if gate.end().is_some_and(|end| t >= end) {
+            return Err(fail(format!("its gate closed at t = {} s: the gesture is over", gate.end().unwrap_or(t))));
+        }
+        if let Retiming::NewGate { duration } = timing {
+            let retimed = gate.retimed(t, duration).map_err(|e| fail(e.to_string()))?;
+            self.scene.gates[g] = retimed;
+            gate_events(&self.scene.gates, &mut self.events);
+        }
+        for (gamma, gate) in self.gamma_now.iter_mut().zip(&self.scene.gates) {
+            *gamma = gate.gamma(t);
+        }
+        // σ is the integrator's own (Euler's saturated one included), never recomputed here.
+        let clock = Clock { t, sigma: &self.sigma };
+        let binding = &mut self.scene.bindings[field.0];
+        binding.field.retarget(&clock, &self.gamma_now, GateId(g), &goal).map_err(|e| SynergyError::Field {
+            body: self.scene.bodies[binding.body].name.clone(),
+            field: binding.field.name().to_owned(),
+            source: e,
+        })
+    }
+
+    /// Changes the goal of `field` at time `t` (≥ now), during a later [`step`](Self::step) or
+    /// [`run`](Self::run): the integration stops at `t`, applies [`retarget`](Self::retarget)
+    /// and goes on. Scenario events use it. Its errors come from the step or run that reaches
+    /// `t`; the field and the time are checked now.
+    pub fn schedule(&mut self, t: f64, field: FieldId, goal: Goal, timing: Retiming) -> Result<(), SynergyError> {
+        if !(t.is_finite() && t >= self.t) {
+            return Err(SynergyError::Integrator(format!(
+                "a change of goal must be scheduled at a finite time from now ({} s) on, got {t}",
+                self.t
+            )));
+        }
+        if field.0 >= self.scene.bindings.len() {
+            return Err(SynergyError::UnknownField(field.0));
+        }
+        let at = self.scheduled.partition_point(|s| s.t <= t);
+        self.scheduled.insert(at, Scheduled { t, field, goal, timing });
+        Ok(())
     }
 
     /// Time (s).
@@ -1030,8 +1112,20 @@ impl Simulation {
         Ok(())
     }
 
-    /// Advances to time `until` through the gate events.
+    /// Advances to time `until`, applying the changes of goal scheduled on the way.
     fn advance_to(&mut self, until: f64) -> Result<(), SynergyError> {
+        while self.scheduled.first().is_some_and(|s| s.t <= until) {
+            let next = self.scheduled.remove(0);
+            if next.t > self.t {
+                self.advance_through_gates(next.t)?;
+            }
+            self.retarget(next.field, next.goal, next.timing)?;
+        }
+        self.advance_through_gates(until)
+    }
+
+    /// Advances to time `until` through the gate events.
+    fn advance_through_gates(&mut self, until: f64) -> Result<(), SynergyError> {
         match self.integrator {
             Integrator::Euler { dt } => {
                 // Count the steps instead of accumulating t (1e4 additions of 1e-4 fall short
@@ -1367,6 +1461,13 @@ impl Simulation {
                 break;
             }
             self.set_clock(Mode::Time, next);
+            // A gate within its deadline horizon has finished: the posture holds (its Γ, up to
+            // 1e16 an ulp before the deadline, would multiply the integration's residual).
+            for (w, gate) in self.weights.iter_mut().zip(&self.scene.gates) {
+                if gate.end().is_some_and(|e| next >= e - DEADLINE_HORIZON * (e - gate.start())) {
+                    *w = 0.0;
+                }
+            }
             self.record_velocity(&y, &mut qdot)?;
             samples.push(self.sample_at(next, &y, &qdot)?);
             index += 1;
@@ -1431,6 +1532,15 @@ impl Simulation {
             stats: self.stats,
         })
     }
+}
+
+/// Every gate's start and deadline, sorted, without repeats (into `events`, whose capacity
+/// holds two per gate: no allocation).
+fn gate_events(gates: &[Gate], events: &mut Vec<f64>) {
+    events.clear();
+    events.extend(gates.iter().flat_map(|g| [Some(g.start()), g.end()]).flatten());
+    events.sort_unstable_by(f64::total_cmp);
+    events.dedup();
 }
 
 /// Power iterations per Euler step. Warm-started from the previous step's vector, whose matrix

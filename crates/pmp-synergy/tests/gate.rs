@@ -6,9 +6,9 @@
 //! tolerance can be derived from the step.
 
 use nalgebra::{Matrix3, Vector3};
-use pmp_field::{GateId, MovingTarget, Stiffness};
+use pmp_field::{Clock, GateId, MovingTarget, Stiffness};
 use pmp_synergy::analysis;
-use pmp_synergy::{Gate, GateError};
+use pmp_synergy::{Gate, GateError, min_jerk};
 
 const EPS: f64 = f64::EPSILON;
 const T0: f64 = 0.3;
@@ -228,13 +228,16 @@ fn block_a_with_k1_equal_b_is_the_minimum_jerk_polynomial() {
     for tau in taus(1e-9) {
         let t = time(tau);
         let expected = p0 + d * xi_poly((t - T0) / T);
-        let err = (a.value(&[g.sigma(t)]) - expected).norm();
+        let err = (a.value(&Clock { t, sigma: &[g.sigma(t)] }) - expected).norm();
         worst = worst.max(err);
         assert!(err <= tol, "τ = {tau}: |Δ| = {err:e} > {tol:e}");
     }
     assert!(worst <= tol);
     // At and after the deadline (σ = ∞) the target is p₀ + (P − p₀): the goal to two roundings.
-    assert!((a.value(&[g.sigma(T0 + T)]) - goal).norm() <= 2.0 * EPS * (p0.norm() + goal.norm()));
+    assert!(
+        (a.value(&Clock { t: T0 + T, sigma: &[g.sigma(T0 + T)] }) - goal).norm()
+            <= 2.0 * EPS * (p0.norm() + goal.norm())
+    );
 }
 
 #[test]
@@ -244,7 +247,7 @@ fn block_a_speed_peaks_at_mid_gate() {
     let a = target(Vector3::zeros(), Vector3::new(0.3, 0.1, 0.0), 1.0);
     let dt = 0.0013;
     let t: Vec<f64> = (0..=((T0 + T) / dt) as usize).map(|k| k as f64 * dt).collect();
-    let x: Vec<Vector3<f64>> = t.iter().map(|&ti| a.value(&[g.sigma(ti)])).collect();
+    let x: Vec<Vector3<f64>> = t.iter().map(|&ti| a.value(&Clock { t: ti, sigma: &[g.sigma(ti)] })).collect();
     let v = analysis::speed(&t, &x);
     let peak = analysis::peak_time(&t, &v);
     // The speed ∝ ξ'(τ) = 30(1/16 − w²/2 + w⁴), w = τ − ½, is even about the peak (and so is
@@ -272,7 +275,7 @@ fn block_a_with_k1_not_b_follows_the_power_of_one_minus_xi() {
             let expected = goal + (p0 - goal) * u.powf(k);
             let scale = (p0 - goal).norm() * u.powf(k);
             let tol = scale * (k * 100.0 * EPS / u + (2.0 + k * g.sigma(t)) * EPS) + 4.0 * EPS * goal.norm();
-            let err = (a.value(&[g.sigma(t)]) - expected).norm();
+            let err = (a.value(&Clock { t, sigma: &[g.sigma(t)] }) - expected).norm();
             assert!(err <= tol, "k = {k}, τ = {tau}: |Δ| = {err:e} > {tol:e}");
         }
     }
@@ -347,4 +350,39 @@ fn rotated_stiffness_decay_is_the_matrix_exponential() {
         }
         assert_eq!(stiffness.decay(f64::INFINITY, &v), Vector3::zeros());
     }
+}
+
+/// A re-timed gate keeps Γ and σ continuous at the change, closes exactly when asked, and
+/// satisfies Γ·(time left) = h(τ) = 30τ²/(1 + 3τ + 6τ²) of a minimum-jerk gate, which bounds
+/// how far it can be stretched (h < 3).
+#[test]
+fn a_retimed_gate_continues_smoothly_and_closes_when_asked() {
+    let g = Gate::terminal(0.0, 1.0).unwrap();
+    for (t, duration) in [(0.2, 1.5), (0.4, 0.8), (0.4, 0.3), (0.7, 0.35), (0.95, 0.05)] {
+        let r = g.retimed(t, duration).unwrap();
+        assert_eq!(r.end(), Some(t + duration), "closes when asked");
+        let (gamma, sigma) = (g.gamma(t), g.sigma(t));
+        assert!((r.gamma(t) - gamma).abs() <= 1e-12 * gamma, "Γ continuous at {t}: {gamma} vs {}", r.gamma(t));
+        assert!((r.sigma(t) - sigma).abs() <= 1e-12 * (1.0 + sigma), "σ continuous at {t}");
+        // The inverse clock agrees with the forward one on the new course.
+        for u in [0.1, 0.5, 0.9] {
+            let ti = t + u * duration;
+            let (back, gamma_back) = r.clock_at_sigma(r.sigma(ti));
+            assert!((back - ti).abs() <= 1e-12, "t(σ(t)) at {ti}: {back}");
+            assert!((gamma_back - r.gamma(ti)).abs() <= 1e-9 * r.gamma(ti));
+        }
+        assert_eq!(r.sigma(t + duration), f64::INFINITY);
+    }
+    // h(τ) → 3: at 60 % Γ = h(0.6)/0.4 s, so 3/Γ is the longest smooth duration.
+    let h = |tau: f64| 30.0 * tau * tau / (1.0 + 3.0 * tau + 6.0 * tau * tau);
+    assert!((g.gamma(0.6) * 0.4 - h(0.6)).abs() < 1e-12);
+    let longest = 3.0 / g.gamma(0.6);
+    assert!(g.retimed(0.6, 0.999 * longest).is_ok());
+    assert!(matches!(g.retimed(0.6, longest), Err(GateError::TooLong { .. })));
+    // Before it opens, a re-timed gate is a fresh one from now.
+    let fresh = Gate::terminal(0.5, 1.0).unwrap().retimed(0.2, 0.6).unwrap();
+    assert_eq!(fresh.end(), Some(0.2 + 0.6));
+    assert!((fresh.start() - 0.2).abs() < 1e-15 && fresh.gamma(0.2) == 0.0 && fresh.sigma(0.2) == 0.0);
+    assert!((fresh.xi(0.5) - min_jerk(0.5)).abs() < 1e-12);
+    assert!(g.retimed(0.4, 0.0).is_err() && g.retimed(f64::NAN, 1.0).is_err());
 }

@@ -14,8 +14,11 @@ use pmp_viz::{Color, Figure, GREY, Legend, PALETTE, Panel, Series, Style};
 use serde::Serialize;
 
 use crate::CliError;
-use crate::commands::run::{GAMMA_CLIP, clipped, gesture_figure, xy};
+use crate::commands::run::{GAMMA_CLIP, Marks, clipped, gesture_figure, xy};
 use crate::output::emit;
+
+/// The figures' gestures: one gate closing at 1 s, no goal change.
+const ONE_DEADLINE: Marks = Marks { deadlines: &[1.0], events: &[] };
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -124,14 +127,15 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         "Fig. 6: reach of the 7-DoF arm (K1 = 1, K2 = 50, C = I)",
         &o6,
         &[String::from("Γ")],
-        &[1.0],
+        &ONE_DEADLINE,
         &[],
         None,
     );
     save(&fig6, out, "fig6.png", &mut written)?;
 
     let o7 = figures::fig7(integrator).map_err(|e| fail("fig7", e))?;
-    let fig7 = gesture_figure("Fig. 7: bimanual reach, one Γ command", &o7, &[String::from("Γ")], &[1.0], &[], None);
+    let fig7 =
+        gesture_figure("Fig. 7: bimanual reach, one Γ command", &o7, &[String::from("Γ")], &ONE_DEADLINE, &[], None);
     save(&fig7, out, "fig7.png", &mut written)?;
 
     let o8 = figures::fig8_reach(true, integrator).run().map_err(|e| fail("fig8", e))?;
@@ -139,7 +143,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         "Fig. 8: hand to the face with range of motion (K_RoM = 1, γ = 50)",
         &o8,
         &[String::from("Γ")],
-        &[1.0],
+        &ONE_DEADLINE,
         &[],
         None,
     );
@@ -149,8 +153,14 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let mut reach9 = figures::fig9_reach(integrator);
     reach9.record_interval = Some(0.001);
     let o9 = reach9.run().map_err(|e| fail("fig9", e))?;
-    let fig9 =
-        gesture_figure("Fig. 9: position + pose + range of motion", &o9, &[String::from("Γ")], &[1.0], &[], None);
+    let fig9 = gesture_figure(
+        "Fig. 9: position + pose + range of motion",
+        &o9,
+        &[String::from("Γ")],
+        &ONE_DEADLINE,
+        &[],
+        None,
+    );
     save(&fig9, out, "fig9.png", &mut written)?;
 
     let summary = Summary {

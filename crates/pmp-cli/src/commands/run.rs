@@ -59,7 +59,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             let path = args.out.join("gesture.png");
             let title = if spec.description.is_empty() { name.clone() } else { spec.description.clone() };
             let deadlines: Vec<f64> = simulation.scene().gates().iter().filter_map(|g| g.end()).collect();
-            gesture_figure(&title, &outcome, &built.gate_names, &deadlines, &built.via, Some(&collisions))
+            let marks = Marks { deadlines: &deadlines, events: &built.event_times };
+            gesture_figure(&title, &outcome, &built.gate_names, &marks, &built.via, Some(&collisions))
                 .save_png(&path)
                 .map_err(|e| CliError(e.to_string()))?;
             path
@@ -405,16 +406,30 @@ pub(crate) fn speeds_without_deadlines(t: &[f64], v: &[f64], deadlines: &[f64]) 
 
 /// A record's panels: path, speed, distances (with Γ scaled as in the paper), pose errors,
 /// Γ, joint angles per body, torque norms.
+/// Instants a gesture figure marks.
+pub struct Marks<'a> {
+    /// Gate deadlines (where Γ diverges: speeds are left out there).
+    pub deadlines: &'a [f64],
+    /// When a goal changed (drawn as dashed lines and as markers on the path).
+    pub events: &'a [f64],
+}
+
 pub fn gesture_figure(
     title: &str,
     outcome: &Outcome,
     gate_names: &[String],
-    deadlines: &[f64],
+    marks: &Marks,
     via: &[(String, String, Vec<Vector3<f64>>)],
     collisions: Option<&Collisions>,
 ) -> Figure {
-    let record = &outcome.record;
+    let (record, deadlines) = (&outcome.record, marks.deadlines);
     let t = record.times();
+    // The sample nearest each goal change.
+    let event_samples: Vec<usize> = marks
+        .events
+        .iter()
+        .filter_map(|e| (0..t.len()).min_by(|&a, &b| (t[a] - e).abs().total_cmp(&(t[b] - e).abs())))
+        .collect();
     let kind = |f: usize| record.samples.first().and_then(|s| s.tasks[f].task).map(|task| task.kind);
     let positions: Vec<usize> = (0..record.fields.len()).filter(|&f| kind(f) == Some(TaskKind::Position)).collect();
     let poses: Vec<usize> = (0..record.fields.len()).filter(|&f| kind(f) == Some(TaskKind::Pose)).collect();
@@ -455,6 +470,10 @@ pub fn gesture_figure(
             if let Some(p) = values.first() {
                 panel.push(Series::markers(once("start"), vec![project(p)]).color(c));
             }
+            if !event_samples.is_empty() {
+                let at: Vec<(f64, f64)> = event_samples.iter().filter_map(|&k| values.get(k)).map(project).collect();
+                panel.push(Series::crosses(once("goal changes"), at).color(GREY));
+            }
             let points = via.iter().find(|(b, n, _)| *b == record.fields[f].body && *n == record.fields[f].name);
             if let Some((_, _, points)) = points.filter(|(_, _, p)| !p.is_empty()) {
                 let points = points.iter().map(project).collect();
@@ -476,12 +495,13 @@ pub fn gesture_figure(
         fig.push(panel.equal_aspect().legend(Legend::UpperRight));
 
         let mut speed = Panel::new("hand speed").x_label("t (s)").y_label("|v| (m/s)");
+        let mut fastest: f64 = 0.0;
         for &f in &positions {
-            speed.push(Series::line(
-                &label(f),
-                xy(&t, &speeds_without_deadlines(&t, &record.task_speeds(f), deadlines)),
-            ));
+            let v = speeds_without_deadlines(&t, &record.task_speeds(f), deadlines);
+            fastest = fastest.max(v.iter().copied().filter(|x| x.is_finite()).fold(0.0, f64::max));
+            speed.push(Series::line(&label(f), xy(&t, &v)));
         }
+        push_event_lines(&mut speed, marks.events, fastest);
         fig.push(speed);
 
         let mut dist =
@@ -499,6 +519,7 @@ pub fn gesture_figure(
             }
         }
         push_scaled_gamma(&mut dist, record, &t, top);
+        push_event_lines(&mut dist, marks.events, top);
         fig.push(dist);
     }
     if let Some(panel) = collisions.and_then(|c| clearance_panel(&t, c.clearance, record.bodies.len() > 1)) {
@@ -542,6 +563,14 @@ pub fn gesture_figure(
     }
     fig.push(torque);
     fig
+}
+
+/// Dashed vertical lines from 0 to `top` at the goal changes.
+fn push_event_lines(panel: &mut Panel, events: &[f64], top: f64) {
+    for (i, &e) in events.iter().enumerate() {
+        let label = if i == 0 { "goal changes" } else { "" };
+        panel.push(Series::dashed(label, vec![(e, 0.0), (e, top)]).color(GREY).style(pmp_viz::Style::Dashed(1)));
+    }
 }
 
 /// Overlays every gate's Γ, clipped and scaled to `top` (the paper's Figs. 6–9 do so).
