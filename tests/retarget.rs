@@ -37,7 +37,7 @@ fn reach(goal: Vector3<f64>) -> (Simulation, FieldId) {
 /// retarget.toml's goals: 52 cm from the hand's start, then 20 cm sideways.
 fn goals() -> (Vector3<f64>, Vector3<f64>) {
     let p0 = hand_position(&Model::paper_arm(), &q0());
-    (p0 + Vector3::new(0.15, -0.30, -0.40), p0 + Vector3::new(-0.05, -0.30, -0.40))
+    (p0 + Vector3::new(0.15, -0.30, -0.40), p0 + Vector3::new(0.15, -0.14, -0.52))
 }
 
 fn run_to(sim: &mut Simulation, until: f64) -> Outcome {

@@ -52,11 +52,12 @@ fn every_scenario_runs_and_reaches_its_goals() {
                 assert!((1e-3..=5e-3).contains(&e), "fig8 residual {e}");
             }
             "fig7" => assert_eq!(tasks.len(), 2),
-            // The goal changed at 0.4 s: the residual at the deadline is the integrator's
-            // tracking lag (tolerance 1e-5 rad on a ~1 m arm: ~1e-6 m), not the old goal.
+            // The goal changed at 0.4 s. The residual to the new goal (5.2e-5 m) is what a direct
+            // reach to that goal leaves too (5.4e-5 m): the gesture's end at this posture, not the
+            // change, and far from the old goal (20 cm).
             "retarget" => {
                 let e = tasks[0]["error"].as_f64().unwrap();
-                assert!(e <= 1e-5, "retarget residual {e}");
+                assert!(e <= 1e-4, "retarget residual {e}");
             }
             "fig9" => {
                 assert!(tasks[0]["error"].as_f64().unwrap() <= 1e-4);

@@ -472,12 +472,32 @@ pub fn gesture_figure(
             }
             if !event_samples.is_empty() {
                 let at: Vec<(f64, f64)> = event_samples.iter().filter_map(|&k| values.get(k)).map(project).collect();
-                panel.push(Series::crosses(once("goal changes"), at).color(GREY));
+                panel.push(Series::markers(once("hand at a goal change"), at).color(GREY));
             }
             let points = via.iter().find(|(b, n, _)| *b == record.fields[f].body && *n == record.fields[f].name);
             if let Some((_, _, points)) = points.filter(|(_, _, p)| !p.is_empty()) {
                 let points = points.iter().map(project).collect();
                 panel.push(Series::markers(once("via points"), points).color(GREY).style(pmp_viz::Style::Markers(4)));
+            }
+            // A goal that moved (a partner's hand) dashed; goals left by a change, grey crosses.
+            let goals: Vec<Vector3<f64>> =
+                record.samples.iter().filter_map(|s| s.tasks[f].task.map(|task| task.goal)).collect();
+            let (mut path, mut left) = (vec![goals.first().map(project)], Vec::new());
+            for w in goals.windows(2) {
+                let step = (w[1] - w[0]).norm();
+                if step > 1e-3 {
+                    left.push(project(&w[0]));
+                    path.push(None);
+                } else if step > 1e-12 {
+                    path.push(Some(project(&w[1])));
+                }
+            }
+            let moving: Vec<(f64, f64)> = path.into_iter().flatten().collect();
+            if moving.len() > 2 {
+                panel.push(Series::dashed(once("goal (moving)"), moving).color(GREY).style(pmp_viz::Style::Dashed(1)));
+            }
+            if !left.is_empty() {
+                panel.push(Series::crosses(once("earlier goals"), left).color(GREY));
             }
             if let Some(task) = outcome.report.task(&record.fields[f].body, &record.fields[f].name) {
                 panel.push(Series::crosses(once("goal"), vec![project(&task.goal)]).color(Color(0, 0, 0)));
