@@ -42,6 +42,12 @@ enum Command {
     /// Learn a chain's forward model by babbling, train a network on it, test it, save it (.safetensors).
     #[command(long_about = commands::learn::LONG_ABOUT)]
     Learn(commands::learn::Args),
+    /// Guess a partner's goal among candidates from the first part of its reach (covert gestures).
+    #[command(long_about = commands::intent::LONG_ABOUT)]
+    Intent(commands::intent::Args),
+    /// Evaluate intention reading on seeded random reaches: accuracy against a velocity baseline.
+    #[command(name = "intent-bench", long_about = commands::intent_bench::LONG_ABOUT)]
+    IntentBench(commands::intent_bench::Args),
     /// Measure step costs: `pmp bench scaling` times PMP and a DLS baseline from 7 to 4096 DoF.
     Bench(commands::bench::Args),
 }
@@ -55,6 +61,8 @@ fn main() -> ExitCode {
         Command::Figures(args) => commands::figures::run(args),
         Command::Reach(args) => commands::reach::run(args),
         Command::Learn(args) => commands::learn::run(args),
+        Command::Intent(args) => commands::intent::run(args),
+        Command::IntentBench(args) => commands::intent_bench::run(args),
         Command::Bench(args) => commands::bench::run(args),
     };
     match result {

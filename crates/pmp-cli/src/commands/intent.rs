@@ -1,0 +1,141 @@
+//! `pmp intent ROBOT [--base B] --tip T --observed OBS.csv --candidates C.json [--start q…]
+//! [--noise SIGMA] [--json]`.
+//!
+//! Intention reading (pmp-intent): the observer's own covert gesture toward each candidate goal,
+//! scored against the observed part of a partner's reach; posterior, log-likelihoods, fitted
+//! duration and onset per candidate, and the best.
+
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+
+use pmp_intent::{IntentOptions, Observation, Observer, Ranking, parse_candidates};
+use serde::Serialize;
+
+use crate::CliError;
+use crate::output::emit;
+use crate::robot_arg::{self, ROBOT_HELP};
+
+/// The long help.
+pub const LONG_ABOUT: &str = "\
+Guess which candidate goal a partner is reaching for, from the first part of the reach.
+
+The observer takes its own body (ROBOT, from --base to --tip) as the model of the partner's. It
+puts its own hand at the first observed position (a covert reach from mid-range; or uses
+--start), runs its own covert PMP gesture toward every candidate (paper gains K1 = 1, K2 = 50,
+range of motion K_RoM = 1, γ = 50; one gesture with T = 1 s serves every duration, since the
+gated flow is time-scale invariant), and scores each against the samples: Gaussian noise σ
+(--noise) plus a model error of 5 % of the distance moved. The onset and the duration
+(0.3–3 s) are fitted (reported) and marginalised (the posterior); the start position's
+noise is marginalised too. Prior: uniform over the candidates.
+
+Observed file: CSV with the header t_s,x,y,z and one sample per line (seconds; metres in the
+base frame); times strictly increasing; the clock's origin is free (it need not be the
+onset). At least 5 samples. Candidates file: a JSON list of [x, y, z] (metres, base frame).";
+
+#[derive(clap::Args)]
+pub struct Args {
+    #[arg(help = ROBOT_HELP)]
+    robot: String,
+    /// Base link of the chain [default: the robot's root link]; positions are in its frame.
+    #[arg(long)]
+    base: Option<String>,
+    /// Tip link (or frame) of the chain: the observed hand.
+    #[arg(long)]
+    tip: String,
+    /// CSV file of the observed hand: header t_s,x,y,z, one sample per line.
+    #[arg(long, value_name = "OBS.csv")]
+    observed: PathBuf,
+    /// JSON file of candidate goals: [[x, y, z], …].
+    #[arg(long, value_name = "C.json")]
+    candidates: PathBuf,
+    /// The partner's start posture, comma-separated (rad, m) [default: inferred from the first
+    /// observed position].
+    #[arg(long, value_name = "V1,V2,…", allow_hyphen_values = true)]
+    start: Option<String>,
+    /// σ of the observation noise per coordinate (m).
+    #[arg(long, default_value_t = 0.002, value_name = "SIGMA", allow_hyphen_values = true)]
+    noise: f64,
+    /// Print one JSON object: {"posterior", "best", "log_likelihood", "duration_s", "micros",
+    /// "onset_s", "peak_log_likelihood", "start"}.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct JsonOutput<'a> {
+    posterior: &'a [f64],
+    best: usize,
+    log_likelihood: &'a [f64],
+    duration_s: &'a [f64],
+    micros: f64,
+    onset_s: &'a [f64],
+    peak_log_likelihood: &'a [f64],
+    start: &'a [f64],
+}
+
+fn read(path: &Path) -> Result<String, CliError> {
+    std::fs::read_to_string(path).map_err(|e| CliError(format!("cannot read `{}`: {e}", path.display())))
+}
+
+fn parse_start(text: &str) -> Result<Vec<f64>, CliError> {
+    text.split(',')
+        .map(|t| match t.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => Err(CliError(format!("--start: `{}` is not a finite number", t.trim()))),
+        })
+        .collect()
+}
+
+fn table(r: &Ranking) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "candidate  posterior  log-likelihood  duration_s  onset_s");
+    for k in 0..r.posterior.len() {
+        let mark = if k == r.best { " *" } else { "" };
+        let _ = writeln!(
+            out,
+            "{k:>9}  {:>9.4}  {:>14.2}  {:>10.3}  {:>7.3}{mark}",
+            r.posterior[k], r.log_likelihood[k], r.duration_s[k], r.onset_s[k]
+        );
+    }
+    let q: Vec<String> = r.start.iter().map(|x| format!("{x:.4}")).collect();
+    let _ = writeln!(out, "best: candidate {} (posterior {:.4})", r.best, r.posterior[r.best]);
+    let _ = writeln!(out, "start posture: [{}]", q.join(", "));
+    let _ = writeln!(out, "ranked in {:.0} µs", r.micros);
+    out
+}
+
+pub fn run(args: &Args) -> Result<(), CliError> {
+    if !(args.noise.is_finite() && args.noise > 0.0) {
+        return Err(CliError(format!("--noise {}: σ must be finite and positive", args.noise)));
+    }
+    let start = args.start.as_deref().map(parse_start).transpose()?;
+    let observed = Observation::from_csv(&read(&args.observed)?)
+        .map_err(|e| CliError(format!("`{}`: {e}", args.observed.display())))?;
+    let candidates = parse_candidates(&read(&args.candidates)?)
+        .map_err(|e| CliError(format!("`{}`: {e}", args.candidates.display())))?;
+    let robot_arg::Chain { model, warnings } =
+        robot_arg::chain(robot_arg::load(&args.robot)?, args.base.as_deref(), &args.tip)?;
+    if model.frame_id(&args.tip).is_err() {
+        let frames: Vec<&str> = model.frames().collect();
+        return Err(CliError(format!("unknown tip `{}` (frames: {})", args.tip, frames.join(", "))));
+    }
+    robot_arg::print_warnings(&args.robot, &warnings);
+    let options = IntentOptions { noise: args.noise, ..IntentOptions::default() };
+    let observer = Observer::new(model, &args.tip, options).map_err(|e| CliError(e.to_string()))?;
+    let ranking = observer.rank(&observed, &candidates, start.as_deref()).map_err(|e| CliError(e.to_string()))?;
+    if args.json {
+        let out = JsonOutput {
+            posterior: &ranking.posterior,
+            best: ranking.best,
+            log_likelihood: &ranking.log_likelihood,
+            duration_s: &ranking.duration_s,
+            micros: ranking.micros,
+            onset_s: &ranking.onset_s,
+            peak_log_likelihood: &ranking.peak_log_likelihood,
+            start: &ranking.start,
+        };
+        let text = serde_json::to_string(&out).map_err(|e| CliError(format!("JSON output: {e}")))?;
+        return emit(&(text + "\n"));
+    }
+    emit(&table(&ranking))
+}

@@ -1,0 +1,251 @@
+//! The likelihood of an observation under one candidate's covert path, its maximisation over
+//! onset t₀ and duration T, and the evidence (the likelihood marginalised over them).
+
+use nalgebra::Vector3;
+use pmp_synergy::min_jerk;
+
+use crate::HandPath;
+
+/// ln(2π).
+const LN_TAU: f64 = 1.837_877_066_409_345_5;
+
+/// The search box and the shape of the likelihood.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Model {
+    /// σ² of the measurement noise per coordinate (m²).
+    pub noise2: f64,
+    /// ε² of the model error, relative to the predicted displacement.
+    pub model_error2: f64,
+    /// Onset window [lo, hi] (s).
+    pub onset: (f64, f64),
+    /// ln T window.
+    pub ln_duration: (f64, f64),
+    /// Grid points in t₀ and in ln T.
+    pub grid: (usize, usize),
+}
+
+/// The best fit of one candidate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Fit {
+    pub onset: f64,
+    pub duration: f64,
+    /// ln p(observation | candidate, t₀*, T*).
+    pub peak: f64,
+    /// ln p(observation | candidate), t₀ and ln T marginalised (Laplace).
+    pub evidence: f64,
+    /// Likelihood evaluations spent.
+    pub evaluations: usize,
+}
+
+/// The log-likelihood of the samples after the first, given one candidate's path.
+///
+/// Per sample i (τᵢ = (tᵢ − t₀)/T, ξ the gate's minimum-jerk profile):
+/// xᵢ = P(τᵢ) + (c + δ)·(1 − ξ(τᵢ)) + eᵢ, eᵢ ~ N(0, vᵢ I), vᵢ = σ² + ε²|P(τᵢ) − P(0)|².
+/// * P is the covert path from the observer's start posture, c = x₀ − P(0) the offset of the
+///   first observed position from the covert start (≈ 0 when the start was inferred from it).
+/// * δ is the unknown error of x₀ as the true start (x₀ is a noisy sample: δ ~ N(0, σ² I)).
+///   A start offset decays as 1 − ξ: the moving target starts at the true hand and closes
+///   (1 − e^(−K₁σ)) = ξ (K₁ = 1) of the way to the goal; a straight minimum-jerk path does
+///   exactly the same. δ is marginalised in closed form (Gaussian), so the first sample's
+///   information enters through δ's prior and the sample itself is left out of the sum.
+/// * ε|P(τ) − P(0)| is the model error: a partner is not the observer (other gains, another
+///   posture for the same hand position, another speed profile), and that error grows with the
+///   distance the hand has moved; at the onset the prediction is exact.
+pub(crate) struct Likelihood<'a> {
+    pub t: &'a [f64],
+    pub x: &'a [Vector3<f64>],
+    pub path: &'a HandPath,
+    pub offset: Vector3<f64>,
+    pub noise2: f64,
+    pub model_error2: f64,
+}
+
+impl Likelihood<'_> {
+    /// ln p(samples 1.. | t₀, T), δ marginalised. Allocation-free.
+    pub fn eval(&self, onset: f64, duration: f64) -> f64 {
+        self.eval_every(onset, duration, 1)
+    }
+
+    /// The same over every `stride`-th sample (1, 1 + stride, …): the coarse search's cheaper
+    /// stand-in, whose maximum lies near the full one's.
+    pub fn eval_every(&self, onset: f64, duration: f64, stride: usize) -> f64 {
+        let inv_t = 1.0 / duration;
+        let start = self.path.start();
+        let inv_noise2 = 1.0 / self.noise2;
+        let (mut chi2, mut a) = (0.0, inv_noise2);
+        let mut b = Vector3::zeros();
+        // Σ ln vᵢ = n ln σ² + ln Π (vᵢ/σ²): one logarithm per 32 samples, not one per sample
+        // (each ratio is 1 + (ε d/σ)² ≤ ~10³, so 32 of them stay far from overflow).
+        let (mut ln_ratio, mut product, mut n) = (0.0, 1.0, 0usize);
+        for (t, x) in self.t.iter().zip(self.x).skip(1).step_by(stride.max(1)) {
+            let tau = (t - onset) * inv_t;
+            let p = self.path.at(tau);
+            // 1 − ξ(τ) = ξ(1 − τ): the profile is symmetric (min_jerk clamps to [0, 1]).
+            let w = min_jerk(1.0 - tau);
+            let r = x - p - self.offset * w;
+            let ratio = 1.0 + self.model_error2 * inv_noise2 * (p - start).norm_squared();
+            let inv_v = inv_noise2 / ratio;
+            chi2 += r.norm_squared() * inv_v;
+            b += r * (w * inv_v);
+            a += w * w * inv_v;
+            product *= ratio;
+            n += 1;
+            if n % 32 == 0 {
+                ln_ratio += product.ln();
+                product = 1.0;
+            }
+        }
+        let n = n as f64;
+        let ln_v = n * self.noise2.ln() + ln_ratio + product.ln();
+        // ∫ N(δ; 0, σ²I) Πᵢ N(rᵢ; wᵢ δ, vᵢ I) dδ, per coordinate: a = 1/σ² + Σ wᵢ²/vᵢ,
+        // b = Σ wᵢ rᵢ / vᵢ.
+        -0.5 * chi2 - 1.5 * ln_v - 1.5 * n * LN_TAU + 0.5 * b.norm_squared() / a - 1.5 * (a * self.noise2).ln()
+    }
+}
+
+/// The coarse search looks at about this many samples (every k-th).
+const COARSE_SAMPLES: usize = 24;
+
+/// Fits t₀ and T: a grid over the window (t₀ uniform, T log-spaced), Nelder–Mead from its best
+/// point in (t₀, ln T), then the Laplace evidence at the optimum.
+///
+/// Prior: t₀ and ln T uniform over the window. The evidence is
+/// ln L* − ln(R₀ R₁) + ln 2π − ½ ln det(H + diag(2π/R₀², 2π/R₁²)), H the negative Hessian of
+/// ln L at the optimum (finite differences, eigenvalues clamped at 0) and R the window sizes:
+/// the Laplace approximation where the likelihood is peaked, and exactly L* where it is flat
+/// (then the prior integrates to 1), e.g. in T before the hand has moved.
+pub(crate) fn fit(like: &Likelihood, model: &Model) -> Fit {
+    let (lo0, hi0) = model.onset;
+    let (lo1, hi1) = model.ln_duration;
+    let (n0, n1) = (model.grid.0.max(2), model.grid.1.max(2));
+    let (h0, h1) = ((hi0 - lo0) / (n0 - 1) as f64, (hi1 - lo1) / (n1 - 1) as f64);
+    let stride = like.t.len().div_ceil(COARSE_SAMPLES).max(1);
+    let mut best = ([lo0, lo1], f64::NEG_INFINITY);
+    for i in 0..n0 {
+        for j in 0..n1 {
+            let p = [lo0 + h0 * i as f64, lo1 + h1 * j as f64];
+            let v = like.eval_every(p[0], p[1].exp(), stride);
+            if v > best.1 {
+                best = (p, v);
+            }
+        }
+    }
+    let mut evaluations = n0 * n1;
+    let mut f = |p: [f64; 2]| {
+        evaluations += 1;
+        like.eval(p[0].clamp(lo0, hi0), p[1].clamp(lo1, hi1).exp())
+    };
+    let (p, peak) = nelder_mead(&mut f, best.0, [0.5 * h0, 0.5 * h1], [1e-5, 1e-4], 200);
+    let p = [p[0].clamp(lo0, hi0), p[1].clamp(lo1, hi1)];
+    // Negative Hessian by central differences, at steps small against the peak's width
+    // (a few ms, 1 % in T) yet far above the table's interpolation noise.
+    let (d0, d1) = (2e-3, 1e-2);
+    let fpp = |f: &mut dyn FnMut([f64; 2]) -> f64, a: f64, b: f64| f([p[0] + a, p[1] + b]);
+    let h00 = -(fpp(&mut f, d0, 0.0) - 2.0 * peak + fpp(&mut f, -d0, 0.0)) / (d0 * d0);
+    let h11 = -(fpp(&mut f, 0.0, d1) - 2.0 * peak + fpp(&mut f, 0.0, -d1)) / (d1 * d1);
+    let h01 =
+        -(fpp(&mut f, d0, d1) - fpp(&mut f, d0, -d1) - fpp(&mut f, -d0, d1) + fpp(&mut f, -d0, -d1)) / (4.0 * d0 * d1);
+    let (r0, r1) = (hi0 - lo0, hi1 - lo1);
+    let [e0, e1, c, s] = eigen_sym2(h00, h01, h11);
+    let (e0, e1) = (e0.max(0.0), e1.max(0.0));
+    // H⁺ = V diag(e) Vᵀ with V = [[c, −s], [s, c]], plus the prior's curvature.
+    let (p0, p1) = (std::f64::consts::TAU / (r0 * r0), std::f64::consts::TAU / (r1 * r1));
+    let a00 = e0 * c * c + e1 * s * s + p0;
+    let a11 = e0 * s * s + e1 * c * c + p1;
+    let a01 = (e0 - e1) * c * s;
+    let det = a00 * a11 - a01 * a01;
+    let evidence = peak - (r0 * r1).ln() + LN_TAU - 0.5 * det.ln();
+    Fit { onset: p[0], duration: p[1].exp(), peak, evidence, evaluations }
+}
+
+/// Eigen-decomposition of [[a, b], [b, d]]: [λ₀, λ₁, cos θ, sin θ], the first eigenvector
+/// being (cos θ, sin θ).
+fn eigen_sym2(a: f64, b: f64, d: f64) -> [f64; 4] {
+    let theta = 0.5 * (2.0 * b).atan2(a - d);
+    let (s, c) = theta.sin_cos();
+    let l0 = a * c * c + 2.0 * b * c * s + d * s * s;
+    let l1 = a * s * s - 2.0 * b * c * s + d * c * c;
+    [l0, l1, c, s]
+}
+
+/// Maximises `f` from `start` by Nelder–Mead (2-D) with initial steps `step`, until the
+/// simplex is within `tol` in every coordinate or `max` evaluations are spent.
+fn nelder_mead(
+    f: &mut impl FnMut([f64; 2]) -> f64,
+    start: [f64; 2],
+    step: [f64; 2],
+    tol: [f64; 2],
+    max: usize,
+) -> ([f64; 2], f64) {
+    // Minimise −f.
+    let mut s = [start, [start[0] + step[0], start[1]], [start[0], start[1] + step[1]]];
+    let mut v = [-f(s[0]), -f(s[1]), -f(s[2])];
+    let mut spent = 3;
+    let lerp = |a: [f64; 2], b: [f64; 2], t: f64| [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+    while spent < max {
+        // Order best (0) to worst (2).
+        let mut idx = [0, 1, 2];
+        idx.sort_by(|&i, &j| v[i].total_cmp(&v[j]));
+        s = [s[idx[0]], s[idx[1]], s[idx[2]]];
+        v = [v[idx[0]], v[idx[1]], v[idx[2]]];
+        let small = (0..2).all(|k| {
+            let (lo, hi) = s.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| (l.min(p[k]), h.max(p[k])));
+            hi - lo <= tol[k]
+        });
+        if small {
+            break;
+        }
+        let centroid = lerp(s[0], s[1], 0.5);
+        let reflected = lerp(centroid, s[2], -1.0);
+        let fr = -f(reflected);
+        spent += 1;
+        if fr < v[0] {
+            let expanded = lerp(centroid, s[2], -2.0);
+            let fe = -f(expanded);
+            spent += 1;
+            (s[2], v[2]) = if fe < fr { (expanded, fe) } else { (reflected, fr) };
+        } else if fr < v[1] {
+            (s[2], v[2]) = (reflected, fr);
+        } else {
+            let (towards, ft) = if fr < v[2] { (reflected, fr) } else { (s[2], v[2]) };
+            let contracted = lerp(centroid, towards, 0.5);
+            let fc = -f(contracted);
+            spent += 1;
+            if fc < ft {
+                (s[2], v[2]) = (contracted, fc);
+            } else {
+                for i in 1..3 {
+                    s[i] = lerp(s[0], s[i], 0.5);
+                    v[i] = -f(s[i]);
+                }
+                spent += 2;
+            }
+        }
+    }
+    let best = (0..3).min_by(|&i, &j| v[i].total_cmp(&v[j])).unwrap_or(0);
+    (s[best], -v[best])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nelder_mead_finds_the_peak_of_a_tilted_quadratic() {
+        let mut f =
+            |p: [f64; 2]| -(3.0 * (p[0] - 0.3).powi(2) + 2.0 * (p[0] - 0.3) * (p[1] + 0.7) + (p[1] + 0.7).powi(2));
+        let (p, v) = nelder_mead(&mut f, [0.0, 0.0], [0.1, 0.1], [1e-7, 1e-7], 500);
+        assert!((p[0] - 0.3).abs() < 1e-6 && (p[1] + 0.7).abs() < 1e-6, "{p:?}");
+        assert!(v > -1e-11);
+    }
+
+    #[test]
+    fn eigen_sym2_diagonalises() {
+        let (a, b, d) = (2.0, -0.7, 0.5);
+        let [l0, l1, c, s] = eigen_sym2(a, b, d);
+        // A v = λ v for both eigenvectors.
+        for (l, (x, y)) in [(l0, (c, s)), (l1, (-s, c))] {
+            assert!((a * x + b * y - l * x).abs() < 1e-12 && (b * x + d * y - l * y).abs() < 1e-12);
+        }
+    }
+}

@@ -1,0 +1,331 @@
+//! [`Observer`]: ranks candidate goals of an observed partial reach by covert gestures.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use nalgebra::Vector3;
+use pmp_chain::{Data, FrameId, Model};
+use pmp_field::Gains;
+use pmp_reach::{Mode, ReachOptions, Reacher, Start, Target};
+use rayon::prelude::*;
+
+use crate::fit::{self, Likelihood};
+use crate::observation::check_candidates;
+use crate::{HandPath, IntentError, Observation, covert_path};
+
+/// A ranking needs at least this many samples: the first fixes the start, the others
+/// constrain t₀, T and the direction.
+pub const MIN_SAMPLES: usize = 5;
+
+/// Options of an [`Observer`]. `Default`: σ = 2 mm, ε = 0.05, the paper's gains, T in
+/// 0.3–3 s, the onset from 0.1 s before the first sample to the last one, a 24 × 16 grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IntentOptions {
+    /// σ of the measurement noise per coordinate (m).
+    pub noise: f64,
+    /// ε, the model error relative to the distance the hand has moved: the likelihood's
+    /// variance per coordinate is σ² + (ε·|x̂(τ) − x̂(0)|)². Why: the partner is not the
+    /// observer (other gains, another posture for the same hand position, another speed
+    /// profile), and that error grows with the distance moved. Without it, the last samples'
+    /// systematic misfit outweighs everything and the posterior is over-confident.
+    pub model_error: f64,
+    /// The observer's own gains: K₁, K₂ of the position field and K_RoM, γ of the
+    /// range-of-motion barrier (K₃, K₄ are not used).
+    pub gains: Gains,
+    /// Shortest and longest duration T considered (s).
+    pub durations: (f64, f64),
+    /// How long before the first sample the onset may lie (s): an observation that starts
+    /// just after the onset (the hand has barely moved) is still a start.
+    pub onset_lead: f64,
+    /// Grid points in t₀ and in T before the local refinement.
+    pub grid: (usize, usize),
+    /// Error tolerance of the covert gestures' adaptive integrator (rad): 1e-5 rad is 10 µm
+    /// at the hand of a 1 m arm, far below the noise.
+    pub tolerance: f64,
+    /// Run the candidates' covert gestures and fits in parallel (rayon).
+    pub parallel: bool,
+}
+
+impl Default for IntentOptions {
+    fn default() -> Self {
+        Self {
+            noise: 0.002,
+            model_error: 0.05,
+            gains: Gains::PAPER,
+            durations: (0.3, 3.0),
+            onset_lead: 0.1,
+            grid: (24, 16),
+            tolerance: 1e-5,
+            parallel: true,
+        }
+    }
+}
+
+fn check_options(o: &IntentOptions) -> Result<(), IntentError> {
+    let positive = |name, value: f64| {
+        if value.is_finite() && value > 0.0 {
+            Ok(())
+        } else {
+            Err(IntentError::Option { name, value, reason: "must be finite and positive" })
+        }
+    };
+    positive("noise", o.noise)?;
+    positive("tolerance", o.tolerance)?;
+    let g = o.gains;
+    for (name, v) in [("k1", g.k1), ("k2", g.k2), ("k_rom", g.k_rom), ("gamma", g.gamma)] {
+        positive(name, v)?;
+    }
+    positive("shortest duration", o.durations.0)?;
+    positive("longest duration", o.durations.1)?;
+    if o.durations.1 <= o.durations.0 {
+        return Err(IntentError::Option {
+            name: "longest duration",
+            value: o.durations.1,
+            reason: "must exceed the shortest",
+        });
+    }
+    for (name, v) in [("model_error", o.model_error), ("onset_lead", o.onset_lead)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(IntentError::Option { name, value: v, reason: "must be finite and non-negative" });
+        }
+    }
+    if o.grid.0 < 2 || o.grid.1 < 2 {
+        let value = o.grid.0.min(o.grid.1) as f64;
+        return Err(IntentError::Option { name: "grid", value, reason: "needs at least 2 points per axis" });
+    }
+    Ok(())
+}
+
+/// The result of a ranking. Vectors are in candidate order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ranking {
+    /// p(goal k | observation) with a uniform prior over the candidates; sums to 1.
+    pub posterior: Vec<f64>,
+    /// ln p(observation | goal k): the likelihood with t₀, T and the start error marginalised
+    /// (see the crate docs); `posterior` is its softmax.
+    pub log_likelihood: Vec<f64>,
+    /// ln p(observation | goal k, t₀*, T*) at the best fit.
+    pub peak_log_likelihood: Vec<f64>,
+    /// The best-fitting duration T* (s).
+    pub duration_s: Vec<f64>,
+    /// The best-fitting onset t₀* (s, on the observation's clock).
+    pub onset_s: Vec<f64>,
+    /// The candidate with the largest posterior.
+    pub best: usize,
+    /// The start posture of the covert gestures (inferred or given).
+    pub start: Vec<f64>,
+    /// Wall time of the ranking: start posture, covert gestures and fits (µs).
+    pub micros: f64,
+}
+
+/// The covert paths of a candidate set from one start posture: computed once, then used to
+/// rank any observation that starts there (e.g. a growing one, as samples arrive).
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    start: Vec<f64>,
+    paths: Vec<HandPath>,
+}
+
+impl Prepared {
+    /// The start posture of the covert gestures.
+    pub fn start(&self) -> &[f64] {
+        &self.start
+    }
+
+    /// One covert hand path per candidate.
+    pub fn paths(&self) -> &[HandPath] {
+        &self.paths
+    }
+}
+
+/// An observer: its own body as the model of the partner's, its tip frame, and options.
+///
+/// [`rank`](Self::rank) answers "which goal is the partner reaching for?" by running the
+/// observer's own gesture covertly toward each candidate and asking how well each explains the
+/// observed samples:
+/// 1. **Start posture.** Given, or inferred: the observer puts its own hand at the first
+///    observed position by a covert reach (pmp-reach, position mode, from mid-range). A 7-DoF
+///    arm has many postures for one hand position; the observer takes its own, which is what
+///    it can know.
+/// 2. **One covert gesture per candidate**, T = 1 s, recorded every 1 ms ([`covert_path`]).
+///    By the time-scale invariance of the gated flow this one gesture predicts the hand at any
+///    onset t₀ and duration T: x̂(t) = P((t − t₀)/T).
+/// 3. **Fit.** t₀ and T are unknown: a grid (t₀ uniform over the window, T log-spaced) and a
+///    Nelder–Mead refinement give the best fit (reported as `onset_s`, `duration_s`); the
+///    evidence marginalises both by a Laplace approximation under uniform priors (t₀ in the
+///    window, ln T in [ln T_min, ln T_max]), and the start error in closed form.
+/// 4. **Posterior** = softmax of the evidences (uniform prior over the candidates).
+#[derive(Debug, Clone)]
+pub struct Observer {
+    model: Arc<Model>,
+    tip: FrameId,
+    options: IntentOptions,
+    reacher: Reacher,
+}
+
+impl Observer {
+    /// An observer of `model`'s frame `tip`.
+    pub fn new(model: impl Into<Arc<Model>>, tip: &str, options: IntentOptions) -> Result<Self, IntentError> {
+        let model = model.into();
+        let tip_id = model.frame_id(tip).map_err(IntentError::Tip)?;
+        check_options(&options)?;
+        // The covert reach to the start uses the observer's own range-of-motion barrier: with
+        // the reach's sharper default (γ = 500) it may end inside the band near a limit where
+        // the observer's barrier (γ = 50) then pushes the first moments of every gesture.
+        let gains = Gains { k_rom: options.gains.k_rom, gamma: options.gains.gamma, ..pmp_reach::TUNED_GAINS };
+        let reach = ReachOptions { mode: Mode::Position, start: Start::Mid, gains, ..ReachOptions::default() };
+        let reacher = Reacher::with_frame(model.clone(), tip_id, reach)?;
+        Ok(Self { model, tip: tip_id, options, reacher })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &Arc<Model> {
+        &self.model
+    }
+
+    /// The tip frame.
+    pub fn tip(&self) -> FrameId {
+        self.tip
+    }
+
+    /// The options.
+    pub fn options(&self) -> &IntentOptions {
+        &self.options
+    }
+
+    /// The observer's own posture with its hand at `position`: a covert reach from mid-range.
+    /// An error if no attempt comes within 1 cm (the position is outside the observer's reach).
+    pub fn infer_start(&self, position: Vector3<f64>) -> Result<Vec<f64>, IntentError> {
+        let target = Target::position(position).map_err(|e| IntentError::StartPosture(e.to_string()))?;
+        let reached = self.reacher.reach(&target)?;
+        // Within 1 cm, the rest is absorbed by the start offset c of the likelihood.
+        if reached.position_error_m > 0.01 {
+            return Err(IntentError::StartPosture(format!(
+                "the observer's hand cannot reach the first observed position [{}, {}, {}] (closest {:.3} m)",
+                position.x, position.y, position.z, reached.position_error_m
+            )));
+        }
+        Ok(reached.q)
+    }
+
+    /// Checks a given start posture.
+    fn check_start(&self, q: &[f64]) -> Result<(), IntentError> {
+        if q.len() != self.model.dof() {
+            return Err(IntentError::StartLength { expected: self.model.dof(), got: q.len() });
+        }
+        if let Some(index) = q.iter().position(|x| !x.is_finite()) {
+            return Err(IntentError::StartNonFinite { index, value: q[index] });
+        }
+        Ok(())
+    }
+
+    /// The covert paths toward `candidates` from `start` (given, or inferred from
+    /// `first_position`).
+    pub fn prepare(
+        &self,
+        first_position: Vector3<f64>,
+        candidates: &[Vector3<f64>],
+        start: Option<&[f64]>,
+    ) -> Result<Prepared, IntentError> {
+        check_candidates(candidates)?;
+        let start = match start {
+            Some(q) => {
+                self.check_start(q)?;
+                q.to_vec()
+            }
+            None => self.infer_start(first_position)?,
+        };
+        let g = &self.options.gains;
+        let one = |(candidate, goal): (usize, &Vector3<f64>)| {
+            covert_path(&self.model, self.tip, &start, *goal, g, self.options.tolerance)
+                .map_err(|source| IntentError::Gesture { candidate, source })
+        };
+        // Collected in candidate order before the errors are looked at: a parallel collect
+        // into a Result would report whichever failure came first in time.
+        let results: Vec<Result<HandPath, IntentError>> = if self.options.parallel {
+            candidates.par_iter().enumerate().map(one).collect()
+        } else {
+            candidates.iter().enumerate().map(one).collect()
+        };
+        let paths = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+        Ok(Prepared { start, paths })
+    }
+
+    /// Ranks `candidates` as the goal of `observed` (see the type's docs). `start`: the
+    /// partner's start posture if known, else it is inferred from the first sample.
+    pub fn rank(
+        &self,
+        observed: &Observation,
+        candidates: &[Vector3<f64>],
+        start: Option<&[f64]>,
+    ) -> Result<Ranking, IntentError> {
+        let clock = Instant::now();
+        check_samples(observed)?;
+        let prepared = self.prepare(observed.positions()[0], candidates, start)?;
+        let mut ranking = self.rank_prepared(&prepared, observed)?;
+        ranking.micros = clock.elapsed().as_secs_f64() * 1e6;
+        Ok(ranking)
+    }
+
+    /// Ranks with covert paths already computed by [`prepare`](Self::prepare) (`micros` then
+    /// counts the fits only).
+    pub fn rank_prepared(&self, prepared: &Prepared, observed: &Observation) -> Result<Ranking, IntentError> {
+        let clock = Instant::now();
+        check_samples(observed)?;
+        let o = &self.options;
+        let (t, x) = (observed.times(), observed.positions());
+        let model = fit::Model {
+            noise2: o.noise * o.noise,
+            model_error2: o.model_error * o.model_error,
+            onset: (t[0] - o.onset_lead, t[t.len() - 1]),
+            ln_duration: (o.durations.0.ln(), o.durations.1.ln()),
+            grid: o.grid,
+        };
+        let one = |path: &HandPath| {
+            let like = Likelihood {
+                t,
+                x,
+                path,
+                offset: x[0] - path.start(),
+                noise2: model.noise2,
+                model_error2: model.model_error2,
+            };
+            fit::fit(&like, &model)
+        };
+        let fits: Vec<fit::Fit> = if o.parallel {
+            prepared.paths.par_iter().map(one).collect()
+        } else {
+            prepared.paths.iter().map(one).collect()
+        };
+        let log_likelihood: Vec<f64> = fits.iter().map(|f| f.evidence).collect();
+        let max = log_likelihood.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let weights: Vec<f64> = log_likelihood.iter().map(|l| (l - max).exp()).collect();
+        let total: f64 = weights.iter().sum();
+        let posterior: Vec<f64> = weights.iter().map(|w| w / total).collect();
+        let best = (0..posterior.len()).max_by(|&i, &j| posterior[i].total_cmp(&posterior[j])).unwrap_or(0);
+        Ok(Ranking {
+            posterior,
+            log_likelihood,
+            peak_log_likelihood: fits.iter().map(|f| f.peak).collect(),
+            duration_s: fits.iter().map(|f| f.duration).collect(),
+            onset_s: fits.iter().map(|f| f.onset).collect(),
+            best,
+            start: prepared.start.clone(),
+            micros: clock.elapsed().as_secs_f64() * 1e6,
+        })
+    }
+
+    /// The observer's hand at posture `q` (forward kinematics).
+    pub fn hand(&self, q: &[f64]) -> Result<Vector3<f64>, IntentError> {
+        let mut data = Data::new(&self.model);
+        data.update(&self.model, q).map_err(IntentError::Tip)?;
+        Ok(data.frame_position(self.tip).coords)
+    }
+}
+
+fn check_samples(observed: &Observation) -> Result<(), IntentError> {
+    if observed.len() < MIN_SAMPLES {
+        return Err(IntentError::TooFewSamples { got: observed.len(), needed: MIN_SAMPLES });
+    }
+    Ok(())
+}
