@@ -24,8 +24,8 @@
 //! ## Why one covert gesture per candidate suffices
 //! q̇ = Γ(t) C Jᵀ K₂ (p_T(σ) − x(q)) with σ = ∫Γ dt gives dq/dσ independent of T (Eqs. 7, 11,
 //! A1), and σ = −ln(1 − ξ(τ)) depends on τ = (t − t₀)/T only. So the hand path is a function
-//! of τ: one gesture with T = 1 s, recorded every 1 ms ([`HandPath`]), predicts the hand at
-//! every (t₀, T) by interpolation.
+//! of τ: one gesture with T = 1 s, tabulated every 1 ms of τ ([`HandPath`]), predicts the hand
+//! at every (t₀, T) by interpolation.
 //!
 //! ```
 //! use nalgebra::Vector3;

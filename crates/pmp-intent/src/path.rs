@@ -7,7 +7,8 @@ use pmp_chain::{FrameId, Model};
 use pmp_field::{Gains, PositionField, RangeOfMotion};
 use pmp_synergy::{Gate, Integrator, RunOptions, Scene, Simulation, SynergyError};
 
-/// Intervals of a [`HandPath`] table over τ ∈ [0, 1]: the T = 1 s gesture recorded every 1 ms.
+/// Intervals of a [`HandPath`] table over τ ∈ [0, 1]: the T = 1 s gesture every 1 ms (resampled
+/// from its records, see [`RECORD_INTERVAL`]).
 pub const PATH_INTERVALS: usize = 1000;
 
 /// A hand path x(τ), τ = (t − t₀)/T ∈ [0, 1], sampled uniformly (`PATH_INTERVALS` + 1 points)
