@@ -53,8 +53,10 @@ fn every_scenario_runs_and_reaches_its_goals() {
             }
             "fig7" => assert_eq!(tasks.len(), 2),
             // The goal changed at 0.4 s. The residual to the new goal (5.2e-5 m) is what a direct
-            // reach to that goal leaves too (5.4e-5 m): the gesture's end at this posture, not the
-            // change, and far from the old goal (20 cm).
+            // reach to that goal leaves too (5.4e-5 m): the range-of-motion barrier pushing back
+            // at the final posture, ~e^(−8) of its strength 29° from a limit, which the null space
+            // does not absorb by the deadline (without the barrier: 6e-13 m). Not the change, and
+            // far from the old goal (20 cm).
             "retarget" => {
                 let e = tasks[0]["error"].as_f64().unwrap();
                 assert!(e <= 1e-4, "retarget residual {e}");
