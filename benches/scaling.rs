@@ -1,4 +1,4 @@
-//! Step cost against DoF (issue 6): one PMP step (`Simulation::step` of the paper's Euler, a
+//! Step cost against DoF: one PMP step (`Simulation::step` of the paper's Euler, a
 //! position field on the snake's tip) and one damped least-squares step on the same task, for
 //! spatial snakes of 7…4096 joints. Throughput is in joints, so criterion's elements/s read
 //! as joints per second: flat for an O(n) step.
@@ -13,13 +13,13 @@ use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use pmp_baseline::Form;
-use pmp_baseline::scaling::{DlsScaling, ISSUE_DOFS, PmpScaling, Stepper};
+use pmp_baseline::scaling::{DlsScaling, PmpScaling, SCALING_DOFS, Stepper};
 
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("scaling/step");
     // Up to ~0.7 ms per step at 4096 joints: 30 samples keep each size near 3 s.
     group.sample_size(30).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(2));
-    for n in ISSUE_DOFS {
+    for n in SCALING_DOFS {
         group.throughput(Throughput::Elements(n as u64));
         let mut pmp = PmpScaling::new(n).unwrap();
         group.bench_with_input(BenchmarkId::new("pmp", n), &n, |b, _| {

@@ -1,4 +1,4 @@
-//! Bimanual reach on a shared torso (issue 4, item 5): `robots/humanoid.urdf`, one body from
+//! Bimanual reach on a shared torso: `robots/humanoid.urdf`, one body from
 //! the pelvis to both hands (3 torso + 2 × 7 arm joints), one PositionField per hand, each
 //! with its own goal, and range of motion, all bound to ONE gate (Eq. 18).
 //!
@@ -47,10 +47,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (t, er, el) = (o.record.times(), o.record.task_errors(0), o.record.task_errors(1));
     println!("start distance to goal: right {:.4} m, left {:.4} m", er[0], el[0]);
     for task in &o.report.tasks[..2] {
-        println!("final error {:<10} {:.3e} m   (issue: ≤ 1e-3 m)", task.field, task.error);
+        println!("final error {:<10} {:.3e} m   (target: ≤ 1e-3 m)", task.field, task.error);
     }
     let (a, b) = (arrival_time(&o.record, 0, 0.01), arrival_time(&o.record, 1, 0.01));
-    println!("1 % arrival: right {a:.5} s, left {b:.5} s, |Δ| = {:.3} ms   (issue: ≤ 1 ms)", (a - b).abs() * 1e3);
+    println!("1 % arrival: right {a:.5} s, left {b:.5} s, |Δ| = {:.3} ms   (target: ≤ 1 ms)", (a - b).abs() * 1e3);
     println!(
         "within limits: {} (worst excursion {:.3}°); {} evaluations, {:.1} ms wall",
         o.report.within_limits,

@@ -19,11 +19,11 @@ fn main() -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
         f.straight_max_dev_over_chord
     );
     println!(
-        "  curved:   max deviation / chord  {:.5}        (closed form e^(−α·cot α)·sin|α| = {:.5}; issue: within 1e-3)",
+        "  curved:   max deviation / chord  {:.5}        (closed form e^(−α·cot α)·sin|α| = {:.5}; target: within 1e-3)",
         f.curved_max_dev_over_chord, f.curved_closed_form
     );
     println!("  speed peak at                    {:.4} s     (minimum jerk: T/2 = 0.5 s)", f.peak_speed_time_s);
-    println!("  final error (worse of the two)   {:.3e} m   (issue: ≤ 1e-9 m)", f.final_error_m);
+    println!("  final error (worse of the two)   {:.3e} m   (target: ≤ 1e-9 m)", f.final_error_m);
     println!("  computed in {ms:.1} ms");
     let xy = |r: &Record| -> (Vec<f64>, Vec<f64>) { r.task_values(0).iter().map(|p| (p.x, p.y)).unzip() };
     let ((xs, ys), (xc, yc)) = (xy(&f.straight), xy(&f.curved));

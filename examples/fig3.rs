@@ -15,19 +15,22 @@ fn main() -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
     let ms = clock.elapsed().as_secs_f64() * 1e3;
     println!("Fig. 3 — strokes (0,0) → (0.2,0.2) → (0.4,0), T = 1 s each, 50 % overlap");
     println!(
-        "  superposed: closest approach to via point 1   {:.4} m   (issue: > 0.01 m, the corner is cut)",
+        "  superposed: closest approach to via point 1   {:.4} m   (target: > 0.01 m, the corner is cut)",
         f.target1_miss_m
     );
-    println!("  superposed: largest speed jump / peak speed   {:.4}     (issue: ≤ 0.01, smooth)", f.max_speed_jump_rel);
     println!(
-        "  summed:     closest approach to via point 1   {:.2e} m (issue: ≤ 1e-6 m, it stops there)",
+        "  superposed: largest speed jump / peak speed   {:.4}     (target: ≤ 0.01, smooth)",
+        f.max_speed_jump_rel
+    );
+    println!(
+        "  summed:     closest approach to via point 1   {:.2e} m (target: ≤ 1e-6 m, it stops there)",
         f.summed_target1_miss_m
     );
     println!(
-        "  summed:     largest speed jump / peak speed   {:.3}     (issue: ≥ 0.5, a jump)",
+        "  summed:     largest speed jump / peak speed   {:.3}     (target: ≥ 0.5, a jump)",
         f.summed_max_speed_jump_rel
     );
-    println!("  superposed: final error                       {:.2e} m (issue: ≤ 1e-9 m)", f.final_error_m);
+    println!("  superposed: final error                       {:.2e} m (target: ≤ 1e-9 m)", f.final_error_m);
     println!("  computed in {ms:.1} ms");
     let s = &f.superposed;
     let (xs, ys): (Vec<f64>, Vec<f64>) = s.path.iter().map(|p| (p.x, p.y)).unzip();

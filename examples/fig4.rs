@@ -14,12 +14,12 @@ fn main() -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
     let ms = clock.elapsed().as_secs_f64() * 1e3;
     println!("Fig. 4 — 12 strokes of 0.5 s, 50 % overlap, via points at ±5 cm with 1 cm jitter (seeded)");
     println!(
-        "  power-law slope of log v on log c   {:.4}   (two-thirds law: −1/3; issue: within [−0.36, −0.28])",
+        "  power-law slope of log v on log c   {:.4}   (two-thirds law: −1/3; target: within [−0.36, −0.28])",
         f.fit.slope
     );
-    println!("  correlation r(log c, log v)         {:.4}   (issue: ≤ −0.9)", f.fit.r);
-    println!("  samples in the fit                  {}      (issue: > 1000)", f.fit.samples);
-    println!("  correlation r(c, v)                 {:.4}   (issue: < −0.3)", f.r_c_v);
+    println!("  correlation r(log c, log v)         {:.4}   (target: ≤ −0.9)", f.fit.r);
+    println!("  samples in the fit                  {}      (target: > 1000)", f.fit.samples);
+    println!("  correlation r(c, v)                 {:.4}   (target: < −0.3)", f.r_c_v);
     println!("  computed in {ms:.1} ms");
     let s = &f.strokes;
     let (x, y): (Vec<f64>, Vec<f64>) = s.path.iter().map(|p| (p.x, p.y)).unzip();

@@ -14,7 +14,7 @@ fn main() -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
     println!("Fig. 6 — position reach of the paper arm, goal 1.04 m away, T = 1 s");
     let reach = fig6_reach(Integrator::default());
     let start = hand_position(&Model::paper_arm(), &reach.q0);
-    println!("  start distance {:.4} m (issue: 1.04 m)", (reach.goal - start).norm());
+    println!("  start distance {:.4} m (target: 1.04 m)", (reach.goal - start).norm());
     let mut adaptive = None;
     for (name, integrator, bound) in
         [("adaptive", Integrator::default(), "≤ 1e-6 m"), ("Euler 1e-4", Integrator::Euler { dt: 1e-4 }, "≤ 1e-4 m")]
@@ -24,8 +24,8 @@ fn main() -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
         let ms = clock.elapsed().as_secs_f64() * 1e3;
         let (t, v) = (o.record.times(), o.record.task_speeds(0));
         println!(
-            "  {name:<11} final error {:.2e} m (issue {bound}); speed peak at {:.3} s (issue: 0.4–0.6); \
-             maxima {} (issue: 1); {} evaluations, {ms:.1} ms",
+            "  {name:<11} final error {:.2e} m (target {bound}); speed peak at {:.3} s (target: 0.4–0.6); \
+             maxima {} (target: 1); {} evaluations, {ms:.1} ms",
             o.report.tasks[0].error,
             analysis::peak_time(&t, &v),
             analysis::count_peaks(&v, 0.01),

@@ -18,10 +18,10 @@ fn main() -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
         let ms = clock.elapsed().as_secs_f64() * 1e3;
         let (er, el) = (o.record.task_errors(0), o.record.task_errors(1));
         let (a, b) = (arrival_time(&o.record, 0, 0.01), arrival_time(&o.record, 1, 0.01));
-        println!("  {name:<11} start distances: right {:.3} m, left {:.3} m (issue: differ by > 0.1 m)", er[0], el[0]);
+        println!("  {name:<11} start distances: right {:.3} m, left {:.3} m (target: differ by > 0.1 m)", er[0], el[0]);
         println!(
-            "  {name:<11} 1 % arrival: right {a:.4} s, left {b:.4} s, |Δ| {:.3} ms (issue: ≤ 1 ms); \
-             final errors {:.1e}, {:.1e} m (issue: ≤ 1e-3 m); {ms:.1} ms",
+            "  {name:<11} 1 % arrival: right {a:.4} s, left {b:.4} s, |Δ| {:.3} ms (target: ≤ 1 ms); \
+             final errors {:.1e}, {:.1e} m (target: ≤ 1e-3 m); {ms:.1} ms",
             (a - b).abs() * 1e3,
             o.report.tasks[0].error,
             o.report.tasks[1].error

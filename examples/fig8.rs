@@ -17,12 +17,12 @@ fn main() -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
     let bounded = fig8_reach(true, Integrator::default()).run()?;
     let ms = clock.elapsed().as_secs_f64() * 1e3;
     println!(
-        "  without RoM: worst excursion past a limit {:.2}° (issue: > 10°); final error {:.2e} m",
+        "  without RoM: worst excursion past a limit {:.2}° (target: > 10°); final error {:.2e} m",
         free.report.max_limit_violation().to_degrees(),
         free.report.tasks[0].error
     );
     println!(
-        "  with RoM:    worst excursion past a limit {:.3}° (issue: ≤ 1°, soft barrier); final error {:.2e} m (issue: ≤ 5e-3 m)",
+        "  with RoM:    worst excursion past a limit {:.3}° (target: ≤ 1°, soft barrier); final error {:.2e} m (target: ≤ 5e-3 m)",
         bounded.report.max_limit_violation().to_degrees(),
         bounded.report.tasks[0].error
     );

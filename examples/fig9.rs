@@ -24,24 +24,24 @@ fn main() -> Result<(), Box<dyn std::error::Error + Send + Sync>> {
     covert.record_interval = None;
     let c = covert.run()?;
     println!(
-        "  Euler 1e-4: position error {:.2e} m (issue ≤ 5e-4), pose error {:.4}° (issue ≤ 0.05°), {} evaluations, {ms_euler:.1} ms",
+        "  Euler 1e-4: position error {:.2e} m (target ≤ 5e-4), pose error {:.4}° (target ≤ 0.05°), {} evaluations, {ms_euler:.1} ms",
         euler.report.tasks[0].error,
         euler.report.tasks[1].error.to_degrees(),
         euler.report.stats.evaluations
     );
     println!(
-        "  adaptive:   position error {:.2e} m (issue ≤ 1e-4), pose error {:.5}° (issue ≤ 0.005°), within limits {}, \
+        "  adaptive:   position error {:.2e} m (target ≤ 1e-4), pose error {:.5}° (target ≤ 0.005°), within limits {}, \
          {ms:.1} ms with records every 1 ms",
         o.report.tasks[0].error,
         o.report.tasks[1].error.to_degrees(),
         o.report.within_limits
     );
-    println!("  adaptive, covert (no records): {} evaluations (issue ≤ 1000)", c.report.stats.evaluations);
+    println!("  adaptive, covert (no records): {} evaluations (target ≤ 1000)", c.report.stats.evaluations);
     let (t, ep, er) = (o.record.times(), o.record.task_errors(0), o.record.task_errors(1));
     let first_below = |e: &[f64], eps: f64| e.iter().position(|&x| x <= eps).map_or(f64::NAN, |k| t[k]);
     let (p, r) = (first_below(&ep, 1e-3), first_below(&er, 0.1f64.to_radians()));
     println!(
-        "  position within 1 mm at {p:.3} s, pose within 0.1° at {r:.3} s: |Δ| {:.1} ms (issue: ≤ 30 ms)",
+        "  position within 1 mm at {p:.3} s, pose within 0.1° at {r:.3} s: |Δ| {:.1} ms (target: ≤ 30 ms)",
         (p - r).abs() * 1e3
     );
     let (np, nr): (Vec<f64>, Vec<f64>) = ep.iter().zip(&er).map(|(a, b)| (a / ep[0], b / er[0])).unzip();

@@ -1,4 +1,4 @@
-//! Issue 4, item 5: both hands of `robots/humanoid.urdf` (a 3-DoF torso carrying two paper
+//! Both hands of `robots/humanoid.urdf` (a 3-DoF torso carrying two paper
 //! arms) reach their own goals under ONE gate, with the shared torso serving both (Eq. 18:
 //! the torso's τ is the sum of both hands' Jᵀ F, counted once).
 
@@ -66,14 +66,14 @@ fn both_hands_reach_their_goals_together() {
     let (e0r, e0l) = (o.record.task_errors(0)[0], o.record.task_errors(1)[0]);
     // The two start distances differ (0.35 vs 0.65 m), so synchrony is not trivial.
     assert!((e0r - e0l).abs() > 0.1, "start distances {e0r} vs {e0l}");
-    // Issue's bound: both hands within 1 mm at T.
+    // The bound: both hands within 1 mm at T.
     for t in &o.report.tasks[..2] {
         assert!(t.error <= 1e-3, "{}: {} m", t.field, t.error);
     }
     assert!(o.report.within_limits, "limit violation {} rad", o.report.max_limit_violation());
     // One gate: each distance shrinks like its start distance times the same Γ-driven profile
     // (block A with K₁ = B is p₀ + (P − p₀)ξ), so the 1 % crossings coincide up to the hands'
-    // tracking lags. The issue's bound is 1 ms; records every 0.5 ms are linearly interpolated.
+    // tracking lags. The bound is 1 ms; records every 0.5 ms are linearly interpolated.
     let (a, b) = (arrival_time(&o.record, 0, 0.01), arrival_time(&o.record, 1, 0.01));
     assert!(a.is_finite() && b.is_finite() && a < 1.0 && b < 1.0, "{a} {b}");
     assert!((a - b).abs() <= 1e-3, "arrivals {a} vs {b} s");

@@ -1,5 +1,5 @@
 //! The paper's Figs. 2–9, reproduced through the public API (`pmp::figures`), with the numbers
-//! of issue 3. Each bound says where it comes from.
+//! asked. Each bound says where it comes from.
 
 use pmp::figures::*;
 use pmp::synergy::Integrator;
@@ -20,7 +20,7 @@ fn fig2_straight_and_curved_fields() {
     // Minimum-jerk speed peaks at T/2; the parabolic refinement of 2 ms samples errs by ≪ 1 ms.
     assert!((f.peak_speed_time_s - 0.5).abs() <= 1e-3, "{}", f.peak_speed_time_s);
     // σ → ∞ at the deadline: the adaptive integrator stops when |dq/dσ| < 1e-11, i.e. within
-    // ~1e-11 m of the goal; 1e-9 is the issue's bound.
+    // ~1e-11 m of the goal; 1e-9 is the bound asked.
     assert!(f.final_error_m <= 1e-9, "{}", f.final_error_m);
 }
 

@@ -1,4 +1,4 @@
-//! The step-cost scaling measurement (issue 6): one PMP step and one DLS step on the same
+//! The step-cost scaling measurement: one PMP step and one DLS step on the same
 //! synthetic spatial snake, for any number of joints.
 //!
 //! Both `benches/scaling.rs` (criterion) and `pmp bench scaling` build their subjects here and
@@ -24,8 +24,8 @@ use pmp_synergy::{Gate, Integrator, Scene, Simulation};
 
 use crate::{BaselineError, DlsOptions, DlsStep, Form, Task};
 
-/// The joint counts of the issue's scaling measurement.
-pub const ISSUE_DOFS: [usize; 10] = [7, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096];
+/// The joint counts of the scaling measurement.
+pub const SCALING_DOFS: [usize; 10] = [7, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096];
 
 /// The snake's length (m), whatever its number of joints.
 pub const SNAKE_REACH: f64 = 2.0;

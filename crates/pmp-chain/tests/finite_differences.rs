@@ -1,5 +1,5 @@
 //! Jacobians and Jacobian products against central finite differences of forward kinematics
-//! (issue 2: ≥ 1000 paper-arm postures, ≥ 200 random trees with prismatic and mimic joints).
+//! (≥ 1000 paper-arm postures, ≥ 200 random trees with prismatic and mimic joints).
 
 mod common;
 

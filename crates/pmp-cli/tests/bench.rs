@@ -1,4 +1,4 @@
-//! `pmp bench scaling`: the issue's JSON keys, one entry per DoF, the DLS form named, a text
+//! `pmp bench scaling`: the JSON keys, one entry per DoF, the DLS form named, a text
 //! table with the slopes, and clear errors.
 
 #[allow(dead_code, reason = "each test binary uses a part of the helpers")]
@@ -8,7 +8,7 @@ use common::{pmp, stdout};
 use serde_json::Value;
 
 #[test]
-fn scaling_json_has_the_issue_keys() {
+fn scaling_json_has_its_documented_keys() {
     let out = stdout(&pmp(&["bench", "scaling", "--dof", "7,16,32", "--min-time-ms", "5", "--json"]));
     let v: Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["dof"], serde_json::json!([7, 16, 32]));

@@ -219,7 +219,7 @@ fn random_targets_are_the_tip_pose_at_postures_inside_the_limits() {
 
 #[test]
 fn at_least_995_permille_of_random_panda_pose_targets_are_reached() {
-    // The target: ≥ 99.5 % of random reachable Panda pose targets from mid-range,
+    // The target: ≥ 99.5 % of random reachable Panda pose targets from mid-range,
     // reached inside the joint limits. The defaults reach 999/1000 (seed 1), 999 (seed 2) and
     // 1000 (seed 3); this checks 1000 targets of a seed they were not tuned on (1000 reached
     // when written; at most 5 misses allowed). Runtime: ≈ 1 s in the test profile on 2 cores.

@@ -217,7 +217,7 @@ fn block_a_with_k1_equal_b_is_the_minimum_jerk_polynomial() {
     // Eq. (4) with K₁ = B: p_T = p₀ + (I − e^{−σ})(P − p₀) and e^{−σ} = 1 − ξ, so
     // p_T = p₀ + (P − p₀)ξ(t). Round-off: e^{−σ} = exp(ln u) is within ~(2 + σ)ε relative of u,
     // i.e. ≲ 4ε absolute (u(2 + σ) ≤ 2 for u ≤ 1), plus the polynomial's 100ε (above), both
-    // times |P − p₀|, plus ε|p₀| per addition. The bound is 1e-9; this is far tighter.
+    // times |P − p₀|, plus ε|p₀| per addition. The bound is 1e-9; this is far tighter.
     let (p0, goal) = (Vector3::new(0.1, -0.2, 0.4), Vector3::new(0.5, 0.3, -0.2));
     let d = goal - p0;
     let a = target(p0, goal, 1.0);

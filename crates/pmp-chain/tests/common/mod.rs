@@ -9,7 +9,7 @@ use proptest::prelude::*;
 /// ≈ ε·|f|/h (round-off). With lever arms ≤ 15 m and mimic multipliers |m| ≤ 1.5
 /// (|f'''| ≤ m³·r ≤ 51), h = 1e-5 bounds both by 1e-9 and 4e-10: 1e-8 leaves a margin of ≥ 7.
 pub const FD_STEP: f64 = 1e-5;
-/// Acceptance bound of issue 2: |J − J_fd| ≤ 1e-8 · max(1, |J|).
+/// Acceptance bound: |J − J_fd| ≤ 1e-8 · max(1, |J|).
 pub const FD_TOL: f64 = 1e-8;
 
 /// World pose of `frame` with `point_local` at configuration q.

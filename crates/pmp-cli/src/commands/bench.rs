@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 use std::time::Duration;
 
 use pmp_baseline::Form;
-use pmp_baseline::scaling::{DlsScaling, ISSUE_DOFS, PmpScaling, loglog_slope, measure};
+use pmp_baseline::scaling::{DlsScaling, PmpScaling, SCALING_DOFS, loglog_slope, measure};
 use serde::Serialize;
 
 use crate::CliError;
@@ -38,14 +38,14 @@ of motion). DLS: one step on the same position task (forward kinematics, 3×n Ja
 Cholesky, q += Δq), λ = 0.05, in the cheaper form: Jᵀ(JJᵀ + λ²I)⁻¹e (3×3 solve) for n ≥ 3.
 
 Each size: warm-up, then batches until --min-time-ms has been timed; the median over batches \
-is reported. The issue's target (PMP slope ≤ 1.05) refers to 16 → 4096 joints: pass \
+is reported. The target (PMP slope ≤ 1.05) refers to 16 → 4096 joints: pass \
 --dof 16,32,64,128,256,512,1024,2048,4096 to fit exactly that range (the default list also \
 has 7).";
 
 #[derive(clap::Args)]
 struct ScalingArgs {
     /// Joint counts, comma-separated (each 1…10000).
-    #[arg(long, value_name = "N1,N2,…", value_delimiter = ',', default_values_t = ISSUE_DOFS)]
+    #[arg(long, value_name = "N1,N2,…", value_delimiter = ',', default_values_t = SCALING_DOFS)]
     dof: Vec<usize>,
     /// Print JSON: {"dof", "pmp_ns", "dls_ns", "pmp_slope", "dls_slope", "dls_form"}.
     #[arg(long)]
@@ -55,7 +55,7 @@ struct ScalingArgs {
     min_time_ms: u64,
 }
 
-/// The `--json` output: the issue's keys, plus which DLS form ran at each size.
+/// The `--json` output: the documented keys, plus which DLS form ran at each size.
 #[derive(Serialize)]
 struct ScalingJson {
     dof: Vec<usize>,
@@ -124,6 +124,6 @@ fn scaling(args: &ScalingArgs) -> Result<(), CliError> {
     }
     let (lo, hi) = (args.dof.iter().min().expect("non-empty"), args.dof.iter().max().expect("non-empty"));
     let _ = writeln!(text, "log-log slope over {lo} → {hi} joints: PMP {:.3}, DLS {:.3}", out.pmp_slope, out.dls_slope);
-    let _ = writeln!(text, "(issue 6 target: PMP slope ≤ 1.05 from 16 to 4096 joints)");
+    let _ = writeln!(text, "(target: PMP slope ≤ 1.05 from 16 to 4096 joints)");
     emit(&text)
 }

@@ -56,10 +56,10 @@ pub fn random_q(model: &Model, rng: &mut Rng) -> Vec<f64> {
 /// (round-off). With lever arms ≤ 2 m, |f'''| ≤ 2 and h = 1e-5 bound both by 4e-11: the
 /// acceptance bound 1e-8 leaves a margin of ≥ 100.
 pub const FD_STEP: f64 = 1e-5;
-/// Acceptance bound of issue 4: |J − J_fd| ≤ 1e-8 · max(1, |J|).
+/// Acceptance bound: |J − J_fd| ≤ 1e-8 · max(1, |J|).
 pub const FD_TOL: f64 = 1e-8;
 /// Two computations of the same product of ≤ 12 rigid transforms with lengths ≤ 2 m differ by
-/// rounding only, ≈ 12 · 2 · ε ≈ 5e-15: 1e-12 (the issue's bound) leaves a margin of 200.
+/// rounding only, ≈ 12 · 2 · ε ≈ 5e-15: 1e-12 (the bound asked) leaves a margin of 200.
 pub const SAME_TOL: f64 = 1e-12;
 
 pub fn fk(model: &Model, data: &mut Data, q: &[f64], frame: FrameId) -> Pose {
