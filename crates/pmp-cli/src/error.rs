@@ -31,3 +31,9 @@ impl From<pmp_neural::NeuralError> for CliError {
         Self(e.to_string())
     }
 }
+
+impl From<pmp_scenario::ScenarioError> for CliError {
+    fn from(e: pmp_scenario::ScenarioError) -> Self {
+        Self(e.to_string())
+    }
+}

@@ -3,15 +3,12 @@
 //! One module per subcommand under [`commands`]; each exposes `Args` (clap) and
 //! `run(&Args) -> Result<(), CliError>`.
 
-mod clearance;
 mod commands;
 mod error;
-mod obstacles;
 mod output;
 mod robot_arg;
 #[cfg(feature = "rerun")]
 mod rrd;
-mod scenario;
 
 use std::process::ExitCode;
 

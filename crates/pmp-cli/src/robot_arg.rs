@@ -1,7 +1,8 @@
-//! The `ROBOT` argument: a URDF file or a built-in model.
+//! The `ROBOT` argument: a URDF file or a built-in model (loaded by pmp-scenario, which reads
+//! scenario bodies the same way).
 
 use pmp_chain::Model;
-use pmp_urdf::{Robot, Warning};
+use pmp_urdf::Warning;
 use serde::Serialize;
 
 use crate::CliError;
@@ -9,24 +10,12 @@ use crate::CliError;
 /// Help text for `ROBOT` arguments.
 pub const ROBOT_HELP: &str = "URDF file, or builtin:paper-arm / builtin:paper-arm-left";
 
-/// What a `ROBOT` argument names.
-pub enum Loaded {
-    /// A URDF robot, with its joint descriptions.
-    Urdf(Robot),
-    /// A model built in code (pmp-chain), which exposes frames and variables only.
-    Builtin(Model),
-}
+/// What a `ROBOT` argument names (the forms of a scenario body's `robot`).
+pub use pmp_scenario::LoadedRobot as Loaded;
 
 /// Loads `ROBOT`: `builtin:paper-arm`, `builtin:paper-arm-left` or a URDF path.
 pub fn load(arg: &str) -> Result<Loaded, CliError> {
-    match arg.strip_prefix("builtin:") {
-        Some("paper-arm") => Ok(Loaded::Builtin(Model::paper_arm())),
-        Some("paper-arm-left") => Ok(Loaded::Builtin(Model::paper_arm_left())),
-        Some(other) => Err(CliError(format!(
-            "unknown built-in robot `{other}` (known: builtin:paper-arm, builtin:paper-arm-left)"
-        ))),
-        None => Ok(Loaded::Urdf(Robot::from_file(arg)?)),
-    }
+    Ok(pmp_scenario::load_robot(arg)?)
 }
 
 /// A chain cut out of a `ROBOT`, with what its file's loading warned about.

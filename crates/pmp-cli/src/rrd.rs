@@ -24,12 +24,12 @@ use nalgebra::Vector3;
 use pmp_chain::{Data, FrameId, Model, Pose};
 use pmp_collide::World;
 use pmp_field::TaskKind;
+use pmp_scenario::BodyClearance;
 use pmp_synergy::{Body, Record};
 use pmp_viz::{Color, GREY, PALETTE};
 use rerun::{EntityPath, EntityPathPart, LineStrip3D, LineStrips3D, Mesh3D, Points3D, RecordingStream, Scalars};
 
 use crate::CliError;
-use crate::clearance::BodyClearance;
 use crate::commands::run::{clipped, speeds_without_deadlines};
 
 /// The application id shown by the viewer.

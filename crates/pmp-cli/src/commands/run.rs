@@ -1,4 +1,5 @@
-//! `pmp run SCENARIO --out DIR [--quiet]`: runs a scenario file and writes
+//! `pmp run SCENARIO --out DIR [--quiet]`: runs a scenario file (pmp-scenario loads, builds and
+//! runs it, and writes the data files' text) and writes
 //! `DIR/report.json` (the honest report), `DIR/record.csv` (one row per sample) and
 //! `DIR/gesture.png` (hand paths, speeds, distances, Γ, joint angles, torques); with the cargo
 //! feature `rerun`, also `DIR/gesture.rrd` (a rerun recording: see `crate::rrd`).
@@ -13,13 +14,13 @@ use nalgebra::{Matrix3, Vector3};
 use pmp_field::TaskKind;
 use pmp_synergy::{Outcome, Record, Report};
 use pmp_viz::{Color, Figure, GREY, Legend, PALETTE, Panel, Series};
-use serde::Serialize;
 
-use crate::CliError;
-use crate::clearance::BodyClearance;
-use crate::commands::scenery::{ClearanceJson, Collisions, clearance_panel, draw_obstacles};
+use pmp_scenario::BodyClearance;
+use pmp_scenario::report::{error_unit, kind_str};
+
+use crate::commands::scenery::{Collisions, clearance_panel, draw_obstacles};
 use crate::output::emit;
-use crate::scenario;
+use crate::{CliError, robot_arg};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -37,30 +38,27 @@ pub struct Args {
 pub const GAMMA_CLIP: f64 = 10.0;
 
 pub fn run(args: &Args) -> Result<(), CliError> {
-    let spec = scenario::load(&args.scenario)?;
+    let spec = pmp_scenario::load(&args.scenario)?;
     let dir = args.scenario.parent().unwrap_or(Path::new("."));
-    let built = spec.build(dir).map_err(|e| CliError(format!("{}: {e}", args.scenario.display())))?;
-    let mut simulation = built.simulation;
-    let started = std::time::Instant::now();
-    let outcome = simulation.run(&built.options).map_err(|e| CliError(format!("{}: {e}", args.scenario.display())))?;
-    let elapsed = started.elapsed().as_secs_f64();
+    let in_file = |e: pmp_scenario::ScenarioError| CliError::from(e.in_file(&args.scenario));
+    let built = spec.build(dir).map_err(in_file)?;
+    for w in &built.warnings {
+        robot_arg::print_warnings(&w.key, std::slice::from_ref(&w.warning));
+    }
+    let ran = built.run().map_err(in_file)?;
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError(format!("cannot create the output folder `{}`: {e}", args.out.display())))?;
     let name = args.scenario.display().to_string();
-    let clearance = built.watch.as_ref().map(|w| w.measure(&outcome.record)).unwrap_or_default();
-    let collisions = Collisions { world: &built.world, clearance: &clearance };
+    let collisions = Collisions { world: &ran.world, clearance: &ran.clearance };
+    let deadlines = ran.deadlines();
     let files = [
-        write(
-            &args.out.join("report.json"),
-            &report_json(&name, &spec.description, &outcome.report, &built.gate_names, &clearance),
-        )?,
-        write(&args.out.join("record.csv"), &record_csv(&outcome.record, &built.gate_names, &clearance))?,
+        write(&args.out.join("report.json"), &ran.report_json(&name))?,
+        write(&args.out.join("record.csv"), &ran.record_csv())?,
         {
             let path = args.out.join("gesture.png");
             let title = if spec.description.is_empty() { name.clone() } else { spec.description.clone() };
-            let deadlines: Vec<f64> = simulation.scene().gates().iter().filter_map(|g| g.end()).collect();
-            let marks = Marks { deadlines: &deadlines, events: &built.event_times };
-            gesture_figure(&title, &outcome, &built.gate_names, &marks, &built.via, Some(&collisions))
+            let marks = Marks { deadlines: &deadlines, events: &ran.event_times };
+            gesture_figure(&title, &ran.outcome, &ran.gate_names, &marks, &ran.via, Some(&collisions))
                 .save_png(&path)
                 .map_err(|e| CliError(e.to_string()))?;
             path
@@ -69,16 +67,15 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     #[cfg(feature = "rerun")]
     let rrd = {
         let path = args.out.join("gesture.rrd");
-        let deadlines: Vec<f64> = simulation.scene().gates().iter().filter_map(|g| g.end()).collect();
-        let around = crate::rrd::Surroundings { world: &built.world, clearance: &clearance };
-        let bodies = simulation.scene().bodies();
-        crate::rrd::write_rrd(&path, &outcome.record, bodies, &built.gate_names, &deadlines, &around)?;
+        let around = crate::rrd::Surroundings { world: &ran.world, clearance: &ran.clearance };
+        let bodies = ran.simulation.scene().bodies();
+        crate::rrd::write_rrd(&path, &ran.outcome.record, bodies, &ran.gate_names, &deadlines, &around)?;
         Some(path)
     };
     #[cfg(not(feature = "rerun"))]
     let rrd: Option<PathBuf> = None;
     if !args.quiet {
-        let mut text = summary(&name, &outcome.report, elapsed, &clearance);
+        let mut text = summary(&name, &ran.outcome.report, ran.elapsed_s, &ran.clearance);
         let _ = writeln!(
             text,
             "wrote {}",
@@ -92,22 +89,6 @@ pub fn run(args: &Args) -> Result<(), CliError> {
 fn write(path: &Path, text: &str) -> Result<PathBuf, CliError> {
     std::fs::write(path, text).map_err(|e| CliError(format!("cannot write `{}`: {e}", path.display())))?;
     Ok(path.to_owned())
-}
-
-fn unit(kind: TaskKind) -> &'static str {
-    match kind {
-        TaskKind::Position => "m",
-        TaskKind::Pose => "rad",
-        TaskKind::Other => "",
-    }
-}
-
-fn kind_str(kind: TaskKind) -> &'static str {
-    match kind {
-        TaskKind::Position => "position",
-        TaskKind::Pose => "pose",
-        TaskKind::Other => "other",
-    }
 }
 
 /// The human summary printed after a run.
@@ -127,7 +108,7 @@ pub fn summary(name: &str, report: &Report, elapsed_s: f64, clearance: &[BodyCle
     for t in &report.tasks {
         let (e, tol, u) = match t.kind {
             TaskKind::Pose => (t.error.to_degrees(), t.tolerance.to_degrees(), "deg"),
-            k => (t.error, t.tolerance, unit(k)),
+            k => (t.error, t.tolerance, error_unit(k)),
         };
         let _ = writeln!(
             s,
@@ -163,175 +144,6 @@ pub fn summary(name: &str, report: &Report, elapsed_s: f64, clearance: &[BodyCle
         }
     }
     s
-}
-
-#[derive(Serialize)]
-struct TaskJson<'a> {
-    body: &'a str,
-    field: &'a str,
-    kind: &'static str,
-    error_unit: &'static str,
-    error: f64,
-    /// Pose errors also in degrees.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    error_deg: Option<f64>,
-    tolerance: f64,
-    reached: bool,
-    value: [f64; 3],
-    goal: [f64; 3],
-}
-
-#[derive(Serialize)]
-struct BodyJson<'a> {
-    name: &'a str,
-    q_rad: &'a [f64],
-    limit_margins_rad: &'a [Option<f64>],
-    min_limit_margin_rad: f64,
-    worst_limit_violation_rad: f64,
-    /// Only when the scenario has obstacles or collision tasks.
-    #[serde(flatten, skip_serializing_if = "Option::is_none")]
-    clearance: Option<ClearanceJson<'a>>,
-}
-
-#[derive(Serialize)]
-struct StatsJson {
-    evaluations: usize,
-    stiffness_evaluations: usize,
-    steps: usize,
-    rejected: usize,
-    record_evaluations: usize,
-}
-
-#[derive(Serialize)]
-struct ReportJson<'a> {
-    scenario: &'a str,
-    description: &'a str,
-    reached: bool,
-    within_limits: bool,
-    converged: bool,
-    final_time_s: f64,
-    max_limit_violation_rad: f64,
-    gates: &'a [String],
-    tasks: Vec<TaskJson<'a>>,
-    bodies: Vec<BodyJson<'a>>,
-    stats: StatsJson,
-}
-
-/// `report.json`: the report with units in the key names.
-pub fn report_json(
-    scenario: &str,
-    description: &str,
-    r: &Report,
-    gates: &[String],
-    clearance: &[BodyClearance],
-) -> String {
-    let json = ReportJson {
-        scenario,
-        description,
-        reached: r.reached,
-        within_limits: r.within_limits,
-        converged: r.converged,
-        final_time_s: r.final_time,
-        max_limit_violation_rad: r.max_limit_violation(),
-        gates,
-        tasks: r
-            .tasks
-            .iter()
-            .map(|t| TaskJson {
-                body: &t.body,
-                field: &t.field,
-                kind: kind_str(t.kind),
-                error_unit: unit(t.kind),
-                error: t.error,
-                error_deg: (t.kind == TaskKind::Pose).then(|| t.error.to_degrees()),
-                tolerance: t.tolerance,
-                reached: t.reached,
-                value: t.value.into(),
-                goal: t.goal.into(),
-            })
-            .collect(),
-        bodies: r
-            .bodies
-            .iter()
-            .map(|b| BodyJson {
-                name: &b.name,
-                q_rad: &b.q,
-                limit_margins_rad: &b.limit_margins,
-                min_limit_margin_rad: b.min_limit_margin,
-                worst_limit_violation_rad: b.worst_limit_violation,
-                clearance: clearance.iter().find(|c| c.body == b.name).and_then(ClearanceJson::of),
-            })
-            .collect(),
-        stats: StatsJson {
-            evaluations: r.stats.evaluations,
-            stiffness_evaluations: r.stats.stiffness_evaluations,
-            steps: r.stats.steps,
-            rejected: r.stats.rejected,
-            record_evaluations: r.stats.record_evaluations,
-        },
-    };
-    let mut text = serde_json::to_string_pretty(&json).expect("plain data serialises");
-    text.push('\n');
-    text
-}
-
-/// `record.csv`: `t_s`, Γ per gate, q per body and joint, each task's value, moving target,
-/// error and speed, each field's torque norm, and each body's smallest clearance when the
-/// scenario measures it.
-pub fn record_csv(record: &Record, gates: &[String], clearance: &[BodyClearance]) -> String {
-    let mut head: Vec<String> = vec!["t_s".into()];
-    head.extend(gates.iter().map(|g| format!("gamma.{g}_1/s")));
-    let Some(first) = record.samples.first() else { return head.join(",") + "\n" };
-    for (b, name) in record.bodies.iter().enumerate() {
-        head.extend((0..first.bodies[b].q.len()).map(|j| format!("{name}.q{}_rad", j + 1)));
-    }
-    for (f, info) in record.fields.iter().enumerate() {
-        let id = format!("{}.{}", info.body, info.name);
-        if let Some(task) = first.tasks[f].task {
-            let (u, v) = match task.kind {
-                TaskKind::Position => ("m", "m/s"),
-                TaskKind::Pose => ("1", "1/s"), // Rodrigues vector tan(θ/2)·u: no unit
-                TaskKind::Other => ("", ""),
-            };
-            for what in ["value", "target"] {
-                head.extend(["x", "y", "z"].iter().map(|c| format!("{id}.{what}_{c}_{u}")));
-            }
-            head.push(format!("{id}.error_{}", unit(task.kind)));
-            if first.tasks[f].velocity.is_some() {
-                head.push(format!("{id}.speed_{v}"));
-            }
-        }
-        head.push(format!("{id}.torque_norm"));
-    }
-    head.extend(clearance.iter().map(|c| format!("{}.clearance_m", c.body)));
-    let mut out = head.join(",");
-    out.push('\n');
-    for (k, s) in record.samples.iter().enumerate() {
-        let mut row: Vec<String> = vec![s.t.to_string()];
-        row.extend(s.gamma.iter().map(f64::to_string));
-        for b in &s.bodies {
-            row.extend(b.q.iter().map(f64::to_string));
-        }
-        for (f, trace) in s.tasks.iter().enumerate() {
-            if first.tasks[f].task.is_some() {
-                match trace.task {
-                    Some(task) => {
-                        row.extend(task.value.iter().chain(task.moving_target.iter()).map(f64::to_string));
-                        row.push(task.error.to_string());
-                    }
-                    None => row.extend(std::iter::repeat_n(String::new(), 7)),
-                }
-                if first.tasks[f].velocity.is_some() {
-                    row.push(trace.velocity.map(|v| v.norm().to_string()).unwrap_or_default());
-                }
-            }
-            row.push(trace.torque_norm.to_string());
-        }
-        row.extend(clearance.iter().map(|c| c.samples[k].map(|d| d.to_string()).unwrap_or_default()));
-        out.push_str(&row.join(","));
-        out.push('\n');
-    }
-    out
 }
 
 /// `(t, y)` pairs.

@@ -1,12 +1,10 @@
 //! What `pmp run` shows of obstacles and clearances: outlines of the obstacles in the hand-path
-//! panel, a clearance-over-time panel, and the clearance entries of report.json.
+//! panel and a clearance-over-time panel.
 
 use nalgebra::Vector3;
 use pmp_collide::{Sphere, World, cover_spheres};
+use pmp_scenario::BodyClearance;
 use pmp_viz::{Color, GREY, PALETTE, Panel, Series, Style};
-use serde::Serialize;
-
-use crate::clearance::BodyClearance;
 
 /// The obstacles and the measured clearances of a run, for its figure.
 pub struct Collisions<'a> {
@@ -115,33 +113,4 @@ pub fn clearance_panel(times: &[f64], clearance: &[BodyClearance], many_bodies: 
     let ends = (times.first().copied().unwrap_or(0.0), times.last().copied().unwrap_or(1.0));
     panel.push(Series::dashed("", vec![(ends.0, 0.0), (ends.1, 0.0)]).color(Color(0, 0, 0)).style(Style::Dashed(1)));
     Some(panel)
-}
-
-/// A body's clearance entries in report.json.
-#[derive(Serialize)]
-pub struct ClearanceJson<'a> {
-    /// The smallest clearance over the gesture (m), negative when shapes penetrated.
-    pub min_clearance_m: f64,
-    pub link: &'a str,
-    /// The obstacle, the body's own other link, or `body/link`.
-    pub other: &'a str,
-    /// `obstacle`, `self` or `body`.
-    pub kind: &'static str,
-    pub t_s: f64,
-    /// Samples with clearance < 0.
-    pub penetrations: usize,
-}
-
-impl<'a> ClearanceJson<'a> {
-    pub fn of(c: &'a BodyClearance) -> Option<Self> {
-        let m = c.min.as_ref()?;
-        Some(Self {
-            min_clearance_m: m.distance,
-            link: &m.link,
-            other: &m.other,
-            kind: m.kind,
-            t_s: m.t,
-            penetrations: c.penetrations,
-        })
-    }
 }

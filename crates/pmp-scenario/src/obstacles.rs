@@ -8,14 +8,16 @@ use pmp_chain::Pose;
 use pmp_collide::{Motion, Obstacle, World};
 use serde::Deserialize;
 
-use crate::CliError;
+use crate::ScenarioError;
 use crate::scenario::{err, finite, positive, rotation_matrix, vec3};
 
 /// `[[obstacles]]`: a named shape in the world, sizes in URDF conventions.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObstacleSpec {
+    /// Its name in clearances and reports.
     pub name: String,
+    /// `sphere`, `box`, `capsule`, `cylinder`, `plane` or `mesh`.
     pub shape: ShapeSpec,
     /// sphere, capsule, cylinder: radius (m).
     pub radius: Option<f64>,
@@ -35,10 +37,13 @@ pub struct ObstacleSpec {
     pub translation: Option<[f64; 3]>,
     /// Orientation: an axis with an angle (deg), or a rotation matrix (rows).
     pub axis: Option<[f64; 3]>,
+    /// The angle about `axis` (deg).
     pub angle_deg: Option<f64>,
+    /// The rotation matrix (rows).
     pub matrix: Option<[[f64; 3]; 3]>,
     /// A constant velocity (m/s) from `t0` (s, default 0).
     pub velocity: Option<[f64; 3]>,
+    /// When a `velocity` motion starts (s).
     pub t0: Option<f64>,
     /// Piecewise-linear positions [[t, x, y, z], …] (times increasing).
     pub waypoints: Option<Vec<[f64; 4]>>,
@@ -48,11 +53,17 @@ pub struct ObstacleSpec {
 #[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum ShapeSpec {
+    /// A ball (`radius`).
     Sphere,
+    /// A box (`size`: full side lengths).
     Box,
+    /// A capsule along its z (`radius`, `length` without the caps).
     Capsule,
+    /// A cylinder along its z (`radius`, `length`).
     Cylinder,
+    /// A half-space {x : normal·x ≤ offset} (`normal`, `offset`).
     Plane,
+    /// The convex hull of a mesh file (`file`, `scale`).
     Mesh,
 }
 
@@ -81,7 +92,7 @@ impl ShapeSpec {
 }
 
 /// Builds the world of `specs` (mesh files relative to `dir`).
-pub fn build_world(specs: &[ObstacleSpec], dir: &Path) -> Result<World, CliError> {
+pub fn build_world(specs: &[ObstacleSpec], dir: &Path) -> Result<World, ScenarioError> {
     let mut world = World::new();
     for (i, o) in specs.iter().enumerate() {
         let path = format!("obstacles[{i}]");
@@ -91,7 +102,7 @@ pub fn build_world(specs: &[ObstacleSpec], dir: &Path) -> Result<World, CliError
     Ok(world)
 }
 
-fn build(o: &ObstacleSpec, dir: &Path, path: &str) -> Result<Obstacle, CliError> {
+fn build(o: &ObstacleSpec, dir: &Path, path: &str) -> Result<Obstacle, ScenarioError> {
     let key = |k: &str| format!("{path}.{k}");
     let present = [
         ("radius", o.radius.is_some()),

@@ -22,13 +22,14 @@ use pmp_synergy::{Compliance, FieldId, Gate, Integrator, RunOptions, Scene, Simu
 use pmp_urdf::{Robot, Selection};
 use serde::Deserialize;
 
-use crate::CliError;
 use crate::clearance::{Watch, WatchedBody};
+pub(crate) use crate::error::err;
 use crate::obstacles::{ObstacleSpec, build_world};
-use crate::robot_arg::{self, Loaded};
+use crate::robot::{LoadedRobot, load_robot};
+use crate::{BodyWarning, ScenarioError};
 
 mod events;
-pub use events::EventSpec;
+pub use events::{EventSpec, PolicySpec};
 
 /// A scenario file as written.
 #[derive(Debug, Deserialize)]
@@ -41,16 +42,22 @@ pub struct Scenario {
     pub duration: Option<f64>,
     /// Record a sample every so many seconds (default 0.005).
     pub record_interval: Option<f64>,
+    /// `[integrator]` (default: adaptive).
     #[serde(default)]
     pub integrator: IntegratorSpec,
+    /// `[tolerances]`.
     #[serde(default)]
     pub tolerances: Tolerances,
+    /// `[[bodies]]`: at least one.
     #[serde(default)]
     pub bodies: Vec<BodySpec>,
+    /// `[[gates]]`.
     #[serde(default)]
     pub gates: Vec<GateSpec>,
+    /// `[[tasks]]`.
     #[serde(default)]
     pub tasks: Vec<TaskSpec>,
+    /// `[[obstacles]]`, shared by every body.
     #[serde(default)]
     pub obstacles: Vec<ObstacleSpec>,
     /// Changes of goal in mid-gesture.
@@ -66,8 +73,16 @@ pub struct Scenario {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields, tag = "kind", rename_all = "lowercase")]
 pub enum IntegratorSpec {
-    Adaptive { tolerance: Option<f64> },
-    Euler { dt: f64 },
+    /// The gate-aware Rosenbrock integrator with step-size control.
+    Adaptive {
+        /// Its error tolerance (default: the integrator's).
+        tolerance: Option<f64>,
+    },
+    /// The paper's fixed-step Euler integrator.
+    Euler {
+        /// Its step (s).
+        dt: f64,
+    },
 }
 
 impl Default for IntegratorSpec {
@@ -90,6 +105,7 @@ pub struct Tolerances {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BodySpec {
+    /// The body's name (unique).
     pub name: String,
     /// `builtin:paper-arm`, `builtin:paper-arm-left` or a URDF path relative to the scenario file.
     pub robot: String,
@@ -112,9 +128,12 @@ pub struct BodySpec {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GateSpec {
+    /// The gate's name (unique), which tasks refer to.
     pub name: String,
+    /// When it opens (s, default 0).
     #[serde(default)]
     pub t0: f64,
+    /// Terminal gate or stroke sequence: how long (s; each stroke of a sequence).
     pub duration: Option<f64>,
     /// Constant gate Γ = rate (1/s) from t0 on.
     pub rate: Option<f64>,
@@ -160,6 +179,7 @@ pub struct TaskSpec {
     pub strokes: Option<String>,
     /// pose: goal rotation as an axis (any length) and an angle (deg)…
     pub axis: Option<[f64; 3]>,
+    /// …the angle about `axis` (deg)…
     pub angle_deg: Option<f64>,
     /// …or as a 3×3 rotation matrix (rows).
     pub matrix: Option<[[f64; 3]; 3]>,
@@ -191,7 +211,9 @@ pub struct TaskSpec {
 #[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum InterpolationSpec {
+    /// Piecewise linear.
     Linear,
+    /// Cubic, with a continuous speed.
     Cubic,
 }
 
@@ -209,18 +231,27 @@ pub enum CollisionKindSpec {
 #[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum TaskKindSpec {
+    /// A frame's position toward a goal (Eq. 7).
     Position,
+    /// A frame's rotation toward a goal (Rodrigues, Eqs. 16–17).
     Pose,
+    /// The range-of-motion barrier (Eq. 10).
     RangeOfMotion,
+    /// A pull toward a rest posture.
     Posture,
+    /// The body's shapes kept off the obstacles.
     Obstacles,
+    /// The body's links kept apart.
     SelfCollision,
+    /// Two bodies kept apart.
     BodyCollision,
 }
 
 /// A ready scenario: the simulation and how to run it.
 pub struct Built {
+    /// The scene, ready to run.
     pub simulation: Simulation,
+    /// How to run it (duration, record interval, tolerances).
     pub options: RunOptions,
     /// Gate names, in scene order (stroke sequences as `name[i]`).
     pub gate_names: Vec<String>,
@@ -232,35 +263,35 @@ pub struct Built {
     pub watch: Option<Watch>,
     /// When the scenario's events change a goal (s), for the plots.
     pub event_times: Vec<f64>,
+    /// What loading the bodies' URDFs warned about (defects that were read past).
+    pub warnings: Vec<BodyWarning>,
+    /// The scenario's `description`.
+    pub description: String,
 }
 
-pub(crate) fn err(path: &str, message: impl std::fmt::Display) -> CliError {
-    CliError(format!("{path}: {message}"))
-}
-
-pub(crate) fn finite(path: &str, v: f64) -> Result<f64, CliError> {
+pub(crate) fn finite(path: &str, v: f64) -> Result<f64, ScenarioError> {
     if v.is_finite() { Ok(v) } else { Err(err(path, format!("must be a finite number, got {v}"))) }
 }
 
-pub(crate) fn positive(path: &str, v: f64) -> Result<f64, CliError> {
+pub(crate) fn positive(path: &str, v: f64) -> Result<f64, ScenarioError> {
     if v.is_finite() && v > 0.0 { Ok(v) } else { Err(err(path, format!("must be finite and positive, got {v}"))) }
 }
 
-pub(crate) fn vec3(path: &str, v: [f64; 3]) -> Result<Vector3<f64>, CliError> {
+pub(crate) fn vec3(path: &str, v: [f64; 3]) -> Result<Vector3<f64>, ScenarioError> {
     for (i, x) in v.iter().enumerate() {
         finite(&format!("{path}[{i}]"), *x)?;
     }
     Ok(Vector3::from(v))
 }
 
-fn degrees(path: &str, v: &[f64]) -> Result<Vec<f64>, CliError> {
+fn degrees(path: &str, v: &[f64]) -> Result<Vec<f64>, ScenarioError> {
     v.iter().enumerate().map(|(i, d)| finite(&format!("{path}[{i}]"), *d).map(f64::to_radians)).collect()
 }
 
 /// Reads and parses a scenario file; the messages name the file and the key.
-pub fn load(path: &Path) -> Result<Scenario, CliError> {
-    let text = std::fs::read_to_string(path).map_err(|e| CliError(format!("cannot read `{}`: {e}", path.display())))?;
-    toml::from_str(&text).map_err(|e| CliError(format!("{}: {e}", path.display())))
+pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read { path: path.to_owned(), source })?;
+    Scenario::from_toml_str(&text).map_err(|e| e.in_file(path))
 }
 
 struct BuiltBody {
@@ -274,9 +305,15 @@ struct BuiltBody {
 }
 
 impl Scenario {
+    /// Parses a scenario from its TOML text (the shape only: [`Scenario::build`] checks the
+    /// meaning). The message names the key and shows the line.
+    pub fn from_toml_str(text: &str) -> Result<Self, ScenarioError> {
+        toml::from_str(text).map_err(|e| ScenarioError::Parse { message: e.to_string() })
+    }
+
     /// Checks the scenario and builds its simulation. `dir` is the scenario file's folder
     /// (URDF paths are relative to it).
-    pub fn build(&self, dir: &Path) -> Result<Built, CliError> {
+    pub fn build(&self, dir: &Path) -> Result<Built, ScenarioError> {
         let integrator = match self.integrator {
             IntegratorSpec::Adaptive { tolerance: None } => Integrator::default(),
             IntegratorSpec::Adaptive { tolerance: Some(t) } => {
@@ -302,7 +339,7 @@ impl Scenario {
             max_evaluations: None,
         };
         if self.bodies.is_empty() {
-            return Err(CliError("bodies: a scenario needs at least one [[bodies]] entry".into()));
+            return Err(err("bodies", "a scenario needs at least one [[bodies]] entry"));
         }
         if let Some(r) = options.record_interval {
             let span = options.until.unwrap_or(1.0);
@@ -365,12 +402,13 @@ impl Scenario {
         }
 
         let mut bodies: Vec<BuiltBody> = Vec::new();
+        let mut warnings = Vec::new();
         for (i, b) in self.bodies.iter().enumerate() {
             let path = format!("bodies[{i}]");
             if bodies.iter().any(|x| x.name == b.name) {
                 return Err(err(&format!("{path}.name"), format!("duplicate body name `{}`", b.name)));
             }
-            let (model, robot) = load_body(b, dir, &path)?;
+            let (model, robot) = load_body(b, dir, &path, &mut warnings)?;
             let model = match b.translation {
                 Some(t) => {
                     let t = vec3(&format!("{path}.translation"), t)?;
@@ -636,19 +674,29 @@ impl Scenario {
                 })
                 .collect();
             let pairs = self.measure_clearance || has(TaskKindSpec::BodyCollision, "");
-            Some(Watch::new(&watched, world.clone(), pairs).map_err(|e| CliError(e.to_string()))?)
+            Some(Watch::new(&watched, world.clone(), pairs)?)
         } else {
             None
         };
         // Record fields are ordered by body, then by binding order: reorder `via` to match.
         via.sort_by_key(|(b, _, _)| bodies.iter().position(|x| &x.name == b));
-        let mut simulation = Simulation::new(scene, integrator).map_err(|e| CliError(e.to_string()))?;
+        let mut simulation = Simulation::new(scene, integrator)?;
         let event_times = events::schedule(&self.events, &goal_tasks, &bodies, &mut simulation)?;
-        Ok(Built { simulation, options, gate_names, via, world, watch, event_times })
+        Ok(Built {
+            simulation,
+            options,
+            gate_names,
+            via,
+            world,
+            watch,
+            event_times,
+            warnings,
+            description: self.description.clone(),
+        })
     }
 
     /// Rejects keys that do not belong to a task's kind (serde cannot: the kind is a value).
-    fn check_keys(&self, t: &TaskSpec, path: &str) -> Result<(), CliError> {
+    fn check_keys(&self, t: &TaskSpec, path: &str) -> Result<(), ScenarioError> {
         let present = [
             ("frame", t.frame.is_some()),
             ("goal", t.goal.is_some()),
@@ -718,7 +766,7 @@ fn kind_name(kind: TaskKindSpec) -> &'static str {
 }
 
 /// A collision task's `model`: `shapes` (default) or `capsules`.
-fn collision_kind(t: &TaskSpec, path: &str) -> Result<CollisionKindSpec, CliError> {
+fn collision_kind(t: &TaskSpec, path: &str) -> Result<CollisionKindSpec, ScenarioError> {
     match t.model.as_deref() {
         None | Some("shapes") => Ok(CollisionKindSpec::Shapes),
         Some("capsules") => Ok(CollisionKindSpec::Capsules),
@@ -730,20 +778,20 @@ fn collision_kind(t: &TaskSpec, path: &str) -> Result<CollisionKindSpec, CliErro
 }
 
 /// The single gate named `name` (not a stroke sequence).
-fn single_gate(gates: &HashMap<&str, Vec<GateId>>, name: &str, path: &str) -> Result<GateId, CliError> {
+fn single_gate(gates: &HashMap<&str, Vec<GateId>>, name: &str, path: &str) -> Result<GateId, ScenarioError> {
     let ids = gates.get(name).filter(|ids| ids.len() == 1).ok_or_else(|| unknown_gate(path, name, gates, false))?;
     Ok(ids[0])
 }
 
 /// A collision task's barrier: `influence` d₀ (m, default 0.1) and gain `k` (default 1).
-fn barrier(t: &TaskSpec, path: &str) -> Result<Barrier, CliError> {
+fn barrier(t: &TaskSpec, path: &str) -> Result<Barrier, ScenarioError> {
     let influence = positive(&format!("{path}.influence"), t.influence.unwrap_or(0.1))?;
     let k = positive(&format!("{path}.k"), t.k.unwrap_or(1.0))?;
     Barrier::new(influence, k).map_err(|e| err(path, e))
 }
 
 /// A body's collision shapes, or why it has none.
-fn shapes_of<'a>(body: &'a BuiltBody, path: &str) -> Result<&'a CollisionModel, CliError> {
+fn shapes_of<'a>(body: &'a BuiltBody, path: &str) -> Result<&'a CollisionModel, ScenarioError> {
     match &body.collision {
         Some(c) if c.shape_count() > 0 => Ok(c),
         Some(_) => Err(err(path, format!("body `{}` has no collision shapes in its URDF", body.name))),
@@ -758,7 +806,7 @@ fn shapes_of<'a>(body: &'a BuiltBody, path: &str) -> Result<&'a CollisionModel, 
 }
 
 /// The two bodies of a `body_collision` task.
-fn two_bodies(t: &TaskSpec, bodies: &[BuiltBody], path: &str) -> Result<(usize, usize), CliError> {
+fn two_bodies(t: &TaskSpec, bodies: &[BuiltBody], path: &str) -> Result<(usize, usize), ScenarioError> {
     if !t.body.is_empty() {
         return Err(err(&format!("{path}.body"), "a body_collision task names its two `bodies`"));
     }
@@ -780,7 +828,7 @@ fn two_bodies(t: &TaskSpec, bodies: &[BuiltBody], path: &str) -> Result<(usize, 
     Ok((a, b))
 }
 
-fn unknown_gate(path: &str, name: &str, gates: &HashMap<&str, Vec<GateId>>, sequence: bool) -> CliError {
+fn unknown_gate(path: &str, name: &str, gates: &HashMap<&str, Vec<GateId>>, sequence: bool) -> ScenarioError {
     let mut known: Vec<&str> = gates.keys().copied().collect();
     known.sort_unstable();
     match (gates.get(name), sequence) {
@@ -790,11 +838,16 @@ fn unknown_gate(path: &str, name: &str, gates: &HashMap<&str, Vec<GateId>>, sequ
     }
 }
 
-fn load_body(b: &BodySpec, dir: &Path, path: &str) -> Result<(Model, Option<Robot>), CliError> {
+fn load_body(
+    b: &BodySpec,
+    dir: &Path,
+    path: &str,
+    warnings: &mut Vec<BodyWarning>,
+) -> Result<(Model, Option<Robot>), ScenarioError> {
     let robot = if b.robot.starts_with("builtin:") { PathBuf::from(&b.robot) } else { dir.join(&b.robot) };
-    let loaded = robot_arg::load(robot.to_str().unwrap_or(&b.robot)).map_err(|e| err(&format!("{path}.robot"), e))?;
+    let loaded = load_robot(robot.to_str().unwrap_or(&b.robot)).map_err(|e| err(&format!("{path}.robot"), e))?;
     match loaded {
-        Loaded::Builtin(model) => {
+        LoadedRobot::Builtin(model) => {
             let keys = [("base", b.base.is_some()), ("tip", b.tip.is_some()), ("tips", b.tips.is_some())];
             if let Some((key, _)) = keys.iter().find(|(_, set)| *set) {
                 return Err(err(
@@ -804,7 +857,7 @@ fn load_body(b: &BodySpec, dir: &Path, path: &str) -> Result<(Model, Option<Robo
             }
             Ok((model, None))
         }
-        Loaded::Urdf(robot) => {
+        LoadedRobot::Urdf(robot) => {
             let tips: Vec<&str> = match (&b.tip, &b.tips) {
                 (Some(tip), None) => vec![tip.as_str()],
                 (None, Some(tips)) if !tips.is_empty() => tips.iter().map(String::as_str).collect(),
@@ -814,7 +867,8 @@ fn load_body(b: &BodySpec, dir: &Path, path: &str) -> Result<(Model, Option<Robo
             let base = b.base.as_deref().unwrap_or(robot.root());
             let selection = tips.iter().fold(Selection::new(base), |s, t| s.tip(t));
             let chain = robot.select(&selection).map_err(|e| err(path, e))?;
-            robot_arg::print_warnings(&format!("{path}.robot"), chain.warnings());
+            let key = format!("{path}.robot");
+            warnings.extend(chain.warnings().iter().map(|w| BodyWarning { key: key.clone(), warning: w.clone() }));
             Ok((chain.model().clone(), Some(chain)))
         }
     }
@@ -838,7 +892,7 @@ fn task_model(
     dir: &Path,
     cache: &mut HashMap<PathBuf, Arc<Network>>,
     path: &str,
-) -> Result<TaskModel, CliError> {
+) -> Result<TaskModel, ScenarioError> {
     let Some(file) = &t.model else { return Ok(TaskModel::Kinematics(frame(body, t, path)?)) };
     let key = format!("{path}.model");
     let file = dir.join(file);
@@ -965,7 +1019,7 @@ fn point_goal(
     position_at: &dyn Fn(&[f64]) -> Vector3<f64>,
     body: &BuiltBody,
     path: &str,
-) -> Result<Option<Goal>, CliError> {
+) -> Result<Option<Goal>, ScenarioError> {
     if keys.goal_interpolation.is_some() && keys.goal_waypoints.is_none() {
         return Err(err(&format!("{path}.goal_interpolation"), "only `goal_waypoints` are interpolated"));
     }
@@ -985,7 +1039,7 @@ fn point_goal(
                 .map(|(k, p)| {
                     Ok((finite(&format!("{key}[{k}]"), p[0])?, vec3(&format!("{key}[{k}]"), [p[1], p[2], p[3]])?))
                 })
-                .collect::<Result<Vec<_>, CliError>>()?;
+                .collect::<Result<Vec<_>, ScenarioError>>()?;
             let interpolation = match keys.goal_interpolation {
                 Some(InterpolationSpec::Cubic) => Interpolation::Cubic,
                 Some(InterpolationSpec::Linear) | None => Interpolation::Linear,
@@ -1003,7 +1057,7 @@ fn rotation_goal(
     on: &TaskModel,
     body: &BuiltBody,
     path: &str,
-) -> Result<Option<Rotation3<f64>>, CliError> {
+) -> Result<Option<Rotation3<f64>>, ScenarioError> {
     Ok(Some(match (keys.axis, keys.angle_deg, keys.matrix, keys.goal_posture_deg) {
         (Some(axis), Some(angle), None, None) => {
             let a = vec3(&format!("{path}.axis"), axis)?;
@@ -1042,7 +1096,7 @@ fn nearest_rotation(m: &Matrix3<f64>) -> Rotation3<f64> {
     Rotation3::from_matrix_unchecked(u * d * v_t)
 }
 
-fn frame(body: &BuiltBody, t: &TaskSpec, path: &str) -> Result<pmp_chain::FrameId, CliError> {
+fn frame(body: &BuiltBody, t: &TaskSpec, path: &str) -> Result<pmp_chain::FrameId, ScenarioError> {
     let name = t.frame.as_deref().ok_or_else(|| err(&format!("{path}.frame"), "missing: which frame of the body"))?;
     body.model.frame_id(name).map_err(|_| {
         let frames: Vec<&str> = body.model.frames().collect();
@@ -1053,7 +1107,7 @@ fn frame(body: &BuiltBody, t: &TaskSpec, path: &str) -> Result<pmp_chain::FrameI
     })
 }
 
-fn posture(body: &BuiltBody, q: &[f64], path: &str) -> Result<Vec<f64>, CliError> {
+fn posture(body: &BuiltBody, q: &[f64], path: &str) -> Result<Vec<f64>, ScenarioError> {
     let q = degrees(path, q)?;
     if q.len() != body.model.dof() {
         return Err(err(
@@ -1070,7 +1124,7 @@ fn frame_pose(model: &Model, q: &[f64], frame: pmp_chain::FrameId) -> Pose {
     *data.frame_pose(frame)
 }
 
-pub(crate) fn rotation_matrix(path: &str, m: [[f64; 3]; 3]) -> Result<Rotation3<f64>, CliError> {
+pub(crate) fn rotation_matrix(path: &str, m: [[f64; 3]; 3]) -> Result<Rotation3<f64>, ScenarioError> {
     for (i, row) in m.iter().enumerate() {
         vec3(&format!("{path}[{i}]"), *row)?;
     }

@@ -33,10 +33,15 @@ pub struct Watch {
 /// A body's body: its model, name, collision shapes (if any), start posture and the link pairs
 /// its self-collision check leaves out besides the rigid, adjacent and touching ones.
 pub struct WatchedBody<'a> {
+    /// The body's name.
     pub name: &'a str,
+    /// Its kinematic model (placed in the world).
     pub model: &'a Model,
+    /// Its collision shapes; `None` (a built-in model) is not measured.
     pub collision: Option<&'a CollisionModel>,
+    /// Its start posture (links touching there are left out of the self check).
     pub q0: &'a [f64],
+    /// Link pairs allowed to touch.
     pub allowed: &'a [(String, String)],
     /// Whether to measure its links against each other.
     pub own: bool,
@@ -47,17 +52,20 @@ pub struct WatchedBody<'a> {
 pub struct Closest {
     /// Signed clearance (m): negative when shapes penetrate.
     pub distance: f64,
+    /// The body's link.
     pub link: String,
     /// The obstacle, the body's own other link, or `body/link` of another body.
     pub other: String,
     /// `obstacle`, `self` or `body`.
     pub kind: &'static str,
+    /// When (s).
     pub t: f64,
 }
 
 /// A body's clearance over a gesture.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodyClearance {
+    /// The body's name.
     pub body: String,
     /// The smallest clearance per sample (`None` where nothing was measured).
     pub samples: Vec<Option<f64>>,

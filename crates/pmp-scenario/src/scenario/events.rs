@@ -15,7 +15,7 @@ use pmp_synergy::{Retiming, Simulation};
 use serde::Deserialize;
 
 use super::{BuiltBody, GoalKeys, GoalTask, err, finite, point_goal, position_of, positive, rotation_goal};
-use crate::CliError;
+use crate::ScenarioError;
 
 /// One `[[events]]` entry as written.
 #[derive(Debug, Deserialize)]
@@ -39,6 +39,7 @@ pub struct EventSpec {
     pub goal_interpolation: Option<super::InterpolationSpec>,
     /// The new goal of a pose task: an axis and an angle (deg)…
     pub axis: Option<[f64; 3]>,
+    /// The angle about `axis` (deg).
     pub angle_deg: Option<f64>,
     /// …or a rotation matrix (rows).
     pub matrix: Option<[[f64; 3]; 3]>,
@@ -66,7 +67,7 @@ pub(super) fn schedule(
     tasks: &[GoalTask],
     bodies: &[BuiltBody],
     simulation: &mut Simulation,
-) -> Result<Vec<f64>, CliError> {
+) -> Result<Vec<f64>, ScenarioError> {
     let mut times = Vec::with_capacity(events.len());
     for (i, e) in events.iter().enumerate() {
         let path = format!("events[{i}]");
@@ -142,7 +143,7 @@ fn find_task<'a>(
     tasks: &'a [GoalTask],
     bodies: &[BuiltBody],
     path: &str,
-) -> Result<&'a GoalTask, CliError> {
+) -> Result<&'a GoalTask, ScenarioError> {
     let named: Vec<&GoalTask> = tasks
         .iter()
         .filter(|t| t.name == e.task && e.body.as_ref().is_none_or(|b| *b == bodies[t.body].name))

@@ -1,0 +1,80 @@
+//! # pmp-scenario
+//!
+//! Scenario files: a gesture described in TOML (bodies, gates, tasks, obstacles, changes of
+//! goal, integrator, duration), checked, built into a [`Simulation`](pmp_synergy::Simulation)
+//! and run. `scenarios/README.md` documents the format with an annotated example; the `pmp run`
+//! command is a thin shell over this crate.
+//!
+//! Plain data in, plain data out:
+//! - in: a file ([`load`], [`run_file`]) or TOML text with the folder its relative paths are
+//!   resolved against ([`Scenario::from_toml_str`], [`run_str`]);
+//! - [`Scenario::build`] checks the meaning and returns a [`Built`] simulation;
+//!   [`Built::run`] runs it and measures every body's clearance on the record;
+//! - out: a [`ScenarioRun`] with the outcome (record and report), the clearances and what a
+//!   figure needs (gate names, via points, obstacles, event times, deadlines), and the text of
+//!   report.json and record.csv, or the record as named columns
+//!   ([`ScenarioRun::record_columns`], with record.csv's headers).
+//!
+//! Errors are [`ScenarioError`]s whose text is what `pmp run` prints: a key path such as
+//! `tasks[1].frame` and what is wrong with it, prefixed by the file's name when the scenario
+//! came from a file.
+//!
+//! ## No pictures here
+//!
+//! gesture.png (pmp-viz) and gesture.rrd (rerun) stay in the `pmp` command line. They are
+//! presentations of the data this crate returns, not part of the format: a library user (or
+//! Python, with its own plotting) should not build plotters, a bundled font or the rerun SDK
+//! (hundreds of crates, pinned to a rustc) to load and run a scenario. The figure code also
+//! serves `pmp figures`, which is not about scenario files.
+//!
+//! ```
+//! let text = r#"
+//! [[bodies]]
+//! name = "arm"
+//! robot = "builtin:paper-arm"
+//!
+//! [[gates]]
+//! name = "reach"
+//! duration = 1.0
+//!
+//! [[tasks]]
+//! body = "arm"
+//! kind = "position"
+//! frame = "hand_tip"
+//! gate = "reach"
+//! goal_offset = [0.05, 0.0, 0.0]
+//! "#;
+//! let run = pmp_scenario::run_str(text, std::path::Path::new(".")).unwrap();
+//! assert!(run.outcome.report.reached);
+//! let columns = run.record_columns();
+//! assert_eq!(columns[0].0, "t_s");
+//! ```
+
+#![warn(missing_docs)]
+
+mod clearance;
+mod error;
+mod obstacles;
+pub mod report;
+mod robot;
+mod run;
+mod scenario;
+
+pub use clearance::{BodyClearance, Closest, Watch, WatchedBody};
+pub use error::ScenarioError;
+pub use obstacles::{ObstacleSpec, ShapeSpec, build_world};
+pub use robot::{LoadedRobot, load_robot};
+pub use run::{ScenarioRun, run, run_file, run_str};
+pub use scenario::{
+    BodySpec, Built, CollisionKindSpec, EventSpec, GateSpec, IntegratorSpec, InterpolationSpec, PolicySpec, Scenario,
+    TaskKindSpec, TaskSpec, Tolerances, load,
+};
+
+/// A warning from loading a body's URDF: a defect that was read past.
+#[derive(Debug, Clone)]
+pub struct BodyWarning {
+    /// The body's key, such as `bodies[0].robot`.
+    pub key: String,
+    /// The warning, with its element and line.
+    pub warning: pmp_urdf::Warning,
+}

@@ -1,0 +1,276 @@
+//! The outputs of a run that are data: `report.json` (the report with units in the key names)
+//! and `record.csv` (one row per sample), also as named columns.
+
+use pmp_field::TaskKind;
+use pmp_synergy::{Record, Report};
+use serde::Serialize;
+
+use crate::clearance::BodyClearance;
+
+/// The unit of a task kind's error, as report.json's `error_unit` says: `m`, `rad` or nothing.
+pub fn error_unit(kind: TaskKind) -> &'static str {
+    match kind {
+        TaskKind::Position => "m",
+        TaskKind::Pose => "rad",
+        TaskKind::Other => "",
+    }
+}
+
+/// A task kind as report.json spells it.
+pub fn kind_str(kind: TaskKind) -> &'static str {
+    match kind {
+        TaskKind::Position => "position",
+        TaskKind::Pose => "pose",
+        TaskKind::Other => "other",
+    }
+}
+
+#[derive(Serialize)]
+struct TaskJson<'a> {
+    body: &'a str,
+    field: &'a str,
+    kind: &'static str,
+    error_unit: &'static str,
+    error: f64,
+    /// Pose errors also in degrees.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    error_deg: Option<f64>,
+    tolerance: f64,
+    reached: bool,
+    value: [f64; 3],
+    goal: [f64; 3],
+}
+
+#[derive(Serialize)]
+struct BodyJson<'a> {
+    name: &'a str,
+    q_rad: &'a [f64],
+    limit_margins_rad: &'a [Option<f64>],
+    min_limit_margin_rad: f64,
+    worst_limit_violation_rad: f64,
+    /// Only when the scenario has obstacles or collision tasks.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    clearance: Option<ClearanceJson<'a>>,
+}
+
+/// A body's clearance entries in report.json.
+#[derive(Serialize)]
+struct ClearanceJson<'a> {
+    /// The smallest clearance over the gesture (m), negative when shapes penetrated.
+    min_clearance_m: f64,
+    link: &'a str,
+    /// The obstacle, the body's own other link, or `body/link`.
+    other: &'a str,
+    /// `obstacle`, `self` or `body`.
+    kind: &'static str,
+    t_s: f64,
+    /// Samples with clearance < 0.
+    penetrations: usize,
+}
+
+impl<'a> ClearanceJson<'a> {
+    fn of(c: &'a BodyClearance) -> Option<Self> {
+        let m = c.min.as_ref()?;
+        Some(Self {
+            min_clearance_m: m.distance,
+            link: &m.link,
+            other: &m.other,
+            kind: m.kind,
+            t_s: m.t,
+            penetrations: c.penetrations,
+        })
+    }
+}
+
+#[derive(Serialize)]
+struct StatsJson {
+    evaluations: usize,
+    stiffness_evaluations: usize,
+    steps: usize,
+    rejected: usize,
+    record_evaluations: usize,
+}
+
+#[derive(Serialize)]
+struct ReportJson<'a> {
+    scenario: &'a str,
+    description: &'a str,
+    reached: bool,
+    within_limits: bool,
+    converged: bool,
+    final_time_s: f64,
+    max_limit_violation_rad: f64,
+    gates: &'a [String],
+    tasks: Vec<TaskJson<'a>>,
+    bodies: Vec<BodyJson<'a>>,
+    stats: StatsJson,
+}
+
+fn report<'a>(
+    scenario: &'a str,
+    description: &'a str,
+    r: &'a Report,
+    gates: &'a [String],
+    clearance: &'a [BodyClearance],
+) -> ReportJson<'a> {
+    ReportJson {
+        scenario,
+        description,
+        reached: r.reached,
+        within_limits: r.within_limits,
+        converged: r.converged,
+        final_time_s: r.final_time,
+        max_limit_violation_rad: r.max_limit_violation(),
+        gates,
+        tasks: r
+            .tasks
+            .iter()
+            .map(|t| TaskJson {
+                body: &t.body,
+                field: &t.field,
+                kind: kind_str(t.kind),
+                error_unit: error_unit(t.kind),
+                error: t.error,
+                error_deg: (t.kind == TaskKind::Pose).then(|| t.error.to_degrees()),
+                tolerance: t.tolerance,
+                reached: t.reached,
+                value: t.value.into(),
+                goal: t.goal.into(),
+            })
+            .collect(),
+        bodies: r
+            .bodies
+            .iter()
+            .map(|b| BodyJson {
+                name: &b.name,
+                q_rad: &b.q,
+                limit_margins_rad: &b.limit_margins,
+                min_limit_margin_rad: b.min_limit_margin,
+                worst_limit_violation_rad: b.worst_limit_violation,
+                clearance: clearance.iter().find(|c| c.body == b.name).and_then(ClearanceJson::of),
+            })
+            .collect(),
+        stats: StatsJson {
+            evaluations: r.stats.evaluations,
+            stiffness_evaluations: r.stats.stiffness_evaluations,
+            steps: r.stats.steps,
+            rejected: r.stats.rejected,
+            record_evaluations: r.stats.record_evaluations,
+        },
+    }
+}
+
+/// `report.json`: the report with units in the key names. `scenario` is what its `scenario`
+/// key says (`pmp run` puts the file's path there).
+pub fn report_json(
+    scenario: &str,
+    description: &str,
+    r: &Report,
+    gates: &[String],
+    clearance: &[BodyClearance],
+) -> String {
+    let mut text = serde_json::to_string_pretty(&report(scenario, description, r, gates, clearance))
+        .expect("plain data serialises");
+    text.push('\n');
+    text
+}
+
+/// [`report_json`] as a JSON value.
+pub fn report_value(
+    scenario: &str,
+    description: &str,
+    r: &Report,
+    gates: &[String],
+    clearance: &[BodyClearance],
+) -> serde_json::Value {
+    serde_json::to_value(report(scenario, description, r, gates, clearance)).expect("plain data serialises")
+}
+
+/// The record as a table: the column names of record.csv and its columns, `None` for an empty
+/// cell (a task's trace missing from a sample, a clearance not measured there).
+fn table(record: &Record, gates: &[String], clearance: &[BodyClearance]) -> (Vec<String>, Vec<Vec<Option<f64>>>) {
+    let mut head: Vec<String> = vec!["t_s".into()];
+    head.extend(gates.iter().map(|g| format!("gamma.{g}_1/s")));
+    let Some(first) = record.samples.first() else { return (head, Vec::new()) };
+    for (b, name) in record.bodies.iter().enumerate() {
+        head.extend((0..first.bodies[b].q.len()).map(|j| format!("{name}.q{}_rad", j + 1)));
+    }
+    for (f, info) in record.fields.iter().enumerate() {
+        let id = format!("{}.{}", info.body, info.name);
+        if let Some(task) = first.tasks[f].task {
+            let (u, v) = match task.kind {
+                TaskKind::Position => ("m", "m/s"),
+                TaskKind::Pose => ("1", "1/s"), // Rodrigues vector tan(θ/2)·u: no unit
+                TaskKind::Other => ("", ""),
+            };
+            for what in ["value", "target"] {
+                head.extend(["x", "y", "z"].iter().map(|c| format!("{id}.{what}_{c}_{u}")));
+            }
+            head.push(format!("{id}.error_{}", error_unit(task.kind)));
+            if first.tasks[f].velocity.is_some() {
+                head.push(format!("{id}.speed_{v}"));
+            }
+        }
+        head.push(format!("{id}.torque_norm"));
+    }
+    head.extend(clearance.iter().map(|c| format!("{}.clearance_m", c.body)));
+    let mut columns: Vec<Vec<Option<f64>>> = vec![Vec::with_capacity(record.samples.len()); head.len()];
+    let mut row: Vec<Option<f64>> = Vec::with_capacity(head.len());
+    for (k, s) in record.samples.iter().enumerate() {
+        row.clear();
+        row.push(Some(s.t));
+        row.extend(s.gamma.iter().copied().map(Some));
+        for b in &s.bodies {
+            row.extend(b.q.iter().copied().map(Some));
+        }
+        for (f, trace) in s.tasks.iter().enumerate() {
+            if first.tasks[f].task.is_some() {
+                match trace.task {
+                    Some(task) => {
+                        row.extend(task.value.iter().chain(task.moving_target.iter()).copied().map(Some));
+                        row.push(Some(task.error));
+                    }
+                    None => row.extend(std::iter::repeat_n(None, 7)),
+                }
+                if first.tasks[f].velocity.is_some() {
+                    row.push(trace.velocity.map(|v| v.norm()));
+                }
+            }
+            row.push(Some(trace.torque_norm));
+        }
+        row.extend(clearance.iter().map(|c| c.samples[k]));
+        for (column, cell) in columns.iter_mut().zip(&row) {
+            column.push(*cell);
+        }
+    }
+    (head, columns)
+}
+
+/// `record.csv`: `t_s`, Γ per gate, q per body and joint, each task's value, moving target,
+/// error and speed, each field's torque norm, and each body's smallest clearance when the
+/// scenario measures it. Numbers are written shortest-exact (they parse back to the same
+/// `f64`); an empty cell is a value missing from that sample.
+pub fn record_csv(record: &Record, gates: &[String], clearance: &[BodyClearance]) -> String {
+    let (head, columns) = table(record, gates, clearance);
+    let mut out = head.join(",");
+    out.push('\n');
+    let rows = columns.first().map_or(0, Vec::len);
+    let mut row: Vec<String> = Vec::with_capacity(columns.len());
+    for k in 0..rows {
+        row.clear();
+        row.extend(columns.iter().map(|c| c[k].map(|v| v.to_string()).unwrap_or_default()));
+        out.push_str(&row.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+/// The columns of [`record_csv`], with its headers and in its order; an empty cell is NaN.
+pub fn record_columns(record: &Record, gates: &[String], clearance: &[BodyClearance]) -> Vec<(String, Vec<f64>)> {
+    let (head, columns) = table(record, gates, clearance);
+    if columns.is_empty() {
+        // No samples: the header still names the time and the gates.
+        return head.into_iter().map(|h| (h, Vec::new())).collect();
+    }
+    head.into_iter().zip(columns).map(|(h, c)| (h, c.into_iter().map(|v| v.unwrap_or(f64::NAN)).collect())).collect()
+}

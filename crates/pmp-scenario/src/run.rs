@@ -1,0 +1,107 @@
+//! Running a built scenario: the outcome, the clearances measured on its record, and what the
+//! writers of report.json, record.csv and the pictures need.
+
+use std::path::Path;
+use std::sync::Arc;
+use std::time::Instant;
+
+use nalgebra::Vector3;
+use pmp_collide::World;
+use pmp_synergy::{Outcome, Simulation};
+
+use crate::clearance::BodyClearance;
+use crate::report::{record_columns, record_csv, report_json, report_value};
+use crate::{BodyWarning, Built, Scenario, ScenarioError, load};
+
+/// A scenario that ran: plain data for the report, the record and the pictures.
+pub struct ScenarioRun {
+    /// The scenario's `description`.
+    pub description: String,
+    /// The record and the report.
+    pub outcome: Outcome,
+    /// Every body's clearance over the record (empty when the scenario measures none).
+    pub clearance: Vec<BodyClearance>,
+    /// The simulation at the end of the gesture: its scene's bodies and gates (as events
+    /// re-timed them).
+    pub simulation: Simulation,
+    /// Gate names, in scene order (stroke sequences as `name[i]`).
+    pub gate_names: Vec<String>,
+    /// Via points of each record field (empty for single-goal tasks), in record field order.
+    pub via: Vec<(String, String, Vec<Vector3<f64>>)>,
+    /// The scenario's obstacles (possibly none).
+    pub world: Arc<World>,
+    /// When the scenario's events change a goal (s).
+    pub event_times: Vec<f64>,
+    /// What loading the bodies' URDFs warned about.
+    pub warnings: Vec<BodyWarning>,
+    /// Wall time of the gesture itself (s), clearance measurement excluded.
+    pub elapsed_s: f64,
+}
+
+impl Built {
+    /// Runs the gesture and measures the clearances on its record.
+    pub fn run(self) -> Result<ScenarioRun, ScenarioError> {
+        let Built { mut simulation, options, gate_names, via, world, watch, event_times, warnings, description } = self;
+        let started = Instant::now();
+        let outcome = simulation.run(&options)?;
+        let elapsed_s = started.elapsed().as_secs_f64();
+        let clearance = watch.as_ref().map(|w| w.measure(&outcome.record)).unwrap_or_default();
+        Ok(ScenarioRun {
+            description,
+            outcome,
+            clearance,
+            simulation,
+            gate_names,
+            via,
+            world,
+            event_times,
+            warnings,
+            elapsed_s,
+        })
+    }
+}
+
+impl ScenarioRun {
+    /// The gates' deadlines (s), where Γ diverges.
+    pub fn deadlines(&self) -> Vec<f64> {
+        self.simulation.scene().gates().iter().filter_map(|g| g.end()).collect()
+    }
+
+    /// report.json's text; `scenario` is what its `scenario` key says (`pmp run`: the file).
+    pub fn report_json(&self, scenario: &str) -> String {
+        report_json(scenario, &self.description, &self.outcome.report, &self.gate_names, &self.clearance)
+    }
+
+    /// report.json as a JSON value.
+    pub fn report_value(&self, scenario: &str) -> serde_json::Value {
+        report_value(scenario, &self.description, &self.outcome.report, &self.gate_names, &self.clearance)
+    }
+
+    /// record.csv's text.
+    pub fn record_csv(&self) -> String {
+        record_csv(&self.outcome.record, &self.gate_names, &self.clearance)
+    }
+
+    /// record.csv's columns: its headers, in its order, with NaN for an empty cell.
+    pub fn record_columns(&self) -> Vec<(String, Vec<f64>)> {
+        record_columns(&self.outcome.record, &self.gate_names, &self.clearance)
+    }
+}
+
+/// Builds `scenario` (relative paths against `dir`) and runs it.
+pub fn run(scenario: &Scenario, dir: &Path) -> Result<ScenarioRun, ScenarioError> {
+    scenario.build(dir)?.run()
+}
+
+/// Loads, builds and runs a scenario file. Every message names the file, as `pmp run`'s do.
+pub fn run_file(path: &Path) -> Result<ScenarioRun, ScenarioError> {
+    let scenario = load(path)?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    run(&scenario, dir).map_err(|e| e.in_file(path))
+}
+
+/// Parses, builds and runs a scenario given as TOML text; its relative paths (URDFs, meshes,
+/// networks) are resolved against `base_dir`.
+pub fn run_str(toml_text: &str, base_dir: &Path) -> Result<ScenarioRun, ScenarioError> {
+    run(&Scenario::from_toml_str(toml_text)?, base_dir)
+}
