@@ -1177,7 +1177,7 @@ impl Simulation {
                             let s0 = gs.sigma(t);
                             let deadline = seg_end >= next;
                             let s1 = if deadline {
-                                let end = next - DEADLINE_HORIZON * (next - gs.start());
+                                let end = deadline_horizon(&gs).unwrap_or(next);
                                 gs.sigma(end).max(s0)
                             } else {
                                 gs.sigma(seg_end)
@@ -1386,10 +1386,7 @@ impl Simulation {
         let t_new = self.t;
         // Samples past the deadline horizon belong to `record_hold` at the deadline.
         let horizon = match mode {
-            Mode::Gate(star) => {
-                let g = self.scene.gates[star];
-                g.end().map_or(f64::INFINITY, |e| e - DEADLINE_HORIZON * (e - g.start()))
-            }
+            Mode::Gate(star) => deadline_horizon(&self.scene.gates[star]).unwrap_or(f64::INFINITY),
             Mode::Time => f64::INFINITY,
         };
         let mut samples = Vec::new();
@@ -1464,7 +1461,7 @@ impl Simulation {
             // A gate within its deadline horizon has finished: the posture holds (its Γ, up to
             // 1e16 an ulp before the deadline, would multiply the integration's residual).
             for (w, gate) in self.weights.iter_mut().zip(&self.scene.gates) {
-                if gate.end().is_some_and(|e| next >= e - DEADLINE_HORIZON * (e - gate.start())) {
+                if deadline_horizon(gate).is_some_and(|h| next >= h) {
                     *w = 0.0;
                 }
             }
@@ -1532,6 +1529,12 @@ impl Simulation {
             stats: self.stats,
         })
     }
+}
+
+/// Where a gate's deadline segment ends: `DEADLINE_HORIZON` of its course before the deadline
+/// (`None` for a constant gate).
+fn deadline_horizon(gate: &Gate) -> Option<f64> {
+    gate.end().map(|e| e - DEADLINE_HORIZON * (e - gate.start()))
 }
 
 /// Every gate's start and deadline, sorted, without repeats (into `events`, whose capacity
