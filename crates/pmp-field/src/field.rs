@@ -130,3 +130,35 @@ pub trait Field: Send + Sync + std::fmt::Debug {
         Err(FieldError::Invalid { field: self.name().to_owned(), reason: "it has no goal to change".into() })
     }
 }
+
+/// A boxed field is a field: code that chooses its fields at run time (a scenario's extra
+/// fields, a Python callable) binds them as `Box<dyn Field>`.
+impl<F: Field + ?Sized> Field for Box<F> {
+    fn name(&self) -> &str {
+        (**self).name()
+    }
+    fn begin(&mut self, state: &State) -> Result<(), FieldError> {
+        (**self).begin(state)
+    }
+    fn add_torques(&self, state: &State, clock: &Clock, tau: &mut [f64]) -> Result<(), FieldError> {
+        (**self).add_torques(state, clock, tau)
+    }
+    fn add_stiffness(&self, state: &State, clock: &Clock, jacobian: &mut Matrix6xX<f64>, h: &mut DMatrix<f64>) {
+        (**self).add_stiffness(state, clock, jacobian, h)
+    }
+    fn add_stiffness_product(&self, state: &State, clock: &Clock, v: &[f64], out: &mut [f64]) -> bool {
+        (**self).add_stiffness_product(state, clock, v, out)
+    }
+    fn task(&self, state: &State, clock: &Clock) -> Option<TaskSample> {
+        (**self).task(state, clock)
+    }
+    fn task_velocity(&self, state: &State, qdot: &[f64]) -> Option<Vector3<f64>> {
+        (**self).task_velocity(state, qdot)
+    }
+    fn gates(&self) -> Vec<GateId> {
+        (**self).gates()
+    }
+    fn retarget(&mut self, clock: &Clock, gamma: &[f64], gate: GateId, goal: &Goal) -> Result<(), FieldError> {
+        (**self).retarget(clock, gamma, gate, goal)
+    }
+}

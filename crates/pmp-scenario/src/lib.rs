@@ -66,8 +66,8 @@ pub use obstacles::{ObstacleSpec, ShapeSpec, build_world};
 pub use robot::{LoadedRobot, load_robot};
 pub use run::{ScenarioRun, run, run_file, run_str};
 pub use scenario::{
-    BodySpec, Built, CollisionKindSpec, EventSpec, GateSpec, IntegratorSpec, InterpolationSpec, PolicySpec, Scenario,
-    TaskKindSpec, TaskSpec, Tolerances, load,
+    BodySpec, Built, CollisionKindSpec, EventSpec, ExtraField, GateSpec, IntegratorSpec, InterpolationSpec, MakeField,
+    PolicySpec, Scenario, TaskKindSpec, TaskSpec, Tolerances, load,
 };
 
 /// A warning from loading a body's URDF: a defect that was read past.

@@ -269,6 +269,21 @@ pub struct Built {
     pub description: String,
 }
 
+/// A field added to a scenario's scene by [`Scenario::build_with`]: bound to the body and the
+/// gate of these names, made from the body's model (to look its frames up) when the scene is
+/// built. `make`'s error becomes the message of the key `fields[i]`.
+pub struct ExtraField {
+    /// The body's name.
+    pub body: String,
+    /// The gate's name (a single gate, not a stroke sequence).
+    pub gate: String,
+    /// Makes the field from the body's model.
+    pub make: MakeField,
+}
+
+/// How an [`ExtraField`] is made: from the body's model, or why not.
+pub type MakeField = Box<dyn FnOnce(&Model) -> Result<Box<dyn pmp_field::Field>, String>>;
+
 pub(crate) fn finite(path: &str, v: f64) -> Result<f64, ScenarioError> {
     if v.is_finite() { Ok(v) } else { Err(err(path, format!("must be a finite number, got {v}"))) }
 }
@@ -314,6 +329,13 @@ impl Scenario {
     /// Checks the scenario and builds its simulation. `dir` is the scenario file's folder
     /// (URDF paths are relative to it).
     pub fn build(&self, dir: &Path) -> Result<Built, ScenarioError> {
+        self.build_with(dir, Vec::new())
+    }
+
+    /// [`build`](Self::build), with fields the format cannot name (a Python callable, a
+    /// user's own [`Field`](pmp_field::Field) type) bound to the scenario's bodies and gates by
+    /// name, after its tasks. Their errors are keyed `fields[i]`.
+    pub fn build_with(&self, dir: &Path, extra: Vec<ExtraField>) -> Result<Built, ScenarioError> {
         let integrator = match self.integrator {
             IntegratorSpec::Adaptive { tolerance: None } => Integrator::default(),
             IntegratorSpec::Adaptive { tolerance: Some(t) } => {
@@ -656,6 +678,21 @@ impl Scenario {
                 }
                 TaskKindSpec::BodyCollision => unreachable!("handled above"),
             }
+        }
+        for (i, x) in extra.into_iter().enumerate() {
+            let path = format!("fields[{i}]");
+            let Some(bi) = bodies.iter().position(|b| b.name == x.body) else {
+                let known: Vec<&str> = bodies.iter().map(|b| b.name.as_str()).collect();
+                return Err(err(
+                    &format!("{path}.body"),
+                    format!("unknown body `{}` (bodies: {})", x.body, known.join(", ")),
+                ));
+            };
+            let gate = single_gate(&gates, &x.gate, &format!("{path}.gate"))?;
+            let field = (x.make)(&bodies[bi].model).map_err(|e| err(&path, e))?;
+            let name = field.name().to_owned();
+            scene.add_field(pmp_synergy::BodyId(bi), gate, field).map_err(|e| err(&path, e))?;
+            via.push((bodies[bi].name.clone(), name, Vec::new()));
         }
         let watch = if needs_collision {
             let has = |kind: TaskKindSpec, body: &str| {

@@ -135,3 +135,57 @@ fn broken_scenarios_give_the_command_lines_messages() {
         )
     );
 }
+
+const ARM: &str = r#"
+[[bodies]]
+name = "arm"
+robot = "builtin:paper-arm"
+q0_deg = [0, 0, 0, 30, 0, 0, 0]
+
+[[gates]]
+name = "reach"
+duration = 1.0
+
+[[gates]]
+name = "strokes"
+duration = 0.5
+count = 2
+"#;
+
+const GOAL: [f64; 3] = [0.1, -0.4, 0.6];
+
+#[test]
+fn extra_fields_are_bound_by_name_like_tasks() {
+    use pmp_field::{Field, PositionField};
+    use pmp_scenario::ExtraField;
+    let task = format!(
+        "{ARM}\n[[tasks]]\nname = \"hand\"\nbody = \"arm\"\nkind = \"position\"\nframe = \"hand_tip\"\ngate = \"reach\"\ngoal = {GOAL:?}\n"
+    );
+    let from_file = run_str(&task, Path::new(".")).unwrap();
+    // The same field made in code, boxed, bound by the names of its body and gate: the same
+    // gesture (Box<dyn Field> forwards every method, the stiffness included, so the same steps).
+    let scenario = Scenario::from_toml_str(ARM).unwrap();
+    let extra = ExtraField {
+        body: "arm".into(),
+        gate: "reach".into(),
+        make: Box::new(|model| {
+            let hand = model.frame_id("hand_tip").map_err(|e| e.to_string())?;
+            let gate = pmp_field::GateId(0);
+            let field = PositionField::reach(hand, GOAL.into(), gate, 1.0, 50.0).map_err(|e| e.to_string())?;
+            Ok(Box::new(field.named("hand")) as Box<dyn Field>)
+        }),
+    };
+    let from_code = scenario.build_with(Path::new("."), vec![extra]).unwrap().run().unwrap();
+    assert_eq!(from_code.record_csv(), from_file.record_csv());
+    assert!(from_code.outcome.report.reached);
+
+    let fails = |body: &str, gate: &str, make: pmp_scenario::MakeField| {
+        let extra = ExtraField { body: body.into(), gate: gate.into(), make };
+        scenario.build_with(Path::new("."), vec![extra]).err().map(|e| e.to_string())
+    };
+    let never = || -> pmp_scenario::MakeField { Box::new(|_| Err("not reached".into())) };
+    assert_eq!(fails("leg", "reach", never()).unwrap(), "fields[0].body: unknown body `leg` (bodies: arm)");
+    assert!(fails("arm", "strokes", never()).unwrap().starts_with("fields[0].gate: "));
+    assert!(fails("arm", "nope", never()).unwrap().starts_with("fields[0].gate: "));
+    assert_eq!(fails("arm", "reach", never()).unwrap(), "fields[0]: not reached");
+}

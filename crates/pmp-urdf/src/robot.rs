@@ -85,6 +85,13 @@ impl Robot {
         parse(text, None)
     }
 
+    /// Parses URDF text as if read from a file in `dir`: relative mesh paths are resolved
+    /// there (what [`from_file`](Self::from_file) does with the text it reads). A robot sent
+    /// to another process as its text is rebuilt with this.
+    pub fn from_urdf_str_in(text: &str, dir: impl AsRef<Path>) -> Result<Self, UrdfError> {
+        parse(text, Some(dir.as_ref()))
+    }
+
     /// Reads and parses a URDF file; mesh paths are resolved relative to its folder.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, UrdfError> {
         let path = path.as_ref();

@@ -1,0 +1,147 @@
+"""Type stubs of the extension module ``pmp._pmp`` (re-exported by ``pmp``)."""
+
+import os
+import pathlib
+from typing import Any, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+ArrayLike = npt.ArrayLike
+FloatArray = npt.NDArray[np.float64]
+PathLike = Union[str, "os.PathLike[str]"]
+
+class InputError(ValueError):
+    """Bad input to pmp: a malformed file, an unknown name, a value out of range."""
+
+class GestureError(RuntimeError):
+    """A gesture that failed while it ran (a field's error, a diverging integration)."""
+
+class Robot:
+    """A robot: a URDF file or a built-in model. Pickles as its URDF text (or built-in name)."""
+
+    @staticmethod
+    def from_urdf(path: PathLike) -> "Robot":
+        """Loads a URDF file (relative mesh paths resolve in its folder).
+
+        Raises FileNotFoundError for a missing file, InputError for a malformed one."""
+    @staticmethod
+    def from_urdf_str(text: str, base_dir: Optional[PathLike] = None) -> "Robot":
+        """Parses URDF text; relative mesh paths resolve in ``base_dir`` if given."""
+    @staticmethod
+    def paper_arm(left: bool = False) -> "Robot":
+        """The paper's 7-DoF arm (appendix A2), right arm; ``left=True`` for its mirror image."""
+    @property
+    def name(self) -> str:
+        """The robot's name (``<robot name>``, or the built-in model's)."""
+    @property
+    def root(self) -> str:
+        """The root link (a built-in model: its base frame)."""
+    @property
+    def links(self) -> List[str]:
+        """Every link (a built-in model: every frame)."""
+    @property
+    def tips(self) -> List[str]:
+        """The leaf links: the usual chain tips."""
+    @property
+    def source(self) -> Optional[str]:
+        """What a scenario's ``robot`` key says: ``builtin:NAME`` or the URDF path (None for text)."""
+    @property
+    def path(self) -> Optional[pathlib.Path]:
+        """The file the robot was loaded from (absolute), if any."""
+    @property
+    def warnings(self) -> List[str]:
+        """What loading the URDF warned about: defects that were read past."""
+    def chain(self, tip: str, base: Optional[str] = None) -> "Chain":
+        """The chain from ``base`` (default: the root link) to ``tip``; positions, rotations
+        and Jacobians are in ``base``'s frame. Raises InputError for an unknown link."""
+
+class Chain:
+    """A base-to-tip chain of a robot: forward kinematics and Jacobians. Pickles as its robot,
+    base and tip."""
+
+    @property
+    def dof(self) -> int:
+        """Degrees of freedom: the length of q."""
+    @property
+    def joint_names(self) -> List[str]:
+        """The joints of q, in order."""
+    @property
+    def lower(self) -> List[float]:
+        """Lower joint limits (rad or m; -inf for a continuous joint)."""
+    @property
+    def upper(self) -> List[float]:
+        """Upper joint limits (rad or m; +inf for a continuous joint)."""
+    @property
+    def mid(self) -> List[float]:
+        """The middle of every joint range (0 for a continuous joint): the default start."""
+    @property
+    def base(self) -> Optional[str]:
+        """The base link (None: the robot's root)."""
+    @property
+    def tip(self) -> str:
+        """The tip link or frame."""
+    @property
+    def robot(self) -> Robot:
+        """The robot this chain was cut from."""
+    @property
+    def warnings(self) -> List[str]:
+        """What loading the chain's joints warned about."""
+    def fk(self, q: ArrayLike) -> Tuple[FloatArray, FloatArray]:
+        """The tip's position (3,) and rotation (3, 3) at q (dof,); for q (N, dof), positions
+        (N, 3) and rotations (N, 3, 3). Raises InputError for a wrong length or a non-finite q."""
+    def jacobian(self, q: ArrayLike) -> FloatArray:
+        """The geometric Jacobian (6, dof) at q: rows vx vy vz wx wy wz (linear rows first),
+        axes of the base's frame, the linear rows at the tip's origin; (N, 6, dof) for a batch."""
+    def random_targets(self, count: int, seed: int = 1) -> Tuple[FloatArray, FloatArray]:
+        """``count`` reachable pose targets, positions (count, 3) and rotations (count, 3, 3):
+        the tip's pose at postures drawn uniformly inside the limits (``pmp reach --random``)."""
+
+def reach(
+    chain: Chain,
+    positions: ArrayLike,
+    rotations: Optional[ArrayLike] = None,
+    mode: Literal["pose", "position"] = "pose",
+    *,
+    start: Union[Literal["mid", "zero"], ArrayLike, None] = None,
+    duration: Optional[float] = None,
+    tolerance: Optional[float] = None,
+    attempts: Optional[int] = None,
+    budget: Optional[int] = None,
+    gains: Union[Mapping[str, float], Sequence[float], None] = None,
+    threads: Optional[int] = None,
+) -> Dict[str, Any]:
+    """Reaches the chain's tip to each target by a covert PMP gesture (``pmp reach --help``
+    explains the method and the defaults), on ``threads`` threads (default: every core)
+    without holding the GIL.
+
+    ``positions`` (N, 3) in metres in the chain's base frame, ``rotations`` (N, 3, 3) in pose
+    mode; one target (3,) gives results without the batch axis. ``start``: "mid" (default),
+    "zero" or a posture. ``gains``: a dict of k1, k2, k3, k4, k_rom, gamma, or the six values.
+
+    Returns a dict of arrays, one entry per target: ``reached`` (bool), ``q`` (N, dof),
+    ``position_error_m``, ``orientation_error_rad`` (NaN in position mode), ``within_limits``
+    (bool), ``micros``, ``evaluations``, ``attempts``; ``errors`` (a list: None, or why the
+    gesture failed) and ``wall_micros`` (the whole batch)."""
+
+def run_scenario(path: PathLike, out: Optional[PathLike] = None) -> Tuple[Dict[str, Any], Dict[str, FloatArray]]:
+    """Runs a scenario file (``scenarios/README.md``): ``(report, record)``, report.json as a
+    dict and record.csv's columns as float64 arrays under its headers (NaN for an empty cell).
+    With ``out``, also writes report.json and record.csv there, as ``pmp run`` does.
+
+    Raises InputError for a malformed scenario, GestureError for a gesture that failed,
+    FileNotFoundError for a missing file."""
+
+def run_scenario_str(
+    toml_text: str, base_dir: PathLike = ".", out: Optional[PathLike] = None
+) -> Tuple[Dict[str, Any], Dict[str, FloatArray]]:
+    """Runs a scenario given as TOML text; relative paths resolve in ``base_dir``."""
+
+def _restore_robot(builtin: str, text: Optional[str], dir: Optional[PathLike], path: Optional[PathLike]) -> Robot: ...
+def _restore_chain(robot: Robot, tip: str, base: Optional[str]) -> Chain: ...
+def _scene_toml(json_text: str) -> str: ...
+def _run_scene(
+    toml_text: str, base_dir: PathLike, fields: List[Tuple[Any, ...]], out: Optional[PathLike] = None
+) -> Tuple[Dict[str, Any], Dict[str, FloatArray]]: ...

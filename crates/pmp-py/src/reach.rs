@@ -1,0 +1,204 @@
+//! `pmp.reach`: covert PMP reaches of a chain's tip to a batch of targets (pmp-reach), on
+//! rayon's threads without holding the GIL. The same reacher as `pmp reach`, with the same
+//! options, so the same targets give the same postures.
+
+use std::time::Instant;
+
+use nalgebra::{Matrix3, Vector3};
+use numpy::{AllowTypeChange, PyArrayLikeDyn};
+use pmp_reach::{Gains, Mode, ReachError, ReachOptions, ReachResult, Reacher, Start, Target};
+use pmp_synergy::Integrator;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::arrays::{rows, shaped};
+use crate::errors::input;
+use crate::robot::Chain;
+
+/// The `start` argument: "mid", "zero" or a posture.
+fn start(value: &Bound<'_, PyAny>, chain: &Chain) -> PyResult<Start> {
+    if let Ok(name) = value.extract::<String>() {
+        return match name.as_str() {
+            "mid" => Ok(Start::Mid),
+            "zero" => Ok(Start::Zero),
+            other => Err(input(format!("start: `{other}` is not mid, zero or a posture"))),
+        };
+    }
+    let q: PyArrayLikeDyn<'_, f64, AllowTypeChange> = value.extract()?;
+    let model = chain.model();
+    let names: Vec<&str> = model.variables().iter().map(|v| v.name.as_str()).collect();
+    match rows(&q, model.dof(), "start", &format!("one value per joint: {}", names.join(", ")))? {
+        (q, None) => Ok(Start::Posture(q)),
+        (_, Some(_)) => Err(input("start: one posture (dof,), not a batch")),
+    }
+}
+
+fn gains(value: &Bound<'_, PyAny>) -> PyResult<Gains> {
+    if let Ok(d) = value.cast::<PyDict>() {
+        let mut g = pmp_reach::TUNED_GAINS;
+        for (key, v) in d.iter() {
+            let key: String = key.extract()?;
+            let v: f64 = v.extract()?;
+            let slot = match key.as_str() {
+                "k1" => &mut g.k1,
+                "k2" => &mut g.k2,
+                "k3" => &mut g.k3,
+                "k4" => &mut g.k4,
+                "k_rom" => &mut g.k_rom,
+                "gamma" => &mut g.gamma,
+                _ => return Err(input(format!("gains: unknown key `{key}` (known: k1, k2, k3, k4, k_rom, gamma)"))),
+            };
+            *slot = v;
+        }
+        return Ok(g);
+    }
+    match value.extract::<Vec<f64>>()?[..] {
+        [k1, k2, k3, k4, k_rom, gamma] => Ok(Gains { k1, k2, k3, k4, k_rom, gamma }),
+        ref v => Err(input(format!("gains: expected 6 values K1, K2, K3, K4, K_RoM, γ (or a dict), got {}", v.len()))),
+    }
+}
+
+/// The targets: positions (N, 3) and, in pose mode, rotations (N, 3, 3).
+fn targets(
+    positions: &PyArrayLikeDyn<'_, f64, AllowTypeChange>,
+    rotations: Option<&PyArrayLikeDyn<'_, f64, AllowTypeChange>>,
+    mode: Mode,
+) -> PyResult<Vec<Target>> {
+    let (p, batch) = rows(positions, 3, "positions", "x, y, z in metres")?;
+    let count = batch.unwrap_or(1);
+    let r = match (rotations, mode) {
+        (Some(r), _) => {
+            let view = r.as_array();
+            let expected: &[usize] = if batch.is_some() { &[count, 3, 3] } else { &[3, 3] };
+            if view.shape() != expected {
+                return Err(input(format!(
+                    "rotations: expected shape {expected:?} to match positions, got {:?}",
+                    view.shape()
+                )));
+            }
+            Some(view.iter().copied().collect::<Vec<f64>>())
+        }
+        (None, Mode::Pose) => return Err(input("pose mode needs rotations (N, 3, 3), or use mode=\"position\"")),
+        (None, Mode::Position) => None,
+    };
+    (0..count)
+        .map(|i| {
+            let position = Vector3::new(p[3 * i], p[3 * i + 1], p[3 * i + 2]);
+            let rotation = r.as_ref().map(|r| Matrix3::from_row_slice(&r[9 * i..9 * i + 9]));
+            Target::new(position, rotation).map_err(|e| input(format!("targets[{i}].{}: {e}", e.field())))
+        })
+        .collect()
+}
+
+/// Reaches `chain`'s tip to each target by a covert PMP gesture (see `pmp reach --help`).
+#[pyfunction]
+#[pyo3(signature = (
+    chain, positions, rotations=None, mode="pose", *, start=None, duration=None, tolerance=None,
+    attempts=None, budget=None, gains=None, threads=None
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn reach<'py>(
+    py: Python<'py>,
+    chain: &Bound<'py, Chain>,
+    positions: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+    rotations: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
+    mode: &str,
+    start: Option<&Bound<'py, PyAny>>,
+    duration: Option<f64>,
+    tolerance: Option<f64>,
+    attempts: Option<usize>,
+    budget: Option<usize>,
+    gains: Option<&Bound<'py, PyAny>>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let chain = chain.get();
+    let mode = match mode {
+        "pose" => Mode::Pose,
+        "position" => Mode::Position,
+        other => return Err(input(format!("mode: `{other}` is not \"pose\" or \"position\""))),
+    };
+    let mut options = ReachOptions { mode, ..ReachOptions::default() };
+    if let Some(s) = start {
+        options.start = self::start(s, chain)?;
+    }
+    if let Some(t) = duration {
+        options.duration = t;
+    }
+    if let Some(tolerance) = tolerance {
+        options.integrator = Integrator::Adaptive { tolerance };
+    }
+    if let Some(n) = attempts {
+        options.attempts = n;
+    }
+    if let Some(n) = budget {
+        options.evaluation_budget = (n > 0).then_some(n);
+    }
+    if let Some(g) = gains {
+        options.gains = self::gains(g)?;
+    }
+    let batched = positions.as_array().ndim() == 2;
+    let targets = targets(&positions, rotations.as_ref(), mode)?;
+    let reacher = Reacher::new(chain.model().clone(), chain.tip_name(), options).map_err(input)?;
+    let threads = match threads {
+        Some(0) => return Err(input("threads must be at least 1")),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    // The batch runs on rayon's threads: other Python threads go on meanwhile.
+    let (results, wall_s) = py.detach(|| {
+        let clock = Instant::now();
+        let results = if threads == 1 {
+            Ok(reacher.reach_sequential(&targets))
+        } else {
+            pmp_reach::with_threads(threads, || reacher.reach_all(&targets))
+        };
+        (results, clock.elapsed().as_secs_f64())
+    });
+    let results = results.map_err(input)?;
+    output(py, &results, chain.model().dof(), batched, wall_s)
+}
+
+/// The results as numpy arrays, one entry per target (a single target: no batch axis).
+fn output<'py>(
+    py: Python<'py>,
+    results: &[Result<ReachResult, ReachError>],
+    n: usize,
+    batched: bool,
+    wall_s: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let count = results.len();
+    let ok = |f: &dyn Fn(&ReachResult) -> f64| -> Vec<f64> {
+        results.iter().map(|r| r.as_ref().map_or(f64::NAN, f)).collect()
+    };
+    let mut q = Vec::with_capacity(count * n);
+    for r in results {
+        match r {
+            Ok(r) => q.extend_from_slice(&r.q),
+            Err(_) => q.extend(std::iter::repeat_n(f64::NAN, n)),
+        }
+    }
+    let flag =
+        |f: &dyn Fn(&ReachResult) -> bool| -> Vec<bool> { results.iter().map(|r| r.as_ref().is_ok_and(f)).collect() };
+    let count_of = |f: &dyn Fn(&ReachResult) -> usize| -> Vec<i64> {
+        results.iter().map(|r| r.as_ref().map_or(0, |r| f(r) as i64)).collect()
+    };
+    let out = PyDict::new(py);
+    let shape: &[usize] = if batched { &[count] } else { &[] };
+    let vector = |values: Vec<f64>| shaped(py, values, shape);
+    out.set_item("reached", shaped(py, flag(&|r| r.reached), shape)?)?;
+    out.set_item("q", if batched { shaped(py, q, &[count, n])? } else { shaped(py, q, &[n])? })?;
+    out.set_item("position_error_m", vector(ok(&|r| r.position_error_m))?)?;
+    out.set_item("orientation_error_rad", vector(ok(&|r| r.orientation_error_rad.unwrap_or(f64::NAN)))?)?;
+    out.set_item("within_limits", shaped(py, flag(&|r| r.within_limits), shape)?)?;
+    out.set_item("micros", vector(ok(&|r| r.micros))?)?;
+    out.set_item("evaluations", shaped(py, count_of(&|r| r.evaluations), shape)?)?;
+    out.set_item("attempts", shaped(py, count_of(&|r| r.attempts), shape)?)?;
+    let errors: Vec<Option<String>> = results.iter().map(|r| r.as_ref().err().map(|e| e.to_string())).collect();
+    if batched {
+        out.set_item("errors", errors)?;
+    } else {
+        out.set_item("errors", errors.into_iter().next().flatten())?;
+    }
+    out.set_item("wall_micros", wall_s * 1e6)?;
+    Ok(out)
+}

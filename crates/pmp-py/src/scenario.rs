@@ -1,0 +1,155 @@
+//! Scenarios from Python: a file or TOML text (`run_scenario`, `run_scenario_str`), or a scene
+//! composed with `pmp.Scene` (which writes the same format, `scene_toml`, and may add fields
+//! defined in Python, `run_scene`). The result is report.json as a dict and record.csv as
+//! numpy columns under its headers.
+
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+use nalgebra::Point3;
+use numpy::PyArray1;
+use pmp_scenario::{ExtraField, Scenario, ScenarioError, ScenarioRun};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+
+use crate::errors::{gesture, input, io};
+use crate::field::{PyField, Raised};
+
+/// A scenario error as an exception: an unreadable file an `OSError`, the rest bad input.
+fn scenario_error(e: ScenarioError) -> PyErr {
+    fn read_error(e: &ScenarioError) -> Option<&std::io::Error> {
+        match e {
+            ScenarioError::Read { source, .. } => Some(source),
+            ScenarioError::InFile { source, .. } => read_error(source),
+            _ => None,
+        }
+    }
+    match read_error(&e) {
+        Some(source) => io(source, &e),
+        None => input(e),
+    }
+}
+
+/// (report, record): report.json as a dict, record.csv's columns as float64 arrays.
+fn results<'py>(py: Python<'py>, run: &ScenarioRun, scenario: &str) -> PyResult<Bound<'py, PyTuple>> {
+    let report = py.import("json")?.call_method1("loads", (run.report_json(scenario),))?;
+    let record = PyDict::new(py);
+    for (name, column) in run.record_columns() {
+        record.set_item(name, PyArray1::from_vec(py, column))?;
+    }
+    (report, record).into_pyobject(py)
+}
+
+/// Builds (bad input: `InputError`) and runs (a failure: `GestureError`, from the Python
+/// field's own exception if one raised) without the GIL; `file` names the errors' file.
+fn build_and_run(
+    py: Python<'_>,
+    scenario: &Scenario,
+    dir: &Path,
+    extra: Vec<ExtraField>,
+    raised: &Raised,
+    file: Option<&Path>,
+) -> PyResult<ScenarioRun> {
+    let in_file = |e: ScenarioError| match file {
+        Some(f) => e.in_file(f),
+        None => e,
+    };
+    let built = scenario.build_with(dir, extra).map_err(|e| scenario_error(in_file(e)))?;
+    let ran = py.detach(|| built.run());
+    ran.map_err(|e| {
+        let error = gesture(in_file(e));
+        if let Some(cause) = raised.lock().ok().and_then(|mut r| r.take()) {
+            error.set_cause(py, Some(cause));
+        }
+        error
+    })
+}
+
+/// Writes report.json and record.csv to `out` (as `pmp run --out`, without the pictures).
+fn write(run: &ScenarioRun, out: &Path, scenario: &str) -> PyResult<()> {
+    std::fs::create_dir_all(out).map_err(|e| io(&e, format!("cannot create `{}`: {e}", out.display())))?;
+    for (name, text) in [("report.json", run.report_json(scenario)), ("record.csv", run.record_csv())] {
+        let path = out.join(name);
+        std::fs::write(&path, text).map_err(|e| io(&e, format!("cannot write `{}`: {e}", path.display())))?;
+    }
+    Ok(())
+}
+
+/// Runs a scenario file: `(report, record)`. With `out`, also writes report.json and
+/// record.csv there, as `pmp run` does.
+#[pyfunction]
+#[pyo3(signature = (path, out=None))]
+pub fn run_scenario<'py>(py: Python<'py>, path: PathBuf, out: Option<PathBuf>) -> PyResult<Bound<'py, PyTuple>> {
+    let scenario = pmp_scenario::load(&path).map_err(scenario_error)?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let run = build_and_run(py, &scenario, dir, Vec::new(), &Raised::default(), Some(&path))?;
+    let name = path.display().to_string();
+    if let Some(out) = out {
+        write(&run, &out, &name)?;
+    }
+    results(py, &run, &name)
+}
+
+/// Runs a scenario given as TOML text; relative paths resolve in `base_dir`.
+#[pyfunction]
+#[pyo3(signature = (toml_text, base_dir=PathBuf::from("."), out=None))]
+pub fn run_scenario_str<'py>(
+    py: Python<'py>,
+    toml_text: &str,
+    base_dir: PathBuf,
+    out: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let scenario = Scenario::from_toml_str(toml_text).map_err(scenario_error)?;
+    let run = build_and_run(py, &scenario, &base_dir, Vec::new(), &Raised::default(), None)?;
+    if let Some(out) = out {
+        write(&run, &out, "<string>")?;
+    }
+    results(py, &run, "<string>")
+}
+
+/// The scenario TOML of a scene description (JSON text from `pmp.Scene`).
+#[pyfunction]
+#[pyo3(name = "_scene_toml")]
+pub fn scene_toml(json_text: &str) -> PyResult<String> {
+    let value: toml::Value = serde_json::from_str(json_text).map_err(input)?;
+    toml::to_string(&value).map_err(input)
+}
+
+/// A field defined in Python, as `pmp.Scene` passes it: (body, gate, name, callable, frame,
+/// point, stiffness).
+type FieldArgs = (String, String, String, Py<PyAny>, String, [f64; 3], Option<f64>);
+
+/// Runs a `pmp.Scene`: its TOML, plus its Python fields.
+#[pyfunction]
+#[pyo3(name = "_run_scene", signature = (toml_text, base_dir, fields, out=None))]
+pub fn run_scene<'py>(
+    py: Python<'py>,
+    toml_text: &str,
+    base_dir: PathBuf,
+    fields: Vec<FieldArgs>,
+    out: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let scenario = Scenario::from_toml_str(toml_text).map_err(scenario_error)?;
+    let raised: Raised = Arc::new(Mutex::new(None));
+    let extra = fields
+        .into_iter()
+        .map(|f| {
+            let raised = raised.clone();
+            let (body, gate, name, callable, frame, point, stiffness) = f;
+            let make = move |model: &pmp_chain::Model| -> Result<Box<dyn pmp_field::Field>, String> {
+                let frame = model.frame_id(&frame).map_err(|e| format!("frame: {e}"))?;
+                if let Some(k) = stiffness.filter(|k| !(k.is_finite() && *k >= 0.0)) {
+                    return Err(format!("stiffness must be finite and ≥ 0, got {k}"));
+                }
+                let point = Point3::from(point);
+                Ok(Box::new(PyField { name, callable, frame, point, stiffness, raised }))
+            };
+            ExtraField { body, gate, make: Box::new(make) }
+        })
+        .collect();
+    let run = build_and_run(py, &scenario, &base_dir, extra, &raised, None)?;
+    if let Some(out) = out {
+        write(&run, &out, "<scene>")?;
+    }
+    results(py, &run, "<scene>")
+}

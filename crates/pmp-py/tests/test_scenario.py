@@ -1,0 +1,105 @@
+"""Scenarios from Python: the record and report of `pmp run`, TOML text, the scene builder
+(which must build the very gesture its file would), and the error paths."""
+
+import csv
+import json
+import math
+import subprocess
+
+import numpy as np
+import pytest
+
+import pmp
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    head, body = rows[0], rows[1:]
+    return {h: np.array([float(r[i]) if r[i] else math.nan for r in body]) for i, h in enumerate(head)}
+
+
+def assert_same_record(a, b):
+    assert list(a) == list(b)
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+
+
+def test_record_matches_pmp_run(pmp_cli, root, tmp_path):
+    scenario = root / "scenarios" / "fig7.toml"
+    subprocess.run([pmp_cli, "run", str(scenario), "--out", str(tmp_path / "cli"), "--quiet"], check=True)
+    report, record = pmp.run_scenario(scenario, out=tmp_path / "py")
+    # record.csv prints shortest round-trip floats: the columns are equal bit for bit.
+    assert_same_record(record, read_csv(tmp_path / "cli" / "record.csv"))
+    assert (tmp_path / "py" / "record.csv").read_text() == (tmp_path / "cli" / "record.csv").read_text()
+    cli_report = json.loads((tmp_path / "cli" / "report.json").read_text())
+    assert report == cli_report
+    # fig7.toml: 1 s at 1 ms records.
+    assert report["reached"] and len(record["t_s"]) == 1001
+
+
+def test_scenario_text_resolves_paths_in_base_dir(root):
+    text = (root / "scenarios" / "fig6_learned.toml").read_text()
+    report, _ = pmp.run_scenario_str(text, base_dir=root / "scenarios")
+    assert report["scenario"] == "<string>" and report["tasks"]
+
+
+def fig6_scene():
+    scene = pmp.Scene("Fig. 6: position reach of the paper arm, 1.04 m in 1 s", record_interval=0.002)
+    scene.body("right", pmp.Robot.paper_arm(), q0=np.radians([0, 0, 0, 30, 0, 0, 0]))
+    scene.gate("reach", 1.0)
+    scene.position("right", "hand_tip", "reach", goal_offset=[0.311859694699, -0.571742773615, -0.810835206217],
+                   k1=1.0, k2=50.0, name="hand")
+    return scene
+
+
+def test_scene_builds_the_gesture_of_its_file(root):
+    # The builder writes the format: fig6.toml's gesture, key for key, gives its record.
+    _, from_file = pmp.run_scenario(root / "scenarios" / "fig6.toml")
+    scene = fig6_scene()
+    report, from_scene = scene.run()
+    assert report["reached"]
+    for name in from_file:
+        # q0 passes through degrees (rad → deg → rad): one ulp at most at the start, which the
+        # flow carries along; 1e-12 rad/m is a thousand ulps and a millionth of the tolerance.
+        np.testing.assert_allclose(from_scene[name], from_file[name], rtol=0, atol=1e-12, err_msg=name)
+    # Its TOML runs the same gesture.
+    _, again = pmp.run_scenario_str(scene.to_toml())
+    assert_same_record(again, from_scene)
+
+
+def test_scene_with_obstacle_and_events(root):
+    scene = pmp.Scene(duration=1.2)
+    scene.body("arm", root / "robots" / "paper_arm.urdf", tip="hand_tip")
+    scene.gate("reach", 1.0)
+    scene.position("arm", "hand_tip", "reach", goal_offset=[0.0, -0.15, -0.1], name="hand")
+    scene.range_of_motion("arm", "reach")
+    scene.obstacle("ball", "sphere", radius=0.05, translation=[0.0, -0.1, 0.8])
+    scene.obstacles("arm", "reach", influence=0.05)
+    scene.event(0.4, "hand", goal_offset=[0.05, -0.15, -0.1])
+    report, record = scene.run(base_dir=root)
+    assert report["reached"], report
+    # The goal moved 5 cm in x: the hand ends at the new one. The ball sits off the path (what
+    # is checked is that obstacles, their fields and events pass through the builder; the
+    # obstacle fields themselves are tested in Rust): a clearance column, positive throughout.
+    assert report["tasks"][0]["error"] < 1e-3 and record["arm.clearance_m"].min() > 0
+
+
+def test_scenario_errors(root, tmp_path):
+    with pytest.raises(FileNotFoundError, match="nothing.toml"):
+        pmp.run_scenario(tmp_path / "nothing.toml")
+    with pytest.raises(pmp.InputError, match="expected"):
+        pmp.run_scenario_str("[[bodies]\nname = 1")
+    scene = pmp.Scene()
+    scene.body("arm", "builtin:paper-arm")
+    scene.gate("reach", 1.0)
+    scene.position("arm", "elbow_tip", "reach", goal=[0, 0, 0.5])
+    with pytest.raises(pmp.InputError, match=r"tasks\[0\]\.frame"):
+        scene.run()
+    scene = pmp.Scene()
+    scene.body("arm", "builtin:paper-arm")
+    scene.gate("reach", -1.0)
+    with pytest.raises(ValueError, match=r"gates\[0\]\.duration"):
+        scene.run()
+    with pytest.raises(pmp.InputError, match="from_urdf"):
+        pmp.Scene().body("arm", pmp.Robot.from_urdf_str((root / "robots" / "panda.urdf").read_text()))
