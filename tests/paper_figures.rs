@@ -14,9 +14,21 @@ fn fig2_straight_and_curved_fields() {
     // deviation is round-off on 0.3 m (≈ 1e-16 relative).
     assert!(f.straight_max_dev_over_chord <= 1e-9, "{}", f.straight_max_dev_over_chord);
     // Rotated field: a logarithmic spiral with deviation/chord = e^(−α cot α) sin|α| (= 0.0974
-    // at −15°). Sampling every 2 ms places the sampled maximum within (v·dt)²·κ ≈ 1e-7 of it.
-    assert!((f.curved_max_dev_over_chord - f.curved_closed_form).abs() <= 1e-3);
+    // at −15°). Samples every 2 ms fall at most 1 ms from the true maximum, where the sampled
+    // deviation is short by ≤ ½·a·(1 ms)², a ≤ the minimum-jerk peak acceleration 5.77·D/T²
+    // = 1.73 m/s² (D = 0.3 m): ≤ 8.7e-7 m, 2.9e-6 of the chord. The integrator adds ~6e-8
+    // (tests/integrator_accuracy.rs). Measured: −5.8e-8.
+    assert!((f.curved_max_dev_over_chord - f.curved_closed_form).abs() <= 3e-6);
     assert!((f.curved_closed_form - 0.0974).abs() < 1e-4);
+    // The side: at p = p₀ the field pulls along K(P − p₀) = k(cos α, −sin α)·D, so α < 0 bends
+    // the path toward +y. (Near P the spiral keeps turning, but its radius is then e^(−σ cos α)
+    // of D: the −y excursion after half a turn is < 1e-5 of the +y one.)
+    let y: Vec<f64> = f.curved.task_values(0).iter().map(|p| p.y).collect();
+    let (low, high) = y.iter().fold((0.0f64, 0.0f64), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+    // (The chord ends within 1e-9 m of P: its direction tilts by ≤ 3e-9, so the measures agree
+    // to ~1e-9.)
+    assert!((high / 0.3 - f.curved_max_dev_over_chord).abs() <= 1e-8, "the deepest point is on the +y side");
+    assert!(-low < 1e-5 * high, "{low} vs {high}");
     // Minimum-jerk speed peaks at T/2; the parabolic refinement of 2 ms samples errs by ≪ 1 ms.
     assert!((f.peak_speed_time_s - 0.5).abs() <= 1e-3, "{}", f.peak_speed_time_s);
     // σ → ∞ at the deadline: the adaptive integrator stops when |dq/dσ| < 1e-11, i.e. within

@@ -78,8 +78,14 @@ fn rate_matrix_maps_world_angular_velocity() {
         let plus = rodrigues_from_rotation(&(Rotation3::new(omega * h) * r)).unwrap();
         let minus = rodrigues_from_rotation(&(Rotation3::new(-omega * h) * r)).unwrap();
         let fd = (plus - minus) / (2.0 * h);
-        // |ρ| ≤ tan(1.5) ≈ 14: round-off ε|ρ|/h ≈ 3e-9, truncation h²|ρ|³ ≈ 3e-9.
-        assert!((rodrigues_rate(&rho) * omega - fd).norm() <= 1e-7 * rho.norm_squared().max(1.0), "θ = {theta}");
+        // Central differences of f(h) = ρ(exp([ω]×h) R): round-off 2ε|ρ|/h (ρ to ε relative,
+        // twice, over 2h), truncation h²|f‴|/6. f′ = G(ρ)ω with |G| ≤ (1 + ρ²)/2 and |∂G/∂ρ| ≤
+        // |ρ|, so each derivative adds a factor ≤ √(1 + ρ²)|ω|: |f‴| ≲ (1 + ρ²)²|ω|³ (¾ from
+        // tan(θ/2)‴). At θ = 3 (|ρ| = tan 1.5 ≈ 14): 6e-9 + 4e-9 against a measured 1e-9.
+        let r2 = 1.0 + rho.norm_squared();
+        let tol = 2.0 * f64::EPSILON * rho.norm().max(1.0) / h + h * h / 6.0 * 0.75 * r2.powi(2) * omega.norm().powi(3);
+        let err = (rodrigues_rate(&rho) * omega - fd).norm();
+        assert!(err <= tol, "θ = {theta}: {err:e} > {tol:e}");
         // The matrix-free Gᵀφ equals the matrix product: a few roundings of terms ≤ |ρ|²|φ|.
         let phi = Vector3::new(-0.2, 0.9, 0.4);
         let direct = rodrigues_rate_transpose_times(&rho, &phi);

@@ -6,6 +6,7 @@
 mod commands;
 mod error;
 mod output;
+mod progress;
 mod robot_arg;
 #[cfg(feature = "rerun")]
 mod rrd;

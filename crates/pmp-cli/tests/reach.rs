@@ -96,6 +96,7 @@ fn a_targets_file_gives_the_library_results_in_both_modes() {
     let (path, file) = (robot("panda.urdf"), file.display().to_string());
     let out = pmp(&panda_args(&path, &["--targets", &file, "--json"]));
     let json: Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert_eq!(json["results"].as_array().unwrap().len(), targets.len(), "one result per target");
     for (j, t) in json["results"].as_array().unwrap().iter().zip(&targets) {
         check_result(j, &reacher.reach(t).unwrap());
     }
@@ -117,6 +118,7 @@ fn a_targets_file_gives_the_library_results_in_both_modes() {
     let out = pmp(&panda_args(&path, &["--targets", &file, "--json", "--mode", "position"]));
     let json: Value = serde_json::from_str(&stdout(&out)).unwrap();
     let position = panda_reacher(Mode::Position);
+    assert_eq!(json["results"].as_array().unwrap().len(), targets.len(), "one result per target");
     for (j, t) in json["results"].as_array().unwrap().iter().zip(&targets) {
         let t = Target::position(t.target_position()).unwrap();
         check_result(j, &position.reach(&t).unwrap());
@@ -165,8 +167,18 @@ fn malformed_input_is_a_clear_error() {
 
 #[test]
 fn builtin_arm_and_start_postures() {
-    // Seven comma-separated values start the paper arm there; zero is a valid start too.
-    for start in ["0,0.3,0.2,1.0,0,0,0", "zero", "mid"] {
+    // Seven comma-separated values start the paper arm there; zero and mid are starts too. One
+    // attempt, so the final posture is the gesture's from that start: the command's results are
+    // the library's with the same start, and the three starts end in three different postures
+    // (a command that ignored --start would match the library for one start only).
+    let model = pmp_chain::Model::paper_arm();
+    let starts = [
+        ("0,0.3,0.2,1.0,0,0,0", pmp_reach::Start::Posture(vec![0.0, 0.3, 0.2, 1.0, 0.0, 0.0, 0.0])),
+        ("zero", pmp_reach::Start::Zero),
+        ("mid", pmp_reach::Start::Mid),
+    ];
+    let mut finals = Vec::new();
+    for (arg, start) in starts {
         let out = pmp(&[
             "reach",
             "builtin:paper-arm",
@@ -177,10 +189,34 @@ fn builtin_arm_and_start_postures() {
             "--seed",
             "3",
             "--start",
-            start,
+            arg,
+            "--attempts",
+            "1",
             "--json",
         ]);
         let json: Value = serde_json::from_str(&stdout(&out)).unwrap();
-        assert_eq!(json["results"].as_array().unwrap().len(), 2);
+        let results = json["results"].as_array().unwrap();
+        let options = ReachOptions { start, attempts: 1, ..ReachOptions::default() };
+        let reacher = Reacher::new(model.clone(), "hand_tip", options).unwrap();
+        let lib = reacher.reach_sequential(&reacher.random_targets(2, 3).unwrap());
+        assert_eq!(results.len(), lib.len(), "one result per target");
+        for (json, lib) in results.iter().zip(&lib) {
+            check_result(json, lib.as_ref().unwrap());
+        }
+        finals.push(as_f64s(&results[0]["q"]));
     }
+    for (i, a) in finals.iter().enumerate() {
+        for b in &finals[i + 1..] {
+            assert!(a.iter().zip(b).any(|(x, y)| (x - y).abs() > 1e-3), "{a:?} vs {b:?}");
+        }
+    }
+}
+
+#[test]
+fn no_progress_bar_off_a_terminal() {
+    // The tests' stderr is a pipe, as in CI or `pmp reach … 2> log`: the bar stays hidden, so
+    // stderr carries only what went wrong (here nothing) and stdout only the results.
+    let out = pmp(&["reach", "builtin:paper-arm", "--tip", "hand_tip", "--random", "40", "--threads", "2"]);
+    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout(&out).contains("reached: "), "{}", stdout(&out));
 }

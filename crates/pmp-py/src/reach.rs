@@ -90,7 +90,18 @@ fn targets(
         .collect()
 }
 
-/// Reaches `chain`'s tip to each target by a covert PMP gesture (see `pmp reach --help`).
+/// Reaches the chain's tip to each target by a covert PMP gesture (`pmp reach --help` explains
+/// the method and the defaults), on `threads` threads (default: every core) without holding
+/// the GIL.
+///
+/// `positions` (N, 3) in metres in the chain's base frame, `rotations` (N, 3, 3) in pose mode;
+/// one target (3,) gives results without the batch axis. `start`: "mid" (default), "zero" or a
+/// posture. `gains`: a dict of k1, k2, k3, k4, k_rom, gamma, or the six values.
+///
+/// Returns a dict of arrays, one entry per target: `reached` (bool), `q` (N, dof),
+/// `position_error_m`, `orientation_error_rad` (NaN in position mode), `within_limits` (bool),
+/// `micros`, `evaluations`, `attempts`; `errors` (a list: None, or why the gesture failed) and
+/// `wall_micros` (the whole batch). Bad input raises `pmp.InputError`.
 #[pyfunction]
 #[pyo3(signature = (
     chain, positions, rotations=None, mode="pose", *, start=None, duration=None, tolerance=None,

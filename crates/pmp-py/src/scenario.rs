@@ -75,8 +75,12 @@ fn write(run: &ScenarioRun, out: &Path, scenario: &str) -> PyResult<()> {
     Ok(())
 }
 
-/// Runs a scenario file: `(report, record)`. With `out`, also writes report.json and
-/// record.csv there, as `pmp run` does.
+/// Runs a scenario file (scenarios/README.md): `(report, record)`, report.json as a dict and
+/// record.csv's columns as float64 arrays under its headers (NaN for an empty cell). With
+/// `out`, also writes report.json and record.csv there, as `pmp run` does.
+///
+/// Raises `pmp.InputError` for a malformed scenario, `pmp.GestureError` for a gesture that
+/// failed, `FileNotFoundError` for a missing file.
 #[pyfunction]
 #[pyo3(signature = (path, out=None))]
 pub fn run_scenario<'py>(py: Python<'py>, path: PathBuf, out: Option<PathBuf>) -> PyResult<Bound<'py, PyTuple>> {

@@ -506,13 +506,7 @@ impl Scenario {
             if t.body.is_empty() {
                 return Err(err(&format!("{path}.body"), "missing: which body the task acts on"));
             }
-            let Some(bi) = bodies.iter().position(|b| b.name == t.body) else {
-                let known: Vec<&str> = bodies.iter().map(|b| b.name.as_str()).collect();
-                return Err(err(
-                    &format!("{path}.body"),
-                    format!("unknown body `{}` (bodies: {})", t.body, known.join(", ")),
-                ));
-            };
+            let bi = body_index(&bodies, &t.body, &format!("{path}.body"))?;
             let gate = single_gate(&gates, &t.gate, &format!("{path}.gate"))?;
             let body = &bodies[bi];
             let name = t.name.clone().unwrap_or_else(|| kind_name(t.kind).to_owned());
@@ -681,13 +675,7 @@ impl Scenario {
         }
         for (i, x) in extra.into_iter().enumerate() {
             let path = format!("fields[{i}]");
-            let Some(bi) = bodies.iter().position(|b| b.name == x.body) else {
-                let known: Vec<&str> = bodies.iter().map(|b| b.name.as_str()).collect();
-                return Err(err(
-                    &format!("{path}.body"),
-                    format!("unknown body `{}` (bodies: {})", x.body, known.join(", ")),
-                ));
-            };
+            let bi = body_index(&bodies, &x.body, &format!("{path}.body"))?;
             let gate = single_gate(&gates, &x.gate, &format!("{path}.gate"))?;
             let field = (x.make)(&bodies[bi].model).map_err(|e| err(&path, e))?;
             let name = field.name().to_owned();
@@ -820,6 +808,14 @@ fn single_gate(gates: &HashMap<&str, Vec<GateId>>, name: &str, path: &str) -> Re
     Ok(ids[0])
 }
 
+/// The index of the body `name`, or an error of `key` that lists the bodies.
+fn body_index(bodies: &[BuiltBody], name: &str, key: &str) -> Result<usize, ScenarioError> {
+    bodies.iter().position(|b| b.name == name).ok_or_else(|| {
+        let known: Vec<&str> = bodies.iter().map(|b| b.name.as_str()).collect();
+        err(key, format!("unknown body `{name}` (bodies: {})", known.join(", ")))
+    })
+}
+
 /// A collision task's barrier: `influence` d₀ (m, default 0.1) and gain `k` (default 1).
 fn barrier(t: &TaskSpec, path: &str) -> Result<Barrier, ScenarioError> {
     let influence = positive(&format!("{path}.influence"), t.influence.unwrap_or(0.1))?;
@@ -852,13 +848,7 @@ fn two_bodies(t: &TaskSpec, bodies: &[BuiltBody], path: &str) -> Result<(usize, 
     let [a, b] = names else {
         return Err(err(&key, format!("{} names: give two bodies", names.len())));
     };
-    let find = |name: &str| {
-        bodies.iter().position(|x| x.name == name).ok_or_else(|| {
-            let known: Vec<&str> = bodies.iter().map(|b| b.name.as_str()).collect();
-            err(&key, format!("unknown body `{name}` (bodies: {})", known.join(", ")))
-        })
-    };
-    let (a, b) = (find(a)?, find(b)?);
+    let (a, b) = (body_index(bodies, a, &key)?, body_index(bodies, b, &key)?);
     if a == b {
         return Err(err(&key, "the two bodies must differ (keep a body's own links apart with self_collision)"));
     }

@@ -183,9 +183,12 @@ mod tests {
         }
         let reference = a.lu().solve(&nalgebra::DVector::from_column_slice(&b)).unwrap();
         let err = (nalgebra::DVector::from_column_slice(&x) - &reference).amax();
-        // A is well conditioned (eigenvalues in [1, ~400]): the 1e-12 residual bounds the error
-        // by ~400·1e-12·|b|.
-        assert!(err <= 1e-9, "GMRES vs LU: {err:e}");
+        // A is symmetric with eigenvalues in [1, ~400], so ‖A⁻¹‖ ≤ 1 and the 1e-12 relative
+        // residual bounds GMRES's error by 1e-12·‖b‖ (‖b‖ ≈ 4). LU's own error is ~cond·ε·‖x‖
+        // ≈ 400·2.2e-16·4 ≈ 4e-13; allow it ten times.
+        let (b_norm, x_norm) = (b.iter().map(|v| v * v).sum::<f64>().sqrt(), reference.norm());
+        let bound = 1e-12 * b_norm + 10.0 * 400.0 * f64::EPSILON * x_norm;
+        assert!(err <= bound, "GMRES vs LU: {err:e} > {bound:e}");
         // Rank 3 + 4 large diagonal entries + a cluster near 1: ~8 directions, plus slack for
         // the tiny diagonal spread.
         assert!(products <= 20, "{products} products");

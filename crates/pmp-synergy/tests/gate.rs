@@ -312,11 +312,10 @@ fn bad_gates_are_typed_errors() {
     for d in [0.0, -1.0] {
         assert_eq!(Gate::strokes(0.0, d, 2, 0.5), Err(GateError::Duration(d)));
     }
-    // A non-finite duration is refused by `strokes` too, but as `Start(NaN)`: its start times
-    // t₀ + i·T(1 − overlap) are computed before the duration is checked (∞·0 = NaN).
-    for d in [f64::INFINITY, f64::NAN] {
-        assert!(Gate::strokes(0.0, d, 2, 0.5).is_err());
-    }
+    // A non-finite duration is refused by `strokes` too, as the duration (it is checked before
+    // the start times t₀ + i·T(1 − overlap) are computed).
+    assert_eq!(Gate::strokes(0.0, f64::INFINITY, 2, 0.5), Err(GateError::Duration(f64::INFINITY)));
+    assert!(matches!(Gate::strokes(0.0, f64::NAN, 2, 0.5), Err(GateError::Duration(d)) if d.is_nan()));
     assert!(matches!(Gate::terminal(0.0, f64::NAN), Err(GateError::Duration(d)) if d.is_nan()));
     assert!(matches!(Gate::terminal(f64::NAN, 1.0), Err(GateError::Start(s)) if s.is_nan()));
     assert_eq!(Gate::terminal(f64::INFINITY, 1.0), Err(GateError::Start(f64::INFINITY)));

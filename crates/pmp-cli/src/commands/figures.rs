@@ -16,6 +16,7 @@ use serde::Serialize;
 use crate::CliError;
 use crate::commands::run::{GAMMA_CLIP, Marks, clipped, gesture_figure, xy};
 use crate::output::emit;
+use crate::progress;
 
 /// The figures' gestures: one gate closing at 1 s, no goal change.
 const ONE_DEADLINE: Marks = Marks { deadlines: &[1.0], events: &[] };
@@ -114,13 +115,21 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let out = args.out.as_path();
     let mut written = Vec::new();
     let integrator = Integrator::default();
+    let bar = progress::bar(7, "figures", false);
 
+    bar.set_message("fig2");
     let f2 = figures::fig2().map_err(|e| fail("fig2", e))?;
     save(&fig2_figure(&f2), out, "fig2.png", &mut written)?;
+    bar.inc(1);
+    bar.set_message("fig3");
     let f3 = figures::fig3().map_err(|e| fail("fig3", e))?;
     save(&fig3_figure(&f3), out, "fig3.png", &mut written)?;
+    bar.inc(1);
+    bar.set_message("fig4");
     let f4 = figures::fig4().map_err(|e| fail("fig4", e))?;
     save(&fig4_figure(&f4), out, "fig4.png", &mut written)?;
+    bar.inc(1);
+    bar.set_message("fig6");
 
     let o6 = figures::fig6_reach(integrator).run().map_err(|e| fail("fig6", e))?;
     let fig6 = gesture_figure(
@@ -132,11 +141,15 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         None,
     );
     save(&fig6, out, "fig6.png", &mut written)?;
+    bar.inc(1);
+    bar.set_message("fig7");
 
     let o7 = figures::fig7(integrator).map_err(|e| fail("fig7", e))?;
     let fig7 =
         gesture_figure("Fig. 7: bimanual reach, one Γ command", &o7, &[String::from("Γ")], &ONE_DEADLINE, &[], None);
     save(&fig7, out, "fig7.png", &mut written)?;
+    bar.inc(1);
+    bar.set_message("fig8");
 
     let o8 = figures::fig8_reach(true, integrator).run().map_err(|e| fail("fig8", e))?;
     let mut fig8 = gesture_figure(
@@ -149,6 +162,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     );
     fig8.push(rom_torque_panel(figures::Gains::default().k_rom, figures::Gains::default().gamma));
     save(&fig8, out, "fig8.png", &mut written)?;
+    bar.inc(1);
+    bar.set_message("fig9");
 
     let mut reach9 = figures::fig9_reach(integrator);
     reach9.record_interval = Some(0.001);
@@ -162,6 +177,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         None,
     );
     save(&fig9, out, "fig9.png", &mut written)?;
+    bar.finish_and_clear();
 
     let summary = Summary {
         fig2: Fig2Summary {
