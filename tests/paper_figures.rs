@@ -67,9 +67,30 @@ fn fig6_arm_reach_is_bell_shaped_and_on_time() {
         let start = hand_position(&pmp::chain::Model::paper_arm(), &reach.q0);
         assert!(((reach.goal - start).norm() - 1.04).abs() < 1e-12);
         let o = reach.run().unwrap();
-        // Euler saturates Γ near the deadline and stops short by e^(−σ_eff)·1.04 m (reference
-        // 3.4e-5 m); the adaptive flow reaches σ → ∞.
+        // Euler saturates Γ near the deadline and stops short; the adaptive flow reaches σ → ∞.
         assert!(o.report.tasks[0].error <= bound, "{integrator:?}: {}", o.report.tasks[0].error);
+        if integrator == EULER {
+            euler_shortfall_is_the_closed_form(&o, 1.04);
+            // The hand lags its target: a point with ẋ = K₂λ(p_T − x) behind p_T − P ∝ e^(−K₁σ)
+            // ends at K₂λ/(K₂λ − K₁) times the target's distance, λ the task-space compliance
+            // J Jᵀ along the approach, between its extreme eigenvalues at the final posture.
+            let last = o.record.samples.last().unwrap();
+            let arm = pmp::chain::Model::paper_arm();
+            let mut data = pmp::chain::Data::new(&arm);
+            data.update(&arm, &last.bodies[0].q).unwrap();
+            let hand = arm.frame_id("hand_tip").unwrap();
+            let j = data.jacobian(&arm, hand, &data.frame_position(hand));
+            let jl = j.fixed_rows::<3>(0);
+            let eigen = (jl * jl.transpose()).symmetric_eigenvalues();
+            let (k1, k2) = (1.0, 50.0);
+            let lag = |lambda: f64| k2 * lambda / (k2 * lambda - k1);
+            let task = last.tasks[0].task.unwrap();
+            let ratio = task.error / (task.goal - task.moving_target).norm();
+            assert!(
+                (lag(eigen.max()) - 1e-9..=lag(eigen.min())).contains(&ratio),
+                "lag ratio {ratio}, eigenvalues {eigen}"
+            );
+        }
         let (t, v) = (o.record.times(), o.record.task_speeds(0));
         // One maximum: no secondary bump of even 1 % of the peak.
         assert_eq!(analysis::count_peaks(&v, 0.01), 1, "{integrator:?}: one speed maximum");
@@ -104,6 +125,10 @@ fn fig8_range_of_motion_keeps_joints_inside() {
             free.report.max_limit_violation()
         );
         let bounded = fig8_reach(true, integrator).run().unwrap();
+        if integrator == EULER {
+            let start = hand_position(&pmp::chain::Model::paper_arm(), &fig8_reach(true, integrator).q0);
+            euler_shortfall_is_the_closed_form(&bounded, (fig8_reach(true, integrator).goal - start).norm());
+        }
         // Eq. 10 is a soft barrier: a reference run of the paper's scheme saw 0.68°.
         assert!(bounded.report.max_limit_violation() <= 1f64.to_radians(), "{integrator:?}");
         // Barrier and attractor balance at a small residual (reference 1.5–2.6 mm).
@@ -114,6 +139,11 @@ fn fig8_range_of_motion_keeps_joints_inside() {
 #[test]
 fn fig9_position_and_pose_together() {
     let euler = fig9_reach(EULER).run().unwrap();
+    let reach = fig9_reach(EULER);
+    euler_shortfall_is_the_closed_form(
+        &euler,
+        (reach.goal - hand_position(&pmp::chain::Model::paper_arm(), &reach.q0)).norm(),
+    );
     // Euler stops short by the saturated progress (reference 0.36 mm, 0.010°).
     assert!(euler.report.tasks[0].error <= 5e-4, "{}", euler.report.tasks[0].error);
     assert!(euler.report.tasks[1].error <= 0.05f64.to_radians(), "{}", euler.report.tasks[1].error.to_degrees());
@@ -142,4 +172,17 @@ fn fig9_position_and_pose_together() {
     let (p, r) = (first_below(0, 1e-3), first_below(1, 0.1f64.to_radians()));
     assert!(p > 0.9 && r > 0.9, "{p} {r}");
     assert!((p - r).abs() <= 0.03, "{p} vs {r}");
+}
+
+/// Euler's shortfall in closed form: its saturated progress σ_eff (the record's last σ) leaves
+/// the moving target at e^(−(K₁/B)σ_eff)·D from the goal (K₁/B = 1), D the start distance.
+/// The target is evaluated exactly from σ: the two agree to rounding.
+fn euler_shortfall_is_the_closed_form(o: &pmp::synergy::Outcome, start_distance: f64) {
+    let last = o.record.samples.last().unwrap();
+    let task = last.tasks[0].task.unwrap();
+    let closed = (-last.sigma[0]).exp() * start_distance;
+    let target = (task.goal - task.moving_target).norm();
+    assert!((target - closed).abs() <= 1e-9 * closed, "target {target:e} vs e^(−σ_eff)·D = {closed:e}");
+    // Saturated, not converged: σ_eff is finite and the shortfall measurable.
+    assert!(last.sigma[0].is_finite() && closed > 1e-9, "σ_eff = {}", last.sigma[0]);
 }
