@@ -354,10 +354,17 @@ pub fn fig9_reach_to(goal_deg: &[f64; 7], integrator: Integrator) -> Reach {
 }
 
 /// Fig. 7: both arms, one gate, hands starting at different distances from one shared goal.
-pub fn fig7(integrator: Integrator) -> Result<Outcome, SynergyError> {
+/// Fig. 7's two arms, right and left, their shoulders 0.4 m apart.
+pub fn fig7_arms() -> [Model; 2] {
     let shoulder = 0.2;
-    let right = Model::paper_arm().placed_at(&Pose::translation(shoulder, 0.0, 0.0));
-    let left = Model::paper_arm_left().placed_at(&Pose::translation(-shoulder, 0.0, 0.0));
+    [
+        Model::paper_arm().placed_at(&Pose::translation(shoulder, 0.0, 0.0)),
+        Model::paper_arm_left().placed_at(&Pose::translation(-shoulder, 0.0, 0.0)),
+    ]
+}
+
+pub fn fig7(integrator: Integrator) -> Result<Outcome, SynergyError> {
+    let [right, left] = fig7_arms();
     let goal = Vector3::new(0.0, -0.6, 0.35);
     let q_right: Vec<f64> = START_DEG.iter().map(|d| deg(*d)).collect();
     let q_left: Vec<f64> = [0.0, 10.0, 50.0, 80.0, 0.0, 0.0, 0.0].iter().map(|d| deg(*d)).collect();

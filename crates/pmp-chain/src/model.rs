@@ -166,6 +166,18 @@ impl Model {
         self.frames.iter().map(|f| f.name.as_str())
     }
 
+    /// The moving joint that carries moving joint `index` (its parent in the tree): `None` for a
+    /// joint on the base, or an index out of range. With [`frame_joint`](Self::frame_joint), the
+    /// tree's shape, for drawing it.
+    pub fn joint_parent(&self, index: usize) -> Option<usize> {
+        self.nodes.get(index).and_then(|n| n.parent)
+    }
+
+    /// The moving joint that carries `frame`: `None` for a frame fixed to the base.
+    pub fn frame_joint(&self, frame: FrameId) -> Option<usize> {
+        self.frames.get(frame.0).and_then(|f| f.node)
+    }
+
     /// Whether the frame is a link (as opposed to a user frame added with an offset).
     pub fn is_link(&self, frame: FrameId) -> bool {
         self.frames[frame.0].is_link

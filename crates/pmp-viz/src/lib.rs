@@ -152,6 +152,11 @@ impl Panel {
         Self { title: title.to_owned(), ..Self::default() }
     }
 
+    /// The panel's title.
+    pub fn name(&self) -> &str {
+        &self.title
+    }
+
     /// The x axis label (with its unit, e.g. "t (s)").
     pub fn x_label(mut self, label: &str) -> Self {
         self.x_label = label.to_owned();

@@ -8,6 +8,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use nalgebra::Vector3;
+use pmp::chain::Model;
 use pmp::figures::{self, Fig2, Fig3, Fig4};
 use pmp::synergy::{Integrator, analysis};
 use pmp_viz::{Color, Figure, GREY, Legend, PALETTE, Panel, Series, Style};
@@ -132,9 +133,11 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     bar.set_message("fig6");
 
     let o6 = figures::fig6_reach(integrator).run().map_err(|e| fail("fig6", e))?;
+    let arm = Model::paper_arm();
     let fig6 = gesture_figure(
         "Fig. 6: reach of the 7-DoF arm (K1 = 1, K2 = 50, C = I)",
         &o6,
+        &[&arm],
         &[String::from("Γ")],
         &ONE_DEADLINE,
         &[],
@@ -145,8 +148,16 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     bar.set_message("fig7");
 
     let o7 = figures::fig7(integrator).map_err(|e| fail("fig7", e))?;
-    let fig7 =
-        gesture_figure("Fig. 7: bimanual reach, one Γ command", &o7, &[String::from("Γ")], &ONE_DEADLINE, &[], None);
+    let [right, left] = figures::fig7_arms();
+    let fig7 = gesture_figure(
+        "Fig. 7: bimanual reach, one Γ command",
+        &o7,
+        &[&right, &left],
+        &[String::from("Γ")],
+        &ONE_DEADLINE,
+        &[],
+        None,
+    );
     save(&fig7, out, "fig7.png", &mut written)?;
     bar.inc(1);
     bar.set_message("fig8");
@@ -155,6 +166,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let mut fig8 = gesture_figure(
         "Fig. 8: hand to the face with range of motion (K_RoM = 1, γ = 50)",
         &o8,
+        &[&arm],
         &[String::from("Γ")],
         &ONE_DEADLINE,
         &[],
@@ -171,6 +183,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let fig9 = gesture_figure(
         "Fig. 9: position + pose + range of motion",
         &o9,
+        &[&arm],
         &[String::from("Γ")],
         &ONE_DEADLINE,
         &[],

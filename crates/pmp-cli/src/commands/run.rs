@@ -11,6 +11,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use nalgebra::{Matrix3, Vector3};
+use pmp_chain::{Data, Model};
 use pmp_field::TaskKind;
 use pmp_synergy::{Outcome, Record, Report};
 use pmp_viz::{Color, Figure, GREY, Legend, PALETTE, Panel, Series};
@@ -58,7 +59,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             let path = args.out.join("gesture.png");
             let title = if spec.description.is_empty() { name.clone() } else { spec.description.clone() };
             let marks = Marks { deadlines: &deadlines, events: &ran.event_times };
-            gesture_figure(&title, &ran.outcome, &ran.gate_names, &marks, &ran.via, Some(&collisions))
+            let models: Vec<&Model> = ran.simulation.scene().bodies().iter().map(|b| b.model.as_ref()).collect();
+            gesture_figure(&title, &ran.outcome, &models, &ran.gate_names, &marks, &ran.via, Some(&collisions))
                 .save_png(&path)
                 .map_err(|e| CliError(e.to_string()))?;
             path
@@ -226,9 +228,11 @@ pub struct Marks<'a> {
     pub events: &'a [f64],
 }
 
+#[allow(clippy::too_many_arguments)]
 pub fn gesture_figure(
     title: &str,
     outcome: &Outcome,
+    models: &[&Model],
     gate_names: &[String],
     marks: &Marks,
     via: &[(String, String, Vec<Vector3<f64>>)],
@@ -325,6 +329,9 @@ pub fn gesture_figure(
             draw_obstacles(&mut panel, c.world, &t, &project, (&mean, &e1, &e2), (span(&us), span(&vs)));
         }
         fig.push(panel.equal_aspect().legend(Legend::UpperRight));
+        if let Some(panel) = posture_panel(record, models, &positions, &project, (&e1, &e2)) {
+            fig.push(panel);
+        }
 
         let mut speed = Panel::new("hand speed").x_label("t (s)").y_label("|v| (m/s)");
         let mut fastest: f64 = 0.0;
@@ -397,6 +404,73 @@ pub fn gesture_figure(
     fig
 }
 
+/// Instants of the stick figures: evenly spread over the record, both ends included.
+const POSTURES: usize = 6;
+
+/// A body drawn as a stick figure: every joint origin joined to its parent's (the base's
+/// origin for a joint on the base), and every link out to the joint that carries it (the hand
+/// tip beyond the wrist, a tool frame). Zero-length segments are left out.
+pub fn skeleton(model: &Model, data: &Data) -> Vec<[Vector3<f64>; 2]> {
+    let base = model
+        .frames()
+        .next()
+        .and_then(|name| model.frame_id(name).ok())
+        .map_or(Vector3::zeros(), |f| data.frame_position(f).coords);
+    let origin = |joint: Option<usize>| joint.map_or(base, |j| data.joint_origin_axis(j).0.coords);
+    let mut segments: Vec<[Vector3<f64>; 2]> =
+        (0..model.joint_count()).map(|j| [origin(model.joint_parent(j)), origin(Some(j))]).collect();
+    for name in model.frames() {
+        if let Ok(frame) = model.frame_id(name) {
+            segments.push([origin(model.frame_joint(frame)), data.frame_position(frame).coords]);
+        }
+    }
+    segments.retain(|[a, b]| (a - b).norm() > 1e-9);
+    segments
+}
+
+/// The bodies as stick figures at a few instants, light to dark, in the plane of the hand path
+/// (which is drawn behind them), the hands marked. `None` without models.
+fn posture_panel(
+    record: &Record,
+    models: &[&Model],
+    positions: &[usize],
+    project: &dyn Fn(&Vector3<f64>) -> (f64, f64),
+    (e1, e2): (&Vector3<f64>, &Vector3<f64>),
+) -> Option<Panel> {
+    let n = record.samples.len();
+    if models.len() != record.bodies.len() || n == 0 {
+        return None;
+    }
+    let mut panel =
+        Panel::new("posture (stick figures, same plane)").x_label(&direction_label(e1)).y_label(&direction_label(e2));
+    for &f in positions {
+        let path = record.task_values(f).iter().map(project).collect();
+        panel.push(Series::line("", path).color(Color(200, 200, 200)).style(pmp_viz::Style::Line(1)));
+    }
+    let instants: Vec<usize> = (0..POSTURES).map(|k| k * (n - 1) / (POSTURES - 1).max(1)).collect();
+    for (k, &sample) in instants.iter().enumerate() {
+        let shade = (190.0 * (1.0 - k as f64 / (POSTURES - 1) as f64)) as u8;
+        let colour = Color(shade, shade, 255u8.saturating_sub(shade / 3));
+        let label = format!("t = {:.2} s", record.samples[sample].t);
+        let mut first = true;
+        for (b, model) in models.iter().enumerate() {
+            let mut data = Data::new(model);
+            if data.update(model, &record.samples[sample].bodies[b].q).is_err() {
+                continue;
+            }
+            for [a, c] in skeleton(model, &data) {
+                let name = if first { label.as_str() } else { "" };
+                first = false;
+                panel.push(Series::line(name, vec![project(&a), project(&c)]).color(colour));
+            }
+        }
+        let hands: Vec<(f64, f64)> =
+            positions.iter().filter_map(|&f| record.task_values(f).get(sample).map(project)).collect();
+        panel.push(Series::markers("", hands).color(colour));
+    }
+    Some(panel.equal_aspect().legend(Legend::UpperRight))
+}
+
 /// Dashed vertical lines from 0 to `top` at the goal changes.
 fn push_event_lines(panel: &mut Panel, events: &[f64], top: f64) {
     for (i, &e) in events.iter().enumerate() {
@@ -416,5 +490,57 @@ fn push_scaled_gamma(panel: &mut Panel, record: &Record, t: &[f64], top: f64) {
         let values: Vec<f64> = clipped(&gamma).iter().map(|x| x / GAMMA_CLIP * top).collect();
         let label = if g == 0 { "Γ (clipped, scaled)" } else { "" };
         panel.push(Series::dashed(label, xy(t, &values)).color(GREY).style(pmp_viz::Style::Dashed(1)));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use pmp_chain::{Data, Model, PAPER_L1, PAPER_L2, PAPER_L3};
+
+    use super::skeleton;
+
+    /// The paper arm's stick figure is its three links, shoulder → elbow → wrist → hand tip,
+    /// whatever the posture: their lengths are the model's constants and the figure ends at the
+    /// hand tip.
+    #[test]
+    fn the_paper_arms_stick_figure_is_its_links() {
+        let arm = Model::paper_arm();
+        let tip = arm.frame_id("hand_tip").unwrap();
+        let mut data = Data::new(&arm);
+        for q in [[0.0; 7], [0.3, -0.4, 0.5, 1.2, -0.7, 0.2, 0.9]] {
+            data.update(&arm, &q).unwrap();
+            let segments = skeleton(&arm, &data);
+            let mut lengths: Vec<f64> = segments.iter().map(|[a, b]| (a - b).norm()).collect();
+            lengths.sort_by(f64::total_cmp);
+            let mut expected = [PAPER_L1, PAPER_L2, PAPER_L3];
+            expected.sort_by(f64::total_cmp);
+            assert_eq!(lengths.len(), 3, "{segments:?}");
+            for (l, e) in lengths.iter().zip(expected) {
+                assert!((l - e).abs() <= 1e-12, "{lengths:?}");
+            }
+            let hand = data.frame_position(tip).coords;
+            assert!(segments.iter().any(|[_, b]| (b - hand).norm() <= 1e-12), "ends at the hand tip");
+        }
+    }
+
+    /// gesture.png's posture panel for Fig. 6: the hand path behind, then at each of the six
+    /// instants the arm's three links and the hand, the first at the start posture.
+    #[test]
+    fn the_gesture_figure_draws_the_arm_at_six_instants() {
+        let arm = Model::paper_arm();
+        let outcome = pmp::figures::fig6_reach(pmp::synergy::Integrator::default()).run().unwrap();
+        let marks = super::Marks { deadlines: &[1.0], events: &[] };
+        let figure = super::gesture_figure("fig6", &outcome, &[&arm], &["Γ".into()], &marks, &[], None);
+        let panel = figure.panels().iter().find(|p| p.name().starts_with("posture")).expect("a posture panel");
+        // The hand path, then per instant three links and the hand marker.
+        assert_eq!(panel.series().len(), 1 + super::POSTURES * (3 + 1));
+        // Each instant's three links are drawn as two-point segments, joined end to end.
+        for k in 0..super::POSTURES {
+            let links = &panel.series()[1 + 4 * k..4 + 4 * k];
+            assert!(links.iter().all(|l| l.points().len() == 2), "instant {k}");
+        }
+        // Without models (or with the wrong number) there is no such panel.
+        let bare = super::gesture_figure("fig6", &outcome, &[], &["Γ".into()], &marks, &[], None);
+        assert!(bare.panels().iter().all(|p| !p.name().starts_with("posture")));
     }
 }
