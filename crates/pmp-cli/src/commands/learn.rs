@@ -18,6 +18,7 @@ use serde::Serialize;
 
 use crate::CliError;
 use crate::output::emit;
+use crate::progress;
 use crate::robot_arg::{self, ROBOT_HELP};
 
 /// The long help.
@@ -233,13 +234,21 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let started = Instant::now();
     let babbling =
         Babbling { samples: args.samples, seed: args.seed, noise: args.noise, ranges, ..Babbling::default() };
-    let data = babbling.run(&mut source)?;
-    let babbled = started.elapsed().as_secs_f64();
-    let training = Training { hidden, max_seconds: args.seconds, seed: args.seed, ..Training::default() };
-    let mut network = training.train(&data)?;
-    let seconds = started.elapsed().as_secs_f64();
-    // The test postures: another stream than the babbling's (same seed, complemented).
-    let (test_rms, max_test) = evaluate(&mut network, &mut source, args.test_samples, !args.seed)?;
+    let spinner = progress::spinner(&format!("babbling {} samples", args.samples), args.json);
+    let learned = (|| {
+        let data = babbling.run(&mut source)?;
+        let babbled = started.elapsed().as_secs_f64();
+        spinner.set_message(format!("training (at most {} s)", args.seconds));
+        let training = Training { hidden, max_seconds: args.seconds, seed: args.seed, ..Training::default() };
+        let mut network = training.train(&data)?;
+        let seconds = started.elapsed().as_secs_f64();
+        spinner.set_message(format!("testing on {} postures", args.test_samples));
+        // The test postures: another stream than the babbling's (same seed, complemented).
+        let (test_rms, max_test) = evaluate(&mut network, &mut source, args.test_samples, !args.seed)?;
+        Ok::<_, CliError>((network, babbled, seconds, test_rms, max_test))
+    })();
+    spinner.finish_and_clear();
+    let (network, babbled, seconds, test_rms, max_test) = learned?;
     network.save(&args.out)?;
 
     let report = network.report().ok_or_else(|| CliError("training gave no report".to_owned()))?;
