@@ -158,11 +158,7 @@ pub fn reach<'py>(
     // The batch runs on rayon's threads: other Python threads go on meanwhile.
     let (results, wall_s) = py.detach(|| {
         let clock = Instant::now();
-        let results = if threads == 1 {
-            Ok(reacher.reach_sequential(&targets))
-        } else {
-            pmp_reach::with_threads(threads, || reacher.reach_all(&targets))
-        };
+        let results = reacher.reach_on(&targets, threads, &|| ());
         (results, clock.elapsed().as_secs_f64())
     });
     let results = results.map_err(input)?;

@@ -103,12 +103,25 @@ pub fn run_scenario_str<'py>(
     base_dir: PathBuf,
     out: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyTuple>> {
+    run_text(py, toml_text, &base_dir, Vec::new(), &Raised::default(), out.as_deref(), "<string>")
+}
+
+/// Parses, builds and runs TOML text with `extra` fields; writes to `out`, names the run `name`.
+fn run_text<'py>(
+    py: Python<'py>,
+    toml_text: &str,
+    base_dir: &Path,
+    extra: Vec<ExtraField>,
+    raised: &Raised,
+    out: Option<&Path>,
+    name: &str,
+) -> PyResult<Bound<'py, PyTuple>> {
     let scenario = Scenario::from_toml_str(toml_text).map_err(scenario_error)?;
-    let run = build_and_run(py, &scenario, &base_dir, Vec::new(), &Raised::default(), None)?;
+    let run = build_and_run(py, &scenario, base_dir, extra, raised, None)?;
     if let Some(out) = out {
-        write(&run, &out, "<string>")?;
+        write(&run, out, name)?;
     }
-    results(py, &run, "<string>")
+    results(py, &run, name)
 }
 
 /// The scenario TOML of a scene description (JSON text from `pmp.Scene`).
@@ -133,7 +146,6 @@ pub fn run_scene<'py>(
     fields: Vec<FieldArgs>,
     out: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyTuple>> {
-    let scenario = Scenario::from_toml_str(toml_text).map_err(scenario_error)?;
     let raised: Raised = Arc::new(Mutex::new(None));
     let extra = fields
         .into_iter()
@@ -151,9 +163,5 @@ pub fn run_scene<'py>(
             ExtraField { body, gate, make: Box::new(make) }
         })
         .collect();
-    let run = build_and_run(py, &scenario, &base_dir, extra, &raised, None)?;
-    if let Some(out) = out {
-        write(&run, &out, "<scene>")?;
-    }
-    results(py, &run, "<scene>")
+    run_text(py, toml_text, &base_dir, extra, &raised, out.as_deref(), "<scene>")
 }

@@ -519,4 +519,26 @@ impl Reacher {
     pub fn reach_sequential(&self, targets: &[Target]) -> Vec<Result<ReachResult, ReachError>> {
         targets.iter().map(|t| self.reach(t)).collect()
     }
+
+    /// Reaches every target on `threads` threads: [`reach_sequential`](Self::reach_sequential)
+    /// for 1, else [`reach_all`](Self::reach_all) on a pool of that many
+    /// ([`with_threads`](crate::with_threads)). `done` is called after each target, from the
+    /// thread that reached it (a progress bar). Results are in target order.
+    pub fn reach_on(
+        &self,
+        targets: &[Target],
+        threads: usize,
+        done: &(dyn Fn() + Sync),
+    ) -> Result<Vec<Result<ReachResult, ReachError>>, ReachError> {
+        let reach = |t: &Target| {
+            let r = self.reach(t);
+            done();
+            r
+        };
+        if threads == 1 {
+            Ok(targets.iter().map(reach).collect())
+        } else {
+            crate::with_threads(threads, || targets.par_iter().map(reach).collect())
+        }
+    }
 }

@@ -13,7 +13,6 @@ use nalgebra::{Matrix3, Vector3};
 use pmp_chain::Model;
 use pmp_reach::{Gains, Mode, ReachError, ReachOptions, ReachResult, Reacher, Start, Summary, Target};
 use pmp_synergy::Integrator;
-use rayon::prelude::*;
 use serde::Serialize;
 use serde_json::Value;
 
@@ -358,20 +357,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
-    // The library's reach_sequential / reach_all, one target at a time, with the bar.
     let bar = progress::bar(targets.len(), "reaching", args.json);
-    let reach = |t: &Target| {
-        let r = reacher.reach(t);
-        bar.inc(1);
-        r
-    };
     let clock = Instant::now();
-    let results: Vec<_> = if threads == 1 {
-        targets.iter().map(reach).collect()
-    } else {
-        pmp_reach::with_threads(threads, || targets.par_iter().map(reach).collect())
-            .map_err(|e| CliError(e.to_string()))?
-    };
+    let results = reacher.reach_on(&targets, threads, &|| bar.inc(1)).map_err(|e| CliError(e.to_string()))?;
     let wall_s = clock.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let summary = Summary::of(&results);
