@@ -20,6 +20,8 @@ pub struct TaskTrace {
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodySample {
     pub q: Vec<f64>,
+    /// q̇: with the adaptive integrator, the derivative of the recorded path (a fourth-order
+    /// stencil on the samples, which are its states); with Euler, the flow it applied.
     pub qdot: Vec<f64>,
 }
 

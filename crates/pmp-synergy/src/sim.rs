@@ -631,6 +631,9 @@ impl Simulation {
             let last = self.sample_current()?;
             recorder.record.samples.push(last);
         }
+        if matches!(self.integrator, Integrator::Adaptive { .. }) {
+            self.differentiate_path(&mut recorder.record.samples, interval)?;
+        }
         let report = self.report(options)?;
         Ok(Outcome { record: recorder.record, report })
     }
@@ -1054,27 +1057,19 @@ impl Simulation {
             {
                 break;
             }
-            // While recording, no step spans more than one record interval of real time: cubic
-            // Hermite dense output overshoots across the fast transients an L-stable step jumps.
-            // Covert runs without records keep their full steps.
-            if let Some(rec) = &self.recorder
-                && rec.interval.is_finite()
-            {
-                // The exact image of one interval in x (Γ·interval would vanish where the gate
-                // opens, Γ = 0).
-                let cap = match mode {
-                    Mode::Time => rec.interval,
-                    Mode::Gate(star) => {
-                        let gate = self.scene.gates[star];
-                        gate.sigma(gate.time_at_sigma(x) + rec.interval) - x
-                    }
-                };
-                if cap > 0.0 {
-                    h = h.min(cap);
-                }
-            }
-            let last = x1.is_finite() && h >= x1 - x;
-            let hh = if last { x1 - x } else { h };
+            // While recording, a step that would pass a sample ends on it instead, so that every
+            // sample is a state of the integrator and its q̇ the flow there. Interpolating inside
+            // a step cannot give the speed: the stiff flow's fast modes, which an L-stable step
+            // jumps, bend the solution within the step (handwriting's recorded hand speed was off
+            // by 1.4 % of its peak with cubic Hermite, at the default tolerance). The step-size
+            // controller keeps its untruncated proposal. Covert runs keep their full steps.
+            let landing = self.next_sample_x(mode, x).filter(|&xs| xs < x + h && xs < x1);
+            let last = landing.is_none() && x1.is_finite() && h >= x1 - x;
+            let hh = match landing {
+                Some(xs) => xs - x,
+                None if last => x1 - x,
+                None => h,
+            };
             if hh.is_nan() || hh <= 0.0 {
                 return Err(SynergyError::StepFailed { t: self.t, reason: format!("non-positive step {hh:e}") });
             }
@@ -1083,7 +1078,7 @@ impl Simulation {
                 self.stats.steps += 1;
                 self.y_prev.copy_from_slice(&self.y);
                 self.f_prev.copy_from_slice(&self.f0);
-                let (xp, xn) = (x, if last { x1 } else { x + hh });
+                let (xp, xn) = (x, if last { x1 } else { landing.unwrap_or(x + hh) });
                 self.y.copy_from_slice(&self.y_new);
                 x = xn;
                 self.refresh_at(mode, x)?;
@@ -1103,7 +1098,7 @@ impl Simulation {
             let factor = if err == 0.0 { 4.0 } else { (0.9 * err.powf(-1.0 / ros34pw2::ORDER)).clamp(0.2, 4.0) };
             // A step truncated to land on x1 keeps the larger untruncated proposal, but must not
             // grow it: in a control loop every step is truncated, and ×4 per tick would diverge.
-            h = if last && err <= 1.0 { h.max(hh * factor) } else { hh * factor };
+            h = if (last || landing.is_some()) && err <= 1.0 { h.max(hh * factor) } else { hh * factor };
         }
         self.step_guess = Some((mode, h));
         if deadline {
@@ -1379,7 +1374,110 @@ impl Simulation {
         Ok(Sample { t, gamma, sigma: self.sigma.clone(), bodies, tasks })
     }
 
-    /// Records samples due in (x_prev, x_new] by cubic Hermite interpolation of the step.
+    /// Replaces the recorded q̇ (and every task velocity) by the derivative of the recorded path:
+    /// a five-point, fourth-order stencil on the samples, which are the integrator's own states
+    /// (its steps land on them). The flow at a state cannot serve: an integration error δq in a
+    /// stiff direction shows in q̇ = f(q) as λ·δq, λ the field's rate (handwriting's hand speed
+    /// was off by 1.6 % of its peak at the default tolerance, while the hand path was within
+    /// 3.5e-5 m). Samples are cut into pieces at gate events, where q̇ may have a kink, and at
+    /// breaks in the grid; a piece of fewer than five samples keeps the flow.
+    fn differentiate_path(&mut self, samples: &mut [Sample], interval: f64) -> Result<(), SynergyError> {
+        if !interval.is_finite() {
+            return Ok(());
+        }
+        let slack = 1e-9 * interval;
+        // Where q̇ may jump: a constant gate opening (Γ steps from 0 to its rate), or a deadline
+        // no other gate spans (the posture holds after it, and may have been moving up to it).
+        // Elsewhere Γ opens and closes smoothly and the stencil may span the event.
+        let gates = &self.scene.gates;
+        let breaks: Vec<f64> = self
+            .events
+            .iter()
+            .copied()
+            .filter(|&e| {
+                let constant_opens = gates.iter().any(|g| g.end().is_none() && g.start() == e);
+                let spanned = gates.iter().any(|g| g.start() < e && g.end().is_none_or(|end| end > e));
+                constant_opens || !spanned
+            })
+            .collect();
+        let event_at = |t: f64| breaks.iter().any(|&e| (e - t).abs() <= slack);
+        let event_within = |a: f64, b: f64| breaks.iter().any(|&e| e > a + slack && e < b - slack);
+        self.differentiate_pieces(samples, interval, event_at, event_within)
+    }
+
+    fn differentiate_pieces(
+        &mut self,
+        samples: &mut [Sample],
+        interval: f64,
+        event_at: impl Fn(f64) -> bool,
+        event_within: impl Fn(f64, f64) -> bool,
+    ) -> Result<(), SynergyError> {
+        let slack = 1e-9 * interval;
+        let mut start = 0;
+        while start + 1 < samples.len() {
+            // The piece [start, end]: on the grid, no event strictly inside.
+            let mut end = start;
+            while end + 1 < samples.len() {
+                let (a, b) = (samples[end].t, samples[end + 1].t);
+                if (b - a - interval).abs() > slack || event_within(a, b) || (end > start && event_at(a)) {
+                    break;
+                }
+                end += 1;
+            }
+            if end + 1 - start >= 5 {
+                for k in start..=end {
+                    let w = k.saturating_sub(2).clamp(start, end - 4);
+                    let c = STENCILS[k - w];
+                    for b in 0..samples[k].bodies.len() {
+                        let qdot: Vec<f64> = (0..samples[k].bodies[b].q.len())
+                            .map(|i| (0..5).map(|j| c[j] * samples[w + j].bodies[b].q[i]).sum::<f64>() / (12.0 * interval))
+                            .collect();
+                        samples[k].bodies[b].qdot = qdot;
+                    }
+                    self.refresh_task_velocities(&mut samples[k])?;
+                }
+            }
+            // A sample at an event ends one piece and starts the next (whose q̇ it keeps).
+            start = if end > start && event_at(samples[end].t) { end } else { end + 1 };
+        }
+        Ok(())
+    }
+
+    /// Recomputes a sample's task velocities ẋ = J q̇ from its q and q̇.
+    fn refresh_task_velocities(&mut self, sample: &mut Sample) -> Result<(), SynergyError> {
+        let mut field = 0;
+        for (bi, (body, w)) in self.scene.bodies.iter().zip(self.bodies.iter_mut()).enumerate() {
+            let (q, qd) = (&sample.bodies[bi].q, &sample.bodies[bi].qdot);
+            w.data.update(&body.model, q).map_err(|e| SynergyError::StepFailed { t: sample.t, reason: e.to_string() })?;
+            let state = State { model: &body.model, data: &w.data, q };
+            for binding in self.scene.bindings.iter().filter(|b| b.body == bi) {
+                sample.tasks[field].velocity = binding.field.task_velocity(&state, qd);
+                field += 1;
+            }
+        }
+        Ok(())
+    }
+
+    /// The independent variable of the next record sample after x, if one is due before the
+    /// deadline horizon (samples past it belong to `record_hold`).
+    fn next_sample_x(&self, mode: Mode, x: f64) -> Option<f64> {
+        let rec = self.recorder.as_ref().filter(|r| r.interval.is_finite())?;
+        let next = rec.next();
+        let xs = match mode {
+            Mode::Time => next,
+            Mode::Gate(star) => {
+                let gate = &self.scene.gates[star];
+                if deadline_horizon(gate).is_some_and(|h| next >= h) {
+                    return None;
+                }
+                gate.sigma(next)
+            }
+        };
+        (xs > x).then_some(xs)
+    }
+
+    /// Records samples due in (x_prev, x_new]. Steps land on samples, so a sample is normally
+    /// x_new itself; cubic Hermite interpolation of the step covers any other.
     fn record_dense(&mut self, mode: Mode, xp: f64, xn: f64) -> Result<(), SynergyError> {
         let Some(rec) = &self.recorder else { return Ok(()) };
         let (origin, interval, mut index) = (rec.origin, rec.interval, rec.index);
@@ -1545,6 +1643,16 @@ fn gate_events(gates: &[Gate], events: &mut Vec<f64>) {
     events.sort_unstable_by(f64::total_cmp);
     events.dedup();
 }
+
+/// The derivative at point j of five equally spaced samples, times 12·spacing: fourth order
+/// (centred for j = 2, one-sided at the ends of a piece).
+const STENCILS: [[f64; 5]; 5] = [
+    [-25.0, 48.0, -36.0, 16.0, -3.0],
+    [-3.0, -10.0, 18.0, -6.0, 1.0],
+    [1.0, -8.0, 0.0, 8.0, -1.0],
+    [-1.0, 6.0, -18.0, 10.0, 3.0],
+    [3.0, -16.0, 36.0, -48.0, 25.0],
+];
 
 /// Power iterations per Euler step. Warm-started from the previous step's vector, whose matrix
 /// differs by O(dt), the estimate converges over the first steps and then tracks λmax.
