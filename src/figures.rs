@@ -262,6 +262,11 @@ pub struct Reach {
     pub goal: Vector3<f64>,
     pub pose_goal: Option<Rotation3<f64>>,
     pub range_of_motion: bool,
+    /// The range-of-motion field's gate: `None` shares the reach's gate (Eq. 11 as written);
+    /// `Some(rate)` gives it a constant gate Γ = rate (1/s). A barrier is a constraint, not a
+    /// goal: on the terminal gate, its balance against the attractor is a slow mode that Γ → ∞
+    /// squeezes into the last milliseconds (see [`fig8_reach`]).
+    pub limits_rate: Option<f64>,
     pub gains: Gains,
     pub compliance: Compliance,
     pub integrator: Integrator,
@@ -293,7 +298,11 @@ impl Reach {
             scene.add_field(body, gate, PoseField::reach(hand, r, gate, g.k3, g.k4).map_err(field_err)?)?;
         }
         if self.range_of_motion {
-            scene.add_field(body, gate, RangeOfMotion::new(g.k_rom, g.gamma).map_err(field_err)?)?;
+            let limits = match self.limits_rate {
+                Some(rate) => scene.add_gate(Gate::constant(0.0, rate)?),
+                None => gate,
+            };
+            scene.add_field(body, limits, RangeOfMotion::new(g.k_rom, g.gamma).map_err(field_err)?)?;
         }
         Simulation::new(scene, self.integrator)
     }
@@ -309,6 +318,7 @@ pub fn fig6_reach(integrator: Integrator) -> Reach {
         q0,
         pose_goal: None,
         range_of_motion: false,
+        limits_rate: None,
         gains: Gains::default(),
         compliance: Compliance::Identity,
         integrator,
@@ -317,6 +327,14 @@ pub fn fig6_reach(integrator: Integrator) -> Reach {
 }
 
 /// Fig. 8: hand to the face, which needs more elbow flexion than the range allows.
+///
+/// The range-of-motion field has its own constant gate, Γ = [`FIG8_LIMITS_RATE`]. On the
+/// reach's terminal gate (Eq. 11 as written) barrier and attractor settle into a balance 2.6 mm
+/// short of the goal along a slow mode, e^(−λσ) with λ < 1/3, whose real-time speed Γ·λ·e^(−λσ)
+/// grows toward the deadline: the joints moved 6° in the last 2 % of the gesture, 4° of it in the
+/// last 2 ms. The paper's saturated Euler hides it (1.7° in the last 2 %). On a bounded gate the
+/// barrier still holds every joint inside its range, the attractor's Γ → ∞ wins at the end, and
+/// the hand reaches the goal: the last 2 % moves the joints by < 0.8°.
 pub fn fig8_reach(range_of_motion: bool, integrator: Integrator) -> Reach {
     let q0: Vec<f64> = START_DEG.iter().map(|d| deg(*d)).collect();
     Reach {
@@ -324,12 +342,19 @@ pub fn fig8_reach(range_of_motion: bool, integrator: Integrator) -> Reach {
         goal: Vector3::new(-0.1, -0.2, -0.1),
         pose_goal: None,
         range_of_motion,
+        limits_rate: Some(FIG8_LIMITS_RATE),
         gains: Gains::default(),
         compliance: Compliance::Identity,
         integrator,
         record_interval: Some(0.002),
     }
 }
+
+/// The rate (1/s) of Fig. 8's range-of-motion gate. The barrier's hold grows with it only
+/// logarithmically (its torque is exponential in the depth): at rates 5, 10, 20 and 50 the
+/// tightest joint ends 2.1°, 3.9°, 5.6° and 7.2° inside its limit (at 5 it crossed it by 0.14° on
+/// the way). 10/s is the terminal gate's Γ at 75 % of a 1 s reach.
+pub const FIG8_LIMITS_RATE: f64 = 10.0;
 
 /// The posture (deg) whose hand pose is Fig. 9's goal: a feasible pose by construction.
 pub const FIG9_GOAL_DEG: [f64; 7] = [-10.0, 30.0, 60.0, 70.0, 20.0, 5.0, -10.0];

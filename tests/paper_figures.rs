@@ -115,8 +115,22 @@ fn fig7_bimanual_arrival_is_synchronous() {
     }
 }
 
+/// The largest range (max − min) of any joint over the last `fraction` of a gesture ending at
+/// `end`, in degrees.
+fn last_motion_deg(o: &pmp::synergy::Outcome, end: f64, fraction: f64) -> f64 {
+    let tail: Vec<&Vec<f64>> =
+        o.record.samples.iter().filter(|s| s.t >= end * (1.0 - fraction) - 1e-12).map(|s| &s.bodies[0].q).collect();
+    (0..tail[0].len())
+        .map(|j| {
+            let (lo, hi) = tail.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| (lo.min(q[j]), hi.max(q[j])));
+            (hi - lo).to_degrees()
+        })
+        .fold(0.0, f64::max)
+}
+
 #[test]
 fn fig8_range_of_motion_keeps_joints_inside() {
+    let mut ends = Vec::new();
     for integrator in [Integrator::default(), EULER] {
         let free = fig8_reach(false, integrator).run().unwrap();
         assert!(
@@ -125,15 +139,45 @@ fn fig8_range_of_motion_keeps_joints_inside() {
             free.report.max_limit_violation()
         );
         let bounded = fig8_reach(true, integrator).run().unwrap();
-        if integrator == EULER {
-            let start = hand_position(&pmp::chain::Model::paper_arm(), &fig8_reach(true, integrator).q0);
-            euler_shortfall_is_the_closed_form(&bounded, (fig8_reach(true, integrator).goal - start).norm());
-        }
-        // Eq. 10 is a soft barrier: a reference run of the paper's scheme saw 0.68°.
+        // Eq. 10 is a soft barrier: a reference run of the paper's scheme saw 0.68°; on its own
+        // gate the barrier keeps the tightest joint 3.9° inside.
         assert!(bounded.report.max_limit_violation() <= 1f64.to_radians(), "{integrator:?}");
-        // Barrier and attractor balance at a small residual (reference 1.5–2.6 mm).
-        assert!(bounded.report.tasks[0].error <= 5e-3, "{integrator:?}: {}", bounded.report.tasks[0].error);
+        // The gesture ends smoothly: no joint moves more than 1° in its last 2 % (20 ms; the
+        // hand's own minimum-jerk approach covers 10·0.02³ = 8e-5 of the distance there).
+        // Measured: 0.77° (both integrators).
+        let tail = last_motion_deg(&bounded, 1.0, 0.02);
+        assert!(tail <= 1.0, "{integrator:?}: joints moved {tail:.2}° in the last 2 %");
+        ends.push(bounded);
     }
+    let (adaptive, euler) = (&ends[0], &ends[1]);
+    let start = hand_position(&pmp::chain::Model::paper_arm(), &fig8_reach(true, EULER).q0);
+    euler_shortfall_is_the_closed_form(euler, (fig8_reach(true, EULER).goal - start).norm());
+    // Both stop where the attractor, gated by Γ at the end, balances the barrier, gated by its
+    // constant 10/s: the hand error e satisfies Γ·K₂·J Jᵀ e ≈ −10·J τ_RoM, so e·Γ is the same
+    // for both, Γ being Euler's saturated Γ_eff (the slope of its σ) and, for the adaptive
+    // integrator, Γ at its deadline horizon (1e-6 of the duration before the deadline). The
+    // postures agree to 0.5 % (|τ_RoM| 0.2606 against 0.2592): 5 % allows for that and for the
+    // last record interval's Γ_eff. Measured: 0.0726 against 0.0713 m/s.
+    let n = euler.record.samples.len();
+    let (last, prev) = (&euler.record.samples[n - 1], &euler.record.samples[n - 2]);
+    let gamma_eff = (last.sigma[0] - prev.sigma[0]) / (last.t - prev.t);
+    let gamma_horizon = pmp::synergy::Gate::terminal(0.0, 1.0).unwrap().gamma(1.0 - 1e-6);
+    let (e_euler, e_adaptive) = (euler.report.tasks[0].error, adaptive.report.tasks[0].error);
+    let (balance_euler, balance_adaptive) = (e_euler * gamma_eff, e_adaptive * gamma_horizon);
+    assert!(
+        (balance_euler / balance_adaptive - 1.0).abs() <= 0.05,
+        "e·Γ: Euler {e_euler:e}·{gamma_eff:.1} = {balance_euler:.4}, adaptive {e_adaptive:e}·{gamma_horizon:.3e} = {balance_adaptive:.4}"
+    );
+    // (So the adaptive hand ends 0.07/Γ_horizon ≈ 2.4e-8 m from the goal.)
+
+    // Eq. 11 as written (the barrier on the reach's terminal gate): barrier and attractor balance
+    // 2.6 mm short along a slow mode that Γ squeezes into the last milliseconds (6° in the last
+    // 2 %, 4° of it in the last 2 ms).
+    let mut shared = fig8_reach(true, Integrator::default());
+    shared.limits_rate = None;
+    let shared = shared.run().unwrap();
+    assert!(last_motion_deg(&shared, 1.0, 0.02) > 3.0, "{}", last_motion_deg(&shared, 1.0, 0.02));
+    assert!(shared.report.tasks[0].error > 1e-3, "{}", shared.report.tasks[0].error);
 }
 
 #[test]

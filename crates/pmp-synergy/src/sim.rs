@@ -153,11 +153,11 @@ const CONVERGED_RATE: f64 = 1e-11;
 /// arm can follow. Once the tasks have converged, the gesture is done.
 const TASK_SETTLED_RATE: f64 = 1e-11;
 /// …and it ends at the latest this fraction of the gate's duration before the deadline
-/// (σ ≈ 39, every target within e^(−39·K₁/B) of its goal). When a slow mode keeps the tasks
-/// moving too (barrier and attractor rebalancing, Fig. 8), the posture still adjusts
-/// visibly in the last sample (≈ 4° over Fig. 8's last 2 ms). That is the ideal flow's squeeze
-/// of a slow mode into the last instant; the paper's saturated Euler hides it by stopping at
-/// σ ≈ 8. A wider horizon would smooth it at the cost of target accuracy.
+/// (σ ≈ 39, every target within e^(−39·K₁/B) of its goal). A slow mode that keeps the tasks
+/// moving, such as a joint-limit barrier balancing the attractor on the same terminal gate, still
+/// moves the posture visibly near the end (6° over Fig. 8's last 2 %, Eq. 11 as written): that is
+/// the ideal flow's squeeze of the mode into the last instant, which no horizon removes without
+/// a halt. Gating the barrier by a bounded gate does (`pmp::figures::fig8_reach`).
 const DEADLINE_HORIZON: f64 = 1e-6;
 
 /// Bodies with more DoF than this solve their implicit stages matrix-free (GMRES on stiffness

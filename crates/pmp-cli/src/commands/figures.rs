@@ -256,8 +256,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         let _ = writeln!(text, "fig7: arrivals {:.1e} s apart", s.fig7.arrival_difference_s);
         let _ = writeln!(
             text,
-            "fig8: residual {:.2} mm, worst limit excursion {:.3} deg",
-            s.fig8.final_position_error_m * 1e3,
+            "fig8: final error {:.2e} m, worst limit excursion {:.3} deg",
+            s.fig8.final_position_error_m,
             s.fig8.max_limit_violation_rad.to_degrees()
         );
         let _ = writeln!(
