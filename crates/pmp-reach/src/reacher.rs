@@ -159,7 +159,15 @@ pub const REFINE_ORIENTATION_RAD: f64 = 5e-2;
 pub const REFINE_STIFFNESS: f64 = 1000.0;
 /// Fresh start postures of later attempts: mid-range ± this fraction of each half range
 /// (± this fraction of π for unlimited joints), uniformly at random from a fixed seed.
-pub const RESTART_SPREAD: f64 = 0.5;
+///
+/// Why three quarters: the hard targets are those whose postures lie near a limit, and a flow
+/// from the middle half of the ranges keeps ending in the same constrained minimum short of
+/// them (a Talos arm target: 16 fresh starts at ± 0.5, every one 2.1 mm short with joint 6
+/// pressed on its limit). On 1000 random pose targets of each of 14 example-robot-data arms,
+/// ± 0.5 left 6 of them below 99.8 % reached (SO-101 98.9 %, Talos 99.2 %, Romeo 99.7 %);
+/// ± 0.75 reaches ≥ 99.8 % on all 14; ± 0.9 too, but costs more on the arms whose restarts
+/// then begin at a limit (Panda p95 +23 %).
+pub const RESTART_SPREAD: f64 = 0.75;
 const RESTART_SEED: u64 = 0x0005_EED0_FAE5_7A27;
 
 /// The fresh start postures, the same for every target (so a reach is a pure function of its
