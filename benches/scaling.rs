@@ -8,12 +8,21 @@
 //!
 //! `scaling/dls_form/*` times both closed forms of DLS at a few sizes, to show why the baseline
 //! uses the m×m task-space form Jᵀ(JJᵀ + λ²I)⁻¹e (m = 3): the n×n form grows like n³.
+//!
+//! `scaling/solve/*` times whole solves instead of steps: a covert PMP position reach (the
+//! `pmp-reach` defaults) and DLS iterated to the same 1e-4 m, on 1 m snakes of 16…1024 joints,
+//! cycling through the same random reachable targets (`pmp_baseline::solve`, as
+//! `pmp bench scaling --solve`).
 
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use pmp_baseline::Form;
 use pmp_baseline::scaling::{DlsScaling, PmpScaling, SCALING_DOFS, Stepper};
+use pmp_baseline::solve::{SOLVE_DOFS, SolveTask};
+
+/// Targets per size: solves differ by target (evaluations 30–80), so each sample cycles them.
+const SOLVE_TARGETS: usize = 25;
 
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("scaling/step");
@@ -44,6 +53,28 @@ fn bench(c: &mut Criterion) {
                 b.iter_custom(|iters| dls.time_steps(iters).unwrap())
             });
         }
+    }
+    group.finish();
+
+    let mut group = c.benchmark_group("scaling/solve");
+    // Up to ~10 ms per PMP solve at 1024 joints: 10 samples, ~3 s per subject.
+    group.sample_size(10).warm_up_time(Duration::from_millis(300)).measurement_time(Duration::from_secs(2));
+    for n in SOLVE_DOFS {
+        group.throughput(Throughput::Elements(n as u64));
+        let mut task = SolveTask::new(n, SOLVE_TARGETS).unwrap();
+        let mut next = 0;
+        group.bench_with_input(BenchmarkId::new("pmp", n), &n, |b, _| {
+            b.iter(|| {
+                next += 1;
+                task.pmp(next).unwrap()
+            })
+        });
+        group.bench_with_input(BenchmarkId::new("dls", n), &n, |b, _| {
+            b.iter(|| {
+                next += 1;
+                task.dls(next).unwrap()
+            })
+        });
     }
     group.finish();
 }

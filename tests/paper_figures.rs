@@ -122,7 +122,8 @@ fn last_motion_deg(o: &pmp::synergy::Outcome, end: f64, fraction: f64) -> f64 {
         o.record.samples.iter().filter(|s| s.t >= end * (1.0 - fraction) - 1e-12).map(|s| &s.bodies[0].q).collect();
     (0..tail[0].len())
         .map(|j| {
-            let (lo, hi) = tail.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| (lo.min(q[j]), hi.max(q[j])));
+            let (lo, hi) =
+                tail.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| (lo.min(q[j]), hi.max(q[j])));
             (hi - lo).to_degrees()
         })
         .fold(0.0, f64::max)

@@ -9,6 +9,8 @@
 //! * [`DlsSolver`]: iterates steps with joint-limit clamping to a tolerance.
 //! * [`scaling`]: PMP's `Simulation::step` and a DLS step on synthetic snakes of any length,
 //!   timed the same way for `benches/scaling.rs` and `pmp bench scaling`.
+//! * [`solve`]: whole PMP reaches and whole DLS solves to the same tolerance on snakes of fixed
+//!   length, for `pmp bench scaling --solve` and the `scaling/solve` bench.
 //!
 //! ```
 //! use pmp_baseline::{DlsOptions, DlsSolver};
@@ -28,11 +30,13 @@
 
 mod dls;
 pub mod scaling;
+pub mod solve;
 
 pub use dls::{DlsOptions, DlsSolution, DlsSolver, DlsStep, Form, Task, TaskError, clamp_to_limits};
 
 use pmp_chain::ChainError;
 use pmp_field::FieldError;
+use pmp_reach::ReachError;
 use pmp_synergy::{GateError, SynergyError};
 
 /// Everything that can go wrong in the baseline or the scaling setup.
@@ -57,4 +61,7 @@ pub enum BaselineError {
     /// The gate of the PMP scaling scene was rejected.
     #[error(transparent)]
     Gate(#[from] GateError),
+    /// A covert PMP reach of the time-to-solution measurement failed.
+    #[error(transparent)]
+    Reach(#[from] ReachError),
 }

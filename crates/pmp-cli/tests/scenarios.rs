@@ -45,11 +45,13 @@ fn every_scenario_runs_and_reaches_its_goals() {
             assert_eq!(unit, if t["kind"] == "pose" { "rad" } else { "m" }, "{name}");
         }
         match name.as_str() {
-            // The soft barrier holds the hand ~2 mm short (reference 1.5–2.6 mm): the scenario's
-            // tolerance is 5 mm and the residual is real, not zero.
+            // The barrier on its own constant gate (10/s) balances the attractor, gated by Γ, at
+            // e·Γ ≈ 0.07 m/s (tests/paper_figures.rs, Fig. 8); the gesture ends at the deadline
+            // horizon, where the minimum-jerk Γ is 3.0e6 /s, so e ≈ 2.4e-8 m: not zero, and far
+            // below Eq. 11's shared-gate residual (2.6 mm). The range allows a factor ~2.5 each way.
             "fig8" => {
                 let e = tasks[0]["error"].as_f64().unwrap();
-                assert!((1e-3..=5e-3).contains(&e), "fig8 residual {e}");
+                assert!((1e-8..=1e-7).contains(&e), "fig8 residual {e}");
             }
             "fig7" => assert_eq!(tasks.len(), 2),
             // The goal changed at 0.4 s. The residual to the new goal (5.2e-5 m) is what a direct

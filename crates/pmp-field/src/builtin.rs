@@ -5,7 +5,9 @@ use nalgebra::{DMatrix, Matrix3, Matrix6xX, Point3, Rotation3, Vector3};
 use pmp_chain::{FrameId, rotation};
 
 use crate::target::{check_gain, invalid};
-use crate::{Clock, Field, FieldError, GateId, Goal, MovingTarget, State, Stiffness, TaskKind, TaskSample};
+use crate::{
+    Clock, Field, FieldError, GateId, Goal, MovingTarget, State, Stiffness, StiffnessFactors, TaskKind, TaskSample,
+};
 
 /// H += Aᵀ S A for a 3×n matrix A given column by column (no allocation).
 fn add_quadratic(n: usize, column: impl Fn(usize) -> Vector3<f64>, s: &Matrix3<f64>, h: &mut DMatrix<f64>) {
@@ -106,6 +108,20 @@ impl Field for PositionField {
         let p = self.position(state);
         let jv = state.data.point_velocity(state.model, self.frame, &p, v);
         state.data.add_force_torques(state.model, self.frame, &p, &self.stiffness.apply(&jv), out);
+        true
+    }
+    fn add_stiffness_factors(
+        &self,
+        state: &State,
+        _: &Clock,
+        jacobian: &mut Matrix6xX<f64>,
+        factors: &mut StiffnessFactors,
+    ) -> bool {
+        // L = J (the point's linear rows), S = K: the product's Jᵀ K J.
+        let p = self.position(state);
+        state.data.jacobian_into(state.model, self.frame, &p, jacobian);
+        let jac = &*jacobian;
+        factors.add_rank3(|j| jac.fixed_view::<3, 1>(0, j).into_owned(), &self.stiffness.matrix());
         true
     }
     fn task(&self, state: &State, clock: &Clock) -> Option<TaskSample> {
@@ -232,6 +248,22 @@ impl Field for PoseField {
         state.data.add_moment_torques(state.model, self.frame, &moment, out);
         true
     }
+    fn add_stiffness_factors(
+        &self,
+        state: &State,
+        _: &Clock,
+        jacobian: &mut Matrix6xX<f64>,
+        factors: &mut StiffnessFactors,
+    ) -> bool {
+        // L = J_ρ = G R_refᵀ J_ω, S = K.
+        let Ok(rho) = self.rho(state) else { return true };
+        let p = state.data.frame_position(self.frame);
+        state.data.jacobian_into(state.model, self.frame, &p, jacobian);
+        let a = rotation::rodrigues_rate(&rho) * self.reference.map_or(Matrix3::identity(), |r| *r.inverse().matrix());
+        let jac = &*jacobian;
+        factors.add_rank3(|j| a * jac.fixed_view::<3, 1>(3, j), &self.stiffness.matrix());
+        true
+    }
     fn task(&self, state: &State, clock: &Clock) -> Option<TaskSample> {
         let rho = self.rho(state).ok()?;
         let goal = self.target.goal(clock.t);
@@ -331,6 +363,18 @@ impl Field for RangeOfMotion {
         }
         true
     }
+    fn add_stiffness_factors(
+        &self,
+        state: &State,
+        _: &Clock,
+        _: &mut Matrix6xX<f64>,
+        f: &mut StiffnessFactors,
+    ) -> bool {
+        for (i, up, down, inv_dq) in self.terms(state) {
+            f.add_diagonal(i, self.k * (up + down) * inv_dq);
+        }
+        true
+    }
 }
 
 /// A joint-space attractor to a rest posture: τ = k (q_rest − q). Cheap; useful to choose
@@ -378,6 +422,16 @@ impl Field for PostureField {
     }
     fn add_stiffness_product(&self, _: &State, _: &Clock, v: &[f64], out: &mut [f64]) -> bool {
         out.iter_mut().zip(v).for_each(|(o, x)| *o += self.k * x);
+        true
+    }
+    fn add_stiffness_factors(
+        &self,
+        state: &State,
+        _: &Clock,
+        _: &mut Matrix6xX<f64>,
+        f: &mut StiffnessFactors,
+    ) -> bool {
+        (0..state.model.dof()).for_each(|i| f.add_diagonal(i, self.k));
         true
     }
 }

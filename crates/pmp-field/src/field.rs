@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, Matrix6xX, Vector3};
 use pmp_chain::{ChainError, Data, Model};
 
-use crate::Goal;
+use crate::{Goal, StiffnessFactors};
 
 /// Index of a gate in a scene. Fields and targets refer to gates by id. The scheduler owns
 /// the gates themselves and tells fields their progress through a [`Clock`].
@@ -103,6 +103,23 @@ pub trait Field: Send + Sync + std::fmt::Debug {
         false
     }
 
+    /// factors += the stiffness of [`add_stiffness_product`](Self::add_stiffness_product) in
+    /// factored form, a diagonal plus low-rank task rows (H = D + Lᵀ S L; for F = K(p_T − x),
+    /// L = J and S = K). Long chains then solve their implicit stages exactly in O(n·r²)
+    /// instead of iterating on products. `jacobian` is a 6×dof scratch buffer. Return `false`
+    /// (the default) if the field does not provide it: the scheduler then iterates on its
+    /// products. A field without stiffness returns `true` and adds nothing.
+    fn add_stiffness_factors(
+        &self,
+        state: &State,
+        clock: &Clock,
+        jacobian: &mut Matrix6xX<f64>,
+        factors: &mut StiffnessFactors,
+    ) -> bool {
+        let _ = (state, clock, jacobian, factors);
+        false
+    }
+
     /// The task this field serves, for records and the final report (`None` for fields that
     /// serve no target, such as range of motion).
     fn task(&self, state: &State, clock: &Clock) -> Option<TaskSample> {
@@ -148,6 +165,15 @@ impl<F: Field + ?Sized> Field for Box<F> {
     }
     fn add_stiffness_product(&self, state: &State, clock: &Clock, v: &[f64], out: &mut [f64]) -> bool {
         (**self).add_stiffness_product(state, clock, v, out)
+    }
+    fn add_stiffness_factors(
+        &self,
+        state: &State,
+        clock: &Clock,
+        jacobian: &mut Matrix6xX<f64>,
+        factors: &mut StiffnessFactors,
+    ) -> bool {
+        (**self).add_stiffness_factors(state, clock, jacobian, factors)
     }
     fn task(&self, state: &State, clock: &Clock) -> Option<TaskSample> {
         (**self).task(state, clock)

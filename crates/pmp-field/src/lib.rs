@@ -17,12 +17,14 @@
 
 mod builtin;
 mod coupling;
+mod factors;
 mod field;
 mod gains;
 mod target;
 
 pub use builtin::{PoseField, PositionField, PostureField, RangeOfMotion};
 pub use coupling::{CouplingField, Side};
+pub use factors::StiffnessFactors;
 pub use field::{Clock, Field, FieldError, GateId, State, TaskKind, TaskSample};
 pub use gains::Gains;
 pub use target::{Goal, GoalPath, Interpolation, MovingTarget, Stiffness, Stroke, Waypoints};

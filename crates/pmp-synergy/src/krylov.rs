@@ -1,4 +1,5 @@
-//! Restarted GMRES for the implicit stages of long chains: (I + γh·C·H) k = r with H applied
+//! Restarted GMRES for the implicit stages of long chains whose fields give their stiffness
+//! only as products (else `woodbury` solves them exactly): (I + γh·C·H) k = r with H applied
 //! as a product (O(n) per application), never formed. H is a sum of low-rank task terms
 //! (rank ≤ 3 per position or pose field) plus a diagonal (range of motion, posture), so the
 //! iteration converges in a handful of products, whatever n.

@@ -20,6 +20,7 @@ mod record;
 mod report;
 mod scene;
 mod sim;
+mod woodbury;
 
 pub use error::SynergyError;
 pub use gate::{Gate, GateError, min_jerk};

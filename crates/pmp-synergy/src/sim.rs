@@ -34,6 +34,7 @@ use crate::krylov::Gmres;
 use crate::record::{BodySample, Record, Sample, TaskTrace};
 use crate::report::{BodyReport, Report, Stats, TaskReport};
 use crate::scene::{Binding, Body, Coupling};
+use crate::woodbury::Woodbury;
 use crate::{Compliance, FieldId, Gate, Scene, SynergyError, lu};
 
 /// How a gesture is integrated.
@@ -160,9 +161,11 @@ const TASK_SETTLED_RATE: f64 = 1e-11;
 /// a halt. Gating the barrier by a bounded gate does (`pmp::figures::fig8_reach`).
 const DEADLINE_HORIZON: f64 = 1e-6;
 
-/// Bodies with more DoF than this solve their implicit stages matrix-free (GMRES on stiffness
-/// products, O(n) per product) when every field offers products; smaller ones factor the dense
-/// n×n matrix, which there is cheaper and also carries the fields' curvature terms.
+/// Bodies with more DoF than this solve their implicit stages without forming the n×n matrix
+/// when every field offers products: exactly by the Woodbury identity when every field also
+/// offers its factored stiffness and C is diagonal (O(n·r²) per step), else by GMRES on
+/// stiffness products (O(n) per product). Smaller bodies factor the dense n×n matrix, which
+/// there is cheaper and also carries the fields' curvature terms.
 const DENSE_MAX_DOF: usize = 48;
 /// GMRES: Krylov dimension, restarts and relative residual of the stage solves.
 const KRYLOV_DIM: usize = 24;
@@ -218,8 +221,10 @@ impl BodyWork {
 }
 
 /// What a matrix-free stage solve needs: the kinematics where W is taken (the step's start;
-/// the stage evaluations overwrite the body's own `Data`), and GMRES.
+/// the stage evaluations overwrite the body's own `Data`), the factored stiffness there (when
+/// the fields offer it and C is diagonal), and GMRES for when they do not.
 struct KrylovBody {
+    woodbury: Option<Woodbury>,
     gmres: Gmres,
     data0: Data,
     q0: Vec<f64>,
@@ -450,7 +455,13 @@ impl Simulation {
             let n = w.dof;
             let adaptive = matches!(integrator, Integrator::Adaptive { .. });
             if adaptive && w.matrix_free && n > DENSE_MAX_DOF {
+                let woodbury = match &b.compliance {
+                    Compliance::Identity => Some(Woodbury::new(vec![1.0; n])),
+                    Compliance::Diagonal(d) => Some(Woodbury::new(d.clone())),
+                    Compliance::Dense(_) => None,
+                };
                 w.krylov = Some(Box::new(KrylovBody {
+                    woodbury,
                     gmres: Gmres::new(n, KRYLOV_DIM.min(n)),
                     data0: Data::new(&b.model),
                     q0: vec![0.0; n],
@@ -722,9 +733,26 @@ impl Simulation {
         for (bi, (body, w)) in self.scene.bodies.iter().zip(self.bodies.iter_mut()).enumerate() {
             let q = &y[w.offset..w.offset + w.dof];
             if let Some(kb) = &mut w.krylov {
-                // W is applied later as products at this posture: keep its kinematics.
+                // W is applied later as products at this posture: keep its kinematics, and its
+                // factored stiffness when every field offers it.
                 kb.data0.copy_from(&w.data);
                 kb.q0.copy_from_slice(q);
+                if let Some(wb) = &mut kb.woodbury {
+                    let state = State { model: &body.model, data: &w.data, q };
+                    wb.factors.clear(w.dof);
+                    wb.complete = true;
+                    for binding in self.scene.bindings.iter().filter(|b| b.body == bi) {
+                        let weight = self.weights[binding.gate];
+                        if weight == 0.0 {
+                            continue;
+                        }
+                        wb.factors.set_weight(weight);
+                        if !binding.field.add_stiffness_factors(&state, &clock, &mut w.jac, &mut wb.factors) {
+                            wb.complete = false;
+                            break;
+                        }
+                    }
+                }
                 continue;
             }
             w.h.as_mut_slice().fill(0.0);
@@ -846,6 +874,12 @@ impl Simulation {
                 return false;
             }
         }
+        for kb in self.bodies.iter_mut().filter_map(|w| w.krylov.as_mut()) {
+            if let Some(wb) = kb.woodbury.as_mut().filter(|wb| wb.complete) {
+                // Where it cannot factor, this step's stages fall back to GMRES.
+                wb.complete = wb.factor(gamma_h);
+            }
+        }
         for w in self.bodies.iter_mut().filter(|w| w.krylov.is_none() && w.cluster.is_none()) {
             let n = w.dof;
             for (l, c) in w.lu.iter_mut().zip(&w.ch) {
@@ -915,7 +949,16 @@ impl Simulation {
                     lu::solve(&w.lu, n, &w.piv, &mut k[o..o + n]);
                     continue;
                 };
-                let KrylovBody { gmres, data0, q0, rhs, product } = &mut **kb;
+                let KrylovBody { woodbury, gmres, data0, q0, rhs, product } = &mut **kb;
+                if let Some(wb) = woodbury.as_mut().filter(|wb| wb.complete) {
+                    wb.product(&ysub[o..o + n], product);
+                    let k = &mut k[o..o + n];
+                    for r in 0..n {
+                        k[r] = h * (fsub[o + r] - product[r]);
+                    }
+                    wb.solve(k);
+                    continue;
+                }
                 let mut apply = |v: &[f64], out: &mut [f64]| {
                     let w0 = &self.weights0;
                     let bindings = &self.scene.bindings;
@@ -1426,11 +1469,18 @@ impl Simulation {
             }
             if end + 1 - start >= 5 {
                 for k in start..=end {
+                    // Where no gate is open the posture is at rest: the flow's q̇ = 0 is exact
+                    // there, and a stencil (one-sided at a gesture's onset) only near it.
+                    if samples[k].gamma.iter().all(|&g| g == 0.0) {
+                        continue;
+                    }
                     let w = k.saturating_sub(2).clamp(start, end - 4);
                     let c = STENCILS[k - w];
                     for b in 0..samples[k].bodies.len() {
                         let qdot: Vec<f64> = (0..samples[k].bodies[b].q.len())
-                            .map(|i| (0..5).map(|j| c[j] * samples[w + j].bodies[b].q[i]).sum::<f64>() / (12.0 * interval))
+                            .map(|i| {
+                                (0..5).map(|j| c[j] * samples[w + j].bodies[b].q[i]).sum::<f64>() / (12.0 * interval)
+                            })
                             .collect();
                         samples[k].bodies[b].qdot = qdot;
                     }
@@ -1448,7 +1498,9 @@ impl Simulation {
         let mut field = 0;
         for (bi, (body, w)) in self.scene.bodies.iter().zip(self.bodies.iter_mut()).enumerate() {
             let (q, qd) = (&sample.bodies[bi].q, &sample.bodies[bi].qdot);
-            w.data.update(&body.model, q).map_err(|e| SynergyError::StepFailed { t: sample.t, reason: e.to_string() })?;
+            w.data
+                .update(&body.model, q)
+                .map_err(|e| SynergyError::StepFailed { t: sample.t, reason: e.to_string() })?;
             let state = State { model: &body.model, data: &w.data, q };
             for binding in self.scene.bindings.iter().filter(|b| b.body == bi) {
                 sample.tasks[field].velocity = binding.field.task_velocity(&state, qd);
@@ -1722,6 +1774,26 @@ mod tests {
             "matrix-free {} evaluations, dense {}, |Δq| {diff:e}",
             k.report.stats.evaluations, d.report.stats.evaluations
         );
+    }
+
+    /// The exact (Woodbury) stage solves against GMRES on the same products: the same W, solved
+    /// to GMRES's relative residual 1e-10, so the postures agree to far below the integration
+    /// error (the step controller sees the same errors up to ~1e-10 of the tolerance).
+    #[test]
+    fn woodbury_stages_match_gmres() {
+        let options = RunOptions { record_interval: None, ..Default::default() };
+        let mut exact = snake(1e-9);
+        let e = exact.run(&options).unwrap();
+        assert!(exact.bodies[0].krylov.as_ref().unwrap().woodbury.as_ref().is_some_and(|wb| wb.complete));
+        let mut iterative = snake(1e-9);
+        iterative.bodies[0].krylov.as_mut().unwrap().woodbury = None;
+        let g = iterative.run(&options).unwrap();
+        let diff =
+            e.report.bodies[0].q.iter().zip(&g.report.bodies[0].q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        // Stage errors ~1e-10 relative, over ~100 steps of |k| ≲ 1: ≲ 1e-8.
+        assert!(diff <= 1e-8, "Woodbury vs GMRES posture: {diff:e}");
+        assert_eq!(e.report.stats.steps, g.report.stats.steps, "the same step sequence");
+        println!("Woodbury {} steps, GMRES {}, |Δq| {diff:e}", e.report.stats.steps, g.report.stats.steps);
     }
 
     /// The order-3 conditions of a Rosenbrock method (Hairer & Wanner IV.7) with βᵢⱼ = aᵢⱼ + gᵢⱼ,

@@ -1,14 +1,18 @@
 //! `pmp bench scaling [--dof 7,16,…,4096] [--json] [--min-time-ms M]`: the step cost of PMP and
 //! of a damped least-squares baseline on synthetic snakes, and the log-log slope of each.
+//! `pmp bench scaling --solve [--dof 16,64,256,1024] [--targets N]`: the time to solution of
+//! both, reach by reach.
 //!
-//! The subjects and the timing loop are `pmp_baseline::scaling`'s, the same ones
-//! `benches/scaling.rs` uses, so the command and the criterion bench measure the same thing.
+//! The subjects and the timing loop are `pmp_baseline::scaling`'s and `pmp_baseline::solve`'s,
+//! the same ones `benches/scaling.rs` uses, so the command and the criterion bench measure the
+//! same thing.
 
 use std::fmt::Write as _;
 use std::time::Duration;
 
 use pmp_baseline::Form;
 use pmp_baseline::scaling::{DlsScaling, PmpScaling, SCALING_DOFS, loglog_slope, measure};
+use pmp_baseline::solve::{SOLVE_DOFS, Solve, SolveTask};
 use serde::Serialize;
 
 use crate::CliError;
@@ -22,7 +26,8 @@ pub struct Args {
 
 #[derive(clap::Subcommand)]
 enum What {
-    /// ns per step of PMP and of DLS on spatial snakes of each DoF, and each log-log slope.
+    /// ns per step (or, with --solve, time to solution) of PMP and of DLS on spatial snakes of
+    /// each DoF, and each log-log slope.
     #[command(long_about = SCALING_ABOUT)]
     Scaling(ScalingArgs),
 }
@@ -38,21 +43,53 @@ of motion). DLS: one step on the same position task (forward kinematics, 3×n Ja
 Cholesky, q += Δq), λ = 0.05, in the cheaper form: Jᵀ(JJᵀ + λ²I)⁻¹e (3×3 solve) for n ≥ 3.
 
 Each size: warm-up, then batches until --min-time-ms has been timed; the median over batches \
-is reported. The target (PMP slope ≤ 1.05) refers to 16 → 4096 joints: pass \
---dof 16,32,64,128,256,512,1024,2048,4096 to fit exactly that range (the default list also \
-has 7).";
+is reported. A linear step has slope 1; PMP's is 1.05 or less from 16 to 4096 joints (pass \
+--dof 16,32,64,128,256,512,1024,2048,4096 to fit exactly that range: the default list also \
+has 7).
+
+--solve: the time to solution instead, on snakes 1 m long whatever their DoF (links of 1/n; \
+default sizes 16, 64, 256, 1024). For each size, --targets random reachable tip positions \
+(seed 1, the same for both methods), each solved from the straight snake to 1e-4 m: PMP by one \
+covert reach (pmp-reach's defaults in position mode, as `pmp reach --mode position` runs it), \
+DLS by iterating its step (at most 10000). Reported per size: the median time of a solve, the \
+median derivative evaluations (PMP) or iterations (DLS), how many targets each reached; then \
+the log-log slope of each median time over the sizes.";
 
 #[derive(clap::Args)]
 struct ScalingArgs {
-    /// Joint counts, comma-separated (each 1…10000).
-    #[arg(long, value_name = "N1,N2,…", value_delimiter = ',', default_values_t = SCALING_DOFS)]
+    /// Joint counts, comma-separated (each 1…10000) [default: 7,16,…,4096; with --solve
+    /// 16,64,256,1024].
+    #[arg(long, value_name = "N1,N2,…", value_delimiter = ',')]
     dof: Vec<usize>,
-    /// Print JSON: {"dof", "pmp_ns", "dls_ns", "pmp_slope", "dls_slope", "dls_form"}.
+    /// Print JSON: {"dof", "pmp_ns", "dls_ns", "pmp_slope", "dls_slope", "dls_form"}; with
+    /// --solve {"dof", "targets", "pmp_us", "pmp_evaluations", "pmp_reached", "dls_us",
+    /// "dls_iterations", "dls_reached", "pmp_slope", "dls_slope"}.
     #[arg(long)]
     json: bool,
-    /// Minimum timed duration per size and method (ms).
-    #[arg(long, value_name = "M", default_value_t = 200)]
+    /// Minimum timed duration per size and method (ms; step cost only).
+    #[arg(long, value_name = "M", default_value_t = 200, conflicts_with = "solve")]
     min_time_ms: u64,
+    /// Time whole solves to 1e-4 m on 1 m snakes instead of single steps.
+    #[arg(long)]
+    solve: bool,
+    /// Targets per size (with --solve).
+    #[arg(long, value_name = "N", default_value_t = 25, requires = "solve")]
+    targets: usize,
+}
+
+/// The `--solve --json` output: per size, medians and counts of reached targets.
+#[derive(Serialize)]
+struct SolveJson {
+    dof: Vec<usize>,
+    targets: usize,
+    pmp_us: Vec<f64>,
+    pmp_evaluations: Vec<f64>,
+    pmp_reached: Vec<usize>,
+    dls_us: Vec<f64>,
+    dls_iterations: Vec<f64>,
+    dls_reached: Vec<usize>,
+    pmp_slope: f64,
+    dls_slope: f64,
 }
 
 /// The `--json` output: the documented keys, plus which DLS form ran at each size.
@@ -74,16 +111,18 @@ pub fn run(args: &Args) -> Result<(), CliError> {
 }
 
 fn scaling(args: &ScalingArgs) -> Result<(), CliError> {
-    if args.dof.is_empty() {
-        return Err(CliError("--dof: give at least one joint count".to_owned()));
+    if args.solve {
+        let dof = if args.dof.is_empty() { SOLVE_DOFS.to_vec() } else { args.dof.clone() };
+        return solve(&dof, args.targets, args.json);
     }
+    let dof = if args.dof.is_empty() { SCALING_DOFS.to_vec() } else { args.dof.clone() };
     if args.min_time_ms == 0 {
         return Err(CliError("--min-time-ms must be at least 1".to_owned()));
     }
     let min_time = Duration::from_millis(args.min_time_ms);
     let err = |e: pmp_baseline::BaselineError| CliError(e.to_string());
     let mut out = ScalingJson {
-        dof: args.dof.clone(),
+        dof: dof.clone(),
         pmp_ns: Vec::new(),
         dls_ns: Vec::new(),
         pmp_slope: f64::NAN,
@@ -94,7 +133,7 @@ fn scaling(args: &ScalingArgs) -> Result<(), CliError> {
     if !args.json {
         emit("   dof   pmp ns/step   ns/joint    dls ns/step   ns/joint   dls form\n")?;
     }
-    for &n in &args.dof {
+    for &n in &dof {
         // Build each subject just before timing it, and drop it after: large snakes are big.
         let pmp = measure(&mut PmpScaling::new(n).map_err(err)?, min_time).map_err(err)?;
         let mut dls_subject = DlsScaling::new(n, Form::Auto).map_err(err)?;
@@ -115,15 +154,80 @@ fn scaling(args: &ScalingArgs) -> Result<(), CliError> {
             ))?;
         }
     }
-    let x: Vec<f64> = args.dof.iter().map(|&n| n as f64).collect();
+    let x: Vec<f64> = dof.iter().map(|&n| n as f64).collect();
     out.pmp_slope = loglog_slope(&x, &out.pmp_ns);
     out.dls_slope = loglog_slope(&x, &out.dls_ns);
     if args.json {
         let json = serde_json::to_string(&out).map_err(|e| CliError(format!("cannot write JSON: {e}")))?;
         return emit(&(json + "\n"));
     }
-    let (lo, hi) = (args.dof.iter().min().expect("non-empty"), args.dof.iter().max().expect("non-empty"));
+    let (lo, hi) = (dof.iter().min().expect("non-empty"), dof.iter().max().expect("non-empty"));
     let _ = writeln!(text, "log-log slope over {lo} → {hi} joints: PMP {:.3}, DLS {:.3}", out.pmp_slope, out.dls_slope);
-    let _ = writeln!(text, "(target: PMP slope ≤ 1.05 from 16 to 4096 joints)");
+    let _ = writeln!(text, "(1 is a step linear in the DoF)");
     emit(&text)
+}
+
+/// The median of what `f` gives over `solves`.
+fn median_of(solves: &[Solve], f: impl Fn(&Solve) -> f64) -> f64 {
+    pmp_reach::median(&solves.iter().map(f).collect::<Vec<_>>())
+}
+
+fn solve(dof: &[usize], targets: usize, json: bool) -> Result<(), CliError> {
+    if targets == 0 {
+        return Err(CliError("--targets must be at least 1".to_owned()));
+    }
+    let err = |e: pmp_baseline::BaselineError| CliError(e.to_string());
+    let mut out = SolveJson {
+        dof: dof.to_vec(),
+        targets,
+        pmp_us: Vec::new(),
+        pmp_evaluations: Vec::new(),
+        pmp_reached: Vec::new(),
+        dls_us: Vec::new(),
+        dls_iterations: Vec::new(),
+        dls_reached: Vec::new(),
+        pmp_slope: f64::NAN,
+        dls_slope: f64::NAN,
+    };
+    if !json {
+        emit(&format!(
+            "time to 1e-4 m, {targets} targets per size, 1 m snakes (medians)\n   dof       pmp µs   evaluations  reached       dls µs   iterations  reached\n"
+        ))?;
+    }
+    for &n in dof {
+        let mut task = SolveTask::new(n, targets).map_err(err)?;
+        let pmp = (0..targets).map(|i| task.pmp(i)).collect::<Result<Vec<_>, _>>().map_err(err)?;
+        let dls = (0..targets).map(|i| task.dls(i)).collect::<Result<Vec<_>, _>>().map_err(err)?;
+        let reached = |s: &[Solve]| s.iter().filter(|s| s.reached).count();
+        out.pmp_us.push(median_of(&pmp, |s| s.micros));
+        out.pmp_evaluations.push(median_of(&pmp, |s| s.work as f64));
+        out.pmp_reached.push(reached(&pmp));
+        out.dls_us.push(median_of(&dls, |s| s.micros));
+        out.dls_iterations.push(median_of(&dls, |s| s.work as f64));
+        out.dls_reached.push(reached(&dls));
+        if !json {
+            let k = out.pmp_us.len() - 1;
+            emit(&format!(
+                "{n:>6} {:>12.1} {:>13.0} {:>5}/{targets:<3} {:>12.1} {:>12.0} {:>5}/{targets:<3}\n",
+                out.pmp_us[k],
+                out.pmp_evaluations[k],
+                out.pmp_reached[k],
+                out.dls_us[k],
+                out.dls_iterations[k],
+                out.dls_reached[k]
+            ))?;
+        }
+    }
+    let x: Vec<f64> = dof.iter().map(|&n| n as f64).collect();
+    out.pmp_slope = loglog_slope(&x, &out.pmp_us);
+    out.dls_slope = loglog_slope(&x, &out.dls_us);
+    if json {
+        let json = serde_json::to_string(&out).map_err(|e| CliError(format!("cannot write JSON: {e}")))?;
+        return emit(&(json + "\n"));
+    }
+    let (lo, hi) = (dof.iter().min().expect("non-empty"), dof.iter().max().expect("non-empty"));
+    emit(&format!(
+        "log-log slope of the median time over {lo} → {hi} joints: PMP {:.3}, DLS {:.3}\n",
+        out.pmp_slope, out.dls_slope
+    ))
 }
