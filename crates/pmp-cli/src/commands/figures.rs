@@ -167,7 +167,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         "Fig. 8: hand to the face with range of motion (K_RoM = 1, γ = 50)",
         &o8,
         &[&arm],
-        &[String::from("Γ")],
+        &[String::from("Γ reach"), format!("Γ range of motion ({} /s)", figures::FIG8_LIMITS_RATE)],
         &ONE_DEADLINE,
         &[],
         None,

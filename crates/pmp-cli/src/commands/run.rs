@@ -377,10 +377,13 @@ pub fn gesture_figure(
     }
 
     let mut gamma = Panel::new(&format!("gates Γ (clipped at {GAMMA_CLIP} /s)")).x_label("t (s)").y_label("Γ (1/s)");
-    let many = gate_names.len() > 6;
-    for (g, name) in gate_names.iter().enumerate() {
+    // Every gate of the record is drawn; one the caller did not name is called by its number.
+    let gates = record.samples.first().map_or(0, |s| s.gamma.len());
+    let many = gates > 6;
+    for g in 0..gates {
+        let name = gate_names.get(g).cloned().unwrap_or_else(|| format!("gate {}", g + 1));
         let values: Vec<f64> = record.samples.iter().map(|s| s.gamma[g]).collect();
-        let series = Series::line(if many { "" } else { name }, xy(&t, &clipped(&values)));
+        let series = Series::line(if many { "" } else { &name }, xy(&t, &clipped(&values)));
         gamma.push(if many { series.style(pmp_viz::Style::Line(1)) } else { series });
     }
     fig.push(gamma.y_range(0.0, GAMMA_CLIP * 1.05).legend(Legend::UpperLeft));
