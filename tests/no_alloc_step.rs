@@ -6,7 +6,7 @@
 use nalgebra::Vector3;
 use pmp::chain::{Model, Pose, synthetic};
 use pmp::field::Goal;
-use pmp::field::{PositionField, RangeOfMotion};
+use pmp::field::{Clock, Field, FieldError, PositionField, RangeOfMotion, State};
 use pmp::figures::{START_DEG, fig9_reach};
 use pmp::synergy::{FieldId, Gate, Integrator, Retiming, Scene, Simulation};
 
@@ -82,6 +82,34 @@ fn two_arms_under_one_gate_do_not_allocate() {
 
 /// A snake of `n` joints reaching with its tip under one gate.
 fn snake_simulation(n: usize, integrator: Integrator) -> Simulation {
+    snake_simulation_with(n, integrator, |f| Box::new(f))
+}
+
+/// A field that gives its stiffness only as products (as a user's field may): long chains then
+/// solve their stages by GMRES instead of the exact factored solve.
+#[derive(Debug)]
+struct ProductsOnly(PositionField);
+
+impl Field for ProductsOnly {
+    fn name(&self) -> &str {
+        self.0.name()
+    }
+    fn begin(&mut self, state: &State) -> Result<(), FieldError> {
+        self.0.begin(state)
+    }
+    fn add_torques(&self, state: &State, clock: &Clock, tau: &mut [f64]) -> Result<(), FieldError> {
+        self.0.add_torques(state, clock, tau)
+    }
+    fn add_stiffness_product(&self, state: &State, clock: &Clock, v: &[f64], out: &mut [f64]) -> bool {
+        self.0.add_stiffness_product(state, clock, v, out)
+    }
+}
+
+fn snake_simulation_with(
+    n: usize,
+    integrator: Integrator,
+    wrap: impl Fn(PositionField) -> Box<dyn Field>,
+) -> Simulation {
     let snake = synthetic::spatial_snake(n, 2.0).unwrap();
     let tip = snake.frame_id("tip").unwrap();
     let q0: Vec<f64> = (0..n).map(|i| 0.01 * ((i % 7) as f64 - 3.0)).collect();
@@ -89,20 +117,22 @@ fn snake_simulation(n: usize, integrator: Integrator) -> Simulation {
     let body = scene.add_body("snake", snake, q0).unwrap();
     let gate = scene.add_gate(Gate::terminal(0.0, 1.0).unwrap());
     let goal = Vector3::new(0.5, 0.5, 1.0);
-    scene.add_field(body, gate, PositionField::reach(tip, goal, gate, 1.0, 50.0).unwrap()).unwrap();
+    scene.add_field(body, gate, wrap(PositionField::reach(tip, goal, gate, 1.0, 50.0).unwrap())).unwrap();
     scene.add_field(body, gate, RangeOfMotion::new(1.0, 50.0).unwrap()).unwrap();
     Simulation::new(scene, integrator).unwrap()
 }
 
 #[test]
 fn long_chains_step_without_allocating_in_linear_memory() {
-    // Both integrators: Euler's saturation and the adaptive stages (GMRES on stiffness products
-    // above 48 DoF) use O(n) workspaces.
+    // Both integrators: Euler's saturation and the adaptive stages (above 48 DoF the exact
+    // solve on the fields' factored stiffness, or GMRES on their products) use O(n) workspaces.
+    let products_only = snake_simulation_with(256, Integrator::default(), |f| Box::new(ProductsOnly(f)));
+    assert_ticks_do_not_allocate(products_only, "256-joint snake, stages by GMRES");
     for integrator in [Integrator::Euler { dt: 1e-4 }, Integrator::default()] {
         assert_ticks_do_not_allocate(snake_simulation(256, integrator), &format!("256-joint snake, {integrator:?}"));
         // Setup memory: the model, its workspace and the simulation's vectors are O(n), a few
         // hundred bytes per joint (poses of 96 B, axes, per-joint scalars, a 6×n Jacobian, a
-        // 25-vector Krylov basis). A dense n×n stiffness and its factors (4 matrices) would be
+        // 25-vector Krylov basis; the factored stiffness's 3 task rows come with the first step). A dense n×n stiffness and its factors (4 matrices) would be
         // 4·8·n = 131 kB per joint at n = 4096. Bound: 4 kB per joint, 30× below the dense cost.
         let n = 4096;
         let before = pmp_testkit::bytes();
