@@ -54,8 +54,8 @@ pub use error::{ReachError, TargetError};
 /// defaults are [`TUNED_GAINS`].
 pub use pmp_field::Gains;
 pub use reacher::{
-    Mode, REFINE_ORIENTATION_RAD, REFINE_POSITION_M, REFINE_STIFFNESS, RESTART_SPREAD, ReachOptions, ReachResult,
-    Reacher, Start, TUNED_GAINS,
+    Mode, NEAREST_RESTARTS, REFINE_ORIENTATION_RAD, REFINE_POSITION_M, REFINE_STIFFNESS, RESTART_LIBRARY,
+    RESTART_SPREAD, ReachOptions, ReachResult, Reacher, Start, TUNED_GAINS,
 };
 pub use summary::{Summary, median, percentile};
 pub use target::{ORTHONORMAL_TOLERANCE, SplitMix64, Target, random_reachable_targets};

@@ -3,7 +3,7 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use nalgebra::{Matrix3, Rotation3, UnitQuaternion};
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use pmp_chain::{Data, FrameId, Model};
 use pmp_field::{Gains, PoseField, PositionField, RangeOfMotion};
 use pmp_synergy::{Gate, Integrator, RunOptions, Scene, Simulation, SynergyError};
@@ -48,7 +48,7 @@ pub enum Start {
 pub const TUNED_GAINS: Gains = Gains { k1: 100.0, k2: 500.0, k3: 100.0, k4: 500.0, k_rom: 1.0, gamma: 500.0 };
 
 /// Options of a [`Reacher`]. `Default` gives the tuned defaults: [`TUNED_GAINS`], T = 1 s,
-/// `Integrator::Adaptive { tolerance: 3e-2 }`, 32 attempts of at most 1000 evaluations each.
+/// `Integrator::Adaptive { tolerance: 3e-2 }`, 35 attempts of at most 300 evaluations each.
 ///
 /// Why a tolerance of 3e-2: only the end posture of a covert gesture matters, and it is an
 /// equilibrium that the L-stable steps converge to whatever the path's accuracy; 1e-2 costs
@@ -91,8 +91,13 @@ impl Default for ReachOptions {
             integrator: Integrator::Adaptive { tolerance: 3e-2 },
             position_tolerance: 1e-4,
             orientation_tolerance: 1e-3,
-            attempts: 32,
-            evaluation_budget: Some(1000),
+            // 1 + NEAREST_RESTARTS + the 31 fresh starts of earlier releases.
+            attempts: 35,
+            // Successful first gestures need 95–440 evaluations at their 99th percentile (1000
+            // random pose targets of each of 14 arms): past 300 a gesture is more often caught at
+            // a limit than slow, and a start near the target is cheaper than waiting (Panda's
+            // p95 is 5.5× its median with 300, 7.7× with 400, 1000: 14×).
+            evaluation_budget: Some(300),
         }
     }
 }
@@ -149,6 +154,13 @@ pub struct Reacher {
     q0: Vec<f64>,
     start_rotation: Rotation3<f64>,
     restarts: Vec<Vec<f64>>,
+    /// [`RESTART_LIBRARY`] postures and their tip poses, from which each reach picks the
+    /// [`NEAREST_RESTARTS`] nearest its target.
+    library: Vec<Vec<f64>>,
+    library_tips: Vec<(Vector3<f64>, UnitQuaternion<f64>)>,
+    /// The length that makes positions comparable with angles: the median distance of the
+    /// library's tips from the base (m).
+    reach_scale: f64,
 }
 
 /// A failed gesture that ended inside the limits at most this far from the target (m)…
@@ -170,10 +182,38 @@ pub const REFINE_STIFFNESS: f64 = 1000.0;
 pub const RESTART_SPREAD: f64 = 0.75;
 const RESTART_SEED: u64 = 0x0005_EED0_FAE5_7A27;
 
+/// The second to fourth gestures of a reach start from the postures of a fixed library
+/// ([`RESTART_LIBRARY`] postures, drawn like the fresh starts) whose tips lie nearest the
+/// target, nearest first; later ones from the fresh starts.
+///
+/// Why: a flow from a posture whose tip is already near the target has a short way to go and
+/// rarely meets a limit on it, while a fresh start lands, for the targets that a first gesture
+/// misses, in the same constrained minimum again and again. On 1000 random pose targets of 14
+/// example-robot-data arms (seeds 1 and 2), with the budget below, the 95th percentile of the
+/// evaluations fell from 14–20× the median to 5–6× on Panda and Baxter, from 11–16× to 5–9×
+/// on Romeo, Z1 and SO-101, the first gesture and the median unchanged. Three are enough (5 or
+/// 8 change nothing: a target that three near starts miss is hard from any start).
+pub const NEAREST_RESTARTS: usize = 3;
+/// The size of the library of [`NEAREST_RESTARTS`]: 256, 1024 and 2048 postures put the Panda's
+/// 95th percentile at 6.8×, 5.5× and 5.2× the median (in evaluations); the nearest are found by
+/// one pass over the library (12 µs for the 1024 on the development VM), paid only by targets
+/// that the first gesture misses.
+pub const RESTART_LIBRARY: usize = 1024;
+/// One radian of orientation error weighs as much as this fraction of the reach's scale in
+/// position when the nearest library tips are chosen (0.1 and 1.0 did worse, 0 much worse).
+const RESTART_ANGLE_WEIGHT: f64 = 0.3;
+const LIBRARY_SEED: u64 = 0x11B2_A2F0_5EED_0001;
+
 /// The fresh start postures, the same for every target (so a reach is a pure function of its
 /// target and options).
 fn restart_postures(model: &Model, count: usize) -> Vec<Vec<f64>> {
-    let mut rng = SplitMix64::new(RESTART_SEED);
+    spread_postures(model, count, RESTART_SEED)
+}
+
+/// `count` postures uniform in mid-range ± [`RESTART_SPREAD`] of each half range (± that
+/// fraction of π for unlimited joints), from `seed`.
+fn spread_postures(model: &Model, count: usize, seed: u64) -> Vec<Vec<f64>> {
+    let mut rng = SplitMix64::new(seed);
     (0..count)
         .map(|_| {
             model
@@ -271,7 +311,16 @@ impl Reacher {
         data.update(&model, &q0).map_err(ReachError::Tip)?;
         let start_rotation = data.frame_pose(tip).rotation;
         let restarts = restart_postures(&model, options.attempts.saturating_sub(1));
-        Ok(Self { model, tip, options, q0, start_rotation, restarts })
+        let library = spread_postures(&model, RESTART_LIBRARY, LIBRARY_SEED);
+        let mut library_tips = Vec::with_capacity(library.len());
+        for q in &library {
+            data.update(&model, q).map_err(ReachError::Tip)?;
+            let pose = data.frame_pose(tip);
+            library_tips.push((pose.translation.vector, UnitQuaternion::from_rotation_matrix(&pose.rotation)));
+        }
+        let distances: Vec<f64> = library_tips.iter().map(|(p, _)| p.norm()).collect();
+        let reach_scale = crate::median(&distances).max(1e-6);
+        Ok(Self { model, tip, options, q0, start_rotation, restarts, library, library_tips, reach_scale })
     }
 
     /// The model.
@@ -384,16 +433,18 @@ impl Reacher {
     ///   [`REFINE_POSITION_M`] and [`REFINE_ORIENTATION_RAD`] of the target (a slow final
     ///   approach: near the stretched-elbow singularity the flow's rate falls with the
     ///   distance to the workspace boundary);
-    /// * otherwise a gesture from a fresh posture (the same seeded sequence for every target:
-    ///   mid-range ± [`RESTART_SPREAD`] of each half range), since the last one was caught
-    ///   at a joint limit on its way (the flange roll driven the short way round into its
-    ///   limit, a wrist flip blocked at the Panda's joint-6 limit, …): a gradient flow from
-    ///   one posture reaches ~80 % of random Panda pose targets, 2 attempts ~90 %, 4 ~96 %,
-    ///   32 ~99.9 %.
+    /// * otherwise a gesture from a new posture, since the last one was caught at a joint limit
+    ///   on its way (the flange roll driven the short way round into its limit, a wrist flip
+    ///   blocked at the Panda's joint-6 limit, …): first the [`NEAREST_RESTARTS`] postures of a
+    ///   fixed library whose tips lie nearest the target, then fresh postures (the same seeded
+    ///   sequence for every target: mid-range ± [`RESTART_SPREAD`] of each half range). A
+    ///   gradient flow from one posture reaches ~80 % of random Panda pose targets; the whole
+    ///   sequence 99.9–100 % of those of 14 example-robot-data arms.
     ///
     /// Each gesture may spend [`evaluation_budget`](ReachOptions::evaluation_budget)
-    /// evaluations: a gesture that reaches its target needs at most ~650 (1000 random targets
-    /// of each robot), one caught at a limit may spend 10⁴–10⁶ in rejected steps.
+    /// evaluations: a gesture that reaches its target needs at most ~700 (1000 random targets
+    /// of each robot; 95–440 at the 99th percentile), one caught at a limit may spend 10⁴–10⁶
+    /// in rejected steps.
     ///
     /// The result is that of the first gesture that reached the target, or else of the best
     /// attempt (inside the limits first, then the smallest error relative to the tolerances);
@@ -408,7 +459,12 @@ impl Reacher {
         let stiff = Gains { k2: base.k2 * REFINE_STIFFNESS, k4: base.k4 * REFINE_STIFFNESS, ..base };
         let mut q0 = self.q0.clone();
         let mut refining = false;
-        let mut restarts = self.restarts.iter();
+        // The restarts, found only once the first gesture has missed (most never do).
+        let (mut nearest, mut fresh) = (None, self.restarts.iter());
+        let mut next_restart = || {
+            let near = nearest.get_or_insert_with(|| self.nearest_library_postures(target).into_iter());
+            near.next().map(|i| &self.library[i]).or_else(|| fresh.next())
+        };
         let mut evaluations = 0;
         let mut best: Option<ReachResult> = None;
         let mut first_error = None;
@@ -428,7 +484,7 @@ impl Reacher {
                         first_error.get_or_insert(e);
                     }
                     refining = false;
-                    match restarts.next() {
+                    match next_restart() {
                         Some(q) => q0.clone_from(q),
                         None => break,
                     }
@@ -447,7 +503,7 @@ impl Reacher {
                 q0.clone_from(&result.q);
             } else {
                 refining = false;
-                if let Some(q) = restarts.next() {
+                if let Some(q) = next_restart() {
                     q0.clone_from(q);
                 }
             }
@@ -476,6 +532,38 @@ impl Reacher {
         result.attempts = ran;
         result.micros = clock.elapsed().as_secs_f64() * 1e6;
         Ok(result)
+    }
+
+    /// The [`NEAREST_RESTARTS`] library postures whose tips lie nearest `target`, nearest first:
+    /// by |Δp| / scale + [`RESTART_ANGLE_WEIGHT`]·4 sin(θ/4) (≈ θ; from the quaternion chord,
+    /// no trigonometry), θ the orientation error in pose mode.
+    fn nearest_library_postures(&self, target: &Target) -> Vec<usize> {
+        let p = target.target_position();
+        let goal = match (self.options.mode, target.target_rotation()) {
+            (Mode::Pose, Some(r)) => Some(UnitQuaternion::from_rotation_matrix(&r)),
+            _ => None,
+        };
+        let mut keyed: Vec<(f64, usize)> = self
+            .library_tips
+            .iter()
+            .enumerate()
+            .map(|(i, (tp, tq))| {
+                let mut d = (tp - p).norm() / self.reach_scale;
+                if let Some(g) = &goal {
+                    // |q₁ ∓ q₂| = 2 sin(θ/4) for the nearer sign.
+                    let chord = (2.0 - 2.0 * g.coords.dot(&tq.coords).abs()).max(0.0).sqrt();
+                    d += RESTART_ANGLE_WEIGHT * 2.0 * chord;
+                }
+                (d, i)
+            })
+            .collect();
+        let k = NEAREST_RESTARTS.min(keyed.len());
+        if k < keyed.len() {
+            keyed.select_nth_unstable_by(k, |a, b| a.0.total_cmp(&b.0));
+        }
+        keyed.truncate(k);
+        keyed.sort_by(|a, b| a.0.total_cmp(&b.0));
+        keyed.into_iter().map(|(_, i)| i).collect()
     }
 
     /// Orders failed attempts: inside the limits first, then by the error relative to the
@@ -548,5 +636,50 @@ impl Reacher {
         } else {
             crate::with_threads(threads, || targets.par_iter().map(reach).collect())
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The library order against an independent measure: the target at one library posture's
+    /// own tip comes first (distance 0), and the rest are sorted by |Δp| / scale + 0.3·4 sin(θ/4)
+    /// with θ from the rotation matrices (atan2), not from the quaternion chord.
+    #[test]
+    fn restarts_begin_at_the_library_tips_nearest_the_target() {
+        let reacher = Reacher::new(Model::paper_arm(), "hand_tip", ReachOptions::default()).unwrap();
+        let mut data = Data::new(reacher.model());
+        let k = 100;
+        data.update(reacher.model(), &reacher.library[k]).unwrap();
+        let pose = *data.frame_pose(reacher.tip());
+        let target = Target::pose(pose.translation.vector, *pose.rotation.matrix()).unwrap();
+        let nearest = reacher.nearest_library_postures(&target);
+        assert_eq!(nearest.len(), NEAREST_RESTARTS);
+        assert_eq!(nearest[0], k);
+        let mut distance = |i: usize| {
+            data.update(reacher.model(), &reacher.library[i]).unwrap();
+            let p = data.frame_pose(reacher.tip());
+            let theta = rotation_angle(&(pose.rotation.matrix().transpose() * p.rotation.matrix()));
+            (p.translation.vector - pose.translation.vector).norm() / reacher.reach_scale
+                + RESTART_ANGLE_WEIGHT * 4.0 * (theta / 4.0).sin()
+        };
+        let chosen: Vec<f64> = nearest.iter().map(|&i| distance(i)).collect();
+        assert!(chosen.windows(2).all(|w| w[0] <= w[1] + 1e-12), "{chosen:?}");
+        // No posture left out is nearer than the last one chosen.
+        let last = chosen[NEAREST_RESTARTS - 1];
+        let nearer = (0..RESTART_LIBRARY).filter(|i| !nearest.contains(i) && distance(*i) < last - 1e-12).count();
+        assert_eq!(nearer, 0);
+
+        // In position mode orientation does not count: the same position with another rotation
+        // still picks posture k first.
+        let position = Reacher::new(
+            Model::paper_arm(),
+            "hand_tip",
+            ReachOptions { mode: Mode::Position, ..ReachOptions::default() },
+        )
+        .unwrap();
+        let moved = Target::position(pose.translation.vector).unwrap();
+        assert_eq!(position.nearest_library_postures(&moved)[0], k);
     }
 }

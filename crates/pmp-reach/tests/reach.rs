@@ -233,3 +233,19 @@ fn at_least_995_permille_of_random_panda_pose_targets_are_reached() {
         assert!(r.within_limits);
     }
 }
+
+#[test]
+fn hard_targets_cost_a_few_gestures_not_dozens() {
+    // The tail of the cost, in evaluations (deterministic, so not a timing): restarts from the
+    // library postures nearest each target put the 95th percentile at 5.4–6.8× the median on
+    // 300–1000 random Panda pose targets (six seeds); fresh restarts alone, at 14.6–23.4×.
+    // 9× lies between the two, above the sampling spread of a 95th percentile over 300 targets.
+    let reacher = panda_reacher(ReachOptions::default());
+    let targets = reacher.random_targets(300, 5).unwrap();
+    let results = reacher.reach_all(&targets);
+    let mut evaluations: Vec<usize> = results.iter().map(|r| r.as_ref().unwrap().evaluations).collect();
+    assert!(results.iter().all(|r| r.as_ref().unwrap().reached), "every target reached");
+    evaluations.sort_unstable();
+    let (median, p95) = (evaluations[150], evaluations[285]);
+    assert!(p95 <= 9 * median, "p95 {p95} evaluations against a median of {median}");
+}

@@ -52,12 +52,14 @@ then evaluations; Panda pose: 99.9 % reached, median 67 evaluations):
                    dq/dσ = C·τ does not depend on T: T only labels time
   tolerance 3e-2   only the final posture matters, an equilibrium the L-stable steps reach
                    whatever the path's accuracy: 1e-2 costs 15 % more, 3e-3 45 %
-  attempts 32      one gesture from mid reaches 80 % of Panda pose targets (the misses are
-                   caught at joint limits or slow near the stretched elbow); 2 attempts 90 %,
-                   4 attempts 96 %, 32 attempts 99.9 %. They cost only on hard targets (and
-                   on unreachable ones, which try them all)
-  budget 1000      evaluations per gesture: one that reaches its target needs ≤ 650, one
-                   caught at a limit can spend 10^4-10^6 on rejected steps";
+  attempts 35      one gesture from mid reaches 80 % of Panda pose targets (the misses are
+                   caught at joint limits or slow near the stretched elbow); the next three
+                   start from the library postures whose tips lie nearest the target, the
+                   rest from fresh postures: 99.9-100 % of the targets of 14 real arms. They
+                   cost only on hard targets (and on unreachable ones, which try them all)
+  budget 300       evaluations per gesture: one that reaches its target needs 95-440 at the
+                   99th percentile, one caught at a limit can spend 10^4-10^6 on rejected
+                   steps: past 300, a start near the target is the cheaper bet";
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 enum ModeArg {
