@@ -472,7 +472,10 @@ impl Reacher {
         for _ in 0..self.options.attempts {
             ran += 1;
             let gains = if refining { &stiff } else { &base };
-            let ended = self.gesture(target, &q0, gains, self.options.evaluation_budget).and_then(|(q, e)| {
+            // A single attempt has no restart to give its budget to: abandoned, it would only be
+            // run again without a limit (below).
+            let budget = if self.options.attempts == 1 { None } else { self.options.evaluation_budget };
+            let ended = self.gesture(target, &q0, gains, budget).and_then(|(q, e)| {
                 evaluations += e;
                 q.map(|q| self.evaluate(target, q)).transpose()
             });

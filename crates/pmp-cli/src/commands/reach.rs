@@ -34,7 +34,8 @@ a target is reached when the position error is ≤ 1e-4 m, the orientation error
 ≤ 1e-3 rad, and every joint is inside its limits. Targets are in the base link's frame.
 A gesture that misses is followed (up to --attempts) by a corrective one from where it
 ended (K2, K4 ×1000) if it ended inside the limits within 1 cm / 0.05 rad, else by one from
-a fresh posture; the output reports the best, with the evaluations and time of all.
+a new posture (the three library postures whose tips lie nearest the target, then fresh
+ones); the output reports the best, with the evaluations and time of all.
 
 Targets file: a JSON list of {\"position\": [x, y, z], \"rotation\": [[r00, r01, r02], [r10, …],
 [r20, …]]} (metres; rotation row-major, orthonormal within 1e-6 with det +1; position mode
