@@ -190,9 +190,9 @@ const RESTART_SEED: u64 = 0x0005_EED0_FAE5_7A27;
 /// rarely meets a limit on it, while a fresh start lands, for the targets that a first gesture
 /// misses, in the same constrained minimum again and again. On 1000 random pose targets of 14
 /// example-robot-data arms (seeds 1 and 2), with the budget below, the 95th percentile of the
-/// evaluations fell from 14–20× the median to 5–6× on Panda and Baxter, from 11–16× to 5–9×
-/// on Romeo, Z1 and SO-101, the first gesture and the median unchanged. Three are enough (5 or
-/// 8 change nothing: a target that three near starts miss is hard from any start).
+/// evaluations fell from 15–18× the median to 5.5–6.6× on Panda and Baxter, from 8–18× to
+/// 5.0–5.7× on Romeo, Z1 and SO-101, the first gesture and the median unchanged. Three are
+/// enough (5 or 8 change nothing: a target that three near starts miss is hard from any start).
 pub const NEAREST_RESTARTS: usize = 3;
 /// The size of the library of [`NEAREST_RESTARTS`]: 256, 1024 and 2048 postures put the Panda's
 /// 95th percentile at 6.8×, 5.5× and 5.2× the median (in evaluations); the nearest are found by
@@ -203,16 +203,22 @@ pub const RESTART_LIBRARY: usize = 1024;
 /// position when the nearest library tips are chosen (0.1 and 1.0 did worse, 0 much worse).
 const RESTART_ANGLE_WEIGHT: f64 = 0.3;
 const LIBRARY_SEED: u64 = 0x11B2_A2F0_5EED_0001;
+/// The library spans mid-range ± this fraction of each half range, wider than the fresh starts
+/// (± [`RESTART_SPREAD`]): the targets that first gestures miss lie near limits, and a near
+/// start must exist there. From ± 0.75 to ± 0.9, the 95th percentile went from 8–10× to 5.6×
+/// the median on Z1 and from 5.6–9.5× to 5.4–5.6× on SO-101 (seeds 1 and 2), the others within
+/// ±0.5×; ± 0.97 is no better (starts that close to a limit meet the barrier).
+const LIBRARY_SPREAD: f64 = 0.9;
 
 /// The fresh start postures, the same for every target (so a reach is a pure function of its
 /// target and options).
 fn restart_postures(model: &Model, count: usize) -> Vec<Vec<f64>> {
-    spread_postures(model, count, RESTART_SEED)
+    spread_postures(model, count, RESTART_SEED, RESTART_SPREAD)
 }
 
-/// `count` postures uniform in mid-range ± [`RESTART_SPREAD`] of each half range (± that
-/// fraction of π for unlimited joints), from `seed`.
-fn spread_postures(model: &Model, count: usize, seed: u64) -> Vec<Vec<f64>> {
+/// `count` postures uniform in mid-range ± `spread` of each half range (± that fraction of π
+/// for unlimited joints), from `seed`.
+fn spread_postures(model: &Model, count: usize, seed: u64, spread: f64) -> Vec<Vec<f64>> {
     let mut rng = SplitMix64::new(seed);
     (0..count)
         .map(|_| {
@@ -222,8 +228,8 @@ fn spread_postures(model: &Model, count: usize, seed: u64) -> Vec<Vec<f64>> {
                 .map(|v| {
                     let u = 2.0 * rng.next_f64() - 1.0;
                     match v.limits {
-                        Some(l) => l.mid() + RESTART_SPREAD * 0.5 * (l.upper - l.lower) * u,
-                        None => RESTART_SPREAD * std::f64::consts::PI * u,
+                        Some(l) => l.mid() + spread * 0.5 * (l.upper - l.lower) * u,
+                        None => spread * std::f64::consts::PI * u,
                     }
                 })
                 .collect()
@@ -311,7 +317,7 @@ impl Reacher {
         data.update(&model, &q0).map_err(ReachError::Tip)?;
         let start_rotation = data.frame_pose(tip).rotation;
         let restarts = restart_postures(&model, options.attempts.saturating_sub(1));
-        let library = spread_postures(&model, RESTART_LIBRARY, LIBRARY_SEED);
+        let library = spread_postures(&model, RESTART_LIBRARY, LIBRARY_SEED, LIBRARY_SPREAD);
         let mut library_tips = Vec::with_capacity(library.len());
         for q in &library {
             data.update(&model, q).map_err(ReachError::Tip)?;
