@@ -1,6 +1,6 @@
 //! [`Reacher`]: one covert PMP gesture per target, alone or in parallel batches.
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 use std::time::Instant;
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
@@ -154,13 +154,40 @@ pub struct Reacher {
     q0: Vec<f64>,
     start_rotation: Rotation3<f64>,
     restarts: Vec<Vec<f64>>,
-    /// [`RESTART_LIBRARY`] postures and their tip poses, from which each reach picks the
-    /// [`NEAREST_RESTARTS`] nearest its target.
-    library: Vec<Vec<f64>>,
-    library_tips: Vec<(Vector3<f64>, UnitQuaternion<f64>)>,
+    /// Built on the first miss, then shared: its 1024 forward kinematics take 0.5–0.8 ms, over
+    /// a hundred times the rest of a reacher's setup (4 µs), too much for one made for a single
+    /// target that its first gesture reaches.
+    library: OnceLock<Library>,
+}
+
+/// [`RESTART_LIBRARY`] postures and their tip poses, from which each reach picks the
+/// [`NEAREST_RESTARTS`] nearest its target.
+#[derive(Debug, Clone)]
+struct Library {
+    postures: Vec<Vec<f64>>,
+    tips: Vec<(Vector3<f64>, UnitQuaternion<f64>)>,
     /// The length that makes positions comparable with angles: the median distance of the
-    /// library's tips from the base (m).
-    reach_scale: f64,
+    /// tips from the base (m).
+    scale: f64,
+}
+
+impl Library {
+    fn new(model: &Model, tip: FrameId) -> Self {
+        let mut data = Data::new(model);
+        let (mut postures, mut tips) = (Vec::with_capacity(RESTART_LIBRARY), Vec::with_capacity(RESTART_LIBRARY));
+        for q in spread_postures(model, RESTART_LIBRARY, LIBRARY_SEED, LIBRARY_SPREAD) {
+            // The postures have the model's length, so the kinematics cannot fail; were it to,
+            // the posture would simply not be offered.
+            if data.update(model, &q).is_ok() {
+                let pose = data.frame_pose(tip);
+                tips.push((pose.translation.vector, UnitQuaternion::from_rotation_matrix(&pose.rotation)));
+                postures.push(q);
+            }
+        }
+        let distances: Vec<f64> = tips.iter().map(|(p, _)| p.norm()).collect();
+        let scale = crate::median(&distances).max(1e-6);
+        Self { postures, tips, scale }
+    }
 }
 
 /// A failed gesture that ended inside the limits at most this far from the target (m)…
@@ -317,16 +344,7 @@ impl Reacher {
         data.update(&model, &q0).map_err(ReachError::Tip)?;
         let start_rotation = data.frame_pose(tip).rotation;
         let restarts = restart_postures(&model, options.attempts.saturating_sub(1));
-        let library = spread_postures(&model, RESTART_LIBRARY, LIBRARY_SEED, LIBRARY_SPREAD);
-        let mut library_tips = Vec::with_capacity(library.len());
-        for q in &library {
-            data.update(&model, q).map_err(ReachError::Tip)?;
-            let pose = data.frame_pose(tip);
-            library_tips.push((pose.translation.vector, UnitQuaternion::from_rotation_matrix(&pose.rotation)));
-        }
-        let distances: Vec<f64> = library_tips.iter().map(|(p, _)| p.norm()).collect();
-        let reach_scale = crate::median(&distances).max(1e-6);
-        Ok(Self { model, tip, options, q0, start_rotation, restarts, library, library_tips, reach_scale })
+        Ok(Self { model, tip, options, q0, start_rotation, restarts, library: OnceLock::new() })
     }
 
     /// The model.
@@ -469,7 +487,7 @@ impl Reacher {
         let (mut nearest, mut fresh) = (None, self.restarts.iter());
         let mut next_restart = || {
             let near = nearest.get_or_insert_with(|| self.nearest_library_postures(target).into_iter());
-            near.next().map(|i| &self.library[i]).or_else(|| fresh.next())
+            near.next().map(|i| &self.library().postures[i]).or_else(|| fresh.next())
         };
         let mut evaluations = 0;
         let mut best: Option<ReachResult> = None;
@@ -547,17 +565,18 @@ impl Reacher {
     /// by |Δp| / scale + [`RESTART_ANGLE_WEIGHT`]·4 sin(θ/4) (≈ θ; from the quaternion chord,
     /// no trigonometry), θ the orientation error in pose mode.
     fn nearest_library_postures(&self, target: &Target) -> Vec<usize> {
+        let library = self.library();
         let p = target.target_position();
         let goal = match (self.options.mode, target.target_rotation()) {
             (Mode::Pose, Some(r)) => Some(UnitQuaternion::from_rotation_matrix(&r)),
             _ => None,
         };
-        let mut keyed: Vec<(f64, usize)> = self
-            .library_tips
+        let mut keyed: Vec<(f64, usize)> = library
+            .tips
             .iter()
             .enumerate()
             .map(|(i, (tp, tq))| {
-                let mut d = (tp - p).norm() / self.reach_scale;
+                let mut d = (tp - p).norm() / library.scale;
                 if let Some(g) = &goal {
                     // |q₁ ∓ q₂| = 2 sin(θ/4) for the nearer sign.
                     let chord = (2.0 - 2.0 * g.coords.dot(&tq.coords).abs()).max(0.0).sqrt();
@@ -573,6 +592,10 @@ impl Reacher {
         keyed.truncate(k);
         keyed.sort_by(|a, b| a.0.total_cmp(&b.0));
         keyed.into_iter().map(|(_, i)| i).collect()
+    }
+
+    fn library(&self) -> &Library {
+        self.library.get_or_init(|| Library::new(&self.model, self.tip))
     }
 
     /// Orders failed attempts: inside the limits first, then by the error relative to the
@@ -660,17 +683,18 @@ mod tests {
         let reacher = Reacher::new(Model::paper_arm(), "hand_tip", ReachOptions::default()).unwrap();
         let mut data = Data::new(reacher.model());
         let k = 100;
-        data.update(reacher.model(), &reacher.library[k]).unwrap();
+        let library = reacher.library();
+        data.update(reacher.model(), &library.postures[k]).unwrap();
         let pose = *data.frame_pose(reacher.tip());
         let target = Target::pose(pose.translation.vector, *pose.rotation.matrix()).unwrap();
         let nearest = reacher.nearest_library_postures(&target);
         assert_eq!(nearest.len(), NEAREST_RESTARTS);
         assert_eq!(nearest[0], k);
         let mut distance = |i: usize| {
-            data.update(reacher.model(), &reacher.library[i]).unwrap();
+            data.update(reacher.model(), &library.postures[i]).unwrap();
             let p = data.frame_pose(reacher.tip());
             let theta = rotation_angle(&(pose.rotation.matrix().transpose() * p.rotation.matrix()));
-            (p.translation.vector - pose.translation.vector).norm() / reacher.reach_scale
+            (p.translation.vector - pose.translation.vector).norm() / library.scale
                 + RESTART_ANGLE_WEIGHT * 4.0 * (theta / 4.0).sin()
         };
         let chosen: Vec<f64> = nearest.iter().map(|&i| distance(i)).collect();
