@@ -82,21 +82,6 @@ impl SolveTask {
         Ok(Self { reacher, dls, targets, goals })
     }
 
-    /// The number of joints.
-    pub fn dof(&self) -> usize {
-        self.reacher.model().dof()
-    }
-
-    /// The number of targets.
-    pub fn len(&self) -> usize {
-        self.targets.len()
-    }
-
-    /// Whether there are no targets.
-    pub fn is_empty(&self) -> bool {
-        self.targets.is_empty()
-    }
-
     /// Reaches target `i` (modulo the count) with PMP.
     pub fn pmp(&self, i: usize) -> Result<Solve, BaselineError> {
         let r = self.reacher.reach(&self.targets[i % self.targets.len()])?;

@@ -76,6 +76,13 @@ impl PositionField {
         }
         state.data.frame_point(self.frame, &self.point)
     }
+
+    /// The point and its 6×n Jacobian (into `jacobian`), whose linear rows are the task's J.
+    fn jacobian(&self, state: &State, jacobian: &mut Matrix6xX<f64>) -> Point3<f64> {
+        let p = self.position(state);
+        state.data.jacobian_into(state.model, self.frame, &p, jacobian);
+        p
+    }
 }
 
 impl Field for PositionField {
@@ -94,8 +101,7 @@ impl Field for PositionField {
         Ok(())
     }
     fn add_stiffness(&self, state: &State, clock: &Clock, jacobian: &mut Matrix6xX<f64>, h: &mut DMatrix<f64>) {
-        let p = self.position(state);
-        state.data.jacobian_into(state.model, self.frame, &p, jacobian);
+        let p = self.jacobian(state, jacobian);
         // −∂τ/∂q = Jᵀ K J − Σₖ Fₖ ∂²xₖ/∂q², exactly. K is taken as given: a rotated
         // (non-symmetric) K keeps its rotation, which implicit steps need to damp the field's curl.
         let jac = &*jacobian;
@@ -118,8 +124,7 @@ impl Field for PositionField {
         factors: &mut StiffnessFactors,
     ) -> bool {
         // L = J (the point's linear rows), S = K: the product's Jᵀ K J.
-        let p = self.position(state);
-        state.data.jacobian_into(state.model, self.frame, &p, jacobian);
+        self.jacobian(state, jacobian);
         let jac = &*jacobian;
         factors.add_rank3(|j| jac.fixed_view::<3, 1>(0, j).into_owned(), &self.stiffness.matrix());
         true
@@ -212,6 +217,15 @@ impl PoseField {
     fn to_world(&self, v: Vector3<f64>) -> Vector3<f64> {
         self.reference.map_or(v, |r| r * v)
     }
+
+    /// A = G(ρ) R_refᵀ, with the frame's 6×n Jacobian in `jacobian`: J_ρ = A J_ω. `None` where ρ
+    /// is undefined.
+    fn rho_jacobian(&self, state: &State, jacobian: &mut Matrix6xX<f64>) -> Option<Matrix3<f64>> {
+        let rho = self.rho(state).ok()?;
+        let p = state.data.frame_position(self.frame);
+        state.data.jacobian_into(state.model, self.frame, &p, jacobian);
+        Some(rotation::rodrigues_rate(&rho) * self.reference.map_or(Matrix3::identity(), |r| *r.inverse().matrix()))
+    }
 }
 
 impl Field for PoseField {
@@ -231,11 +245,7 @@ impl Field for PoseField {
         Ok(())
     }
     fn add_stiffness(&self, state: &State, _: &Clock, jacobian: &mut Matrix6xX<f64>, h: &mut DMatrix<f64>) {
-        let Ok(rho) = self.rho(state) else { return };
-        let p = state.data.frame_position(self.frame);
-        state.data.jacobian_into(state.model, self.frame, &p, jacobian);
-        // J_ρ = G(ρ) R_refᵀ J_ω.
-        let a = rotation::rodrigues_rate(&rho) * self.reference.map_or(Matrix3::identity(), |r| *r.inverse().matrix());
+        let Some(a) = self.rho_jacobian(state, jacobian) else { return };
         let jac = &*jacobian;
         add_quadratic(jac.ncols(), |j| a * jac.fixed_view::<3, 1>(3, j), &self.stiffness.matrix(), h);
     }
@@ -256,10 +266,7 @@ impl Field for PoseField {
         factors: &mut StiffnessFactors,
     ) -> bool {
         // L = J_ρ = G R_refᵀ J_ω, S = K.
-        let Ok(rho) = self.rho(state) else { return true };
-        let p = state.data.frame_position(self.frame);
-        state.data.jacobian_into(state.model, self.frame, &p, jacobian);
-        let a = rotation::rodrigues_rate(&rho) * self.reference.map_or(Matrix3::identity(), |r| *r.inverse().matrix());
+        let Some(a) = self.rho_jacobian(state, jacobian) else { return true };
         let jac = &*jacobian;
         factors.add_rank3(|j| a * jac.fixed_view::<3, 1>(3, j), &self.stiffness.matrix());
         true

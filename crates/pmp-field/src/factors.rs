@@ -106,11 +106,16 @@ impl StiffnessFactors {
         }
     }
 
+    /// out = L v (v of length n, out of length r).
+    pub fn apply_l(&self, v: &[f64], out: &mut [f64]) {
+        for (a, x) in out.iter_mut().enumerate() {
+            *x = self.row(a).iter().zip(v).map(|(l, v)| l * v).sum();
+        }
+    }
+
     /// out += H v = D v + Lᵀ S (L v); `lv` and `slv` are r-long scratch.
     pub fn add_product(&self, v: &[f64], lv: &mut [f64], slv: &mut [f64], out: &mut [f64]) {
-        for (a, x) in lv.iter_mut().enumerate() {
-            *x = dot(self.row(a), v);
-        }
+        self.apply_l(v, lv);
         self.apply_s(lv, slv);
         for ((o, d), x) in out.iter_mut().zip(&self.diagonal).zip(v) {
             *o += d * x;
@@ -121,10 +126,6 @@ impl StiffnessFactors {
             }
         }
     }
-}
-
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 #[cfg(test)]

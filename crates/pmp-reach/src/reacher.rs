@@ -343,7 +343,8 @@ impl Reacher {
         let mut data = Data::new(&model);
         data.update(&model, &q0).map_err(ReachError::Tip)?;
         let start_rotation = data.frame_pose(tip).rotation;
-        let restarts = restart_postures(&model, options.attempts.saturating_sub(1));
+        // The first attempt and the near starts need none of them.
+        let restarts = restart_postures(&model, options.attempts.saturating_sub(1 + NEAREST_RESTARTS));
         Ok(Self { model, tip, options, q0, start_rotation, restarts, library: OnceLock::new() })
     }
 

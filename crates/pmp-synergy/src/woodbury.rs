@@ -103,9 +103,7 @@ impl Woodbury {
         let r = f.rank();
         // y = A⁻¹ b, then Z s = S L y.
         b.iter_mut().zip(&self.a_inv).for_each(|(x, a)| *x *= a);
-        for (a, l) in self.lv.iter_mut().enumerate() {
-            *l = f.row(a).iter().zip(b.iter()).map(|(x, y)| x * y).sum();
-        }
+        f.apply_l(b, &mut self.lv);
         f.apply_s(&self.lv, &mut self.slv);
         lu::solve(&self.z, r, &self.piv, &mut self.slv);
         // k = y − A⁻¹ γh C Lᵀ s.
