@@ -29,6 +29,7 @@ mod builder;
 mod data;
 mod error;
 mod model;
+mod option;
 mod paper_arm;
 pub mod rotation;
 pub mod synthetic;
@@ -37,6 +38,7 @@ pub use builder::{JointSpec, ModelBuilder};
 pub use data::Data;
 pub use error::ChainError;
 pub use model::{FrameId, JointKind, Limits, Model, Variable};
+pub use option::OptionError;
 pub use paper_arm::{PAPER_ARM_DOF, PAPER_L1, PAPER_L2, PAPER_L3, PaperArmDimensions};
 
 /// Rigid transform used throughout: a rotation matrix and a translation (nalgebra).
