@@ -5,7 +5,8 @@
 #   scripts/compare-outputs.sh record OUT [TREE]     writes TREE's outputs to OUT
 #   scripts/compare-outputs.sh REF [TREE]            records TREE's outputs and diffs them with REF
 #
-# TREE (default: this checkout) is built with `cargo build --release -p pmp-cli`. What is
+# TREE (default: this checkout) is built with `cargo build --release -p pmp-cli` (or PMP names
+# a ready binary). What is
 # compared: every scenario's record.csv and report.json (without its wall-clock fields), `pmp
 # figures`' summary.json, and `pmp reach --random 1000 --seed 1 --json` on robots/panda.urdf
 # (its postures and errors; the timing fields are dropped). gesture.png is not compared: it is
@@ -15,12 +16,16 @@ here="$(cd "$(dirname "$0")/.." && pwd)"
 
 record() {
     local out="$1" tree="$2"
-    (cd "$tree" && cargo build --release -q -p pmp-cli)
-    local pmp="${CARGO_TARGET_DIR:-$tree/target}/release/pmp"
+    local pmp="${PMP:-}"
+    if [ -z "$pmp" ]; then
+        (cd "$tree" && cargo build --release -q -p pmp-cli)
+        pmp="${CARGO_TARGET_DIR:-$tree/target}/release/pmp"
+    fi
     rm -rf "$out" && mkdir -p "$out/scenarios"
     for s in "$tree"/scenarios/*.toml; do
         local n; n="$(basename "$s" .toml)"
-        "$pmp" run "$s" --out "$out/scenarios/$n" --quiet
+        # Relative to the tree: report.json names the scenario file as given.
+        (cd "$tree" && "$pmp" run "scenarios/$n.toml" --out "$out/scenarios/$n" --quiet)
         rm -f "$out/scenarios/$n/gesture.png" "$out/scenarios/$n/gesture.rrd"
         # Wall-clock fields differ between any two runs.
         python3 - "$out/scenarios/$n/report.json" <<'PY'
@@ -29,7 +34,7 @@ p = sys.argv[1]
 d = json.load(open(p))
 def strip(x):
     if isinstance(x, dict):
-        return {k: strip(v) for k, v in x.items() if not any(w in k for w in ("elapsed", "wall", "_us", "_ms_per"))}
+        return {k: strip(v) for k, v in x.items() if not any(w in k for w in ("elapsed", "wall", "micros"))}
     if isinstance(x, list):
         return [strip(v) for v in x]
     return x
@@ -44,7 +49,7 @@ import json, sys
 d = json.load(sys.stdin)
 def strip(x):
     if isinstance(x, dict):
-        return {k: strip(v) for k, v in x.items() if not any(w in k for w in ("us", "elapsed", "threads", "per_s"))}
+        return {k: strip(v) for k, v in x.items() if "micros" not in k}
     if isinstance(x, list):
         return [strip(v) for v in x]
     return x
