@@ -20,28 +20,10 @@ use faer::linalg::matmul::triangular::{self, BlockStructure};
 use faer::reborrow::{Reborrow, ReborrowMut};
 use faer::{Accum, MatMut, MatRef, Par};
 use nalgebra::{Matrix6xX, UnitQuaternion, Vector3, Vector6};
-use pmp_chain::{Data, FrameId, Model, Pose};
+use pmp_chain::{Data, FrameId, Model, OptionError, Pose};
+pub use pmp_reach::Mode;
 
 use crate::BaselineError;
-
-/// Which task the baseline solves at the tip frame.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Task {
-    /// Position and orientation: m = 6 rows (linear first, angular after).
-    Pose,
-    /// Position only: m = 3 rows (the linear rows of the Jacobian).
-    Position,
-}
-
-impl Task {
-    /// The number m of task rows.
-    pub fn rows(self) -> usize {
-        match self {
-            Task::Pose => 6,
-            Task::Position => 3,
-        }
-    }
-}
 
 /// Which closed form of the damped least-squares step to use (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -79,8 +61,8 @@ impl Form {
 /// Settings of a damped least-squares step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DlsOptions {
-    /// Pose (6 rows) or position (3 rows).
-    pub task: Task,
+    /// Pose (6 rows) or position (3 rows): the same choice as a PMP reach's.
+    pub mode: Mode,
     /// The damping λ (> 0): trades tracking accuracy for bounded steps near singularities.
     pub damping: f64,
     /// The step gain α (> 0): q ← q + α Δq.
@@ -89,10 +71,19 @@ pub struct DlsOptions {
     pub form: Form,
 }
 
+impl DlsOptions {
+    /// Checks the damping and the gain (both finite and > 0).
+    pub fn validate(&self) -> Result<(), OptionError> {
+        OptionError::positive("damping", self.damping)?;
+        OptionError::positive("gain", self.gain)?;
+        Ok(())
+    }
+}
+
 impl Default for DlsOptions {
     /// A pose task, λ = 0.05 (a common choice for arms of about a metre), α = 1, [`Form::Auto`].
     fn default() -> Self {
-        Self { task: Task::Pose, damping: 0.05, gain: 1.0, form: Form::Auto }
+        Self { mode: Mode::Pose, damping: 0.05, gain: 1.0, form: Form::Auto }
     }
 }
 
@@ -102,7 +93,7 @@ impl Default for DlsOptions {
 pub struct TaskError {
     /// ‖p_goal − p_tip‖ (m).
     pub position: f64,
-    /// The angle of R_goal R_tipᵀ (rad), 0 for a [`Task::Position`] task.
+    /// The angle of R_goal R_tipᵀ (rad), 0 for a [`Mode::Position`] task.
     pub orientation: f64,
 }
 
@@ -147,17 +138,13 @@ impl std::fmt::Debug for DlsStep {
 }
 
 impl DlsStep {
-    /// A workspace for `model`, solving `options.task` at frame `tip`.
+    /// A workspace for `model`, solving `options.mode` at frame `tip`.
     ///
     /// Rejects a non-positive or non-finite damping or gain. The joint-space form allocates an
     /// n×n matrix (8·n² bytes), the task-space form an m×m one.
     pub fn new(model: Model, tip: FrameId, options: DlsOptions) -> Result<Self, BaselineError> {
-        for (what, v) in [("damping", options.damping), ("gain", options.gain)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(BaselineError::BadOption(format!("{what} must be positive and finite, got {v}")));
-            }
-        }
-        let (m, n) = (options.task.rows(), model.dof());
+        options.validate()?;
+        let (m, n) = (options.mode.rows(), model.dof());
         let form = options.form.resolve(m, n);
         let k = match form {
             Form::JointSpace => n,
@@ -220,13 +207,13 @@ impl DlsStep {
         let tip = self.data.frame_pose(self.tip);
         let p = tip.translation.vector;
         let dp = goal.translation.vector - p;
-        let dr = match self.options.task {
+        let dr = match self.options.mode {
             // Through the unit quaternion (atan2 of its parts): Rotation3::scaled_axis takes
             // the acos of the trace, which is NaN when rounding puts it a hair above 3.
-            Task::Pose => {
+            Mode::Pose => {
                 UnitQuaternion::from_rotation_matrix(&(goal.rotation * tip.rotation.transpose())).scaled_axis()
             }
-            Task::Position => Vector3::zeros(),
+            Mode::Position => Vector3::zeros(),
         };
         self.error.fixed_rows_mut::<3>(0).copy_from(&dp);
         self.error.fixed_rows_mut::<3>(3).copy_from(&dr);
@@ -237,7 +224,7 @@ impl DlsStep {
     /// Solves for Δq at the last [`linearize`](Self::linearize) and applies q ← q + α Δq:
     /// the second half of a step. Allocation-free.
     pub fn apply(&mut self, q: &mut [f64]) -> Result<(), BaselineError> {
-        let (m, n) = (self.options.task.rows(), self.model.dof());
+        let (m, n) = (self.options.mode.rows(), self.model.dof());
         if q.len() != n {
             return Err(pmp_chain::ChainError::DofMismatch { expected: n, got: q.len() }.into());
         }
@@ -354,7 +341,7 @@ pub struct DlsSolver {
 }
 
 impl DlsSolver {
-    /// A solver for `options.task` at frame `tip` of `model`.
+    /// A solver for `options.mode` at frame `tip` of `model`.
     pub fn new(model: Model, tip: FrameId, options: DlsOptions) -> Result<Self, BaselineError> {
         Ok(Self { step: DlsStep::new(model, tip, options)? })
     }

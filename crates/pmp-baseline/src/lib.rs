@@ -32,9 +32,9 @@ mod dls;
 pub mod scaling;
 pub mod solve;
 
-pub use dls::{DlsOptions, DlsSolution, DlsSolver, DlsStep, Form, Task, TaskError, clamp_to_limits};
+pub use dls::{DlsOptions, DlsSolution, DlsSolver, DlsStep, Form, Mode, TaskError, clamp_to_limits};
 
-use pmp_chain::ChainError;
+use pmp_chain::{ChainError, OptionError};
 use pmp_field::FieldError;
 use pmp_reach::ReachError;
 use pmp_synergy::{GateError, SynergyError};
@@ -46,8 +46,8 @@ pub enum BaselineError {
     #[error(transparent)]
     Chain(#[from] ChainError),
     /// An option is out of range.
-    #[error("DLS option: {0}")]
-    BadOption(String),
+    #[error("DLS {0}")]
+    Option(#[from] OptionError),
     /// The Cholesky factorisation failed (cannot happen with λ > 0 and finite J; reported, not
     /// hidden, if rounding ever breaks positive definiteness).
     #[error("DLS factorisation failed: {0}")]

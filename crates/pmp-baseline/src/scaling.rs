@@ -22,7 +22,7 @@ use pmp_chain::{Data, FrameId, Model, Pose, synthetic};
 use pmp_field::PositionField;
 use pmp_synergy::{Gate, Integrator, Scene, Simulation};
 
-use crate::{BaselineError, DlsOptions, DlsStep, Form, Task};
+use crate::{BaselineError, DlsOptions, DlsStep, Form, Mode};
 
 /// The joint counts of the scaling measurement.
 pub const SCALING_DOFS: [usize; 10] = [7, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096];
@@ -156,7 +156,7 @@ impl DlsScaling {
     /// form allocates 8·n² bytes.
     pub fn new(n: usize, form: Form) -> Result<Self, BaselineError> {
         let task = SnakeTask::new(n)?;
-        let options = DlsOptions { task: Task::Position, form, ..Default::default() };
+        let options = DlsOptions { mode: Mode::Position, form, ..Default::default() };
         let step = DlsStep::new(task.model.clone(), task.tip, options)?;
         let goal = Pose::translation(task.goal.x, task.goal.y, task.goal.z);
         let q = task.q0.clone();

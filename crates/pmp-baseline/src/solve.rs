@@ -23,7 +23,7 @@ use std::time::Instant;
 use pmp_chain::{Pose, synthetic};
 use pmp_reach::{Mode, ReachOptions, Reacher, Target};
 
-use crate::{BaselineError, DlsOptions, DlsSolver, Task};
+use crate::{BaselineError, DlsOptions, DlsSolver};
 
 /// The joint counts of the time-to-solution measurement.
 pub const SOLVE_DOFS: [usize; 4] = [16, 64, 256, 1024];
@@ -77,7 +77,7 @@ impl SolveTask {
                 Pose::translation(p.x, p.y, p.z)
             })
             .collect();
-        let dls_options = DlsOptions { task: Task::Position, ..Default::default() };
+        let dls_options = DlsOptions { mode: Mode::Position, ..Default::default() };
         let dls = DlsSolver::new(model, reacher.tip(), dls_options)?;
         Ok(Self { reacher, dls, targets, goals })
     }

@@ -2,12 +2,12 @@
 //! forms against each other, and the iterative solver on the paper arm.
 
 use nalgebra::{DMatrix, DVector, UnitQuaternion};
-use pmp_baseline::{DlsOptions, DlsSolver, DlsStep, Form, Task, clamp_to_limits};
+use pmp_baseline::{BaselineError, DlsOptions, DlsSolver, DlsStep, Form, Mode, clamp_to_limits};
 use pmp_chain::{Data, FrameId, Model, Pose, synthetic};
 
 /// Δq from nalgebra alone: J from `Data::jacobian`, e from the poses, and the task-space
 /// formula Jᵀ(JJᵀ + λ²I)⁻¹e with nalgebra's Cholesky.
-fn reference_delta(model: &Model, tip: FrameId, q: &[f64], goal: &Pose, task: Task, damping: f64) -> DVector<f64> {
+fn reference_delta(model: &Model, tip: FrameId, q: &[f64], goal: &Pose, task: Mode, damping: f64) -> DVector<f64> {
     let mut data = Data::new(model);
     data.update(model, q).unwrap();
     let pose = data.frame_pose(tip);
@@ -50,12 +50,12 @@ fn cases() -> Vec<(Model, FrameId, Vec<f64>, Pose)> {
 #[test]
 fn step_matches_an_independent_nalgebra_computation_in_both_forms() {
     for (model, tip, q, goal) in cases() {
-        for task in [Task::Pose, Task::Position] {
+        for task in [Mode::Pose, Mode::Position] {
             let damping = 0.05;
             let reference = reference_delta(&model, tip, &q, &goal, task, damping);
             let mut moved = Vec::new();
             for form in [Form::TaskSpace, Form::JointSpace, Form::Auto] {
-                let options = DlsOptions { task, damping, gain: 0.5, form };
+                let options = DlsOptions { mode: task, damping, gain: 0.5, form };
                 let mut step = DlsStep::new(model.clone(), tip, options).unwrap();
                 let mut q1 = q.clone();
                 let e = step.step(&mut q1, &goal).unwrap();
@@ -71,7 +71,7 @@ fn step_matches_an_independent_nalgebra_computation_in_both_forms() {
                     assert_eq!(*a, b + 0.5 * d);
                 }
                 assert!(e.position > 0.0);
-                assert_eq!(e.orientation == 0.0, task == Task::Position);
+                assert_eq!(e.orientation == 0.0, task == Mode::Position);
                 moved.push(q1);
             }
             assert!(relative_difference(&moved[0], &moved[1]) < 1e-12, "the two forms agree");
@@ -86,11 +86,11 @@ fn auto_picks_the_smaller_system() {
     let snake = synthetic::spatial_snake(4, 1.0).unwrap();
     let tip = snake.frame_id("tip").unwrap();
     let form = |model: &Model, frame, task| {
-        DlsStep::new(model.clone(), frame, DlsOptions { task, ..Default::default() }).unwrap().form()
+        DlsStep::new(model.clone(), frame, DlsOptions { mode: task, ..Default::default() }).unwrap().form()
     };
-    assert_eq!(form(&arm, hand, Task::Pose), Form::TaskSpace); // 7 > 6
-    assert_eq!(form(&snake, tip, Task::Pose), Form::JointSpace); // 4 < 6
-    assert_eq!(form(&snake, tip, Task::Position), Form::TaskSpace); // 4 > 3
+    assert_eq!(form(&arm, hand, Mode::Pose), Form::TaskSpace); // 7 > 6
+    assert_eq!(form(&snake, tip, Mode::Pose), Form::JointSpace); // 4 < 6
+    assert_eq!(form(&snake, tip, Mode::Position), Form::TaskSpace); // 4 > 3
     assert_eq!(Form::Auto.resolve(6, 6), Form::TaskSpace);
 }
 
@@ -100,7 +100,9 @@ fn bad_options_and_lengths_are_rejected() {
     let hand = arm.frame_id("hand_tip").unwrap();
     for (damping, gain) in [(0.0, 1.0), (f64::NAN, 1.0), (0.1, -1.0), (0.1, f64::INFINITY)] {
         let options = DlsOptions { damping, gain, ..Default::default() };
-        assert!(DlsStep::new(arm.clone(), hand, options).is_err());
+        let e = DlsStep::new(arm.clone(), hand, options).unwrap_err();
+        let name = if damping.is_finite() && damping > 0.0 { "gain" } else { "damping" };
+        assert!(matches!(e, BaselineError::Option(ref o) if o.name == name), "{e}");
     }
     let mut step = DlsStep::new(arm.clone(), hand, DlsOptions::default()).unwrap();
     assert!(step.step(&mut [0.0; 6], &Pose::identity()).is_err());
@@ -142,7 +144,7 @@ fn solver_clamps_to_joint_limits() {
     let arm = Model::paper_arm();
     let hand = arm.frame_id("hand_tip").unwrap();
     let target = Pose::translation(0.0, 0.05, 0.1);
-    let options = DlsOptions { task: Task::Position, ..Default::default() };
+    let options = DlsOptions { mode: Mode::Position, ..Default::default() };
     let mut solver = DlsSolver::new(arm.clone(), hand, options).unwrap();
     let s = solver.solve(&target, &arm.mid_configuration(), 300, 1e-9).unwrap();
     for (x, v) in s.q.iter().zip(arm.variables()) {

@@ -2,7 +2,7 @@
 //! thread) sees zero allocations over many steps, in both forms, for pose and position tasks.
 
 use pmp_baseline::scaling::{DlsScaling, Stepper};
-use pmp_baseline::{DlsOptions, DlsStep, Form, Task};
+use pmp_baseline::{DlsOptions, DlsStep, Form, Mode};
 use pmp_chain::{Data, Model, synthetic};
 use pmp_testkit::allocations_in as count;
 
@@ -18,9 +18,9 @@ fn dls_steps_do_not_allocate() {
         let mut data = Data::new(&model);
         data.update(&model, &vec![-0.1; model.dof()]).unwrap();
         let goal = *data.frame_pose(tip);
-        for task in [Task::Pose, Task::Position] {
+        for task in [Mode::Pose, Mode::Position] {
             for form in [Form::TaskSpace, Form::JointSpace] {
-                let options = DlsOptions { task, form, ..Default::default() };
+                let options = DlsOptions { mode: task, form, ..Default::default() };
                 let mut step = DlsStep::new(model.clone(), tip, options).unwrap();
                 // First step outside the count (faer's kernels may set up thread-local state).
                 step.step(&mut q, &goal).unwrap();

@@ -1,6 +1,6 @@
 //! Typed errors of observations, candidates, observers and rankings.
 
-use pmp_chain::ChainError;
+use pmp_chain::{ChainError, OptionError};
 use pmp_reach::ReachError;
 use pmp_synergy::SynergyError;
 
@@ -46,25 +46,22 @@ pub enum IntentError {
     /// The tip frame does not exist in the model.
     #[error("tip: {0}")]
     Tip(ChainError),
-    /// The given start posture has the wrong length.
-    #[error("start posture has {got} values but the chain has {expected} degrees of freedom")]
-    StartLength { expected: usize, got: usize },
-    /// A given start posture value is NaN or infinite.
-    #[error("start posture value {index} is not finite: {value}")]
-    StartNonFinite { index: usize, value: f64 },
-    /// The observer could not put its own hand where the observation starts.
+    /// The given start posture has the wrong length or a NaN or infinite value.
     #[error("start posture: {0}")]
-    StartPosture(String),
+    Start(#[source] ChainError),
+    /// The observer's covert reach to where the observation starts failed.
+    #[error("start posture: {0}")]
+    StartReach(#[from] ReachError),
+    /// The observer's hand cannot reach where the observation starts (within 1 cm).
+    #[error(
+        "start posture: the observer's hand cannot reach the first observed position [{}, {}, {}] (closest {closest_m:.3} m)",
+        .position[0], .position[1], .position[2]
+    )]
+    StartUnreachable { position: [f64; 3], closest_m: f64 },
     /// An option is out of its range.
-    #[error("option `{name}` = {value}: {reason}")]
-    Option { name: &'static str, value: f64, reason: &'static str },
+    #[error(transparent)]
+    Option(#[from] OptionError),
     /// The covert gesture toward a candidate failed.
     #[error("covert gesture toward candidate {candidate}: {source}")]
     Gesture { candidate: usize, source: SynergyError },
-}
-
-impl From<ReachError> for IntentError {
-    fn from(e: ReachError) -> Self {
-        Self::StartPosture(e.to_string())
-    }
 }

@@ -4,9 +4,9 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use nalgebra::Vector3;
-use pmp_chain::{Data, FrameId, Model};
+use pmp_chain::{Data, FrameId, Model, OptionError};
 use pmp_field::Gains;
-use pmp_reach::{Mode, ReachOptions, Reacher, Start, Target};
+use pmp_reach::{Mode, ReachError, ReachOptions, Reacher, Start, Target};
 use rayon::prelude::*;
 
 use crate::fit::{self, Likelihood};
@@ -61,39 +61,22 @@ impl Default for IntentOptions {
     }
 }
 
-fn check_options(o: &IntentOptions) -> Result<(), IntentError> {
-    let positive = |name, value: f64| {
-        if value.is_finite() && value > 0.0 {
-            Ok(())
-        } else {
-            Err(IntentError::Option { name, value, reason: "must be finite and positive" })
-        }
-    };
-    positive("noise", o.noise)?;
-    positive("tolerance", o.tolerance)?;
-    let g = o.gains;
-    for (name, v) in [("k1", g.k1), ("k2", g.k2), ("k_rom", g.k_rom), ("gamma", g.gamma)] {
-        positive(name, v)?;
+impl IntentOptions {
+    /// Checks every option: the one place where a bad one is named.
+    pub fn validate(&self) -> Result<(), OptionError> {
+        OptionError::positive("noise", self.noise)?;
+        OptionError::positive("tolerance", self.tolerance)?;
+        self.gains.check_position()?;
+        let (shortest, longest) = self.durations;
+        OptionError::positive("shortest duration", shortest)?;
+        OptionError::positive("longest duration", longest)?;
+        OptionError::require("longest duration", longest, longest > shortest, "must exceed the shortest")?;
+        OptionError::non_negative("model_error", self.model_error)?;
+        OptionError::non_negative("onset_lead", self.onset_lead)?;
+        let fewest = self.grid.0.min(self.grid.1);
+        OptionError::require("grid", fewest as f64, fewest >= 2, "needs at least 2 points per axis")?;
+        Ok(())
     }
-    positive("shortest duration", o.durations.0)?;
-    positive("longest duration", o.durations.1)?;
-    if o.durations.1 <= o.durations.0 {
-        return Err(IntentError::Option {
-            name: "longest duration",
-            value: o.durations.1,
-            reason: "must exceed the shortest",
-        });
-    }
-    for (name, v) in [("model_error", o.model_error), ("onset_lead", o.onset_lead)] {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(IntentError::Option { name, value: v, reason: "must be finite and non-negative" });
-        }
-    }
-    if o.grid.0 < 2 || o.grid.1 < 2 {
-        let value = o.grid.0.min(o.grid.1) as f64;
-        return Err(IntentError::Option { name: "grid", value, reason: "needs at least 2 points per axis" });
-    }
-    Ok(())
 }
 
 /// The result of a ranking. Vectors are in candidate order.
@@ -168,7 +151,7 @@ impl Observer {
     pub fn new(model: impl Into<Arc<Model>>, tip: &str, options: IntentOptions) -> Result<Self, IntentError> {
         let model = model.into();
         let tip_id = model.frame_id(tip).map_err(IntentError::Tip)?;
-        check_options(&options)?;
+        options.validate()?;
         // The covert reach to the start uses the observer's own range-of-motion barrier: with
         // the reach's sharper default (γ = 500) it may end inside the band near a limit where
         // the observer's barrier (γ = 50) then pushes the first moments of every gesture.
@@ -196,27 +179,21 @@ impl Observer {
     /// The observer's own posture with its hand at `position`: a covert reach from mid-range.
     /// An error if no attempt comes within 1 cm (the position is outside the observer's reach).
     pub fn infer_start(&self, position: Vector3<f64>) -> Result<Vec<f64>, IntentError> {
-        let target = Target::position(position).map_err(|e| IntentError::StartPosture(e.to_string()))?;
+        let target = Target::position(position).map_err(ReachError::from)?;
         let reached = self.reacher.reach(&target)?;
         // Within 1 cm, the rest is absorbed by the start offset c of the likelihood.
         if reached.position_error_m > 0.01 {
-            return Err(IntentError::StartPosture(format!(
-                "the observer's hand cannot reach the first observed position [{}, {}, {}] (closest {:.3} m)",
-                position.x, position.y, position.z, reached.position_error_m
-            )));
+            return Err(IntentError::StartUnreachable {
+                position: position.into(),
+                closest_m: reached.position_error_m,
+            });
         }
         Ok(reached.q)
     }
 
     /// Checks a given start posture.
     fn check_start(&self, q: &[f64]) -> Result<(), IntentError> {
-        if q.len() != self.model.dof() {
-            return Err(IntentError::StartLength { expected: self.model.dof(), got: q.len() });
-        }
-        if let Some(index) = q.iter().position(|x| !x.is_finite()) {
-            return Err(IntentError::StartNonFinite { index, value: q[index] });
-        }
-        Ok(())
+        self.model.check_configuration(q).map_err(IntentError::Start)
     }
 
     /// The covert paths toward `candidates` from `start` (given, or inferred from

@@ -240,11 +240,14 @@ fn bad_inputs_get_typed_errors() {
     assert!(matches!(observer.rank(&observed, &bad, None), Err(IntentError::NonFiniteCandidate { index: 2, .. })));
     assert_eq!(
         observer.rank(&observed, &goals, Some(&START[..6])).unwrap_err(),
-        IntentError::StartLength { expected: 7, got: 6 }
+        IntentError::Start(pmp_chain::ChainError::DofMismatch { expected: 7, got: 6 })
     );
     let mut nan = START;
     nan[3] = f64::NAN;
-    assert!(matches!(observer.rank(&observed, &goals, Some(&nan)), Err(IntentError::StartNonFinite { index: 3, .. })));
+    assert!(matches!(
+        observer.rank(&observed, &goals, Some(&nan)),
+        Err(IntentError::Start(pmp_chain::ChainError::NonFiniteConfiguration { index: 3, .. }))
+    ));
     assert!(matches!(
         Observer::new(Model::paper_arm(), "finger", IntentOptions::default()),
         Err(IntentError::Tip(pmp_chain::ChainError::UnknownFrame(_)))
@@ -256,7 +259,7 @@ fn bad_inputs_get_typed_errors() {
         IntentOptions { grid: (1, 8), ..IntentOptions::default() },
     ] {
         let e = Observer::new(Model::paper_arm(), "hand_tip", options).unwrap_err();
-        assert!(matches!(e, IntentError::Option { .. }), "{e}");
+        assert!(matches!(e, IntentError::Option(_)), "{e}");
     }
     // A covert gesture that fails: from a start far outside the joint ranges (40 rad of
     // shoulder yaw), the range-of-motion barrier's torque (e^300, clamped) stalls the steps.
@@ -270,5 +273,5 @@ fn bad_inputs_get_typed_errors() {
     // is 1.24 m long).
     let t: Vec<f64> = (0..6).map(|i| i as f64 * 0.01).collect();
     let away = Observation::new(t, vec![Vector3::new(2.0, 0.0, 0.0); 6]).unwrap();
-    assert!(matches!(observer.rank(&away, &goals, None), Err(IntentError::StartPosture(_))));
+    assert!(matches!(observer.rank(&away, &goals, None), Err(IntentError::StartUnreachable { .. })));
 }

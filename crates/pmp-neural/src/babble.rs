@@ -2,7 +2,7 @@
 //! it records from a source of measurements.
 
 use nalgebra::Rotation3;
-use pmp_chain::{Data, FrameId, Model};
+use pmp_chain::{Data, FrameId, Model, OptionError};
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
 
@@ -253,37 +253,31 @@ impl Default for Babbling {
 }
 
 impl Babbling {
+    /// Checks every option for a source with `joints` joints: the one place where a bad one is
+    /// named.
+    pub fn validate(&self, joints: usize) -> Result<(), NeuralError> {
+        OptionError::positive("interval", self.interval)?;
+        OptionError::positive("correlation_time", self.correlation_time)?;
+        OptionError::positive("speed", self.speed)?;
+        OptionError::non_negative("noise", self.noise)?;
+        if let Some(r) = &self.ranges {
+            if r.len() != joints {
+                return Err(NeuralError::RangeCount { got: r.len(), joints });
+            }
+            if let Some(&(lo, hi)) = r.iter().find(|(lo, hi)| !(lo.is_finite() && hi.is_finite() && lo <= hi)) {
+                return Err(NeuralError::BadRange { lo, hi });
+            }
+        }
+        Ok(())
+    }
+
     /// Babbles on `source` and records `samples` (q, x) pairs.
     pub fn run(&self, source: &mut dyn Source) -> Result<Dataset, NeuralError> {
         if self.samples == 0 {
             return Err(NeuralError::NoSamples("babbling was asked for zero samples".into()));
         }
-        for (what, v) in
-            [("interval", self.interval), ("correlation time", self.correlation_time), ("speed", self.speed)]
-        {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(NeuralError::BadOption(format!("babbling {what} {v} must be finite and positive")));
-            }
-        }
-        if !(self.noise.is_finite() && self.noise >= 0.0) {
-            return Err(NeuralError::BadOption(format!("noise σ = {} must be finite and ≥ 0", self.noise)));
-        }
-        let ranges = match &self.ranges {
-            None => source.ranges().to_vec(),
-            Some(r) => {
-                if r.len() != source.ranges().len() {
-                    return Err(NeuralError::BadOption(format!(
-                        "{} babbling ranges for {} joints",
-                        r.len(),
-                        source.ranges().len()
-                    )));
-                }
-                if let Some((lo, hi)) = r.iter().find(|(lo, hi)| !(lo.is_finite() && hi.is_finite() && lo <= hi)) {
-                    return Err(NeuralError::BadOption(format!("babbling range [{lo}, {hi}] is not an interval")));
-                }
-                r.clone()
-            }
-        };
+        self.validate(source.ranges().len())?;
+        let ranges = self.ranges.clone().unwrap_or_else(|| source.ranges().to_vec());
         let (n, m) = (ranges.len(), source.output().len());
         let mut rng = Random::new(self.seed);
         // Start anywhere, moving at a random speed.

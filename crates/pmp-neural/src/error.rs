@@ -1,6 +1,7 @@
 //! Typed errors of babbling, training, files and learned fields.
 
-use pmp_chain::ChainError;
+use pmp_chain::{ChainError, OptionError};
+use pmp_field::FieldError;
 
 /// Everything that can go wrong in pmp-neural.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -11,8 +12,18 @@ pub enum NeuralError {
     NoSamples(String),
     #[error("sample {index}: {what} is not finite")]
     NonFinite { index: usize, what: String },
-    #[error("bad option: {0}")]
-    BadOption(String),
+    #[error(transparent)]
+    Option(#[from] OptionError),
+    #[error("hidden layers {0:?}: need at least one, each with at least one unit")]
+    HiddenLayers(Vec<usize>),
+    #[error("{got} babbling ranges for {joints} joints")]
+    RangeCount { got: usize, joints: usize },
+    #[error("babbling range [{lo}, {hi}] is not an interval")]
+    BadRange { lo: f64, hi: f64 },
+    #[error("training diverged at epoch {epoch}: try a smaller learning rate")]
+    Diverged { epoch: usize },
+    #[error("field setup: {0}")]
+    Field(#[from] FieldError),
     #[error("recorded data, line {line}: {reason}")]
     BadData { line: usize, reason: String },
     #[error("network file `{path}`: {reason}")]

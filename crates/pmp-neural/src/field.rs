@@ -96,9 +96,8 @@ fn add_quadratic(jt: &DMatrix<f64>, k: &Matrix3<f64>, h: &mut DMatrix<f64>) {
 /// The paper's reach: a single stroke to `goal` under `gate` with isotropic rate K₁/B (K₃/B)
 /// and field stiffness K₂ (K₄), as the analytic fields' `reach` builds them.
 fn reach_target(gate: GateId, goal: Vector3<f64>, rate: f64, k: f64) -> Result<(MovingTarget, Stiffness), NeuralError> {
-    let invalid = |e: FieldError| NeuralError::BadOption(e.to_string());
-    let target = MovingTarget::toward(gate, goal, Stiffness::isotropic(rate).map_err(invalid)?).map_err(invalid)?;
-    Ok((target, Stiffness::isotropic(k).map_err(invalid)?))
+    let target = MovingTarget::toward(gate, goal, Stiffness::isotropic(rate)?)?;
+    Ok((target, Stiffness::isotropic(k)?))
 }
 
 /// Eq. (7) on a learned forward model: F = K₂ (p_T − x(q)), τ = Jᵀ F by Eq. (A23).

@@ -35,5 +35,5 @@ mod train;
 pub use babble::{Babbling, Dataset, ModelSource, Source, uniform_postures};
 pub use error::NeuralError;
 pub use field::{LearnedPoseField, LearnedPositionField};
-pub use network::{Activation, Architecture, Network, Output, Scaling, Workspace};
-pub use train::{Training, TrainingReport, evaluate};
+pub use network::{Activation, Architecture, Network, Output, Scaling, TrainingReport, Workspace};
+pub use train::{Training, evaluate};

@@ -8,8 +8,6 @@
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
-use crate::TrainingReport;
-
 /// The hidden units' input–output function g (Eq. A18): sigmoid-shaped, smooth, odd.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -426,4 +424,25 @@ impl Network {
         let mut ws = self.workspace();
         self.forward(q, &mut ws).to_vec()
     }
+}
+
+/// How a network was trained and how well it predicts (errors are Euclidean norms of the
+/// output error, in the output's unit: m for positions).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrainingReport {
+    pub samples: usize,
+    pub validation_samples: usize,
+    pub epochs: usize,
+    pub best_epoch: usize,
+    pub train_rms: f64,
+    pub validation_rms: f64,
+    /// On postures drawn uniformly within the joint ranges, measured on a source (see
+    /// [`evaluate`](crate::evaluate)); `None` until measured.
+    pub test_rms: Option<f64>,
+    pub max_test_error: Option<f64>,
+    pub test_samples: Option<usize>,
+    pub seconds: f64,
+    pub seed: u64,
+    /// σ of the measurement noise babbling added, if known.
+    pub noise: Option<f64>,
 }

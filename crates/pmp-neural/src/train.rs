@@ -8,32 +8,13 @@ use std::time::Instant;
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, MatMut, MatRef, Par};
-use serde::{Deserialize, Serialize};
+use pmp_chain::OptionError;
 
 use crate::babble::Random;
 use crate::network::Layer;
-use crate::{Activation, Architecture, Dataset, Network, NeuralError, Scaling, Source, uniform_postures};
-
-/// How a network was trained and how well it predicts (errors are Euclidean norms of the
-/// output error, in the output's unit: m for positions).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct TrainingReport {
-    pub samples: usize,
-    pub validation_samples: usize,
-    pub epochs: usize,
-    pub best_epoch: usize,
-    pub train_rms: f64,
-    pub validation_rms: f64,
-    /// On postures drawn uniformly within the joint ranges, measured on a source (see
-    /// [`evaluate`]); `None` until measured.
-    pub test_rms: Option<f64>,
-    pub max_test_error: Option<f64>,
-    pub test_samples: Option<usize>,
-    pub seconds: f64,
-    pub seed: u64,
-    /// σ of the measurement noise babbling added, if known.
-    pub noise: Option<f64>,
-}
+use crate::{
+    Activation, Architecture, Dataset, Network, NeuralError, Scaling, Source, TrainingReport, uniform_postures,
+};
 
 /// Training options.
 ///
@@ -164,9 +145,7 @@ impl Best {
     /// Keeps `values` if `rms` beats the best; true if it did.
     fn offer(&mut self, rms: f64, epoch: usize, values: &[f64]) -> Result<bool, NeuralError> {
         if !rms.is_finite() {
-            return Err(NeuralError::BadOption(format!(
-                "training diverged at epoch {epoch}: try a smaller learning rate"
-            )));
+            return Err(NeuralError::Diverged { epoch });
         }
         let better = rms < self.rms;
         if better {
@@ -181,33 +160,27 @@ impl Best {
 const CHUNK: usize = 1024;
 
 impl Training {
-    fn check(&self) -> Result<(), NeuralError> {
-        let bad = |s: String| Err(NeuralError::BadOption(s));
+    /// Checks every option: the one place where a bad one is named.
+    pub fn validate(&self) -> Result<(), NeuralError> {
         if self.hidden.is_empty() || self.hidden.contains(&0) {
-            return bad(format!("hidden layers {:?}: need at least one, each with at least one unit", self.hidden));
+            return Err(NeuralError::HiddenLayers(self.hidden.clone()));
         }
-        if self.batch == 0 {
-            return bad("batch size 0".into());
-        }
-        if !(self.learning_rate.is_finite() && self.learning_rate > 0.0) {
-            return bad(format!("learning rate {} must be finite and positive", self.learning_rate));
-        }
-        if !(self.validation > 0.0 && self.validation < 1.0) {
-            return bad(format!("validation fraction {} must be in (0, 1)", self.validation));
-        }
-        if self.max_seconds.is_nan() || self.max_seconds <= 0.0 {
-            return bad(format!("time budget {} s must be positive", self.max_seconds));
-        }
-        if self.memory == 0 {
-            return bad("L-BFGS memory 0".into());
-        }
+        let at_least_one = |name, n: usize| OptionError::require(name, n as f64, n > 0, "must be at least 1");
+        at_least_one("batch", self.batch)?;
+        at_least_one("memory", self.memory)?;
+        OptionError::positive("learning_rate", self.learning_rate)?;
+        let v = self.validation;
+        OptionError::require("validation", v, v > 0.0 && v < 1.0, "must be in (0, 1)")?;
+        // An infinite budget is allowed: no time limit.
+        let s = self.max_seconds;
+        OptionError::require("max_seconds", s, s > 0.0, "must be positive (infinite: no limit)")?;
         Ok(())
     }
 
     /// Trains a network on `data`. Deterministic for a seed (on one machine: faer's kernels
     /// may differ between CPUs), unless the time budget cuts it short.
     pub fn train(&self, data: &Dataset) -> Result<Network, NeuralError> {
-        self.check()?;
+        self.validate()?;
         data.check()?;
         if data.len() < 2 {
             return Err(NeuralError::NoSamples(format!("{} sample(s): training needs at least 2", data.len())));

@@ -1,7 +1,7 @@
 //! The network both ways (Eqs. A18, A21, A23) against finite differences of its own forward
 //! pass, the adjoint identity, files, and bad input.
 
-use pmp_chain::Model;
+use pmp_chain::{Model, OptionError};
 use pmp_neural::{Activation, Babbling, ModelSource, Network, NeuralError, Output, Source, Training, uniform_postures};
 
 /// A briefly trained network (its weights are generic, not special: a few iterations from a
@@ -98,7 +98,7 @@ fn bad_training_input_is_a_typed_error() {
     assert!(matches!(Babbling { samples: 0, ..Babbling::default() }.run(&mut arm), Err(NeuralError::NoSamples(_))));
     assert!(matches!(
         Babbling { samples: 10, noise: f64::NAN, ..Babbling::default() }.run(&mut arm),
-        Err(NeuralError::BadOption(_))
+        Err(NeuralError::Option(OptionError { name: "noise", .. }))
     ));
     assert!(matches!(ModelSource::new(Model::paper_arm(), "nowhere", Output::Position), Err(NeuralError::Chain(_))));
     let nan = "q1,q2,x,y,z\n0.1,0.2,1,2,3\n0.1,NaN,1,2,3\n";
@@ -109,7 +109,9 @@ fn bad_training_input_is_a_typed_error() {
     assert!(matches!(Training::default().train(&one), Err(NeuralError::NoSamples(_))));
     let data = Babbling { samples: 50, ..Babbling::default() }.run(&mut arm).unwrap();
     let no_hidden = Training { hidden: vec![], ..Training::default() };
-    assert!(matches!(no_hidden.train(&data), Err(NeuralError::BadOption(_))));
+    assert!(matches!(no_hidden.train(&data), Err(NeuralError::HiddenLayers(_))));
+    let slow = Training { learning_rate: -1.0, ..Training::default() };
+    assert!(matches!(slow.train(&data), Err(NeuralError::Option(OptionError { name: "learning_rate", .. }))));
 }
 
 #[test]

@@ -3,10 +3,10 @@
 //! The Python module `pmp` (this crate is its extension `pmp._pmp`; `python/pmp` holds the
 //! pure-Python scene builder, the type stubs and the package's `__init__`).
 //!
-//! One file per concern: [`errors`] (pmp's errors as Python exceptions), [`arrays`] (numpy in
-//! and out), [`robot`] (`Robot`, `Chain`: kinematics and pickling), [`reach`] (`pmp.reach`,
-//! the rayon batch without the GIL), [`scenario`] (`run_scenario`, the scene builder's run) and
-//! [`field`] (a field defined by a Python callable, mapped through Jᵀ).
+//! One file per concern: `errors.rs` (pmp's errors as Python exceptions), `arrays.rs` (numpy
+//! in and out), `robot.rs` (`Robot`, `Chain`: kinematics and pickling), `reach.rs`
+//! (`pmp.reach`, the rayon batch without the GIL), `scenario.rs` (`run_scenario`, the scene
+//! builder's run) and `field.rs` (a field defined by a Python callable, mapped through Jᵀ).
 //!
 //! Nothing here computes anything pmp's Rust crates do not: the bindings convert, check and
 //! call, so that a result from Python is the result of `pmp` on the command line.

@@ -1,6 +1,6 @@
 //! Typed errors of targets, reachers and reaches.
 
-use pmp_chain::ChainError;
+use pmp_chain::{ChainError, OptionError};
 use pmp_field::FieldError;
 use pmp_synergy::SynergyError;
 
@@ -53,32 +53,16 @@ pub enum ReachError {
     /// The tip frame does not exist in the model.
     #[error("tip: {0}")]
     Tip(ChainError),
-    /// The start posture has the wrong length.
-    #[error("start posture has {got} values but the chain has {expected} degrees of freedom")]
-    StartLength {
-        /// The chain's degrees of freedom.
-        expected: usize,
-        /// Values given.
-        got: usize,
-    },
-    /// A start posture value is NaN or infinite.
-    #[error("start posture value {index} is not finite: {value}")]
-    StartNonFinite {
-        /// Position in the posture.
-        index: usize,
-        /// The value.
-        value: f64,
-    },
+    /// The start posture has the wrong length or a NaN or infinite value.
+    #[error("start posture: {0}")]
+    Start(#[source] ChainError),
     /// A gain, duration or tolerance is out of its range.
-    #[error("option `{name}` = {value}: {reason}")]
-    Option {
-        /// The option's name.
-        name: &'static str,
-        /// Its value.
-        value: f64,
-        /// What it must be.
-        reason: &'static str,
-    },
+    #[error(transparent)]
+    Option(#[from] OptionError),
+    /// A gesture without an evaluation budget neither ended nor failed (cannot happen: kept as
+    /// an error rather than a panic).
+    #[error("the unbudgeted gesture did not end")]
+    Unfinished,
     /// A field could not be set up (should not happen with validated options).
     #[error("field setup: {0}")]
     Field(#[from] FieldError),

@@ -44,18 +44,20 @@
 
 mod batch;
 mod error;
+mod options;
 mod reacher;
 mod summary;
 mod target;
 
 pub use batch::{run_batch, with_threads};
 pub use error::{ReachError, TargetError};
+pub use options::{Mode, ReachOptions, ReachResult, Start, TUNED_GAINS};
 /// The gains type, shared with the paper's figures ([`Gains::PAPER`]); the reach's own
 /// defaults are [`TUNED_GAINS`].
 pub use pmp_field::Gains;
 pub use reacher::{
-    Mode, NEAREST_RESTARTS, REFINE_ORIENTATION_RAD, REFINE_POSITION_M, REFINE_STIFFNESS, RESTART_LIBRARY,
-    RESTART_SPREAD, ReachOptions, ReachResult, Reacher, Start, TUNED_GAINS,
+    NEAREST_RESTARTS, REFINE_ORIENTATION_RAD, REFINE_POSITION_M, REFINE_STIFFNESS, RESTART_LIBRARY, RESTART_SPREAD,
+    Reacher,
 };
 pub use summary::{Summary, median, percentile};
 pub use target::{ORTHONORMAL_TOLERANCE, SplitMix64, Target, random_reachable_targets};

@@ -6,125 +6,11 @@ use std::time::Instant;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use pmp_chain::{Data, FrameId, Model};
 use pmp_field::{Gains, PoseField, PositionField, RangeOfMotion};
-use pmp_synergy::{Gate, Integrator, RunOptions, Scene, Simulation, SynergyError};
+use pmp_synergy::{Gate, RunOptions, Scene, Simulation, SynergyError};
 use rayon::prelude::*;
 
-use crate::{ReachError, SplitMix64, Target};
-
-/// What the tip must reach.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Mode {
-    /// Position and orientation (position field + Rodrigues pose field + range of motion).
-    #[default]
-    Pose,
-    /// Position only (position field + range of motion); a target rotation is ignored.
-    Position,
-}
-
-/// The posture every gesture starts from.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub enum Start {
-    /// The middle of every joint range (0 for unlimited joints).
-    #[default]
-    Mid,
-    /// q = 0 (which may lie outside some ranges, e.g. the Panda's joint 4).
-    Zero,
-    /// A given posture, one value per degree of freedom (rad, m).
-    Posture(Vec<f64>),
-}
-
-/// The reach's tuned gains (C = I, B = 1), the default of [`ReachOptions::gains`].
-///
-/// Tuned on random reachable targets of the robots in `robots/` (see the crate docs for the
-/// table): success first, then cost.
-/// * K₁ = K₃ = 100: the targets arrive by σ ≈ 0.05, so the gesture is almost a pure gradient
-///   flow and settles early (K₁ = K₃ = 1 takes twice the evaluations for the same success).
-/// * K₂ = K₄ = 500: the cheapest at full success; 2000 and 5000 cost 20 % and 40 % more
-///   evaluations for ±1 target in 1000; the paper's 50 and 15 leave more targets to the
-///   later attempts.
-/// * K_RoM = 1, γ = 500: a barrier that acts only within range/500 (≈ 0.01 rad) of a limit,
-///   so that targets whose postures lie near a limit are met to 1e-4 m, yet strong enough to
-///   stop the task at the limit (γ = 50: 40 % more evaluations and fewer reached).
-pub const TUNED_GAINS: Gains = Gains { k1: 100.0, k2: 500.0, k3: 100.0, k4: 500.0, k_rom: 1.0, gamma: 500.0 };
-
-/// Options of a [`Reacher`]. `Default` gives the tuned defaults: [`TUNED_GAINS`], T = 1 s,
-/// `Integrator::Adaptive { tolerance: 3e-2 }`, 35 attempts of at most 300 evaluations each.
-///
-/// Why a tolerance of 3e-2: only the end posture of a covert gesture matters, and it is an
-/// equilibrium that the L-stable steps converge to whatever the path's accuracy; 1e-2 costs
-/// 15 % more evaluations and 3e-3 45 % more for the same success; 1e-1 saves 4 % but
-/// reaches fewer paper-arm targets.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ReachOptions {
-    /// Position and orientation, or position only.
-    pub mode: Mode,
-    /// The posture the first gesture starts from.
-    pub start: Start,
-    /// The fields' gains.
-    pub gains: Gains,
-    /// Gate duration T (s). A covert gesture integrates in the gate's progress σ, where the
-    /// flow dq/dσ = C·τ does not depend on T: T only labels time.
-    pub duration: f64,
-    /// How each gesture is integrated.
-    pub integrator: Integrator,
-    /// Reached when the final position error is at most this (m).
-    pub position_tolerance: f64,
-    /// Reached (pose mode) when the final orientation error is at most this (rad).
-    pub orientation_tolerance: f64,
-    /// Gestures tried per target, at least 1 (see [`Reacher::reach`]): the first from the start
-    /// posture, each further one only if the previous did not reach the target. They cost
-    /// only on hard targets (and on unreachable ones, which try them all).
-    pub attempts: usize,
-    /// Derivative evaluations one gesture may spend before it is abandoned (`None`: no limit).
-    /// If no gesture of a reach ran to its end, the first one is run again without a limit, so
-    /// that the result still reports an honest residual.
-    pub evaluation_budget: Option<usize>,
-}
-
-impl Default for ReachOptions {
-    fn default() -> Self {
-        Self {
-            mode: Mode::Pose,
-            start: Start::Mid,
-            gains: TUNED_GAINS,
-            duration: 1.0,
-            integrator: Integrator::Adaptive { tolerance: 3e-2 },
-            position_tolerance: 1e-4,
-            orientation_tolerance: 1e-3,
-            // 1 + NEAREST_RESTARTS + the 31 fresh starts of earlier releases.
-            attempts: 35,
-            // Successful first gestures need 95–440 evaluations at their 99th percentile (1000
-            // random pose targets of each of 14 arms): past 300 a gesture is more often caught at
-            // a limit than slow, and a start near the target is cheaper than waiting (Panda's
-            // p95 is 5.5× its median with 300, 7.7× with 400, 1000: 14×).
-            evaluation_budget: Some(300),
-        }
-    }
-}
-
-/// What one reach achieved, measured on the final posture by an independent forward
-/// kinematics (not taken from the gesture's report, whose tolerances differ).
-#[derive(Debug, Clone, PartialEq)]
-pub struct ReachResult {
-    /// Position error ≤ tolerance, orientation error ≤ tolerance (pose mode) and
-    /// [`within_limits`](Self::within_limits).
-    pub reached: bool,
-    /// The final posture.
-    pub q: Vec<f64>,
-    /// |p_tip(q) − p_target| (m).
-    pub position_error_m: f64,
-    /// The angle of R_targetᵀ·R_tip(q) (rad); `None` in position mode.
-    pub orientation_error_rad: Option<f64>,
-    /// Every limited joint of the final posture lies inside its range (bounds included).
-    pub within_limits: bool,
-    /// Wall time of the whole reach, scene setup included (µs).
-    pub micros: f64,
-    /// Derivative evaluations of the integration, over all attempts (the cost measure that does
-    /// not depend on the machine).
-    pub evaluations: usize,
-    /// Gestures run (1 when the first one reached the target).
-    pub attempts: usize,
-}
+use crate::target::check_frame;
+use crate::{Mode, ReachError, ReachOptions, ReachResult, SplitMix64, Start, Target};
 
 /// Reaches a chain's tip to targets by covert PMP gestures, from one start posture.
 ///
@@ -264,47 +150,6 @@ fn spread_postures(model: &Model, count: usize, seed: u64, spread: f64) -> Vec<V
         .collect()
 }
 
-pub(crate) fn check_frame(model: &Model, frame: FrameId) -> Result<(), ReachError> {
-    if frame.index() < model.frames().len() {
-        Ok(())
-    } else {
-        Err(ReachError::Tip(pmp_chain::ChainError::UnknownFrame(format!("#{}", frame.index()))))
-    }
-}
-
-fn check_positive(name: &'static str, value: f64) -> Result<(), ReachError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(ReachError::Option { name, value, reason: "must be finite and positive" })
-    }
-}
-
-fn check_options(o: &ReachOptions) -> Result<(), ReachError> {
-    let g = o.gains;
-    for (name, v) in [("k1", g.k1), ("k2", g.k2), ("k3", g.k3), ("k4", g.k4), ("k_rom", g.k_rom), ("gamma", g.gamma)] {
-        check_positive(name, v)?;
-    }
-    if o.evaluation_budget == Some(0) {
-        return Err(ReachError::Option { name: "evaluation_budget", value: 0.0, reason: "must be at least 1" });
-    }
-    if o.attempts == 0 {
-        return Err(ReachError::Option { name: "attempts", value: 0.0, reason: "must be at least 1" });
-    }
-    check_positive("duration", o.duration)?;
-    match o.integrator {
-        Integrator::Adaptive { tolerance } => check_positive("integrator tolerance", tolerance)?,
-        Integrator::Euler { dt } => check_positive("Euler step", dt)?,
-    }
-    for (name, v) in [("position_tolerance", o.position_tolerance), ("orientation_tolerance", o.orientation_tolerance)]
-    {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(ReachError::Option { name, value: v, reason: "must be finite and non-negative" });
-        }
-    }
-    Ok(())
-}
-
 /// θ of a rotation matrix, accurate at every angle: atan2(sin θ, cos θ) with sin θ from the
 /// skew part (acos of the trace alone loses half the digits near 0).
 pub(crate) fn rotation_angle(r: &Matrix3<f64>) -> f64 {
@@ -326,17 +171,12 @@ impl Reacher {
     pub fn with_frame(model: impl Into<Arc<Model>>, tip: FrameId, options: ReachOptions) -> Result<Self, ReachError> {
         let model = model.into();
         check_frame(&model, tip)?;
-        check_options(&options)?;
+        options.validate()?;
         let q0 = match &options.start {
             Start::Mid => model.mid_configuration(),
             Start::Zero => vec![0.0; model.dof()],
             Start::Posture(q) => {
-                if q.len() != model.dof() {
-                    return Err(ReachError::StartLength { expected: model.dof(), got: q.len() });
-                }
-                if let Some(index) = q.iter().position(|x| !x.is_finite()) {
-                    return Err(ReachError::StartNonFinite { index, value: q[index] });
-                }
+                model.check_configuration(q).map_err(ReachError::Start)?;
                 q.clone()
             }
         };
@@ -552,9 +392,7 @@ impl Reacher {
             (None, Some(e)) => return Err(e),
             // A gesture without a budget ends or fails. Kept as an error rather than a panic
             // all the same.
-            (None, None) => {
-                return Err(SynergyError::Integrator("the unbudgeted gesture did not end".into()).into());
-            }
+            (None, None) => return Err(ReachError::Unfinished),
         };
         result.evaluations = evaluations;
         result.attempts = ran;

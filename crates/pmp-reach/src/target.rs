@@ -114,7 +114,7 @@ pub fn random_reachable_targets(
     count: usize,
     seed: u64,
 ) -> Result<Vec<Target>, ReachError> {
-    crate::reacher::check_frame(model, tip)?;
+    check_frame(model, tip)?;
     let mut rng = SplitMix64::new(seed);
     let mut data = Data::new(model);
     let mut q = vec![0.0; model.dof()];
@@ -133,6 +133,15 @@ pub fn random_reachable_targets(
         targets.push(Target::pose(pose.translation.vector, *pose.rotation.matrix())?);
     }
     Ok(targets)
+}
+
+/// `Ok` if `frame` is a frame of `model` (a [`FrameId`] may come from another model).
+pub(crate) fn check_frame(model: &Model, frame: FrameId) -> Result<(), ReachError> {
+    if frame.index() < model.frames().len() {
+        Ok(())
+    } else {
+        Err(ReachError::Tip(pmp_chain::ChainError::UnknownFrame(format!("#{}", frame.index()))))
+    }
 }
 
 #[cfg(test)]

@@ -5,7 +5,7 @@ use std::f64::consts::FRAC_PI_2;
 use std::path::PathBuf;
 
 use nalgebra::{Matrix3, Matrix4, Vector3};
-use pmp_chain::{Data, Model};
+use pmp_chain::{ChainError, Data, Model, OptionError};
 use pmp_reach::*;
 use pmp_synergy::{Integrator, RunOptions, Simulation};
 use pmp_urdf::Robot;
@@ -118,23 +118,29 @@ fn bad_inputs_are_typed_errors() {
 
     let start = ReachOptions { start: Start::Posture(vec![0.0; 3]), ..ReachOptions::default() };
     let e = Reacher::new(panda(), "panda_link8", start).unwrap_err();
-    assert_eq!(e, ReachError::StartLength { expected: 7, got: 3 });
+    assert_eq!(e, ReachError::Start(ChainError::DofMismatch { expected: 7, got: 3 }));
     assert!(e.to_string().contains("7 degrees of freedom"), "{e}");
     let nan_start = ReachOptions { start: Start::Posture(vec![f64::NAN; 7]), ..ReachOptions::default() };
     assert!(matches!(
         Reacher::new(panda(), "panda_link8", nan_start),
-        Err(ReachError::StartNonFinite { index: 0, .. })
+        Err(ReachError::Start(ChainError::NonFiniteConfiguration { index: 0, .. }))
     ));
     assert!(matches!(Reacher::new(panda(), "no_such_link", ReachOptions::default()), Err(ReachError::Tip(_))));
     let bad = |options: ReachOptions| Reacher::new(panda(), "panda_link8", options).unwrap_err();
     let gains = Gains { k2: -1.0, ..TUNED_GAINS };
-    assert!(matches!(bad(ReachOptions { gains, ..ReachOptions::default() }), ReachError::Option { name: "k2", .. }));
+    assert!(matches!(
+        bad(ReachOptions { gains, ..ReachOptions::default() }),
+        ReachError::Option(OptionError { name: "k2", .. })
+    ));
     let gains = Gains { gamma: f64::INFINITY, ..TUNED_GAINS };
-    assert!(matches!(bad(ReachOptions { gains, ..ReachOptions::default() }), ReachError::Option { name: "gamma", .. }));
-    assert!(matches!(bad(ReachOptions { attempts: 0, ..ReachOptions::default() }), ReachError::Option { .. }));
-    assert!(matches!(bad(ReachOptions { duration: 0.0, ..ReachOptions::default() }), ReachError::Option { .. }));
+    assert!(matches!(
+        bad(ReachOptions { gains, ..ReachOptions::default() }),
+        ReachError::Option(OptionError { name: "gamma", .. })
+    ));
+    assert!(matches!(bad(ReachOptions { attempts: 0, ..ReachOptions::default() }), ReachError::Option(_)));
+    assert!(matches!(bad(ReachOptions { duration: 0.0, ..ReachOptions::default() }), ReachError::Option(_)));
     let integrator = Integrator::Adaptive { tolerance: f64::NAN };
-    assert!(matches!(bad(ReachOptions { integrator, ..ReachOptions::default() }), ReachError::Option { .. }));
+    assert!(matches!(bad(ReachOptions { integrator, ..ReachOptions::default() }), ReachError::Option(_)));
 
     // Pose mode needs a rotation; position mode ignores a missing one.
     let pose = panda_reacher(ReachOptions::default());

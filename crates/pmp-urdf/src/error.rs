@@ -32,7 +32,7 @@ pub enum UrdfError {
     #[error("duplicate joint name `{0}`")]
     DuplicateJoint(String),
     #[error("joint `{joint}`: its {role} link `{link}` does not exist")]
-    UnknownLink { joint: String, role: &'static str, link: String },
+    DanglingJoint { joint: String, role: &'static str, link: String },
     #[error("link `{link}` is the child of two joints, `{first}` and `{second}`")]
     SeveralParents { link: String, first: String, second: String },
     #[error("several root links (links that are no joint's child): {}", .0.join(", "))]
@@ -54,9 +54,9 @@ pub enum UrdfError {
     #[error(transparent)]
     Chain(#[from] ChainError),
     #[error("no link named `{0}`")]
-    NoSuchLink(String),
+    UnknownLink(String),
     #[error("no joint named `{0}`")]
-    NoSuchJoint(String),
+    UnknownJoint(String),
     #[error("a selection needs at least one tip link")]
     NoTips,
     #[error("link `{tip}` is not below the base link `{base}`")]

@@ -87,7 +87,7 @@ impl Robot {
             joints.iter().enumerate().map(|(i, j)| (j.child.as_str(), i)).collect();
         let base = selection.base.as_str();
         if !link_exists(base) {
-            return Err(UrdfError::NoSuchLink(base.to_owned()));
+            return Err(UrdfError::UnknownLink(base.to_owned()));
         }
         if selection.tips.is_empty() {
             return Err(UrdfError::NoTips);
@@ -96,7 +96,7 @@ impl Robot {
         let mut rank: Vec<Option<usize>> = vec![None; n];
         for (t, tip) in selection.tips.iter().enumerate() {
             if !link_exists(tip) {
-                return Err(UrdfError::NoSuchLink(tip.clone()));
+                return Err(UrdfError::UnknownLink(tip.clone()));
             }
             let mut link = tip.as_str();
             while link != base {
@@ -126,7 +126,7 @@ impl Robot {
         let mut value = vec![0.0; n];
         let mut seen = vec![false; n];
         for (name, v) in &selection.locked {
-            let &i = index.get(name.as_str()).ok_or_else(|| UrdfError::NoSuchJoint(name.clone()))?;
+            let &i = index.get(name.as_str()).ok_or_else(|| UrdfError::UnknownJoint(name.clone()))?;
             let j = &joints[i];
             let bad = |reason: String| Err(UrdfError::BadLock { joint: name.clone(), reason });
             if j.kind == JointType::Fixed {

@@ -61,7 +61,7 @@ pub(crate) fn validate(links: &[&str], joints: &[(&str, &str, &str)]) -> Result<
             return Err(UrdfError::DuplicateJoint(name.to_owned()));
         }
         let find = |role, link: &str| {
-            link_index.get(link).copied().ok_or_else(|| UrdfError::UnknownLink {
+            link_index.get(link).copied().ok_or_else(|| UrdfError::DanglingJoint {
                 joint: name.to_owned(),
                 role,
                 link: link.to_owned(),

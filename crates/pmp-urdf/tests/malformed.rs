@@ -28,8 +28,8 @@ macro_rules! malformed {
 malformed! {
     duplicate_link => UrdfError::DuplicateLink(ref l) if l == "a",
     duplicate_joint => UrdfError::DuplicateJoint(ref j) if j == "j",
-    unknown_parent => UrdfError::UnknownLink { ref joint, role: "parent", ref link } if joint == "j" && link == "ghost",
-    unknown_child => UrdfError::UnknownLink { role: "child", ref link, .. } if link == "ghost",
+    unknown_parent => UrdfError::DanglingJoint { ref joint, role: "parent", ref link } if joint == "j" && link == "ghost",
+    unknown_child => UrdfError::DanglingJoint { role: "child", ref link, .. } if link == "ghost",
     several_roots => UrdfError::SeveralRoots(ref roots) if roots == &["a", "c"],
     cycle => UrdfError::Cycle(ref links) if links == &["c"],
     two_parents => UrdfError::SeveralParents { ref link, ref first, ref second } if link == "b" && first == "j" && second == "k",
