@@ -1,15 +1,25 @@
 //! `pmp`: the command line of the Passive Motion Paradigm workspace.
 //!
-//! One module per subcommand under [`commands`]; each exposes `Args` (clap) and
-//! `run(&Args) -> Result<(), CliError>`.
+//! What lives where:
+//! - [`commands`]: one module per subcommand, each its `Args` (clap) and
+//!   `run(&Args) -> Result<(), CliError>`; a command never imports another;
+//! - [`present`]: how a gesture is shown (`gesture.png`, obstacles and clearances, plotted
+//!   series, `gesture.rrd` with the feature `rerun`), from one view struct;
+//! - [`robot_arg`]: the `ROBOT` argument and [`robot_arg::ChainArgs`] (`ROBOT [--base] --tip`),
+//!   which fk, reach, learn and intent flatten;
+//! - [`lists`]: parsers of the comma-separated list options, one element each;
+//! - [`error`], [`output`], [`progress`]: the error type, stdout without panics, progress bars.
+//!
+//! Imports run one way: `commands` use `present` and the helpers below it; `present` uses only
+//! `error`.
 
 mod commands;
 mod error;
+mod lists;
 mod output;
+mod present;
 mod progress;
 mod robot_arg;
-#[cfg(feature = "rerun")]
-mod rrd;
 
 use std::process::ExitCode;
 

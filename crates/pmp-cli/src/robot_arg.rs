@@ -1,7 +1,8 @@
 //! The `ROBOT` argument: a URDF file or a built-in model (loaded by pmp-scenario, which reads
-//! scenario bodies the same way).
+//! scenario bodies the same way), and [`ChainArgs`], the chain a command works on
+//! (`ROBOT [--base B] --tip T`, flattened into fk, reach, learn and intent).
 
-use pmp_chain::Model;
+use pmp_chain::{FrameId, Model};
 use pmp_urdf::Warning;
 use serde::Serialize;
 
@@ -16,6 +17,41 @@ pub use pmp_scenario::LoadedRobot as Loaded;
 /// Loads `ROBOT`: `builtin:paper-arm`, `builtin:paper-arm-left` or a URDF path.
 pub fn load(arg: &str) -> Result<Loaded, CliError> {
     Ok(pmp_scenario::load_robot(arg)?)
+}
+
+/// `ROBOT [--base B] --tip T`. A command that says more about the base or the tip (its
+/// frame, what it is) sets its own help with `#[command(mut_args(help("base", …)))]`.
+#[derive(clap::Args)]
+pub struct ChainArgs {
+    #[arg(help = ROBOT_HELP)]
+    pub robot: String,
+    /// Base link of the chain [default: the robot's root link].
+    #[arg(long)]
+    pub base: Option<String>,
+    /// Tip link (or frame) of the chain.
+    #[arg(long)]
+    pub tip: String,
+}
+
+impl ChainArgs {
+    /// Loads `ROBOT` and cuts out the chain from `--base` to `--tip` (see [`chain`]).
+    pub fn load(&self) -> Result<Chain, CliError> {
+        chain(load(&self.robot)?, self.base.as_deref(), &self.tip)
+    }
+
+    /// `--tip` as a frame of `model`; the error lists the frames there are.
+    pub fn tip_frame(&self, model: &Model) -> Result<FrameId, CliError> {
+        model.frame_id(&self.tip).map_err(|_| {
+            let frames: Vec<&str> = model.frames().collect();
+            CliError(format!("unknown tip `{}` (frames: {})", self.tip, frames.join(", ")))
+        })
+    }
+}
+
+/// Sets the help of the argument `id` (e.g. `--base` of [`ChainArgs`]) for one command, in
+/// place: the arguments keep their order in the usage line.
+pub fn help(id: &'static str, text: &'static str) -> impl FnMut(clap::Arg) -> clap::Arg {
+    move |arg| if arg.get_id() == id { arg.help(text) } else { arg }
 }
 
 /// A chain cut out of a `ROBOT`, with what its file's loading warned about.

@@ -10,17 +10,22 @@ use std::path::PathBuf;
 use nalgebra::Vector3;
 use pmp::chain::Model;
 use pmp::figures::{self, Fig2, Fig3, Fig4};
-use pmp::synergy::{Integrator, analysis};
+use pmp::synergy::{Integrator, Outcome, analysis};
 use pmp_viz::{Color, Figure, GREY, Legend, PALETTE, Panel, Series, Style};
 use serde::Serialize;
 
 use crate::CliError;
-use crate::commands::run::{GAMMA_CLIP, Marks, clipped, gesture_figure, xy};
 use crate::output::emit;
+use crate::present::gesture::{GestureView, Marks};
+use crate::present::series::{GAMMA_CLIP, clipped, xy};
 use crate::progress;
 
-/// The figures' gestures: one gate closing at 1 s, no goal change.
-const ONE_DEADLINE: Marks = Marks { deadlines: &[1.0], events: &[] };
+/// The gesture figure of one of the paper's reaches: one gate closing at 1 s, no goal change,
+/// no via points, no obstacles.
+fn paper_gesture(title: &str, outcome: &Outcome, models: &[&Model], gate_names: &[String]) -> Figure {
+    let marks = Marks { deadlines: &[1.0], events: &[] };
+    GestureView { title, outcome, models, gate_names, marks, via: &[], surroundings: None }.figure()
+}
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -134,43 +139,25 @@ pub fn run(args: &Args) -> Result<(), CliError> {
 
     let o6 = figures::fig6_reach(integrator).run().map_err(|e| fail("fig6", e))?;
     let arm = Model::paper_arm();
-    let fig6 = gesture_figure(
-        "Fig. 6: reach of the 7-DoF arm (K1 = 1, K2 = 50, C = I)",
-        &o6,
-        &[&arm],
-        &[String::from("Γ")],
-        &ONE_DEADLINE,
-        &[],
-        None,
-    );
+    let fig6 =
+        paper_gesture("Fig. 6: reach of the 7-DoF arm (K1 = 1, K2 = 50, C = I)", &o6, &[&arm], &[String::from("Γ")]);
     save(&fig6, out, "fig6.png", &mut written)?;
     bar.inc(1);
     bar.set_message("fig7");
 
     let o7 = figures::fig7(integrator).map_err(|e| fail("fig7", e))?;
     let [right, left] = figures::fig7_arms();
-    let fig7 = gesture_figure(
-        "Fig. 7: bimanual reach, one Γ command",
-        &o7,
-        &[&right, &left],
-        &[String::from("Γ")],
-        &ONE_DEADLINE,
-        &[],
-        None,
-    );
+    let fig7 = paper_gesture("Fig. 7: bimanual reach, one Γ command", &o7, &[&right, &left], &[String::from("Γ")]);
     save(&fig7, out, "fig7.png", &mut written)?;
     bar.inc(1);
     bar.set_message("fig8");
 
     let o8 = figures::fig8_reach(true, integrator).run().map_err(|e| fail("fig8", e))?;
-    let mut fig8 = gesture_figure(
+    let mut fig8 = paper_gesture(
         "Fig. 8: hand to the face with range of motion (K_RoM = 1, γ = 50)",
         &o8,
         &[&arm],
         &[String::from("Γ reach"), format!("Γ range of motion ({} /s)", figures::FIG8_LIMITS_RATE)],
-        &ONE_DEADLINE,
-        &[],
-        None,
     );
     fig8.push(rom_torque_panel(figures::Gains::default().k_rom, figures::Gains::default().gamma));
     save(&fig8, out, "fig8.png", &mut written)?;
@@ -180,15 +167,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let mut reach9 = figures::fig9_reach(integrator);
     reach9.record_interval = Some(0.001);
     let o9 = reach9.run().map_err(|e| fail("fig9", e))?;
-    let fig9 = gesture_figure(
-        "Fig. 9: position + pose + range of motion",
-        &o9,
-        &[&arm],
-        &[String::from("Γ")],
-        &ONE_DEADLINE,
-        &[],
-        None,
-    );
+    let fig9 = paper_gesture("Fig. 9: position + pose + range of motion", &o9, &[&arm], &[String::from("Γ")]);
     save(&fig9, out, "fig9.png", &mut written)?;
     bar.finish_and_clear();
 

@@ -15,22 +15,24 @@ use pmp_chain::{Data, FrameId, Model};
 use serde::Serialize;
 
 use crate::CliError;
+use crate::lists::FINITE;
 use crate::output::emit;
-use crate::robot_arg::{self, Loaded, ROBOT_HELP};
+use crate::robot_arg::{self, ChainArgs, Loaded};
 
 #[derive(clap::Args)]
 pub struct Args {
-    #[arg(help = ROBOT_HELP)]
-    robot: String,
-    /// Base link of the chain [default: the robot's root link].
-    #[arg(long)]
-    base: Option<String>,
-    /// Tip link (or frame) of the chain.
-    #[arg(long)]
-    tip: String,
+    #[command(flatten)]
+    chain: ChainArgs,
     /// One configuration: comma-separated joint values, base to tip (rad, m).
-    #[arg(long, value_name = "V1,V2,…", allow_hyphen_values = true, required_unless_present = "q_file")]
-    q: Option<String>,
+    #[arg(
+        long,
+        value_name = "V1,V2,…",
+        value_delimiter = ',',
+        value_parser = FINITE,
+        allow_hyphen_values = true,
+        required_unless_present = "q_file"
+    )]
+    q: Option<Vec<f64>>,
     /// A JSON file holding a list of configurations, e.g. [[0, 0.1], [0.2, 0.3]].
     #[arg(long, value_name = "FILE", conflicts_with = "q")]
     q_file: Option<PathBuf>,
@@ -49,27 +51,16 @@ struct Chain {
     joints: Vec<String>,
 }
 
-/// The chain of `ROBOT` from `base` to `tip`, with its columns: every variable of a URDF
+/// The chain of `ROBOT` from `--base` to `--tip`, with its columns: every variable of a URDF
 /// chain (selected from base to tip), the variables that move the tip of a built-in model.
-fn chain(loaded: Loaded, base: Option<&str>, tip: &str) -> Result<Chain, CliError> {
+fn chain(args: &ChainArgs) -> Result<Chain, CliError> {
+    let loaded = robot_arg::load(&args.robot)?;
     let whole = matches!(loaded, Loaded::Urdf(_));
-    let robot_arg::Chain { model, warnings } = robot_arg::chain(loaded, base, tip)?;
-    let tip = model.frame_id(tip)?;
+    let robot_arg::Chain { model, warnings } = robot_arg::chain(loaded, args.base.as_deref(), &args.tip)?;
+    let tip = model.frame_id(&args.tip)?;
     let columns = if whole { (0..model.dof()).collect() } else { model.variables_moving(tip) };
     let joints = columns.iter().map(|&c| model.variables()[c].name.clone()).collect();
     Ok(Chain { model, warnings, tip, columns, joints })
-}
-
-fn parse_q(text: &str) -> Result<Vec<f64>, CliError> {
-    if text.trim().is_empty() {
-        return Ok(Vec::new());
-    }
-    text.split(',')
-        .map(|t| match t.trim().parse::<f64>() {
-            Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(CliError(format!("--q: `{}` is not a finite number", t.trim()))),
-        })
-        .collect()
 }
 
 fn read_q_file(path: &PathBuf) -> Result<Vec<Vec<f64>>, CliError> {
@@ -148,11 +139,11 @@ fn text(out: &Output<'_>) -> String {
 
 pub fn run(args: &Args) -> Result<(), CliError> {
     let configurations = match (&args.q, &args.q_file) {
-        (Some(q), _) => vec![parse_q(q)?],
+        (Some(q), _) => vec![q.clone()],
         (None, Some(path)) => read_q_file(path)?,
         (None, None) => return Err(CliError("give --q or --q-file".to_owned())),
     };
-    let chain = chain(robot_arg::load(&args.robot)?, args.base.as_deref(), &args.tip)?;
+    let chain = chain(&args.chain)?;
     let mut data = Data::new(&chain.model);
     let results = configurations
         .iter()
@@ -164,7 +155,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         let json = serde_json::to_string_pretty(&out).map_err(|e| CliError(format!("cannot write JSON: {e}")))?;
         emit(&(json + "\n"))
     } else {
-        robot_arg::print_warnings(&args.robot, &chain.warnings);
+        robot_arg::print_warnings(&args.chain.robot, &chain.warnings);
         emit(&text(&out))
     }
 }

@@ -12,8 +12,9 @@ use pmp_intent::{IntentOptions, Observation, Observer, Ranking, parse_candidates
 use serde::Serialize;
 
 use crate::CliError;
+use crate::lists::FINITE;
 use crate::output::emit;
-use crate::robot_arg::{self, ROBOT_HELP};
+use crate::robot_arg::{self, ChainArgs};
 
 /// The long help.
 pub const LONG_ABOUT: &str = "\
@@ -33,15 +34,14 @@ base frame); times strictly increasing; the clock's origin is free (it need not 
 onset). At least 5 samples. Candidates file: a JSON list of [x, y, z] (metres, base frame).";
 
 #[derive(clap::Args)]
+#[command(mut_args(robot_arg::help(
+    "base",
+    "Base link of the chain [default: the robot's root link]; positions are in its frame"
+)))]
+#[command(mut_args(robot_arg::help("tip", "Tip link (or frame) of the chain: the observed hand")))]
 pub struct Args {
-    #[arg(help = ROBOT_HELP)]
-    robot: String,
-    /// Base link of the chain [default: the robot's root link]; positions are in its frame.
-    #[arg(long)]
-    base: Option<String>,
-    /// Tip link (or frame) of the chain: the observed hand.
-    #[arg(long)]
-    tip: String,
+    #[command(flatten)]
+    chain: ChainArgs,
     /// CSV file of the observed hand: header t_s,x,y,z, one sample per line.
     #[arg(long, value_name = "OBS.csv")]
     observed: PathBuf,
@@ -50,8 +50,8 @@ pub struct Args {
     candidates: PathBuf,
     /// The partner's start posture, comma-separated (rad, m) [default: inferred from the first
     /// observed position].
-    #[arg(long, value_name = "V1,V2,…", allow_hyphen_values = true)]
-    start: Option<String>,
+    #[arg(long, value_name = "V1,V2,…", value_delimiter = ',', value_parser = FINITE, allow_hyphen_values = true)]
+    start: Option<Vec<f64>>,
     /// σ of the observation noise per coordinate (m).
     #[arg(long, default_value_t = 0.002, value_name = "SIGMA", allow_hyphen_values = true)]
     noise: f64,
@@ -77,15 +77,6 @@ fn read(path: &Path) -> Result<String, CliError> {
     std::fs::read_to_string(path).map_err(|e| CliError(format!("cannot read `{}`: {e}", path.display())))
 }
 
-fn parse_start(text: &str) -> Result<Vec<f64>, CliError> {
-    text.split(',')
-        .map(|t| match t.trim().parse::<f64>() {
-            Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(CliError(format!("--start: `{}` is not a finite number", t.trim()))),
-        })
-        .collect()
-}
-
 fn table(r: &Ranking) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "candidate  posterior  log-likelihood  duration_s  onset_s");
@@ -108,21 +99,16 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     if !(args.noise.is_finite() && args.noise > 0.0) {
         return Err(CliError(format!("--noise {}: σ must be finite and positive", args.noise)));
     }
-    let start = args.start.as_deref().map(parse_start).transpose()?;
     let observed = Observation::from_csv(&read(&args.observed)?)
         .map_err(|e| CliError(format!("`{}`: {e}", args.observed.display())))?;
     let candidates = parse_candidates(&read(&args.candidates)?)
         .map_err(|e| CliError(format!("`{}`: {e}", args.candidates.display())))?;
-    let robot_arg::Chain { model, warnings } =
-        robot_arg::chain(robot_arg::load(&args.robot)?, args.base.as_deref(), &args.tip)?;
-    if model.frame_id(&args.tip).is_err() {
-        let frames: Vec<&str> = model.frames().collect();
-        return Err(CliError(format!("unknown tip `{}` (frames: {})", args.tip, frames.join(", "))));
-    }
-    robot_arg::print_warnings(&args.robot, &warnings);
+    let robot_arg::Chain { model, warnings } = args.chain.load()?;
+    args.chain.tip_frame(&model)?;
+    robot_arg::print_warnings(&args.chain.robot, &warnings);
     let options = IntentOptions { noise: args.noise, ..IntentOptions::default() };
-    let observer = Observer::new(model, &args.tip, options).map_err(|e| CliError(e.to_string()))?;
-    let ranking = observer.rank(&observed, &candidates, start.as_deref()).map_err(|e| CliError(e.to_string()))?;
+    let observer = Observer::new(model, &args.chain.tip, options).map_err(|e| CliError(e.to_string()))?;
+    let ranking = observer.rank(&observed, &candidates, args.start.as_deref()).map_err(|e| CliError(e.to_string()))?;
     if args.json {
         let out = JsonOutput {
             posterior: &ranking.posterior,

@@ -17,9 +17,10 @@ use pmp_neural::{Babbling, ModelSource, Network, Output, Source, Training, evalu
 use serde::Serialize;
 
 use crate::CliError;
+use crate::lists::{RANGE, WIDTH};
 use crate::output::emit;
 use crate::progress;
-use crate::robot_arg::{self, ROBOT_HELP};
+use crate::robot_arg::{self, ChainArgs};
 
 /// The long help.
 pub const LONG_ABOUT: &str = "\
@@ -45,21 +46,16 @@ enum OutputArg {
 }
 
 #[derive(clap::Args)]
+#[command(mut_args(robot_arg::help("tip", "Tip link (or frame) whose position or rotation the network learns")))]
 pub struct Args {
-    #[arg(help = ROBOT_HELP)]
-    robot: String,
-    /// Base link of the chain [default: the robot's root link].
-    #[arg(long)]
-    base: Option<String>,
-    /// Tip link (or frame) whose position or rotation the network learns.
-    #[arg(long)]
-    tip: String,
+    #[command(flatten)]
+    chain: ChainArgs,
     /// Babbling samples (q, x) to record and train on (at least 2).
     #[arg(long, value_name = "N")]
     samples: usize,
     /// Hidden layer widths, comma-separated (each at least 1).
-    #[arg(long, default_value = "64,64", value_name = "W1,W2,…")]
-    hidden: String,
+    #[arg(long, default_value = "64,64", value_name = "W1,W2,…", value_delimiter = ',', value_parser = WIDTH)]
+    hidden: Vec<usize>,
     /// σ of the Gaussian noise added to every measured coordinate (m for positions; ≥ 0).
     #[arg(long, default_value_t = 0.0, value_name = "SIGMA", allow_hyphen_values = true)]
     noise: f64,
@@ -73,8 +69,8 @@ pub struct Args {
     /// Babble within these ranges instead of the full joint limits: one lo:hi pair per degree
     /// of freedom, base to tip (deg; m for a prismatic joint), e.g. "-10:20,0:30,…". A pair
     /// reaching past a limit is clipped to it (with a warning); one wholly outside is an error.
-    #[arg(long, value_name = "LO:HI,…", allow_hyphen_values = true)]
-    ranges_deg: Option<String>,
+    #[arg(long, value_name = "LO:HI,…", value_delimiter = ',', value_parser = RANGE, allow_hyphen_values = true)]
+    ranges_deg: Option<Vec<(f64, f64)>>,
     /// Wall-clock budget of the training (s).
     #[arg(long, default_value_t = 110.0, value_name = "MAX", allow_hyphen_values = true)]
     seconds: f64,
@@ -100,21 +96,6 @@ struct JsonOutput {
     architecture: String,
 }
 
-/// `--hidden`: comma-separated widths, each at least 1.
-fn parse_hidden(text: &str) -> Result<Vec<usize>, CliError> {
-    let widths = text
-        .split(',')
-        .map(|t| match t.trim().parse::<usize>() {
-            Ok(w) if w > 0 => Ok(w),
-            _ => Err(CliError(format!("--hidden: `{}` is not a layer width (a whole number ≥ 1)", t.trim()))),
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    if widths.is_empty() {
-        return Err(CliError("--hidden: give at least one layer width".to_owned()));
-    }
-    Ok(widths)
-}
-
 /// Babbling ranges (rad, m), one per DoF, and warnings about the pairs clipped to the limits.
 type Clipped = (Vec<(f64, f64)>, Vec<String>);
 
@@ -123,8 +104,7 @@ type Convert = fn(f64) -> f64;
 
 /// `--ranges-deg`: one `lo:hi` pair per DoF (deg; m for prismatic joints), clipped to `limits`
 /// (rad, m). Returns the ranges (rad, m) and the warnings about clipped pairs.
-fn parse_ranges(text: &str, model: &Model, limits: &[(f64, f64)]) -> Result<Clipped, CliError> {
-    let pairs: Vec<&str> = text.split(',').map(str::trim).collect();
+fn clip_ranges(pairs: &[(f64, f64)], model: &Model, limits: &[(f64, f64)]) -> Result<Clipped, CliError> {
     let names: Vec<&str> = model.variables().iter().map(|v| v.name.as_str()).collect();
     if pairs.len() != limits.len() {
         return Err(CliError(format!(
@@ -136,24 +116,13 @@ fn parse_ranges(text: &str, model: &Model, limits: &[(f64, f64)]) -> Result<Clip
     }
     let mut ranges = Vec::new();
     let mut warnings = Vec::new();
-    for ((pair, &(lower, upper)), variable) in pairs.iter().zip(limits).zip(model.variables()) {
+    for ((&(lo, hi), &(lower, upper)), variable) in pairs.iter().zip(limits).zip(model.variables()) {
         let name = &variable.name;
         // Revolute values are written in degrees, prismatic ones in metres.
         let (to_si, from_si, u): (Convert, Convert, &str) = match variable.kind {
             JointKind::Revolute => (f64::to_radians, f64::to_degrees, "deg"),
             JointKind::Prismatic => (|x| x, |x| x, "m"),
         };
-        let number = |t: &str| match t.trim().parse::<f64>() {
-            Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(CliError(format!("--ranges-deg, joint `{name}`: `{}` is not a finite number", t.trim()))),
-        };
-        let Some((lo, hi)) = pair.split_once(':') else {
-            return Err(CliError(format!("--ranges-deg, joint `{name}`: `{pair}` is not a lo:hi pair")));
-        };
-        let (lo, hi) = (number(lo)?, number(hi)?);
-        if lo > hi {
-            return Err(CliError(format!("--ranges-deg, joint `{name}`: {lo}:{hi} has lo > hi")));
-        }
         let (lo_si, hi_si) = (to_si(lo), to_si(hi));
         // A hair of slack: a limit written in degrees converts back to the radian limit ± 1 ulp.
         let slack = 1e-9;
@@ -189,7 +158,6 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     if args.samples < 2 {
         return Err(CliError(format!("--samples {}: training needs at least 2 samples", args.samples)));
     }
-    let hidden = parse_hidden(&args.hidden)?;
     if !(args.noise.is_finite() && args.noise >= 0.0) {
         return Err(CliError(format!("--noise {}: σ must be finite and ≥ 0", args.noise)));
     }
@@ -205,28 +173,24 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         return Err(CliError(format!("--out: the folder `{}` does not exist", parent.display())));
     }
 
-    let robot_arg::Chain { model, warnings } =
-        robot_arg::chain(robot_arg::load(&args.robot)?, args.base.as_deref(), &args.tip)?;
-    if model.frame_id(&args.tip).is_err() {
-        let frames: Vec<&str> = model.frames().collect();
-        return Err(CliError(format!("unknown tip `{}` (frames: {})", args.tip, frames.join(", "))));
-    }
+    let robot_arg::Chain { model, warnings } = args.chain.load()?;
+    args.chain.tip_frame(&model)?;
     if model.dof() == 0 {
-        return Err(CliError(format!("the chain to `{}` has no degrees of freedom: nothing to learn", args.tip)));
+        return Err(CliError(format!("the chain to `{}` has no degrees of freedom: nothing to learn", args.chain.tip)));
     }
     let output = match args.output {
         OutputArg::Position => Output::Position,
         OutputArg::Rotation => Output::Rotation,
     };
-    let mut source = ModelSource::new(model.clone(), &args.tip, output)?;
+    let mut source = ModelSource::new(model.clone(), &args.chain.tip, output)?;
     let (ranges, clipped) = match &args.ranges_deg {
-        Some(text) => {
-            let (r, w) = parse_ranges(text, &model, source.ranges())?;
+        Some(pairs) => {
+            let (r, w) = clip_ranges(pairs, &model, source.ranges())?;
             (Some(r), w)
         }
         None => (None, Vec::new()),
     };
-    robot_arg::print_warnings(&args.robot, &warnings);
+    robot_arg::print_warnings(&args.chain.robot, &warnings);
     for w in &clipped {
         eprintln!("pmp: warning: {w}");
     }
@@ -239,7 +203,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         let data = babbling.run(&mut source)?;
         let babbled = started.elapsed().as_secs_f64();
         spinner.set_message(format!("training (at most {} s)", args.seconds));
-        let training = Training { hidden, max_seconds: args.seconds, seed: args.seed, ..Training::default() };
+        let training =
+            Training { hidden: args.hidden.clone(), max_seconds: args.seconds, seed: args.seed, ..Training::default() };
         let mut network = training.train(&data)?;
         let seconds = started.elapsed().as_secs_f64();
         spinner.set_message(format!("testing on {} postures", args.test_samples));
@@ -300,7 +265,7 @@ fn summary(
         "babbled {} samples of `{}` on {} {region} in {babbled:.2} s (noise σ = {} {u})",
         r.samples,
         source.frame(),
-        args.robot,
+        args.chain.robot,
         args.noise
     );
     let _ = writeln!(

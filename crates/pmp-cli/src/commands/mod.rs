@@ -9,4 +9,3 @@ pub mod intent_bench;
 pub mod learn;
 pub mod reach;
 pub mod run;
-pub mod scenery;

@@ -17,9 +17,10 @@ use serde::Serialize;
 use serde_json::Value;
 
 use crate::CliError;
+use crate::lists::{Element, FINITE, finite};
 use crate::output::emit;
 use crate::progress;
-use crate::robot_arg::{self, ROBOT_HELP};
+use crate::robot_arg::{self, ChainArgs};
 
 /// The long help: what the command does and why its defaults are what they are.
 pub const LONG_ABOUT: &str = "\
@@ -69,15 +70,13 @@ enum ModeArg {
 }
 
 #[derive(clap::Args)]
+#[command(mut_args(robot_arg::help(
+    "base",
+    "Base link of the chain [default: the robot's root link]; targets are in its frame"
+)))]
 pub struct Args {
-    #[arg(help = ROBOT_HELP)]
-    robot: String,
-    /// Base link of the chain [default: the robot's root link]; targets are in its frame.
-    #[arg(long)]
-    base: Option<String>,
-    /// Tip link (or frame) of the chain.
-    #[arg(long)]
-    tip: String,
+    #[command(flatten)]
+    chain: ChainArgs,
     /// JSON file of targets: [{"position": [x, y, z], "rotation": [[…], […], […]]}, …].
     #[arg(long, value_name = "FILE", required_unless_present = "random", conflicts_with = "random")]
     targets: Option<PathBuf>,
@@ -92,8 +91,8 @@ pub struct Args {
     #[arg(long, value_enum, default_value = "pose")]
     mode: ModeArg,
     /// Start posture: mid (middle of every range), zero, or comma-separated values (rad, m).
-    #[arg(long, default_value = "mid", value_name = "mid|zero|V1,V2,…", allow_hyphen_values = true)]
-    start: String,
+    #[arg(long, default_value = "mid", value_name = "mid|zero|V1,V2,…", value_parser = START, allow_hyphen_values = true)]
+    start: Start,
     /// Worker threads [default: one per core]; 1 runs the targets one after the other.
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
@@ -111,8 +110,8 @@ pub struct Args {
     #[arg(long, value_name = "N")]
     budget: Option<usize>,
     /// Gains K1,K2,K3,K4,K_RoM,γ [default: see above].
-    #[arg(long, value_name = "K1,K2,K3,K4,KROM,GAMMA")]
-    gains: Option<String>,
+    #[arg(long, value_name = "K1,K2,K3,K4,KROM,GAMMA", value_delimiter = ',', value_parser = FINITE)]
+    gains: Option<Vec<f64>>,
     /// Print JSON: {"results": [{"reached", "q", "position_error_m", "orientation_error_rad"
     /// (null in position mode), "within_limits", "micros", "evaluations", "attempts"}…], "success_rate",
     /// "median_micros", "p95_micros", "wall_micros"}. A target whose gesture failed has
@@ -121,40 +120,34 @@ pub struct Args {
     json: bool,
 }
 
-/// The chain: a model whose base is the chain's base, and its tip frame name.
-fn parse_list(option: &str, text: &str) -> Result<Vec<f64>, CliError> {
-    text.split(',')
-        .map(|t| match t.trim().parse::<f64>() {
-            Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(CliError(format!("{option}: `{}` is not a finite number", t.trim()))),
-        })
-        .collect()
-}
+/// `--start`: `mid`, `zero` or a posture, comma-separated (one value: its list is not split).
+const START: Element<Start> = Element(|t| match t {
+    "mid" => Ok(Start::Mid),
+    "zero" => Ok(Start::Zero),
+    list => list.split(',').map(|v| finite(v.trim())).collect::<Result<_, _>>().map(Start::Posture),
+});
 
-fn parse_start(text: &str, model: &Model) -> Result<Start, CliError> {
-    match text.trim() {
-        "mid" => Ok(Start::Mid),
-        "zero" => Ok(Start::Zero),
-        list => {
-            let q = parse_list("--start", list)?;
-            if q.len() != model.dof() {
-                let names: Vec<&str> = model.variables().iter().map(|v| v.name.as_str()).collect();
-                return Err(CliError(format!(
-                    "--start has {} values but the chain has {} degrees of freedom ({})",
-                    q.len(),
-                    model.dof(),
-                    names.join(", ")
-                )));
-            }
-            Ok(Start::Posture(q))
+/// `--start` checked against the chain's degrees of freedom.
+fn check_start(start: &Start, model: &Model) -> Result<(), CliError> {
+    match start {
+        Start::Posture(q) if q.len() != model.dof() => {
+            let names: Vec<&str> = model.variables().iter().map(|v| v.name.as_str()).collect();
+            Err(CliError(format!(
+                "--start has {} values but the chain has {} degrees of freedom ({})",
+                q.len(),
+                model.dof(),
+                names.join(", ")
+            )))
         }
+        _ => Ok(()),
     }
 }
 
-fn parse_gains(text: &str) -> Result<Gains, CliError> {
-    match parse_list("--gains", text)?[..] {
+/// `--gains`: the six gains.
+fn gains(values: &[f64]) -> Result<Gains, CliError> {
+    match *values {
         [k1, k2, k3, k4, k_rom, gamma] => Ok(Gains { k1, k2, k3, k4, k_rom, gamma }),
-        ref v => Err(CliError(format!("--gains: expected 6 values K1,K2,K3,K4,K_RoM,γ, got {}", v.len()))),
+        _ => Err(CliError(format!("--gains: expected 6 values K1,K2,K3,K4,K_RoM,γ, got {}", values.len()))),
     }
 }
 
@@ -323,13 +316,13 @@ fn text(results: &[Result<ReachResult, ReachError>], summary: &Summary, wall_s: 
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
-    let robot_arg::Chain { model, warnings } =
-        robot_arg::chain(robot_arg::load(&args.robot)?, args.base.as_deref(), &args.tip)?;
+    let robot_arg::Chain { model, warnings } = args.chain.load()?;
     let mode = match args.mode {
         ModeArg::Pose => Mode::Pose,
         ModeArg::Position => Mode::Position,
     };
-    let mut options = ReachOptions { mode, start: parse_start(&args.start, &model)?, ..ReachOptions::default() };
+    check_start(&args.start, &model)?;
+    let mut options = ReachOptions { mode, start: args.start.clone(), ..ReachOptions::default() };
     if let Some(t) = args.duration {
         options.duration = t;
     }
@@ -343,9 +336,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         options.evaluation_budget = (n > 0).then_some(n);
     }
     if let Some(g) = &args.gains {
-        options.gains = parse_gains(g)?;
+        options.gains = gains(g)?;
     }
-    let reacher = Reacher::new(model, &args.tip, options).map_err(|e| CliError(e.to_string()))?;
+    let reacher = Reacher::new(model, &args.chain.tip, options).map_err(|e| CliError(e.to_string()))?;
     let targets = match (&args.targets, args.random) {
         (_, Some(n)) => reacher.random_targets(n, args.seed).map_err(|e| CliError(e.to_string()))?,
         (Some(path), None) => {
@@ -379,7 +372,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         let json = serde_json::to_string_pretty(&out).map_err(|e| CliError(format!("cannot write JSON: {e}")))?;
         emit(&(json + "\n"))
     } else {
-        robot_arg::print_warnings(&args.robot, &warnings);
+        robot_arg::print_warnings(&args.chain.robot, &warnings);
         emit(&text(&results, &summary, wall_s, threads))
     }
 }

@@ -1,5 +1,5 @@
 //! `DIR/gesture.rrd` (cargo feature `rerun`): a [rerun](https://rerun.io) recording of a
-//! gesture, on the timeline `t` (seconds since the gesture's start).
+//! [`GestureView`], on the timeline `t` (seconds since the gesture's start).
 //!
 //! Entities (`<body>`, `<field>` and `<gate>` are the scenario's names):
 //! - `world/<body>/skeleton`: per sample, line strips through the origins of the body's link
@@ -13,7 +13,7 @@
 //!   interior gate deadlines, where the record holds q̇ = 0, are left out as in gesture.png),
 //!   `plots/distance/<body>/<field>` (m), `plots/pose_error/<body>/<field>` (deg),
 //!   `plots/error/<body>/<field>` (other tasks),
-//!   `plots/gamma/<gate>` (Γ, 1/s, clipped at [`GAMMA_CLIP`](crate::commands::run::GAMMA_CLIP)
+//!   `plots/gamma/<gate>` (Γ, 1/s, clipped at [`GAMMA_CLIP`](super::series::GAMMA_CLIP)
 //!   as in gesture.png) and
 //!   `plots/torque/<body>/<field>` (|τ| before gating), and `plots/clearance/<body>` (m, when
 //!   the scenario measures clearance).
@@ -22,38 +22,23 @@ use std::path::Path;
 
 use nalgebra::Vector3;
 use pmp_chain::{Data, FrameId, Model, Pose};
-use pmp_collide::World;
 use pmp_field::TaskKind;
-use pmp_scenario::BodyClearance;
-use pmp_synergy::{Body, Record};
 use pmp_viz::{Color, GREY, PALETTE};
 use rerun::{EntityPath, EntityPathPart, LineStrip3D, LineStrips3D, Mesh3D, Points3D, RecordingStream, Scalars};
 
+use super::gesture::GestureView;
+use super::series::{clipped, speeds_without_deadlines};
 use crate::CliError;
-use crate::commands::run::{clipped, speeds_without_deadlines};
 
 /// The application id shown by the viewer.
 pub const APP_ID: &str = "pmp";
 
-/// What a scene holds besides its bodies: its obstacles and the clearances measured.
-pub struct Surroundings<'a> {
-    pub world: &'a World,
-    pub clearance: &'a [BodyClearance],
-}
-
-/// Writes the recording of `record` (whose bodies are `bodies`, in order) to `path`.
-pub fn write_rrd(
-    path: &Path,
-    record: &Record,
-    bodies: &[Body],
-    gate_names: &[String],
-    deadlines: &[f64],
-    around: &Surroundings,
-) -> Result<(), CliError> {
+/// Writes the recording of `view` to `path` (its title and via points are not recorded).
+pub fn write(path: &Path, view: &GestureView) -> Result<(), CliError> {
     let fail = |e: &dyn std::fmt::Display| CliError(format!("cannot write `{}`: {e}", path.display()));
     // `enabled(true)`: the `RERUN=off` environment variable must not silently skip the file.
     let rec = rerun::RecordingStreamBuilder::new(APP_ID).enabled(true).save(path).map_err(|e| fail(&e))?;
-    log_gesture(&rec, record, bodies, gate_names, deadlines, around).map_err(|e| match e {
+    log_gesture(&rec, view).map_err(|e| match e {
         LogError::Rerun(e) => fail(&e),
         LogError::Cli(e) => e,
     })?;
@@ -133,17 +118,13 @@ fn obstacle_mesh(mesh: &pmp_collide::TriangleMesh, pose: &Pose) -> Mesh3D {
         .with_albedo_factor((GREY.0, GREY.1, GREY.2, 160))
 }
 
-fn log_gesture(
-    rec: &RecordingStream,
-    record: &Record,
-    bodies: &[Body],
-    gate_names: &[String],
-    deadlines: &[f64],
-    around: &Surroundings,
-) -> Result<(), LogError> {
+fn log_gesture(rec: &RecordingStream, view: &GestureView) -> Result<(), LogError> {
+    let (record, models, gate_names, deadlines) =
+        (&view.outcome.record, view.models, view.gate_names, view.marks.deadlines);
+    let (obstacles, clearance) = view.surroundings.map_or((&[][..], &[][..]), |s| (s.world.obstacles(), s.clearance));
     let t0 = record.samples.first().map_or(0.0, |s| s.t);
-    let meshes: Vec<_> = around.world.obstacles().iter().map(|o| o.surface_mesh()).collect();
-    for (o, mesh) in around.world.obstacles().iter().zip(&meshes) {
+    let meshes: Vec<_> = obstacles.iter().map(|o| o.surface_mesh()).collect();
+    for (o, mesh) in obstacles.iter().zip(&meshes) {
         if let (Some(mesh), false) = (mesh, o.is_moving()) {
             rec.log_static(entity(&["world", "obstacles", o.name()]), &obstacle_mesh(mesh, &o.pose_at(t0)))?;
         }
@@ -183,12 +164,17 @@ fn log_gesture(
     }
 
     // Per body: the skeleton's strips and a kinematics workspace.
-    let mut skeletons: Vec<(Vec<Vec<FrameId>>, Vec<FrameId>, Data)> = Vec::with_capacity(bodies.len());
-    for (b, body) in bodies.iter().enumerate() {
-        let mut data = Data::new(&body.model);
-        let q = record.samples.first().and_then(|s| s.bodies.get(b)).map_or(&body.q0, |s| &s.q);
-        data.update(&body.model, q)?;
-        let strips = skeleton_strips(&body.model, &data);
+    // (Without samples nothing is drawn: the strips are laid out at the middle posture.)
+    let mut skeletons: Vec<(Vec<Vec<FrameId>>, Vec<FrameId>, Data)> = Vec::with_capacity(models.len());
+    for (b, model) in models.iter().enumerate() {
+        let mut data = Data::new(model);
+        let q = record
+            .samples
+            .first()
+            .and_then(|s| s.bodies.get(b))
+            .map_or_else(|| model.mid_configuration(), |s| s.q.clone());
+        data.update(model, &q)?;
+        let strips = skeleton_strips(model, &data);
         let mut links: Vec<FrameId> = strips.iter().flatten().copied().collect();
         links.sort_unstable();
         links.dedup();
@@ -216,19 +202,19 @@ fn log_gesture(
             continue; // not on a duration timeline
         }
         rec.set_duration_secs("t", sample.t);
-        for (b, ((strips, links, data), body)) in skeletons.iter_mut().zip(bodies).enumerate() {
-            let Some(state) = sample.bodies.get(b) else { continue };
-            data.update(&body.model, &state.q)?;
+        for (b, ((strips, links, data), model)) in skeletons.iter_mut().zip(models).enumerate() {
+            let (Some(state), Some(name)) = (sample.bodies.get(b), record.bodies.get(b)) else { continue };
+            data.update(model, &state.q)?;
             let c = rgb(PALETTE[b % PALETTE.len()]);
             let lines =
                 strips.iter().map(|s| LineStrip3D::from_iter(s.iter().map(|&f| xyz(&data.frame_position(f).coords))));
             rec.log(
-                entity(&["world", &body.name, "skeleton"]),
+                entity(&["world", name, "skeleton"]),
                 &LineStrips3D::new(lines).with_colors([c]).with_radii([rerun::Radius::new_ui_points(3.0)]),
             )?;
             let origins = links.iter().map(|&f| xyz(&data.frame_position(f).coords));
             rec.log(
-                entity(&["world", &body.name, "links"]),
+                entity(&["world", name, "links"]),
                 &Points3D::new(origins).with_colors([c]).with_radii([rerun::Radius::new_ui_points(4.0)]),
             )?;
         }
@@ -266,12 +252,12 @@ fn log_gesture(
                 rec.log(entity(&["plots", "gamma", name]), &Scalars::single(gamma))?;
             }
         }
-        for (o, mesh) in around.world.obstacles().iter().zip(&meshes) {
+        for (o, mesh) in obstacles.iter().zip(&meshes) {
             if let (Some(mesh), true) = (mesh, o.is_moving()) {
                 rec.log(entity(&["world", "obstacles", o.name()]), &obstacle_mesh(mesh, &o.pose_at(sample.t)))?;
             }
         }
-        for c in around.clearance {
+        for c in clearance {
             if let Some(&Some(d)) = c.samples.get(k) {
                 rec.log(entity(&["plots", "clearance", &c.body]), &Scalars::single(d))?;
             }

@@ -1,14 +1,18 @@
-//! What `pmp run` shows of obstacles and clearances: outlines of the obstacles in the hand-path
-//! panel and a clearance-over-time panel.
+//! What a run shows of its surroundings: the obstacles and the measured clearances
+//! ([`Surroundings`]), drawn as outlines in the hand-path panel and as a clearance-over-time
+//! panel.
 
 use nalgebra::Vector3;
 use pmp_collide::{Sphere, World, cover_spheres};
 use pmp_scenario::BodyClearance;
 use pmp_viz::{Color, GREY, PALETTE, Panel, Series, Style};
 
-/// The obstacles and the measured clearances of a run, for its figure.
-pub struct Collisions<'a> {
+/// What a scene holds besides its bodies: its obstacles and the clearances measured, for the
+/// figure and the recording.
+pub struct Surroundings<'a> {
+    /// The obstacles.
     pub world: &'a World,
+    /// Per body, the clearance at each sample.
     pub clearance: &'a [BodyClearance],
 }
 
