@@ -23,6 +23,7 @@ pub fn load(arg: &str) -> Result<Loaded, CliError> {
 /// frame, what it is) sets its own help with `#[command(mut_args(help("base", …)))]`.
 #[derive(clap::Args)]
 pub struct ChainArgs {
+    /// The robot (its help: [`ROBOT_HELP`]).
     #[arg(help = ROBOT_HELP)]
     pub robot: String,
     /// Base link of the chain [default: the robot's root link].
@@ -52,6 +53,21 @@ impl ChainArgs {
 /// place: the arguments keep their order in the usage line.
 pub fn help(id: &'static str, text: &'static str) -> impl FnMut(clap::Arg) -> clap::Arg {
     move |arg| if arg.get_id() == id { arg.help(text) } else { arg }
+}
+
+/// Checks that `option` gives one of its `items` per degree of freedom of `model`; the error
+/// names the chain's variables, e.g. `--start has 3 values but the chain has 7 degrees of
+/// freedom (j1, …)`.
+pub fn one_per_dof(model: &Model, option: &str, count: usize, items: &str) -> Result<(), CliError> {
+    if count == model.dof() {
+        return Ok(());
+    }
+    let names: Vec<&str> = model.variables().iter().map(|v| v.name.as_str()).collect();
+    Err(CliError(format!(
+        "{option} has {count} {items} but the chain has {} degrees of freedom ({})",
+        model.dof(),
+        names.join(", ")
+    )))
 }
 
 /// A chain cut out of a `ROBOT`, with what its file's loading warned about.

@@ -105,15 +105,7 @@ type Convert = fn(f64) -> f64;
 /// `--ranges-deg`: one `lo:hi` pair per DoF (deg; m for prismatic joints), clipped to `limits`
 /// (rad, m). Returns the ranges (rad, m) and the warnings about clipped pairs.
 fn clip_ranges(pairs: &[(f64, f64)], model: &Model, limits: &[(f64, f64)]) -> Result<Clipped, CliError> {
-    let names: Vec<&str> = model.variables().iter().map(|v| v.name.as_str()).collect();
-    if pairs.len() != limits.len() {
-        return Err(CliError(format!(
-            "--ranges-deg has {} pairs but the chain has {} degrees of freedom ({})",
-            pairs.len(),
-            limits.len(),
-            names.join(", ")
-        )));
-    }
+    robot_arg::one_per_dof(model, "--ranges-deg", pairs.len(), "pairs")?;
     let mut ranges = Vec::new();
     let mut warnings = Vec::new();
     for ((&(lo, hi), &(lower, upper)), variable) in pairs.iter().zip(limits).zip(model.variables()) {

@@ -10,7 +10,6 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use nalgebra::{Matrix3, Vector3};
-use pmp_chain::Model;
 use pmp_reach::{Gains, Mode, ReachError, ReachOptions, ReachResult, Reacher, Start, Summary, Target};
 use pmp_synergy::Integrator;
 use serde::Serialize;
@@ -126,22 +125,6 @@ const START: Element<Start> = Element(|t| match t {
     "zero" => Ok(Start::Zero),
     list => list.split(',').map(|v| finite(v.trim())).collect::<Result<_, _>>().map(Start::Posture),
 });
-
-/// `--start` checked against the chain's degrees of freedom.
-fn check_start(start: &Start, model: &Model) -> Result<(), CliError> {
-    match start {
-        Start::Posture(q) if q.len() != model.dof() => {
-            let names: Vec<&str> = model.variables().iter().map(|v| v.name.as_str()).collect();
-            Err(CliError(format!(
-                "--start has {} values but the chain has {} degrees of freedom ({})",
-                q.len(),
-                model.dof(),
-                names.join(", ")
-            )))
-        }
-        _ => Ok(()),
-    }
-}
 
 /// `--gains`: the six gains.
 fn gains(values: &[f64]) -> Result<Gains, CliError> {
@@ -321,7 +304,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         ModeArg::Pose => Mode::Pose,
         ModeArg::Position => Mode::Position,
     };
-    check_start(&args.start, &model)?;
+    if let Start::Posture(q) = &args.start {
+        robot_arg::one_per_dof(&model, "--start", q.len(), "values")?;
+    }
     let mut options = ReachOptions { mode, start: args.start.clone(), ..ReachOptions::default() };
     if let Some(t) = args.duration {
         options.duration = t;
