@@ -14,7 +14,8 @@
 use nalgebra::{DMatrix, Matrix3xX, Matrix6xX, Point3, Vector3};
 use pmp::chain::{Data, FrameId, Model};
 use pmp::field::{
-    Clock, Field, FieldError, MovingTarget, PositionField, RangeOfMotion, State, Stiffness, TaskKind, TaskSample,
+    Clock, Field, FieldError, FieldWork, MovingTarget, PositionField, RangeOfMotion, State, Stiffness, TaskKind,
+    TaskSample,
 };
 use pmp::synergy::{Gate, Integrator, Outcome, RunOptions, Scene, Simulation};
 
@@ -50,14 +51,21 @@ impl Field for TableField {
     fn name(&self) -> &str {
         "table"
     }
-    fn add_torques(&self, state: &State, _: &Clock, tau: &mut [f64]) -> Result<(), FieldError> {
+    fn add_torques(&self, state: &State, _: &Clock, _work: &mut FieldWork, tau: &mut [f64]) -> Result<(), FieldError> {
         for (frame, p, push) in self.pushes(state).filter(|x| x.2 > 0.0) {
             // Up is −z: τ += Jᵀ F at the point (Eq. 5).
             state.data.add_force_torques(state.model, frame, &p, &Vector3::new(0.0, 0.0, -push), tau);
         }
         Ok(())
     }
-    fn add_stiffness(&self, state: &State, _: &Clock, jacobian: &mut Matrix6xX<f64>, h: &mut DMatrix<f64>) {
+    fn add_stiffness(
+        &self,
+        state: &State,
+        _: &Clock,
+        _work: &mut FieldWork,
+        jacobian: &mut Matrix6xX<f64>,
+        h: &mut DMatrix<f64>,
+    ) {
         // While a spring is engaged, ∂F/∂x = −k ẑẑᵀ: Gauss–Newton H += k J_zᵀ J_z (J_z = row 2).
         for (frame, p, push) in self.pushes(state) {
             if push > 0.0 {
@@ -105,7 +113,13 @@ impl Field for LinearModelField {
         self.target.begin(self.predict(state.q));
         Ok(())
     }
-    fn add_torques(&self, state: &State, clock: &Clock, tau: &mut [f64]) -> Result<(), FieldError> {
+    fn add_torques(
+        &self,
+        state: &State,
+        clock: &Clock,
+        _work: &mut FieldWork,
+        tau: &mut [f64],
+    ) -> Result<(), FieldError> {
         // Eq. (7) in model space: τ = Aᵀ K (x_T − x).
         let force = self.stiffness.apply(&(self.target.value(clock) - self.predict(state.q)));
         for (j, t) in tau.iter_mut().enumerate() {
@@ -113,7 +127,7 @@ impl Field for LinearModelField {
         }
         Ok(())
     }
-    fn add_stiffness(&self, _: &State, _: &Clock, _: &mut Matrix6xX<f64>, h: &mut DMatrix<f64>) {
+    fn add_stiffness(&self, _: &State, _: &Clock, _work: &mut FieldWork, _: &mut Matrix6xX<f64>, h: &mut DMatrix<f64>) {
         // Exact here: −∂τ/∂q = Aᵀ K A.
         let k = self.stiffness.matrix();
         for i in 0..self.a.ncols() {

@@ -6,7 +6,7 @@
 use nalgebra::Vector3;
 use pmp::chain::{Model, Pose, synthetic};
 use pmp::field::Goal;
-use pmp::field::{Clock, Field, FieldError, PositionField, RangeOfMotion, State};
+use pmp::field::{Clock, Field, FieldError, FieldWork, PositionField, RangeOfMotion, State, StiffnessForms};
 use pmp::figures::{START_DEG, fig9_reach};
 use pmp::synergy::{FieldId, Gate, Integrator, Retiming, Scene, Simulation};
 
@@ -94,14 +94,23 @@ impl Field for ProductsOnly {
     fn name(&self) -> &str {
         self.0.name()
     }
+    fn stiffness_forms(&self) -> StiffnessForms {
+        StiffnessForms::Products
+    }
     fn begin(&mut self, state: &State) -> Result<(), FieldError> {
         self.0.begin(state)
     }
-    fn add_torques(&self, state: &State, clock: &Clock, tau: &mut [f64]) -> Result<(), FieldError> {
-        self.0.add_torques(state, clock, tau)
+    fn add_torques(
+        &self,
+        state: &State,
+        clock: &Clock,
+        work: &mut FieldWork,
+        tau: &mut [f64],
+    ) -> Result<(), FieldError> {
+        self.0.add_torques(state, clock, work, tau)
     }
-    fn add_stiffness_product(&self, state: &State, clock: &Clock, v: &[f64], out: &mut [f64]) -> bool {
-        self.0.add_stiffness_product(state, clock, v, out)
+    fn add_stiffness_product(&self, state: &State, clock: &Clock, work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
+        self.0.add_stiffness_product(state, clock, work, v, out)
     }
 }
 

@@ -7,7 +7,7 @@ use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3};
 use parry3d_f64::query;
 use parry3d_f64::shape::SupportMap;
 use pmp_chain::FrameId;
-use pmp_field::{Clock, Field, FieldError, State};
+use pmp_field::{Clock, Field, FieldError, FieldWork, State, StiffnessForms};
 
 use crate::convert::{point_from_parry, pose_to_parry};
 use crate::pairs::add_point_stiffness;
@@ -295,8 +295,17 @@ impl Field for ObstacleField {
     fn name(&self) -> &str {
         &self.name
     }
+    fn stiffness_forms(&self) -> StiffnessForms {
+        StiffnessForms::Products
+    }
 
-    fn add_torques(&self, state: &State, clock: &Clock, tau: &mut [f64]) -> Result<(), FieldError> {
+    fn add_torques(
+        &self,
+        state: &State,
+        clock: &Clock,
+        _work: &mut FieldWork,
+        tau: &mut [f64],
+    ) -> Result<(), FieldError> {
         self.for_each_proximity(state, clock.t, self.barrier.influence, |p| {
             let (f, _) = self.barrier.force(p.distance);
             // Away from the obstacle: −n, so that τ = Jᵀ F = f·∂d/∂q climbs the clearance.
@@ -305,7 +314,14 @@ impl Field for ObstacleField {
         Ok(())
     }
 
-    fn add_stiffness(&self, state: &State, clock: &Clock, jacobian: &mut Matrix6xX<f64>, h: &mut DMatrix<f64>) {
+    fn add_stiffness(
+        &self,
+        state: &State,
+        clock: &Clock,
+        _work: &mut FieldWork,
+        jacobian: &mut Matrix6xX<f64>,
+        h: &mut DMatrix<f64>,
+    ) {
         // Gauss–Newton: H += κ g gᵀ with g = ∂d/∂q = −Jₚᵀ n and κ = −f′(d) ≥ 0 (symmetric PSD).
         self.for_each_proximity(state, clock.t, self.barrier.influence, |p| {
             let (_, kappa) = self.barrier.force(p.distance);
@@ -313,13 +329,12 @@ impl Field for ObstacleField {
         });
     }
 
-    fn add_stiffness_product(&self, state: &State, clock: &Clock, v: &[f64], out: &mut [f64]) -> bool {
+    fn add_stiffness_product(&self, state: &State, clock: &Clock, _work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
         // H v = κ g (g·v) = Jᵀ (κ (n·J v) n): two O(n) passes per close pair.
         self.for_each_proximity(state, clock.t, self.barrier.influence, |p| {
             let (_, kappa) = self.barrier.force(p.distance);
             let rate = p.normal.dot(&state.data.point_velocity(state.model, p.frame, &p.point, v));
             state.data.add_force_torques(state.model, p.frame, &p.point, &(kappa * rate * p.normal), out);
         });
-        true
     }
 }

@@ -3,7 +3,7 @@
 
 use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3};
 use pmp_chain::{Data, FrameId, Model};
-use pmp_field::{Clock, CouplingField, Field, FieldError, Side, State};
+use pmp_field::{Clock, CouplingField, Field, FieldError, FieldWork, Pair, Side, State, StiffnessForms};
 
 use crate::part::{Part, pair_contact};
 use crate::{Barrier, Clearance, CollideError, CollisionModel};
@@ -229,8 +229,17 @@ impl Field for SelfCollisionField {
     fn name(&self) -> &str {
         &self.name
     }
+    fn stiffness_forms(&self) -> StiffnessForms {
+        StiffnessForms::Products
+    }
 
-    fn add_torques(&self, state: &State, _clock: &Clock, tau: &mut [f64]) -> Result<(), FieldError> {
+    fn add_torques(
+        &self,
+        state: &State,
+        _clock: &Clock,
+        _work: &mut FieldWork,
+        tau: &mut [f64],
+    ) -> Result<(), FieldError> {
         self.for_each_proximity(state, self.barrier.influence(), |p| {
             let (f, _) = self.barrier.force(p.distance);
             let (m, d) = (state.model, state.data);
@@ -240,7 +249,14 @@ impl Field for SelfCollisionField {
         Ok(())
     }
 
-    fn add_stiffness(&self, state: &State, _clock: &Clock, jacobian: &mut Matrix6xX<f64>, h: &mut DMatrix<f64>) {
+    fn add_stiffness(
+        &self,
+        state: &State,
+        _clock: &Clock,
+        _work: &mut FieldWork,
+        jacobian: &mut Matrix6xX<f64>,
+        h: &mut DMatrix<f64>,
+    ) {
         // Gauss–Newton: H += κ g gᵀ, g = ∂d/∂q = J_bᵀ n − J_aᵀ n (two points, one body). g is
         // built in blocks of columns on the stack, so that no buffer of n is needed.
         self.for_each_proximity(state, self.barrier.influence(), |p| {
@@ -259,7 +275,7 @@ impl Field for SelfCollisionField {
         });
     }
 
-    fn add_stiffness_product(&self, state: &State, _clock: &Clock, v: &[f64], out: &mut [f64]) -> bool {
+    fn add_stiffness_product(&self, state: &State, _clock: &Clock, _work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
         // H v = κ g (g·v), g·v = n·(v_b − v_a): the rate at which the clearance closes.
         self.for_each_proximity(state, self.barrier.influence(), |p| {
             let (_, kappa) = self.barrier.force(p.distance);
@@ -270,7 +286,6 @@ impl Field for SelfCollisionField {
             d.add_force_torques(m, p.frame_b, &p.point_b, &(kappa * rate * p.normal), out);
             d.add_force_torques(m, p.frame_a, &p.point_a, &(-kappa * rate * p.normal), out);
         });
-        true
     }
 }
 
@@ -398,12 +413,15 @@ impl CouplingField for BodyCollisionField {
     fn name(&self) -> &str {
         &self.name
     }
+    fn stiffness_forms(&self) -> StiffnessForms {
+        StiffnessForms::Products
+    }
 
     fn add_torques(
         &self,
-        a: &State,
-        b: &State,
+        Pair { a, b }: &Pair,
         _clock: &Clock,
+        _work: &mut FieldWork,
         tau_a: &mut [f64],
         tau_b: &mut [f64],
     ) -> Result<(), FieldError> {
@@ -417,9 +435,9 @@ impl CouplingField for BodyCollisionField {
 
     fn add_stiffness(
         &self,
-        a: &State,
-        b: &State,
+        Pair { a, b }: &Pair,
         _clock: &Clock,
+        _work: &mut FieldWork,
         side: Side,
         jacobian: &mut Matrix6xX<f64>,
         h: &mut DMatrix<f64>,
@@ -435,9 +453,9 @@ impl CouplingField for BodyCollisionField {
 
     fn add_cross_stiffness(
         &self,
-        a: &State,
-        b: &State,
+        Pair { a, b }: &Pair,
         _clock: &Clock,
+        _work: &mut FieldWork,
         jac_a: &mut Matrix6xX<f64>,
         jac_b: &mut Matrix6xX<f64>,
         h_ab: &mut DMatrix<f64>,
@@ -460,13 +478,13 @@ impl CouplingField for BodyCollisionField {
 
     fn add_stiffness_product(
         &self,
-        a: &State,
-        b: &State,
+        Pair { a, b }: &Pair,
         _clock: &Clock,
+        _work: &mut FieldWork,
         side: Side,
         v: &[f64],
         out: &mut [f64],
-    ) -> bool {
+    ) {
         // Side a: H_a v = J_aᵀ (κ (n·J_a v) n); side b likewise.
         self.for_each_proximity(a, b, self.barrier.influence(), |p| {
             let (_, kappa) = self.barrier.force(p.distance);
@@ -477,6 +495,5 @@ impl CouplingField for BodyCollisionField {
             let rate = p.normal.dot(&state.data.point_velocity(state.model, frame, point, v));
             state.data.add_force_torques(state.model, frame, point, &(kappa * rate * p.normal), out);
         });
-        true
     }
 }

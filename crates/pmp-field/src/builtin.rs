@@ -6,7 +6,8 @@ use pmp_chain::{FrameId, rotation};
 
 use crate::target::{check_gain, invalid};
 use crate::{
-    Clock, Field, FieldError, GateId, Goal, MovingTarget, State, Stiffness, StiffnessFactors, TaskKind, TaskSample,
+    Clock, Field, FieldError, FieldWork, GateId, Goal, MovingTarget, State, Stiffness, StiffnessFactors,
+    StiffnessForms, TaskKind, TaskSample,
 };
 
 /// H += Aᵀ S A for a 3×n matrix A given column by column (no allocation).
@@ -89,18 +90,34 @@ impl Field for PositionField {
     fn name(&self) -> &str {
         &self.name
     }
+    fn stiffness_forms(&self) -> StiffnessForms {
+        StiffnessForms::Factors
+    }
     fn begin(&mut self, state: &State) -> Result<(), FieldError> {
         let p = self.position(state);
         self.target.begin(p.coords);
         Ok(())
     }
-    fn add_torques(&self, state: &State, clock: &Clock, tau: &mut [f64]) -> Result<(), FieldError> {
+    fn add_torques(
+        &self,
+        state: &State,
+        clock: &Clock,
+        _work: &mut FieldWork,
+        tau: &mut [f64],
+    ) -> Result<(), FieldError> {
         let p = self.position(state);
         let force = self.stiffness.apply(&(self.target.value(clock) - p.coords));
         state.data.add_force_torques(state.model, self.frame, &p, &force, tau);
         Ok(())
     }
-    fn add_stiffness(&self, state: &State, clock: &Clock, jacobian: &mut Matrix6xX<f64>, h: &mut DMatrix<f64>) {
+    fn add_stiffness(
+        &self,
+        state: &State,
+        clock: &Clock,
+        _work: &mut FieldWork,
+        jacobian: &mut Matrix6xX<f64>,
+        h: &mut DMatrix<f64>,
+    ) {
         let p = self.jacobian(state, jacobian);
         // −∂τ/∂q = Jᵀ K J − Σₖ Fₖ ∂²xₖ/∂q², exactly. K is taken as given: a rotated
         // (non-symmetric) K keeps its rotation, which implicit steps need to damp the field's curl.
@@ -109,25 +126,24 @@ impl Field for PositionField {
         let force = self.stiffness.apply(&(self.target.value(clock) - p.coords));
         state.data.add_force_curvature(state.model, self.frame, &p, &force, -1.0, h);
     }
-    fn add_stiffness_product(&self, state: &State, _: &Clock, v: &[f64], out: &mut [f64]) -> bool {
+    fn add_stiffness_product(&self, state: &State, _: &Clock, _work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
         // Jᵀ K (J v): two O(n) passes (the curvature term is left out, see the trait).
         let p = self.position(state);
         let jv = state.data.point_velocity(state.model, self.frame, &p, v);
         state.data.add_force_torques(state.model, self.frame, &p, &self.stiffness.apply(&jv), out);
-        true
     }
     fn add_stiffness_factors(
         &self,
         state: &State,
         _: &Clock,
+        _work: &mut FieldWork,
         jacobian: &mut Matrix6xX<f64>,
         factors: &mut StiffnessFactors,
-    ) -> bool {
+    ) {
         // L = J (the point's linear rows), S = K: the product's Jᵀ K J.
         self.jacobian(state, jacobian);
         let jac = &*jacobian;
         factors.add_rank3(|j| jac.fixed_view::<3, 1>(0, j).into_owned(), &self.stiffness.matrix());
-        true
     }
     fn task(&self, state: &State, clock: &Clock) -> Option<TaskSample> {
         let p = self.position(state).coords;
@@ -232,44 +248,59 @@ impl Field for PoseField {
     fn name(&self) -> &str {
         &self.name
     }
+    fn stiffness_forms(&self) -> StiffnessForms {
+        StiffnessForms::Factors
+    }
     fn begin(&mut self, state: &State) -> Result<(), FieldError> {
         let rho = self.rho(state)?;
         self.target.begin(rho);
         Ok(())
     }
-    fn add_torques(&self, state: &State, clock: &Clock, tau: &mut [f64]) -> Result<(), FieldError> {
+    fn add_torques(
+        &self,
+        state: &State,
+        clock: &Clock,
+        _work: &mut FieldWork,
+        tau: &mut [f64],
+    ) -> Result<(), FieldError> {
         let rho = self.rho(state)?;
         let phi = self.stiffness.apply(&(self.target.value(clock) - rho));
         let moment = self.to_world(rotation::rodrigues_rate_transpose_times(&rho, &phi));
         state.data.add_moment_torques(state.model, self.frame, &moment, tau);
         Ok(())
     }
-    fn add_stiffness(&self, state: &State, _: &Clock, jacobian: &mut Matrix6xX<f64>, h: &mut DMatrix<f64>) {
+    fn add_stiffness(
+        &self,
+        state: &State,
+        _: &Clock,
+        _work: &mut FieldWork,
+        jacobian: &mut Matrix6xX<f64>,
+        h: &mut DMatrix<f64>,
+    ) {
         let Some(a) = self.rho_jacobian(state, jacobian) else { return };
         let jac = &*jacobian;
         add_quadratic(jac.ncols(), |j| a * jac.fixed_view::<3, 1>(3, j), &self.stiffness.matrix(), h);
     }
-    fn add_stiffness_product(&self, state: &State, _: &Clock, v: &[f64], out: &mut [f64]) -> bool {
+    fn add_stiffness_product(&self, state: &State, _: &Clock, _work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
         // J_ρᵀ K (J_ρ v) with J_ρ = G R_refᵀ J_ω, as moments: two O(n) passes.
-        let Ok(rho) = self.rho(state) else { return true };
+        let Ok(rho) = self.rho(state) else { return };
         let g = rotation::rodrigues_rate(&rho);
         let omega = self.to_reference(state.data.angular_velocity(state.model, self.frame, v));
         let moment = self.to_world(g.transpose() * self.stiffness.apply(&(g * omega)));
         state.data.add_moment_torques(state.model, self.frame, &moment, out);
-        true
     }
     fn add_stiffness_factors(
         &self,
         state: &State,
         _: &Clock,
+        _work: &mut FieldWork,
         jacobian: &mut Matrix6xX<f64>,
         factors: &mut StiffnessFactors,
-    ) -> bool {
+    ) {
         // L = J_ρ = G R_refᵀ J_ω, S = K.
-        let Some(a) = self.rho_jacobian(state, jacobian) else { return true };
+        let Some(a) = self.rho_jacobian(state, jacobian) else { return };
         let jac = &*jacobian;
         factors.add_rank3(|j| a * jac.fixed_view::<3, 1>(3, j), &self.stiffness.matrix());
-        true
     }
     fn task(&self, state: &State, clock: &Clock) -> Option<TaskSample> {
         let rho = self.rho(state).ok()?;
@@ -352,35 +383,44 @@ impl Field for RangeOfMotion {
     fn name(&self) -> &str {
         "range_of_motion"
     }
-    fn add_torques(&self, state: &State, _: &Clock, tau: &mut [f64]) -> Result<(), FieldError> {
+    fn stiffness_forms(&self) -> StiffnessForms {
+        StiffnessForms::Factors
+    }
+    fn add_torques(&self, state: &State, _: &Clock, _work: &mut FieldWork, tau: &mut [f64]) -> Result<(), FieldError> {
         for (i, up, down, _) in self.terms(state) {
             tau[i] -= self.k * (up - down);
         }
         Ok(())
     }
-    fn add_stiffness(&self, state: &State, _: &Clock, _: &mut Matrix6xX<f64>, h: &mut DMatrix<f64>) {
+    fn add_stiffness(
+        &self,
+        state: &State,
+        _: &Clock,
+        _work: &mut FieldWork,
+        _: &mut Matrix6xX<f64>,
+        h: &mut DMatrix<f64>,
+    ) {
         // −∂τᵢ/∂qᵢ = K (e⁺ + e⁻)/Δq > 0: exact, and diagonal.
         for (i, up, down, inv_dq) in self.terms(state) {
             h[(i, i)] += self.k * (up + down) * inv_dq;
         }
     }
-    fn add_stiffness_product(&self, state: &State, _: &Clock, v: &[f64], out: &mut [f64]) -> bool {
+    fn add_stiffness_product(&self, state: &State, _: &Clock, _work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
         for (i, up, down, inv_dq) in self.terms(state) {
             out[i] += self.k * (up + down) * inv_dq * v[i];
         }
-        true
     }
     fn add_stiffness_factors(
         &self,
         state: &State,
         _: &Clock,
+        _work: &mut FieldWork,
         _: &mut Matrix6xX<f64>,
         f: &mut StiffnessFactors,
-    ) -> bool {
+    ) {
         for (i, up, down, inv_dq) in self.terms(state) {
             f.add_diagonal(i, self.k * (up + down) * inv_dq);
         }
-        true
     }
 }
 
@@ -407,6 +447,9 @@ impl Field for PostureField {
     fn name(&self) -> &str {
         "posture"
     }
+    fn stiffness_forms(&self) -> StiffnessForms {
+        StiffnessForms::Factors
+    }
     fn begin(&mut self, state: &State) -> Result<(), FieldError> {
         if self.rest.len() != state.model.dof() {
             return Err(invalid(
@@ -416,29 +459,35 @@ impl Field for PostureField {
         }
         Ok(())
     }
-    fn add_torques(&self, state: &State, _: &Clock, tau: &mut [f64]) -> Result<(), FieldError> {
+    fn add_torques(&self, state: &State, _: &Clock, _work: &mut FieldWork, tau: &mut [f64]) -> Result<(), FieldError> {
         for ((t, r), q) in tau.iter_mut().zip(&self.rest).zip(state.q) {
             *t += self.k * (r - q);
         }
         Ok(())
     }
-    fn add_stiffness(&self, state: &State, _: &Clock, _: &mut Matrix6xX<f64>, h: &mut DMatrix<f64>) {
+    fn add_stiffness(
+        &self,
+        state: &State,
+        _: &Clock,
+        _work: &mut FieldWork,
+        _: &mut Matrix6xX<f64>,
+        h: &mut DMatrix<f64>,
+    ) {
         for i in 0..state.model.dof() {
             h[(i, i)] += self.k;
         }
     }
-    fn add_stiffness_product(&self, _: &State, _: &Clock, v: &[f64], out: &mut [f64]) -> bool {
+    fn add_stiffness_product(&self, _: &State, _: &Clock, _work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
         out.iter_mut().zip(v).for_each(|(o, x)| *o += self.k * x);
-        true
     }
     fn add_stiffness_factors(
         &self,
         state: &State,
         _: &Clock,
+        _work: &mut FieldWork,
         _: &mut Matrix6xX<f64>,
         f: &mut StiffnessFactors,
-    ) -> bool {
+    ) {
         (0..state.model.dof()).for_each(|i| f.add_diagonal(i, self.k));
-        true
     }
 }

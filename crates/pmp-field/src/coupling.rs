@@ -1,8 +1,28 @@
 //! Fields between two bodies: they read both bodies' states and add torques to each.
 
 use nalgebra::{DMatrix, Matrix6xX};
+use pmp_chain::Model;
 
-use crate::{Clock, FieldError, GateId, State};
+use crate::{Clock, FieldError, FieldWork, GateId, State, StiffnessForms};
+
+/// The two bodies' states a coupling sees, each with its kinematics current.
+#[derive(Debug, Clone, Copy)]
+pub struct Pair<'a> {
+    /// Body `a` (the coupling's first body).
+    pub a: State<'a>,
+    /// Body `b`.
+    pub b: State<'a>,
+}
+
+impl<'a> Pair<'a> {
+    /// The state of body `side`.
+    pub fn side(&self, side: Side) -> &State<'a> {
+        match side {
+            Side::A => &self.a,
+            Side::B => &self.b,
+        }
+    }
+}
 
 /// Which body of a coupled pair a call is about.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -28,22 +48,43 @@ pub enum Side {
 /// [`add_cross_stiffness`](Self::add_cross_stiffness) (H_ba = H_abᵀ). The adaptive integrator
 /// factors coupled bodies together with all of them; Euler's saturation rate and matrix-free
 /// (long-chain) stages use the diagonal blocks.
+///
+/// **The trait's shape.** Every call sees both bodies as one [`Pair`] (`pair.a`, `pair.b`;
+/// an implementation may destructure it in its signature, `Pair { a, b }: &Pair`), and its
+/// workspace as `&mut FieldWork` ([`make_work`](Self::make_work)). Capabilities are asked once
+/// ([`stiffness_forms`](Self::stiffness_forms)); `add_stiffness_product` returns `()`. (Before,
+/// every method took `a: &State, b: &State`, and `add_cross_stiffness` took seven arguments.)
 pub trait CouplingField: Send + Sync + std::fmt::Debug {
     /// A short name for records and messages.
     fn name(&self) -> &str;
 
-    /// Called once when a gesture starts, before any evaluation.
-    fn begin(&mut self, a: &State, b: &State) -> Result<(), FieldError> {
+    /// Which forms of its diagonal blocks' stiffness the coupling gives, asked once per
+    /// simulation (as [`Field::stiffness_forms`](crate::Field::stiffness_forms)). Only
+    /// [`products`](StiffnessForms::products) is read: a coupling has no factored form. The
+    /// default is [`StiffnessForms::Dense`].
+    fn stiffness_forms(&self) -> StiffnessForms {
+        StiffnessForms::Dense
+    }
+
+    /// The coupling's workspace for one simulation of bodies of models `a` and `b`, made once
+    /// (as [`Field::make_work`](crate::Field::make_work)). The default is empty.
+    fn make_work(&self, a: &Model, b: &Model) -> FieldWork {
         let _ = (a, b);
+        FieldWork::default()
+    }
+
+    /// Called once when a gesture starts, before any evaluation.
+    fn begin(&mut self, pair: &Pair) -> Result<(), FieldError> {
+        let _ = pair;
         Ok(())
     }
 
     /// τ_a += the torques on body `a`, τ_b += those on body `b`.
     fn add_torques(
         &self,
-        a: &State,
-        b: &State,
+        pair: &Pair,
         clock: &Clock,
+        work: &mut FieldWork,
         tau_a: &mut [f64],
         tau_b: &mut [f64],
     ) -> Result<(), FieldError>;
@@ -52,46 +93,45 @@ pub trait CouplingField: Send + Sync + std::fmt::Debug {
     /// `jacobian` is a 6×dof scratch buffer of that body). The default adds nothing.
     fn add_stiffness(
         &self,
-        a: &State,
-        b: &State,
+        pair: &Pair,
         clock: &Clock,
+        work: &mut FieldWork,
         side: Side,
         jacobian: &mut Matrix6xX<f64>,
         h: &mut DMatrix<f64>,
     ) {
-        let _ = (a, b, clock, side, jacobian, h);
+        let _ = (pair, clock, work, side, jacobian, h);
     }
 
     /// H_ab += the cross block −∂τ_a/∂q_b (dof_a × dof_b); `jac_a`, `jac_b` are 6×dof scratch
     /// buffers of each body. The default adds nothing (the bodies are then stiff only within
     /// themselves, which the integrator tolerates at the cost of smaller steps).
-    #[allow(clippy::too_many_arguments)]
     fn add_cross_stiffness(
         &self,
-        a: &State,
-        b: &State,
+        pair: &Pair,
         clock: &Clock,
+        work: &mut FieldWork,
         jac_a: &mut Matrix6xX<f64>,
         jac_b: &mut Matrix6xX<f64>,
         h_ab: &mut DMatrix<f64>,
     ) {
-        let _ = (a, b, clock, jac_a, jac_b, h_ab);
+        let _ = (pair, clock, work, jac_a, jac_b, h_ab);
     }
 
     /// out += H v for body `side`'s block, without forming it (as
-    /// [`Field::add_stiffness_product`](crate::Field::add_stiffness_product)). Return `false`
-    /// (the default) if not provided.
+    /// [`Field::add_stiffness_product`](crate::Field::add_stiffness_product)). Called only if
+    /// [`stiffness_forms`](Self::stiffness_forms) says [`products`](StiffnessForms::products).
+    /// The default adds nothing.
     fn add_stiffness_product(
         &self,
-        a: &State,
-        b: &State,
+        pair: &Pair,
         clock: &Clock,
+        work: &mut FieldWork,
         side: Side,
         v: &[f64],
         out: &mut [f64],
-    ) -> bool {
-        let _ = (a, b, clock, side, v, out);
-        false
+    ) {
+        let _ = (pair, clock, work, side, v, out);
     }
 
     /// The gates this field depends on besides the one it is bound to.

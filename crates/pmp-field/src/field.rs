@@ -1,5 +1,7 @@
 //! The field trait and what a field sees.
 
+use std::any::Any;
+
 use nalgebra::{DMatrix, Matrix6xX, Vector3};
 use pmp_chain::{ChainError, Data, Model};
 
@@ -65,15 +67,92 @@ pub struct TaskSample {
     pub error: f64,
 }
 
+/// How a field gives its stiffness H ≈ −∂τ/∂q. The scheduler asks once, when a simulation is
+/// built ([`Field::stiffness_forms`]), and picks its linear algebra from the answer: the dense
+/// n×n H, products H v (O(n)), or the factored form D + Lᵀ S L (the exact Woodbury solve on
+/// long chains).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum StiffnessForms {
+    /// The field has no stiffness: every stiffness method adds nothing, and the field never
+    /// holds a body back from a matrix-free solve.
+    None,
+    /// Only the dense H of [`Field::add_stiffness`] (the default).
+    #[default]
+    Dense,
+    /// The dense H and its products ([`Field::add_stiffness_product`]).
+    Products,
+    /// The dense H, its products and its factors ([`Field::add_stiffness_factors`]).
+    Factors,
+}
+
+impl StiffnessForms {
+    /// Whether [`Field::add_stiffness_product`] gives the field's whole stiffness.
+    pub fn products(self) -> bool {
+        !matches!(self, StiffnessForms::Dense)
+    }
+
+    /// Whether [`Field::add_stiffness_factors`] gives the field's whole stiffness.
+    pub fn factors(self) -> bool {
+        matches!(self, StiffnessForms::None | StiffnessForms::Factors)
+    }
+}
+
+/// A field's own scratch for one simulation, made once by [`Field::make_work`] and handed back
+/// to every compute call, so that a field (which is `&self`, `Send + Sync` and may be shared
+/// by many simulations) can keep buffers or warm starts without allocating per call. Empty by
+/// default (no allocation); a field that needs one stores any `Send + Sync` value and gets it
+/// back with [`get_mut`](Self::get_mut).
+#[derive(Default)]
+pub struct FieldWork(Option<Box<dyn Any + Send + Sync>>);
+
+impl FieldWork {
+    /// A workspace holding `scratch`.
+    pub fn new<T: Any + Send + Sync>(scratch: T) -> Self {
+        Self(Some(Box::new(scratch)))
+    }
+
+    /// The scratch, if this workspace holds a `T`.
+    pub fn get_mut<T: Any>(&mut self) -> Option<&mut T> {
+        self.0.as_mut()?.downcast_mut()
+    }
+}
+
+impl std::fmt::Debug for FieldWork {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.is_some() { "FieldWork(..)" } else { "FieldWork(empty)" })
+    }
+}
+
 /// A force field on one body. It must be cheap, deterministic and allocation-free: it runs
 /// at every derivative evaluation.
 ///
 /// The torques of every field bound to one gate are summed, gated by Γ and spread by C:
 /// q̇ = Γ C Σ τ (Eq. 18). A field reads everything it needs from [`State`] (forward
 /// kinematics already done) and [`Clock`] (gate progress for its moving targets).
+///
+/// **Capabilities and workspace.** A simulation asks a field once, when it is built, which
+/// forms of its stiffness it gives ([`stiffness_forms`](Self::stiffness_forms)), and makes its
+/// workspace ([`make_work`](Self::make_work)); every compute call then gets that workspace as
+/// `&mut FieldWork`. (Before, `add_stiffness_product` and `add_stiffness_factors` returned
+/// `bool`, "do I provide this", and the scheduler probed them with scratch vectors; they now
+/// return `()`, and a field that overrides them says so in `stiffness_forms`.)
 pub trait Field: Send + Sync + std::fmt::Debug {
     /// A short name for records and messages.
     fn name(&self) -> &str;
+
+    /// Which forms of its stiffness the field gives, asked once per simulation. The default,
+    /// [`StiffnessForms::Dense`], suits a field that overrides only
+    /// [`add_stiffness`](Self::add_stiffness) (or nothing).
+    fn stiffness_forms(&self) -> StiffnessForms {
+        StiffnessForms::Dense
+    }
+
+    /// The field's workspace for one simulation of a body of `model`, made once when the
+    /// simulation is built. The default is empty.
+    fn make_work(&self, model: &Model) -> FieldWork {
+        let _ = model;
+        FieldWork::default()
+    }
 
     /// Called once when a gesture starts from `state`, before any evaluation: a field may
     /// capture initial task values here (a moving target starts where the task is).
@@ -83,41 +162,55 @@ pub trait Field: Send + Sync + std::fmt::Debug {
     }
 
     /// τ += this field's joint torques.
-    fn add_torques(&self, state: &State, clock: &Clock, tau: &mut [f64]) -> Result<(), FieldError>;
+    fn add_torques(
+        &self,
+        state: &State,
+        clock: &Clock,
+        work: &mut FieldWork,
+        tau: &mut [f64],
+    ) -> Result<(), FieldError>;
 
     /// H += an approximation of −∂τ/∂q (Gauss–Newton: for F = K(p_T − x), H = Jᵀ K J, symmetric
-    /// positive semi-definite when K is; its eigenvalues must have non-negative real parts). Implicit integrators use it, and so does the saturation
-    /// rule of the paper's Euler scheme. `jacobian` is a 6×dof scratch buffer. The default adds
-    /// nothing: the field is then treated as non-stiff, which is correct but may cost steps.
-    fn add_stiffness(&self, state: &State, clock: &Clock, jacobian: &mut Matrix6xX<f64>, h: &mut DMatrix<f64>) {
-        let _ = (state, clock, jacobian, h);
+    /// positive semi-definite when K is; its eigenvalues must have non-negative real parts).
+    /// Implicit integrators use it, and so does the saturation rule of the paper's Euler
+    /// scheme. `jacobian` is a 6×dof scratch buffer. The default adds nothing: the field is
+    /// then treated as non-stiff, which is correct but may cost steps.
+    fn add_stiffness(
+        &self,
+        state: &State,
+        clock: &Clock,
+        work: &mut FieldWork,
+        jacobian: &mut Matrix6xX<f64>,
+        h: &mut DMatrix<f64>,
+    ) {
+        let _ = (state, clock, work, jacobian, h);
     }
 
     /// out += H v for the stiffness H of [`add_stiffness`](Self::add_stiffness) (its
     /// Gauss–Newton part Jᵀ K J suffices), without forming H: O(n) instead of O(n²). The
     /// paper's Euler scheme uses it for its saturation rate, so that a step stays O(n) on long
-    /// chains. Return `false` (the default) if the field does not provide it: the scheduler then
-    /// forms H densely. A field without stiffness returns `true` and adds nothing.
-    fn add_stiffness_product(&self, state: &State, clock: &Clock, v: &[f64], out: &mut [f64]) -> bool {
-        let _ = (state, clock, v, out);
-        false
+    /// chains. Called only if [`stiffness_forms`](Self::stiffness_forms) says
+    /// [`products`](StiffnessForms::products) (else the scheduler forms H densely). The
+    /// default adds nothing.
+    fn add_stiffness_product(&self, state: &State, clock: &Clock, work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
+        let _ = (state, clock, work, v, out);
     }
 
     /// factors += the stiffness of [`add_stiffness_product`](Self::add_stiffness_product) in
     /// factored form, a diagonal plus low-rank task rows (H = D + Lᵀ S L; for F = K(p_T − x),
     /// L = J and S = K). Long chains then solve their implicit stages exactly in O(n·r²)
-    /// instead of iterating on products. `jacobian` is a 6×dof scratch buffer. Return `false`
-    /// (the default) if the field does not provide it: the scheduler then iterates on its
-    /// products. A field without stiffness returns `true` and adds nothing.
+    /// instead of iterating on products. `jacobian` is a 6×dof scratch buffer. Called only if
+    /// [`stiffness_forms`](Self::stiffness_forms) says [`factors`](StiffnessForms::factors)
+    /// (else the scheduler iterates on products). The default adds nothing.
     fn add_stiffness_factors(
         &self,
         state: &State,
         clock: &Clock,
+        work: &mut FieldWork,
         jacobian: &mut Matrix6xX<f64>,
         factors: &mut StiffnessFactors,
-    ) -> bool {
-        let _ = (state, clock, jacobian, factors);
-        false
+    ) {
+        let _ = (state, clock, work, jacobian, factors);
     }
 
     /// The task this field serves, for records and the final report (`None` for fields that
@@ -154,26 +247,46 @@ impl<F: Field + ?Sized> Field for Box<F> {
     fn name(&self) -> &str {
         (**self).name()
     }
+    fn stiffness_forms(&self) -> StiffnessForms {
+        (**self).stiffness_forms()
+    }
+    fn make_work(&self, model: &Model) -> FieldWork {
+        (**self).make_work(model)
+    }
     fn begin(&mut self, state: &State) -> Result<(), FieldError> {
         (**self).begin(state)
     }
-    fn add_torques(&self, state: &State, clock: &Clock, tau: &mut [f64]) -> Result<(), FieldError> {
-        (**self).add_torques(state, clock, tau)
+    fn add_torques(
+        &self,
+        state: &State,
+        clock: &Clock,
+        work: &mut FieldWork,
+        tau: &mut [f64],
+    ) -> Result<(), FieldError> {
+        (**self).add_torques(state, clock, work, tau)
     }
-    fn add_stiffness(&self, state: &State, clock: &Clock, jacobian: &mut Matrix6xX<f64>, h: &mut DMatrix<f64>) {
-        (**self).add_stiffness(state, clock, jacobian, h)
+    fn add_stiffness(
+        &self,
+        state: &State,
+        clock: &Clock,
+        work: &mut FieldWork,
+        jacobian: &mut Matrix6xX<f64>,
+        h: &mut DMatrix<f64>,
+    ) {
+        (**self).add_stiffness(state, clock, work, jacobian, h)
     }
-    fn add_stiffness_product(&self, state: &State, clock: &Clock, v: &[f64], out: &mut [f64]) -> bool {
-        (**self).add_stiffness_product(state, clock, v, out)
+    fn add_stiffness_product(&self, state: &State, clock: &Clock, work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
+        (**self).add_stiffness_product(state, clock, work, v, out)
     }
     fn add_stiffness_factors(
         &self,
         state: &State,
         clock: &Clock,
+        work: &mut FieldWork,
         jacobian: &mut Matrix6xX<f64>,
         factors: &mut StiffnessFactors,
-    ) -> bool {
-        (**self).add_stiffness_factors(state, clock, jacobian, factors)
+    ) {
+        (**self).add_stiffness_factors(state, clock, work, jacobian, factors)
     }
     fn task(&self, state: &State, clock: &Clock) -> Option<TaskSample> {
         (**self).task(state, clock)

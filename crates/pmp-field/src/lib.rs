@@ -23,8 +23,8 @@ mod gains;
 mod target;
 
 pub use builtin::{PoseField, PositionField, PostureField, RangeOfMotion};
-pub use coupling::{CouplingField, Side};
+pub use coupling::{CouplingField, Pair, Side};
 pub use factors::StiffnessFactors;
-pub use field::{Clock, Field, FieldError, GateId, State, TaskKind, TaskSample};
+pub use field::{Clock, Field, FieldError, FieldWork, GateId, State, StiffnessForms, TaskKind, TaskSample};
 pub use gains::Gains;
 pub use target::{Goal, GoalPath, Interpolation, MovingTarget, Stiffness, Stroke, Waypoints};

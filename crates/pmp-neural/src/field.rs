@@ -6,7 +6,10 @@ use std::sync::{Arc, Mutex, MutexGuard};
 
 use nalgebra::{DMatrix, Matrix3, Matrix6xX, Rotation3, Vector3};
 use pmp_chain::rotation;
-use pmp_field::{Clock, Field, FieldError, GateId, Goal, MovingTarget, State, Stiffness, TaskKind, TaskSample};
+use pmp_field::{
+    Clock, Field, FieldError, FieldWork, GateId, Goal, MovingTarget, State, Stiffness, StiffnessForms, TaskKind,
+    TaskSample,
+};
 
 use crate::{Network, NeuralError, Output, Workspace};
 
@@ -153,13 +156,22 @@ impl Field for LearnedPositionField {
     fn name(&self) -> &str {
         &self.name
     }
+    fn stiffness_forms(&self) -> StiffnessForms {
+        StiffnessForms::Products
+    }
     fn begin(&mut self, state: &State) -> Result<(), FieldError> {
         self.learned.check_body(&self.name, state)?;
         let x = self.position(&mut self.learned.lock(), state.q);
         self.target.begin(x);
         Ok(())
     }
-    fn add_torques(&self, state: &State, clock: &Clock, tau: &mut [f64]) -> Result<(), FieldError> {
+    fn add_torques(
+        &self,
+        state: &State,
+        clock: &Clock,
+        _work: &mut FieldWork,
+        tau: &mut [f64],
+    ) -> Result<(), FieldError> {
         let s = &mut *self.learned.lock();
         // One forward pass; Jᵀ F reuses its hidden gains (Eqs. A18, A23).
         let x = self.position(s, state.q);
@@ -167,14 +179,21 @@ impl Field for LearnedPositionField {
         self.learned.network.add_transpose_product(&mut s.ws, force.as_slice(), tau);
         Ok(())
     }
-    fn add_stiffness(&self, state: &State, _: &Clock, _: &mut Matrix6xX<f64>, h: &mut DMatrix<f64>) {
+    fn add_stiffness(
+        &self,
+        state: &State,
+        _: &Clock,
+        _work: &mut FieldWork,
+        _: &mut Matrix6xX<f64>,
+        h: &mut DMatrix<f64>,
+    ) {
         // Gauss–Newton: H += Jᵀ K J with the network's own J.
         let s = &mut *self.learned.lock();
         self.position(s, state.q);
         self.learned.network.jacobian_transpose_from_gains(&mut s.ws, &mut s.jt);
         add_quadratic(&s.jt, &self.stiffness.matrix(), h);
     }
-    fn add_stiffness_product(&self, state: &State, _: &Clock, v: &[f64], out: &mut [f64]) -> bool {
+    fn add_stiffness_product(&self, state: &State, _: &Clock, _work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
         // Jᵀ K (J v): one forward pass, Eq. (A21) then Eq. (A23) on the same gains.
         let s = &mut *self.learned.lock();
         self.position(s, state.q);
@@ -182,7 +201,6 @@ impl Field for LearnedPositionField {
         self.learned.network.jacobian_product(&mut s.ws, v, &mut jv);
         let f = self.stiffness.apply(&Vector3::from(jv));
         self.learned.network.add_transpose_product(&mut s.ws, f.as_slice(), out);
-        true
     }
     fn task(&self, state: &State, clock: &Clock) -> Option<TaskSample> {
         let x = self.position(&mut self.learned.lock(), state.q);
@@ -299,13 +317,22 @@ impl Field for LearnedPoseField {
     fn name(&self) -> &str {
         &self.name
     }
+    fn stiffness_forms(&self) -> StiffnessForms {
+        StiffnessForms::Products
+    }
     fn begin(&mut self, state: &State) -> Result<(), FieldError> {
         self.learned.check_body(&self.name, state)?;
         let (_, rho) = self.rho(&mut self.learned.lock(), state.q);
         self.target.begin(rho);
         Ok(())
     }
-    fn add_torques(&self, state: &State, clock: &Clock, tau: &mut [f64]) -> Result<(), FieldError> {
+    fn add_torques(
+        &self,
+        state: &State,
+        clock: &Clock,
+        _work: &mut FieldWork,
+        tau: &mut [f64],
+    ) -> Result<(), FieldError> {
         let s = &mut *self.learned.lock();
         let (m, rho) = self.rho(s, state.q);
         let phi = self.stiffness.apply(&(self.target.value(clock) - rho));
@@ -314,7 +341,7 @@ impl Field for LearnedPoseField {
         self.learned.network.add_transpose_product(&mut s.ws, &f, tau);
         Ok(())
     }
-    fn add_stiffness_product(&self, state: &State, _: &Clock, v: &[f64], out: &mut [f64]) -> bool {
+    fn add_stiffness_product(&self, state: &State, _: &Clock, _work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
         // J_ρᵀ K (J_ρ v) through the net, on one forward pass.
         let s = &mut *self.learned.lock();
         let (m, rho) = self.rho(s, state.q);
@@ -322,9 +349,15 @@ impl Field for LearnedPoseField {
         let mut f = [0.0; 9];
         self.output_force(&m, &rho, &self.stiffness.apply(&rate), &mut f);
         self.learned.network.add_transpose_product(&mut s.ws, &f, out);
-        true
     }
-    fn add_stiffness(&self, state: &State, _: &Clock, _: &mut Matrix6xX<f64>, h: &mut DMatrix<f64>) {
+    fn add_stiffness(
+        &self,
+        state: &State,
+        _: &Clock,
+        _work: &mut FieldWork,
+        _: &mut Matrix6xX<f64>,
+        h: &mut DMatrix<f64>,
+    ) {
         // Gauss–Newton H = J_ρᵀ K J_ρ, J_ρ's rows from three products J_ρᵀ e_k.
         let s = &mut *self.learned.lock();
         let (m, rho) = self.rho(s, state.q);

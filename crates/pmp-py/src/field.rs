@@ -12,7 +12,7 @@ use std::sync::{Arc, Mutex};
 use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3};
 use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyArrayMethods};
 use pmp_chain::FrameId;
-use pmp_field::{Clock, Field, FieldError, State};
+use pmp_field::{Clock, Field, FieldError, FieldWork, State, StiffnessForms};
 use pyo3::prelude::*;
 
 /// The first exception a Python field raised, shared with the run that re-raises it.
@@ -90,8 +90,17 @@ impl Field for PyField {
     fn name(&self) -> &str {
         &self.name
     }
+    fn stiffness_forms(&self) -> StiffnessForms {
+        StiffnessForms::Products
+    }
 
-    fn add_torques(&self, state: &State, clock: &Clock, tau: &mut [f64]) -> Result<(), FieldError> {
+    fn add_torques(
+        &self,
+        state: &State,
+        clock: &Clock,
+        _work: &mut FieldWork,
+        tau: &mut [f64],
+    ) -> Result<(), FieldError> {
         let (force, moment) = self.wrench(state, clock).map_err(|e| self.fail(e))?;
         let p = state.data.frame_point(self.frame, &self.point);
         // τ += Jᵀ F at the point, + J_ωᵀ M (Eq. 5).
@@ -102,7 +111,14 @@ impl Field for PyField {
         Ok(())
     }
 
-    fn add_stiffness(&self, state: &State, _: &Clock, jacobian: &mut Matrix6xX<f64>, h: &mut DMatrix<f64>) {
+    fn add_stiffness(
+        &self,
+        state: &State,
+        _: &Clock,
+        _work: &mut FieldWork,
+        jacobian: &mut Matrix6xX<f64>,
+        h: &mut DMatrix<f64>,
+    ) {
         if let Some(k) = self.stiffness {
             let p = state.data.frame_point(self.frame, &self.point);
             state.data.jacobian_into(state.model, self.frame, &p, jacobian);
@@ -111,13 +127,12 @@ impl Field for PyField {
         }
     }
 
-    fn add_stiffness_product(&self, state: &State, _: &Clock, v: &[f64], out: &mut [f64]) -> bool {
+    fn add_stiffness_product(&self, state: &State, _: &Clock, _work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
         if let Some(k) = self.stiffness {
             // out += k Jᵀ (J v), matrix-free.
             let p = state.data.frame_point(self.frame, &self.point);
             let jv = state.data.point_velocity(state.model, self.frame, &p, v);
             state.data.add_force_torques(state.model, self.frame, &p, &(k * jv), out);
         }
-        true
     }
 }

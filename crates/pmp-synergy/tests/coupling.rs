@@ -4,7 +4,7 @@
 
 use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3};
 use pmp_chain::{Data, FrameId, Model, Pose};
-use pmp_field::{Clock, CouplingField, FieldError, Side, State};
+use pmp_field::{Clock, CouplingField, FieldError, FieldWork, Pair, Side, State};
 use pmp_synergy::{Gate, Integrator, RunOptions, Scene, Simulation, SynergyError};
 
 /// F = k (x_b − x_a) on hand a, −F on hand b: the potential ½ k |x_b − x_a|².
@@ -26,7 +26,14 @@ impl CouplingField for HandSpring {
         "hand_spring"
     }
 
-    fn add_torques(&self, a: &State, b: &State, _: &Clock, ta: &mut [f64], tb: &mut [f64]) -> Result<(), FieldError> {
+    fn add_torques(
+        &self,
+        Pair { a, b }: &Pair,
+        _: &Clock,
+        _work: &mut FieldWork,
+        ta: &mut [f64],
+        tb: &mut [f64],
+    ) -> Result<(), FieldError> {
         let f = self.k * self.gap(a, b);
         let origin = Point3::origin();
         let (pa, pb) = (a.data.frame_point(self.hand_a, &origin), b.data.frame_point(self.hand_b, &origin));
@@ -37,9 +44,9 @@ impl CouplingField for HandSpring {
 
     fn add_stiffness(
         &self,
-        a: &State,
-        b: &State,
+        Pair { a, b }: &Pair,
         _: &Clock,
+        _work: &mut FieldWork,
         side: Side,
         jac: &mut Matrix6xX<f64>,
         h: &mut DMatrix<f64>,
@@ -57,9 +64,9 @@ impl CouplingField for HandSpring {
 
     fn add_cross_stiffness(
         &self,
-        a: &State,
-        b: &State,
+        Pair { a, b }: &Pair,
         _: &Clock,
+        _work: &mut FieldWork,
         jac_a: &mut Matrix6xX<f64>,
         jac_b: &mut Matrix6xX<f64>,
         h_ab: &mut DMatrix<f64>,
