@@ -29,7 +29,7 @@ use pmp_chain::{Data, Pose};
 use pmp_collide::parry3d_f64::query;
 use pmp_collide::parry3d_f64::shape::SharedShape;
 use pmp_collide::{Barrier, BoundingCapsule, CollisionModel, Obstacle, ObstacleField, World, convert, mesh_hull};
-use pmp_field::{Clock, Field, State};
+use pmp_field::{Clock, Field, FieldWork, Pair, State};
 use pmp_urdf::Robot;
 
 const PANDA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/crates/pmp-collide/tests/fixtures/panda/panda.urdf");
@@ -144,7 +144,9 @@ fn bench_field(c: &mut Criterion) {
         field.for_each_proximity(&state, 0.0, barrier.influence(), |_| pairs += 1);
         println!("obstacle_field/{name}: {} shapes × 10 obstacles, {pairs} pairs within d₀", field.part_count());
         c.bench_function(&format!("obstacle_field/{name}"), |b| {
-            b.iter(|| field.add_torques(black_box(&state), &clock, black_box(&mut tau)).unwrap())
+            b.iter(|| {
+                field.add_torques(black_box(&state), &clock, &mut FieldWork::default(), black_box(&mut tau)).unwrap()
+            })
         });
     }
 }
@@ -191,7 +193,7 @@ fn bench_pairs(c: &mut Criterion) {
     let state = State { model, data: &data, q: &q };
     let mut tau = vec![0.0; model.dof()];
     c.bench_function("self_collision/humanoid", |b| {
-        b.iter(|| field.add_torques(black_box(&state), &clock, black_box(&mut tau)).unwrap())
+        b.iter(|| field.add_torques(black_box(&state), &clock, &mut FieldWork::default(), black_box(&mut tau)).unwrap())
     });
 
     let panda = Robot::from_file(concat!(env!("CARGO_MANIFEST_DIR"), "/robots/panda.urdf")).unwrap();
@@ -227,7 +229,11 @@ fn bench_pairs(c: &mut Criterion) {
     let (sa, sb) = (State { model: &a, data: &da, q: &qa }, State { model: &b, data: &db, q: &qb });
     let (mut ta, mut tb) = (vec![0.0; 7], vec![0.0; 7]);
     c.bench_function("body_collision/two-pandas", |bch| {
-        bch.iter(|| field.add_torques(black_box(&sa), black_box(&sb), &clock, &mut ta, &mut tb).unwrap())
+        bch.iter(|| {
+            field
+                .add_torques(black_box(&Pair { a: sa, b: sb }), &clock, &mut FieldWork::default(), &mut ta, &mut tb)
+                .unwrap()
+        })
     });
 }
 

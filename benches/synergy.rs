@@ -7,7 +7,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::Vector3;
 use pmp::chain::{Data, Model};
-use pmp::field::{Clock, Field, GateId, PoseField, PositionField, RangeOfMotion, State};
+use pmp::field::{Clock, Field, FieldWork, GateId, PoseField, PositionField, RangeOfMotion, State};
 use pmp::figures::{fig7, fig9_reach};
 use pmp::synergy::{Gate, Integrator, RunOptions, Scene, Simulation};
 use pmp_urdf::{Robot, Selection};
@@ -68,9 +68,9 @@ fn bench_bimanual(c: &mut Criterion) {
             let state = State { model: &model, data: &data, q: &q };
             let clock = Clock { t: 0.5, sigma: &[0.69] };
             tau.fill(0.0);
-            right.add_torques(&state, &clock, &mut tau).unwrap();
-            left.add_torques(&state, &clock, &mut tau).unwrap();
-            rom.add_torques(&state, &clock, &mut tau).unwrap();
+            right.add_torques(&state, &clock, &mut FieldWork::default(), &mut tau).unwrap();
+            left.add_torques(&state, &clock, &mut FieldWork::default(), &mut tau).unwrap();
+            rom.add_torques(&state, &clock, &mut FieldWork::default(), &mut tau).unwrap();
             black_box(&tau);
         })
     });
@@ -115,9 +115,9 @@ fn bench(c: &mut Criterion) {
             let state = State { model: &arm, data: &data, q: &q };
             let clock = Clock { t: 0.5, sigma: &[0.69] };
             tau.fill(0.0);
-            position.add_torques(&state, &clock, &mut tau).unwrap();
-            pose.add_torques(&state, &clock, &mut tau).unwrap();
-            rom.add_torques(&state, &clock, &mut tau).unwrap();
+            position.add_torques(&state, &clock, &mut FieldWork::default(), &mut tau).unwrap();
+            pose.add_torques(&state, &clock, &mut FieldWork::default(), &mut tau).unwrap();
+            rom.add_torques(&state, &clock, &mut FieldWork::default(), &mut tau).unwrap();
             black_box(&tau);
         })
     });

@@ -73,11 +73,11 @@ fn scene_and_integrator_errors() {
     // No gate at all: no default end.
     let mut sim = Simulation::new(Scene::new(), Integrator::default()).unwrap();
     assert!(matches!(sim.run(&RunOptions::default()), Err(SynergyError::NoDuration)));
-    assert!(matches!(sim.step(0.0), Err(SynergyError::Integrator(_))));
-    assert!(matches!(sim.step(f64::NAN), Err(SynergyError::Integrator(_))));
+    assert!(matches!(sim.step(0.0), Err(SynergyError::Option(_))));
+    assert!(matches!(sim.step(f64::NAN), Err(SynergyError::Option(_))));
     for bad in
         [Integrator::Euler { dt: 0.0 }, Integrator::Euler { dt: -1e-4 }, Integrator::Adaptive { tolerance: f64::NAN }]
     {
-        assert!(matches!(Simulation::new(Scene::new(), bad), Err(SynergyError::Integrator(_))));
+        assert!(matches!(Simulation::new(Scene::new(), bad), Err(SynergyError::Option(_))));
     }
 }

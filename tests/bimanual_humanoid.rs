@@ -4,7 +4,7 @@
 
 use nalgebra::Vector3;
 use pmp::chain::{Data, Model};
-use pmp::field::{Clock, Field, GateId, MovingTarget, PositionField, RangeOfMotion, State, Stiffness};
+use pmp::field::{Clock, Field, FieldWork, GateId, MovingTarget, PositionField, RangeOfMotion, State, Stiffness};
 use pmp::figures::arrival_time;
 use pmp::synergy::{Gate, Integrator, RunOptions, Scene, Simulation};
 use pmp_urdf::{Robot, Selection};
@@ -93,7 +93,7 @@ fn torques(model: &Model, q: &[f64], hands: &[usize]) -> Vec<f64> {
         let mut f =
             PositionField::new(model.frame_id(TIPS[i]).unwrap(), fixed(goal(i)), Stiffness::Isotropic(50.0)).unwrap();
         f.begin(&state).unwrap();
-        f.add_torques(&state, &Clock { t: 0.0, sigma: &[0.0] }, &mut tau).unwrap();
+        f.add_torques(&state, &Clock { t: 0.0, sigma: &[0.0] }, &mut FieldWork::default(), &mut tau).unwrap();
     }
     tau
 }

@@ -14,7 +14,7 @@ use pmp_collide::parry3d_f64::query::PointQuery;
 use pmp_collide::{
     Barrier, CollideError, CollisionModel, Motion, Obstacle, ObstacleField, ObstacleMotion, World, mesh_hull,
 };
-use pmp_field::{Clock, Field, State};
+use pmp_field::{Clock, Field, FieldWork, State};
 use pmp_urdf::Robot;
 
 fn paper_arm() -> Robot {
@@ -116,7 +116,7 @@ fn torques_are_minus_the_gradient_of_the_potential() {
         field.for_each_proximity(&s, 0.0, 0.1, |_| pairs += 1);
         assert!(pairs >= 2, "capsules {capsules}: the test needs close pairs ({pairs})");
         let mut tau = vec![0.0; q.len()];
-        field.add_torques(&s, &Clock { t: 0.0, sigma: &[] }, &mut tau).unwrap();
+        field.add_torques(&s, &Clock { t: 0.0, sigma: &[] }, &mut FieldWork::default(), &mut tau).unwrap();
         let h = 1e-6;
         for i in 0..q.len() {
             let (mut qp, mut qm) = (q.clone(), q.clone());
@@ -141,7 +141,7 @@ fn the_stiffness_product_is_the_dense_stiffness_and_it_is_symmetric_psd() {
     let clock = Clock { t: 0.0, sigma: &[] };
     let n = q.len();
     let mut h = DMatrix::zeros(n, n);
-    field.add_stiffness(&s, &clock, &mut Matrix6xX::zeros(n), &mut h);
+    field.add_stiffness(&s, &clock, &mut FieldWork::default(), &mut Matrix6xX::zeros(n), &mut h);
     assert!(h.norm() > 0.0);
     assert!((&h - h.transpose()).amax() <= 1e-12 * h.amax());
     assert!(h.clone().symmetric_eigen().eigenvalues.min() >= -1e-12 * h.amax());
@@ -149,7 +149,8 @@ fn the_stiffness_product_is_the_dense_stiffness_and_it_is_symmetric_psd() {
     for _ in 0..5 {
         let v: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
         let mut out = vec![0.0; n];
-        assert!(field.add_stiffness_product(&s, &clock, &v, &mut out));
+        assert!(field.stiffness_forms().products());
+        field.add_stiffness_product(&s, &clock, &mut FieldWork::default(), &v, &mut out);
         let dense = &h * nalgebra::DVector::from_column_slice(&v);
         for i in 0..n {
             assert!((out[i] - dense[i]).abs() <= 1e-12 * h.amax(), "{i}: {} vs {}", out[i], dense[i]);

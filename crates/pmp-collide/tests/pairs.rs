@@ -12,7 +12,7 @@ use pmp_collide::parry3d_f64::query;
 use pmp_collide::{
     Barrier, BodyCollisionField, CollideError, CollisionModel, Exclusion, SelfCollisionField, convert, mesh_hull,
 };
-use pmp_field::{Clock, CouplingField, Field, Side, State};
+use pmp_field::{Clock, CouplingField, Field, FieldWork, Pair, Side, State};
 use pmp_urdf::{JointType, Robot};
 
 const CLOCK: Clock = Clock { t: 0.0, sigma: &[] };
@@ -167,7 +167,7 @@ fn self_collision_torques_are_minus_the_gradient_of_the_potential() {
         let mut data = Data::new(model);
         let s = state(model, &mut data, &q);
         let mut tau = vec![0.0; q.len()];
-        field.add_torques(&s, &CLOCK, &mut tau).unwrap();
+        field.add_torques(&s, &CLOCK, &mut FieldWork::default(), &mut tau).unwrap();
         let scale = tau.iter().fold(0.0_f64, |m, t| m.max(t.abs()));
         assert!(scale > 0.0);
         let h = 1e-6;
@@ -202,7 +202,7 @@ fn self_collision_stiffness_product_is_the_dense_stiffness_past_one_block() {
     assert!(close >= 1, "the ring should bring its ends within d₀");
     let n = q.len();
     let mut h = DMatrix::zeros(n, n);
-    field.add_stiffness(&s, &CLOCK, &mut Matrix6xX::zeros(n), &mut h);
+    field.add_stiffness(&s, &CLOCK, &mut FieldWork::default(), &mut Matrix6xX::zeros(n), &mut h);
     assert!(h.norm() > 0.0);
     assert!((&h - h.transpose()).amax() <= 1e-12 * h.amax());
     assert!(h.clone().symmetric_eigen().eigenvalues.min() >= -1e-10 * h.amax());
@@ -210,7 +210,8 @@ fn self_collision_stiffness_product_is_the_dense_stiffness_past_one_block() {
     for _ in 0..5 {
         let v: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
         let mut out = vec![0.0; n];
-        assert!(field.add_stiffness_product(&s, &CLOCK, &v, &mut out));
+        assert!(field.stiffness_forms().products());
+        field.add_stiffness_product(&s, &CLOCK, &mut FieldWork::default(), &v, &mut out);
         let dense = &h * DVector::from_column_slice(&v);
         for i in 0..n {
             assert!((out[i] - dense[i]).abs() <= 1e-10 * h.amax(), "{i}: {} vs {}", out[i], dense[i]);
@@ -266,7 +267,7 @@ fn body_collision_torques_are_minus_the_gradient_and_products_match_the_blocks()
     let (mut da, mut db) = (Data::new(&a), Data::new(&b));
     let (sa, sb) = (state(&a, &mut da, &qa), state(&b, &mut db, &qb));
     let (mut ta, mut tb) = (vec![0.0; qa.len()], vec![0.0; qb.len()]);
-    field.add_torques(&sa, &sb, &CLOCK, &mut ta, &mut tb).unwrap();
+    field.add_torques(&Pair { a: sa, b: sb }, &CLOCK, &mut FieldWork::default(), &mut ta, &mut tb).unwrap();
     let scale = ta.iter().chain(&tb).fold(0.0_f64, |m, t| m.max(t.abs()));
     assert!(scale > 0.0);
     let h = 1e-6;
@@ -286,11 +287,19 @@ fn body_collision_torques_are_minus_the_gradient_and_products_match_the_blocks()
     for side in [Side::A, Side::B] {
         let n = 7;
         let mut hm = DMatrix::zeros(n, n);
-        field.add_stiffness(&sa, &sb, &CLOCK, side, &mut Matrix6xX::zeros(n), &mut hm);
+        field.add_stiffness(
+            &Pair { a: sa, b: sb },
+            &CLOCK,
+            &mut FieldWork::default(),
+            side,
+            &mut Matrix6xX::zeros(n),
+            &mut hm,
+        );
         assert!(hm.norm() > 0.0 && (&hm - hm.transpose()).amax() <= 1e-12 * hm.amax());
         let v: Vec<f64> = (0..n).map(|_| rng.uniform(-1.0, 1.0)).collect();
         let mut out = vec![0.0; n];
-        assert!(field.add_stiffness_product(&sa, &sb, &CLOCK, side, &v, &mut out));
+        assert!(field.stiffness_forms().products());
+        field.add_stiffness_product(&Pair { a: sa, b: sb }, &CLOCK, &mut FieldWork::default(), side, &v, &mut out);
         let dense = &hm * DVector::from_column_slice(&v);
         for i in 0..n {
             assert!((out[i] - dense[i]).abs() <= 1e-12 * hm.amax(), "{side:?} {i}: {} vs {}", out[i], dense[i]);
@@ -337,7 +346,7 @@ fn body_collision_torques_are_minus_the_gradient_and_products_match_the_blocks()
     }
     let mut cross = DMatrix::zeros(7, 7);
     let (mut ja, mut jb) = (Matrix6xX::zeros(7), Matrix6xX::zeros(7));
-    field.add_cross_stiffness(&sa, &sb, &CLOCK, &mut ja, &mut jb, &mut cross);
+    field.add_cross_stiffness(&Pair { a: sa, b: sb }, &CLOCK, &mut FieldWork::default(), &mut ja, &mut jb, &mut cross);
     assert!(cross.amax() > 0.0);
     assert!((&cross - &expected).amax() <= 1e-4 * cross.amax(), "cross block\n{cross}\nvs\n{expected}");
     // The report's clearance is the smallest pair distance.

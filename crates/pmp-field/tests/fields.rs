@@ -23,8 +23,8 @@
 use nalgebra::{DMatrix, Matrix3, Matrix6xX, Rotation3, Vector3};
 use pmp_chain::{Data, Model, PAPER_L1, PAPER_L2, PAPER_L3, rotation};
 use pmp_field::{
-    Clock, Field, FieldError, GateId, MovingTarget, PoseField, PositionField, PostureField, RangeOfMotion, State,
-    Stiffness,
+    Clock, Field, FieldError, FieldWork, GateId, MovingTarget, PoseField, PositionField, PostureField, RangeOfMotion,
+    State, Stiffness,
 };
 
 const EPS: f64 = f64::EPSILON;
@@ -77,7 +77,7 @@ fn torques(field: &mut dyn Field, model: &Model, q: &[f64]) -> Vec<f64> {
     let state = State { model, data: &data, q };
     field.begin(&state).unwrap();
     let mut tau = vec![0.0; model.dof()];
-    field.add_torques(&state, &CLOCK, &mut tau).unwrap();
+    field.add_torques(&state, &CLOCK, &mut FieldWork::default(), &mut tau).unwrap();
     tau
 }
 
@@ -86,7 +86,7 @@ fn stiffness(field: &dyn Field, model: &Model, q: &[f64]) -> DMatrix<f64> {
     let state = State { model, data: &data, q };
     let mut jac = Matrix6xX::zeros(model.dof());
     let mut h = DMatrix::zeros(model.dof(), model.dof());
-    field.add_stiffness(&state, &CLOCK, &mut jac, &mut h);
+    field.add_stiffness(&state, &CLOCK, &mut FieldWork::default(), &mut jac, &mut h);
     h
 }
 
@@ -403,7 +403,8 @@ fn stiffness_products_are_the_gauss_newton_matrix_applied() {
         let reference = Rotation3::from_scaled_axis(rng.vector(1.0));
         let product = |field: &dyn Field| {
             let mut out = vec![0.0; arm.dof()];
-            assert!(field.add_stiffness_product(&state, &CLOCK, &v, &mut out), "{} offers a product", field.name());
+            assert!(field.stiffness_forms().products(), "{} offers a product", field.name());
+            field.add_stiffness_product(&state, &CLOCK, &mut FieldWork::default(), &v, &mut out);
             out
         };
         let check = |name: &str, got: &[f64], want: &nalgebra::DVector<f64>, scale: f64| {

@@ -98,7 +98,7 @@ pub fn covert_path(
     for s in &record.samples {
         let trace = s.tasks.get(field);
         let (Some(task), Some(v)) = (trace.and_then(|t| t.task), trace.and_then(|t| t.velocity)) else {
-            return Err(SynergyError::Integrator("the record has no hand position".into()));
+            return Err(SynergyError::NoTrace { field: "position".into() });
         };
         // A duplicated end sample adds nothing (and would make a zero-length interval).
         if times.last().is_some_and(|&t| s.t <= t) {
@@ -109,7 +109,7 @@ pub fn covert_path(
         speeds.push(v);
     }
     if times.len() < 2 {
-        return Err(SynergyError::Integrator(format!("the record has {} samples", times.len())));
+        return Err(SynergyError::TooFewSamples { samples: times.len(), needed: 2 });
     }
     let mut points = Vec::with_capacity(PATH_INTERVALS + 1);
     let mut k = 0;

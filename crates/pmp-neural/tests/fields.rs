@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use nalgebra::{DMatrix, Matrix3, Matrix6xX, Rotation3, Vector3};
 use pmp_chain::{Data, JointSpec, Model, ModelBuilder};
-use pmp_field::{Clock, Field, GateId, State};
+use pmp_field::{Clock, Field, FieldWork, GateId, State};
 use pmp_neural::{Babbling, LearnedPoseField, LearnedPositionField, ModelSource, Network, Output, Training};
 
 fn learn(output: Output) -> Arc<Network> {
@@ -36,7 +36,7 @@ fn learned_position_field_is_the_transpose_jacobian_of_the_network() {
     // σ = ∞: the moving target is at the goal, F = K₂ (goal − x).
     let clock = Clock { t: 1.0, sigma: &[f64::INFINITY] };
     let mut tau = vec![0.0; 7];
-    field.add_torques(&state, &clock, &mut tau).unwrap();
+    field.add_torques(&state, &clock, &mut FieldWork::default(), &mut tau).unwrap();
     let x = Vector3::from_column_slice(&net.predict(&Q));
     let j = net.jacobian(&Q);
     let expected = j.transpose() * DMatrix::from_column_slice(3, 1, (50.0 * (goal - x)).as_slice());
@@ -45,12 +45,13 @@ fn learned_position_field_is_the_transpose_jacobian_of_the_network() {
     }
     // Dense Gauss–Newton stiffness Jᵀ K J, and the product agrees with it.
     let mut h = DMatrix::zeros(7, 7);
-    field.add_stiffness(&state, &clock, &mut Matrix6xX::zeros(7), &mut h);
+    field.add_stiffness(&state, &clock, &mut FieldWork::default(), &mut Matrix6xX::zeros(7), &mut h);
     let dense = j.transpose() * &j * 50.0;
     assert!((&h - &dense).norm() <= 1e-12 * dense.norm());
     let v = [0.3, -0.1, 0.2, 0.5, -0.4, 0.1, 0.7];
     let mut hv = vec![0.0; 7];
-    assert!(field.add_stiffness_product(&state, &clock, &v, &mut hv));
+    assert!(field.stiffness_forms().products());
+    field.add_stiffness_product(&state, &clock, &mut FieldWork::default(), &v, &mut hv);
     let expected = &dense * DMatrix::from_column_slice(7, 1, &v);
     for i in 0..7 {
         assert!((hv[i] - expected[i]).abs() <= 1e-12 * expected.norm());
@@ -86,7 +87,7 @@ fn learned_pose_field_is_the_transpose_of_the_rodrigues_jacobian_through_the_net
     let pi = pmp_chain::rotation::rodrigues_from_rotation(&goal).unwrap();
     let phi = (pi - rho) * 15.0;
     let mut tau = vec![0.0; 7];
-    field.add_torques(&state, &clock, &mut tau).unwrap();
+    field.add_torques(&state, &clock, &mut FieldWork::default(), &mut tau).unwrap();
     let expected = j_rho.transpose() * DMatrix::from_column_slice(3, 1, phi.as_slice());
     for i in 0..7 {
         assert!((tau[i] - expected[i]).abs() <= 1e-7 * expected.norm(), "τ[{i}] {} vs {}", tau[i], expected[i]);
@@ -96,9 +97,10 @@ fn learned_pose_field_is_the_transpose_of_the_rodrigues_jacobian_through_the_net
     let fd = &j_rho * DMatrix::from_column_slice(7, 1, &v);
     assert!((rate - Vector3::new(fd[0], fd[1], fd[2])).norm() <= 1e-7 * fd.norm());
     let mut hd = DMatrix::zeros(7, 7);
-    field.add_stiffness(&state, &clock, &mut Matrix6xX::zeros(7), &mut hd);
+    field.add_stiffness(&state, &clock, &mut FieldWork::default(), &mut Matrix6xX::zeros(7), &mut hd);
     let mut hv = vec![0.0; 7];
-    assert!(field.add_stiffness_product(&state, &clock, &v, &mut hv));
+    assert!(field.stiffness_forms().products());
+    field.add_stiffness_product(&state, &clock, &mut FieldWork::default(), &v, &mut hv);
     let dense = &hd * DMatrix::from_column_slice(7, 1, &v);
     for i in 0..7 {
         assert!((hv[i] - dense[i]).abs() <= 1e-12 * dense.norm());

@@ -432,7 +432,7 @@ impl Reacher {
             until: None,
             record_interval: None,
             position_tolerance: self.options.position_tolerance,
-            pose_tolerance: self.options.orientation_tolerance,
+            orientation_tolerance: self.options.orientation_tolerance,
             // Only the final posture matters: the gesture ends once the tolerances are met.
             stop_when_reached: true,
             max_evaluations: budget,
@@ -553,7 +553,7 @@ impl Reacher {
             // A gesture without a budget ends or fails. Kept as an error rather than a panic
             // all the same.
             (None, None) => {
-                return Err(SynergyError::Integrator("the unbudgeted gesture did not end".into()).into());
+                return Err(SynergyError::Unfinished.into());
             }
         };
         result.evaluations = evaluations;

@@ -353,9 +353,9 @@ impl Scenario {
                 Some(t) => positive("tolerances.position", t)?,
                 None => defaults.position_tolerance,
             },
-            pose_tolerance: match self.tolerances.pose_deg {
+            orientation_tolerance: match self.tolerances.pose_deg {
                 Some(t) => positive("tolerances.pose_deg", t)?.to_radians(),
-                None => defaults.pose_tolerance,
+                None => defaults.orientation_tolerance,
             },
             stop_when_reached: false,
             max_evaluations: None,

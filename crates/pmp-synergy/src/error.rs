@@ -1,6 +1,6 @@
 //! Typed errors of scenes and gestures.
 
-use pmp_chain::ChainError;
+use pmp_chain::{ChainError, OptionError};
 use pmp_field::FieldError;
 
 use crate::GateError;
@@ -22,16 +22,46 @@ pub enum SynergyError {
     Gate(#[from] GateError),
     #[error("field `{field}` on body `{body}`: {source}")]
     Field { body: String, field: String, source: FieldError },
-    #[error("integrator: {0}")]
-    Integrator(String),
+    /// An option out of its range: an integrator's step or tolerance, a `step`'s `dt`, a run's
+    /// end time or record interval, a scheduled time.
+    #[error(transparent)]
+    Option(#[from] OptionError),
     #[error("the gesture has no end: give a duration (only constant gates, or none)")]
     NoDuration,
-    #[error("integration failed at t = {t} s: {reason}")]
-    StepFailed { t: f64, reason: String },
+    #[error("integration failed at t = {t} s: {source}")]
+    StepFailed {
+        t: f64,
+        #[source]
+        source: StepError,
+    },
+    /// A gesture that must end (no evaluation budget, no error) did not.
+    #[error("the gesture did not end")]
+    Unfinished,
+    /// A record has no trace of the task a reader needs (`field`: the field's name).
+    #[error("the record has no trace of task `{field}`")]
+    NoTrace { field: String },
+    /// A record has fewer samples than its reader needs.
+    #[error("the record has {samples} samples, at least {needed} needed")]
+    TooFewSamples { samples: usize, needed: usize },
     #[error("the gesture spent its budget of {budget} evaluations at t = {t} s")]
     EvaluationBudget { budget: usize, t: f64 },
     #[error("no field with index {0}")]
     UnknownField(usize),
     #[error("cannot change the goal of field `{field}` at t = {t} s: {reason}")]
     Retarget { field: String, t: f64, reason: String },
+}
+
+/// Why an integration step failed ([`SynergyError::StepFailed`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StepError {
+    /// The kinematics could not be updated at a posture (a non-finite q).
+    #[error(transparent)]
+    Kinematics(#[from] ChainError),
+    #[error("a field produced a non-finite torque")]
+    NonFiniteTorque,
+    #[error("non-positive step {0:e}")]
+    NonPositiveStep(f64),
+    /// The step size fell below round-off (after this error estimate).
+    #[error("step size underflow (error {0:e})")]
+    Underflow(f64),
 }

@@ -22,7 +22,7 @@ mod scene;
 mod sim;
 mod woodbury;
 
-pub use error::SynergyError;
+pub use error::{StepError, SynergyError};
 pub use gate::{Gate, GateError, min_jerk};
 pub use record::{BodySample, FieldInfo, Record, Sample, TaskTrace};
 pub use report::{BodyReport, Report, Stats, TaskReport};

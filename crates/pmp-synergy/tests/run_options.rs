@@ -29,11 +29,11 @@ fn reach() -> Simulation {
 
 #[test]
 fn a_covert_reach_stops_once_its_tasks_are_within_tolerance() {
-    let (position_tolerance, pose_tolerance) = (1e-4, 1e-3);
+    let (position_tolerance, orientation_tolerance) = (1e-4, 1e-3);
     let options = |stop| RunOptions {
         record_interval: None,
         position_tolerance,
-        pose_tolerance,
+        orientation_tolerance,
         stop_when_reached: stop,
         ..RunOptions::default()
     };

@@ -1,0 +1,288 @@
+//! The flow q̇ = Σ_g w_g C τ_g and the fields' stiffness: what every integrator evaluates.
+
+use nalgebra::{DMatrix, Matrix6xX};
+use pmp_chain::Data;
+use pmp_field::{Clock, FieldWork, Pair, Side, State, StiffnessForms};
+
+use super::timeline::Mode;
+use crate::report::Stats;
+use crate::scene::{Binding, Body, Coupling};
+use crate::{Compliance, Scene, StepError, SynergyError};
+
+/// The scene and everything an evaluation reads or writes: the clock (t, σ, gate weights), the
+/// state y and its flow f0, each body's kinematics and scratch, each field's workspace.
+pub(super) struct Flow {
+    pub scene: Scene,
+    pub t: f64,
+    pub y: Vec<f64>,
+    /// f(t, y) where the integrator stands (the adaptive step's start; Euler's last flow).
+    pub f0: Vec<f64>,
+    pub sigma: Vec<f64>,
+    pub weights: Vec<f64>,
+    pub bodies: Vec<BodyWork>,
+    /// Each binding's stiffness forms (asked once) and workspace, in binding order.
+    pub forms: Vec<StiffnessForms>,
+    pub work: Vec<FieldWork>,
+    /// Each coupling's workspace, in coupling order.
+    pub coupling_work: Vec<FieldWork>,
+    pub stats: Stats,
+}
+
+/// One body's kinematics and scratch.
+pub(super) struct BodyWork {
+    pub data: Data,
+    pub offset: usize,
+    pub dof: usize,
+    pub tau: Vec<f64>,
+    pub tmp: Vec<f64>,
+    pub jac: Matrix6xX<f64>,
+    /// The dense stiffness, for bodies that form it (`None`: applied as products only).
+    pub dense: Option<DenseStiffness>,
+    /// Every field on the body applies its stiffness as a product (O(n)).
+    pub matrix_free: bool,
+    pub worst_violation: f64,
+}
+
+/// A body's stiffness formed densely (n×n each).
+pub(super) struct DenseStiffness {
+    pub h: DMatrix<f64>,
+    /// One field's stiffness, before weighting.
+    pub hf: DMatrix<f64>,
+    /// C·H (column-major).
+    pub ch: Vec<f64>,
+}
+
+impl DenseStiffness {
+    pub fn new(n: usize) -> Self {
+        Self { h: DMatrix::zeros(n, n), hf: DMatrix::zeros(n, n), ch: vec![0.0; n * n] }
+    }
+}
+
+impl BodyWork {
+    /// Body `w`'s share of the state `y`.
+    pub fn of<'y>(&self, y: &'y [f64]) -> &'y [f64] {
+        &y[self.offset..self.offset + self.dof]
+    }
+}
+
+/// A step's kinematics failed at time `t`.
+pub(super) fn kinematics_failed(t: f64) -> impl Fn(pmp_chain::ChainError) -> SynergyError {
+    move |e| SynergyError::StepFailed { t, source: StepError::Kinematics(e) }
+}
+
+impl Flow {
+    /// Sets t, σ and the gate weights for `mode` at independent variable `x`.
+    pub fn set_clock(&mut self, mode: Mode, x: f64) {
+        match mode {
+            Mode::Time => {
+                self.t = x;
+                for (g, gate) in self.scene.gates.iter().enumerate() {
+                    self.sigma[g] = gate.sigma(x);
+                    self.weights[g] = gate.gamma(x);
+                }
+            }
+            Mode::Gate(star) => {
+                let (t, gamma_star) = self.scene.gates[star].clock_at_sigma(x);
+                self.t = t;
+                for (g, gate) in self.scene.gates.iter().enumerate() {
+                    if g == star {
+                        self.sigma[g] = x;
+                        self.weights[g] = 1.0;
+                    } else {
+                        self.sigma[g] = gate.sigma(t);
+                        self.weights[g] = gate.gamma(t) / gamma_star;
+                    }
+                }
+            }
+        }
+    }
+
+    /// out = Σ_g w_g C τ_g at state `y` (clock already set). Also refreshes every body's FK.
+    /// `budget`: (the evaluation count at which the run aborts, the budget).
+    pub fn eval(&mut self, budget: Option<(usize, usize)>, y: &[f64], out: &mut [f64]) -> Result<(), SynergyError> {
+        if let Some((limit, budget)) = budget
+            && self.stats.evaluations >= limit
+        {
+            return Err(SynergyError::EvaluationBudget { budget, t: self.t });
+        }
+        self.stats.evaluations += 1;
+        let clock = Clock { t: self.t, sigma: &self.sigma };
+        for (bi, (body, w)) in self.scene.bodies.iter().zip(self.bodies.iter_mut()).enumerate() {
+            let q = &y[w.offset..w.offset + w.dof];
+            w.data.update(&body.model, q).map_err(kinematics_failed(clock.t))?;
+            w.tau.fill(0.0);
+            for (binding, work) in self.scene.bindings.iter().zip(self.work.iter_mut()).filter(|(b, _)| b.body == bi) {
+                let weight = self.weights[binding.gate];
+                if weight == 0.0 {
+                    continue;
+                }
+                let state = State { model: &body.model, data: &w.data, q };
+                let field_error = |e| SynergyError::Field {
+                    body: body.name.clone(),
+                    field: binding.field.name().to_owned(),
+                    source: e,
+                };
+                // At unit weight (the lead gate in σ-time) a field adds into τ directly.
+                if weight == 1.0 {
+                    binding.field.add_torques(&state, &clock, work, &mut w.tau).map_err(field_error)?;
+                    continue;
+                }
+                w.tmp.fill(0.0);
+                binding.field.add_torques(&state, &clock, work, &mut w.tmp).map_err(field_error)?;
+                w.tau.iter_mut().zip(&w.tmp).for_each(|(t, x)| *t += weight * x);
+            }
+        }
+        add_coupling_torques(&self.scene, &mut self.bodies, &mut self.coupling_work, &self.weights, &clock, y)?;
+        for (body, w) in self.scene.bodies.iter().zip(&self.bodies) {
+            body.compliance.apply(&w.tau, &mut out[w.offset..w.offset + w.dof]);
+        }
+        if out.iter().any(|x| !x.is_finite()) {
+            return Err(SynergyError::StepFailed { t: self.t, source: StepError::NonFiniteTorque });
+        }
+        Ok(())
+    }
+
+    /// Every dense body's C·H with H = Σ_g w_g H_g at `y` (FK already at `y`, clock set),
+    /// couplings' diagonal blocks included. Bodies without dense buffers are left out (their
+    /// stiffness is applied as products; a W-method allows leaving couplings out there).
+    pub fn dense_stiffness(&mut self, y: &[f64]) {
+        let clock = Clock { t: self.t, sigma: &self.sigma };
+        for (bi, (body, w)) in self.scene.bodies.iter().zip(self.bodies.iter_mut()).enumerate() {
+            let Some(d) = &mut w.dense else { continue };
+            let q = &y[w.offset..w.offset + w.dof];
+            d.h.as_mut_slice().fill(0.0);
+            let state = State { model: &body.model, data: &w.data, q };
+            for (binding, work) in self.scene.bindings.iter().zip(self.work.iter_mut()).filter(|(b, _)| b.body == bi) {
+                let weight = self.weights[binding.gate];
+                if weight == 0.0 {
+                    continue;
+                }
+                // Fields add into H: at unit weight (the lead gate in σ-time) directly.
+                if weight == 1.0 {
+                    binding.field.add_stiffness(&state, &clock, work, &mut w.jac, &mut d.h);
+                    continue;
+                }
+                d.hf.as_mut_slice().fill(0.0);
+                binding.field.add_stiffness(&state, &clock, work, &mut w.jac, &mut d.hf);
+                d.h.as_mut_slice().iter_mut().zip(d.hf.as_slice()).for_each(|(h, f)| *h += weight * f);
+            }
+        }
+        for (c, work) in self.scene.couplings.iter().zip(self.coupling_work.iter_mut()) {
+            let weight = self.weights[c.gate];
+            if weight == 0.0 {
+                continue;
+            }
+            let (wa, wb) = pair_mut(&mut self.bodies, c.a, c.b);
+            let (qa, qb) = (wa.of(y), wb.of(y));
+            let pair = coupling_pair(&self.scene, c, &wa.data, &wb.data, qa, qb);
+            let blocks = [(Side::A, &mut wa.jac, &mut wa.dense), (Side::B, &mut wb.jac, &mut wb.dense)];
+            for (side, jac, dense) in blocks {
+                let Some(d) = dense else { continue };
+                d.hf.as_mut_slice().fill(0.0);
+                c.field.add_stiffness(&pair, &clock, work, side, jac, &mut d.hf);
+                d.h.as_mut_slice().iter_mut().zip(d.hf.as_slice()).for_each(|(h, f)| *h += weight * f);
+            }
+        }
+        for (body, w) in self.scene.bodies.iter().zip(self.bodies.iter_mut()) {
+            let Some(d) = &mut w.dense else { continue };
+            let n = w.dof;
+            match &body.compliance {
+                Compliance::Identity => d.ch.copy_from_slice(d.h.as_slice()),
+                Compliance::Diagonal(c) => {
+                    for j in 0..n {
+                        for i in 0..n {
+                            d.ch[i + j * n] = c[i] * d.h[(i, j)];
+                        }
+                    }
+                }
+                Compliance::Dense(c) => {
+                    for j in 0..n {
+                        for i in 0..n {
+                            d.ch[i + j * n] = (0..n).map(|k| c[(i, k)] * d.h[(k, j)]).sum();
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// out = C·Σ_g w_g H_g·v for body `index` from its fields' stiffness products at `state`
+/// (`tau` is scratch; `work` holds every binding's workspace, in binding order).
+pub(super) fn stiffness_product(
+    body: &Body,
+    index: usize,
+    (bindings, work): (&[Binding], &mut [FieldWork]),
+    (weights, clock): (&[f64], &Clock),
+    state: &State,
+    v: &[f64],
+    (tau, out): (&mut [f64], &mut [f64]),
+) {
+    tau.fill(0.0);
+    for (binding, work) in bindings.iter().zip(work.iter_mut()).filter(|(b, _)| b.body == index) {
+        let weight = weights[binding.gate];
+        if weight == 0.0 {
+            continue;
+        }
+        out.fill(0.0);
+        binding.field.add_stiffness_product(state, clock, work, v, out);
+        tau.iter_mut().zip(out.iter()).for_each(|(t, o)| *t += weight * o);
+    }
+    body.compliance.apply(tau, out);
+}
+
+/// The two bodies of a coupling, mutably (they are different: `Scene::add_coupling` checks).
+pub(super) fn pair_mut(works: &mut [BodyWork], a: usize, b: usize) -> (&mut BodyWork, &mut BodyWork) {
+    if a < b {
+        let (left, right) = works.split_at_mut(b);
+        (&mut left[a], &mut right[0])
+    } else {
+        let (left, right) = works.split_at_mut(a);
+        (&mut right[0], &mut left[b])
+    }
+}
+
+/// Both bodies' states for a coupling at `y` (their FK current).
+pub(super) fn coupling_pair<'a>(
+    scene: &'a Scene,
+    coupling: &Coupling,
+    wa: &'a Data,
+    wb: &'a Data,
+    qa: &'a [f64],
+    qb: &'a [f64],
+) -> Pair<'a> {
+    let (ba, bb) = (&scene.bodies[coupling.a], &scene.bodies[coupling.b]);
+    Pair { a: State { model: &ba.model, data: wa, q: qa }, b: State { model: &bb.model, data: wb, q: qb } }
+}
+
+/// τ += w_g × every coupling's torques, for both of its bodies (FK current at `y`; each body's
+/// `tmp` is scratch).
+fn add_coupling_torques(
+    scene: &Scene,
+    works: &mut [BodyWork],
+    coupling_work: &mut [FieldWork],
+    weights: &[f64],
+    clock: &Clock,
+    y: &[f64],
+) -> Result<(), SynergyError> {
+    for (c, work) in scene.couplings.iter().zip(coupling_work.iter_mut()) {
+        let weight = weights[c.gate];
+        if weight == 0.0 {
+            continue;
+        }
+        let (wa, wb) = pair_mut(works, c.a, c.b);
+        let (qa, qb) = (wa.of(y), wb.of(y));
+        let pair = coupling_pair(scene, c, &wa.data, &wb.data, qa, qb);
+        wa.tmp.fill(0.0);
+        wb.tmp.fill(0.0);
+        c.field.add_torques(&pair, clock, work, &mut wa.tmp, &mut wb.tmp).map_err(|e| SynergyError::Field {
+            body: format!("{} + {}", scene.bodies[c.a].name, scene.bodies[c.b].name),
+            field: c.field.name().to_owned(),
+            source: e,
+        })?;
+        for w in [wa, wb] {
+            w.tau.iter_mut().zip(&w.tmp).for_each(|(t, x)| *t += weight * x);
+        }
+    }
+    Ok(())
+}

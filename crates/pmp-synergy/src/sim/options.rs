@@ -1,0 +1,80 @@
+//! What a simulation and a run are asked to do, and the one check of each.
+
+use pmp_chain::OptionError;
+
+/// How a gesture is integrated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Integrator {
+    /// The paper's forward Euler with step `dt` (s) and a saturated Γ (see the module docs).
+    Euler { dt: f64 },
+    /// Gate-aware linearly implicit extrapolation with error tolerance `tolerance` (rad,
+    /// mixed absolute/relative).
+    Adaptive { tolerance: f64 },
+}
+
+impl Default for Integrator {
+    fn default() -> Self {
+        Integrator::Adaptive { tolerance: 1e-5 }
+    }
+}
+
+impl Integrator {
+    /// Checks the step (`dt`) or the tolerance: finite and positive.
+    pub fn validate(&self) -> Result<(), OptionError> {
+        match *self {
+            Integrator::Euler { dt } => OptionError::positive("dt", dt)?,
+            Integrator::Adaptive { tolerance } => OptionError::positive("tolerance", tolerance)?,
+        };
+        Ok(())
+    }
+}
+
+/// Options of [`Simulation::run`](crate::Simulation::run).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOptions {
+    /// When to stop (s). Default: the last gate deadline.
+    pub until: Option<f64>,
+    /// Record a sample every so many seconds (`None`: only the start and the end).
+    pub record_interval: Option<f64>,
+    /// A position task is reached when its final error is at most this (m).
+    pub position_tolerance: f64,
+    /// An orientation (pose) task is reached when its final angle error is at most this (rad).
+    pub orientation_tolerance: f64,
+    /// End each deadline segment of the adaptive integrator as soon as every task is within
+    /// its tolerance of its goal; the posture then holds until the deadline. For covert
+    /// reaching, where only the final posture matters: the flow's last stretch only refines
+    /// what is already reached. Off by default (the gesture runs to its deadline).
+    pub stop_when_reached: bool,
+    /// Abort with [`SynergyError::EvaluationBudget`](crate::SynergyError::EvaluationBudget)
+    /// after this many derivative evaluations (`None`: no limit). A covert gesture caught
+    /// against a joint limit can spend 10⁴–10⁶ evaluations on rejected steps; a caller with
+    /// other options (a restart) stops it early.
+    pub max_evaluations: Option<usize>,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self {
+            until: None,
+            record_interval: Some(0.005),
+            position_tolerance: 1e-3,
+            orientation_tolerance: 1e-3,
+            stop_when_reached: false,
+            max_evaluations: None,
+        }
+    }
+}
+
+impl RunOptions {
+    /// Checks the end time (finite) and the record interval (finite and positive). The
+    /// tolerances are compared with, never divided by, so any value is meaningful.
+    pub fn validate(&self) -> Result<(), OptionError> {
+        if let Some(until) = self.until {
+            OptionError::finite("until", until)?;
+        }
+        if let Some(interval) = self.record_interval {
+            OptionError::positive("record_interval", interval)?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,90 @@
+//! The adaptive integrator's stage solves against each other, and its table.
+
+use super::rosenbrock::ros34pw2::*;
+use super::*;
+use crate::Gate;
+use nalgebra::Vector3;
+use pmp_chain::synthetic;
+use pmp_field::{PositionField, RangeOfMotion};
+
+/// The adaptive integrator's workspace of `sim`.
+fn adaptive(sim: &mut Simulation) -> &mut RosenbrockWork {
+    let Method::Adaptive(ros) = &mut sim.method else { unreachable!("adaptive") };
+    ros
+}
+
+/// A 60-joint snake reaching with its tip, range of motion on every joint.
+fn snake(tolerance: f64) -> Simulation {
+    let n = 60;
+    let model = synthetic::spatial_snake(n, 2.0).unwrap();
+    let tip = model.frame_id("tip").unwrap();
+    let q0: Vec<f64> = (0..n).map(|i| 0.02 * ((i % 5) as f64 - 2.0)).collect();
+    let mut scene = Scene::new();
+    let body = scene.add_body("snake", model, q0).unwrap();
+    let gate = scene.add_gate(Gate::terminal(0.0, 1.0).unwrap());
+    let goal = Vector3::new(0.6, -0.4, 1.2);
+    scene.add_field(body, gate, PositionField::reach(tip, goal, gate, 1.0, 50.0).unwrap()).unwrap();
+    scene.add_field(body, gate, RangeOfMotion::new(1.0, 50.0).unwrap()).unwrap();
+    Simulation::new(scene, Integrator::Adaptive { tolerance }).unwrap()
+}
+
+/// The matrix-free stage solves (GMRES on stiffness products) against the dense LU of the
+/// same body: two W-methods on one ODE, W = Gauss–Newton vs W with the curvature term. Both
+/// keep order 3, so at tolerance 1e-9 their postures agree to the integration error; a wrong
+/// stage solve would leave an O(1) difference or fail the step control.
+#[test]
+fn matrix_free_stages_match_the_dense_solve() {
+    let options = RunOptions { record_interval: None, ..Default::default() };
+    let mut krylov = snake(1e-9);
+    assert!(adaptive(&mut krylov).bodies[0].krylov.is_some(), "60 DoF with product fields is matrix-free");
+    let k = krylov.run(&options).unwrap();
+    let mut dense = snake(1e-9);
+    let Method::Adaptive(ros) = &mut dense.method else { unreachable!("adaptive") };
+    ros.force_dense(&mut dense.flow, 0);
+    let d = dense.run(&options).unwrap();
+    let diff = k.report.bodies[0].q.iter().zip(&d.report.bodies[0].q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    // Global error ≲ 100 × the local tolerance (1 + |q|) over the gesture's ~100 steps.
+    assert!(diff <= 1e-6, "matrix-free vs dense posture: {diff:e}");
+    assert!(k.report.tasks[0].error <= 1e-6 && d.report.tasks[0].error <= 1e-6, "both reach");
+    println!(
+        "matrix-free {} evaluations, dense {}, |Δq| {diff:e}",
+        k.report.stats.evaluations, d.report.stats.evaluations
+    );
+}
+
+/// The exact (Woodbury) stage solves against GMRES on the same products: the same W, solved
+/// to GMRES's relative residual 1e-10, so the postures agree to far below the integration
+/// error (the step controller sees the same errors up to ~1e-10 of the tolerance).
+#[test]
+fn woodbury_stages_match_gmres() {
+    let options = RunOptions { record_interval: None, ..Default::default() };
+    let mut exact = snake(1e-9);
+    let e = exact.run(&options).unwrap();
+    assert!(adaptive(&mut exact).bodies[0].krylov.as_ref().unwrap().woodbury.as_ref().is_some_and(|wb| wb.complete));
+    let mut iterative = snake(1e-9);
+    adaptive(&mut iterative).bodies[0].krylov.as_mut().unwrap().woodbury = None;
+    let g = iterative.run(&options).unwrap();
+    let diff = e.report.bodies[0].q.iter().zip(&g.report.bodies[0].q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    // Stage errors ~1e-10 relative, over ~100 steps of |k| ≲ 1: ≲ 1e-8.
+    assert!(diff <= 1e-8, "Woodbury vs GMRES posture: {diff:e}");
+    assert_eq!(e.report.stats.steps, g.report.stats.steps, "the same step sequence");
+    println!("Woodbury {} steps, GMRES {}, |Δq| {diff:e}", e.report.stats.steps, g.report.stats.steps);
+}
+
+/// The order-3 conditions of a Rosenbrock method (Hairer & Wanner IV.7) with βᵢⱼ = aᵢⱼ + gᵢⱼ,
+/// and the order-2 conditions of the embedded solution: guards against a mistyped digit.
+#[test]
+fn ros34pw2_meets_its_order_conditions() {
+    let beta = |i: usize, j: usize| A[i][j] + G[i][j];
+    let beta_sum = |i: usize| (0..i).map(|j| beta(i, j)).sum::<f64>();
+    let alpha = |i: usize| A[i].iter().sum::<f64>();
+    let g = GAMMA;
+    let eps = 1e-14;
+    for b in [B, B_EMBEDDED] {
+        assert!((b.iter().sum::<f64>() - 1.0).abs() < eps);
+        assert!(((0..4).map(|i| b[i] * beta_sum(i)).sum::<f64>() - (0.5 - g)).abs() < eps);
+    }
+    assert!(((0..4).map(|i| B[i] * alpha(i).powi(2)).sum::<f64>() - 1.0 / 3.0).abs() < eps);
+    let tree: f64 = (0..4).map(|i| B[i] * (0..i).map(|j| beta(i, j) * beta_sum(j)).sum::<f64>()).sum();
+    assert!((tree - (1.0 / 6.0 - g + g * g)).abs() < eps);
+}

@@ -1,0 +1,225 @@
+//! The gesture's timeline: gate events, the independent variable of each stretch between them
+//! (t, or a gate's progress σ), and the changes of goal scheduled on the way.
+
+use pmp_chain::OptionError;
+use pmp_field::{Clock, GateId, Goal};
+
+use super::{Method, Run, Simulation};
+use crate::{FieldId, Gate, SynergyError};
+
+/// A deadline segment ends at the latest this fraction of the gate's duration before the
+/// deadline (σ ≈ 39, every target within e^(−39·K₁/B) of its goal). A slow mode that keeps the
+/// tasks moving, such as a joint-limit barrier balancing the attractor on the same terminal
+/// gate, still moves the posture visibly near the end (6° over Fig. 8's last 2 %, Eq. 11 as
+/// written): that is the ideal flow's squeeze of the mode into the last instant, which no
+/// horizon removes without a halt. Gating the barrier by a bounded gate does
+/// (`pmp::figures::fig8_reach`).
+const DEADLINE_HORIZON: f64 = 1e-6;
+
+/// The independent variable of a stretch of integration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Mode {
+    /// Independent variable t.
+    Time,
+    /// Independent variable σ of gate g*.
+    Gate(usize),
+}
+
+/// A stretch of integration in `mode` from x0 to x1. `deadline`: x1 is a gate's deadline
+/// horizon, and the stretch may end earlier once the posture has settled.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Segment {
+    pub mode: Mode,
+    pub x0: f64,
+    pub x1: f64,
+    pub deadline: bool,
+}
+
+/// How a change of goal in mid-gesture is timed ([`Simulation::retarget`]). In both, the task's
+/// moving target continues from its current value and velocity, so the hand speed does not jump.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Retiming {
+    /// The gesture still ends at the deadline of the task's gate.
+    KeepDeadline,
+    /// The task's gate is re-timed to close `duration` seconds from now, with Γ continuous
+    /// ([`Gate::retimed`]). Every field bound to that gate follows the new time course (range
+    /// of motion, other tasks sharing it): give a task its own gate to re-time it alone.
+    NewGate { duration: f64 },
+}
+
+/// A change of goal waiting for its time.
+pub(super) struct Scheduled {
+    t: f64,
+    field: FieldId,
+    goal: Goal,
+    timing: Retiming,
+}
+
+/// Where a gate's deadline segment ends: `DEADLINE_HORIZON` of its course before the deadline
+/// (`None` for a constant gate).
+pub(super) fn deadline_horizon(gate: &Gate) -> Option<f64> {
+    gate.end().map(|e| e - DEADLINE_HORIZON * (e - gate.start()))
+}
+
+/// Every gate's start and deadline, sorted, without repeats (into `events`, whose capacity
+/// holds two per gate: no allocation).
+pub(super) fn gate_events(gates: &[Gate], events: &mut Vec<f64>) {
+    events.clear();
+    events.extend(gates.iter().flat_map(|g| [Some(g.start()), g.end()]).flatten());
+    events.sort_unstable_by(f64::total_cmp);
+    events.dedup();
+}
+
+impl Simulation {
+    /// Changes the goal of the task served by `field` now (from a control loop, between
+    /// [`step`](Self::step)s): its moving target continues from its current value and velocity
+    /// toward `goal` ([`Goal::Point`] or [`Goal::Path`] for a position task, [`Goal::Rotation`]
+    /// for a pose task), timed by `timing`. The posture and the hand speed are continuous. No
+    /// allocation (a [`Goal::Path`] is allocated by the caller).
+    ///
+    /// Errors: an unknown field, a field without a goal, a goal of the wrong kind or not
+    /// finite, a gate that has already closed (the gesture is over: start a new one), a
+    /// [`Retiming::NewGate`] duration that is not positive or too long for the gate to slow
+    /// down to without a jump in speed ([`GateError::TooLong`](crate::GateError::TooLong)).
+    pub fn retarget(&mut self, field: FieldId, goal: Goal, timing: Retiming) -> Result<(), SynergyError> {
+        let flow = &mut self.flow;
+        let t = flow.t;
+        let binding = flow.scene.bindings.get(field.0).ok_or(SynergyError::UnknownField(field.0))?;
+        let g = binding.gate;
+        let fail = |reason: String| SynergyError::Retarget { field: binding.field.name().to_owned(), t, reason };
+        let gate = flow.scene.gates[g];
+        if gate.end().is_some_and(|end| t >= end) {
+            return Err(fail(format!("its gate closed at t = {} s: the gesture is over", gate.end().unwrap_or(t))));
+        }
+        if let Retiming::NewGate { duration } = timing {
+            let retimed = gate.retimed(t, duration).map_err(|e| fail(e.to_string()))?;
+            flow.scene.gates[g] = retimed;
+            gate_events(&flow.scene.gates, &mut self.events);
+        }
+        for (gamma, gate) in self.gamma_now.iter_mut().zip(&flow.scene.gates) {
+            *gamma = gate.gamma(t);
+        }
+        // σ is the integrator's own (Euler's saturated one included), never recomputed here.
+        let clock = Clock { t, sigma: &flow.sigma };
+        let binding = &mut flow.scene.bindings[field.0];
+        binding.field.retarget(&clock, &self.gamma_now, GateId(g), &goal).map_err(|e| SynergyError::Field {
+            body: flow.scene.bodies[binding.body].name.clone(),
+            field: binding.field.name().to_owned(),
+            source: e,
+        })
+    }
+
+    /// Changes the goal of `field` at time `t` (≥ now), during a later [`step`](Self::step) or
+    /// [`run`](Self::run): the integration stops at `t`, applies [`retarget`](Self::retarget)
+    /// and goes on. Scenario events use it. Its errors come from the step or run that reaches
+    /// `t`; the field and the time are checked now.
+    pub fn schedule(&mut self, t: f64, field: FieldId, goal: Goal, timing: Retiming) -> Result<(), SynergyError> {
+        OptionError::require("t", t, t.is_finite() && t >= self.flow.t, "must be finite and not before now")?;
+        if field.0 >= self.flow.scene.bindings.len() {
+            return Err(SynergyError::UnknownField(field.0));
+        }
+        let at = self.scheduled.partition_point(|s| s.t <= t);
+        self.scheduled.insert(at, Scheduled { t, field, goal, timing });
+        Ok(())
+    }
+
+    /// Advances to time `until`, applying the changes of goal scheduled on the way.
+    pub(super) fn advance_to(&mut self, run: &mut Run, until: f64) -> Result<(), SynergyError> {
+        while self.scheduled.first().is_some_and(|s| s.t <= until) {
+            let next = self.scheduled.remove(0);
+            if next.t > self.flow.t {
+                self.advance_through_gates(run, next.t)?;
+            }
+            self.retarget(next.field, next.goal, next.timing)?;
+        }
+        self.advance_through_gates(run, until)
+    }
+
+    /// Advances to time `until` through the gate events.
+    fn advance_through_gates(&mut self, run: &mut Run, until: f64) -> Result<(), SynergyError> {
+        let flow = &mut self.flow;
+        match &mut self.method {
+            Method::Euler(euler) => {
+                // Count the steps instead of accumulating t (1e4 additions of 1e-4 fall short
+                // of 1 and would add a spurious tiny step).
+                let (start, dt) = (flow.t, euler.dt);
+                let steps = ((until - start) / dt * (1.0 - 1e-12)).ceil().max(0.0) as usize;
+                for k in 0..steps {
+                    let h = (start + (k + 1) as f64 * dt).min(until) - flow.t;
+                    euler.step(flow, run, h)?;
+                }
+                Ok(())
+            }
+            Method::Adaptive(ros) => {
+                while flow.t < until {
+                    let t = flow.t;
+                    let next = self.events.iter().copied().find(|&e| e > t).unwrap_or(f64::INFINITY);
+                    let seg_end = next.min(until);
+                    let scene = &flow.scene;
+                    let open = |gate: usize| {
+                        let g = &scene.gates[gate];
+                        g.start() <= t && g.end().is_none_or(|e| e > t)
+                    };
+                    let moving =
+                        scene.bindings.iter().any(|b| open(b.gate)) || scene.couplings.iter().any(|c| open(c.gate));
+                    if !moving {
+                        if seg_end == f64::INFINITY {
+                            flow.t = until;
+                            break;
+                        }
+                        flow.set_clock(Mode::Time, seg_end);
+                        run.hold(flow, seg_end)?;
+                        continue;
+                    }
+                    // The gate whose deadline ends this segment, if it may serve as the clock:
+                    // Γ_g/Γ_g* must stay bounded on the segment.
+                    let lead = scene.gates.iter().position(|g| g.end() == Some(next) && g.start() <= t);
+                    let clock_ok = lead.is_some_and(|star| {
+                        let gs = scene.gates[star];
+                        gs.gamma(t) > 0.0
+                            || scene.gates.iter().all(|g| {
+                                // A constant gate already open weighs Γ/Γ* → ∞ while Γ* rises
+                                // from 0 (0/0 at the start itself).
+                                let constant_open = g.end().is_none() && g.start() <= t;
+                                !constant_open && (g.gamma(t) == 0.0 || g.start() >= gs.start())
+                            })
+                    });
+                    match lead {
+                        Some(star) if clock_ok => {
+                            let gs = scene.gates[star];
+                            let s0 = gs.sigma(t);
+                            let deadline = seg_end >= next;
+                            let s1 = if deadline {
+                                let end = deadline_horizon(&gs).unwrap_or(next);
+                                gs.sigma(end).max(s0)
+                            } else {
+                                gs.sigma(seg_end)
+                            };
+                            let segment = Segment { mode: Mode::Gate(star), x0: s0, x1: s1, deadline };
+                            ros.integrate_segment(flow, run, segment)?;
+                            if deadline {
+                                flow.set_clock(Mode::Time, next);
+                                run.hold(flow, next)?;
+                            } else {
+                                // t(σ(seg_end)) may round one ulp short of seg_end: pin it, or
+                                // the loop would restart an empty segment forever.
+                                flow.set_clock(Mode::Time, seg_end);
+                            }
+                        }
+                        Some(_) => {
+                            let mid = 0.5 * (t + next);
+                            let segment = Segment { mode: Mode::Time, x0: t, x1: mid.min(until), deadline: false };
+                            ros.integrate_segment(flow, run, segment)?;
+                        }
+                        None => {
+                            let end = if seg_end.is_finite() { seg_end } else { until };
+                            let segment = Segment { mode: Mode::Time, x0: t, x1: end, deadline: false };
+                            ros.integrate_segment(flow, run, segment)?;
+                        }
+                    }
+                }
+                Ok(())
+            }
+        }
+    }
+}
