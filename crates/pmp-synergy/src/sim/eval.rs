@@ -1,5 +1,8 @@
 //! The flow q̇ = Σ_g w_g C τ_g and the fields' stiffness: what every integrator evaluates.
 
+// Index loops below mirror the matrix formulas they implement (C·H).
+#![allow(clippy::needless_range_loop)]
+
 use nalgebra::{DMatrix, Matrix6xX};
 use pmp_chain::Data;
 use pmp_field::{Clock, FieldWork, Pair, Side, State, StiffnessForms};

@@ -64,6 +64,8 @@ pub struct Outcome {
 }
 
 /// The integrator, with its own workspace.
+// One per simulation, matched at every step: kept inline rather than boxed.
+#[allow(clippy::large_enum_variant)]
 enum Method {
     Euler(EulerWork),
     Adaptive(RosenbrockWork),
