@@ -9,7 +9,11 @@
 //! Implement [`Field`] for a new task: only [`Field::add_torques`] is required. A field may
 //! act at any point of any link (obstacle distance) and may use a task space that is not the
 //! chain's own forward kinematics (a learned forward model). `examples/custom_field.rs`
-//! shows both. A [`CouplingField`] acts between two bodies (two arms kept apart).
+//! shows both. A field that gives its stiffness (for implicit steps and Euler's saturation)
+//! says once in which forms ([`Field::stiffness_forms`]: dense, products, factors); every
+//! compute call gets the field's per-simulation scratch, a [`FieldWork`]
+//! ([`Field::make_work`]). A [`CouplingField`] acts between two bodies (two arms kept apart)
+//! and sees them as one [`Pair`].
 //!
 //! Block A of the paper (the moving target, Eqs. 4 and 16) is a [`MovingTarget`]. Its value is
 //! an exact function of the progress σ of its gates, so no integrator ever approximates it.

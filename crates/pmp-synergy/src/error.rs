@@ -28,6 +28,7 @@ pub enum SynergyError {
     Option(#[from] OptionError),
     #[error("the gesture has no end: give a duration (only constant gates, or none)")]
     NoDuration,
+    /// An integration step failed at time `t`, for the reason `source`.
     #[error("integration failed at t = {t} s: {source}")]
     StepFailed {
         t: f64,
@@ -57,8 +58,10 @@ pub enum StepError {
     /// The kinematics could not be updated at a posture (a non-finite q).
     #[error(transparent)]
     Kinematics(#[from] ChainError),
+    /// A field produced a non-finite torque.
     #[error("a field produced a non-finite torque")]
     NonFiniteTorque,
+    /// The step the controller proposed is not positive (or NaN).
     #[error("non-positive step {0:e}")]
     NonPositiveStep(f64),
     /// The step size fell below round-off (after this error estimate).
