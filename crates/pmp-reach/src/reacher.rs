@@ -272,7 +272,7 @@ impl Reacher {
             until: None,
             record_interval: None,
             position_tolerance: self.options.position_tolerance,
-            pose_tolerance: self.options.orientation_tolerance,
+            orientation_tolerance: self.options.orientation_tolerance,
             // Only the final posture matters: the gesture ends once the tolerances are met.
             stop_when_reached: true,
             max_evaluations: budget,
