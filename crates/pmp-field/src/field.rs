@@ -1,45 +1,11 @@
-//! The field trait and what a field sees.
+//! The field trait, how a field gives its stiffness, and its per-simulation workspace.
 
 use std::any::Any;
 
 use nalgebra::{DMatrix, Matrix6xX, Vector3};
-use pmp_chain::{ChainError, Data, Model};
+use pmp_chain::Model;
 
-use crate::{Goal, StiffnessFactors};
-
-/// Index of a gate in a scene. Fields and targets refer to gates by id. The scheduler owns
-/// the gates themselves and tells fields their progress through a [`Clock`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct GateId(pub usize);
-
-/// The progress of every gate of the scene at the instant a field is evaluated.
-///
-/// `sigma[g]` = σ_g = ∫Γ_g dt = −ln(1 − ξ_g(t)) ∈ [0, ∞] (exact, or as saturated by the paper's
-/// Euler scheme). Moving targets are functions of σ (see [`MovingTarget`](crate::MovingTarget)).
-#[derive(Debug, Clone, Copy)]
-pub struct Clock<'a> {
-    /// Time (s).
-    pub t: f64,
-    pub sigma: &'a [f64],
-}
-
-/// One body's state as a field sees it: its model, its kinematics already updated at `q`,
-/// and `q` itself.
-#[derive(Debug, Clone, Copy)]
-pub struct State<'a> {
-    pub model: &'a Model,
-    pub data: &'a Data,
-    pub q: &'a [f64],
-}
-
-/// What went wrong inside a field during a gesture.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum FieldError {
-    #[error(transparent)]
-    Chain(#[from] ChainError),
-    #[error("field `{field}`: {reason}")]
-    Invalid { field: String, reason: String },
-}
+use crate::{Clock, FieldError, GateId, Goal, State, StiffnessFactors};
 
 /// The kind of task a field serves, for records and reports.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -20,6 +20,7 @@
 //! Strokes are superposed as displacements (Figs. 3–4).
 
 mod builtin;
+mod context;
 mod coupling;
 mod factors;
 mod field;
@@ -29,6 +30,7 @@ mod target;
 pub use builtin::{PoseField, PositionField, PostureField, RangeOfMotion};
 pub use coupling::{CouplingField, Pair, Side};
 pub use factors::StiffnessFactors;
-pub use field::{Clock, Field, FieldError, FieldWork, GateId, State, StiffnessForms, TaskKind, TaskSample};
+pub use context::{Clock, FieldError, GateId, State};
+pub use field::{Field, FieldWork, StiffnessForms, TaskKind, TaskSample};
 pub use gains::Gains;
 pub use target::{Goal, GoalPath, Interpolation, MovingTarget, Stiffness, Stroke, Waypoints};
