@@ -30,6 +30,7 @@ use pmp_collide::parry3d_f64::query;
 use pmp_collide::parry3d_f64::shape::SharedShape;
 use pmp_collide::{Barrier, BoundingCapsule, CollisionModel, Obstacle, ObstacleField, World, convert, mesh_hull};
 use pmp_field::{Clock, Field, State};
+use pmp_testkit::rng::SplitMix64;
 use pmp_urdf::Robot;
 
 const PANDA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/crates/pmp-collide/tests/fixtures/panda/panda.urdf");
@@ -65,23 +66,14 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-/// SplitMix64 in [0, 1).
-fn uniform(seed: &mut u64) -> f64 {
-    *seed = seed.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *seed;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-}
-
 /// 5 balls (radius 3–6 cm) and 5 boxes (4×6×8 to 8×12×16 cm) at `centers`.
-fn world_at(centers: impl Iterator<Item = Point3<f64>>, seed: &mut u64) -> World {
+fn world_at(centers: impl Iterator<Item = Point3<f64>>, rng: &mut SplitMix64) -> World {
     let mut world = World::new();
     for (i, center) in centers.enumerate() {
         let obstacle = if i % 2 == 0 {
-            Obstacle::ball(&format!("ball{i}"), 0.03 + 0.03 * uniform(seed), center)
+            Obstacle::ball(&format!("ball{i}"), 0.03 + 0.03 * rng.unit(), center)
         } else {
-            let size = Vector3::new(0.04, 0.06, 0.08) * (1.0 + uniform(seed));
+            let size = Vector3::new(0.04, 0.06, 0.08) * (1.0 + rng.unit());
             Obstacle::cuboid(&format!("box{i}"), size, Pose::translation(center.x, center.y, center.z))
         };
         world.add(obstacle.unwrap()).unwrap();
@@ -91,31 +83,30 @@ fn world_at(centers: impl Iterator<Item = Point3<f64>>, seed: &mut u64) -> World
 
 /// Crowded: each obstacle 10–22 cm (plus `shift`) from a link origin of the Panda at `data`.
 fn crowded(robot: &Robot, data: &Data, shift: f64) -> World {
-    let mut seed = 7;
+    let mut rng = SplitMix64::new(7);
     let links =
         ["panda_link2", "panda_link3", "panda_link4", "panda_link5", "panda_link6", "panda_link7", "panda_hand"];
     let centers: Vec<Point3<f64>> = (0..10)
         .map(|_| {
-            let link = links[(uniform(&mut seed) * links.len() as f64) as usize];
+            let link = links[(rng.unit() * links.len() as f64) as usize];
             let at = data.frame_position(robot.model().frame_id(link).unwrap());
-            let dir =
-                Vector3::new(uniform(&mut seed) - 0.5, uniform(&mut seed) - 0.5, uniform(&mut seed) - 0.5).normalize();
-            at + dir * (0.1 + 0.12 * uniform(&mut seed) + shift)
+            let dir = Vector3::new(rng.unit() - 0.5, rng.unit() - 0.5, rng.unit() - 0.5).normalize();
+            at + dir * (0.1 + 0.12 * rng.unit() + shift)
         })
         .collect();
-    world_at(centers.into_iter(), &mut seed)
+    world_at(centers.into_iter(), &mut rng)
 }
 
 /// Scattered: centres uniform in the Panda's workspace box [−0.8, 0.8]² × [0, 1.2] m.
 fn scattered() -> World {
-    let mut seed = 11;
+    let mut rng = SplitMix64::new(11);
     let centers: Vec<Point3<f64>> = (0..10)
         .map(|_| {
-            let mut c = || uniform(&mut seed);
+            let mut c = || rng.unit();
             Point3::new(1.6 * c() - 0.8, 1.6 * c() - 0.8, 1.2 * c())
         })
         .collect();
-    world_at(centers.into_iter(), &mut seed)
+    world_at(centers.into_iter(), &mut rng)
 }
 
 fn bench_field(c: &mut Criterion) {
@@ -152,12 +143,12 @@ fn bench_field(c: &mut Criterion) {
 /// The first of `tries` seeded random postures of `model` (uniform in its limits) at which
 /// `close(q)` holds.
 fn find_posture(model: &pmp_chain::Model, seed: u64, close: impl Fn(&[f64]) -> bool) -> Vec<f64> {
-    let mut s = seed;
+    let mut s = SplitMix64::new(seed);
     for _ in 0..100_000 {
         let q: Vec<f64> = model
             .variables()
             .iter()
-            .map(|v| v.limits.map_or(0.0, |l| l.lower + (l.upper - l.lower) * uniform(&mut s)))
+            .map(|v| v.limits.map_or(0.0, |l| l.lower + (l.upper - l.lower) * s.unit()))
             .collect();
         if close(&q) {
             return q;

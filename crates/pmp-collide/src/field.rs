@@ -4,77 +4,13 @@
 use std::sync::Arc;
 
 use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3};
-use parry3d_f64::query;
-use parry3d_f64::shape::SupportMap;
 use pmp_chain::FrameId;
 use pmp_field::{Clock, Field, FieldError, State};
 
-use crate::convert::{point_from_parry, pose_to_parry};
-use crate::pairs::add_point_stiffness;
-use crate::part::{CENTRE, Part};
+use crate::barrier::{Barrier, add_point_stiffness};
+use crate::part::Part;
+use crate::query::{Clearance, PlacedObstacle, Target, contact, plane_contacts};
 use crate::{CollideError, CollisionModel, World};
-
-/// The barrier of the collision fields, in the spirit of Eq. 10's range of motion: a
-/// repulsion f(d) = k (d₀/d − 1)² at clearance 0 < d < d₀, zero beyond the influence distance
-/// d₀. It is C¹ at d₀ (f and f′ vanish there) and grows like k (d₀/d)² as d → 0, so that no
-/// finite attraction can press a link into an obstacle: its potential
-/// U(d) = k [d₀²(1/d − 1/d₀) − 2 d₀ ln(d₀/d) + d₀ − d] (f = −U′) is unbounded.
-///
-/// The law is evaluated at max(d, 10⁻⁴ d₀): below that (and for penetrating shapes, d ≤ 0) the
-/// force holds at its ceiling 10⁸ k (nearly 10⁸ k at 10⁻⁴ d₀), huge but finite, so that a
-/// moving obstacle that jumps onto an arm gives a strong push instead of a non-finite torque.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Barrier {
-    influence: f64,
-    gain: f64,
-}
-
-/// The barrier law holds below this fraction of d₀ (see [`Barrier`]).
-const FLOOR: f64 = 1e-4;
-
-impl Barrier {
-    /// d₀ = `influence` (m) and k = `gain`, both finite and positive.
-    pub fn new(influence: f64, gain: f64) -> Result<Self, CollideError> {
-        let bad = |reason: String| CollideError::BadField { field: "barrier".to_owned(), reason };
-        if !(influence.is_finite() && influence > 0.0) {
-            return Err(bad(format!("the influence distance {influence} must be finite and > 0")));
-        }
-        if !(gain.is_finite() && gain > 0.0) {
-            return Err(bad(format!("the gain {gain} must be finite and > 0")));
-        }
-        Ok(Self { influence, gain })
-    }
-
-    /// d₀ (m).
-    pub fn influence(&self) -> f64 {
-        self.influence
-    }
-
-    /// k.
-    pub fn gain(&self) -> f64 {
-        self.gain
-    }
-
-    /// (f(d), −f′(d)): the repulsion at clearance `d` and its stiffness, both ≥ 0.
-    pub fn force(&self, d: f64) -> (f64, f64) {
-        let d0 = self.influence;
-        if d >= d0 {
-            return (0.0, 0.0);
-        }
-        let d = d.max(FLOOR * d0);
-        let x = d0 / d - 1.0;
-        (self.gain * x * x, 2.0 * self.gain * x * d0 / (d * d))
-    }
-
-    /// U(d), the potential of [`force`](Self::force) above the floor (f = −U′): 0 beyond d₀.
-    pub fn potential(&self, d: f64) -> f64 {
-        let d0 = self.influence;
-        if d >= d0 {
-            return 0.0;
-        }
-        self.gain * (d0 * d0 * (1.0 / d - 1.0 / d0) - 2.0 * d0 * (d0 / d).ln() + d0 - d)
-    }
-}
 
 /// The closest points of a link shape and an obstacle, within the influence distance.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -89,18 +25,6 @@ pub struct Proximity {
     pub normal: Vector3<f64>,
     /// Signed clearance (m): negative when the shapes penetrate.
     pub distance: f64,
-}
-
-/// The smallest clearance between a body and what it must keep away from (obstacles, its own
-/// links, another body's links), with where it is.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Clearance {
-    /// Signed distance (m): negative when shapes penetrate.
-    pub distance: f64,
-    /// The body's link.
-    pub link: String,
-    /// The obstacle, or the other link.
-    pub other: String,
 }
 
 /// Keeps a body's links away from the obstacles of a [`World`]: for every (link shape,
@@ -131,34 +55,32 @@ pub struct Clearance {
 #[derive(Debug, Clone)]
 pub struct ObstacleField {
     name: String,
-    parts: Vec<Part>,
-    world: Arc<World>,
+    pairs: ObstaclePairs,
     barrier: Barrier,
 }
 
 impl ObstacleField {
     /// Every collision shape of `model` (convex hulls for meshes) against `world`.
     pub fn new(model: &CollisionModel, world: Arc<World>, barrier: Barrier) -> Self {
-        let parts = Part::shapes(model);
-        Self { name: "obstacles".to_owned(), parts, world, barrier }
+        Self { name: "obstacles".to_owned(), pairs: ObstaclePairs::new(model, world), barrier }
     }
 
     /// The bounding capsule of every link that has collision shapes, against `world`: a
     /// cheaper, more conservative proxy (see [`LinkGeometry::bounding_capsule`](crate::LinkGeometry::bounding_capsule)).
     pub fn capsules(model: &CollisionModel, world: Arc<World>, barrier: Barrier) -> Self {
-        let parts = Part::capsules(model);
-        Self { name: "obstacles".to_owned(), parts, world, barrier }
+        Self { name: "obstacles".to_owned(), pairs: ObstaclePairs::capsules(model, world), barrier }
     }
 
     /// Keeps only the shapes of the links named in `links`; an unknown name is an error.
     pub fn only_links(mut self, links: &[&str]) -> Result<Self, CollideError> {
-        if let Some(missing) = links.iter().find(|l| !self.parts.iter().any(|p| p.link == **l)) {
+        let parts = &mut self.pairs.parts;
+        if let Some(missing) = links.iter().find(|l| !parts.iter().any(|p| p.link == **l)) {
             return Err(CollideError::BadField {
                 field: self.name,
                 reason: format!("no collision shape on a link named `{missing}`"),
             });
         }
-        self.parts.retain(|p| links.contains(&p.link.as_str()));
+        parts.retain(|p| links.contains(&p.link.as_str()));
         Ok(self)
     }
 
@@ -170,7 +92,7 @@ impl ObstacleField {
 
     /// The world it avoids.
     pub fn world(&self) -> &World {
-        &self.world
+        &self.pairs.world
     }
 
     /// Its barrier.
@@ -180,94 +102,68 @@ impl ObstacleField {
 
     /// Number of link shapes it keeps away.
     pub fn part_count(&self) -> usize {
-        self.parts.len()
+        self.pairs.parts.len()
     }
 
     /// Calls `f` for every (shape, obstacle) pair closer than `horizon` at this state and time
-    /// `t`, after the broad phase. The field itself uses `horizon` = d₀.
+    /// `t` (see [`ObstaclePairs::for_each_proximity`]). The field itself uses `horizon` = d₀.
+    pub fn for_each_proximity(&self, state: &State, t: f64, horizon: f64, f: impl FnMut(Proximity)) {
+        self.pairs.for_each_proximity(state, t, horizon, f);
+    }
+
+    /// The smallest clearance between the body's shapes and the obstacles (see
+    /// [`ObstaclePairs::clearance`]).
+    pub fn clearance(&self, state: &State, t: f64) -> Option<Clearance> {
+        self.pairs.clearance(state, t)
+    }
+
+    /// Its (shape, obstacle) pairs, without the barrier.
+    pub fn pairs(&self) -> &ObstaclePairs {
+        &self.pairs
+    }
+}
+
+/// What an [`ObstacleField`] measures, without its barrier: a body's shapes (or their
+/// bounding capsules) against the obstacles of a [`World`], for clearances in records and
+/// reports.
+#[derive(Debug, Clone)]
+pub struct ObstaclePairs {
+    parts: Vec<Part>,
+    world: Arc<World>,
+}
+
+impl ObstaclePairs {
+    /// Every collision shape of `model` (convex hulls for meshes) against `world`.
+    pub fn new(model: &CollisionModel, world: Arc<World>) -> Self {
+        Self { parts: Part::shapes(model), world }
+    }
+
+    /// The bounding capsule of every link that has collision shapes, against `world`.
+    pub fn capsules(model: &CollisionModel, world: Arc<World>) -> Self {
+        Self { parts: Part::capsules(model), world }
+    }
+
+    /// The world it measures against.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// Calls `f` for every (shape, obstacle) pair closer than `horizon` at this state and time
+    /// `t`: the closest points of each pair (closed forms, GJK or parry's query, after the
+    /// bounding-volume rejections), and one contact per cover ball against a half-space.
     pub fn for_each_proximity(&self, state: &State, t: f64, horizon: f64, mut f: impl FnMut(Proximity)) {
         for (index, obstacle) in self.world.obstacles().iter().enumerate() {
-            let pose = obstacle.pose_at(t);
-            let plane = obstacle.shape().as_halfspace().map(|h| {
-                let n = h.normal;
-                (pose.rotation * Vector3::new(n.x, n.y, n.z), Point3::from(pose.translation.vector))
-            });
-            let bound = obstacle.bound().map(|(c, r)| (pose * c, r));
-            let ball = obstacle.shape().as_ball().map(|b| (Point3::from(pose.translation.vector), b.radius));
-            let support_map = obstacle.shape().as_support_map();
-            // Converted once per obstacle, and only if some pair needs parry.
-            let mut parry_obstacle = None;
+            let placed = PlacedObstacle::new(obstacle, t);
             for part in &self.parts {
                 let frame_pose = state.data.frame_pose(part.frame);
-                if let Some((n, o)) = plane {
-                    part.plane_proximities(frame_pose, &n, &o, horizon, |point, distance| {
-                        f(Proximity { frame: part.frame, obstacle: index, point, normal: -n, distance });
-                    });
-                    continue;
-                }
-                let Some((c, r)) = bound else { continue };
-                // Broad phase: bounding balls, then the part's bounding capsule (both contain
-                // what they bound, so a pair they keep apart by more than the horizon is).
-                if (frame_pose * part.center - c).norm() - r - part.radius > horizon {
-                    continue;
-                }
-                let local = frame_pose.inverse_transform_point(&c);
-                if part.capsule.signed_distance(&local) - r > horizon {
-                    continue;
-                }
-                if let (true, Some((center, radius))) = (part.exact, ball)
-                    && let Some((point, normal, distance)) = part.ball_contact(frame_pose, &center, radius)
-                {
-                    if distance < horizon {
+                if let Some(plane) = &placed.plane {
+                    let normal = -plane.0;
+                    plane_contacts(part, frame_pose, plane, horizon, |point, distance| {
                         f(Proximity { frame: part.frame, obstacle: index, point, normal, distance });
-                    }
-                    continue;
-                }
-                let parry_obstacle = *parry_obstacle.get_or_insert_with(|| pose_to_parry(&pose));
-                let world = pose_to_parry(&(frame_pose * part.placement));
-                let mut report = |c: &query::Contact| {
-                    let (point, other) = (point_from_parry(c.point2), point_from_parry(c.point1));
-                    // Between separated shapes the witness points (accurate to GJK's tolerance
-                    // on the distance, ~1e-9 m) give the normal better than GJK's last search
-                    // direction (~1e-4 off near edges); touching or penetrating, parry's.
-                    let gap = other - point;
-                    let normal = if c.dist > 1e-6 * part.radius && gap.norm() > 0.0 {
-                        gap.normalize()
-                    } else {
-                        Vector3::new(c.normal2.x, c.normal2.y, c.normal2.z)
-                    };
-                    if c.dist < horizon && normal.iter().all(|v| v.is_finite()) {
-                        f(Proximity { frame: part.frame, obstacle: index, point, normal, distance: c.dist });
-                    }
-                };
-                if let (Some((part_map, part_inflate)), Some(map)) = (part.support_map(), support_map) {
-                    // GJK (EPA when penetrating) on the two support maps, the obstacle first as
-                    // below. Balls are met by their centres and capsules by their axes, a radius
-                    // further: GJK is exact on those cores, and a ball's surface witness would
-                    // inherit its direction error.
-                    let pos12 = parry_obstacle.inv_mul(&world);
-                    let (map, obstacle_inflate): (&dyn SupportMap, f64) = match ball {
-                        Some((_, radius)) => (&CENTRE, radius),
-                        None => (map, 0.0),
-                    };
-                    let inflate = part_inflate + obstacle_inflate;
-                    let contact =
-                        query::details::contact_support_map_support_map(&pos12, map, part_map, horizon + inflate);
-                    if let Some(mut c) = contact {
-                        c.transform_by_mut(&parry_obstacle, &world);
-                        // From the part's core to its surface (normal2 points out of it).
-                        c.point2 += c.normal2 * part_inflate;
-                        c.dist -= inflate;
-                        report(&c);
-                    }
-                    continue;
-                }
-                // The obstacle goes first: parry 0.31.1's (support map, half-space) contact
-                // hands the wrong relative pose to its (half-space, support map) kernel, which
-                // puts a floor on the wrong side; this order is the one it gets right.
-                if let Ok(Some(c)) = query::contact(&parry_obstacle, &**obstacle.shape(), &world, &*part.shape, horizon)
-                {
-                    report(&c);
+                    });
+                } else if let Some(c) = contact(part, frame_pose, Target::Obstacle(&placed), horizon) {
+                    let (point, normal, distance) = (c.point_a, c.normal, c.distance);
+                    f(Proximity { frame: part.frame, obstacle: index, point, normal, distance });
                 }
             }
         }

@@ -55,24 +55,30 @@
 
 #![warn(missing_docs)]
 
+mod barrier;
 mod capsule;
 pub mod convert;
 mod error;
 mod field;
 mod mesh;
 mod model;
+mod pair_fields;
 mod pairs;
 mod part;
+mod query;
 mod support;
 mod world;
 
 pub use parry3d_f64;
 pub use parry3d_f64::shape::SharedShape;
 
+pub use barrier::Barrier;
 pub use capsule::{BoundingCapsule, CYLINDER_RIM_POINTS, Sphere, bounding_capsule, cover_spheres};
 pub use error::{CollideError, MeshError};
-pub use field::{Barrier, Clearance, ObstacleField, Proximity};
+pub use field::{ObstacleField, ObstaclePairs, Proximity};
 pub use mesh::{MeshHull, MeshInfo, MeshVertices, load_mesh_vertices, mesh_hull};
 pub use model::{CollisionModel, LinkGeometry, LinkShape, ShapeSource};
-pub use pairs::{BodyCollisionField, ExcludedPair, Exclusion, PairProximity, SelfCollisionField};
+pub use pair_fields::{BodyCollisionField, SelfCollisionField};
+pub use pairs::{BodyPairs, ExcludedPair, Exclusion, PairProximity, SelfPairs};
+pub use query::Clearance;
 pub use world::{Motion, Obstacle, ObstacleMotion, TriangleMesh, World};

@@ -1,12 +1,16 @@
-//! Link pairs kept apart by the barrier: within one body ([`SelfCollisionField`]) and
-//! between two bodies ([`BodyCollisionField`]).
+//! Which link pairs are measured, and their closest points: within one body ([`SelfPairs`],
+//! with the exclusions of MoveIt's SRDF) and between two bodies ([`BodyPairs`]). The collision
+//! fields ([`SelfCollisionField`](crate::SelfCollisionField),
+//! [`BodyCollisionField`](crate::BodyCollisionField)) add a barrier to them; the clearance
+//! measurements of records use them as they are.
 
-use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3};
+use nalgebra::{Point3, Vector3};
 use pmp_chain::{Data, FrameId, Model};
-use pmp_field::{Clock, CouplingField, Field, FieldError, Side, State};
+use pmp_field::State;
 
-use crate::part::{Part, pair_contact};
-use crate::{Barrier, Clearance, CollideError, CollisionModel};
+use crate::part::Part;
+use crate::query::{Clearance, Target, contact};
+use crate::{CollideError, CollisionModel};
 
 /// Two link shapes closer than the horizon: the closest points and the normal between them.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,49 +56,31 @@ pub struct ExcludedPair {
 /// Two shapes count as in contact at the reference posture below this clearance (m).
 const CONTACT: f64 = 1e-6;
 
-/// Keeps the links of one body (a tree: two arms and a torso) away from each other: for every
-/// watched pair of link shapes closer than d₀, the barrier force f(d) ([`Barrier`]) pushes the
-/// two witness points apart, τ = J_bᵀ(f n) + J_aᵀ(−f n), both through the same body's Jacobian
-/// (Eq. 5), so that τ = f ∂d/∂q climbs the clearance.
-///
-/// Watched pairs are every pair of links with shapes, except (as MoveIt's SRDF
-/// `disable_collisions`) rigidly attached links, adjacent links (one moving joint apart), pairs
-/// already in contact at a reference posture, and pairs the user allows
-/// ([`allow`](Self::allow)); [`excluded`](Self::excluded) lists them with the reason. The
-/// gating trade-off is the obstacle field's (see [`ObstacleField`](crate::ObstacleField)).
+/// The watched pairs of a body's link shapes: every pair of links with shapes, except (as
+/// MoveIt's SRDF `disable_collisions`) rigidly attached links, adjacent links (one moving joint
+/// apart), pairs already in contact at a reference posture, and pairs the user allows
+/// ([`allow`](Self::allow)); [`excluded`](Self::excluded) lists them with the reason.
 #[derive(Debug, Clone)]
-pub struct SelfCollisionField {
-    name: String,
+pub struct SelfPairs {
     parts: Vec<Part>,
     /// Watched pairs of parts (indices into `parts`).
     pairs: Vec<(usize, usize)>,
     excluded: Vec<ExcludedPair>,
-    barrier: Barrier,
 }
 
-impl SelfCollisionField {
+impl SelfPairs {
     /// Every collision shape of `collision` (the shapes of `model`, the body's kinematics),
     /// with pairs in contact at posture `reference` left out.
-    pub fn new(
-        collision: &CollisionModel,
-        model: &Model,
-        reference: &[f64],
-        barrier: Barrier,
-    ) -> Result<Self, CollideError> {
-        Self::build(Part::shapes(collision), model, reference, barrier)
+    pub fn new(collision: &CollisionModel, model: &Model, reference: &[f64]) -> Result<Self, CollideError> {
+        Self::build(Part::shapes(collision), model, reference)
     }
 
     /// The same with each link's bounding capsule for its shapes: cheaper, more conservative.
-    pub fn capsules(
-        collision: &CollisionModel,
-        model: &Model,
-        reference: &[f64],
-        barrier: Barrier,
-    ) -> Result<Self, CollideError> {
-        Self::build(Part::capsules(collision), model, reference, barrier)
+    pub fn capsules(collision: &CollisionModel, model: &Model, reference: &[f64]) -> Result<Self, CollideError> {
+        Self::build(Part::capsules(collision), model, reference)
     }
 
-    fn build(parts: Vec<Part>, model: &Model, reference: &[f64], barrier: Barrier) -> Result<Self, CollideError> {
+    fn build(parts: Vec<Part>, model: &Model, reference: &[f64]) -> Result<Self, CollideError> {
         let mut data = Data::new(model);
         data.update(model, reference).map_err(|e| CollideError::BadField {
             field: "self_collision".into(),
@@ -110,7 +96,8 @@ impl SelfCollisionField {
                     of(fa).any(|ia| {
                         of(fb).any(|ib| {
                             let (a, b) = (&parts[ia], &parts[ib]);
-                            pair_contact(a, data.frame_pose(fa), b, data.frame_pose(fb), CONTACT).is_some()
+                            let (pa, pb) = (data.frame_pose(fa), data.frame_pose(fb));
+                            contact(a, pa, Target::Part(b, pb), CONTACT).is_some()
                         })
                     })
                 };
@@ -130,17 +117,22 @@ impl SelfCollisionField {
                 }
             }
         }
-        Ok(Self { name: "self_collision".to_owned(), parts, pairs, excluded, barrier })
+        Ok(Self { parts, pairs, excluded })
     }
 
     /// Leaves out the pairs of links named in `allowed` (either order): they may touch. A name
     /// that is not a link with shapes is an error.
-    pub fn allow(mut self, allowed: &[(&str, &str)]) -> Result<Self, CollideError> {
+    pub fn allow(self, allowed: &[(&str, &str)]) -> Result<Self, CollideError> {
+        self.allow_for("self_collision", allowed)
+    }
+
+    /// [`allow`](Self::allow), with errors naming `field`.
+    pub(crate) fn allow_for(mut self, field: &str, allowed: &[(&str, &str)]) -> Result<Self, CollideError> {
         for &(a, b) in allowed {
             for link in [a, b] {
                 if !self.parts.iter().any(|p| p.link == link) {
                     return Err(CollideError::BadField {
-                        field: self.name,
+                        field: field.to_owned(),
                         reason: format!("allowed pair ({a}, {b}): no collision shape on a link named `{link}`"),
                     });
                 }
@@ -159,17 +151,6 @@ impl SelfCollisionField {
         Ok(self)
     }
 
-    /// The same field under another name (for records and messages).
-    pub fn named(mut self, name: &str) -> Self {
-        name.clone_into(&mut self.name);
-        self
-    }
-
-    /// Its barrier.
-    pub fn barrier(&self) -> Barrier {
-        self.barrier
-    }
-
     /// The watched pairs of links (each once, whatever their number of shapes).
     pub fn link_pairs(&self) -> Vec<(&str, &str)> {
         let mut pairs: Vec<(&str, &str)> =
@@ -183,13 +164,12 @@ impl SelfCollisionField {
         &self.excluded
     }
 
-    /// Calls `f` for every watched pair of shapes closer than `horizon` at this state. The
-    /// field itself uses `horizon` = d₀.
+    /// Calls `f` for every watched pair of shapes closer than `horizon` at this state.
     pub fn for_each_proximity(&self, state: &State, horizon: f64, mut f: impl FnMut(PairProximity)) {
         for &(i, j) in &self.pairs {
             let (a, b) = (&self.parts[i], &self.parts[j]);
             let (pa, pb) = (state.data.frame_pose(a.frame), state.data.frame_pose(b.frame));
-            if let Some(c) = pair_contact(a, pa, b, pb, horizon) {
+            if let Some(c) = contact(a, pa, Target::Part(b, pb), horizon) {
                 f(PairProximity {
                     frame_a: a.frame,
                     frame_b: b.frame,
@@ -225,142 +205,22 @@ fn closest(each: impl FnOnce(&mut dyn FnMut(PairProximity))) -> Option<PairProxi
     best
 }
 
-impl Field for SelfCollisionField {
-    fn name(&self) -> &str {
-        &self.name
-    }
-
-    fn add_torques(&self, state: &State, _clock: &Clock, tau: &mut [f64]) -> Result<(), FieldError> {
-        self.for_each_proximity(state, self.barrier.influence(), |p| {
-            let (f, _) = self.barrier.force(p.distance);
-            let (m, d) = (state.model, state.data);
-            d.add_force_torques(m, p.frame_a, &p.point_a, &(-f * p.normal), tau);
-            d.add_force_torques(m, p.frame_b, &p.point_b, &(f * p.normal), tau);
-        });
-        Ok(())
-    }
-
-    fn add_stiffness(&self, state: &State, _clock: &Clock, jacobian: &mut Matrix6xX<f64>, h: &mut DMatrix<f64>) {
-        // Gauss–Newton: H += κ g gᵀ, g = ∂d/∂q = J_bᵀ n − J_aᵀ n (two points, one body). g is
-        // built in blocks of columns on the stack, so that no buffer of n is needed.
-        self.for_each_proximity(state, self.barrier.influence(), |p| {
-            let (_, kappa) = self.barrier.force(p.distance);
-            add_outer(h, kappa, |start, out| {
-                let (m, d) = (state.model, state.data);
-                d.jacobian_into(m, p.frame_b, &p.point_b, jacobian);
-                for (k, o) in out.iter_mut().enumerate() {
-                    *o = p.normal.dot(&jacobian.fixed_view::<3, 1>(0, start + k));
-                }
-                d.jacobian_into(m, p.frame_a, &p.point_a, jacobian);
-                for (k, o) in out.iter_mut().enumerate() {
-                    *o -= p.normal.dot(&jacobian.fixed_view::<3, 1>(0, start + k));
-                }
-            });
-        });
-    }
-
-    fn add_stiffness_product(&self, state: &State, _clock: &Clock, v: &[f64], out: &mut [f64]) -> bool {
-        // H v = κ g (g·v), g·v = n·(v_b − v_a): the rate at which the clearance closes.
-        self.for_each_proximity(state, self.barrier.influence(), |p| {
-            let (_, kappa) = self.barrier.force(p.distance);
-            let (m, d) = (state.model, state.data);
-            let rate = p
-                .normal
-                .dot(&(d.point_velocity(m, p.frame_b, &p.point_b, v) - d.point_velocity(m, p.frame_a, &p.point_a, v)));
-            d.add_force_torques(m, p.frame_b, &p.point_b, &(kappa * rate * p.normal), out);
-            d.add_force_torques(m, p.frame_a, &p.point_a, &(-kappa * rate * p.normal), out);
-        });
-        true
-    }
-}
-
-/// Columns of g per block in [`add_outer`].
-const BLOCK: usize = 32;
-
-/// H += κ g gᵀ for an n-vector g that `fill(start, out)` writes, block by block
-/// (`out` = g[start..start + out.len()]): O(n²) work and no allocation.
-fn add_outer(h: &mut DMatrix<f64>, kappa: f64, mut fill: impl FnMut(usize, &mut [f64])) {
-    let n = h.ncols();
-    let (mut gi, mut gj) = ([0.0; BLOCK], [0.0; BLOCK]);
-    for i0 in (0..n).step_by(BLOCK) {
-        let bi = BLOCK.min(n - i0);
-        fill(i0, &mut gi[..bi]);
-        for j0 in (0..n).step_by(BLOCK) {
-            let bj = BLOCK.min(n - j0);
-            if j0 == i0 {
-                gj[..bj].copy_from_slice(&gi[..bi]);
-            } else {
-                fill(j0, &mut gj[..bj]);
-            }
-            for (j, &g) in gj[..bj].iter().enumerate() {
-                let kg = kappa * g;
-                if kg != 0.0 {
-                    for (i, &x) in gi[..bi].iter().enumerate() {
-                        h[(i0 + i, j0 + j)] += x * kg;
-                    }
-                }
-            }
-        }
-    }
-}
-
-/// H += κ g gᵀ with g = Jₚᵀ n, the Gauss–Newton stiffness of a barrier at one point of one
-/// body (`jacobian` is scratch).
-pub(crate) fn add_point_stiffness(
-    state: &State,
-    frame: FrameId,
-    point: &Point3<f64>,
-    normal: &Vector3<f64>,
-    kappa: f64,
-    jacobian: &mut Matrix6xX<f64>,
-    h: &mut DMatrix<f64>,
-) {
-    state.data.jacobian_into(state.model, frame, point, jacobian);
-    let g = |j: usize| normal.dot(&jacobian.fixed_view::<3, 1>(0, j));
-    let n = jacobian.ncols();
-    for j in 0..n {
-        let gj = kappa * g(j);
-        if gj != 0.0 {
-            for i in 0..n {
-                h[(i, j)] += g(i) * gj;
-            }
-        }
-    }
-}
-
-/// Keeps two bodies apart (two Pandas facing each other, two different arms): for every pair
-/// of a shape of body `a` and a shape of body `b` closer than d₀, the barrier force pushes the
-/// witness points apart, each through its own body's Jacobian: τ_a = J_aᵀ(−f n),
-/// τ_b = J_bᵀ(f n). A [`CouplingField`]: bind it between two bodies with
-/// `Scene::add_coupling` (pmp-synergy).
+/// Every pair of a shape of body `a` and a shape of body `b`.
 #[derive(Debug, Clone)]
-pub struct BodyCollisionField {
-    name: String,
+pub struct BodyPairs {
     parts_a: Vec<Part>,
     parts_b: Vec<Part>,
-    barrier: Barrier,
 }
 
-impl BodyCollisionField {
+impl BodyPairs {
     /// Every collision shape of body `a` against every one of body `b`.
-    pub fn new(a: &CollisionModel, b: &CollisionModel, barrier: Barrier) -> Self {
-        Self { name: "body_collision".to_owned(), parts_a: Part::shapes(a), parts_b: Part::shapes(b), barrier }
+    pub fn new(a: &CollisionModel, b: &CollisionModel) -> Self {
+        Self { parts_a: Part::shapes(a), parts_b: Part::shapes(b) }
     }
 
     /// The same with each link's bounding capsule for its shapes.
-    pub fn capsules(a: &CollisionModel, b: &CollisionModel, barrier: Barrier) -> Self {
-        Self { name: "body_collision".to_owned(), parts_a: Part::capsules(a), parts_b: Part::capsules(b), barrier }
-    }
-
-    /// The same field under another name (for records and messages).
-    pub fn named(mut self, name: &str) -> Self {
-        name.clone_into(&mut self.name);
-        self
-    }
-
-    /// Its barrier.
-    pub fn barrier(&self) -> Barrier {
-        self.barrier
+    pub fn capsules(a: &CollisionModel, b: &CollisionModel) -> Self {
+        Self { parts_a: Part::capsules(a), parts_b: Part::capsules(b) }
     }
 
     /// Calls `f` for every (shape of `a`, shape of `b`) pair closer than `horizon`.
@@ -368,7 +228,7 @@ impl BodyCollisionField {
         for pa in &self.parts_a {
             let pose_a = a.data.frame_pose(pa.frame);
             for pb in &self.parts_b {
-                if let Some(c) = pair_contact(pa, pose_a, pb, b.data.frame_pose(pb.frame), horizon) {
+                if let Some(c) = contact(pa, pose_a, Target::Part(pb, b.data.frame_pose(pb.frame)), horizon) {
                     f(PairProximity {
                         frame_a: pa.frame,
                         frame_b: pb.frame,
@@ -391,92 +251,5 @@ impl BodyCollisionField {
             link: a.model.frame_name(best.frame_a).to_owned(),
             other: b.model.frame_name(best.frame_b).to_owned(),
         })
-    }
-}
-
-impl CouplingField for BodyCollisionField {
-    fn name(&self) -> &str {
-        &self.name
-    }
-
-    fn add_torques(
-        &self,
-        a: &State,
-        b: &State,
-        _clock: &Clock,
-        tau_a: &mut [f64],
-        tau_b: &mut [f64],
-    ) -> Result<(), FieldError> {
-        self.for_each_proximity(a, b, self.barrier.influence(), |p| {
-            let (f, _) = self.barrier.force(p.distance);
-            a.data.add_force_torques(a.model, p.frame_a, &p.point_a, &(-f * p.normal), tau_a);
-            b.data.add_force_torques(b.model, p.frame_b, &p.point_b, &(f * p.normal), tau_b);
-        });
-        Ok(())
-    }
-
-    fn add_stiffness(
-        &self,
-        a: &State,
-        b: &State,
-        _clock: &Clock,
-        side: Side,
-        jacobian: &mut Matrix6xX<f64>,
-        h: &mut DMatrix<f64>,
-    ) {
-        self.for_each_proximity(a, b, self.barrier.influence(), |p| {
-            let (_, kappa) = self.barrier.force(p.distance);
-            match side {
-                Side::A => add_point_stiffness(a, p.frame_a, &p.point_a, &p.normal, kappa, jacobian, h),
-                Side::B => add_point_stiffness(b, p.frame_b, &p.point_b, &p.normal, kappa, jacobian, h),
-            }
-        });
-    }
-
-    fn add_cross_stiffness(
-        &self,
-        a: &State,
-        b: &State,
-        _clock: &Clock,
-        jac_a: &mut Matrix6xX<f64>,
-        jac_b: &mut Matrix6xX<f64>,
-        h_ab: &mut DMatrix<f64>,
-    ) {
-        // H_ab = κ g_a g_bᵀ with g_a = −J_aᵀ n, g_b = J_bᵀ n (the blocks of κ g gᵀ, g = ∂d/∂q).
-        self.for_each_proximity(a, b, self.barrier.influence(), |p| {
-            let (_, kappa) = self.barrier.force(p.distance);
-            a.data.jacobian_into(a.model, p.frame_a, &p.point_a, jac_a);
-            b.data.jacobian_into(b.model, p.frame_b, &p.point_b, jac_b);
-            for j in 0..jac_b.ncols() {
-                let gb = kappa * p.normal.dot(&jac_b.fixed_view::<3, 1>(0, j));
-                if gb != 0.0 {
-                    for i in 0..jac_a.ncols() {
-                        h_ab[(i, j)] -= p.normal.dot(&jac_a.fixed_view::<3, 1>(0, i)) * gb;
-                    }
-                }
-            }
-        });
-    }
-
-    fn add_stiffness_product(
-        &self,
-        a: &State,
-        b: &State,
-        _clock: &Clock,
-        side: Side,
-        v: &[f64],
-        out: &mut [f64],
-    ) -> bool {
-        // Side a: H_a v = J_aᵀ (κ (n·J_a v) n); side b likewise.
-        self.for_each_proximity(a, b, self.barrier.influence(), |p| {
-            let (_, kappa) = self.barrier.force(p.distance);
-            let (state, frame, point) = match side {
-                Side::A => (a, p.frame_a, &p.point_a),
-                Side::B => (b, p.frame_b, &p.point_b),
-            };
-            let rate = p.normal.dot(&state.data.point_velocity(state.model, frame, point, v));
-            state.data.add_force_torques(state.model, frame, point, &(kappa * rate * p.normal), out);
-        });
-        true
     }
 }

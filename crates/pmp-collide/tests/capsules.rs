@@ -9,7 +9,7 @@ mod common;
 
 use std::f64::consts::PI;
 
-use common::{Rng, fixture, origin_xml, urdf_pose};
+use common::{Draw, Rng, fixture, origin_xml, urdf_pose};
 use nalgebra::{Point3, Vector3};
 use pmp_chain::Pose;
 use pmp_collide::convert::{point_to_parry, pose_to_parry};

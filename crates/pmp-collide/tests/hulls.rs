@@ -15,7 +15,7 @@
 
 mod common;
 
-use common::{PANDA_MESHES, Rng, diagonal, fixture, point_triangle_distance};
+use common::{Draw, PANDA_MESHES, Rng, diagonal, fixture, point_triangle_distance};
 use nalgebra::{Point3, Vector3};
 use pmp_collide::convert::{point_from_parry, point_to_parry};
 use pmp_collide::parry3d_f64::query::PointQuery;

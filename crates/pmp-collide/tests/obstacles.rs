@@ -7,7 +7,7 @@ mod common;
 
 use std::sync::{Arc, Mutex};
 
-use common::{PANDA_MESHES, Rng, fixture, point_triangle_distance};
+use common::{Draw, PANDA_MESHES, Rng, fixture, point_triangle_distance};
 use nalgebra::{DMatrix, Matrix6xX, Point3, Translation3, Vector3};
 use pmp_chain::{Data, Model, Pose};
 use pmp_collide::parry3d_f64::query::PointQuery;

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{PANDA_MESHES, Rng, closest_point_on_triangle, fixture};
+use common::{Draw, PANDA_MESHES, Rng, closest_point_on_triangle, fixture};
 use nalgebra::{DMatrix, DVector, Matrix6xX, Point3, Rotation3, Translation3, Vector3};
 use pmp_chain::{Data, Model, Pose};
 use pmp_collide::parry3d_f64::query;

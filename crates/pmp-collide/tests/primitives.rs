@@ -9,7 +9,7 @@
 
 mod common;
 
-use common::{Rng, origin_xml, urdf_pose};
+use common::{Draw, Rng, origin_xml, urdf_pose};
 use nalgebra::{Point3, Vector3};
 use pmp_collide::convert::{point_from_parry, point_to_parry, pose_to_parry};
 use pmp_collide::{CollisionModel, ShapeSource};

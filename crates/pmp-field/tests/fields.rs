@@ -32,19 +32,23 @@ const L: f64 = PAPER_L1 + PAPER_L2 + PAPER_L3;
 const SAMPLES: usize = 300;
 const CLOCK: Clock = Clock { t: 0.0, sigma: &[0.0] };
 
-/// SplitMix64: a tiny seeded generator (pmp-field has no random dev-dependency).
-struct Rng(u64);
+/// The workspace's seeded test generator, with the draws these tests need.
+type Rng = pmp_testkit::rng::SplitMix64;
 
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        lo + (hi - lo) * (((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64)
+trait Draw {
+    fn uniform_in(&mut self, lo: f64, hi: f64) -> f64;
+    fn vector(&mut self, radius: f64) -> Vector3<f64>;
+    fn posture(&mut self, model: &Model, widen: f64) -> Vec<f64>;
+    fn spd(&mut self, scale: f64) -> Matrix3<f64>;
+}
+
+impl Draw for Rng {
+    /// lo + (hi − lo)·u, u uniform in [0, 1) (the stream these tests were tuned on).
+    fn uniform_in(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
     }
     fn vector(&mut self, radius: f64) -> Vector3<f64> {
-        Vector3::new(self.uniform(-1.0, 1.0), self.uniform(-1.0, 1.0), self.uniform(-1.0, 1.0)) * radius
+        Vector3::new(self.uniform_in(-1.0, 1.0), self.uniform_in(-1.0, 1.0), self.uniform_in(-1.0, 1.0)) * radius
     }
     /// A posture within the joint ranges widened by `widen` × range on each side.
     fn posture(&mut self, model: &Model, widen: f64) -> Vec<f64> {
@@ -54,13 +58,13 @@ impl Rng {
             .map(|v| {
                 let l = v.limits.expect("the paper arm is limited");
                 let w = widen * (l.upper - l.lower);
-                self.uniform(l.lower - w, l.upper + w)
+                self.uniform_in(l.lower - w, l.upper + w)
             })
             .collect()
     }
     /// A symmetric positive-definite stiffness with ‖K‖ ~ `scale`.
     fn spd(&mut self, scale: f64) -> Matrix3<f64> {
-        let a = Matrix3::from_fn(|_, _| self.uniform(-1.0, 1.0));
+        let a = Matrix3::from_fn(|_, _| self.uniform_in(-1.0, 1.0));
         (a.transpose() * a + Matrix3::identity()) * (scale / 3.0)
     }
 }
@@ -110,7 +114,7 @@ fn position_torque_is_minus_the_energy_gradient() {
     // Eq. (7): τ = Jᵀ K (p_T − x) = −∂E/∂q for E = ½ (p_T − x)ᵀ K (p_T − x) when K is symmetric.
     let arm = Model::paper_arm();
     let hand = arm.frame_id("hand_tip").unwrap();
-    let mut rng = Rng(7);
+    let mut rng = Rng::new(7);
     let h = 1e-5;
     let mut worst: f64 = 0.0;
     for n in 0..SAMPLES {
@@ -146,7 +150,7 @@ fn pose_torque_is_minus_the_energy_gradient() {
     // ρ = ρ(R_refᵀ R_ee(q)), for R_ref = I (the paper's) and for a reference near the posture.
     let arm = Model::paper_arm();
     let hand = arm.frame_id("hand_tip").unwrap();
-    let mut rng = Rng(11);
+    let mut rng = Rng::new(11);
     let h = 1e-5;
     let mut used = 0;
     let mut worst: f64 = 0.0;
@@ -211,7 +215,7 @@ fn rom_terms(model: &Model, gamma: f64, i: usize, q: f64) -> (f64, f64, f64) {
 fn range_of_motion_is_eq_10_and_the_gradient_of_its_energy() {
     let arm = Model::paper_arm();
     let (k, gamma) = (1.0, 50.0);
-    let mut rng = Rng(13);
+    let mut rng = Rng::new(13);
     let h = 1e-6;
     for n in 0..SAMPLES {
         // 5 % past each limit: exponents up to γ·0.05 = 2.5 on the far side of a limit.
@@ -288,7 +292,7 @@ fn range_of_motion_stays_finite_for_steep_barriers() {
 fn range_of_motion_stiffness_is_exact_and_diagonal() {
     let arm = Model::paper_arm();
     let (k, gamma) = (1.0, 50.0);
-    let mut rng = Rng(17);
+    let mut rng = Rng::new(17);
     let h = 1e-6;
     let mut field = RangeOfMotion::new(k, gamma).unwrap();
     for n in 0..SAMPLES {
@@ -322,9 +326,9 @@ fn range_of_motion_stiffness_is_exact_and_diagonal() {
 #[test]
 fn posture_field_is_a_joint_space_spring() {
     let arm = Model::paper_arm();
-    let mut rng = Rng(19);
+    let mut rng = Rng::new(19);
     for _ in 0..SAMPLES {
-        let (q, rest, k) = (rng.posture(&arm, 0.0), rng.posture(&arm, 0.0), rng.uniform(0.1, 10.0));
+        let (q, rest, k) = (rng.posture(&arm, 0.0), rng.posture(&arm, 0.0), rng.uniform_in(0.1, 10.0));
         let mut field = PostureField::new(rest.clone(), k).unwrap();
         let tau = torques(&mut field, &arm, &q);
         let hm = stiffness(&field, &arm, &q);
@@ -344,7 +348,7 @@ fn position_stiffness_is_exact_where_the_force_vanishes() {
     // −∂τ/∂q = JᵀKJ − (∂Jᵀ/∂q)KF: at p_T = x(q) the force F vanishes, so Gauss–Newton is exact.
     let arm = Model::paper_arm();
     let hand = arm.frame_id("hand_tip").unwrap();
-    let mut rng = Rng(23);
+    let mut rng = Rng::new(23);
     let h = 2e-5;
     let mut worst: f64 = 0.0;
     for n in 0..SAMPLES {
@@ -389,10 +393,10 @@ fn stiffness_products_are_the_gauss_newton_matrix_applied() {
     // do. Round-off: ~3·7 roundings of terms ≤ ‖K‖(1 + r)²L²|v| per entry.
     let arm = Model::paper_arm();
     let hand = arm.frame_id("hand_tip").unwrap();
-    let mut rng = Rng(71);
+    let mut rng = Rng::new(71);
     for n in 0..SAMPLES {
         let q = rng.posture(&arm, 0.1);
-        let v: Vec<f64> = (0..arm.dof()).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        let v: Vec<f64> = (0..arm.dof()).map(|_| rng.uniform_in(-1.0, 1.0)).collect();
         let vnorm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
         let data = data_at(&arm, &q);
         let state = State { model: &arm, data: &data, q: &q };

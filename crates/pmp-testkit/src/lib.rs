@@ -10,6 +10,10 @@
 //! ```
 //!
 //! and measure with [`allocations_in`] or [`bytes_in`].
+//!
+//! [`rng::SplitMix64`] is the seeded generator of the tests and benches.
+
+pub mod rng;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;

@@ -16,37 +16,29 @@ pub fn fixture(name: &str) -> PathBuf {
 pub const PANDA_MESHES: [&str; 10] =
     ["link0", "link1", "link2", "link3", "link4", "link5", "link6", "link7", "hand", "finger"];
 
-/// SplitMix64: a tiny seeded generator, so every run sees the same points.
-pub struct Rng(u64);
+/// The workspace's seeded test generator, so every run sees the same points.
+pub use pmp_testkit::rng::SplitMix64 as Rng;
 
-impl Rng {
-    pub fn new(seed: u64) -> Self {
-        Self(seed)
-    }
+/// Vectors, points and rotations drawn from [`Rng`].
+pub trait Draw {
+    /// Each component uniform in [−half_width, half_width).
+    fn vector(&mut self, half_width: f64) -> Vector3<f64>;
 
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [lo, hi).
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    pub fn vector(&mut self, half_width: f64) -> Vector3<f64> {
-        Vector3::from_fn(|_, _| self.uniform(-half_width, half_width))
-    }
-
-    pub fn point(&mut self, half_width: f64) -> Point3<f64> {
+    /// A point with [`vector`](Self::vector)'s coordinates.
+    fn point(&mut self, half_width: f64) -> Point3<f64> {
         Point3::from(self.vector(half_width))
     }
 
     /// Roll, pitch, yaw each uniform in (−π, π).
-    pub fn rpy(&mut self) -> [f64; 3] {
+    fn rpy(&mut self) -> [f64; 3];
+}
+
+impl Draw for Rng {
+    fn vector(&mut self, half_width: f64) -> Vector3<f64> {
+        Vector3::from_fn(|_, _| self.uniform(-half_width, half_width))
+    }
+
+    fn rpy(&mut self) -> [f64; 3] {
         let pi = std::f64::consts::PI;
         [self.uniform(-pi, pi), self.uniform(-pi, pi), self.uniform(-pi, pi)]
     }

@@ -17,28 +17,8 @@ pub fn load(name: &str) -> Robot {
     Robot::from_file(robot_path(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
-/// SplitMix64: a tiny seeded generator, so every run tests the same postures.
-pub struct Rng(u64);
-
-impl Rng {
-    pub fn new(seed: u64) -> Self {
-        Self(seed)
-    }
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [0, n).
-    pub fn below(&mut self, n: usize) -> usize {
-        (self.next_u64() % n as u64) as usize
-    }
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+/// The workspace's seeded test generator, so every run tests the same postures.
+pub use pmp_testkit::rng::SplitMix64 as Rng;
 
 /// A posture inside every limit (unlimited joints in [−π, π]).
 pub fn random_q(model: &Model, rng: &mut Rng) -> Vec<f64> {

@@ -1,0 +1,124 @@
+//! The barrier law of the collision fields ([`Barrier`]) and the Gauss–Newton stiffness it adds,
+//! κ g gᵀ with g = ∂d/∂q, without allocating.
+
+use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3};
+use pmp_chain::FrameId;
+use pmp_field::State;
+
+use crate::CollideError;
+
+/// The barrier of the collision fields, in the spirit of Eq. 10's range of motion: a
+/// repulsion f(d) = k (d₀/d − 1)² at clearance 0 < d < d₀, zero beyond the influence distance
+/// d₀. It is C¹ at d₀ (f and f′ vanish there) and grows like k (d₀/d)² as d → 0, so that no
+/// finite attraction can press a link into an obstacle: its potential
+/// U(d) = k [d₀²(1/d − 1/d₀) − 2 d₀ ln(d₀/d) + d₀ − d] (f = −U′) is unbounded.
+///
+/// The law is evaluated at max(d, 10⁻⁴ d₀): below that (and for penetrating shapes, d ≤ 0) the
+/// force holds at its ceiling 10⁸ k (nearly 10⁸ k at 10⁻⁴ d₀), huge but finite, so that a
+/// moving obstacle that jumps onto an arm gives a strong push instead of a non-finite torque.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Barrier {
+    pub(crate) influence: f64,
+    gain: f64,
+}
+
+/// The barrier law holds below this fraction of d₀ (see [`Barrier`]).
+const FLOOR: f64 = 1e-4;
+
+impl Barrier {
+    /// d₀ = `influence` (m) and k = `gain`, both finite and positive.
+    pub fn new(influence: f64, gain: f64) -> Result<Self, CollideError> {
+        let bad = |reason: String| CollideError::BadField { field: "barrier".to_owned(), reason };
+        if !(influence.is_finite() && influence > 0.0) {
+            return Err(bad(format!("the influence distance {influence} must be finite and > 0")));
+        }
+        if !(gain.is_finite() && gain > 0.0) {
+            return Err(bad(format!("the gain {gain} must be finite and > 0")));
+        }
+        Ok(Self { influence, gain })
+    }
+
+    /// d₀ (m).
+    pub fn influence(&self) -> f64 {
+        self.influence
+    }
+
+    /// k.
+    pub fn gain(&self) -> f64 {
+        self.gain
+    }
+
+    /// (f(d), −f′(d)): the repulsion at clearance `d` and its stiffness, both ≥ 0.
+    pub fn force(&self, d: f64) -> (f64, f64) {
+        let d0 = self.influence;
+        if d >= d0 {
+            return (0.0, 0.0);
+        }
+        let d = d.max(FLOOR * d0);
+        let x = d0 / d - 1.0;
+        (self.gain * x * x, 2.0 * self.gain * x * d0 / (d * d))
+    }
+
+    /// U(d), the potential of [`force`](Self::force) above the floor (f = −U′): 0 beyond d₀.
+    pub fn potential(&self, d: f64) -> f64 {
+        let d0 = self.influence;
+        if d >= d0 {
+            return 0.0;
+        }
+        self.gain * (d0 * d0 * (1.0 / d - 1.0 / d0) - 2.0 * d0 * (d0 / d).ln() + d0 - d)
+    }
+}
+
+/// Columns of g per block in [`add_outer`].
+const BLOCK: usize = 32;
+
+/// H += κ g gᵀ for an n-vector g that `fill(start, out)` writes, block by block
+/// (`out` = g[start..start + out.len()]): O(n²) work and no allocation.
+pub(crate) fn add_outer(h: &mut DMatrix<f64>, kappa: f64, mut fill: impl FnMut(usize, &mut [f64])) {
+    let n = h.ncols();
+    let (mut gi, mut gj) = ([0.0; BLOCK], [0.0; BLOCK]);
+    for i0 in (0..n).step_by(BLOCK) {
+        let bi = BLOCK.min(n - i0);
+        fill(i0, &mut gi[..bi]);
+        for j0 in (0..n).step_by(BLOCK) {
+            let bj = BLOCK.min(n - j0);
+            if j0 == i0 {
+                gj[..bj].copy_from_slice(&gi[..bi]);
+            } else {
+                fill(j0, &mut gj[..bj]);
+            }
+            for (j, &g) in gj[..bj].iter().enumerate() {
+                let kg = kappa * g;
+                if kg != 0.0 {
+                    for (i, &x) in gi[..bi].iter().enumerate() {
+                        h[(i0 + i, j0 + j)] += x * kg;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// H += κ g gᵀ with g = Jₚᵀ n, the Gauss–Newton stiffness of a barrier at one point of one
+/// body (`jacobian` is scratch).
+pub(crate) fn add_point_stiffness(
+    state: &State,
+    frame: FrameId,
+    point: &Point3<f64>,
+    normal: &Vector3<f64>,
+    kappa: f64,
+    jacobian: &mut Matrix6xX<f64>,
+    h: &mut DMatrix<f64>,
+) {
+    state.data.jacobian_into(state.model, frame, point, jacobian);
+    let g = |j: usize| normal.dot(&jacobian.fixed_view::<3, 1>(0, j));
+    let n = jacobian.ncols();
+    for j in 0..n {
+        let gj = kappa * g(j);
+        if gj != 0.0 {
+            for i in 0..n {
+                h[(i, j)] += g(i) * gj;
+            }
+        }
+    }
+}

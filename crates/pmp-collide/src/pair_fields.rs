@@ -1,0 +1,284 @@
+//! Link pairs kept apart by the barrier: within one body ([`SelfCollisionField`]) and
+//! between two bodies ([`BodyCollisionField`]), over the pairs of [`crate::pairs`].
+
+use nalgebra::{DMatrix, Matrix6xX};
+use pmp_chain::Model;
+use pmp_field::{Clock, CouplingField, Field, FieldError, Side, State};
+
+use crate::barrier::{Barrier, add_outer, add_point_stiffness};
+use crate::pairs::{BodyPairs, ExcludedPair, PairProximity, SelfPairs};
+use crate::query::Clearance;
+use crate::{CollideError, CollisionModel};
+
+/// Keeps the links of one body (a tree: two arms and a torso) away from each other: for every
+/// watched pair of link shapes closer than d₀, the barrier force f(d) ([`Barrier`]) pushes the
+/// two witness points apart, τ = J_bᵀ(f n) + J_aᵀ(−f n), both through the same body's Jacobian
+/// (Eq. 5), so that τ = f ∂d/∂q climbs the clearance.
+///
+/// Watched pairs are [`SelfPairs`]': every pair of links with shapes but rigid, adjacent,
+/// touching and allowed ([`allow`](Self::allow)) ones; [`excluded`](Self::excluded) lists
+/// them with the reason. The gating trade-off is the obstacle field's (see [`ObstacleField`](crate::ObstacleField)).
+#[derive(Debug, Clone)]
+pub struct SelfCollisionField {
+    name: String,
+    pairs: SelfPairs,
+    barrier: Barrier,
+}
+
+impl SelfCollisionField {
+    /// Every collision shape of `collision` (the shapes of `model`, the body's kinematics),
+    /// with pairs in contact at posture `reference` left out ([`SelfPairs::new`]).
+    pub fn new(
+        collision: &CollisionModel,
+        model: &Model,
+        reference: &[f64],
+        barrier: Barrier,
+    ) -> Result<Self, CollideError> {
+        Ok(Self::with(SelfPairs::new(collision, model, reference)?, barrier))
+    }
+
+    /// The same with each link's bounding capsule for its shapes: cheaper, more conservative.
+    pub fn capsules(
+        collision: &CollisionModel,
+        model: &Model,
+        reference: &[f64],
+        barrier: Barrier,
+    ) -> Result<Self, CollideError> {
+        Ok(Self::with(SelfPairs::capsules(collision, model, reference)?, barrier))
+    }
+
+    /// The barrier over `pairs`.
+    pub fn with(pairs: SelfPairs, barrier: Barrier) -> Self {
+        Self { name: "self_collision".to_owned(), pairs, barrier }
+    }
+
+    /// Leaves out the pairs of links named in `allowed` (either order): they may touch. A name
+    /// that is not a link with shapes is an error.
+    pub fn allow(self, allowed: &[(&str, &str)]) -> Result<Self, CollideError> {
+        let pairs = self.pairs.allow_for(&self.name, allowed)?;
+        Ok(Self { pairs, ..self })
+    }
+
+    /// The same field under another name (for records and messages).
+    pub fn named(mut self, name: &str) -> Self {
+        name.clone_into(&mut self.name);
+        self
+    }
+
+    /// Its barrier.
+    pub fn barrier(&self) -> Barrier {
+        self.barrier
+    }
+
+    /// Its watched pairs, without the barrier.
+    pub fn pairs(&self) -> &SelfPairs {
+        &self.pairs
+    }
+
+    /// The watched pairs of links (each once, whatever their number of shapes).
+    pub fn link_pairs(&self) -> Vec<(&str, &str)> {
+        self.pairs.link_pairs()
+    }
+
+    /// The pairs left out, with the reason.
+    pub fn excluded(&self) -> &[ExcludedPair] {
+        self.pairs.excluded()
+    }
+
+    /// Calls `f` for every watched pair of shapes closer than `horizon` at this state. The
+    /// field itself uses `horizon` = d₀.
+    pub fn for_each_proximity(&self, state: &State, horizon: f64, f: impl FnMut(PairProximity)) {
+        self.pairs.for_each_proximity(state, horizon, f);
+    }
+
+    /// The smallest clearance over the watched pairs ([`SelfPairs::clearance`]).
+    pub fn clearance(&self, state: &State) -> Option<Clearance> {
+        self.pairs.clearance(state)
+    }
+}
+
+impl Field for SelfCollisionField {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn add_torques(&self, state: &State, _clock: &Clock, tau: &mut [f64]) -> Result<(), FieldError> {
+        self.for_each_proximity(state, self.barrier.influence(), |p| {
+            let (f, _) = self.barrier.force(p.distance);
+            let (m, d) = (state.model, state.data);
+            d.add_force_torques(m, p.frame_a, &p.point_a, &(-f * p.normal), tau);
+            d.add_force_torques(m, p.frame_b, &p.point_b, &(f * p.normal), tau);
+        });
+        Ok(())
+    }
+
+    fn add_stiffness(&self, state: &State, _clock: &Clock, jacobian: &mut Matrix6xX<f64>, h: &mut DMatrix<f64>) {
+        // Gauss–Newton: H += κ g gᵀ, g = ∂d/∂q = J_bᵀ n − J_aᵀ n (two points, one body). g is
+        // built in blocks of columns on the stack, so that no buffer of n is needed.
+        self.for_each_proximity(state, self.barrier.influence(), |p| {
+            let (_, kappa) = self.barrier.force(p.distance);
+            add_outer(h, kappa, |start, out| {
+                let (m, d) = (state.model, state.data);
+                d.jacobian_into(m, p.frame_b, &p.point_b, jacobian);
+                for (k, o) in out.iter_mut().enumerate() {
+                    *o = p.normal.dot(&jacobian.fixed_view::<3, 1>(0, start + k));
+                }
+                d.jacobian_into(m, p.frame_a, &p.point_a, jacobian);
+                for (k, o) in out.iter_mut().enumerate() {
+                    *o -= p.normal.dot(&jacobian.fixed_view::<3, 1>(0, start + k));
+                }
+            });
+        });
+    }
+
+    fn add_stiffness_product(&self, state: &State, _clock: &Clock, v: &[f64], out: &mut [f64]) -> bool {
+        // H v = κ g (g·v), g·v = n·(v_b − v_a): the rate at which the clearance closes.
+        self.for_each_proximity(state, self.barrier.influence(), |p| {
+            let (_, kappa) = self.barrier.force(p.distance);
+            let (m, d) = (state.model, state.data);
+            let rate = p
+                .normal
+                .dot(&(d.point_velocity(m, p.frame_b, &p.point_b, v) - d.point_velocity(m, p.frame_a, &p.point_a, v)));
+            d.add_force_torques(m, p.frame_b, &p.point_b, &(kappa * rate * p.normal), out);
+            d.add_force_torques(m, p.frame_a, &p.point_a, &(-kappa * rate * p.normal), out);
+        });
+        true
+    }
+}
+
+/// Keeps two bodies apart (two Pandas facing each other, two different arms): for every pair
+/// of a shape of body `a` and a shape of body `b` closer than d₀, the barrier force pushes the
+/// witness points apart, each through its own body's Jacobian: τ_a = J_aᵀ(−f n),
+/// τ_b = J_bᵀ(f n). A [`CouplingField`]: bind it between two bodies with
+/// `Scene::add_coupling` (pmp-synergy).
+#[derive(Debug, Clone)]
+pub struct BodyCollisionField {
+    name: String,
+    pairs: BodyPairs,
+    barrier: Barrier,
+}
+
+impl BodyCollisionField {
+    /// Every collision shape of body `a` against every one of body `b`.
+    pub fn new(a: &CollisionModel, b: &CollisionModel, barrier: Barrier) -> Self {
+        Self::with(BodyPairs::new(a, b), barrier)
+    }
+
+    /// The same with each link's bounding capsule for its shapes.
+    pub fn capsules(a: &CollisionModel, b: &CollisionModel, barrier: Barrier) -> Self {
+        Self::with(BodyPairs::capsules(a, b), barrier)
+    }
+
+    /// The barrier over `pairs`.
+    pub fn with(pairs: BodyPairs, barrier: Barrier) -> Self {
+        Self { name: "body_collision".to_owned(), pairs, barrier }
+    }
+
+    /// The same field under another name (for records and messages).
+    pub fn named(mut self, name: &str) -> Self {
+        name.clone_into(&mut self.name);
+        self
+    }
+
+    /// Its barrier.
+    pub fn barrier(&self) -> Barrier {
+        self.barrier
+    }
+
+    /// Calls `f` for every (shape of `a`, shape of `b`) pair closer than `horizon`.
+    pub fn for_each_proximity(&self, a: &State, b: &State, horizon: f64, f: impl FnMut(PairProximity)) {
+        self.pairs.for_each_proximity(a, b, horizon, f);
+    }
+
+    /// The smallest clearance between the two bodies ([`BodyPairs::clearance`]).
+    pub fn clearance(&self, a: &State, b: &State) -> Option<Clearance> {
+        self.pairs.clearance(a, b)
+    }
+}
+
+impl CouplingField for BodyCollisionField {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn add_torques(
+        &self,
+        a: &State,
+        b: &State,
+        _clock: &Clock,
+        tau_a: &mut [f64],
+        tau_b: &mut [f64],
+    ) -> Result<(), FieldError> {
+        self.for_each_proximity(a, b, self.barrier.influence(), |p| {
+            let (f, _) = self.barrier.force(p.distance);
+            a.data.add_force_torques(a.model, p.frame_a, &p.point_a, &(-f * p.normal), tau_a);
+            b.data.add_force_torques(b.model, p.frame_b, &p.point_b, &(f * p.normal), tau_b);
+        });
+        Ok(())
+    }
+
+    fn add_stiffness(
+        &self,
+        a: &State,
+        b: &State,
+        _clock: &Clock,
+        side: Side,
+        jacobian: &mut Matrix6xX<f64>,
+        h: &mut DMatrix<f64>,
+    ) {
+        self.for_each_proximity(a, b, self.barrier.influence(), |p| {
+            let (_, kappa) = self.barrier.force(p.distance);
+            match side {
+                Side::A => add_point_stiffness(a, p.frame_a, &p.point_a, &p.normal, kappa, jacobian, h),
+                Side::B => add_point_stiffness(b, p.frame_b, &p.point_b, &p.normal, kappa, jacobian, h),
+            }
+        });
+    }
+
+    fn add_cross_stiffness(
+        &self,
+        a: &State,
+        b: &State,
+        _clock: &Clock,
+        jac_a: &mut Matrix6xX<f64>,
+        jac_b: &mut Matrix6xX<f64>,
+        h_ab: &mut DMatrix<f64>,
+    ) {
+        // H_ab = κ g_a g_bᵀ with g_a = −J_aᵀ n, g_b = J_bᵀ n (the blocks of κ g gᵀ, g = ∂d/∂q).
+        self.for_each_proximity(a, b, self.barrier.influence(), |p| {
+            let (_, kappa) = self.barrier.force(p.distance);
+            a.data.jacobian_into(a.model, p.frame_a, &p.point_a, jac_a);
+            b.data.jacobian_into(b.model, p.frame_b, &p.point_b, jac_b);
+            for j in 0..jac_b.ncols() {
+                let gb = kappa * p.normal.dot(&jac_b.fixed_view::<3, 1>(0, j));
+                if gb != 0.0 {
+                    for i in 0..jac_a.ncols() {
+                        h_ab[(i, j)] -= p.normal.dot(&jac_a.fixed_view::<3, 1>(0, i)) * gb;
+                    }
+                }
+            }
+        });
+    }
+
+    fn add_stiffness_product(
+        &self,
+        a: &State,
+        b: &State,
+        _clock: &Clock,
+        side: Side,
+        v: &[f64],
+        out: &mut [f64],
+    ) -> bool {
+        // Side a: H_a v = J_aᵀ (κ (n·J_a v) n); side b likewise.
+        self.for_each_proximity(a, b, self.barrier.influence(), |p| {
+            let (_, kappa) = self.barrier.force(p.distance);
+            let (state, frame, point) = match side {
+                Side::A => (a, p.frame_a, &p.point_a),
+                Side::B => (b, p.frame_b, &p.point_b),
+            };
+            let rate = p.normal.dot(&state.data.point_velocity(state.model, frame, point, v));
+            state.data.add_force_torques(state.model, frame, point, &(kappa * rate * p.normal), out);
+        });
+        true
+    }
+}

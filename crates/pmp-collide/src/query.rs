@@ -1,0 +1,288 @@
+//! The narrow phase: how close is a body's shape to another shape, within a horizon?
+//!
+//! Two entry points, one per question, in the manner of parry's `query`:
+//!
+//! - [`contact`]`(a, pose_a, b, horizon)`: the closest points of part `a` (a link's shape, at
+//!   its link pose) and `b` ([`Target`]: another part at its link pose, or an obstacle at an
+//!   instant), the unit normal out of `a` toward `b` and the signed distance, or `None` when
+//!   they are `horizon` or more apart. The obstacle field, the pair fields and the clearance
+//!   measurements all ask it.
+//! - [`plane_contacts`]: a part against a half-space, one contact per cover ball.
+//!
+//! Underneath, in this order (each step only when the previous one leaves the pair in play):
+//!
+//! 1. **Rejection** by bounding volumes: the bounding balls, then the part's bounding capsule
+//!    against the other's (a part) or its bounding ball (an obstacle);
+//! 2. **closed forms** for exact capsules (balls are capsules of length 0): segment–segment
+//!    between two parts, segment–point against a ball obstacle;
+//! 3. **GJK on cores** (EPA when penetrating): balls are met by their centres and capsules by
+//!    their axes, a radius further, and large hulls by a hill-climbing support map;
+//! 4. parry's general `query::contact` for any other shape.
+//!
+//! The normal comes from the witness points when the shapes are separated (accurate to GJK's
+//! tolerance on the distance, ~1e-9 m, where its last search direction is ~1e-4 off near
+//! edges), else from parry ([`witness_normal`]).
+//!
+//! An obstacle is handed to parry first (parry 0.31.1's (support map, half-space) contact hands
+//! the wrong relative pose to its (half-space, support map) kernel, which puts a floor on the
+//! wrong side; this order is the one it gets right), its witness stays on its core (a ball's
+//! centre), and only the part's witness is moved to the surface. Two parts go to parry in
+//! their order, and both witnesses are moved along the first one's normal. Nothing here
+//! allocates, except parry's EPA on penetrating shapes.
+
+use std::cell::OnceCell;
+
+use nalgebra::{Point3, Vector3};
+use parry3d_f64::math::{Pose as ParryPose, Vector};
+use parry3d_f64::query::details::{closest_points_segment_segment, contact_support_map_support_map};
+use parry3d_f64::query::{self as parry, ClosestPoints};
+use parry3d_f64::shape::{Segment, Shape, SupportMap};
+use pmp_chain::Pose;
+
+use crate::convert::{point_from_parry, point_to_parry, pose_to_parry};
+use crate::part::{CENTRE, Part};
+use crate::{BoundingCapsule, Obstacle};
+
+/// The closest points of a part `a` and a [`Target`] `b`, within the horizon.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Contact {
+    /// The witness point on `a` (world).
+    pub point_a: Point3<f64>,
+    /// The witness point on `b` (world); on an obstacle's core (a ball obstacle's centre).
+    pub point_b: Point3<f64>,
+    /// Unit normal out of `a` toward `b` (world).
+    pub normal: Vector3<f64>,
+    /// Signed distance (m), negative when they penetrate.
+    pub distance: f64,
+}
+
+/// The smallest clearance between a body and what it must keep away from (obstacles, its own
+/// links, another body's links), with where it is.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Clearance {
+    /// Signed distance (m): negative when shapes penetrate.
+    pub distance: f64,
+    /// The body's link.
+    pub link: String,
+    /// The obstacle, or the other link.
+    pub other: String,
+}
+
+/// What a part is measured against.
+#[derive(Clone, Copy)]
+pub(crate) enum Target<'a> {
+    /// Another part, at its link pose.
+    Part(&'a Part, &'a Pose),
+    /// An obstacle at one instant.
+    Obstacle(&'a PlacedObstacle<'a>),
+}
+
+/// An obstacle at one instant, with what the queries need of it, computed once for all parts.
+pub(crate) struct PlacedObstacle<'a> {
+    shape: &'a dyn Shape,
+    /// For a half-space {x : n·x ≤ n·o}: (n, o), world.
+    pub plane: Option<(Vector3<f64>, Point3<f64>)>,
+    /// Bounding ball (world centre, radius); `None` for a half-space.
+    bound: Option<(Point3<f64>, f64)>,
+    /// For a ball: its centre (world) and radius.
+    ball: Option<(Point3<f64>, f64)>,
+    /// Its support map for GJK and how much to inflate it: a ball's centre and its radius, or
+    /// the shape's own map.
+    core: Option<(&'a dyn SupportMap, f64)>,
+    pose: Pose,
+    /// Its pose for parry, converted on the first query that needs it.
+    parry_pose: OnceCell<ParryPose>,
+}
+
+impl<'a> PlacedObstacle<'a> {
+    /// `obstacle` at time `t`.
+    pub fn new(obstacle: &'a Obstacle, t: f64) -> Self {
+        let pose = obstacle.pose_at(t);
+        let shape = &**obstacle.shape();
+        let plane = shape.as_halfspace().map(|h| {
+            let n = h.normal;
+            (pose.rotation * Vector3::new(n.x, n.y, n.z), Point3::from(pose.translation.vector))
+        });
+        let bound = obstacle.bound().map(|(c, r)| (pose * c, r));
+        let ball = shape.as_ball().map(|b| (Point3::from(pose.translation.vector), b.radius));
+        let core = shape.as_support_map().map(|map| match ball {
+            Some((_, radius)) => (&CENTRE as &dyn SupportMap, radius),
+            None => (map, 0.0),
+        });
+        Self { shape, plane, bound, ball, core, pose, parry_pose: OnceCell::new() }
+    }
+}
+
+/// The closest points of part `a` at link pose `pose_a` and `b`, if closer than `horizon`
+/// (see the [module](self) for how).
+#[inline]
+pub(crate) fn contact(a: &Part, pose_a: &Pose, b: Target, horizon: f64) -> Option<Contact> {
+    match b {
+        Target::Part(b, pose_b) => contact_part_part(a, pose_a, b, pose_b, horizon),
+        Target::Obstacle(b) => contact_part_obstacle(a, pose_a, b, horizon),
+    }
+}
+
+/// Part `a` at `pose_a` against the half-space {x : n·x ≤ n·o}: calls `f(point, distance)` for
+/// every cover ball closer than `horizon`. Each vertex (or cover ball) of the shape is a
+/// contact of its own, so that a face pressed on a table feels a smooth sum of pushes instead
+/// of one that jumps from corner to corner as the face tilts.
+pub(crate) fn plane_contacts(
+    a: &Part,
+    pose_a: &Pose,
+    (n, o): &(Vector3<f64>, Point3<f64>),
+    horizon: f64,
+    mut f: impl FnMut(Point3<f64>, f64),
+) {
+    if n.dot(&(pose_a * a.center - o)) - a.radius > horizon {
+        return;
+    }
+    for cover in &a.cover {
+        let c = pose_a * cover.center;
+        let distance = n.dot(&(c - o)) - cover.radius;
+        if distance < horizon {
+            f(c - cover.radius * n, distance);
+        }
+    }
+}
+
+/// Two parts, of one body or of two.
+fn contact_part_part(a: &Part, pose_a: &Pose, b: &Part, pose_b: &Pose, horizon: f64) -> Option<Contact> {
+    if (pose_a * a.center - pose_b * b.center).norm() - a.radius - b.radius > horizon {
+        return None;
+    }
+    let (ca, cb) = (a.capsule.transformed(pose_a), b.capsule.transformed(pose_b));
+    if ca.distance_to(&cb) > horizon {
+        return None;
+    }
+    if a.exact
+        && b.exact
+        && let Some(c) = contact_capsule_capsule(&ca, &cb)
+    {
+        return (c.distance < horizon).then_some(c);
+    }
+    let (wa, wb) = (pose_to_parry(&(pose_a * a.placement)), pose_to_parry(&(pose_b * b.placement)));
+    let contact = match (a.support_map(), b.support_map()) {
+        (Some((ma, ia)), Some((mb, ib))) => contact_cores(&wa, ma, &wb, mb, horizon + ia + ib).map(|mut c| {
+            // Back from the cores to the surfaces.
+            let n1 = c.normal1;
+            c.point1 += n1 * ia;
+            c.point2 -= n1 * ib;
+            c.dist -= ia + ib;
+            c
+        }),
+        _ => parry::contact(&wa, &*a.shape, &wb, &*b.shape, horizon).ok().flatten(),
+    }?;
+    let floor = 1e-6 * a.radius.min(b.radius);
+    within(contact.point1, contact.point2, contact.dist, floor, contact.normal1, horizon)
+}
+
+/// A part and an obstacle (not a half-space: see [`plane_contacts`]).
+fn contact_part_obstacle(a: &Part, pose_a: &Pose, b: &PlacedObstacle, horizon: f64) -> Option<Contact> {
+    let (c, r) = b.bound?;
+    if (pose_a * a.center - c).norm() - r - a.radius > horizon {
+        return None;
+    }
+    let local = pose_a.inverse_transform_point(&c);
+    if a.capsule.signed_distance(&local) - r > horizon {
+        return None;
+    }
+    if let (true, Some((center, radius))) = (a.exact, b.ball)
+        && let Some(c) = contact_capsule_ball(&a.capsule.transformed(pose_a), &center, radius)
+    {
+        return (c.distance < horizon).then_some(c);
+    }
+    let wb = *b.parry_pose.get_or_init(|| pose_to_parry(&b.pose));
+    let wa = pose_to_parry(&(pose_a * a.placement));
+    let contact = match (a.support_map(), b.core) {
+        (Some((ma, ia)), Some((mb, ib))) => {
+            let inflate = ia + ib;
+            let mut c = contact_cores(&wb, mb, &wa, ma, horizon + inflate)?;
+            // From the part's core to its surface (normal2 points out of it).
+            c.point2 += c.normal2 * ia;
+            c.dist -= inflate;
+            c
+        }
+        _ => parry::contact(&wb, b.shape, &wa, &*a.shape, horizon).ok().flatten()?,
+    };
+    within(contact.point2, contact.point1, contact.dist, 1e-6 * a.radius, contact.normal2, horizon)
+}
+
+/// GJK (EPA when penetrating) on two support maps at world poses `pos1`, `pos2`: their
+/// contact within `prediction`, in the world.
+fn contact_cores(
+    pos1: &ParryPose,
+    map1: &dyn SupportMap,
+    pos2: &ParryPose,
+    map2: &dyn SupportMap,
+    prediction: f64,
+) -> Option<parry::Contact> {
+    let pos12 = pos1.inv_mul(pos2);
+    let mut c = contact_support_map_support_map(&pos12, map1, map2, prediction)?;
+    c.transform_by_mut(pos1, pos2);
+    Some(c)
+}
+
+/// The contact from the witness points `point_a` (on `a`) and `point_b`, if closer than
+/// `horizon` and with a finite normal ([`witness_normal`]; `fallback` is parry's normal out
+/// of `a`).
+fn within(
+    point_a: Vector,
+    point_b: Vector,
+    distance: f64,
+    floor: f64,
+    fallback: Vector,
+    horizon: f64,
+) -> Option<Contact> {
+    let (point_a, point_b) = (point_from_parry(point_a), point_from_parry(point_b));
+    let normal = witness_normal(&point_a, &point_b, distance, floor, fallback);
+    (distance < horizon && normal.iter().all(|v| v.is_finite())).then_some(Contact {
+        point_a,
+        point_b,
+        normal,
+        distance,
+    })
+}
+
+/// The unit normal from `from` toward `to`: their direction when the shapes are more than
+/// `floor` apart, else (touching or penetrating) parry's `fallback`.
+fn witness_normal(from: &Point3<f64>, to: &Point3<f64>, distance: f64, floor: f64, fallback: Vector) -> Vector3<f64> {
+    let gap = to - from;
+    if distance > floor && gap.norm() > 0.0 {
+        gap.normalize()
+    } else {
+        Vector3::new(fallback.x, fallback.y, fallback.z)
+    }
+}
+
+/// Two capsules (world), in closed form: `None` when their axes meet (no normal).
+fn contact_capsule_capsule(a: &BoundingCapsule, b: &BoundingCapsule) -> Option<Contact> {
+    let segment = |c: &BoundingCapsule| Segment::new(point_to_parry(&c.a), point_to_parry(&c.b));
+    let ClosestPoints::WithinMargin(p, q) =
+        closest_points_segment_segment(&ParryPose::IDENTITY, &segment(a), &segment(b), f64::MAX)
+    else {
+        return None;
+    };
+    let (p, q) = (point_from_parry(p), point_from_parry(q));
+    let gap = (q - p).norm();
+    let normal = (gap > 1e-12 * (1.0 + a.radius + b.radius)).then(|| (q - p) / gap)?;
+    Some(Contact {
+        point_a: p + a.radius * normal,
+        point_b: q - b.radius * normal,
+        normal,
+        distance: gap - a.radius - b.radius,
+    })
+}
+
+/// A capsule `a` and a ball (`center`, `radius`), world, in closed form: `None` when the
+/// centre is on the axis (no normal). The ball's witness is its centre.
+fn contact_capsule_ball(a: &BoundingCapsule, center: &Point3<f64>, radius: f64) -> Option<Contact> {
+    let ab = a.b - a.a;
+    let len2 = ab.norm_squared();
+    let t = if len2 > 0.0 { ((center - a.a).dot(&ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    let axis = a.a + t * ab;
+    let offset = center - axis;
+    let gap = offset.norm();
+    let normal = (gap > 1e-12 * (1.0 + a.radius)).then(|| offset / gap)?;
+    Some(Contact { point_a: axis + a.radius * normal, point_b: *center, normal, distance: gap - a.radius - radius })
+}
