@@ -1,9 +1,4 @@
-//! The barrier law of the collision fields ([`Barrier`]) and the Gauss–Newton stiffness it adds,
-//! κ g gᵀ with g = ∂d/∂q, without allocating.
-
-use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3};
-use pmp_chain::FrameId;
-use pmp_field::State;
+//! The barrier law of the collision fields ([`Barrier`]).
 
 use crate::CollideError;
 
@@ -66,59 +61,5 @@ impl Barrier {
             return 0.0;
         }
         self.gain * (d0 * d0 * (1.0 / d - 1.0 / d0) - 2.0 * d0 * (d0 / d).ln() + d0 - d)
-    }
-}
-
-/// Columns of g per block in [`add_outer`].
-const BLOCK: usize = 32;
-
-/// H += κ g gᵀ for an n-vector g that `fill(start, out)` writes, block by block
-/// (`out` = g[start..start + out.len()]): O(n²) work and no allocation.
-pub(crate) fn add_outer(h: &mut DMatrix<f64>, kappa: f64, mut fill: impl FnMut(usize, &mut [f64])) {
-    let n = h.ncols();
-    let (mut gi, mut gj) = ([0.0; BLOCK], [0.0; BLOCK]);
-    for i0 in (0..n).step_by(BLOCK) {
-        let bi = BLOCK.min(n - i0);
-        fill(i0, &mut gi[..bi]);
-        for j0 in (0..n).step_by(BLOCK) {
-            let bj = BLOCK.min(n - j0);
-            if j0 == i0 {
-                gj[..bj].copy_from_slice(&gi[..bi]);
-            } else {
-                fill(j0, &mut gj[..bj]);
-            }
-            for (j, &g) in gj[..bj].iter().enumerate() {
-                let kg = kappa * g;
-                if kg != 0.0 {
-                    for (i, &x) in gi[..bi].iter().enumerate() {
-                        h[(i0 + i, j0 + j)] += x * kg;
-                    }
-                }
-            }
-        }
-    }
-}
-
-/// H += κ g gᵀ with g = Jₚᵀ n, the Gauss–Newton stiffness of a barrier at one point of one
-/// body (`jacobian` is scratch).
-pub(crate) fn add_point_stiffness(
-    state: &State,
-    frame: FrameId,
-    point: &Point3<f64>,
-    normal: &Vector3<f64>,
-    kappa: f64,
-    jacobian: &mut Matrix6xX<f64>,
-    h: &mut DMatrix<f64>,
-) {
-    state.data.jacobian_into(state.model, frame, point, jacobian);
-    let g = |j: usize| normal.dot(&jacobian.fixed_view::<3, 1>(0, j));
-    let n = jacobian.ncols();
-    for j in 0..n {
-        let gj = kappa * g(j);
-        if gj != 0.0 {
-            for i in 0..n {
-                h[(i, j)] += g(i) * gj;
-            }
-        }
     }
 }

@@ -7,7 +7,8 @@ use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3};
 use pmp_chain::FrameId;
 use pmp_field::{Clock, Field, FieldError, State};
 
-use crate::barrier::{Barrier, add_point_stiffness};
+use crate::barrier::Barrier;
+use crate::pairs::add_point_stiffness;
 use crate::part::Part;
 use crate::query::{Clearance, PlacedObstacle, Target, contact, plane_contacts};
 use crate::{CollideError, CollisionModel, World};

@@ -38,7 +38,7 @@
 //! let robot = Robot::from_urdf_str(urdf).unwrap();
 //! let collision = CollisionModel::from_robot(&robot).unwrap();
 //! let post = &collision.link_by_name("base").unwrap().shapes()[0];
-//! assert_eq!(post.source().kind(), "cylinder");
+//! assert_eq!(post.geometry().kind(), "cylinder");
 //!
 //! // The link sits at the world origin: a point 0.3 m beside the axis, at mid-height, is
 //! // 0.2 m from the surface.
@@ -60,9 +60,9 @@ mod capsule;
 pub mod convert;
 mod error;
 mod field;
+mod link_pairs;
 mod mesh;
 mod model;
-mod pair_fields;
 mod pairs;
 mod part;
 mod query;
@@ -76,9 +76,9 @@ pub use barrier::Barrier;
 pub use capsule::{BoundingCapsule, CYLINDER_RIM_POINTS, Sphere, bounding_capsule, cover_spheres};
 pub use error::{CollideError, MeshError};
 pub use field::{ObstacleField, ObstaclePairs, Proximity};
+pub use link_pairs::{BodyPairs, ExcludedPair, Exclusion, PairProximity, SelfPairs};
 pub use mesh::{MeshHull, MeshInfo, MeshVertices, load_mesh_vertices, mesh_hull};
-pub use model::{CollisionModel, LinkGeometry, LinkShape, ShapeSource};
-pub use pair_fields::{BodyCollisionField, SelfCollisionField};
-pub use pairs::{BodyPairs, ExcludedPair, Exclusion, PairProximity, SelfPairs};
+pub use model::{CollisionModel, LinkGeometry, LinkShape};
+pub use pairs::{BodyCollisionField, SelfCollisionField};
 pub use query::Clearance;
 pub use world::{Motion, Obstacle, ObstacleMotion, TriangleMesh, World};

@@ -3,7 +3,7 @@
 use std::collections::HashMap;
 use std::path::PathBuf;
 
-use nalgebra::{Point3, Vector3};
+use nalgebra::Point3;
 use parry3d_f64::shape::SharedShape;
 use pmp_chain::{FrameId, Pose};
 use pmp_urdf::{Collision, Geometry, Robot};
@@ -12,61 +12,6 @@ use crate::capsule::{BoundingCapsule, Sphere, bounding_capsule, cover_spheres};
 use crate::convert;
 use crate::mesh::{MeshInfo, mesh_hull};
 use crate::{CollideError, MeshError};
-
-/// What a shape was built from: the URDF kind and sizes, for listings
-/// (`pmp inspect --collision`).
-#[derive(Debug, Clone, PartialEq)]
-pub enum ShapeSource {
-    /// `<box size>`: full side lengths (m) → a parry cuboid.
-    Box {
-        /// Full side lengths (m).
-        size: Vector3<f64>,
-    },
-    /// `<cylinder>` along the geometry frame's z → a parry cylinder (along its y: see
-    /// [`LinkShape::placement`]).
-    Cylinder {
-        /// Radius (m).
-        radius: f64,
-        /// Full length (m).
-        length: f64,
-    },
-    /// `<capsule>` along z: a cylinder of `length` capped by two hemispheres → a parry capsule.
-    Capsule {
-        /// Radius (m).
-        radius: f64,
-        /// Length of the axis segment (m), the caps excluded.
-        length: f64,
-    },
-    /// `<sphere>` → a parry ball.
-    Sphere {
-        /// Radius (m).
-        radius: f64,
-    },
-    /// `<mesh>` → the convex hull of its vertices, scaled.
-    Mesh {
-        /// The file name as written in the URDF.
-        filename: String,
-        /// The file that was read.
-        path: PathBuf,
-        /// `<mesh scale>`, applied componentwise before the hull.
-        scale: Vector3<f64>,
-        /// Vertex and face counts before and after the hull.
-        info: MeshInfo,
-    },
-}
-
-impl ShapeSource {
-    /// The URDF element name: `box`, `cylinder`, `capsule`, `sphere` or `mesh`.
-    pub fn kind(&self) -> &'static str {
-        match self {
-            ShapeSource::Box { .. } => "box",
-            ShapeSource::Cylinder { .. } => "cylinder",
-            ShapeSource::Capsule { .. } => "capsule",
-            ShapeSource::Sphere { .. } => "sphere",
-            ShapeSource::Mesh { .. } => "mesh",
-        }
-    }
-}
 
 /// One collision shape of a link: a parry shape and where it sits in the link frame.
 ///
@@ -80,7 +25,8 @@ pub struct LinkShape {
     origin: Pose,
     placement: Pose,
     shape: SharedShape,
-    source: ShapeSource,
+    geometry: Geometry,
+    mesh: Option<MeshInfo>,
 }
 
 impl LinkShape {
@@ -116,9 +62,14 @@ impl LinkShape {
         &self.shape
     }
 
-    /// What the shape was built from.
-    pub fn source(&self) -> &ShapeSource {
-        &self.source
+    /// The URDF geometry it was built from (a mesh's `resolved` file is the one read).
+    pub fn geometry(&self) -> &Geometry {
+        &self.geometry
+    }
+
+    /// For a mesh: vertex and face counts before and after the hull.
+    pub fn mesh_info(&self) -> Option<&MeshInfo> {
+        self.mesh.as_ref()
     }
 
     /// Balls in the link frame whose union's convex hull contains the shape (see
@@ -264,31 +215,31 @@ fn link_shape(c: &Collision, hulls: &mut HullCache) -> Result<LinkShape, Collide
         |kind: &'static str, reason: String| CollideError::DegenerateShape { link: c.link.clone(), kind, reason };
     let positive = |v: f64| v > 0.0 && v.is_finite();
     let mut placement = c.origin;
-    let (shape, source) = match &c.geometry {
+    let (shape, mesh) = match &c.geometry {
         &Geometry::Box { size } => {
             if !size.iter().all(|&v| positive(v)) {
                 return Err(degenerate("box", format!("size {} {} {}: each side must be > 0", size.x, size.y, size.z)));
             }
-            (SharedShape::cuboid(0.5 * size.x, 0.5 * size.y, 0.5 * size.z), ShapeSource::Box { size })
+            (SharedShape::cuboid(0.5 * size.x, 0.5 * size.y, 0.5 * size.z), None)
         }
         &Geometry::Sphere { radius } => {
             if !positive(radius) {
                 return Err(degenerate("sphere", format!("radius {radius} must be > 0")));
             }
-            (SharedShape::ball(radius), ShapeSource::Sphere { radius })
+            (SharedShape::ball(radius), None)
         }
         &Geometry::Capsule { radius, length } => {
             if !(positive(radius) && length >= 0.0 && length.is_finite()) {
                 return Err(degenerate("capsule", format!("radius {radius} must be > 0, length {length} ≥ 0")));
             }
-            (SharedShape::capsule_z(0.5 * length, radius), ShapeSource::Capsule { radius, length })
+            (SharedShape::capsule_z(0.5 * length, radius), None)
         }
         &Geometry::Cylinder { radius, length } => {
             if !positive(radius) || !positive(length) {
                 return Err(degenerate("cylinder", format!("radius {radius} and length {length} must be > 0")));
             }
             placement *= convert::y_to_z();
-            (SharedShape::cylinder(0.5 * length, radius), ShapeSource::Cylinder { radius, length })
+            (SharedShape::cylinder(0.5 * length, radius), None)
         }
         Geometry::Mesh { filename, resolved, scale } => {
             let Some(path) = resolved else {
@@ -310,7 +261,7 @@ fn link_shape(c: &Collision, hulls: &mut HullCache) -> Result<LinkShape, Collide
                     built
                 }
             };
-            (shape, ShapeSource::Mesh { filename: filename.clone(), path: path.clone(), scale: *scale, info })
+            (shape, Some(info))
         }
     };
     Ok(LinkShape {
@@ -320,6 +271,7 @@ fn link_shape(c: &Collision, hulls: &mut HullCache) -> Result<LinkShape, Collide
         origin: c.origin,
         placement,
         shape,
-        source,
+        geometry: c.geometry.clone(),
+        mesh,
     })
 }

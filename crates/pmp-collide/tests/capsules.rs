@@ -167,7 +167,7 @@ fn mesh_links_are_contained() {
         let Some(capsule) = link.bounding_capsule(0.03) else { continue };
         let mut hull_volume = 0.0;
         for shape in link.shapes() {
-            let pmp_collide::ShapeSource::Mesh { path, .. } = shape.source() else { unreachable!() };
+            let pmp_urdf::Geometry::Mesh { resolved: Some(path), .. } = shape.geometry() else { unreachable!() };
             let vertices: Vec<_> =
                 load_mesh_vertices(path).unwrap().vertices.iter().map(|v| shape.origin() * v).collect();
             assert_contains(&capsule, &vertices, link.name());

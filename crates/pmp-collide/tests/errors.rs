@@ -96,8 +96,10 @@ fn relative_and_package_paths_resolve_and_a_shared_mesh_is_one_hull() {
     assert_eq!(model.shape_count(), 5);
     let mesh = |link: &str| {
         let shape = &model.link_by_name(link).unwrap().shapes()[0];
-        let pmp_collide::ShapeSource::Mesh { filename, path, info, .. } = shape.source() else { panic!("{link}") };
-        (shape.clone(), filename.clone(), path.clone(), *info)
+        let pmp_urdf::Geometry::Mesh { filename, resolved: Some(path), .. } = shape.geometry() else {
+            panic!("{link}")
+        };
+        (shape.clone(), filename.clone(), path.clone(), *shape.mesh_info().unwrap())
     };
     let (_, filename, path, info) = mesh("link1");
     assert_eq!(filename, "package://fixtures/panda/link1.stl");

@@ -286,7 +286,7 @@ fn example_robot_data_hulls_contain_their_vertices() {
         };
         built += 1;
         for shape in model.shapes() {
-            let pmp_collide::ShapeSource::Mesh { path, scale, .. } = shape.source() else { continue };
+            let pmp_urdf::Geometry::Mesh { resolved: Some(path), scale, .. } = shape.geometry() else { continue };
             if !seen.insert((path.clone(), scale.map(f64::to_bits))) {
                 continue;
             }

@@ -11,40 +11,40 @@ mod common;
 
 use common::{Draw, Rng, origin_xml, urdf_pose};
 use nalgebra::{Point3, Vector3};
+use pmp_collide::CollisionModel;
 use pmp_collide::convert::{point_from_parry, point_to_parry, pose_to_parry};
-use pmp_collide::{CollisionModel, ShapeSource};
-use pmp_urdf::Robot;
+use pmp_urdf::{Geometry, Robot};
 
 const TOL: f64 = 1e-12;
 
 /// Half extents of the primitive's bounding box in its geometry frame.
-fn half_extents(source: &ShapeSource) -> Vector3<f64> {
+fn half_extents(source: &Geometry) -> Vector3<f64> {
     match *source {
-        ShapeSource::Box { size } => 0.5 * size,
-        ShapeSource::Sphere { radius } => Vector3::repeat(radius),
-        ShapeSource::Capsule { radius, length } => Vector3::new(radius, radius, radius + 0.5 * length),
-        ShapeSource::Cylinder { radius, length } => Vector3::new(radius, radius, 0.5 * length),
-        ShapeSource::Mesh { .. } => unreachable!("no mesh here"),
+        Geometry::Box { size } => 0.5 * size,
+        Geometry::Sphere { radius } => Vector3::repeat(radius),
+        Geometry::Capsule { radius, length } => Vector3::new(radius, radius, radius + 0.5 * length),
+        Geometry::Cylinder { radius, length } => Vector3::new(radius, radius, 0.5 * length),
+        Geometry::Mesh { .. } => unreachable!("no mesh here"),
     }
 }
 
 /// Signed distance to a URDF primitive in its own geometry frame, in closed form.
-fn closed_form(source: &ShapeSource, q: &Point3<f64>) -> f64 {
+fn closed_form(source: &Geometry, q: &Point3<f64>) -> f64 {
     match *source {
-        ShapeSource::Box { size } => {
+        Geometry::Box { size } => {
             let d = q.coords.abs() - 0.5 * size;
             d.sup(&Vector3::zeros()).norm() + d.max().min(0.0)
         }
-        ShapeSource::Sphere { radius } => q.coords.norm() - radius,
-        ShapeSource::Capsule { radius, length } => {
+        Geometry::Sphere { radius } => q.coords.norm() - radius,
+        Geometry::Capsule { radius, length } => {
             let h = 0.5 * length;
             (q - Point3::new(0.0, 0.0, q.z.clamp(-h, h))).norm() - radius
         }
-        ShapeSource::Cylinder { radius, length } => {
+        Geometry::Cylinder { radius, length } => {
             let (radial, axial) = (q.x.hypot(q.y) - radius, q.z.abs() - 0.5 * length);
             radial.max(axial).min(0.0) + radial.max(0.0).hypot(axial.max(0.0))
         }
-        ShapeSource::Mesh { .. } => unreachable!("no mesh here"),
+        Geometry::Mesh { .. } => unreachable!("no mesh here"),
     }
 }
 
@@ -81,17 +81,17 @@ fn point_distance_to_each_primitive_matches_its_closed_form() {
         let pose = pose_to_parry(shape.placement());
         for _ in 0..500 {
             // Uniform in 1.4 × the bounding box: about half the points inside, half outside.
-            let q = Point3::from(rng.vector(1.4).component_mul(&half_extents(shape.source())));
+            let q = Point3::from(rng.vector(1.4).component_mul(&half_extents(shape.geometry())));
             let p = origin * q;
-            let expected = closed_form(shape.source(), &(origin.inverse() * p));
+            let expected = closed_form(shape.geometry(), &(origin.inverse() * p));
             let proj = shape.shape().project_point(&pose, point_to_parry(&p), false);
             let distance = (point_from_parry(proj.point) - p).norm();
             let signed = if proj.is_inside { -distance } else { distance };
-            let kind = shape.source().kind();
+            let kind = shape.geometry().kind();
             assert!(
                 (signed - expected).abs() < TOL,
                 "{kind} {:?} at {p}: parry {signed}, closed form {expected}",
-                shape.source()
+                shape.geometry()
             );
             // The solid query is 0 inside and the distance outside.
             let solid = shape.shape().distance_to_point(&pose, point_to_parry(&p), true);

@@ -6,9 +6,9 @@ mod common;
 use common::Rng;
 use nalgebra::{Point3, Vector3};
 use pmp_chain::Data;
+use pmp_collide::CollisionModel;
 use pmp_collide::convert::{point_to_parry, pose_to_parry};
-use pmp_collide::{CollisionModel, ShapeSource};
-use pmp_urdf::Robot;
+use pmp_urdf::{Geometry, Robot};
 
 const ROBOTS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots");
 
@@ -19,11 +19,11 @@ fn the_humanoid_and_the_paper_arm_build() {
         let model = CollisionModel::from_robot(&robot).unwrap();
         assert_eq!(model.links().len(), robot.links().count(), "{file}");
         assert_eq!(model.shape_count(), shapes, "{file}");
-        let count = |kind: &str| model.shapes().filter(|s| s.source().kind() == kind).count();
+        let count = |kind: &str| model.shapes().filter(|s| s.geometry().kind() == kind).count();
         assert_eq!((count("box"), count("cylinder")), (boxes, cylinders), "{file}");
         for shape in model.shapes() {
             assert_eq!(robot.model().frame_name(shape.frame()), shape.link());
-            if let ShapeSource::Cylinder { .. } = shape.source() {
+            if let Geometry::Cylinder { .. } = shape.geometry() {
                 // parry's cylinder axis (y of the placement) is URDF's (z of the origin).
                 let parry_axis = shape.placement().rotation * Vector3::y();
                 let urdf_axis = shape.origin().rotation * Vector3::z();
@@ -59,9 +59,9 @@ fn shapes_follow_their_links() {
             let world = data.frame_pose(shape.frame()) * shape.placement();
             // A surface point and its outward normal in the URDF geometry frame: the middle of
             // the +x face of a box, a point of the side of a cylinder.
-            let (surface, normal) = match *shape.source() {
-                ShapeSource::Box { size } => (Point3::new(0.5 * size.x, 0.0, 0.0), Vector3::x()),
-                ShapeSource::Cylinder { radius, .. } => (Point3::new(radius, 0.0, 0.0), Vector3::x()),
+            let (surface, normal) = match *shape.geometry() {
+                Geometry::Box { size } => (Point3::new(0.5 * size.x, 0.0, 0.0), Vector3::x()),
+                Geometry::Cylinder { radius, .. } => (Point3::new(radius, 0.0, 0.0), Vector3::x()),
                 _ => unreachable!("the humanoid has boxes and cylinders"),
             };
             let urdf_world = data.frame_pose(shape.frame()) * shape.origin();

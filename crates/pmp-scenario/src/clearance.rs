@@ -12,14 +12,14 @@
 use std::sync::Arc;
 
 use pmp_chain::{Data, Model};
-use pmp_collide::{Barrier, BodyCollisionField, CollisionModel, ObstacleField, SelfCollisionField, World};
+use pmp_collide::{BodyPairs, CollisionModel, ObstaclePairs, SelfPairs, World};
 use pmp_field::State;
 use pmp_synergy::Record;
 
 /// What one body is checked against.
 struct Watched {
-    obstacles: Option<ObstacleField>,
-    own: Option<SelfCollisionField>,
+    obstacles: Option<ObstaclePairs>,
+    own: Option<SelfPairs>,
 }
 
 /// The clearance checks of a scene.
@@ -27,7 +27,7 @@ pub struct Watch {
     models: Vec<Model>,
     names: Vec<String>,
     bodies: Vec<Watched>,
-    pairs: Vec<(usize, usize, BodyCollisionField)>,
+    pairs: Vec<(usize, usize, BodyPairs)>,
 }
 
 /// A body's body: its model, name, collision shapes (if any), start posture and the link pairs
@@ -76,22 +76,19 @@ pub struct BodyClearance {
 }
 
 impl Watch {
-    /// Checks for `bodies` against `world`. The barrier of the fields is irrelevant here: only
-    /// their geometry is used.
-    /// `pairs`: whether to measure every pair of bodies against each other.
+    /// Checks for `bodies` against `world`, with the pairs the collision fields watch (without
+    /// their barrier). `pairs`: whether to measure every pair of bodies against each other.
     pub fn new(bodies: &[WatchedBody], world: Arc<World>, pairs: bool) -> Result<Self, pmp_collide::CollideError> {
-        let barrier = Barrier::new(1.0, 1.0)?;
         let mut watched = Vec::new();
         for b in bodies {
             let Some(collision) = b.collision else {
                 watched.push(Watched { obstacles: None, own: None });
                 continue;
             };
-            let obstacles =
-                (!world.obstacles().is_empty()).then(|| ObstacleField::new(collision, world.clone(), barrier));
+            let obstacles = (!world.obstacles().is_empty()).then(|| ObstaclePairs::new(collision, world.clone()));
             let allowed: Vec<(&str, &str)> = b.allowed.iter().map(|(x, y)| (x.as_str(), y.as_str())).collect();
             let own = match b.own {
-                true => Some(SelfCollisionField::new(collision, b.model, b.q0, barrier)?.allow(&allowed)?),
+                true => Some(SelfPairs::new(collision, b.model, b.q0)?.allow(&allowed)?),
                 false => None,
             };
             watched.push(Watched { obstacles, own: own.filter(|f| !f.link_pairs().is_empty()) });
@@ -101,7 +98,7 @@ impl Watch {
         for (i, a) in bodies.iter().enumerate().filter(|_| measure_pairs) {
             for (j, b) in bodies.iter().enumerate().skip(i + 1) {
                 if let (Some(ca), Some(cb)) = (a.collision, b.collision) {
-                    pairs.push((i, j, BodyCollisionField::new(ca, cb, barrier)));
+                    pairs.push((i, j, BodyPairs::new(ca, cb)));
                 }
             }
         }
@@ -141,8 +138,8 @@ impl Watch {
                     offer(i, Closest { distance: c.distance, link: c.link, other: c.other, kind: "self", t: s.t });
                 }
             }
-            for (i, j, field) in &self.pairs {
-                if let Some(c) = field.clearance(&state(*i), &state(*j)) {
+            for (i, j, between) in &self.pairs {
+                if let Some(c) = between.clearance(&state(*i), &state(*j)) {
                     let (ni, nj) = (&self.names[*i], &self.names[*j]);
                     let (d, t) = (c.distance, s.t);
                     let other = format!("{nj}/{}", c.other);

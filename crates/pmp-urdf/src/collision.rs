@@ -9,29 +9,53 @@ use pmp_chain::{FrameId, Pose};
 /// cylinders and capsules along z, centred; boxes centred).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Geometry {
-    /// Full side lengths (m).
+    /// `<box size>`.
     Box {
+        /// Full side lengths (m).
         size: Vector3<f64>,
     },
+    /// `<cylinder>` along z.
     Cylinder {
+        /// Radius (m).
         radius: f64,
+        /// Full length (m).
         length: f64,
     },
-    /// A cylinder of `length` capped by two hemispheres of `radius`.
+    /// `<capsule>` along z: a cylinder of `length` capped by two hemispheres of `radius`.
     Capsule {
+        /// Radius (m).
         radius: f64,
+        /// Length of the axis segment (m), the caps excluded.
         length: f64,
     },
+    /// `<sphere>`.
     Sphere {
+        /// Radius (m).
         radius: f64,
     },
     /// A mesh file: `filename` as written in the URDF, `resolved` the file found on this machine
     /// (see [`resolve_resource`](crate::resolve_resource)), `None` when none was found.
     Mesh {
+        /// The file name as written in the URDF.
         filename: String,
+        /// The file found on this machine, if any.
         resolved: Option<PathBuf>,
+        /// `<mesh scale>`, componentwise.
         scale: Vector3<f64>,
     },
+}
+
+impl Geometry {
+    /// The URDF element name: `box`, `cylinder`, `capsule`, `sphere` or `mesh`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Geometry::Box { .. } => "box",
+            Geometry::Cylinder { .. } => "cylinder",
+            Geometry::Capsule { .. } => "capsule",
+            Geometry::Sphere { .. } => "sphere",
+            Geometry::Mesh { .. } => "mesh",
+        }
+    }
 }
 
 /// One `<collision>` element of a link.
@@ -45,5 +69,6 @@ pub struct Collision {
     pub name: Option<String>,
     /// Link frame → geometry frame.
     pub origin: Pose,
+    /// The shape, in the `origin` frame.
     pub geometry: Geometry,
 }

@@ -3,9 +3,9 @@
 
 use std::fmt::Write;
 
-use pmp_chain::{Model, Pose};
-use pmp_collide::{CollisionModel, LinkGeometry, ShapeSource};
-use pmp_urdf::{Joint, JointType, Robot};
+use pmp_chain::Model;
+use pmp_collide::{CollisionModel, LinkGeometry, LinkShape};
+use pmp_urdf::{Geometry, Joint, JointType, Robot};
 
 use crate::CliError;
 use crate::output::emit;
@@ -40,14 +40,16 @@ fn xyz(v: &nalgebra::Vector3<f64>) -> String {
     format!("[{}, {}, {}]", v.x, v.y, v.z)
 }
 
-fn shape_line(source: &ShapeSource, origin: &Pose) -> String {
-    let mut s = match source {
-        ShapeSource::Box { size } => format!("box {}", xyz(size)),
-        ShapeSource::Cylinder { radius, length } => format!("cylinder r {radius} l {length}"),
-        ShapeSource::Capsule { radius, length } => format!("capsule r {radius} l {length}"),
-        ShapeSource::Sphere { radius } => format!("sphere r {radius}"),
-        ShapeSource::Mesh { filename, scale, info, .. } => {
+fn shape_line(shape: &LinkShape) -> String {
+    let origin = shape.origin();
+    let mut s = match (shape.geometry(), shape.mesh_info()) {
+        (Geometry::Box { size }, _) => format!("box {}", xyz(size)),
+        (Geometry::Cylinder { radius, length }, _) => format!("cylinder r {radius} l {length}"),
+        (Geometry::Capsule { radius, length }, _) => format!("capsule r {radius} l {length}"),
+        (Geometry::Sphere { radius }, _) => format!("sphere r {radius}"),
+        (Geometry::Mesh { filename, scale, .. }, info) => {
             let scale = if scale.iter().all(|&v| v == 1.0) { String::new() } else { format!(" scale {}", xyz(scale)) };
+            let info = info.expect("a built mesh has its statistics");
             format!(
                 "mesh {filename}{scale}: {} vertices → hull of {} vertices, {} faces",
                 info.vertices, info.hull_vertices, info.hull_faces
@@ -67,7 +69,7 @@ fn shape_line(source: &ShapeSource, origin: &Pose) -> String {
 fn link_lines(s: &mut String, link: &LinkGeometry) {
     let _ = writeln!(s, "  {}{}", link.name(), if link.shapes().is_empty() { ": no shape" } else { "" });
     for shape in link.shapes() {
-        let _ = writeln!(s, "    {}", shape_line(shape.source(), shape.origin()));
+        let _ = writeln!(s, "    {}", shape_line(shape));
     }
     // A link without shapes has a capsule only over a guessed radius: not listed.
     if let Some(c) = link.shapes().first().and(link.bounding_capsule(0.0)) {

@@ -1,0 +1,255 @@
+//! Which link pairs are measured, and their closest points: within one body ([`SelfPairs`],
+//! with the exclusions of MoveIt's SRDF) and between two bodies ([`BodyPairs`]). The collision
+//! fields ([`SelfCollisionField`](crate::SelfCollisionField),
+//! [`BodyCollisionField`](crate::BodyCollisionField)) add a barrier to them; the clearance
+//! measurements of records use them as they are.
+
+use nalgebra::{Point3, Vector3};
+use pmp_chain::{Data, FrameId, Model};
+use pmp_field::State;
+
+use crate::part::Part;
+use crate::query::{Clearance, Target, contact};
+use crate::{CollideError, CollisionModel};
+
+/// Two link shapes closer than the horizon: the closest points and the normal between them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairProximity {
+    /// The first link's frame (of the body, or of body `a`).
+    pub frame_a: FrameId,
+    /// The second link's frame (of the same body, or of body `b`).
+    pub frame_b: FrameId,
+    /// The witness point on the first link (world).
+    pub point_a: Point3<f64>,
+    /// The witness point on the second link (world).
+    pub point_b: Point3<f64>,
+    /// Unit normal out of the first link toward the second (world).
+    pub normal: Vector3<f64>,
+    /// Signed clearance (m): negative when the shapes penetrate.
+    pub distance: f64,
+}
+
+/// Why a self-collision field leaves a pair of links out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Exclusion {
+    /// No moving joint between them: their distance never changes.
+    Rigid,
+    /// One moving joint between them: neighbours, whose shapes usually overlap at the joint.
+    Adjacent,
+    /// Their shapes touch or overlap at the reference posture (MoveIt's "default" rule).
+    InContact,
+    /// The user allowed the pair to touch.
+    Allowed,
+}
+
+/// A pair of links a self-collision field leaves out, and why.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ExcludedPair {
+    /// One link.
+    pub a: String,
+    /// The other.
+    pub b: String,
+    /// Why.
+    pub reason: Exclusion,
+}
+
+/// Two shapes count as in contact at the reference posture below this clearance (m).
+const CONTACT: f64 = 1e-6;
+
+/// The watched pairs of a body's link shapes: every pair of links with shapes, except (as
+/// MoveIt's SRDF `disable_collisions`) rigidly attached links, adjacent links (one moving joint
+/// apart), pairs already in contact at a reference posture, and pairs the user allows
+/// ([`allow`](Self::allow)); [`excluded`](Self::excluded) lists them with the reason.
+#[derive(Debug, Clone)]
+pub struct SelfPairs {
+    parts: Vec<Part>,
+    /// Watched pairs of parts (indices into `parts`).
+    pairs: Vec<(usize, usize)>,
+    excluded: Vec<ExcludedPair>,
+}
+
+impl SelfPairs {
+    /// Every collision shape of `collision` (the shapes of `model`, the body's kinematics),
+    /// with pairs in contact at posture `reference` left out.
+    pub fn new(collision: &CollisionModel, model: &Model, reference: &[f64]) -> Result<Self, CollideError> {
+        Self::build(Part::shapes(collision), model, reference)
+    }
+
+    /// The same with each link's bounding capsule for its shapes: cheaper, more conservative.
+    pub fn capsules(collision: &CollisionModel, model: &Model, reference: &[f64]) -> Result<Self, CollideError> {
+        Self::build(Part::capsules(collision), model, reference)
+    }
+
+    fn build(parts: Vec<Part>, model: &Model, reference: &[f64]) -> Result<Self, CollideError> {
+        let mut data = Data::new(model);
+        data.update(model, reference).map_err(|e| CollideError::BadField {
+            field: "self_collision".into(),
+            reason: format!("reference posture: {e}"),
+        })?;
+        let mut frames: Vec<FrameId> = parts.iter().map(|p| p.frame).collect();
+        frames.dedup();
+        let of = |frame: FrameId| parts.iter().enumerate().filter(move |(_, p)| p.frame == frame).map(|(i, _)| i);
+        let (mut pairs, mut excluded) = (Vec::new(), Vec::new());
+        for (i, &fa) in frames.iter().enumerate() {
+            for &fb in &frames[i + 1..] {
+                let touching = || {
+                    of(fa).any(|ia| {
+                        of(fb).any(|ib| {
+                            let (a, b) = (&parts[ia], &parts[ib]);
+                            let (pa, pb) = (data.frame_pose(fa), data.frame_pose(fb));
+                            contact(a, pa, Target::Part(b, pb), CONTACT).is_some()
+                        })
+                    })
+                };
+                let reason = match model.joints_between(fa, fb) {
+                    0 => Some(Exclusion::Rigid),
+                    1 => Some(Exclusion::Adjacent),
+                    _ if touching() => Some(Exclusion::InContact),
+                    _ => None,
+                };
+                match reason {
+                    Some(reason) => excluded.push(ExcludedPair {
+                        a: model.frame_name(fa).to_owned(),
+                        b: model.frame_name(fb).to_owned(),
+                        reason,
+                    }),
+                    None => pairs.extend(of(fa).flat_map(|ia| of(fb).map(move |ib| (ia, ib)))),
+                }
+            }
+        }
+        Ok(Self { parts, pairs, excluded })
+    }
+
+    /// Leaves out the pairs of links named in `allowed` (either order): they may touch. A name
+    /// that is not a link with shapes is an error.
+    pub fn allow(self, allowed: &[(&str, &str)]) -> Result<Self, CollideError> {
+        self.allow_for("self_collision", allowed)
+    }
+
+    /// [`allow`](Self::allow), with errors naming `field`.
+    pub(crate) fn allow_for(mut self, field: &str, allowed: &[(&str, &str)]) -> Result<Self, CollideError> {
+        for &(a, b) in allowed {
+            for link in [a, b] {
+                if !self.parts.iter().any(|p| p.link == link) {
+                    return Err(CollideError::BadField {
+                        field: field.to_owned(),
+                        reason: format!("allowed pair ({a}, {b}): no collision shape on a link named `{link}`"),
+                    });
+                }
+            }
+            let parts = &self.parts;
+            let is = |(i, j): &(usize, usize)| {
+                let (x, y) = (parts[*i].link.as_str(), parts[*j].link.as_str());
+                (x, y) == (a, b) || (x, y) == (b, a)
+            };
+            if self.pairs.iter().any(is) {
+                self.pairs.retain(|p| !is(p));
+                let reason = Exclusion::Allowed;
+                self.excluded.push(ExcludedPair { a: a.to_owned(), b: b.to_owned(), reason });
+            }
+        }
+        Ok(self)
+    }
+
+    /// The watched pairs of links (each once, whatever their number of shapes).
+    pub fn link_pairs(&self) -> Vec<(&str, &str)> {
+        let mut pairs: Vec<(&str, &str)> =
+            self.pairs.iter().map(|&(i, j)| (self.parts[i].link.as_str(), self.parts[j].link.as_str())).collect();
+        pairs.dedup();
+        pairs
+    }
+
+    /// The pairs left out, with the reason.
+    pub fn excluded(&self) -> &[ExcludedPair] {
+        &self.excluded
+    }
+
+    /// Calls `f` for every watched pair of shapes closer than `horizon` at this state.
+    pub fn for_each_proximity(&self, state: &State, horizon: f64, mut f: impl FnMut(PairProximity)) {
+        for &(i, j) in &self.pairs {
+            let (a, b) = (&self.parts[i], &self.parts[j]);
+            let (pa, pb) = (state.data.frame_pose(a.frame), state.data.frame_pose(b.frame));
+            if let Some(c) = contact(a, pa, Target::Part(b, pb), horizon) {
+                f(PairProximity {
+                    frame_a: a.frame,
+                    frame_b: b.frame,
+                    point_a: c.point_a,
+                    point_b: c.point_b,
+                    normal: c.normal,
+                    distance: c.distance,
+                });
+            }
+        }
+    }
+
+    /// The smallest clearance over the watched pairs (no influence cut-off), or `None` when
+    /// none is watched. For records and reports.
+    pub fn clearance(&self, state: &State) -> Option<Clearance> {
+        let best = closest(|f| self.for_each_proximity(state, f64::INFINITY, f))?;
+        Some(Clearance {
+            distance: best.distance,
+            link: state.model.frame_name(best.frame_a).to_owned(),
+            other: state.model.frame_name(best.frame_b).to_owned(),
+        })
+    }
+}
+
+/// The closest of the proximities that `each` reports.
+fn closest(each: impl FnOnce(&mut dyn FnMut(PairProximity))) -> Option<PairProximity> {
+    let mut best: Option<PairProximity> = None;
+    each(&mut |p| {
+        if best.is_none_or(|b| p.distance < b.distance) {
+            best = Some(p);
+        }
+    });
+    best
+}
+
+/// Every pair of a shape of body `a` and a shape of body `b`.
+#[derive(Debug, Clone)]
+pub struct BodyPairs {
+    parts_a: Vec<Part>,
+    parts_b: Vec<Part>,
+}
+
+impl BodyPairs {
+    /// Every collision shape of body `a` against every one of body `b`.
+    pub fn new(a: &CollisionModel, b: &CollisionModel) -> Self {
+        Self { parts_a: Part::shapes(a), parts_b: Part::shapes(b) }
+    }
+
+    /// The same with each link's bounding capsule for its shapes.
+    pub fn capsules(a: &CollisionModel, b: &CollisionModel) -> Self {
+        Self { parts_a: Part::capsules(a), parts_b: Part::capsules(b) }
+    }
+
+    /// Calls `f` for every (shape of `a`, shape of `b`) pair closer than `horizon`.
+    pub fn for_each_proximity(&self, a: &State, b: &State, horizon: f64, mut f: impl FnMut(PairProximity)) {
+        for pa in &self.parts_a {
+            let pose_a = a.data.frame_pose(pa.frame);
+            for pb in &self.parts_b {
+                if let Some(c) = contact(pa, pose_a, Target::Part(pb, b.data.frame_pose(pb.frame)), horizon) {
+                    f(PairProximity {
+                        frame_a: pa.frame,
+                        frame_b: pb.frame,
+                        point_a: c.point_a,
+                        point_b: c.point_b,
+                        normal: c.normal,
+                        distance: c.distance,
+                    });
+                }
+            }
+        }
+    }
+
+    /// The smallest clearance between the two bodies, with body `a`'s link first (no cut-off),
+    /// or `None` when one has no shapes. For records and reports.
+    pub fn clearance(&self, a: &State, b: &State) -> Option<Clearance> {
+        let best = closest(|f| self.for_each_proximity(a, b, f64::INFINITY, f))?;
+        Some(Clearance {
+            distance: best.distance,
+            link: a.model.frame_name(best.frame_a).to_owned(),
+            other: b.model.frame_name(best.frame_b).to_owned(),
+        })
+    }
+}
