@@ -22,6 +22,17 @@
 //! bounding capsules) away from them with a C¹ barrier ([`Barrier`]), pushing at the witness
 //! point on each link through Jᵀ.
 //!
+//! **Measuring without forces.** [`ObstaclePairs`], [`SelfPairs`] (with MoveIt-style
+//! exclusions) and [`BodyPairs`] are what the three fields watch, without their barrier:
+//! clearances for records and reports come from them.
+//!
+//! **What lives where.** `model.rs`, `mesh.rs`, `capsule.rs`: the collision model (shapes per
+//! link, hulls, bounding capsules). `world.rs`: obstacles. `part.rs`: a shape as the queries
+//! see it. `query.rs`: the narrow phase, one entry point per question (`contact`,
+//! `plane_contacts`), documented on one screen. `field.rs` (obstacles), `link_pairs.rs` and
+//! `pairs.rs` (self and body–body): which pairs are watched, and the fields that turn the
+//! answers into torques through `barrier.rs`'s law.
+//!
 //! The model is immutable, as Pinocchio's `GeometryModel`; world poses come from
 //! [`pmp_chain::Data`] (`frame_pose · placement`), and [`convert`] turns them into parry poses.
 //! parry is re-exported as [`parry3d_f64`] so that users need not depend on it.
