@@ -10,7 +10,7 @@ use pmp_field::{Clock, Field, FieldError, State};
 use crate::barrier::Barrier;
 use crate::pairs::add_point_stiffness;
 use crate::part::Part;
-use crate::query::{Clearance, PlacedObstacle, Target, contact, plane_contacts};
+use crate::query::{Clearance, PlacedObstacle, Target, closest, contact, plane_contacts};
 use crate::{CollideError, CollisionModel, World};
 
 /// The closest points of a link shape and an obstacle, within the influence distance.
@@ -174,13 +174,7 @@ impl ObstaclePairs {
     /// time `t`, over every pair (no influence cut-off), or `None` without shapes or
     /// obstacles. For records and reports, not for the step loop.
     pub fn clearance(&self, state: &State, t: f64) -> Option<Clearance> {
-        let mut best: Option<Proximity> = None;
-        self.for_each_proximity(state, t, f64::INFINITY, |p| {
-            if best.is_none_or(|b| p.distance < b.distance) {
-                best = Some(p);
-            }
-        });
-        best.map(|p| Clearance {
+        closest(|f| self.for_each_proximity(state, t, f64::INFINITY, f), |p| p.distance).map(|p| Clearance {
             distance: p.distance,
             link: state.model.frame_name(p.frame).to_owned(),
             other: self.world.obstacles()[p.obstacle].name().to_owned(),

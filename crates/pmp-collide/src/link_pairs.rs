@@ -9,7 +9,7 @@ use pmp_chain::{Data, FrameId, Model};
 use pmp_field::State;
 
 use crate::part::Part;
-use crate::query::{Clearance, Target, contact};
+use crate::query::{Clearance, Contact, Target, closest, contact};
 use crate::{CollideError, CollisionModel};
 
 /// Two link shapes closer than the horizon: the closest points and the normal between them.
@@ -27,6 +27,13 @@ pub struct PairProximity {
     pub normal: Vector3<f64>,
     /// Signed clearance (m): negative when the shapes penetrate.
     pub distance: f64,
+}
+
+impl PairProximity {
+    fn new(frame_a: FrameId, frame_b: FrameId, c: &Contact) -> Self {
+        let (point_a, point_b, normal, distance) = (c.point_a, c.point_b, c.normal, c.distance);
+        Self { frame_a, frame_b, point_a, point_b, normal, distance }
+    }
 }
 
 /// Why a self-collision field leaves a pair of links out.
@@ -170,14 +177,7 @@ impl SelfPairs {
             let (a, b) = (&self.parts[i], &self.parts[j]);
             let (pa, pb) = (state.data.frame_pose(a.frame), state.data.frame_pose(b.frame));
             if let Some(c) = contact(a, pa, Target::Part(b, pb), horizon) {
-                f(PairProximity {
-                    frame_a: a.frame,
-                    frame_b: b.frame,
-                    point_a: c.point_a,
-                    point_b: c.point_b,
-                    normal: c.normal,
-                    distance: c.distance,
-                });
+                f(PairProximity::new(a.frame, b.frame, &c));
             }
         }
     }
@@ -185,24 +185,13 @@ impl SelfPairs {
     /// The smallest clearance over the watched pairs (no influence cut-off), or `None` when
     /// none is watched. For records and reports.
     pub fn clearance(&self, state: &State) -> Option<Clearance> {
-        let best = closest(|f| self.for_each_proximity(state, f64::INFINITY, f))?;
+        let best = closest(|f| self.for_each_proximity(state, f64::INFINITY, f), |p| p.distance)?;
         Some(Clearance {
             distance: best.distance,
             link: state.model.frame_name(best.frame_a).to_owned(),
             other: state.model.frame_name(best.frame_b).to_owned(),
         })
     }
-}
-
-/// The closest of the proximities that `each` reports.
-fn closest(each: impl FnOnce(&mut dyn FnMut(PairProximity))) -> Option<PairProximity> {
-    let mut best: Option<PairProximity> = None;
-    each(&mut |p| {
-        if best.is_none_or(|b| p.distance < b.distance) {
-            best = Some(p);
-        }
-    });
-    best
 }
 
 /// Every pair of a shape of body `a` and a shape of body `b`.
@@ -229,14 +218,7 @@ impl BodyPairs {
             let pose_a = a.data.frame_pose(pa.frame);
             for pb in &self.parts_b {
                 if let Some(c) = contact(pa, pose_a, Target::Part(pb, b.data.frame_pose(pb.frame)), horizon) {
-                    f(PairProximity {
-                        frame_a: pa.frame,
-                        frame_b: pb.frame,
-                        point_a: c.point_a,
-                        point_b: c.point_b,
-                        normal: c.normal,
-                        distance: c.distance,
-                    });
+                    f(PairProximity::new(pa.frame, pb.frame, &c));
                 }
             }
         }
@@ -245,7 +227,7 @@ impl BodyPairs {
     /// The smallest clearance between the two bodies, with body `a`'s link first (no cut-off),
     /// or `None` when one has no shapes. For records and reports.
     pub fn clearance(&self, a: &State, b: &State) -> Option<Clearance> {
-        let best = closest(|f| self.for_each_proximity(a, b, f64::INFINITY, f))?;
+        let best = closest(|f| self.for_each_proximity(a, b, f64::INFINITY, f), |p| p.distance)?;
         Some(Clearance {
             distance: best.distance,
             link: a.model.frame_name(best.frame_a).to_owned(),

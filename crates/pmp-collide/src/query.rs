@@ -68,6 +68,17 @@ pub struct Clearance {
     pub other: String,
 }
 
+/// The first of the smallest-`distance` items that `each` reports (for clearances).
+pub(crate) fn closest<P: Copy>(each: impl FnOnce(&mut dyn FnMut(P)), distance: impl Fn(&P) -> f64) -> Option<P> {
+    let mut best: Option<P> = None;
+    each(&mut |p| {
+        if best.as_ref().is_none_or(|b| distance(&p) < distance(b)) {
+            best = Some(p);
+        }
+    });
+    best
+}
+
 /// What a part is measured against.
 #[derive(Clone, Copy)]
 pub(crate) enum Target<'a> {
