@@ -22,6 +22,17 @@
 //! bounding capsules) away from them with a C¹ barrier ([`Barrier`]), pushing at the witness
 //! point on each link through Jᵀ.
 //!
+//! **Measuring without forces.** [`ObstaclePairs`], [`SelfPairs`] (with MoveIt-style
+//! exclusions) and [`BodyPairs`] are what the three fields watch, without their barrier:
+//! clearances for records and reports come from them.
+//!
+//! **What lives where.** `model.rs`, `mesh.rs`, `capsule.rs`: the collision model (shapes per
+//! link, hulls, bounding capsules). `world.rs`: obstacles. `part.rs`: a shape as the queries
+//! see it. `query.rs`: the narrow phase, one entry point per question (`contact`,
+//! `plane_contacts`), documented on one screen. `field.rs` (obstacles), `link_pairs.rs` and
+//! `pairs.rs` (self and body–body): which pairs are watched, and the fields that turn the
+//! answers into torques through `barrier.rs`'s law.
+//!
 //! The model is immutable, as Pinocchio's `GeometryModel`; world poses come from
 //! [`pmp_chain::Data`] (`frame_pose · placement`), and [`convert`] turns them into parry poses.
 //! parry is re-exported as [`parry3d_f64`] so that users need not depend on it.
@@ -38,7 +49,7 @@
 //! let robot = Robot::from_urdf_str(urdf).unwrap();
 //! let collision = CollisionModel::from_robot(&robot).unwrap();
 //! let post = &collision.link_by_name("base").unwrap().shapes()[0];
-//! assert_eq!(post.source().kind(), "cylinder");
+//! assert_eq!(post.geometry().kind(), "cylinder");
 //!
 //! // The link sits at the world origin: a point 0.3 m beside the axis, at mid-height, is
 //! // 0.2 m from the surface.
@@ -55,24 +66,30 @@
 
 #![warn(missing_docs)]
 
+mod barrier;
 mod capsule;
 pub mod convert;
 mod error;
 mod field;
+mod link_pairs;
 mod mesh;
 mod model;
 mod pairs;
 mod part;
+mod query;
 mod support;
 mod world;
 
 pub use parry3d_f64;
 pub use parry3d_f64::shape::SharedShape;
 
+pub use barrier::Barrier;
 pub use capsule::{BoundingCapsule, CYLINDER_RIM_POINTS, Sphere, bounding_capsule, cover_spheres};
 pub use error::{CollideError, MeshError};
-pub use field::{Barrier, Clearance, ObstacleField, Proximity};
+pub use field::{ObstacleField, ObstaclePairs, Proximity};
+pub use link_pairs::{BodyPairs, ExcludedPair, Exclusion, PairProximity, SelfPairs};
 pub use mesh::{MeshHull, MeshInfo, MeshVertices, load_mesh_vertices, mesh_hull};
-pub use model::{CollisionModel, LinkGeometry, LinkShape, ShapeSource};
-pub use pairs::{BodyCollisionField, ExcludedPair, Exclusion, PairProximity, SelfCollisionField};
+pub use model::{CollisionModel, LinkGeometry, LinkShape};
+pub use pairs::{BodyCollisionField, SelfCollisionField};
+pub use query::Clearance;
 pub use world::{Motion, Obstacle, ObstacleMotion, TriangleMesh, World};

@@ -1,87 +1,40 @@
 //! Link pairs kept apart by the barrier: within one body ([`SelfCollisionField`]) and
-//! between two bodies ([`BodyCollisionField`]).
+//! between two bodies ([`BodyCollisionField`]), over the pairs of [`crate::link_pairs`].
 
 use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3};
-use pmp_chain::{Data, FrameId, Model};
+use pmp_chain::{FrameId, Model};
 use pmp_field::{Clock, CouplingField, Field, FieldError, FieldWork, Pair, Side, State, StiffnessForms};
 
-use crate::part::{Part, pair_contact};
-use crate::{Barrier, Clearance, CollideError, CollisionModel};
-
-/// Two link shapes closer than the horizon: the closest points and the normal between them.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PairProximity {
-    /// The first link's frame (of the body, or of body `a`).
-    pub frame_a: FrameId,
-    /// The second link's frame (of the same body, or of body `b`).
-    pub frame_b: FrameId,
-    /// The witness point on the first link (world).
-    pub point_a: Point3<f64>,
-    /// The witness point on the second link (world).
-    pub point_b: Point3<f64>,
-    /// Unit normal out of the first link toward the second (world).
-    pub normal: Vector3<f64>,
-    /// Signed clearance (m): negative when the shapes penetrate.
-    pub distance: f64,
-}
-
-/// Why a self-collision field leaves a pair of links out.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Exclusion {
-    /// No moving joint between them: their distance never changes.
-    Rigid,
-    /// One moving joint between them: neighbours, whose shapes usually overlap at the joint.
-    Adjacent,
-    /// Their shapes touch or overlap at the reference posture (MoveIt's "default" rule).
-    InContact,
-    /// The user allowed the pair to touch.
-    Allowed,
-}
-
-/// A pair of links a self-collision field leaves out, and why.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct ExcludedPair {
-    /// One link.
-    pub a: String,
-    /// The other.
-    pub b: String,
-    /// Why.
-    pub reason: Exclusion,
-}
-
-/// Two shapes count as in contact at the reference posture below this clearance (m).
-const CONTACT: f64 = 1e-6;
+use crate::barrier::Barrier;
+use crate::link_pairs::{BodyPairs, ExcludedPair, PairProximity, SelfPairs};
+use crate::query::Clearance;
+use crate::{CollideError, CollisionModel};
 
 /// Keeps the links of one body (a tree: two arms and a torso) away from each other: for every
 /// watched pair of link shapes closer than d₀, the barrier force f(d) ([`Barrier`]) pushes the
 /// two witness points apart, τ = J_bᵀ(f n) + J_aᵀ(−f n), both through the same body's Jacobian
 /// (Eq. 5), so that τ = f ∂d/∂q climbs the clearance.
 ///
-/// Watched pairs are every pair of links with shapes, except (as MoveIt's SRDF
-/// `disable_collisions`) rigidly attached links, adjacent links (one moving joint apart), pairs
-/// already in contact at a reference posture, and pairs the user allows
-/// ([`allow`](Self::allow)); [`excluded`](Self::excluded) lists them with the reason. The
-/// gating trade-off is the obstacle field's (see [`ObstacleField`](crate::ObstacleField)).
+/// Watched pairs are [`SelfPairs`]': every pair of links with shapes but rigid, adjacent,
+/// touching and allowed ([`allow`](Self::allow)) ones; [`excluded`](Self::excluded) lists
+/// them with the reason. The gating trade-off is the obstacle field's (see [`ObstacleField`](crate::ObstacleField)).
 #[derive(Debug, Clone)]
 pub struct SelfCollisionField {
     name: String,
-    parts: Vec<Part>,
-    /// Watched pairs of parts (indices into `parts`).
-    pairs: Vec<(usize, usize)>,
-    excluded: Vec<ExcludedPair>,
+    pairs: SelfPairs,
     barrier: Barrier,
 }
 
 impl SelfCollisionField {
     /// Every collision shape of `collision` (the shapes of `model`, the body's kinematics),
-    /// with pairs in contact at posture `reference` left out.
+    /// with pairs in contact at posture `reference` left out ([`SelfPairs::new`]).
     pub fn new(
         collision: &CollisionModel,
         model: &Model,
         reference: &[f64],
         barrier: Barrier,
     ) -> Result<Self, CollideError> {
-        Self::build(Part::shapes(collision), model, reference, barrier)
+        Ok(Self::with(SelfPairs::new(collision, model, reference)?, barrier))
     }
 
     /// The same with each link's bounding capsule for its shapes: cheaper, more conservative.
@@ -91,72 +44,19 @@ impl SelfCollisionField {
         reference: &[f64],
         barrier: Barrier,
     ) -> Result<Self, CollideError> {
-        Self::build(Part::capsules(collision), model, reference, barrier)
+        Ok(Self::with(SelfPairs::capsules(collision, model, reference)?, barrier))
     }
 
-    fn build(parts: Vec<Part>, model: &Model, reference: &[f64], barrier: Barrier) -> Result<Self, CollideError> {
-        let mut data = Data::new(model);
-        data.update(model, reference).map_err(|e| CollideError::BadField {
-            field: "self_collision".into(),
-            reason: format!("reference posture: {e}"),
-        })?;
-        let mut frames: Vec<FrameId> = parts.iter().map(|p| p.frame).collect();
-        frames.dedup();
-        let of = |frame: FrameId| parts.iter().enumerate().filter(move |(_, p)| p.frame == frame).map(|(i, _)| i);
-        let (mut pairs, mut excluded) = (Vec::new(), Vec::new());
-        for (i, &fa) in frames.iter().enumerate() {
-            for &fb in &frames[i + 1..] {
-                let touching = || {
-                    of(fa).any(|ia| {
-                        of(fb).any(|ib| {
-                            let (a, b) = (&parts[ia], &parts[ib]);
-                            pair_contact(a, data.frame_pose(fa), b, data.frame_pose(fb), CONTACT).is_some()
-                        })
-                    })
-                };
-                let reason = match model.joints_between(fa, fb) {
-                    0 => Some(Exclusion::Rigid),
-                    1 => Some(Exclusion::Adjacent),
-                    _ if touching() => Some(Exclusion::InContact),
-                    _ => None,
-                };
-                match reason {
-                    Some(reason) => excluded.push(ExcludedPair {
-                        a: model.frame_name(fa).to_owned(),
-                        b: model.frame_name(fb).to_owned(),
-                        reason,
-                    }),
-                    None => pairs.extend(of(fa).flat_map(|ia| of(fb).map(move |ib| (ia, ib)))),
-                }
-            }
-        }
-        Ok(Self { name: "self_collision".to_owned(), parts, pairs, excluded, barrier })
+    /// The barrier over `pairs`.
+    pub fn with(pairs: SelfPairs, barrier: Barrier) -> Self {
+        Self { name: "self_collision".to_owned(), pairs, barrier }
     }
 
     /// Leaves out the pairs of links named in `allowed` (either order): they may touch. A name
     /// that is not a link with shapes is an error.
-    pub fn allow(mut self, allowed: &[(&str, &str)]) -> Result<Self, CollideError> {
-        for &(a, b) in allowed {
-            for link in [a, b] {
-                if !self.parts.iter().any(|p| p.link == link) {
-                    return Err(CollideError::BadField {
-                        field: self.name,
-                        reason: format!("allowed pair ({a}, {b}): no collision shape on a link named `{link}`"),
-                    });
-                }
-            }
-            let parts = &self.parts;
-            let is = |(i, j): &(usize, usize)| {
-                let (x, y) = (parts[*i].link.as_str(), parts[*j].link.as_str());
-                (x, y) == (a, b) || (x, y) == (b, a)
-            };
-            if self.pairs.iter().any(is) {
-                self.pairs.retain(|p| !is(p));
-                let reason = Exclusion::Allowed;
-                self.excluded.push(ExcludedPair { a: a.to_owned(), b: b.to_owned(), reason });
-            }
-        }
-        Ok(self)
+    pub fn allow(self, allowed: &[(&str, &str)]) -> Result<Self, CollideError> {
+        let pairs = self.pairs.allow_for(&self.name, allowed)?;
+        Ok(Self { pairs, ..self })
     }
 
     /// The same field under another name (for records and messages).
@@ -170,59 +70,31 @@ impl SelfCollisionField {
         self.barrier
     }
 
+    /// Its watched pairs, without the barrier.
+    pub fn pairs(&self) -> &SelfPairs {
+        &self.pairs
+    }
+
     /// The watched pairs of links (each once, whatever their number of shapes).
     pub fn link_pairs(&self) -> Vec<(&str, &str)> {
-        let mut pairs: Vec<(&str, &str)> =
-            self.pairs.iter().map(|&(i, j)| (self.parts[i].link.as_str(), self.parts[j].link.as_str())).collect();
-        pairs.dedup();
-        pairs
+        self.pairs.link_pairs()
     }
 
     /// The pairs left out, with the reason.
     pub fn excluded(&self) -> &[ExcludedPair] {
-        &self.excluded
+        self.pairs.excluded()
     }
 
     /// Calls `f` for every watched pair of shapes closer than `horizon` at this state. The
     /// field itself uses `horizon` = d₀.
-    pub fn for_each_proximity(&self, state: &State, horizon: f64, mut f: impl FnMut(PairProximity)) {
-        for &(i, j) in &self.pairs {
-            let (a, b) = (&self.parts[i], &self.parts[j]);
-            let (pa, pb) = (state.data.frame_pose(a.frame), state.data.frame_pose(b.frame));
-            if let Some(c) = pair_contact(a, pa, b, pb, horizon) {
-                f(PairProximity {
-                    frame_a: a.frame,
-                    frame_b: b.frame,
-                    point_a: c.point_a,
-                    point_b: c.point_b,
-                    normal: c.normal,
-                    distance: c.distance,
-                });
-            }
-        }
+    pub fn for_each_proximity(&self, state: &State, horizon: f64, f: impl FnMut(PairProximity)) {
+        self.pairs.for_each_proximity(state, horizon, f);
     }
 
-    /// The smallest clearance over the watched pairs (no influence cut-off), or `None` when
-    /// none is watched. For records and reports.
+    /// The smallest clearance over the watched pairs ([`SelfPairs::clearance`]).
     pub fn clearance(&self, state: &State) -> Option<Clearance> {
-        let best = closest(|f| self.for_each_proximity(state, f64::INFINITY, f))?;
-        Some(Clearance {
-            distance: best.distance,
-            link: state.model.frame_name(best.frame_a).to_owned(),
-            other: state.model.frame_name(best.frame_b).to_owned(),
-        })
+        self.pairs.clearance(state)
     }
-}
-
-/// The closest of the proximities that `each` reports.
-fn closest(each: impl FnOnce(&mut dyn FnMut(PairProximity))) -> Option<PairProximity> {
-    let mut best: Option<PairProximity> = None;
-    each(&mut |p| {
-        if best.is_none_or(|b| p.distance < b.distance) {
-            best = Some(p);
-        }
-    });
-    best
 }
 
 impl Field for SelfCollisionField {
@@ -351,20 +223,24 @@ pub(crate) fn add_point_stiffness(
 #[derive(Debug, Clone)]
 pub struct BodyCollisionField {
     name: String,
-    parts_a: Vec<Part>,
-    parts_b: Vec<Part>,
+    pairs: BodyPairs,
     barrier: Barrier,
 }
 
 impl BodyCollisionField {
     /// Every collision shape of body `a` against every one of body `b`.
     pub fn new(a: &CollisionModel, b: &CollisionModel, barrier: Barrier) -> Self {
-        Self { name: "body_collision".to_owned(), parts_a: Part::shapes(a), parts_b: Part::shapes(b), barrier }
+        Self::with(BodyPairs::new(a, b), barrier)
     }
 
     /// The same with each link's bounding capsule for its shapes.
     pub fn capsules(a: &CollisionModel, b: &CollisionModel, barrier: Barrier) -> Self {
-        Self { name: "body_collision".to_owned(), parts_a: Part::capsules(a), parts_b: Part::capsules(b), barrier }
+        Self::with(BodyPairs::capsules(a, b), barrier)
+    }
+
+    /// The barrier over `pairs`.
+    pub fn with(pairs: BodyPairs, barrier: Barrier) -> Self {
+        Self { name: "body_collision".to_owned(), pairs, barrier }
     }
 
     /// The same field under another name (for records and messages).
@@ -379,33 +255,13 @@ impl BodyCollisionField {
     }
 
     /// Calls `f` for every (shape of `a`, shape of `b`) pair closer than `horizon`.
-    pub fn for_each_proximity(&self, a: &State, b: &State, horizon: f64, mut f: impl FnMut(PairProximity)) {
-        for pa in &self.parts_a {
-            let pose_a = a.data.frame_pose(pa.frame);
-            for pb in &self.parts_b {
-                if let Some(c) = pair_contact(pa, pose_a, pb, b.data.frame_pose(pb.frame), horizon) {
-                    f(PairProximity {
-                        frame_a: pa.frame,
-                        frame_b: pb.frame,
-                        point_a: c.point_a,
-                        point_b: c.point_b,
-                        normal: c.normal,
-                        distance: c.distance,
-                    });
-                }
-            }
-        }
+    pub fn for_each_proximity(&self, a: &State, b: &State, horizon: f64, f: impl FnMut(PairProximity)) {
+        self.pairs.for_each_proximity(a, b, horizon, f);
     }
 
-    /// The smallest clearance between the two bodies, with body `a`'s link first (no cut-off),
-    /// or `None` when one has no shapes. For records and reports.
+    /// The smallest clearance between the two bodies ([`BodyPairs::clearance`]).
     pub fn clearance(&self, a: &State, b: &State) -> Option<Clearance> {
-        let best = closest(|f| self.for_each_proximity(a, b, f64::INFINITY, f))?;
-        Some(Clearance {
-            distance: best.distance,
-            link: a.model.frame_name(best.frame_a).to_owned(),
-            other: b.model.frame_name(best.frame_b).to_owned(),
-        })
+        self.pairs.clearance(a, b)
     }
 }
 

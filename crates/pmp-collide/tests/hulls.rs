@@ -15,7 +15,7 @@
 
 mod common;
 
-use common::{PANDA_MESHES, Rng, diagonal, fixture, point_triangle_distance};
+use common::{Draw, PANDA_MESHES, Rng, diagonal, fixture, point_triangle_distance};
 use nalgebra::{Point3, Vector3};
 use pmp_collide::convert::{point_from_parry, point_to_parry};
 use pmp_collide::parry3d_f64::query::PointQuery;
@@ -286,7 +286,7 @@ fn example_robot_data_hulls_contain_their_vertices() {
         };
         built += 1;
         for shape in model.shapes() {
-            let pmp_collide::ShapeSource::Mesh { path, scale, .. } = shape.source() else { continue };
+            let pmp_urdf::Geometry::Mesh { resolved: Some(path), scale, .. } = shape.geometry() else { continue };
             if !seen.insert((path.clone(), scale.map(f64::to_bits))) {
                 continue;
             }
