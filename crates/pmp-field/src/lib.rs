@@ -18,6 +18,12 @@
 //! Block A of the paper (the moving target, Eqs. 4 and 16) is a [`MovingTarget`]. Its value is
 //! an exact function of the progress σ of its gates, so no integrator ever approximates it.
 //! Strokes are superposed as displacements (Figs. 3–4).
+//!
+//! What lives where: `context` (gate ids, the [`Clock`], a body's [`State`], [`FieldError`]:
+//! what fields and targets are evaluated with), `field` (the [`Field`] trait, its
+//! [`StiffnessForms`] and [`FieldWork`]), `coupling` (the two-body trait), `target` (block A),
+//! `builtin` (the paper's fields), `factors` (the factored stiffness D + Lᵀ S L), `gains` (the
+//! six gains of a reach and their one check).
 
 mod builtin;
 mod context;

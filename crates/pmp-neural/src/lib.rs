@@ -14,6 +14,10 @@
 //! wrong kinematic model: `examples/learned_model.rs` reaches with a network trained on a
 //! miscalibrated arm.
 //!
+//! What lives where: `babble` (sources, babbling, datasets), `network` (the MLP, run both ways,
+//! and the report of how it was trained), `train` (Adam then L-BFGS, with its one `validate`),
+//! `file` (safetensors), `field` (the learned fields), `error`.
+//!
 //! ```no_run
 //! use pmp_chain::Model;
 //! use pmp_neural::{Babbling, ModelSource, Output, Training};

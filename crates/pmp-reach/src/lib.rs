@@ -10,6 +10,11 @@
 //! same for arbitrary scenes. [`random_reachable_targets`] makes reachable test targets and
 //! [`Summary`] the success rate and timing percentiles of a batch.
 //!
+//! What lives where: `options` (what a reach takes and gives: [`ReachOptions`] with its one
+//! `validate`, [`ReachResult`]), `target` (validated targets, random reachable ones), `reacher`
+//! (the gestures, restarts and evaluation budgets), `batch` (thread pools), `summary`
+//! (percentiles), `error`.
+//!
 //! ## Defaults
 //!
 //! Tuned on 1000 random reachable targets per robot (postures uniform inside the limits,

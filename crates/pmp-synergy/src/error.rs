@@ -45,8 +45,15 @@ pub enum SynergyError {
     EvaluationBudget { budget: usize, t: f64 },
     #[error("no field with index {0}")]
     UnknownField(usize),
-    #[error("cannot change the goal of field `{field}` at t = {t} s: {reason}")]
-    Retarget { field: String, t: f64, reason: String },
+    #[error("cannot change the goal of field `{field}` at t = {t} s: its gate closed at t = {closed} s: the gesture is over")]
+    GateClosed { field: String, t: f64, closed: f64 },
+    #[error("cannot change the goal of field `{field}` at t = {t} s: {source}")]
+    Retime {
+        field: String,
+        t: f64,
+        #[source]
+        source: GateError,
+    },
 }
 
 /// Why an integration step failed ([`SynergyError::StepFailed`]).

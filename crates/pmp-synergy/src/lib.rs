@@ -9,6 +9,13 @@
 //! mid-gesture (a partner moved the cup), at once or at a scheduled time
 //! ([`Simulation::schedule`]). [`analysis`] measures what came out: speed, curvature, the power
 //! law, peak timing.
+//!
+//! What lives where: `gate` (Γ and the minimum-jerk polynomial it is checked against), `scene`
+//! (bodies, compliances, fields bound to gates), `sim/` (running a scene: evaluation, the two
+//! integrators each with its workspace, gate events, records, the end report; its module doc
+//! has the map), `record` and `report` (what a run gives back), `lu`, `krylov`, `woodbury` and
+//! `cluster` (the linear algebra of the implicit stages), `error` (one enum, the failing step's
+//! cause kept as its source).
 
 pub mod analysis;
 mod cluster;

@@ -86,13 +86,13 @@ impl Simulation {
         let t = flow.t;
         let binding = flow.scene.bindings.get(field.0).ok_or(SynergyError::UnknownField(field.0))?;
         let g = binding.gate;
-        let fail = |reason: String| SynergyError::Retarget { field: binding.field.name().to_owned(), t, reason };
+        let name = || binding.field.name().to_owned();
         let gate = flow.scene.gates[g];
-        if gate.end().is_some_and(|end| t >= end) {
-            return Err(fail(format!("its gate closed at t = {} s: the gesture is over", gate.end().unwrap_or(t))));
+        if let Some(closed) = gate.end().filter(|&end| t >= end) {
+            return Err(SynergyError::GateClosed { field: name(), t, closed });
         }
         if let Retiming::NewGate { duration } = timing {
-            let retimed = gate.retimed(t, duration).map_err(|e| fail(e.to_string()))?;
+            let retimed = gate.retimed(t, duration).map_err(|source| SynergyError::Retime { field: name(), t, source })?;
             flow.scene.gates[g] = retimed;
             gate_events(&flow.scene.gates, &mut self.events);
         }
