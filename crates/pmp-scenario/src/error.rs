@@ -33,13 +33,7 @@ pub enum ScenarioError {
         /// What is wrong with it.
         message: String,
     },
-    /// `builtin:NAME` names no built-in robot.
-    #[error("unknown built-in robot `{name}` (known: builtin:paper-arm, builtin:paper-arm-left)")]
-    UnknownBuiltin {
-        /// The name after `builtin:`.
-        name: String,
-    },
-    /// A robot's URDF could not be loaded.
+    /// A robot could not be loaded: its URDF, or `builtin:NAME` naming no built-in model.
     #[error(transparent)]
     Urdf(#[from] pmp_urdf::UrdfError),
     /// The scene's collision checks could not be set up.

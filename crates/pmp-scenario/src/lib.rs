@@ -15,6 +15,15 @@
 //!   report.json and record.csv, or the record as named columns
 //!   ([`ScenarioRun::record_columns`], with record.csv's headers).
 //!
+//! ## What lives where
+//!
+//! - [`format`]: the file as serde types, nothing else (one struct per task kind, so that a key
+//!   of another kind is refused by the parser);
+//! - `check`: the value checks every part shares (finite, positive, points, degrees, rotations);
+//! - `build/`: a checked scene, one file per part (gates, bodies, goals, networks, one function
+//!   per task kind, world, events);
+//! - `run`, `clearance`, [`report`]: running it, measuring clearances, writing the data files.
+//!
 //! Errors are [`ScenarioError`]s whose text is what `pmp run` prints: a key path such as
 //! `tasks[1].frame` and what is wrong with it, prefixed by the file's name when the scenario
 //! came from a file.
@@ -52,23 +61,24 @@
 
 #![warn(missing_docs)]
 
+mod build;
+mod check;
 mod clearance;
 mod error;
-mod obstacles;
+pub mod format;
 pub mod report;
 mod robot;
 mod run;
-mod scenario;
 
+pub use build::{Annotations, Built, ExtraField, MakeField, build_world};
 pub use clearance::{BodyClearance, Closest, Watch, WatchedBody};
 pub use error::ScenarioError;
-pub use obstacles::{ObstacleSpec, ShapeSpec, build_world};
+pub use format::{
+    BodySpec, EventSpec, GateSpec, GeometrySpec, IntegratorSpec, InterpolationSpec, ObstacleSpec, PolicySpec, Scenario,
+    ShapeSpec, TaskKindSpec, TaskSpec, Tolerances, load,
+};
 pub use robot::{LoadedRobot, load_robot};
 pub use run::{ScenarioRun, run, run_file, run_str};
-pub use scenario::{
-    BodySpec, Built, CollisionKindSpec, EventSpec, ExtraField, GateSpec, IntegratorSpec, InterpolationSpec, MakeField,
-    PolicySpec, Scenario, TaskKindSpec, TaskSpec, Tolerances, load,
-};
 
 /// A warning from loading a body's URDF: a defect that was read past.
 #[derive(Debug, Clone)]

@@ -2,21 +2,16 @@
 //! writers of report.json, record.csv and the pictures need.
 
 use std::path::Path;
-use std::sync::Arc;
 use std::time::Instant;
 
-use nalgebra::Vector3;
-use pmp_collide::World;
 use pmp_synergy::{Outcome, Simulation};
 
 use crate::clearance::BodyClearance;
 use crate::report::{record_columns, record_csv, report_json, report_value};
-use crate::{BodyWarning, Built, Scenario, ScenarioError, load};
+use crate::{Annotations, Built, Scenario, ScenarioError, load};
 
 /// A scenario that ran: plain data for the report, the record and the pictures.
 pub struct ScenarioRun {
-    /// The scenario's `description`.
-    pub description: String,
     /// The record and the report.
     pub outcome: Outcome,
     /// Every body's clearance over the record (empty when the scenario measures none).
@@ -24,16 +19,8 @@ pub struct ScenarioRun {
     /// The simulation at the end of the gesture: its scene's bodies and gates (as events
     /// re-timed them).
     pub simulation: Simulation,
-    /// Gate names, in scene order (stroke sequences as `name[i]`).
-    pub gate_names: Vec<String>,
-    /// Via points of each record field (empty for single-goal tasks), in record field order.
-    pub via: Vec<(String, String, Vec<Vector3<f64>>)>,
-    /// The scenario's obstacles (possibly none).
-    pub world: Arc<World>,
-    /// When the scenario's events change a goal (s).
-    pub event_times: Vec<f64>,
-    /// What loading the bodies' URDFs warned about.
-    pub warnings: Vec<BodyWarning>,
+    /// Gate names, via points, obstacles, event times, warnings, description.
+    pub annotations: Annotations,
     /// Wall time of the gesture itself (s), clearance measurement excluded.
     pub elapsed_s: f64,
 }
@@ -41,23 +28,12 @@ pub struct ScenarioRun {
 impl Built {
     /// Runs the gesture and measures the clearances on its record.
     pub fn run(self) -> Result<ScenarioRun, ScenarioError> {
-        let Built { mut simulation, options, gate_names, via, world, watch, event_times, warnings, description } = self;
+        let Built { mut simulation, options, watch, annotations } = self;
         let started = Instant::now();
         let outcome = simulation.run(&options)?;
         let elapsed_s = started.elapsed().as_secs_f64();
         let clearance = watch.as_ref().map(|w| w.measure(&outcome.record)).unwrap_or_default();
-        Ok(ScenarioRun {
-            description,
-            outcome,
-            clearance,
-            simulation,
-            gate_names,
-            via,
-            world,
-            event_times,
-            warnings,
-            elapsed_s,
-        })
+        Ok(ScenarioRun { outcome, clearance, simulation, annotations, elapsed_s })
     }
 }
 
@@ -69,22 +45,22 @@ impl ScenarioRun {
 
     /// report.json's text; `scenario` is what its `scenario` key says (`pmp run`: the file).
     pub fn report_json(&self, scenario: &str) -> String {
-        report_json(scenario, &self.description, &self.outcome.report, &self.gate_names, &self.clearance)
+        report_json(scenario, &self.annotations.description, &self.outcome.report, &self.annotations.gate_names, &self.clearance)
     }
 
     /// report.json as a JSON value.
     pub fn report_value(&self, scenario: &str) -> serde_json::Value {
-        report_value(scenario, &self.description, &self.outcome.report, &self.gate_names, &self.clearance)
+        report_value(scenario, &self.annotations.description, &self.outcome.report, &self.annotations.gate_names, &self.clearance)
     }
 
     /// record.csv's text.
     pub fn record_csv(&self) -> String {
-        record_csv(&self.outcome.record, &self.gate_names, &self.clearance)
+        record_csv(&self.outcome.record, &self.annotations.gate_names, &self.clearance)
     }
 
     /// record.csv's columns: its headers, in its order, with NaN for an empty cell.
     pub fn record_columns(&self) -> Vec<(String, Vec<f64>)> {
-        record_columns(&self.outcome.record, &self.gate_names, &self.clearance)
+        record_columns(&self.outcome.record, &self.annotations.gate_names, &self.clearance)
     }
 }
 

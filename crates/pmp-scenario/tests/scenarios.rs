@@ -22,7 +22,7 @@ fn a_scenario_file_runs_and_its_columns_are_the_csv() {
     let file = repo().join("scenarios/panda_reach.toml");
     let run = run_file(&file).unwrap();
     assert!(run.outcome.report.reached, "{:#?}", run.outcome.report);
-    assert!(run.warnings.is_empty(), "robots/panda.urdf loads without warnings");
+    assert!(run.annotations.warnings.is_empty(), "robots/panda.urdf loads without warnings");
 
     let name = file.display().to_string();
     let report = run.report_value(&name);
@@ -78,7 +78,7 @@ fn a_scenario_from_text_resolves_relative_paths_against_its_base_dir() {
     "#;
     let run = run_str(text, &repo()).unwrap();
     assert!(run.outcome.report.reached, "{:#?}", run.outcome.report);
-    assert_eq!(run.gate_names, ["reach"]);
+    assert_eq!(run.annotations.gate_names, ["reach"]);
     assert_eq!(run.deadlines(), [1.0]);
 
     // Against another folder, the same path names no file: the error says which body's robot.

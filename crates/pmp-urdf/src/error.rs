@@ -67,4 +67,12 @@ pub enum UrdfError {
         "joint `{joint}` moves a selected tip but lies between the base and the root: re-rooting it is not supported"
     )]
     MovingJointAboveBase { joint: String },
+    /// `builtin:NAME` names no built-in model.
+    #[error("unknown built-in robot `{name}` (known: builtin:paper-arm, builtin:paper-arm-left)")]
+    UnknownBuiltin { name: String },
+    /// A chain of a built-in model asked for a base other than the model's own.
+    #[error(
+        "a built-in model has only its own base `{root}`, not `{base}` (use a URDF such as robots/paper_arm.urdf for other bases)"
+    )]
+    BuiltinBase { base: String, root: String },
 }

@@ -5,7 +5,9 @@
 //! errors that name the element ([`UrdfError`]), sort the joints parents first and build the
 //! model of the whole tree, keeping the joint descriptions and every link's collision shapes.
 //! [`Robot::chain`] and [`Robot::select`] cut out the part that moves (a base link and one or
-//! several tips) as a new robot whose other joints are locked.
+//! several tips) as a new robot whose other joints are locked. [`RobotSource`] loads a robot by
+//! the name `pmp`'s arguments, scenario files and Python give it (`builtin:paper-arm` or a URDF
+//! path) and cuts its chain, with the rule that a built-in model has only its own base.
 //!
 //! What is read follows urdfdom, the parser behind ROS, Pinocchio, MoveIt and KDL, and is
 //! stricter only where a file is wrong for kinematics:
@@ -47,6 +49,7 @@ mod package;
 mod robot;
 mod scan;
 mod select;
+mod source;
 mod tree;
 mod warning;
 
@@ -55,4 +58,5 @@ pub use error::UrdfError;
 pub use package::resolve_resource;
 pub use robot::{Joint, JointType, Mimic, Robot};
 pub use select::Selection;
+pub use source::{BUILTINS, RobotChain, RobotSource};
 pub use warning::Warning;

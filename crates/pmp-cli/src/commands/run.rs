@@ -43,14 +43,14 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let dir = args.scenario.parent().unwrap_or(Path::new("."));
     let in_file = |e: pmp_scenario::ScenarioError| CliError::from(e.in_file(&args.scenario));
     let built = spec.build(dir).map_err(in_file)?;
-    for w in &built.warnings {
+    for w in &built.annotations.warnings {
         robot_arg::print_warnings(&w.key, std::slice::from_ref(&w.warning));
     }
     let ran = built.run().map_err(in_file)?;
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError(format!("cannot create the output folder `{}`: {e}", args.out.display())))?;
     let name = args.scenario.display().to_string();
-    let collisions = Collisions { world: &ran.world, clearance: &ran.clearance };
+    let collisions = Collisions { world: &ran.annotations.world, clearance: &ran.clearance };
     let deadlines = ran.deadlines();
     let files = [
         write(&args.out.join("report.json"), &ran.report_json(&name))?,
@@ -58,9 +58,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         {
             let path = args.out.join("gesture.png");
             let title = if spec.description.is_empty() { name.clone() } else { spec.description.clone() };
-            let marks = Marks { deadlines: &deadlines, events: &ran.event_times };
+            let marks = Marks { deadlines: &deadlines, events: &ran.annotations.event_times };
             let models: Vec<&Model> = ran.simulation.scene().bodies().iter().map(|b| b.model.as_ref()).collect();
-            gesture_figure(&title, &ran.outcome, &models, &ran.gate_names, &marks, &ran.via, Some(&collisions))
+            gesture_figure(&title, &ran.outcome, &models, &ran.annotations.gate_names, &marks, &ran.annotations.via, Some(&collisions))
                 .save_png(&path)
                 .map_err(|e| CliError(e.to_string()))?;
             path
@@ -69,9 +69,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     #[cfg(feature = "rerun")]
     let rrd = {
         let path = args.out.join("gesture.rrd");
-        let around = crate::rrd::Surroundings { world: &ran.world, clearance: &ran.clearance };
+        let around = crate::rrd::Surroundings { world: &ran.annotations.world, clearance: &ran.clearance };
         let bodies = ran.simulation.scene().bodies();
-        crate::rrd::write_rrd(&path, &ran.outcome.record, bodies, &ran.gate_names, &deadlines, &around)?;
+        crate::rrd::write_rrd(&path, &ran.outcome.record, bodies, &ran.annotations.gate_names, &deadlines, &around)?;
         Some(path)
     };
     #[cfg(not(feature = "rerun"))]

@@ -1,0 +1,146 @@
+//! `[[bodies]]` loaded (a built-in model or a URDF chain), placed and added to the scene.
+
+use std::path::Path;
+
+use pmp_chain::{Model, Pose};
+use pmp_collide::CollisionModel;
+use pmp_synergy::{Compliance, Scene};
+use pmp_urdf::{Robot, RobotSource, Selection};
+
+use crate::check::{degrees, err, positive, vec3};
+use crate::format::BodySpec;
+use crate::{BodyWarning, ScenarioError};
+
+/// A body of the scene, as the tasks need it.
+pub(super) struct BuiltBody {
+    pub name: String,
+    pub model: Model,
+    pub q0: Vec<f64>,
+    /// Whether the body's base is placed away from the world's origin (`translation`).
+    pub placed: bool,
+    /// The URDF selection the model was cut from (`None` for a built-in model).
+    pub robot: Option<Robot>,
+    /// Its collision shapes, loaded when the scenario has obstacles or collision tasks.
+    pub collision: Option<CollisionModel>,
+}
+
+/// Checks and loads `specs` (URDF paths relative to `dir`) and adds them to `scene`; the
+/// URDFs' load warnings are appended to `warnings`.
+pub(super) fn add_bodies(
+    specs: &[BodySpec],
+    dir: &Path,
+    scene: &mut Scene,
+    warnings: &mut Vec<BodyWarning>,
+) -> Result<Vec<BuiltBody>, ScenarioError> {
+    let mut bodies: Vec<BuiltBody> = Vec::new();
+    for (i, b) in specs.iter().enumerate() {
+        let path = format!("bodies[{i}]");
+        if bodies.iter().any(|x| x.name == b.name) {
+            return Err(err(&format!("{path}.name"), format!("duplicate body name `{}`", b.name)));
+        }
+        let (model, robot) = load_body(b, dir, &path, warnings)?;
+        let model = match b.translation {
+            Some(t) => {
+                let t = vec3(&format!("{path}.translation"), t)?;
+                model.placed_at(&Pose::translation(t.x, t.y, t.z))
+            }
+            None => model,
+        };
+        let q0 = match &b.q0_deg {
+            Some(q) => degrees(&format!("{path}.q0_deg"), q)?,
+            None => model.mid_configuration(),
+        };
+        if q0.len() != model.dof() {
+            return Err(err(
+                &format!("{path}.q0_deg"),
+                format!("{} values for the {} degrees of freedom of `{}`", q0.len(), model.dof(), b.name),
+            ));
+        }
+        let id = scene.add_body(&b.name, model.clone(), q0.clone()).map_err(|e| err(&path, e))?;
+        if let Some(c) = &b.compliance {
+            if c.len() != model.dof() {
+                return Err(err(
+                    &format!("{path}.compliance"),
+                    format!("{} entries for the {} degrees of freedom", c.len(), model.dof()),
+                ));
+            }
+            for (k, x) in c.iter().enumerate() {
+                positive(&format!("{path}.compliance[{k}]"), *x)?;
+            }
+            scene.set_compliance(id, Compliance::Diagonal(c.clone())).map_err(|e| err(&path, e))?;
+        }
+        let placed = b.translation.is_some_and(|v| v != [0.0; 3]);
+        bodies.push(BuiltBody { name: b.name.clone(), model, q0, placed, robot, collision: None });
+    }
+    Ok(bodies)
+}
+
+/// Loads every URDF body's collision shapes.
+pub(super) fn load_collisions(bodies: &mut [BuiltBody]) -> Result<(), ScenarioError> {
+    for (i, b) in bodies.iter_mut().enumerate() {
+        if let Some(robot) = &b.robot {
+            let collision = CollisionModel::from_robot(robot).map_err(|e| err(&format!("bodies[{i}].robot"), e))?;
+            b.collision = Some(collision);
+        }
+    }
+    Ok(())
+}
+
+/// The model of a body's `robot`: a built-in model whole, or the URDF's chain from `base` to
+/// `tip` (or `tips`), with the URDF it was cut from.
+fn load_body(
+    b: &BodySpec,
+    dir: &Path,
+    path: &str,
+    warnings: &mut Vec<BodyWarning>,
+) -> Result<(Model, Option<Robot>), ScenarioError> {
+    let key = format!("{path}.robot");
+    match RobotSource::parse_in(&b.robot, dir).map_err(|e| err(&key, e))? {
+        RobotSource::Builtin(model) => {
+            let keys = [("base", b.base.is_some()), ("tip", b.tip.is_some()), ("tips", b.tips.is_some())];
+            if let Some((key, _)) = keys.iter().find(|(_, set)| *set) {
+                return Err(err(
+                    &format!("{path}.{key}"),
+                    "a built-in robot is used whole (base and tips are for URDFs)",
+                ));
+            }
+            Ok((model, None))
+        }
+        RobotSource::Urdf(robot) => {
+            let tips: Vec<&str> = match (&b.tip, &b.tips) {
+                (Some(tip), None) => vec![tip.as_str()],
+                (None, Some(tips)) if !tips.is_empty() => tips.iter().map(String::as_str).collect(),
+                (Some(_), Some(_)) => return Err(err(&format!("{path}.tips"), "give `tip` or `tips`, not both")),
+                _ => return Err(err(&format!("{path}.tip"), "a URDF body needs `tip` (a link) or `tips`")),
+            };
+            let base = b.base.as_deref().unwrap_or(robot.root());
+            let selection = tips.iter().fold(Selection::new(base), |s, t| s.tip(t));
+            let chain = robot.select(&selection).map_err(|e| err(path, e))?;
+            warnings.extend(chain.warnings().iter().map(|w| BodyWarning { key: key.clone(), warning: w.clone() }));
+            Ok((chain.model().clone(), Some(chain)))
+        }
+    }
+}
+
+/// The index of the body `name`, or an error of `key` that lists the bodies.
+pub(super) fn body_index(bodies: &[BuiltBody], name: &str, key: &str) -> Result<usize, ScenarioError> {
+    bodies.iter().position(|b| b.name == name).ok_or_else(|| {
+        let known: Vec<&str> = bodies.iter().map(|b| b.name.as_str()).collect();
+        err(key, format!("unknown body `{name}` (bodies: {})", known.join(", ")))
+    })
+}
+
+/// A body's collision shapes, or why it has none.
+pub(super) fn shapes_of<'a>(body: &'a BuiltBody, path: &str) -> Result<&'a CollisionModel, ScenarioError> {
+    match &body.collision {
+        Some(c) if c.shape_count() > 0 => Ok(c),
+        Some(_) => Err(err(path, format!("body `{}` has no collision shapes in its URDF", body.name))),
+        None => Err(err(
+            path,
+            format!(
+                "body `{}` is a built-in model without collision shapes (use a URDF, such as robots/paper_arm.urdf)",
+                body.name
+            ),
+        )),
+    }
+}

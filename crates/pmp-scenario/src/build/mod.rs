@@ -1,0 +1,199 @@
+//! Building a checked scene from a [`Scenario`]: run options, gates, bodies, obstacles, tasks
+//! (one function per kind, `tasks.rs`), fields given in code, clearance checks and events.
+//!
+//! Each part checks the meaning of its keys (known frames and gates, finite numbers, positive
+//! durations, posture sizes) and names the offending key as a path such as `tasks[1].frame`.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use pmp_chain::Model;
+use pmp_collide::World;
+use pmp_synergy::{BodyId, Integrator, RunOptions, Scene, Simulation};
+
+use crate::check::{err, positive};
+use crate::clearance::{Watch, WatchedBody};
+use crate::format::{IntegratorSpec, Scenario, TaskKindSpec};
+use crate::{BodyWarning, ScenarioError};
+
+mod bodies;
+mod events;
+mod gates;
+mod goals;
+mod network;
+mod tasks;
+mod world;
+
+pub use world::build_world;
+
+/// What a scenario says about its gesture besides the scene: for the report, the record and
+/// the pictures. [`Built`] and [`ScenarioRun`](crate::ScenarioRun) hold it.
+pub struct Annotations {
+    /// The scenario's `description`.
+    pub description: String,
+    /// Gate names, in scene order (stroke sequences as `name[i]`).
+    pub gate_names: Vec<String>,
+    /// Via points of each record field (empty for single-goal tasks), in record field order:
+    /// (body, field, points).
+    pub via: Vec<(String, String, Vec<nalgebra::Vector3<f64>>)>,
+    /// The scenario's obstacles (possibly none).
+    pub world: Arc<World>,
+    /// When the scenario's events change a goal (s), for the plots.
+    pub event_times: Vec<f64>,
+    /// What loading the bodies' URDFs warned about (defects that were read past).
+    pub warnings: Vec<BodyWarning>,
+}
+
+/// A ready scenario: the simulation and how to run it.
+pub struct Built {
+    /// The scene, ready to run.
+    pub simulation: Simulation,
+    /// How to run it (duration, record interval, tolerances).
+    pub options: RunOptions,
+    /// The clearance checks, when the scenario has obstacles or collision tasks (or `measure_clearance`).
+    pub watch: Option<Watch>,
+    /// Gate names, via points, obstacles, event times, warnings, description.
+    pub annotations: Annotations,
+}
+
+/// A field added to a scenario's scene by [`Scenario::build_with`]: bound to the body and the
+/// gate of these names, made from the body's model (to look its frames up) when the scene is
+/// built. `make`'s error becomes the message of the key `fields[i]`.
+pub struct ExtraField {
+    /// The body's name.
+    pub body: String,
+    /// The gate's name (a single gate, not a stroke sequence).
+    pub gate: String,
+    /// Makes the field from the body's model.
+    pub make: MakeField,
+}
+
+/// How an [`ExtraField`] is made: from the body's model, or why not.
+pub type MakeField = Box<dyn FnOnce(&Model) -> Result<Box<dyn pmp_field::Field>, String>>;
+
+impl Scenario {
+    /// Checks the scenario and builds its simulation. `dir` is the scenario file's folder
+    /// (URDF paths are relative to it).
+    pub fn build(&self, dir: &Path) -> Result<Built, ScenarioError> {
+        self.build_with(dir, Vec::new())
+    }
+
+    /// [`build`](Self::build), with fields the format cannot name (a Python callable, a
+    /// user's own [`Field`](pmp_field::Field) type) bound to the scenario's bodies and gates by
+    /// name, after its tasks. Their errors are keyed `fields[i]`.
+    pub fn build_with(&self, dir: &Path, extra: Vec<ExtraField>) -> Result<Built, ScenarioError> {
+        let (integrator, options) = self.run_options()?;
+        let mut scene = Scene::new();
+        let gates = gates::Gates::add(&self.gates, &mut scene)?;
+        let mut warnings = Vec::new();
+        let mut bodies = bodies::add_bodies(&self.bodies, dir, &mut scene, &mut warnings)?;
+        let world = Arc::new(build_world(&self.obstacles, dir)?);
+        let collides = self.tasks.iter().any(|t| {
+            matches!(t.kind(), TaskKindSpec::Obstacles | TaskKindSpec::SelfCollision | TaskKindSpec::BodyCollision)
+        });
+        let needs_collision = self.measure_clearance || !self.obstacles.is_empty() || collides;
+        if needs_collision {
+            bodies::load_collisions(&mut bodies)?;
+        }
+        let mut s = tasks::TaskScene {
+            scene,
+            gates,
+            allowed: vec![Vec::new(); bodies.len()],
+            bodies,
+            world,
+            networks: network::Networks::new(dir),
+            via: Vec::new(),
+            goal_tasks: Vec::new(),
+        };
+        for (i, t) in self.tasks.iter().enumerate() {
+            s.add(t, &format!("tasks[{i}]"))?;
+        }
+        for (i, x) in extra.into_iter().enumerate() {
+            let path = format!("fields[{i}]");
+            let bi = bodies::body_index(&s.bodies, &x.body, &format!("{path}.body"))?;
+            let gate = s.gates.single(&x.gate, &format!("{path}.gate"))?;
+            let field = (x.make)(&s.bodies[bi].model).map_err(|e| err(&path, e))?;
+            let name = field.name().to_owned();
+            s.scene.add_field(BodyId(bi), gate, field).map_err(|e| err(&path, e))?;
+            s.via.push((s.bodies[bi].name.clone(), name, Vec::new()));
+        }
+        let watch = if needs_collision { Some(self.watch(&s)?) } else { None };
+        // Record fields are ordered by body, then by binding order: reorder `via` to match.
+        let bodies = &s.bodies;
+        s.via.sort_by_key(|(b, _, _)| bodies.iter().position(|x| &x.name == b));
+        let mut simulation = Simulation::new(s.scene, integrator)?;
+        let event_times = events::schedule(&self.events, &s.goal_tasks, &s.bodies, &mut simulation)?;
+        let annotations = Annotations {
+            description: self.description.clone(),
+            gate_names: s.gates.names,
+            via: s.via,
+            world: s.world,
+            event_times,
+            warnings,
+        };
+        Ok(Built { simulation, options, watch, annotations })
+    }
+
+    /// The integrator and the run options (`[integrator]`, `duration`, `record_interval`,
+    /// `[tolerances]`).
+    fn run_options(&self) -> Result<(Integrator, RunOptions), ScenarioError> {
+        let integrator = match self.integrator {
+            IntegratorSpec::Adaptive { tolerance: None } => Integrator::default(),
+            IntegratorSpec::Adaptive { tolerance: Some(t) } => {
+                Integrator::Adaptive { tolerance: positive("integrator.tolerance", t)? }
+            }
+            IntegratorSpec::Euler { dt } => Integrator::Euler { dt: positive("integrator.dt", dt)? },
+        };
+        let defaults = RunOptions::default();
+        let options = RunOptions {
+            until: self.duration.map(|d| positive("duration", d)).transpose()?,
+            record_interval: Some(
+                self.record_interval.map(|r| positive("record_interval", r)).transpose()?.unwrap_or(0.005),
+            ),
+            position_tolerance: match self.tolerances.position {
+                Some(t) => positive("tolerances.position", t)?,
+                None => defaults.position_tolerance,
+            },
+            pose_tolerance: match self.tolerances.pose_deg {
+                Some(t) => positive("tolerances.pose_deg", t)?.to_radians(),
+                None => defaults.pose_tolerance,
+            },
+            stop_when_reached: false,
+            max_evaluations: None,
+        };
+        if self.bodies.is_empty() {
+            return Err(err("bodies", "a scenario needs at least one [[bodies]] entry"));
+        }
+        if let Some(r) = options.record_interval {
+            let span = options.until.unwrap_or(1.0);
+            if span / r > 2e6 {
+                return Err(err("record_interval", format!("{r} s gives more than 2 million samples")));
+            }
+        }
+        Ok((integrator, options))
+    }
+
+    /// The clearance checks: every body against the obstacles, a body against itself when it
+    /// has a self-collision task, the bodies pairwise when there is a body–body task (both
+    /// always with `measure_clearance`).
+    fn watch(&self, s: &tasks::TaskScene) -> Result<Watch, ScenarioError> {
+        let has = |kind: TaskKindSpec, body: Option<&str>| {
+            self.tasks.iter().any(|t| t.kind() == kind && (body.is_none() || t.body() == body))
+        };
+        let watched: Vec<WatchedBody> = s
+            .bodies
+            .iter()
+            .zip(&s.allowed)
+            .map(|(b, allowed)| WatchedBody {
+                name: &b.name,
+                model: &b.model,
+                collision: b.collision.as_ref().filter(|c| c.shape_count() > 0),
+                q0: &b.q0,
+                allowed,
+                own: self.measure_clearance || has(TaskKindSpec::SelfCollision, Some(&b.name)),
+            })
+            .collect();
+        let pairs = self.measure_clearance || has(TaskKindSpec::BodyCollision, None);
+        Ok(Watch::new(&watched, s.world.clone(), pairs)?)
+    }
+}

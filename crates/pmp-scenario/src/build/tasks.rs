@@ -1,0 +1,294 @@
+//! `[[tasks]]` added to the scene: one function per kind.
+
+use std::sync::Arc;
+
+use nalgebra::Vector3;
+use pmp_collide::{Barrier, BodyCollisionField, ObstacleField, SelfCollisionField, World};
+use pmp_field::{
+    GateId, Goal, MovingTarget, PoseField, PositionField, PostureField, RangeOfMotion, Stiffness, Stroke,
+};
+use pmp_neural::{LearnedPoseField, LearnedPositionField};
+use pmp_synergy::{BodyId, Scene};
+
+use super::bodies::{BuiltBody, body_index, shapes_of};
+use super::gates::Gates;
+use super::goals::{GoalKeys, GoalTask, TaskModel, point_goal, position_of, rotation_goal};
+use super::network::{Networks, TaskOn};
+use crate::ScenarioError;
+use crate::check::{err, finite, positive, vec3};
+use crate::format::{
+    BodyCollisionTask, GeometrySpec, ObstaclesTask, PoseTask, PositionTask, PostureTask, RangeOfMotionTask,
+    SelfCollisionTask, TaskKindSpec, TaskSpec,
+};
+
+/// The scene as the tasks are added to it, with what the tasks leave for the run and the
+/// events.
+pub(super) struct TaskScene<'a> {
+    pub scene: Scene,
+    pub gates: Gates<'a>,
+    pub bodies: Vec<BuiltBody>,
+    pub world: Arc<World>,
+    pub networks: Networks<'a>,
+    /// Via points of each record field, in binding order.
+    pub via: Vec<(String, String, Vec<Vector3<f64>>)>,
+    /// Position and pose tasks, for the events that change their goals.
+    pub goal_tasks: Vec<GoalTask>,
+    /// Per body, the link pairs its self-collision tasks allow to touch.
+    pub allowed: Vec<Vec<(String, String)>>,
+}
+
+impl TaskScene<'_> {
+    /// Checks the task `path` and adds its field to the scene.
+    pub fn add(&mut self, t: &TaskSpec, path: &str) -> Result<(), ScenarioError> {
+        match t {
+            TaskSpec::Position(t) => self.position(t, path),
+            TaskSpec::Pose(t) => self.pose(t, path),
+            TaskSpec::RangeOfMotion(t) => self.range_of_motion(t, path),
+            TaskSpec::Posture(t) => self.posture(t, path),
+            TaskSpec::Obstacles(t) => self.obstacles(t, path),
+            TaskSpec::SelfCollision(t) => self.self_collision(t, path),
+            TaskSpec::BodyCollision(t) => self.body_collision(t, path),
+        }
+    }
+
+    /// The task's body and gate.
+    fn bind(&self, body: &str, gate: &str, path: &str) -> Result<(usize, GateId), ScenarioError> {
+        let bi = body_index(&self.bodies, body, &format!("{path}.body"))?;
+        Ok((bi, self.gates.single(gate, &format!("{path}.gate"))?))
+    }
+
+    /// A position task (Eq. 7): toward a point, along a path, or through via points.
+    fn position(&mut self, t: &PositionTask, path: &str) -> Result<(), ScenarioError> {
+        renamed(&t.model, path, "network")?;
+        let (bi, gate) = self.bind(&t.body, &t.gate, path)?;
+        let name = t.name.clone().unwrap_or_else(|| TaskKindSpec::Position.name().to_owned());
+        let body = &self.bodies[bi];
+        // On a learned model, the network's prediction stands in for the kinematics wherever
+        // the task needs the frame's position (start, goal posture).
+        let on = TaskOn { network: t.network.as_deref(), frame: t.frame.as_deref(), kind: TaskKindSpec::Position };
+        let on = self.networks.task_model(&on, body, path)?;
+        let position_at = |q: &[f64]| position_of(&on, body, q);
+        let k1 = positive(&format!("{path}.k1"), t.k1.unwrap_or(1.0))?;
+        let k2 = positive(&format!("{path}.k2"), t.k2.unwrap_or(50.0))?;
+        let alpha = finite(&format!("{path}.alpha_deg"), t.alpha_deg.unwrap_or(0.0))?;
+        let rate = if alpha == 0.0 { Stiffness::isotropic(k1) } else { Stiffness::rotated(k1, alpha.to_radians()) }
+            .map_err(|e| err(&format!("{path}.alpha_deg"), e))?;
+        let keys = GoalKeys::of_position(t);
+        let (target, points) = match &t.via {
+            Some(points) if !keys.any_point() => self.via_target(t, points, rate, path)?,
+            via => {
+                let goal = if via.is_some() { None } else { point_goal(&keys, &position_at, body, path)? };
+                let target = match goal {
+                    Some(Goal::Point(g)) => MovingTarget::toward(gate, g, rate),
+                    Some(Goal::Path(p)) => MovingTarget::toward(gate, p.at(0.0), rate).map(|m| m.ending_on(p)),
+                    _ => {
+                        return Err(err(
+                            path,
+                            "a position task needs exactly one of `goal`, `goal_offset`, `goal_posture_deg`, \
+                             `goal_waypoints`, `via`",
+                        ));
+                    }
+                };
+                (target.map_err(|e| err(path, e))?, Vec::new())
+            }
+        };
+        let stiffness = Stiffness::isotropic(k2).map_err(|e| err(path, e))?;
+        let id = BodyId(bi);
+        let field = match on.clone() {
+            TaskModel::Kinematics(f) => {
+                let field = PositionField::new(f, target, stiffness).map_err(|e| err(path, e))?.named(&name);
+                self.scene.add_field(id, gate, field).map_err(|e| err(path, e))?
+            }
+            TaskModel::Learned(n) => {
+                let field = LearnedPositionField::new(n, target, stiffness)
+                    .map_err(|e| err(&format!("{path}.network"), e))?
+                    .named(&name);
+                self.scene.add_field(id, gate, field).map_err(|e| err(path, e))?
+            }
+        };
+        self.goal_tasks.push(GoalTask { body: bi, name: name.clone(), pose: false, field, on });
+        self.via.push((body.name.clone(), name, points));
+        Ok(())
+    }
+
+    /// The target of a position task through its `via` points, one stroke of `strokes` each.
+    fn via_target(
+        &self,
+        t: &PositionTask,
+        points: &[[f64; 3]],
+        rate: Stiffness,
+        path: &str,
+    ) -> Result<(MovingTarget, Vec<Vector3<f64>>), ScenarioError> {
+        let key = format!("{path}.strokes");
+        let seq = t
+            .strokes
+            .as_deref()
+            .ok_or_else(|| err(&key, "`via` needs `strokes`: the stroke-sequence gate that times it"))?;
+        let ids = self.gates.sequence(seq, &key)?;
+        if ids.len() != points.len() {
+            return Err(err(
+                &format!("{path}.via"),
+                format!("{} via points for the {} strokes of `{seq}`", points.len(), ids.len()),
+            ));
+        }
+        let pts: Vec<Vector3<f64>> =
+            points.iter().enumerate().map(|(k, p)| vec3(&format!("{path}.via[{k}]"), *p)).collect::<Result<_, _>>()?;
+        let strokes = pts.iter().zip(ids).map(|(p, g)| Stroke { gate: *g, to: *p, rate }).collect();
+        Ok((MovingTarget::through(strokes).map_err(|e| err(path, e))?, pts))
+    }
+
+    /// A pose task (Rodrigues, Eqs. 16–17): toward a rotation.
+    fn pose(&mut self, t: &PoseTask, path: &str) -> Result<(), ScenarioError> {
+        renamed(&t.model, path, "network")?;
+        let (bi, gate) = self.bind(&t.body, &t.gate, path)?;
+        let name = t.name.clone().unwrap_or_else(|| TaskKindSpec::Pose.name().to_owned());
+        let body = &self.bodies[bi];
+        let on = TaskOn { network: t.network.as_deref(), frame: t.frame.as_deref(), kind: TaskKindSpec::Pose };
+        let on = self.networks.task_model(&on, body, path)?;
+        let k3 = positive(&format!("{path}.k1"), t.k1.unwrap_or(1.0))?;
+        let k4 = positive(&format!("{path}.k2"), t.k2.unwrap_or(15.0))?;
+        let rotation = rotation_goal(&GoalKeys::of_pose(t), &on, body, path)?.ok_or_else(|| {
+            err(path, "a pose task needs exactly one of `axis` with `angle_deg`, `matrix`, `goal_posture_deg`")
+        })?;
+        let id = BodyId(bi);
+        let field = match on.clone() {
+            TaskModel::Kinematics(f) => {
+                let field = PoseField::reach(f, &rotation, gate, k3, k4).map_err(|e| err(path, e))?.named(&name);
+                self.scene.add_field(id, gate, field).map_err(|e| err(path, e))?
+            }
+            TaskModel::Learned(n) => {
+                let field = LearnedPoseField::reach(n, &rotation, gate, k3, k4)
+                    .map_err(|e| err(&format!("{path}.network"), e))?
+                    .named(&name);
+                self.scene.add_field(id, gate, field).map_err(|e| err(path, e))?
+            }
+        };
+        self.goal_tasks.push(GoalTask { body: bi, name: name.clone(), pose: true, field, on });
+        self.via.push((body.name.clone(), name, Vec::new()));
+        Ok(())
+    }
+
+    /// The range-of-motion barrier (Eq. 10).
+    fn range_of_motion(&mut self, t: &RangeOfMotionTask, path: &str) -> Result<(), ScenarioError> {
+        let (bi, gate) = self.bind(&t.body, &t.gate, path)?;
+        fixed_name(&t.name, path)?;
+        let k = positive(&format!("{path}.k"), t.k.unwrap_or(1.0))?;
+        let gamma = positive(&format!("{path}.gamma"), t.gamma.unwrap_or(50.0))?;
+        let field = RangeOfMotion::new(k, gamma).map_err(|e| err(path, e))?;
+        self.scene.add_field(BodyId(bi), gate, field).map_err(|e| err(path, e))?;
+        self.via.push((self.bodies[bi].name.clone(), TaskKindSpec::RangeOfMotion.name().to_owned(), Vec::new()));
+        Ok(())
+    }
+
+    /// A pull toward a rest posture.
+    fn posture(&mut self, t: &PostureTask, path: &str) -> Result<(), ScenarioError> {
+        let (bi, gate) = self.bind(&t.body, &t.gate, path)?;
+        fixed_name(&t.name, path)?;
+        let body = &self.bodies[bi];
+        let k = positive(&format!("{path}.k"), t.k.unwrap_or(1.0))?;
+        let rest = match &t.rest_deg {
+            Some(r) => super::goals::posture(body, r, &format!("{path}.rest_deg"))?,
+            None => body.q0.clone(),
+        };
+        let field = PostureField::new(rest, k).map_err(|e| err(path, e))?;
+        self.scene.add_field(BodyId(bi), gate, field).map_err(|e| err(path, e))?;
+        self.via.push((body.name.clone(), TaskKindSpec::Posture.name().to_owned(), Vec::new()));
+        Ok(())
+    }
+
+    /// The body's shapes kept off the obstacles.
+    fn obstacles(&mut self, t: &ObstaclesTask, path: &str) -> Result<(), ScenarioError> {
+        renamed(&t.model, path, "geometry")?;
+        let (bi, gate) = self.bind(&t.body, &t.gate, path)?;
+        let name = t.name.clone().unwrap_or_else(|| TaskKindSpec::Obstacles.name().to_owned());
+        let body = &self.bodies[bi];
+        let barrier = barrier(t.influence, t.k, path)?;
+        let collision = shapes_of(body, path)?;
+        let field = match t.geometry {
+            GeometrySpec::Shapes => ObstacleField::new(collision, self.world.clone(), barrier),
+            GeometrySpec::Capsules => ObstacleField::capsules(collision, self.world.clone(), barrier),
+        };
+        let field = match &t.links {
+            Some(links) => {
+                let links: Vec<&str> = links.iter().map(String::as_str).collect();
+                field.only_links(&links).map_err(|e| err(&format!("{path}.links"), e))?
+            }
+            None => field,
+        };
+        self.scene.add_field(BodyId(bi), gate, field.named(&name)).map_err(|e| err(path, e))?;
+        self.via.push((body.name.clone(), name, Vec::new()));
+        Ok(())
+    }
+
+    /// The body's links kept apart, but for the `allow`ed pairs.
+    fn self_collision(&mut self, t: &SelfCollisionTask, path: &str) -> Result<(), ScenarioError> {
+        renamed(&t.model, path, "geometry")?;
+        let (bi, gate) = self.bind(&t.body, &t.gate, path)?;
+        let name = t.name.clone().unwrap_or_else(|| TaskKindSpec::SelfCollision.name().to_owned());
+        let body = &self.bodies[bi];
+        let barrier = barrier(t.influence, t.k, path)?;
+        let collision = shapes_of(body, path)?;
+        let make = match t.geometry {
+            GeometrySpec::Shapes => SelfCollisionField::new,
+            GeometrySpec::Capsules => SelfCollisionField::capsules,
+        };
+        let pairs: Vec<(&str, &str)> = t.allow.iter().flatten().map(|[a, b]| (a.as_str(), b.as_str())).collect();
+        let field = make(collision, &body.model, &body.q0, barrier)
+            .and_then(|f| f.allow(&pairs))
+            .map_err(|e| err(&format!("{path}.allow"), e))?;
+        self.allowed[bi].extend(pairs.iter().map(|(a, b)| ((*a).to_owned(), (*b).to_owned())));
+        self.scene.add_field(BodyId(bi), gate, field.named(&name)).map_err(|e| err(path, e))?;
+        self.via.push((body.name.clone(), name, Vec::new()));
+        Ok(())
+    }
+
+    /// Two bodies kept apart: a coupling, with no record field of its own.
+    fn body_collision(&mut self, t: &BodyCollisionTask, path: &str) -> Result<(), ScenarioError> {
+        renamed(&t.model, path, "geometry")?;
+        let gate = self.gates.single(&t.gate, &format!("{path}.gate"))?;
+        let key = format!("{path}.bodies");
+        let [a, b] = t.bodies.as_slice() else {
+            return Err(err(&key, format!("{} names: give two bodies", t.bodies.len())));
+        };
+        let (a, b) = (body_index(&self.bodies, a, &key)?, body_index(&self.bodies, b, &key)?);
+        if a == b {
+            return Err(err(&key, "the two bodies must differ (keep a body's own links apart with self_collision)"));
+        }
+        let barrier = barrier(t.influence, t.k, path)?;
+        let (ca, cb) = (shapes_of(&self.bodies[a], path)?, shapes_of(&self.bodies[b], path)?);
+        let field = match t.geometry {
+            GeometrySpec::Shapes => BodyCollisionField::new(ca, cb, barrier),
+            GeometrySpec::Capsules => BodyCollisionField::capsules(ca, cb, barrier),
+        };
+        let field = field.named(t.name.as_deref().unwrap_or(TaskKindSpec::BodyCollision.name()));
+        self.scene.add_coupling(BodyId(a), BodyId(b), gate, field).map_err(|e| err(path, e))?;
+        Ok(())
+    }
+}
+
+/// Refuses the key `model` of older files, naming its replacement `key` (`network` or
+/// `geometry`).
+fn renamed(model: &Option<String>, path: &str, key: &str) -> Result<(), ScenarioError> {
+    match model {
+        Some(value) => Err(err(
+            &format!("{path}.model"),
+            format!("the key `model` is renamed: use `{key} = \"{value}\"` (see scenarios/README.md)"),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// Refuses a `name` of the fields whose names are fixed (range_of_motion, posture).
+fn fixed_name(name: &Option<String>, path: &str) -> Result<(), ScenarioError> {
+    match name {
+        Some(_) => Err(err(&format!("{path}.name"), "range_of_motion and posture fields have fixed names")),
+        None => Ok(()),
+    }
+}
+
+/// A collision task's barrier: `influence` d₀ (m, default 0.1) and gain `k` (default 1).
+fn barrier(influence: Option<f64>, k: Option<f64>, path: &str) -> Result<Barrier, ScenarioError> {
+    let influence = positive(&format!("{path}.influence"), influence.unwrap_or(0.1))?;
+    let k = positive(&format!("{path}.k"), k.unwrap_or(1.0))?;
+    Barrier::new(influence, k).map_err(|e| err(path, e))
+}

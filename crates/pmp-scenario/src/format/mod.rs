@@ -1,0 +1,160 @@
+//! The scenario format as serde types: what a file may say, and nothing about what it means.
+//! `scenarios/README.md` documents it with an annotated example.
+//!
+//! serde (with `deny_unknown_fields` on every struct) checks the shape: unknown keys and wrong
+//! types come back as toml's messages, which name the key and show the line; a task's message
+//! also names the task (`tasks[1]`) and its kind, whose struct lists the keys it takes.
+//! [`Scenario::build`] then checks the meaning (crate::check, crate::build).
+
+use std::path::Path;
+
+use serde::Deserialize;
+
+use crate::ScenarioError;
+
+mod event;
+mod obstacle;
+mod task;
+
+pub use event::{EventSpec, PolicySpec};
+pub use obstacle::{ObstacleSpec, ShapeSpec};
+pub use task::{
+    BodyCollisionTask, GeometrySpec, ObstaclesTask, PoseTask, PositionTask, PostureTask, RangeOfMotionTask,
+    SelfCollisionTask, TaskKindSpec, TaskSpec,
+};
+
+/// A scenario file as written.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// One line saying what the gesture is.
+    #[serde(default)]
+    pub description: String,
+    /// When to stop (s). Default: the last gate deadline.
+    pub duration: Option<f64>,
+    /// Record a sample every so many seconds (default 0.005).
+    pub record_interval: Option<f64>,
+    /// `[integrator]` (default: adaptive).
+    #[serde(default)]
+    pub integrator: IntegratorSpec,
+    /// `[tolerances]`.
+    #[serde(default)]
+    pub tolerances: Tolerances,
+    /// `[[bodies]]`: at least one.
+    #[serde(default)]
+    pub bodies: Vec<BodySpec>,
+    /// `[[gates]]`.
+    #[serde(default)]
+    pub gates: Vec<GateSpec>,
+    /// `[[tasks]]`.
+    #[serde(default, deserialize_with = "task::tasks")]
+    pub tasks: Vec<TaskSpec>,
+    /// `[[obstacles]]`, shared by every body.
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleSpec>,
+    /// Changes of goal in mid-gesture.
+    #[serde(default)]
+    pub events: Vec<EventSpec>,
+    /// Measure every body's clearance even without obstacles or collision tasks (default false):
+    /// a scenario run without its self- or body-collision task then shows how it would collide.
+    #[serde(default)]
+    pub measure_clearance: bool,
+}
+
+/// `[integrator]`: `kind = "adaptive"` (with `tolerance`) or `kind = "euler"` (with `dt`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, tag = "kind", rename_all = "lowercase")]
+pub enum IntegratorSpec {
+    /// The gate-aware Rosenbrock integrator with step-size control.
+    Adaptive {
+        /// Its error tolerance (default: the integrator's).
+        tolerance: Option<f64>,
+    },
+    /// The paper's fixed-step Euler integrator.
+    Euler {
+        /// Its step (s).
+        dt: f64,
+    },
+}
+
+impl Default for IntegratorSpec {
+    fn default() -> Self {
+        Self::Adaptive { tolerance: None }
+    }
+}
+
+/// `[tolerances]`: when a task counts as reached.
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Tolerances {
+    /// Position tasks (m), default 1e-3.
+    pub position: Option<f64>,
+    /// Pose tasks (deg), default 0.0573 (1e-3 rad).
+    pub pose_deg: Option<f64>,
+}
+
+/// `[[bodies]]`: a kinematic chain at a posture.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodySpec {
+    /// The body's name (unique).
+    pub name: String,
+    /// `builtin:paper-arm`, `builtin:paper-arm-left` or a URDF path relative to the scenario file.
+    pub robot: String,
+    /// URDF only: the chain's base link (default: the robot's root).
+    pub base: Option<String>,
+    /// URDF only: the chain's tip link (a URDF needs `tip` or `tips`).
+    pub tip: Option<String>,
+    /// URDF only: several tips, for a tree (two arms on one torso); variables in tip order.
+    pub tips: Option<Vec<String>>,
+    /// Where the body's base sits in the world (m).
+    pub translation: Option<[f64; 3]>,
+    /// Initial posture (deg, or m for prismatic joints), base to tip. Default: mid-range.
+    pub q0_deg: Option<Vec<f64>>,
+    /// Diagonal compliance C (one positive entry per DoF). Default: identity.
+    pub compliance: Option<Vec<f64>>,
+}
+
+/// `[[gates]]`: a terminal gate (`t0`, `duration`), a constant gate (`t0`, `rate`), or a stroke
+/// sequence (`t0`, `duration`, `count`, `overlap`) that makes `count` gates.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GateSpec {
+    /// The gate's name (unique), which tasks refer to.
+    pub name: String,
+    /// When it opens (s, default 0).
+    #[serde(default)]
+    pub t0: f64,
+    /// Terminal gate or stroke sequence: how long (s; each stroke of a sequence).
+    pub duration: Option<f64>,
+    /// Constant gate Γ = rate (1/s) from t0 on.
+    pub rate: Option<f64>,
+    /// Stroke sequence: number of strokes.
+    pub count: Option<usize>,
+    /// Stroke sequence: overlap of consecutive strokes in [0, 1) (0.5 = the paper's).
+    pub overlap: Option<f64>,
+}
+
+/// `goal_interpolation`: how a moving goal passes its waypoints.
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum InterpolationSpec {
+    /// Piecewise linear.
+    Linear,
+    /// Cubic, with a continuous speed.
+    Cubic,
+}
+
+/// Reads and parses a scenario file; the messages name the file and the key.
+pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read { path: path.to_owned(), source })?;
+    Scenario::from_toml_str(&text).map_err(|e| e.in_file(path))
+}
+
+impl Scenario {
+    /// Parses a scenario from its TOML text (the shape only: [`Scenario::build`] checks the
+    /// meaning). The message names the key and shows the line.
+    pub fn from_toml_str(text: &str) -> Result<Self, ScenarioError> {
+        toml::from_str(text).map_err(|e| ScenarioError::Parse { message: e.to_string() })
+    }
+}

@@ -1,0 +1,285 @@
+//! `[[tasks]]`: a field on a body, bound to a gate. One struct per `kind`, each refusing the
+//! keys of the others.
+
+use serde::{Deserialize, Deserializer};
+
+use super::InterpolationSpec;
+
+/// `[[tasks]]`, by its `kind`.
+#[derive(Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum TaskSpec {
+    /// A frame's position toward a goal (Eq. 7).
+    Position(PositionTask),
+    /// A frame's rotation toward a goal (Rodrigues, Eqs. 16–17).
+    Pose(PoseTask),
+    /// The range-of-motion barrier (Eq. 10).
+    RangeOfMotion(RangeOfMotionTask),
+    /// A pull toward a rest posture.
+    Posture(PostureTask),
+    /// The body's shapes kept off the obstacles.
+    Obstacles(ObstaclesTask),
+    /// The body's links kept apart.
+    SelfCollision(SelfCollisionTask),
+    /// Two bodies kept apart.
+    BodyCollision(BodyCollisionTask),
+}
+
+/// `kind = "position"`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PositionTask {
+    /// Name in records and reports (default `position`).
+    pub name: Option<String>,
+    /// The body.
+    pub body: String,
+    /// The gate whose Γ gates this field.
+    pub gate: String,
+    /// The frame (link or frame name of the body); optional with `network` (the network's frame).
+    pub frame: Option<String>,
+    /// A network file written by `pmp learn` (relative to the scenario file): the field then
+    /// acts on the learned forward model instead of the body's kinematics.
+    pub network: Option<String>,
+    /// Goal in world coordinates (m).
+    pub goal: Option<[f64; 3]>,
+    /// Goal relative to the frame's start position (m).
+    pub goal_offset: Option<[f64; 3]>,
+    /// Goal = the frame's position at this posture of the body (deg).
+    pub goal_posture_deg: Option<Vec<f64>>,
+    /// A moving goal, piecewise linear through [t, x, y, z] waypoints (s, m), met at the deadline.
+    pub goal_waypoints: Option<Vec<[f64; 4]>>,
+    /// How `goal_waypoints` are passed, `linear` (default) or `cubic` (smooth speed).
+    pub goal_interpolation: Option<InterpolationSpec>,
+    /// Via points (m), one stroke each, timed by the stroke sequence `strokes`.
+    pub via: Option<Vec<[f64; 3]>>,
+    /// The stroke-sequence gate for `via` (as many gates as via points).
+    pub strokes: Option<String>,
+    /// Target rate K₁/B, default 1.
+    pub k1: Option<f64>,
+    /// Curl of the target's force lines in the xy-plane (deg, |α| < 90), default 0.
+    pub alpha_deg: Option<f64>,
+    /// Field stiffness K₂, default 50.
+    pub k2: Option<f64>,
+    /// Refused: the old spelling of `network`.
+    pub model: Option<String>,
+}
+
+/// `kind = "pose"`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PoseTask {
+    /// Name in records and reports (default `pose`).
+    pub name: Option<String>,
+    /// The body.
+    pub body: String,
+    /// The gate whose Γ gates this field.
+    pub gate: String,
+    /// The frame (link or frame name of the body); optional with `network` (the network's frame).
+    pub frame: Option<String>,
+    /// A rotation network file written by `pmp learn --output rotation`.
+    pub network: Option<String>,
+    /// Goal = the frame's rotation at this posture of the body (deg)…
+    pub goal_posture_deg: Option<Vec<f64>>,
+    /// …or a rotation about an axis (any length)…
+    pub axis: Option<[f64; 3]>,
+    /// …by this angle (deg)…
+    pub angle_deg: Option<f64>,
+    /// …or a 3×3 rotation matrix (rows).
+    pub matrix: Option<[[f64; 3]; 3]>,
+    /// Target rate K₃/B, default 1.
+    pub k1: Option<f64>,
+    /// Field stiffness K₄, default 15.
+    pub k2: Option<f64>,
+    /// Refused: the old spelling of `network`.
+    pub model: Option<String>,
+}
+
+/// `kind = "range_of_motion"`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RangeOfMotionTask {
+    /// Refused: the field's name is fixed.
+    pub name: Option<String>,
+    /// The body.
+    pub body: String,
+    /// The gate whose Γ gates this field.
+    pub gate: String,
+    /// Gain (default 1).
+    pub k: Option<f64>,
+    /// γ (default 50).
+    pub gamma: Option<f64>,
+}
+
+/// `kind = "posture"`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PostureTask {
+    /// Refused: the field's name is fixed.
+    pub name: Option<String>,
+    /// The body.
+    pub body: String,
+    /// The gate whose Γ gates this field.
+    pub gate: String,
+    /// Gain (default 1).
+    pub k: Option<f64>,
+    /// Rest posture (deg), default the body's start posture.
+    pub rest_deg: Option<Vec<f64>>,
+}
+
+/// `kind = "obstacles"`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstaclesTask {
+    /// Name in records and reports (default `obstacles`).
+    pub name: Option<String>,
+    /// The body.
+    pub body: String,
+    /// The gate whose Γ gates this field.
+    pub gate: String,
+    /// Influence distance d₀ (m), default 0.1.
+    pub influence: Option<f64>,
+    /// Gain (default 1).
+    pub k: Option<f64>,
+    /// Only these links' shapes.
+    pub links: Option<Vec<String>>,
+    /// `shapes` (default) or `capsules`.
+    #[serde(default)]
+    pub geometry: GeometrySpec,
+    /// Refused: the old spelling of `geometry`.
+    pub model: Option<String>,
+}
+
+/// `kind = "self_collision"`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SelfCollisionTask {
+    /// Name in records and reports (default `self_collision`).
+    pub name: Option<String>,
+    /// The body.
+    pub body: String,
+    /// The gate whose Γ gates this field.
+    pub gate: String,
+    /// Influence distance d₀ (m), default 0.1.
+    pub influence: Option<f64>,
+    /// Gain (default 1).
+    pub k: Option<f64>,
+    /// `shapes` (default) or `capsules`.
+    #[serde(default)]
+    pub geometry: GeometrySpec,
+    /// Link pairs allowed to touch.
+    pub allow: Option<Vec<[String; 2]>>,
+    /// Refused: the old spelling of `geometry`.
+    pub model: Option<String>,
+}
+
+/// `kind = "body_collision"`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyCollisionTask {
+    /// Name in records and reports (default `body_collision`).
+    pub name: Option<String>,
+    /// The two bodies kept apart.
+    pub bodies: Vec<String>,
+    /// The gate whose Γ gates this field.
+    pub gate: String,
+    /// Influence distance d₀ (m), default 0.1.
+    pub influence: Option<f64>,
+    /// Gain (default 1).
+    pub k: Option<f64>,
+    /// `shapes` (default) or `capsules`.
+    #[serde(default)]
+    pub geometry: GeometrySpec,
+    /// Refused: the old spelling of `geometry`.
+    pub model: Option<String>,
+}
+
+/// `geometry`: which collision geometry a collision field uses.
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum GeometrySpec {
+    /// The links' collision shapes (mesh hulls, primitives).
+    #[default]
+    Shapes,
+    /// One bounding capsule per link: cheaper, more conservative.
+    Capsules,
+}
+
+/// The kinds of task a scenario can ask for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TaskKindSpec {
+    /// `position`.
+    Position,
+    /// `pose`.
+    Pose,
+    /// `range_of_motion`.
+    RangeOfMotion,
+    /// `posture`.
+    Posture,
+    /// `obstacles`.
+    Obstacles,
+    /// `self_collision`.
+    SelfCollision,
+    /// `body_collision`.
+    BodyCollision,
+}
+
+impl TaskKindSpec {
+    /// The kind as the format writes it (`range_of_motion`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Position => "position",
+            Self::Pose => "pose",
+            Self::RangeOfMotion => "range_of_motion",
+            Self::Posture => "posture",
+            Self::Obstacles => "obstacles",
+            Self::SelfCollision => "self_collision",
+            Self::BodyCollision => "body_collision",
+        }
+    }
+}
+
+impl TaskSpec {
+    /// The task's kind.
+    pub fn kind(&self) -> TaskKindSpec {
+        match self {
+            Self::Position(_) => TaskKindSpec::Position,
+            Self::Pose(_) => TaskKindSpec::Pose,
+            Self::RangeOfMotion(_) => TaskKindSpec::RangeOfMotion,
+            Self::Posture(_) => TaskKindSpec::Posture,
+            Self::Obstacles(_) => TaskKindSpec::Obstacles,
+            Self::SelfCollision(_) => TaskKindSpec::SelfCollision,
+            Self::BodyCollision(_) => TaskKindSpec::BodyCollision,
+        }
+    }
+
+    /// The body the task acts on (`None` for `body_collision`, which names two).
+    pub fn body(&self) -> Option<&str> {
+        match self {
+            Self::Position(t) => Some(&t.body),
+            Self::Pose(t) => Some(&t.body),
+            Self::RangeOfMotion(t) => Some(&t.body),
+            Self::Posture(t) => Some(&t.body),
+            Self::Obstacles(t) => Some(&t.body),
+            Self::SelfCollision(t) => Some(&t.body),
+            Self::BodyCollision(_) => None,
+        }
+    }
+}
+
+/// `[[tasks]]`, each task's errors prefixed by its place and kind (`tasks[1] (a `pose` task):
+/// unknown field `gamma`, expected one of …`): serde's messages of a tagged enum name neither.
+pub(super) fn tasks<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Vec<TaskSpec>, D::Error> {
+    let tables = Vec::<toml::Table>::deserialize(deserializer)?;
+    tables
+        .into_iter()
+        .enumerate()
+        .map(|(i, table)| {
+            let kind = match table.get("kind").and_then(toml::Value::as_str) {
+                Some(kind) => format!(" (a `{kind}` task)"),
+                None => String::new(),
+            };
+            TaskSpec::deserialize(toml::Value::Table(table))
+                .map_err(|e| serde::de::Error::custom(format!("tasks[{i}]{kind}: {}", e.message())))
+        })
+        .collect()
+}
