@@ -1,5 +1,5 @@
 //! `pmp learn` (babble, train, test, save a network) and scenario tasks on a learned model
-//! (`model = "FILE"`): the file loads back, the JSON is what the help says, bad options and bad
+//! (`network = "FILE"`): the file loads back, the JSON is what the help says, bad options and bad
 //! model files get messages, and scenarios/fig6_learned.toml reaches on the network and, within
 //! the network's own error, on the true arm.
 
@@ -242,22 +242,22 @@ fn scenarios_with_bad_models_name_the_problem() {
     tiny(&dir, "panda.safetensors", &[&robot("panda.urdf"), "--tip", "panda_link8"]);
     std::fs::write(dir.join("garbage.safetensors"), b"not a network").unwrap();
 
-    let position = |model: &str| format!("kind = \"position\"\nmodel = \"{model}\"\ngoal = [0.3, -0.5, 0.6]");
+    let position = |model: &str| format!("kind = \"position\"\nnetwork = \"{model}\"\ngoal = [0.3, -0.5, 0.6]");
     let urdf = format!("robot = \"{}\"\ntip = \"hand_tip\"", robot("paper_arm.urdf"));
-    let cases: [(&str, &str, String, &[&str]); 9] = [
-        ("missing", ARM, position("no_such.safetensors"), &["tasks[0].model", "no_such.safetensors"]),
+    let cases: [(&str, &str, String, &[&str]); 10] = [
+        ("missing", ARM, position("no_such.safetensors"), &["tasks[0].network", "no_such.safetensors"]),
         (
             "garbage",
             ARM,
             position("garbage.safetensors"),
-            &["tasks[0].model", "garbage.safetensors", "not a safetensors"],
+            &["tasks[0].network", "garbage.safetensors", "not a safetensors"],
         ),
-        ("other_dof", ARM, position("forearm.safetensors"), &["tasks[0].model", "4 inputs", "7 degrees of freedom"]),
+        ("other_dof", ARM, position("forearm.safetensors"), &["tasks[0].network", "4 inputs", "7 degrees of freedom"]),
         (
             "other_output",
             ARM,
             position("rotation.safetensors"),
-            &["tasks[0].model", "predicts a rotation", "--output position"],
+            &["tasks[0].network", "predicts a rotation", "--output position"],
         ),
         (
             "other_frame",
@@ -268,24 +268,31 @@ fn scenarios_with_bad_models_name_the_problem() {
         (
             "pose_on_position",
             ARM,
-            "kind = \"pose\"\nmodel = \"hand.safetensors\"\naxis = [0, 0, 1]\nangle_deg = 10".to_owned(),
-            &["tasks[0].model", "predicts a position", "a `pose` task needs a rotation"],
+            "kind = \"pose\"\nnetwork = \"hand.safetensors\"\naxis = [0, 0, 1]\nangle_deg = 10".to_owned(),
+            &["tasks[0].network", "predicts a position", "a `pose` task needs a rotation"],
         ),
         (
             "translated",
             "robot = \"builtin:paper-arm\"\ntranslation = [0.2, 0, 0]",
             position("hand.safetensors"),
-            &["tasks[0].model", "translation", "place the body at the origin"],
+            &["tasks[0].network", "translation", "place the body at the origin"],
         ),
-        // A collision task's `model` is still `shapes` or `capsules`.
+        // A collision task's `geometry` is `shapes` or `capsules`.
         (
-            "collision_model",
+            "collision_geometry",
             &urdf,
-            "kind = \"self_collision\"\nmodel = \"capsule\"".to_owned(),
-            &["tasks[0].model", "unknown collision model `capsule`", "shapes, capsules"],
+            "kind = \"self_collision\"\ngeometry = \"capsule\"".to_owned(),
+            &["tasks[0] (a `self_collision` task)", "unknown variant `capsule`", "`shapes` or `capsules`"],
+        ),
+        // The old key `model` names its replacement.
+        (
+            "old_model_key",
+            ARM,
+            position("hand.safetensors").replace("network", "model"),
+            &["tasks[0].model", "network = \"hand.safetensors\""],
         ),
         // 7 inputs, but another robot's joints.
-        ("other_joints", ARM, position("panda.safetensors"), &["tasks[0].model", "panda_joint1", "shoulder_yaw"]),
+        ("other_joints", ARM, position("panda.safetensors"), &["tasks[0].network", "panda_joint1", "shoulder_yaw"]),
     ];
     for (name, body, task, needles) in &cases {
         let err = broken(&dir, name, body, task);
@@ -305,11 +312,11 @@ fn learned_tasks_take_every_goal_form_and_share_a_file() {
     let text = "duration = 1.0\n\
         [[bodies]]\nname = \"right\"\nrobot = \"builtin:paper-arm\"\nq0_deg = [0, 0, 0, 30, 0, 0, 0]\n\
         [[gates]]\nname = \"reach\"\nduration = 1.0\n\
-        [[tasks]]\nname = \"a\"\nbody = \"right\"\ngate = \"reach\"\nkind = \"position\"\nmodel = \"hand.safetensors\"\n\
+        [[tasks]]\nname = \"a\"\nbody = \"right\"\ngate = \"reach\"\nkind = \"position\"\nnetwork = \"hand.safetensors\"\n\
         goal_posture_deg = [10, 10, 20, 60, 0, 0, 10]\n\
-        [[tasks]]\nname = \"b\"\nbody = \"right\"\ngate = \"reach\"\nkind = \"position\"\nmodel = \"hand.safetensors\"\n\
+        [[tasks]]\nname = \"b\"\nbody = \"right\"\ngate = \"reach\"\nkind = \"position\"\nnetwork = \"hand.safetensors\"\n\
         goal_offset = [0, 0, 0]\nk2 = 1.0\n\
-        [[tasks]]\nname = \"c\"\nbody = \"right\"\ngate = \"reach\"\nkind = \"pose\"\nmodel = \"rotation.safetensors\"\n\
+        [[tasks]]\nname = \"c\"\nbody = \"right\"\ngate = \"reach\"\nkind = \"pose\"\nnetwork = \"rotation.safetensors\"\n\
         frame = \"hand_tip\"\ngoal_posture_deg = [10, 10, 20, 60, 0, 0, 10]\n";
     let file = dir.join("forms.toml");
     std::fs::write(&file, text).unwrap();

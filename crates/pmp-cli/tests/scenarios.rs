@@ -197,7 +197,7 @@ fn broken_scenarios_name_the_problem() {
         (
             "key_of_other_kind",
             scenario("", "goal = [0.3, -0.5, 0.6]\ngamma = 50"),
-            &["tasks[0].gamma", "not a key of a `position` task"],
+            &["tasks[0] (a `position` task)", "unknown field `gamma`"],
         ),
         (
             "missing_urdf",

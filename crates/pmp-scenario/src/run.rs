@@ -45,12 +45,24 @@ impl ScenarioRun {
 
     /// report.json's text; `scenario` is what its `scenario` key says (`pmp run`: the file).
     pub fn report_json(&self, scenario: &str) -> String {
-        report_json(scenario, &self.annotations.description, &self.outcome.report, &self.annotations.gate_names, &self.clearance)
+        report_json(
+            scenario,
+            &self.annotations.description,
+            &self.outcome.report,
+            &self.annotations.gate_names,
+            &self.clearance,
+        )
     }
 
     /// report.json as a JSON value.
     pub fn report_value(&self, scenario: &str) -> serde_json::Value {
-        report_value(scenario, &self.annotations.description, &self.outcome.report, &self.annotations.gate_names, &self.clearance)
+        report_value(
+            scenario,
+            &self.annotations.description,
+            &self.outcome.report,
+            &self.annotations.gate_names,
+            &self.clearance,
+        )
     }
 
     /// record.csv's text.

@@ -43,7 +43,8 @@ fn every_kind_refuses_an_unknown_key_by_name() {
         }
     }
     // The second task is named as such.
-    let text = with_task("posture", KINDS[3].1, "") + &with_task("range_of_motion", KINDS[2].1, "rest_deg = [0]")[HEAD.len()..];
+    let text = with_task("posture", KINDS[3].1, "")
+        + &with_task("range_of_motion", KINDS[2].1, "rest_deg = [0]")[HEAD.len()..];
     let err = Scenario::from_toml_str(&text).err().unwrap().to_string();
     assert!(err.contains("tasks[1] (a `range_of_motion` task): unknown field `rest_deg`"), "{err}");
     let err = Scenario::from_toml_str(&with_task("positon", "", "")).err().unwrap().to_string();

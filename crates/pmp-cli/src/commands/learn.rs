@@ -6,7 +6,7 @@
 //! forward kinematics (pseudo-random smooth movements within the joint ranges, or within
 //! `--ranges-deg`), trains a feed-forward network on the recorded (q, x) pairs, measures it on
 //! postures drawn uniformly within the full joint limits and saves it (safetensors). A scenario's
-//! `position` or `pose` task then uses it with `model = "FILE"`.
+//! `position` or `pose` task then uses it with `network = "FILE"`.
 
 use std::fmt::Write;
 use std::path::PathBuf;
@@ -33,7 +33,7 @@ within --seconds. The network is then measured on --test-samples postures drawn 
 FULL joint limits, not the babbling ranges: a network babbled on a region extrapolates outside
 it, so its test error is large while it is precise inside the region (see the validation
 error, held-out babbling samples). The file (safetensors, f64) keeps the architecture, the
-joint names, the frame and these numbers; a scenario task uses it with model = \"FILE\".
+joint names, the frame and these numbers; a scenario task uses it with network = \"FILE\".
 
 Errors are Euclidean norms of the output error: metres for positions, the Frobenius norm of
 the 3x3 rotation-matrix error (no unit) for rotations.";

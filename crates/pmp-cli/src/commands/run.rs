@@ -60,9 +60,17 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             let title = if spec.description.is_empty() { name.clone() } else { spec.description.clone() };
             let marks = Marks { deadlines: &deadlines, events: &ran.annotations.event_times };
             let models: Vec<&Model> = ran.simulation.scene().bodies().iter().map(|b| b.model.as_ref()).collect();
-            gesture_figure(&title, &ran.outcome, &models, &ran.annotations.gate_names, &marks, &ran.annotations.via, Some(&collisions))
-                .save_png(&path)
-                .map_err(|e| CliError(e.to_string()))?;
+            gesture_figure(
+                &title,
+                &ran.outcome,
+                &models,
+                &ran.annotations.gate_names,
+                &marks,
+                &ran.annotations.via,
+                Some(&collisions),
+            )
+            .save_png(&path)
+            .map_err(|e| CliError(e.to_string()))?;
             path
         },
     ];

@@ -117,4 +117,3 @@ fn check(t: &TaskOn, network: &Network, file: &Path, body: &BuiltBody, path: &st
     }
     Ok(())
 }
-

@@ -4,9 +4,7 @@ use std::sync::Arc;
 
 use nalgebra::Vector3;
 use pmp_collide::{Barrier, BodyCollisionField, ObstacleField, SelfCollisionField, World};
-use pmp_field::{
-    GateId, Goal, MovingTarget, PoseField, PositionField, PostureField, RangeOfMotion, Stiffness, Stroke,
-};
+use pmp_field::{GateId, Goal, MovingTarget, PoseField, PositionField, PostureField, RangeOfMotion, Stiffness, Stroke};
 use pmp_neural::{LearnedPoseField, LearnedPositionField};
 use pmp_synergy::{BodyId, Scene};
 
