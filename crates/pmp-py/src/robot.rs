@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use numpy::{AllowTypeChange, PyArrayLikeDyn};
 use pmp_chain::{Data, FrameId, Model};
-use pmp_scenario::LoadedRobot;
+use pmp_urdf::RobotSource;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
@@ -28,18 +28,18 @@ enum Source {
 #[pyclass(module = "pmp", frozen)]
 pub struct Robot {
     source: Source,
-    loaded: LoadedRobot,
+    loaded: RobotSource,
 }
 
 impl Robot {
     fn make(source: Source) -> PyResult<Self> {
         let loaded = match &source {
-            Source::Builtin(name) => pmp_scenario::load_robot(&format!("builtin:{name}")).map_err(input)?,
+            Source::Builtin(name) => RobotSource::Builtin(RobotSource::builtin(name).map_err(urdf)?),
             Source::Urdf { text, dir: Some(dir), .. } => {
-                LoadedRobot::Urdf(pmp_urdf::Robot::from_urdf_str_in(text, dir).map_err(urdf)?)
+                RobotSource::Urdf(pmp_urdf::Robot::from_urdf_str_in(text, dir).map_err(urdf)?)
             }
             Source::Urdf { text, dir: None, .. } => {
-                LoadedRobot::Urdf(pmp_urdf::Robot::from_urdf_str(text).map_err(urdf)?)
+                RobotSource::Urdf(pmp_urdf::Robot::from_urdf_str(text).map_err(urdf)?)
             }
         };
         Ok(Self { source, loaded })
@@ -67,7 +67,7 @@ impl Robot {
         // Absolute, so that a scene run elsewhere (`base_dir`) still finds the file.
         let path = std::path::absolute(&path).unwrap_or(path);
         let dir = Some(path.parent().map(PathBuf::from).unwrap_or_default());
-        Ok(Self { source: Source::Urdf { text, dir, path: Some(path) }, loaded: LoadedRobot::Urdf(robot) })
+        Ok(Self { source: Source::Urdf { text, dir, path: Some(path) }, loaded: RobotSource::Urdf(robot) })
     }
 
     /// Parses URDF text; relative mesh paths resolve in `base_dir` if given.
@@ -87,37 +87,25 @@ impl Robot {
     /// The robot's name (`<robot name>`, or the built-in model's).
     #[getter]
     fn name(&self) -> String {
-        match &self.loaded {
-            LoadedRobot::Urdf(r) => r.name().to_owned(),
-            LoadedRobot::Builtin(m) => m.name().to_owned(),
-        }
+        self.loaded.name().to_owned()
     }
 
     /// The root link (a built-in model: its base frame).
     #[getter]
     fn root(&self) -> String {
-        match &self.loaded {
-            LoadedRobot::Urdf(r) => r.root().to_owned(),
-            LoadedRobot::Builtin(m) => m.frames().next().unwrap_or_default().to_owned(),
-        }
+        self.loaded.root().to_owned()
     }
 
     /// Every link (a built-in model: every frame).
     #[getter]
     fn links(&self) -> Vec<String> {
-        match &self.loaded {
-            LoadedRobot::Urdf(r) => r.links().map(str::to_owned).collect(),
-            LoadedRobot::Builtin(m) => m.frames().map(str::to_owned).collect(),
-        }
+        self.loaded.links().into_iter().map(str::to_owned).collect()
     }
 
     /// The leaf links: the usual chain tips.
     #[getter]
     fn tips(&self) -> Vec<String> {
-        match &self.loaded {
-            LoadedRobot::Urdf(r) => r.tips().into_iter().map(str::to_owned).collect(),
-            LoadedRobot::Builtin(m) => m.frames().last().map(str::to_owned).into_iter().collect(),
-        }
+        self.loaded.tips().into_iter().map(str::to_owned).collect()
     }
 
     /// What a scenario's `robot` key says for this robot: `builtin:NAME` or the URDF file's
@@ -139,10 +127,7 @@ impl Robot {
     /// What loading the URDF warned about: defects that were read past.
     #[getter]
     fn warnings(&self) -> Vec<String> {
-        match &self.loaded {
-            LoadedRobot::Urdf(r) => r.warnings().iter().map(|w| w.to_string()).collect(),
-            LoadedRobot::Builtin(_) => Vec::new(),
-        }
+        self.loaded.warnings().iter().map(|w| w.to_string()).collect()
     }
 
     /// The chain from `base` (default: the root link) to `tip`, as a model whose base is
@@ -150,22 +135,8 @@ impl Robot {
     #[pyo3(signature = (tip, base=None))]
     fn chain(slf: &Bound<'_, Self>, tip: &str, base: Option<&str>) -> PyResult<Chain> {
         let robot = slf.get();
-        let (model, warnings) = match &robot.loaded {
-            LoadedRobot::Urdf(r) => {
-                let chain = r.chain(base.unwrap_or(r.root()), tip).map_err(urdf)?;
-                let warnings = chain.warnings().iter().map(|w| w.to_string()).collect();
-                (chain.into_model(), warnings)
-            }
-            LoadedRobot::Builtin(m) => {
-                let root = m.frames().next().unwrap_or_default();
-                if base.is_some_and(|b| b != root) {
-                    return Err(input(format!(
-                        "a built-in model has only its own base `{root}` (load robots/paper_arm.urdf for other bases)"
-                    )));
-                }
-                (m.clone(), Vec::new())
-            }
-        };
+        let chain = robot.loaded.chain(base, tip).map_err(urdf)?;
+        let (model, warnings) = (chain.model, chain.warnings.iter().map(|w| w.to_string()).collect());
         let tip_id = model.frame_id(tip).map_err(input)?;
         Ok(Chain {
             robot: slf.clone().unbind(),

@@ -103,3 +103,23 @@ def test_scenario_errors(root, tmp_path):
         scene.run()
     with pytest.raises(pmp.InputError, match="from_urdf"):
         pmp.Scene().body("arm", pmp.Robot.from_urdf_str((root / "robots" / "panda.urdf").read_text()))
+
+
+def test_scene_model_keyword_names_its_replacement(root):
+    # `model=` split into `network=` (position, pose) and `geometry=` (collision tasks).
+    scene = pmp.Scene()
+    with pytest.raises(TypeError, match="use `network=`"):
+        scene.position("arm", "hand_tip", "reach", goal_offset=[0.1, 0, 0], model="hand.safetensors")
+    with pytest.raises(TypeError, match="use `network=`"):
+        scene.pose("arm", "hand_tip", "reach", axis=[0, 0, 1], angle_deg=10, model="rotation.safetensors")
+    for method in (scene.obstacles, scene.self_collision):
+        with pytest.raises(TypeError, match="use `geometry=`"):
+            method("arm", "reach", model="capsules")
+    with pytest.raises(TypeError, match="use `geometry=`"):
+        scene.body_collision("left", "right", "reach", model="capsules")
+    # The same key through the generic `task` reaches the format, which names the new key too.
+    scene.body("arm", "builtin:paper-arm")
+    scene.gate("reach", 1.0)
+    scene.task("obstacles", "arm", "reach", model="capsules")
+    with pytest.raises(pmp.InputError, match=r"tasks\[0\]\.model.*geometry = \"capsules\""):
+        scene.run(base_dir=root)

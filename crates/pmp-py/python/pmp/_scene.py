@@ -10,6 +10,7 @@ method says radians (``q0``, ``goal_posture``, ``rest``). Fields defined in Pyth
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -38,6 +39,22 @@ def _degrees(values: Optional[ArrayLike]) -> Optional[List[float]]:
     if values is None:
         return None
     return [math.degrees(float(v)) for v in _plain(values)]
+
+
+def _renamed_model(new: str, what: str) -> Callable[[Callable[..., str]], Callable[..., str]]:
+    """Refuses the keyword ``model=`` of older releases with a ``TypeError`` that names its
+    replacement ``new=`` (the file format's ``model`` key split the same way)."""
+
+    def wrap(method: Callable[..., str]) -> Callable[..., str]:
+        @functools.wraps(method)
+        def call(self: "Scene", *args: Any, **keys: Any) -> str:
+            if "model" in keys:
+                raise TypeError(f"Scene.{method.__name__}(): `model=` is renamed: use `{new}=` ({what})")
+            return method(self, *args, **keys)
+
+        return call
+
+    return wrap
 
 
 class Scene:
@@ -155,6 +172,7 @@ class Scene:
         self._tasks.append(entry)
         return str(keys.get("name") or kind)
 
+    @_renamed_model("network", "a network file written by `pmp learn`")
     def position(
         self,
         body: str,
@@ -171,13 +189,14 @@ class Scene:
         k1: Optional[float] = None,
         k2: Optional[float] = None,
         alpha_deg: Optional[float] = None,
-        model: Optional[str] = None,
+        network: Optional[str] = None,
         name: Optional[str] = None,
     ) -> str:
         """A frame's position toward a goal (Eq. 7): ``goal`` (m, world), ``goal_offset`` (from
         where the frame starts), ``goal_posture`` (rad: where the frame is at that posture),
         ``waypoints`` ([t, x, y, z] rows: a moving goal, ``interpolation`` "linear" or
-        "cubic"), or ``via`` points timed by the stroke sequence ``strokes``."""
+        "cubic"), or ``via`` points timed by the stroke sequence ``strokes``. With ``network`` (a
+        file written by ``pmp learn``), the field pulls on that learned model."""
         return self.task(
             "position",
             body,
@@ -193,10 +212,11 @@ class Scene:
             k1=k1,
             k2=k2,
             alpha_deg=alpha_deg,
-            model=model,
+            network=network,
             name=name,
         )
 
+    @_renamed_model("network", "a network file written by `pmp learn`")
     def pose(
         self,
         body: str,
@@ -209,11 +229,12 @@ class Scene:
         goal_posture: Optional[ArrayLike] = None,
         k1: Optional[float] = None,
         k2: Optional[float] = None,
-        model: Optional[str] = None,
+        network: Optional[str] = None,
         name: Optional[str] = None,
     ) -> str:
         """A frame's rotation toward a goal (Rodrigues, Eqs. 16–17): a ``rotation`` matrix,
-        ``axis`` and ``angle_deg``, or ``goal_posture`` (rad)."""
+        ``axis`` and ``angle_deg``, or ``goal_posture`` (rad). With ``network`` (a rotation
+        network written by ``pmp learn --output rotation``), the field pulls on that model."""
         return self.task(
             "pose",
             body,
@@ -225,7 +246,7 @@ class Scene:
             goal_posture_deg=_degrees(goal_posture),
             k1=k1,
             k2=k2,
-            model=model,
+            network=network,
             name=name,
         )
 
@@ -237,6 +258,7 @@ class Scene:
         """A pull toward a ``rest`` posture (rad; default the start)."""
         return self.task("posture", body, gate, rest_deg=_degrees(rest), k=k)
 
+    @_renamed_model("geometry", '"shapes" or "capsules"')
     def obstacles(
         self,
         body: str,
@@ -245,13 +267,14 @@ class Scene:
         influence: Optional[float] = None,
         k: Optional[float] = None,
         links: Optional[Sequence[str]] = None,
-        model: Optional[str] = None,
+        geometry: Optional[str] = None,
         name: Optional[str] = None,
     ) -> str:
-        """Keeps the body's collision shapes (``model="capsules"``: one capsule per link) off
+        """Keeps the body's collision shapes (``geometry="capsules"``: one capsule per link) off
         the scene's obstacles, within ``influence`` (m)."""
-        return self.task("obstacles", body, gate, influence=influence, k=k, links=links, model=model, name=name)
+        return self.task("obstacles", body, gate, influence=influence, k=k, links=links, geometry=geometry, name=name)
 
+    @_renamed_model("geometry", '"shapes" or "capsules"')
     def self_collision(
         self,
         body: str,
@@ -260,12 +283,15 @@ class Scene:
         influence: Optional[float] = None,
         k: Optional[float] = None,
         allow: Optional[Sequence[Sequence[str]]] = None,
-        model: Optional[str] = None,
+        geometry: Optional[str] = None,
         name: Optional[str] = None,
     ) -> str:
-        """Keeps the body's links apart (``allow``: link pairs that may touch)."""
-        return self.task("self_collision", body, gate, influence=influence, k=k, allow=allow, model=model, name=name)
+        """Keeps the body's links apart (``allow``: link pairs that may touch; ``geometry``
+        "shapes" or "capsules")."""
+        keys = {"influence": influence, "k": k, "allow": allow, "geometry": geometry, "name": name}
+        return self.task("self_collision", body, gate, **keys)
 
+    @_renamed_model("geometry", '"shapes" or "capsules"')
     def body_collision(
         self,
         a: str,
@@ -274,12 +300,12 @@ class Scene:
         *,
         influence: Optional[float] = None,
         k: Optional[float] = None,
-        model: Optional[str] = None,
+        geometry: Optional[str] = None,
         name: Optional[str] = None,
     ) -> str:
-        """Keeps two bodies apart."""
+        """Keeps two bodies apart (``geometry`` "shapes" or "capsules")."""
         entry = {"kind": "body_collision", "bodies": [a, b], "gate": gate, "influence": influence, "k": k}
-        entry.update({"model": model, "name": name})
+        entry.update({"geometry": geometry, "name": name})
         self._tasks.append(entry)
         return name or "body_collision"
 
