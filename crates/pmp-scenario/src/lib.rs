@@ -17,8 +17,8 @@
 //!
 //! ## What lives where
 //!
-//! - [`format`]: the file as serde types, nothing else (one struct per task kind, so that a key
-//!   of another kind is refused by the parser);
+//! - [`format`](mod@format): the file as serde types, nothing else (one struct per task kind,
+//!   so that a key of another kind is refused by the parser);
 //! - `check`: the value checks every part shares (finite, positive, points, degrees, rotations);
 //! - `build/`: a checked scene, one file per part (gates, bodies, goals, networks, one function
 //!   per task kind, world, events);

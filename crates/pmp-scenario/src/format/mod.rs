@@ -4,7 +4,7 @@
 //! serde (with `deny_unknown_fields` on every struct) checks the shape: unknown keys and wrong
 //! types come back as toml's messages, which name the key and show the line; a task's message
 //! also names the task (`tasks[1]`) and its kind, whose struct lists the keys it takes.
-//! [`Scenario::build`] then checks the meaning (crate::check, crate::build).
+//! [`Scenario::build`] then checks the meaning (`check.rs`, `build/`).
 
 use std::path::Path;
 
