@@ -289,7 +289,7 @@ fn scenarios_with_bad_models_name_the_problem() {
             "old_model_key",
             ARM,
             position("hand.safetensors").replace("network", "model"),
-            &["tasks[0].model", "network = \"hand.safetensors\""],
+            &["tasks[0] (a `position` task)", "`model` is renamed", "network = \"hand.safetensors\""],
         ),
         // 7 inputs, but another robot's joints.
         ("other_joints", ARM, position("panda.safetensors"), &["tasks[0].network", "panda_joint1", "shoulder_yaw"]),

@@ -121,5 +121,5 @@ def test_scene_model_keyword_names_its_replacement(root):
     scene.body("arm", "builtin:paper-arm")
     scene.gate("reach", 1.0)
     scene.task("obstacles", "arm", "reach", model="capsules")
-    with pytest.raises(pmp.InputError, match=r"tasks\[0\]\.model.*geometry = \"capsules\""):
+    with pytest.raises(pmp.InputError, match=r"tasks\[0\].*`model` is renamed.*geometry = \"capsules\""):
         scene.run(base_dir=root)

@@ -1,8 +1,6 @@
 //! The format's shape: every task kind refuses a key that is not its own (serde, one struct
 //! per kind), naming the task, its kind and the key; the old `model` key names its replacement.
 
-use std::path::Path;
-
 use pmp_scenario::Scenario;
 
 const HEAD: &str = r#"
@@ -61,10 +59,14 @@ fn the_old_model_key_names_its_replacement() {
         ("body_collision", KINDS[6].1, "model = \"capsules\"", "use `geometry = \"capsules\"`"),
     ];
     for (kind, keys, old, new) in cases {
-        let scenario = Scenario::from_toml_str(&with_task(kind, keys, old)).unwrap();
-        let err = scenario.build(Path::new(".")).err().unwrap_or_else(|| panic!("{kind} took `model`")).to_string();
-        assert!(err.starts_with("tasks[0].model: ") && err.contains(new), "{kind}: {err}");
+        let err = Scenario::from_toml_str(&with_task(kind, keys, old)).err();
+        let err = err.unwrap_or_else(|| panic!("{kind} took `model`")).to_string();
+        let expected = format!("tasks[0] (a `{kind}` task): the key `model` is renamed: {new}");
+        assert!(err.contains(&expected), "{kind}: {err}");
     }
+    // Other kinds never had it: an unknown key.
+    let err = Scenario::from_toml_str(&with_task("posture", KINDS[3].1, "model = \"x\"")).err().unwrap().to_string();
+    assert!(err.contains("tasks[0] (a `posture` task): unknown field `model`"), "{err}");
     let text = with_task("self_collision", KINDS[5].1, "geometry = \"capsule\"");
     let err = Scenario::from_toml_str(&text).err().unwrap().to_string();
     assert!(err.contains("unknown variant `capsule`, expected `shapes` or `capsules`"), "{err}");

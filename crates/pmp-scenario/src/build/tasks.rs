@@ -57,7 +57,6 @@ impl TaskScene<'_> {
 
     /// A position task (Eq. 7): toward a point, along a path, or through via points.
     fn position(&mut self, t: &PositionTask, path: &str) -> Result<(), ScenarioError> {
-        renamed(&t.model, path, "network")?;
         let (bi, gate) = self.bind(&t.body, &t.gate, path)?;
         let name = t.name.clone().unwrap_or_else(|| TaskKindSpec::Position.name().to_owned());
         let body = &self.bodies[bi];
@@ -137,7 +136,6 @@ impl TaskScene<'_> {
 
     /// A pose task (Rodrigues, Eqs. 16–17): toward a rotation.
     fn pose(&mut self, t: &PoseTask, path: &str) -> Result<(), ScenarioError> {
-        renamed(&t.model, path, "network")?;
         let (bi, gate) = self.bind(&t.body, &t.gate, path)?;
         let name = t.name.clone().unwrap_or_else(|| TaskKindSpec::Pose.name().to_owned());
         let body = &self.bodies[bi];
@@ -196,7 +194,6 @@ impl TaskScene<'_> {
 
     /// The body's shapes kept off the obstacles.
     fn obstacles(&mut self, t: &ObstaclesTask, path: &str) -> Result<(), ScenarioError> {
-        renamed(&t.model, path, "geometry")?;
         let (bi, gate) = self.bind(&t.body, &t.gate, path)?;
         let name = t.name.clone().unwrap_or_else(|| TaskKindSpec::Obstacles.name().to_owned());
         let body = &self.bodies[bi];
@@ -220,7 +217,6 @@ impl TaskScene<'_> {
 
     /// The body's links kept apart, but for the `allow`ed pairs.
     fn self_collision(&mut self, t: &SelfCollisionTask, path: &str) -> Result<(), ScenarioError> {
-        renamed(&t.model, path, "geometry")?;
         let (bi, gate) = self.bind(&t.body, &t.gate, path)?;
         let name = t.name.clone().unwrap_or_else(|| TaskKindSpec::SelfCollision.name().to_owned());
         let body = &self.bodies[bi];
@@ -242,7 +238,6 @@ impl TaskScene<'_> {
 
     /// Two bodies kept apart: a coupling, with no record field of its own.
     fn body_collision(&mut self, t: &BodyCollisionTask, path: &str) -> Result<(), ScenarioError> {
-        renamed(&t.model, path, "geometry")?;
         let gate = self.gates.single(&t.gate, &format!("{path}.gate"))?;
         let key = format!("{path}.bodies");
         let [a, b] = t.bodies.as_slice() else {
@@ -261,18 +256,6 @@ impl TaskScene<'_> {
         let field = field.named(t.name.as_deref().unwrap_or(TaskKindSpec::BodyCollision.name()));
         self.scene.add_coupling(BodyId(a), BodyId(b), gate, field).map_err(|e| err(path, e))?;
         Ok(())
-    }
-}
-
-/// Refuses the key `model` of older files, naming its replacement `key` (`network` or
-/// `geometry`).
-fn renamed(model: &Option<String>, path: &str, key: &str) -> Result<(), ScenarioError> {
-    match model {
-        Some(value) => Err(err(
-            &format!("{path}.model"),
-            format!("the key `model` is renamed: use `{key} = \"{value}\"` (see scenarios/README.md)"),
-        )),
-        None => Ok(()),
     }
 }
 

@@ -60,8 +60,6 @@ pub struct PositionTask {
     pub alpha_deg: Option<f64>,
     /// Field stiffness K₂, default 50.
     pub k2: Option<f64>,
-    /// Refused: the old spelling of `network`.
-    pub model: Option<String>,
 }
 
 /// `kind = "pose"`.
@@ -90,8 +88,6 @@ pub struct PoseTask {
     pub k1: Option<f64>,
     /// Field stiffness K₄, default 15.
     pub k2: Option<f64>,
-    /// Refused: the old spelling of `network`.
-    pub model: Option<String>,
 }
 
 /// `kind = "range_of_motion"`.
@@ -145,8 +141,6 @@ pub struct ObstaclesTask {
     /// `shapes` (default) or `capsules`.
     #[serde(default)]
     pub geometry: GeometrySpec,
-    /// Refused: the old spelling of `geometry`.
-    pub model: Option<String>,
 }
 
 /// `kind = "self_collision"`.
@@ -168,8 +162,6 @@ pub struct SelfCollisionTask {
     pub geometry: GeometrySpec,
     /// Link pairs allowed to touch.
     pub allow: Option<Vec<[String; 2]>>,
-    /// Refused: the old spelling of `geometry`.
-    pub model: Option<String>,
 }
 
 /// `kind = "body_collision"`.
@@ -189,8 +181,6 @@ pub struct BodyCollisionTask {
     /// `shapes` (default) or `capsules`.
     #[serde(default)]
     pub geometry: GeometrySpec,
-    /// Refused: the old spelling of `geometry`.
-    pub model: Option<String>,
 }
 
 /// `geometry`: which collision geometry a collision field uses.
@@ -268,18 +258,35 @@ impl TaskSpec {
 
 /// `[[tasks]]`, each task's errors prefixed by its place and kind (`tasks[1] (a `pose` task):
 /// unknown field `gamma`, expected one of …`): serde's messages of a tagged enum name neither.
+/// The key `model` of older files is refused with the name of its replacement.
 pub(super) fn tasks<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Vec<TaskSpec>, D::Error> {
     let tables = Vec::<toml::Table>::deserialize(deserializer)?;
     tables
         .into_iter()
         .enumerate()
         .map(|(i, table)| {
-            let kind = match table.get("kind").and_then(toml::Value::as_str) {
-                Some(kind) => format!(" (a `{kind}` task)"),
-                None => String::new(),
+            let kind = table.get("kind").and_then(toml::Value::as_str).map(str::to_owned);
+            let at = match &kind {
+                Some(kind) => format!("tasks[{i}] (a `{kind}` task)"),
+                None => format!("tasks[{i}]"),
             };
+            if let (Some(model), Some(new)) = (table.get("model"), kind.as_deref().and_then(renamed_model)) {
+                return Err(serde::de::Error::custom(format!(
+                    "{at}: the key `model` is renamed: use `{new} = {model}` (see scenarios/README.md)"
+                )));
+            }
             TaskSpec::deserialize(toml::Value::Table(table))
-                .map_err(|e| serde::de::Error::custom(format!("tasks[{i}]{kind}: {}", e.message())))
+                .map_err(|e| serde::de::Error::custom(format!("{at}: {}", e.message())))
         })
         .collect()
+}
+
+/// What the key `model` of older files is now called in a task of `kind`: `network` (a
+/// learned model) or `geometry` (`shapes` or `capsules`).
+fn renamed_model(kind: &str) -> Option<&'static str> {
+    match kind {
+        "position" | "pose" => Some("network"),
+        "obstacles" | "self_collision" | "body_collision" => Some("geometry"),
+        _ => None,
+    }
 }
