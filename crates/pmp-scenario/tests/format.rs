@@ -24,6 +24,11 @@ const KINDS: [(&str, &str); 7] = [
     ("body_collision", "bodies = [\"arm\", \"other\"]\ngate = \"reach\""),
 ];
 
+/// How a message names task 0 of `kind`.
+fn task0(kind: &str) -> String {
+    format!("tasks[0] ({} `{kind}` task)", if kind.starts_with('o') { "an" } else { "a" })
+}
+
 fn with_task(kind: &str, keys: &str, extra: &str) -> String {
     format!("{HEAD}\n[[tasks]]\nkind = \"{kind}\"\n{keys}\n{extra}\n")
 }
@@ -37,7 +42,7 @@ fn every_kind_refuses_an_unknown_key_by_name() {
             let text = with_task(kind, keys, &format!("{key} = [0, 0, 0]"));
             let err = Scenario::from_toml_str(&text).err().unwrap_or_else(|| panic!("{kind} took `{key}`"));
             let err = err.to_string();
-            assert!(err.contains(&format!("tasks[0] (a `{kind}` task): unknown field `{key}`")), "{kind}: {err}");
+            assert!(err.contains(&format!("{}: unknown field `{key}`", task0(kind))), "{kind}: {err}");
         }
     }
     // The second task is named as such.
@@ -61,7 +66,7 @@ fn the_old_model_key_names_its_replacement() {
     for (kind, keys, old, new) in cases {
         let err = Scenario::from_toml_str(&with_task(kind, keys, old)).err();
         let err = err.unwrap_or_else(|| panic!("{kind} took `model`")).to_string();
-        let expected = format!("tasks[0] (a `{kind}` task): the key `model` is renamed: {new}");
+        let expected = format!("{}: the key `model` is renamed: {new}", task0(kind));
         assert!(err.contains(&expected), "{kind}: {err}");
     }
     // Other kinds never had it: an unknown key.

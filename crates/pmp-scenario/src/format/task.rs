@@ -267,7 +267,7 @@ pub(super) fn tasks<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Vec<Ta
         .map(|(i, table)| {
             let kind = table.get("kind").and_then(toml::Value::as_str).map(str::to_owned);
             let at = match &kind {
-                Some(kind) => format!("tasks[{i}] (a `{kind}` task)"),
+                Some(kind) => format!("tasks[{i}] ({} `{kind}` task)", if kind.starts_with('o') { "an" } else { "a" }),
                 None => format!("tasks[{i}]"),
             };
             if let (Some(model), Some(new)) = (table.get("model"), kind.as_deref().and_then(renamed_model)) {
