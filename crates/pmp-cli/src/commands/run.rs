@@ -39,14 +39,14 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let dir = args.scenario.parent().unwrap_or(Path::new("."));
     let in_file = |e: pmp_scenario::ScenarioError| CliError::from(e.in_file(&args.scenario));
     let built = spec.build(dir).map_err(in_file)?;
-    for w in &built.warnings {
+    for w in &built.annotations.warnings {
         robot_arg::print_warnings(&w.key, std::slice::from_ref(&w.warning));
     }
     let ran = built.run().map_err(in_file)?;
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError(format!("cannot create the output folder `{}`: {e}", args.out.display())))?;
     let name = args.scenario.display().to_string();
-    let surroundings = Surroundings { world: &ran.world, clearance: &ran.clearance };
+    let surroundings = Surroundings { world: &ran.annotations.world, clearance: &ran.clearance };
     let deadlines = ran.deadlines();
     let title = if spec.description.is_empty() { name.clone() } else { spec.description.clone() };
     let models: Vec<&Model> = ran.simulation.scene().bodies().iter().map(|b| b.model.as_ref()).collect();
@@ -54,9 +54,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         title: &title,
         outcome: &ran.outcome,
         models: &models,
-        gate_names: &ran.gate_names,
-        marks: Marks { deadlines: &deadlines, events: &ran.event_times },
-        via: &ran.via,
+        gate_names: &ran.annotations.gate_names,
+        marks: Marks { deadlines: &deadlines, events: &ran.annotations.event_times },
+        via: &ran.annotations.via,
         surroundings: Some(&surroundings),
     };
     let report = write(&args.out.join("report.json"), &ran.report_json(&name))?;
