@@ -1,39 +1,38 @@
-//! The CLI's error: a message for the user (the library errors already name the element).
+//! The CLI's error: a library's error kept whole until `main` prints it (the libraries' errors
+//! already name the element), or a message about the command line itself.
 
-use std::fmt;
+use pmp_baseline::BaselineError;
+use pmp_chain::ChainError;
+use pmp_collide::CollideError;
+use pmp_intent::IntentError;
+use pmp_neural::NeuralError;
+use pmp_reach::ReachError;
+use pmp_scenario::ScenarioError;
+use pmp_urdf::UrdfError;
+use pmp_viz::VizError;
 
 /// An error to print before exiting with a non-zero status.
-#[derive(Debug)]
-pub struct CliError(pub String);
-
-impl fmt::Display for CliError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for CliError {}
-
-impl From<pmp_urdf::UrdfError> for CliError {
-    fn from(e: pmp_urdf::UrdfError) -> Self {
-        Self(e.to_string())
-    }
-}
-
-impl From<pmp_chain::ChainError> for CliError {
-    fn from(e: pmp_chain::ChainError) -> Self {
-        Self(e.to_string())
-    }
-}
-
-impl From<pmp_neural::NeuralError> for CliError {
-    fn from(e: pmp_neural::NeuralError) -> Self {
-        Self(e.to_string())
-    }
-}
-
-impl From<pmp_scenario::ScenarioError> for CliError {
-    fn from(e: pmp_scenario::ScenarioError) -> Self {
-        Self(e.to_string())
-    }
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// What is wrong with the command line or its files, in the command's own words.
+    #[error("{0}")]
+    Message(String),
+    #[error(transparent)]
+    Urdf(#[from] UrdfError),
+    #[error(transparent)]
+    Chain(#[from] ChainError),
+    #[error(transparent)]
+    Collide(#[from] CollideError),
+    #[error(transparent)]
+    Neural(#[from] NeuralError),
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    #[error(transparent)]
+    Reach(#[from] ReachError),
+    #[error(transparent)]
+    Intent(#[from] IntentError),
+    #[error(transparent)]
+    Baseline(#[from] BaselineError),
+    #[error(transparent)]
+    Viz(#[from] VizError),
 }

@@ -8,7 +8,7 @@ use crate::CliError;
 pub fn emit(text: &str) -> Result<(), CliError> {
     let mut out = std::io::stdout().lock();
     match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
-        Err(e) if e.kind() != ErrorKind::BrokenPipe => Err(CliError(format!("cannot write the output: {e}"))),
+        Err(e) if e.kind() != ErrorKind::BrokenPipe => Err(CliError::Message(format!("cannot write the output: {e}"))),
         _ => Ok(()),
     }
 }

@@ -34,9 +34,9 @@ mod gains;
 mod target;
 
 pub use builtin::{PoseField, PositionField, PostureField, RangeOfMotion};
+pub use context::{Clock, FieldError, GateId, State};
 pub use coupling::{CouplingField, Pair, Side};
 pub use factors::StiffnessFactors;
-pub use context::{Clock, FieldError, GateId, State};
 pub use field::{Field, FieldWork, StiffnessForms, TaskKind, TaskSample};
 pub use gains::Gains;
 pub use target::{Goal, GoalPath, Interpolation, MovingTarget, Stiffness, Stroke, Waypoints};

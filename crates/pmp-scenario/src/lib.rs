@@ -67,7 +67,6 @@ mod clearance;
 mod error;
 pub mod format;
 pub mod report;
-mod robot;
 mod run;
 
 pub use build::{Annotations, Built, ExtraField, MakeField, build_world};
@@ -77,7 +76,6 @@ pub use format::{
     BodySpec, EventSpec, GateSpec, GeometrySpec, IntegratorSpec, InterpolationSpec, ObstacleSpec, PolicySpec, Scenario,
     ShapeSpec, TaskKindSpec, TaskSpec, Tolerances, load,
 };
-pub use robot::{LoadedRobot, load_robot};
 pub use run::{ScenarioRun, run, run_file, run_str};
 
 /// A warning from loading a body's URDF: a defect that was read past.

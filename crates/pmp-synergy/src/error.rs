@@ -45,7 +45,9 @@ pub enum SynergyError {
     EvaluationBudget { budget: usize, t: f64 },
     #[error("no field with index {0}")]
     UnknownField(usize),
-    #[error("cannot change the goal of field `{field}` at t = {t} s: its gate closed at t = {closed} s: the gesture is over")]
+    #[error(
+        "cannot change the goal of field `{field}` at t = {t} s: its gate closed at t = {closed} s: the gesture is over"
+    )]
     GateClosed { field: String, t: f64, closed: f64 },
     #[error("cannot change the goal of field `{field}` at t = {t} s: {source}")]
     Retime {

@@ -117,10 +117,10 @@ fn scaling(args: &ScalingArgs) -> Result<(), CliError> {
     }
     let dof = if args.dof.is_empty() { SCALING_DOFS.to_vec() } else { args.dof.clone() };
     if args.min_time_ms == 0 {
-        return Err(CliError("--min-time-ms must be at least 1".to_owned()));
+        return Err(CliError::Message("--min-time-ms must be at least 1".to_owned()));
     }
     let min_time = Duration::from_millis(args.min_time_ms);
-    let err = |e: pmp_baseline::BaselineError| CliError(e.to_string());
+    let err = CliError::from;
     let mut out = ScalingJson {
         dof: dof.clone(),
         pmp_ns: Vec::new(),
@@ -158,7 +158,7 @@ fn scaling(args: &ScalingArgs) -> Result<(), CliError> {
     out.pmp_slope = loglog_slope(&x, &out.pmp_ns);
     out.dls_slope = loglog_slope(&x, &out.dls_ns);
     if args.json {
-        let json = serde_json::to_string(&out).map_err(|e| CliError(format!("cannot write JSON: {e}")))?;
+        let json = serde_json::to_string(&out).map_err(|e| CliError::Message(format!("cannot write JSON: {e}")))?;
         return emit(&(json + "\n"));
     }
     let (lo, hi) = (dof.iter().min().expect("non-empty"), dof.iter().max().expect("non-empty"));
@@ -174,9 +174,9 @@ fn median_of(solves: &[Solve], f: impl Fn(&Solve) -> f64) -> f64 {
 
 fn solve(dof: &[usize], targets: usize, json: bool) -> Result<(), CliError> {
     if targets == 0 {
-        return Err(CliError("--targets must be at least 1".to_owned()));
+        return Err(CliError::Message("--targets must be at least 1".to_owned()));
     }
-    let err = |e: pmp_baseline::BaselineError| CliError(e.to_string());
+    let err = CliError::from;
     let mut out = SolveJson {
         dof: dof.to_vec(),
         targets,
@@ -222,7 +222,7 @@ fn solve(dof: &[usize], targets: usize, json: bool) -> Result<(), CliError> {
     out.pmp_slope = loglog_slope(&x, &out.pmp_us);
     out.dls_slope = loglog_slope(&x, &out.dls_us);
     if json {
-        let json = serde_json::to_string(&out).map_err(|e| CliError(format!("cannot write JSON: {e}")))?;
+        let json = serde_json::to_string(&out).map_err(|e| CliError::Message(format!("cannot write JSON: {e}")))?;
         return emit(&(json + "\n"));
     }
     let (lo, hi) = (dof.iter().min().expect("non-empty"), dof.iter().max().expect("non-empty"));

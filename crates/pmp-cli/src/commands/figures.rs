@@ -97,12 +97,12 @@ struct Fig9Summary {
 }
 
 fn fail(figure: &str, e: impl std::fmt::Display) -> CliError {
-    CliError(format!("{figure}: {e}"))
+    CliError::Message(format!("{figure}: {e}"))
 }
 
 fn save(fig: &Figure, out: &std::path::Path, name: &str, written: &mut Vec<PathBuf>) -> Result<(), CliError> {
     let path = out.join(name);
-    fig.save_png(&path).map_err(|e| CliError(e.to_string()))?;
+    fig.save_png(&path).map_err(CliError::from)?;
     written.push(path);
     Ok(())
 }
@@ -117,7 +117,7 @@ fn max_abs_jump(v: &[f64]) -> f64 {
 
 pub fn run(args: &Args) -> Result<(), CliError> {
     std::fs::create_dir_all(&args.out)
-        .map_err(|e| CliError(format!("cannot create the output folder `{}`: {e}", args.out.display())))?;
+        .map_err(|e| CliError::Message(format!("cannot create the output folder `{}`: {e}", args.out.display())))?;
     let out = args.out.as_path();
     let mut written = Vec::new();
     let integrator = Integrator::default();
@@ -207,7 +207,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let path = out.join("summary.json");
     let mut json = serde_json::to_string_pretty(&summary).expect("plain data serialises");
     json.push('\n');
-    std::fs::write(&path, json).map_err(|e| CliError(format!("cannot write `{}`: {e}", path.display())))?;
+    std::fs::write(&path, json).map_err(|e| CliError::Message(format!("cannot write `{}`: {e}", path.display())))?;
     written.push(path);
     if !args.quiet {
         let mut text = String::new();

@@ -14,10 +14,12 @@ use std::path::PathBuf;
 use pmp_chain::{Data, FrameId, Model};
 use serde::Serialize;
 
+use pmp_urdf::{RobotChain, RobotSource};
+
 use crate::CliError;
 use crate::lists::FINITE;
 use crate::output::emit;
-use crate::robot_arg::{self, ChainArgs, Loaded};
+use crate::robot_arg::{self, ChainArgs};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -55,8 +57,8 @@ struct Chain {
 /// chain (selected from base to tip), the variables that move the tip of a built-in model.
 fn chain(args: &ChainArgs) -> Result<Chain, CliError> {
     let loaded = robot_arg::load(&args.robot)?;
-    let whole = matches!(loaded, Loaded::Urdf(_));
-    let robot_arg::Chain { model, warnings } = robot_arg::chain(loaded, args.base.as_deref(), &args.tip)?;
+    let whole = matches!(loaded, RobotSource::Urdf(_));
+    let RobotChain { model, warnings } = loaded.chain(args.base.as_deref(), &args.tip)?;
     let tip = model.frame_id(&args.tip)?;
     let columns = if whole { (0..model.dof()).collect() } else { model.variables_moving(tip) };
     let joints = columns.iter().map(|&c| model.variables()[c].name.clone()).collect();
@@ -64,9 +66,13 @@ fn chain(args: &ChainArgs) -> Result<Chain, CliError> {
 }
 
 fn read_q_file(path: &PathBuf) -> Result<Vec<Vec<f64>>, CliError> {
-    let text = std::fs::read_to_string(path).map_err(|e| CliError(format!("cannot read `{}`: {e}", path.display())))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::Message(format!("cannot read `{}`: {e}", path.display())))?;
     serde_json::from_str(&text).map_err(|e| {
-        CliError(format!("`{}`: expected a JSON list of configurations (lists of numbers): {e}", path.display()))
+        CliError::Message(format!(
+            "`{}`: expected a JSON list of configurations (lists of numbers): {e}",
+            path.display()
+        ))
     })
 }
 
@@ -88,7 +94,7 @@ struct Evaluation {
 
 fn evaluate(chain: &Chain, data: &mut Data, q_chain: &[f64], index: usize) -> Result<Evaluation, CliError> {
     if q_chain.len() != chain.columns.len() {
-        return Err(CliError(format!(
+        return Err(CliError::Message(format!(
             "configuration {index} has {} values but the chain has {} joints ({})",
             q_chain.len(),
             chain.columns.len(),
@@ -113,7 +119,11 @@ fn evaluate(chain: &Chain, data: &mut Data, q_chain: &[f64], index: usize) -> Re
     // Huge inputs can overflow; JSON would silently print null for them.
     let finite =
         e.position.iter().chain(e.rotation.iter().flatten()).chain(e.jacobian.iter().flatten()).all(|x| x.is_finite());
-    if finite { Ok(e) } else { Err(CliError(format!("configuration {index}: the result overflows (not finite)"))) }
+    if finite {
+        Ok(e)
+    } else {
+        Err(CliError::Message(format!("configuration {index}: the result overflows (not finite)")))
+    }
 }
 
 fn join(values: &[f64]) -> String {
@@ -141,7 +151,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let configurations = match (&args.q, &args.q_file) {
         (Some(q), _) => vec![q.clone()],
         (None, Some(path)) => read_q_file(path)?,
-        (None, None) => return Err(CliError("give --q or --q-file".to_owned())),
+        (None, None) => return Err(CliError::Message("give --q or --q-file".to_owned())),
     };
     let chain = chain(&args.chain)?;
     let mut data = Data::new(&chain.model);
@@ -152,7 +162,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         .collect::<Result<Vec<_>, _>>()?;
     let out = Output { joints: &chain.joints, results, warnings: robot_arg::json_warnings(&chain.warnings) };
     if args.json {
-        let json = serde_json::to_string_pretty(&out).map_err(|e| CliError(format!("cannot write JSON: {e}")))?;
+        let json =
+            serde_json::to_string_pretty(&out).map_err(|e| CliError::Message(format!("cannot write JSON: {e}")))?;
         emit(&(json + "\n"))
     } else {
         robot_arg::print_warnings(&args.chain.robot, &chain.warnings);

@@ -5,11 +5,11 @@ use std::fmt::Write;
 
 use pmp_chain::Model;
 use pmp_collide::{CollisionModel, LinkGeometry, LinkShape};
-use pmp_urdf::{Geometry, Joint, JointType, Robot};
+use pmp_urdf::{Geometry, Joint, JointType, Robot, RobotSource};
 
 use crate::CliError;
 use crate::output::emit;
-use crate::robot_arg::{self, Loaded, ROBOT_HELP};
+use crate::robot_arg::{self, ROBOT_HELP};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -23,15 +23,15 @@ pub struct Args {
 
 pub fn run(args: &Args) -> Result<(), CliError> {
     let text = match robot_arg::load(&args.robot)? {
-        Loaded::Urdf(robot) if args.collision => {
-            let collision = CollisionModel::from_robot(&robot).map_err(|e| CliError(e.to_string()))?;
+        RobotSource::Urdf(robot) if args.collision => {
+            let collision = CollisionModel::from_robot(&robot).map_err(CliError::from)?;
             describe_robot(&robot) + &describe_collision(&collision)
         }
-        Loaded::Urdf(robot) => describe_robot(&robot),
-        Loaded::Builtin(_) if args.collision => {
-            return Err(CliError("a built-in model has no collision geometry (use a URDF)".to_owned()));
+        RobotSource::Urdf(robot) => describe_robot(&robot),
+        RobotSource::Builtin(_) if args.collision => {
+            return Err(CliError::Message("a built-in model has no collision geometry (use a URDF)".to_owned()));
         }
-        Loaded::Builtin(model) => describe_model(&model),
+        RobotSource::Builtin(model) => describe_model(&model),
     };
     emit(&text)
 }

@@ -11,6 +11,8 @@ use std::path::{Path, PathBuf};
 use pmp_intent::{IntentOptions, Observation, Observer, Ranking, parse_candidates};
 use serde::Serialize;
 
+use pmp_urdf::RobotChain;
+
 use crate::CliError;
 use crate::lists::FINITE;
 use crate::output::emit;
@@ -74,7 +76,7 @@ struct JsonOutput<'a> {
 }
 
 fn read(path: &Path) -> Result<String, CliError> {
-    std::fs::read_to_string(path).map_err(|e| CliError(format!("cannot read `{}`: {e}", path.display())))
+    std::fs::read_to_string(path).map_err(|e| CliError::Message(format!("cannot read `{}`: {e}", path.display())))
 }
 
 fn table(r: &Ranking) -> String {
@@ -97,18 +99,18 @@ fn table(r: &Ranking) -> String {
 
 pub fn run(args: &Args) -> Result<(), CliError> {
     if !(args.noise.is_finite() && args.noise > 0.0) {
-        return Err(CliError(format!("--noise {}: σ must be finite and positive", args.noise)));
+        return Err(CliError::Message(format!("--noise {}: σ must be finite and positive", args.noise)));
     }
     let observed = Observation::from_csv(&read(&args.observed)?)
-        .map_err(|e| CliError(format!("`{}`: {e}", args.observed.display())))?;
+        .map_err(|e| CliError::Message(format!("`{}`: {e}", args.observed.display())))?;
     let candidates = parse_candidates(&read(&args.candidates)?)
-        .map_err(|e| CliError(format!("`{}`: {e}", args.candidates.display())))?;
-    let robot_arg::Chain { model, warnings } = args.chain.load()?;
+        .map_err(|e| CliError::Message(format!("`{}`: {e}", args.candidates.display())))?;
+    let RobotChain { model, warnings } = args.chain.load()?;
     args.chain.tip_frame(&model)?;
     robot_arg::print_warnings(&args.chain.robot, &warnings);
     let options = IntentOptions { noise: args.noise, ..IntentOptions::default() };
-    let observer = Observer::new(model, &args.chain.tip, options).map_err(|e| CliError(e.to_string()))?;
-    let ranking = observer.rank(&observed, &candidates, args.start.as_deref()).map_err(|e| CliError(e.to_string()))?;
+    let observer = Observer::new(model, &args.chain.tip, options).map_err(CliError::from)?;
+    let ranking = observer.rank(&observed, &candidates, args.start.as_deref()).map_err(CliError::from)?;
     if args.json {
         let out = JsonOutput {
             posterior: &ranking.posterior,
@@ -120,7 +122,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             peak_log_likelihood: &ranking.peak_log_likelihood,
             start: &ranking.start,
         };
-        let text = serde_json::to_string(&out).map_err(|e| CliError(format!("JSON output: {e}")))?;
+        let text = serde_json::to_string(&out).map_err(|e| CliError::Message(format!("JSON output: {e}")))?;
         return emit(&(text + "\n"));
     }
     emit(&table(&ranking))

@@ -101,7 +101,7 @@ fn table(args: &Args, report: &Report, wall_s: f64) -> String {
 
 pub fn run(args: &Args) -> Result<(), CliError> {
     if args.trials == 0 {
-        return Err(CliError("--trials must be at least 1".to_owned()));
+        return Err(CliError::Message("--trials must be at least 1".to_owned()));
     }
     let options = IntentOptions { parallel: !args.sequential, ..IntentOptions::default() };
     let evaluation = Evaluation {
@@ -112,7 +112,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         ..Evaluation::default()
     };
     let clock = Instant::now();
-    let report = evaluation.run().map_err(|e| CliError(e.to_string()))?;
+    let report = evaluation.run().map_err(CliError::from)?;
     let wall_s = clock.elapsed().as_secs_f64();
     if args.json {
         let out = JsonOutput {
@@ -137,7 +137,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             median_micros: report.median_micros(),
             wall_s,
         };
-        let text = serde_json::to_string(&out).map_err(|e| CliError(format!("JSON output: {e}")))?;
+        let text = serde_json::to_string(&out).map_err(|e| CliError::Message(format!("JSON output: {e}")))?;
         return emit(&(text + "\n"));
     }
     emit(&table(args, &report, wall_s))

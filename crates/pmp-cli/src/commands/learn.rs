@@ -16,6 +16,8 @@ use pmp_chain::{JointKind, Model};
 use pmp_neural::{Babbling, ModelSource, Network, Output, Source, Training, evaluate};
 use serde::Serialize;
 
+use pmp_urdf::RobotChain;
+
 use crate::CliError;
 use crate::lists::{RANGE, WIDTH};
 use crate::output::emit;
@@ -119,7 +121,7 @@ fn clip_ranges(pairs: &[(f64, f64)], model: &Model, limits: &[(f64, f64)]) -> Re
         // A hair of slack: a limit written in degrees converts back to the radian limit ± 1 ulp.
         let slack = 1e-9;
         if hi_si < lower - slack || lo_si > upper + slack {
-            return Err(CliError(format!(
+            return Err(CliError::Message(format!(
                 "--ranges-deg, joint `{name}`: {lo}:{hi} {u} is outside its limits [{:.3}, {:.3}] {u}",
                 from_si(lower),
                 from_si(upper)
@@ -148,27 +150,33 @@ fn unit(output: Output) -> &'static str {
 pub fn run(args: &Args) -> Result<(), CliError> {
     // Options first: a bad one must not cost a babbling run.
     if args.samples < 2 {
-        return Err(CliError(format!("--samples {}: training needs at least 2 samples", args.samples)));
+        return Err(CliError::Message(format!("--samples {}: training needs at least 2 samples", args.samples)));
     }
     if !(args.noise.is_finite() && args.noise >= 0.0) {
-        return Err(CliError(format!("--noise {}: σ must be finite and ≥ 0", args.noise)));
+        return Err(CliError::Message(format!("--noise {}: σ must be finite and ≥ 0", args.noise)));
     }
     if !(args.seconds.is_finite() && args.seconds > 0.0) {
-        return Err(CliError(format!("--seconds {}: the training budget must be finite and positive", args.seconds)));
+        return Err(CliError::Message(format!(
+            "--seconds {}: the training budget must be finite and positive",
+            args.seconds
+        )));
     }
     if args.test_samples == 0 {
-        return Err(CliError("--test-samples 0: the test needs at least one posture".to_owned()));
+        return Err(CliError::Message("--test-samples 0: the test needs at least one posture".to_owned()));
     }
     if let Some(parent) = args.out.parent().filter(|p| !p.as_os_str().is_empty())
         && !parent.is_dir()
     {
-        return Err(CliError(format!("--out: the folder `{}` does not exist", parent.display())));
+        return Err(CliError::Message(format!("--out: the folder `{}` does not exist", parent.display())));
     }
 
-    let robot_arg::Chain { model, warnings } = args.chain.load()?;
+    let RobotChain { model, warnings } = args.chain.load()?;
     args.chain.tip_frame(&model)?;
     if model.dof() == 0 {
-        return Err(CliError(format!("the chain to `{}` has no degrees of freedom: nothing to learn", args.chain.tip)));
+        return Err(CliError::Message(format!(
+            "the chain to `{}` has no degrees of freedom: nothing to learn",
+            args.chain.tip
+        )));
     }
     let output = match args.output {
         OutputArg::Position => Output::Position,
@@ -208,7 +216,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let (network, babbled, seconds, test_rms, max_test) = learned?;
     network.save(&args.out)?;
 
-    let report = network.report().ok_or_else(|| CliError("training gave no report".to_owned()))?;
+    let report = network.report().ok_or_else(|| CliError::Message("training gave no report".to_owned()))?;
     let architecture = network.architecture().describe();
     if args.json {
         let out = JsonOutput {
@@ -219,7 +227,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             seconds,
             architecture,
         };
-        let json = serde_json::to_string(&out).map_err(|e| CliError(format!("cannot write JSON: {e}")))?;
+        let json = serde_json::to_string(&out).map_err(|e| CliError::Message(format!("cannot write JSON: {e}")))?;
         emit(&(json + "\n"))
     } else {
         emit(&summary(args, &network, &source, babbling.ranges.as_deref(), (test_rms, max_test), (babbled, seconds)))

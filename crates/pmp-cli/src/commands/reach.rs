@@ -15,6 +15,8 @@ use pmp_synergy::Integrator;
 use serde::Serialize;
 use serde_json::Value;
 
+use pmp_urdf::RobotChain;
+
 use crate::CliError;
 use crate::lists::{Element, FINITE, finite};
 use crate::output::emit;
@@ -130,44 +132,52 @@ const START: Element<Start> = Element(|t| match t {
 fn gains(values: &[f64]) -> Result<Gains, CliError> {
     match *values {
         [k1, k2, k3, k4, k_rom, gamma] => Ok(Gains { k1, k2, k3, k4, k_rom, gamma }),
-        _ => Err(CliError(format!("--gains: expected 6 values K1,K2,K3,K4,K_RoM,γ, got {}", values.len()))),
+        _ => Err(CliError::Message(format!("--gains: expected 6 values K1,K2,K3,K4,K_RoM,γ, got {}", values.len()))),
     }
 }
 
 /// A JSON number array of length `n` at `path`.
 fn numbers(value: &Value, n: usize, path: &str) -> Result<Vec<f64>, CliError> {
     let list = value.as_array().filter(|a| a.len() == n);
-    let list = list.ok_or_else(|| CliError(format!("{path}: expected a list of {n} numbers")))?;
+    let list = list.ok_or_else(|| CliError::Message(format!("{path}: expected a list of {n} numbers")))?;
     list.iter()
         .enumerate()
-        .map(|(i, v)| v.as_f64().ok_or_else(|| CliError(format!("{path}[{i}]: expected a number, got {v}"))))
+        .map(|(i, v)| v.as_f64().ok_or_else(|| CliError::Message(format!("{path}[{i}]: expected a number, got {v}"))))
         .collect()
 }
 
 /// Parses a targets file (JSON); every message names the element, e.g. `targets[3].rotation`.
 pub fn parse_targets(text: &str, mode: Mode) -> Result<Vec<Target>, CliError> {
-    let json: Value = serde_json::from_str(text).map_err(|e| CliError(format!("targets: invalid JSON: {e}")))?;
-    let list = json.as_array().ok_or_else(|| CliError("targets: expected a JSON list of targets".to_owned()))?;
+    let json: Value =
+        serde_json::from_str(text).map_err(|e| CliError::Message(format!("targets: invalid JSON: {e}")))?;
+    let list =
+        json.as_array().ok_or_else(|| CliError::Message("targets: expected a JSON list of targets".to_owned()))?;
     list.iter()
         .enumerate()
         .map(|(i, item)| {
             let at = format!("targets[{i}]");
             let object = item.as_object().ok_or_else(|| {
-                CliError(format!("{at}: expected an object {{\"position\": [x, y, z], \"rotation\": [[…], […], […]]}}"))
+                CliError::Message(format!(
+                    "{at}: expected an object {{\"position\": [x, y, z], \"rotation\": [[…], […], […]]}}"
+                ))
             })?;
             if let Some(key) = object.keys().find(|k| *k != "position" && *k != "rotation") {
-                return Err(CliError(format!("{at}: unknown key `{key}` (known: position, rotation)")));
+                return Err(CliError::Message(format!("{at}: unknown key `{key}` (known: position, rotation)")));
             }
-            let position = object.get("position").ok_or_else(|| CliError(format!("{at}: missing \"position\"")))?;
+            let position =
+                object.get("position").ok_or_else(|| CliError::Message(format!("{at}: missing \"position\"")))?;
             let p = numbers(position, 3, &format!("{at}.position"))?;
             let rotation = match object.get("rotation") {
                 None if mode == Mode::Pose => {
-                    return Err(CliError(format!("{at}: pose mode needs a \"rotation\" (or use --mode position)")));
+                    return Err(CliError::Message(format!(
+                        "{at}: pose mode needs a \"rotation\" (or use --mode position)"
+                    )));
                 }
                 None => None,
                 Some(r) => {
                     let rows = r.as_array().filter(|a| a.len() == 3);
-                    let rows = rows.ok_or_else(|| CliError(format!("{at}.rotation: expected 3 rows of 3 numbers")))?;
+                    let rows =
+                        rows.ok_or_else(|| CliError::Message(format!("{at}.rotation: expected 3 rows of 3 numbers")))?;
                     let mut m = Matrix3::zeros();
                     for (row, value) in rows.iter().enumerate() {
                         let v = numbers(value, 3, &format!("{at}.rotation[{row}]"))?;
@@ -179,7 +189,7 @@ pub fn parse_targets(text: &str, mode: Mode) -> Result<Vec<Target>, CliError> {
                 }
             };
             Target::new(Vector3::new(p[0], p[1], p[2]), rotation)
-                .map_err(|e| CliError(format!("{at}.{}: {e}", e.field())))
+                .map_err(|e| CliError::Message(format!("{at}.{}: {e}", e.field())))
         })
         .collect()
 }
@@ -299,7 +309,7 @@ fn text(results: &[Result<ReachResult, ReachError>], summary: &Summary, wall_s: 
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
-    let robot_arg::Chain { model, warnings } = args.chain.load()?;
+    let RobotChain { model, warnings } = args.chain.load()?;
     let mode = match args.mode {
         ModeArg::Pose => Mode::Pose,
         ModeArg::Position => Mode::Position,
@@ -323,24 +333,24 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     if let Some(g) = &args.gains {
         options.gains = gains(g)?;
     }
-    let reacher = Reacher::new(model, &args.chain.tip, options).map_err(|e| CliError(e.to_string()))?;
+    let reacher = Reacher::new(model, &args.chain.tip, options).map_err(CliError::from)?;
     let targets = match (&args.targets, args.random) {
-        (_, Some(n)) => reacher.random_targets(n, args.seed).map_err(|e| CliError(e.to_string()))?,
+        (_, Some(n)) => reacher.random_targets(n, args.seed).map_err(CliError::from)?,
         (Some(path), None) => {
             let text = std::fs::read_to_string(path)
-                .map_err(|e| CliError(format!("cannot read `{}`: {e}", path.display())))?;
-            parse_targets(&text, mode).map_err(|e| CliError(format!("`{}`: {e}", path.display())))?
+                .map_err(|e| CliError::Message(format!("cannot read `{}`: {e}", path.display())))?;
+            parse_targets(&text, mode).map_err(|e| CliError::Message(format!("`{}`: {e}", path.display())))?
         }
-        (None, None) => return Err(CliError("give --targets or --random".to_owned())),
+        (None, None) => return Err(CliError::Message("give --targets or --random".to_owned())),
     };
     let threads = match args.threads {
-        Some(0) => return Err(CliError("--threads must be at least 1".to_owned())),
+        Some(0) => return Err(CliError::Message("--threads must be at least 1".to_owned())),
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
     let bar = progress::bar(targets.len(), "reaching", args.json);
     let clock = Instant::now();
-    let results = reacher.reach_on(&targets, threads, &|| bar.inc(1)).map_err(|e| CliError(e.to_string()))?;
+    let results = reacher.reach_on(&targets, threads, &|| bar.inc(1)).map_err(CliError::from)?;
     let wall_s = clock.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let summary = Summary::of(&results);
@@ -354,7 +364,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             wall_micros: wall_s * 1e6,
             warnings: robot_arg::json_warnings(&warnings),
         };
-        let json = serde_json::to_string_pretty(&out).map_err(|e| CliError(format!("cannot write JSON: {e}")))?;
+        let json =
+            serde_json::to_string_pretty(&out).map_err(|e| CliError::Message(format!("cannot write JSON: {e}")))?;
         emit(&(json + "\n"))
     } else {
         robot_arg::print_warnings(&args.chain.robot, &warnings);

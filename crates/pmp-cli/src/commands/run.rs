@@ -44,7 +44,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     }
     let ran = built.run().map_err(in_file)?;
     std::fs::create_dir_all(&args.out)
-        .map_err(|e| CliError(format!("cannot create the output folder `{}`: {e}", args.out.display())))?;
+        .map_err(|e| CliError::Message(format!("cannot create the output folder `{}`: {e}", args.out.display())))?;
     let name = args.scenario.display().to_string();
     let surroundings = Surroundings { world: &ran.annotations.world, clearance: &ran.clearance };
     let deadlines = ran.deadlines();
@@ -62,7 +62,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let report = write(&args.out.join("report.json"), &ran.report_json(&name))?;
     let record = write(&args.out.join("record.csv"), &ran.record_csv())?;
     let png = args.out.join("gesture.png");
-    view.figure().save_png(&png).map_err(|e| CliError(e.to_string()))?;
+    view.figure().save_png(&png).map_err(CliError::from)?;
     let files = [report, record, png];
     #[cfg(feature = "rerun")]
     let rrd = {
@@ -85,7 +85,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
 }
 
 fn write(path: &Path, text: &str) -> Result<PathBuf, CliError> {
-    std::fs::write(path, text).map_err(|e| CliError(format!("cannot write `{}`: {e}", path.display())))?;
+    std::fs::write(path, text).map_err(|e| CliError::Message(format!("cannot write `{}`: {e}", path.display())))?;
     Ok(path.to_owned())
 }
 

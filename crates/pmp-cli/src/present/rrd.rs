@@ -35,7 +35,7 @@ pub const APP_ID: &str = "pmp";
 
 /// Writes the recording of `view` to `path` (its title and via points are not recorded).
 pub fn write(path: &Path, view: &GestureView) -> Result<(), CliError> {
-    let fail = |e: &dyn std::fmt::Display| CliError(format!("cannot write `{}`: {e}", path.display()));
+    let fail = |e: &dyn std::fmt::Display| CliError::Message(format!("cannot write `{}`: {e}", path.display()));
     // `enabled(true)`: the `RERUN=off` environment variable must not silently skip the file.
     let rec = rerun::RecordingStreamBuilder::new(APP_ID).enabled(true).save(path).map_err(|e| fail(&e))?;
     log_gesture(&rec, view).map_err(|e| match e {

@@ -92,7 +92,8 @@ impl Simulation {
             return Err(SynergyError::GateClosed { field: name(), t, closed });
         }
         if let Retiming::NewGate { duration } = timing {
-            let retimed = gate.retimed(t, duration).map_err(|source| SynergyError::Retime { field: name(), t, source })?;
+            let retimed =
+                gate.retimed(t, duration).map_err(|source| SynergyError::Retime { field: name(), t, source })?;
             flow.scene.gates[g] = retimed;
             gate_events(&flow.scene.gates, &mut self.events);
         }
