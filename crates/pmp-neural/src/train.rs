@@ -1,5 +1,7 @@
 //! Back-propagation on mini-batches with Adam, a learning rate halved on plateaus and early
 //! stopping on a held-out split. Batched products are faer GEMMs.
+//!
+//! (Over 500 lines: Adam, L-BFGS and the held-out bookkeeping they share read best side by side.)
 
 // Samples, units and coordinates index several parallel arrays at once: index loops read best.
 #![allow(clippy::needless_range_loop)]

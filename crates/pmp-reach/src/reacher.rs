@@ -1,4 +1,7 @@
 //! [`Reacher`]: one covert PMP gesture per target, alone or in parallel batches.
+//!
+//! (Over 500 lines: one reach is a sequence of gestures, restarts and budgets that reads best
+//! in one piece.)
 
 use std::sync::{Arc, OnceLock};
 use std::time::Instant;

@@ -11,6 +11,9 @@
 //! let panel = Panel::new("speed").x_label("t (s)").y_label("|v| (m/s)").with(Series::line("hand", speed));
 //! Figure::new(1).with(panel).save_png("speed.png").unwrap();
 //! ```
+//!
+//! (Over 500 lines: one small plotting vocabulary, figure, panel and series, kept in one file
+//! so that it reads as one.)
 
 use std::path::Path;
 use std::sync::OnceLock;

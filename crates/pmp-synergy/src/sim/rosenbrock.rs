@@ -1,6 +1,7 @@
-//! (Over 500 lines: the ROS34PW2 step and its stage solves read best in one piece.)
 //! The adaptive integrator: ROS34PW2 W-steps over gate-aware segments, with its workspace
 //! (stage vectors, LU factors, clusters of coupled bodies, matrix-free stage solvers).
+//!
+//! (Over 500 lines: the ROS34PW2 step and its stage solves read best in one piece.)
 
 // Index loops below mirror the matrix formulas they implement (stage tables, C·H, LU blocks).
 #![allow(clippy::needless_range_loop)]
