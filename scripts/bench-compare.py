@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Criterion benches of two trees, built side by side and run interleaved.
 
-    scripts/bench-compare.py OLD_TREE NEW_TREE [--rounds 3] [--bench NAME ...] [-- CRITERION ARGS]
+    scripts/bench-compare.py OLD_TREE NEW_TREE [--rounds 3] [--bench NAME ...]
+        [--old-target DIR] [--new-target DIR] [-- CRITERION ARGS]
 
 Builds each tree's bench executables (`cargo bench --no-run`), then runs, for every round and
 every bench, the old executable and the new one one after the other, so that a slow spell of
@@ -9,6 +10,10 @@ the machine hits both. For each benchmark it prints the median time of each tree
 round, the ratio new/old per round and the median of the ratios; the last line is the median
 ratio per bench suite. Machines like ours drift by tens of per cent over minutes: judge the
 ratios, not the times.
+
+Give each tree its own target folder (--old-target, --new-target): cargo names a workspace's
+artifacts by their paths relative to the workspace, so two checkouts of one workspace that share
+a target folder overwrite, and may even reuse, each other's builds.
 """
 
 import argparse
@@ -23,10 +28,11 @@ UNITS = {"ps": 1e-12, "ns": 1e-9, "µs": 1e-6, "us": 1e-6, "ms": 1e-3, "s": 1.0}
 TIME = re.compile(r"time:\s+\[\S+ \S+ (\S+) (\S+) \S+ \S+\]")
 
 
-def executables(tree, benches):
+def executables(tree, benches, target):
+    env = dict(os.environ, **({"CARGO_TARGET_DIR": target} if target else {}))
     out = subprocess.run(
         ["cargo", "bench", "--no-run", "--message-format=json"] + sum((["--bench", b] for b in benches), []),
-        cwd=tree, check=True, capture_output=True, text=True,
+        cwd=tree, check=True, capture_output=True, text=True, env=env,
     ).stdout
     exes = {}
     for line in out.splitlines():
@@ -55,9 +61,12 @@ def main():
     p.add_argument("new")
     p.add_argument("--rounds", type=int, default=3)
     p.add_argument("--bench", action="append", default=[])
+    p.add_argument("--old-target")
+    p.add_argument("--new-target")
     args, extra = p.parse_known_args()
     extra = [a for a in extra if a != "--"]
-    old, new = executables(args.old, args.bench), executables(args.new, args.bench)
+    old = executables(args.old, args.bench, args.old_target)
+    new = executables(args.new, args.bench, args.new_target)
     suites = args.bench or sorted(old)
     ratios = {}
     for r in range(args.rounds):
