@@ -126,7 +126,7 @@ impl<'a> PlacedObstacle<'a> {
 
 /// The closest points of part `a` at link pose `pose_a` and `b`, if closer than `horizon`
 /// (see the [module](self) for how).
-#[inline]
+#[inline(always)]
 pub(crate) fn contact(a: &Part, pose_a: &Pose, b: Target, horizon: f64) -> Option<Contact> {
     match b {
         Target::Part(b, pose_b) => contact_part_part(a, pose_a, b, pose_b, horizon),
@@ -189,6 +189,9 @@ fn contact_part_part(a: &Part, pose_a: &Pose, b: &Part, pose_b: &Pose, horizon: 
 }
 
 /// A part and an obstacle (not a half-space: see [`plane_contacts`]).
+// Inlined: most pairs end at the two bounding-volume rejections, which then cost no call (a
+// call per pair was a quarter of an obstacle field where nothing is near).
+#[inline(always)]
 fn contact_part_obstacle(a: &Part, pose_a: &Pose, b: &PlacedObstacle, horizon: f64) -> Option<Contact> {
     let (c, r) = b.bound?;
     if (pose_a * a.center - c).norm() - r - a.radius > horizon {
@@ -198,6 +201,12 @@ fn contact_part_obstacle(a: &Part, pose_a: &Pose, b: &PlacedObstacle, horizon: f
     if a.capsule.signed_distance(&local) - r > horizon {
         return None;
     }
+    narrow_part_obstacle(a, pose_a, b, horizon)
+}
+
+/// [`contact_part_obstacle`] past the bounding volumes: the closed form for a ball, else GJK.
+#[inline(never)]
+fn narrow_part_obstacle(a: &Part, pose_a: &Pose, b: &PlacedObstacle, horizon: f64) -> Option<Contact> {
     if let (true, Some((center, radius))) = (a.exact, b.ball)
         && let Some(c) = contact_capsule_ball(&a.capsule.transformed(pose_a), &center, radius)
     {

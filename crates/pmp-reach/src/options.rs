@@ -51,8 +51,9 @@ pub enum Start {
 ///   stop the task at the limit (γ = 50: 40 % more evaluations and fewer reached).
 pub const TUNED_GAINS: Gains = Gains { k1: 100.0, k2: 500.0, k3: 100.0, k4: 500.0, k_rom: 1.0, gamma: 500.0 };
 
-/// Options of a [`Reacher`]. `Default` gives the tuned defaults: [`TUNED_GAINS`], T = 1 s,
-/// `Integrator::Adaptive { tolerance: 3e-2 }`, 35 attempts of at most 300 evaluations each.
+/// Options of a [`Reacher`](crate::Reacher). `Default` gives the tuned defaults:
+/// [`TUNED_GAINS`], T = 1 s, `Integrator::Adaptive { tolerance: 3e-2 }`, 35 attempts of at most
+/// 300 evaluations each.
 ///
 /// Why a tolerance of 3e-2: only the end posture of a covert gesture matters, and it is an
 /// equilibrium that the L-stable steps converge to whatever the path's accuracy; 1e-2 costs
@@ -75,8 +76,9 @@ pub struct ReachOptions {
     pub position_tolerance: f64,
     /// Reached (pose mode) when the final orientation error is at most this (rad).
     pub orientation_tolerance: f64,
-    /// Gestures tried per target, at least 1 (see [`Reacher::reach`]): the first from the start
-    /// posture, each further one only if the previous did not reach the target. They cost
+    /// Gestures tried per target, at least 1 (see [`Reacher::reach`](crate::Reacher::reach)): the
+    /// first from the start posture, each further one only if the previous did not reach the
+    /// target. They cost
     /// only on hard targets (and on unreachable ones, which try them all).
     pub attempts: usize,
     /// Derivative evaluations one gesture may spend before it is abandoned (`None`: no limit).
