@@ -44,7 +44,7 @@ impl EulerWork {
         flow.weights.iter_mut().for_each(|w| *w = 1.0);
         let y = std::mem::take(&mut flow.y);
         for (body, w) in flow.scene.bodies.iter().zip(flow.bodies.iter_mut()) {
-            w.data.update(&body.model, &y[w.offset..w.offset + w.dof]).map_err(kinematics_failed(flow.t))?;
+            w.data.update(&body.model, w.of(&y)).map_err(kinematics_failed(flow.t))?;
         }
         self.update_rates(flow, &y);
         self.saturate(flow, flow.t, dt);
@@ -88,7 +88,7 @@ impl EulerWork {
             let other = |k: usize| if k < bi { &left[k] } else { &right[k - bi - 1] };
             let scene = &flow.scene;
             let body = &scene.bodies[bi];
-            let (n, q) = (w.dof, &y[w.offset..w.offset + w.dof]);
+            let (n, q) = (w.dof, w.of(y));
             let (data, dense, tau, matrix_free) = (&w.data, &w.dense, &mut w.tau, w.matrix_free);
             let (work, coupling_work) = (&mut flow.work, &mut flow.coupling_work);
             eb.rate = power_iterations(&mut eb.power, &mut eb.power_tmp, |v, out| {

@@ -111,7 +111,7 @@ impl Flow {
         self.stats.evaluations += 1;
         let clock = Clock { t: self.t, sigma: &self.sigma };
         for (bi, (body, w)) in self.scene.bodies.iter().zip(self.bodies.iter_mut()).enumerate() {
-            let q = &y[w.offset..w.offset + w.dof];
+            let q = w.of(y);
             w.data.update(&body.model, q).map_err(kinematics_failed(clock.t))?;
             w.tau.fill(0.0);
             for (binding, work) in self.scene.bindings.iter().zip(self.work.iter_mut()).filter(|(b, _)| b.body == bi) {
@@ -151,8 +151,8 @@ impl Flow {
     pub fn dense_stiffness(&mut self, y: &[f64]) {
         let clock = Clock { t: self.t, sigma: &self.sigma };
         for (bi, (body, w)) in self.scene.bodies.iter().zip(self.bodies.iter_mut()).enumerate() {
+            let q = w.of(y);
             let Some(d) = &mut w.dense else { continue };
-            let q = &y[w.offset..w.offset + w.dof];
             d.h.as_mut_slice().fill(0.0);
             let state = State { model: &body.model, data: &w.data, q };
             for (binding, work) in self.scene.bindings.iter().zip(self.work.iter_mut()).filter(|(b, _)| b.body == bi) {

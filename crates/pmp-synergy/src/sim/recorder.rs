@@ -201,8 +201,8 @@ impl Flow {
         let mut bodies = Vec::with_capacity(self.bodies.len());
         let mut tasks = Vec::new();
         for (bi, (body, w)) in self.scene.bodies.iter().zip(self.bodies.iter_mut()).enumerate() {
-            let q = &y[w.offset..w.offset + w.dof];
-            let qd = &qdot[w.offset..w.offset + w.dof];
+            let q = w.of(y);
+            let qd = w.of(qdot);
             w.data.update(&body.model, q).map_err(kinematics_failed(t))?;
             let state = State { model: &body.model, data: &w.data, q };
             for (binding, work) in self.scene.bindings.iter().zip(self.work.iter_mut()).filter(|(b, _)| b.body == bi) {

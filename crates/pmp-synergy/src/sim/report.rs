@@ -11,7 +11,7 @@ impl Flow {
     /// Updates each body's worst joint-limit violation with the current posture.
     pub(super) fn track_limits(&mut self) {
         for (body, w) in self.scene.bodies.iter().zip(self.bodies.iter_mut()) {
-            let q = &self.y[w.offset..w.offset + w.dof];
+            let q = w.of(&self.y);
             for (v, x) in body.model.variables().iter().zip(q) {
                 if let Some(l) = v.limits {
                     w.worst_violation = w.worst_violation.max(-l.margin(*x));
@@ -28,7 +28,7 @@ impl Flow {
         let mut tasks = Vec::new();
         let mut bodies = Vec::new();
         for (bi, (body, w)) in self.scene.bodies.iter().zip(self.bodies.iter_mut()).enumerate() {
-            let q = &y[w.offset..w.offset + w.dof];
+            let q = w.of(&y);
             w.data.update(&body.model, q).map_err(kinematics_failed(self.t))?;
             let state = State { model: &body.model, data: &w.data, q };
             let clock = Clock { t: self.t, sigma: &clock_sigma };

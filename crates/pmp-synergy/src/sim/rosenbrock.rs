@@ -177,7 +177,7 @@ impl RosenbrockWork {
         self.t0 = flow.t;
         for (bi, (body, w)) in flow.scene.bodies.iter().zip(flow.bodies.iter_mut()).enumerate() {
             let Some(kb) = &mut self.bodies[bi].krylov else { continue };
-            let q = &y[w.offset..w.offset + w.dof];
+            let q = w.of(y);
             // W is applied later as products at this posture: keep its kinematics, and its
             // factored stiffness when every field offers it.
             kb.data0.copy_from(&w.data);
