@@ -14,8 +14,8 @@
 use nalgebra::{DMatrix, Matrix3xX, Matrix6xX, Point3, Vector3};
 use pmp::chain::{Data, FrameId, Model};
 use pmp::field::{
-    Clock, Field, FieldError, FieldWork, MovingTarget, PositionField, RangeOfMotion, State, Stiffness, TaskKind,
-    TaskSample,
+    Clock, Field, FieldError, FieldWork, Gating, MovingTarget, PositionField, RangeOfMotion, State, Stiffness,
+    TaskKind, TaskSample,
 };
 use pmp::synergy::{Gate, Integrator, Outcome, RunOptions, Scene, Simulation};
 
@@ -50,6 +50,9 @@ impl TableField {
 impl Field for TableField {
     fn name(&self) -> &str {
         "table"
+    }
+    fn gating(&self) -> Gating {
+        Gating::Paced
     }
     fn add_torques(&self, state: &State, _: &Clock, _work: &mut FieldWork, tau: &mut [f64]) -> Result<(), FieldError> {
         for (frame, p, push) in self.pushes(state).filter(|x| x.2 > 0.0) {
@@ -101,6 +104,9 @@ impl LinearModelField {
 impl Field for LinearModelField {
     fn name(&self) -> &str {
         "linear_model"
+    }
+    fn gating(&self) -> Gating {
+        Gating::Shared
     }
     fn begin(&mut self, state: &State) -> Result<(), FieldError> {
         if self.a.ncols() != state.model.dof() {

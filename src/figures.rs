@@ -7,7 +7,7 @@ use std::sync::{Arc, OnceLock};
 
 use nalgebra::{Rotation3, Vector3};
 use pmp_chain::{Data, Model, Pose, synthetic};
-use pmp_field::{GateId, MovingTarget, PoseField, PositionField, RangeOfMotion, Stiffness, Stroke};
+use pmp_field::{GateId, Gating, MovingTarget, PoseField, PositionField, RangeOfMotion, Stiffness, Stroke};
 use pmp_synergy::analysis;
 use pmp_synergy::{Compliance, Gate, Integrator, Outcome, Record, RunOptions, Scene, Simulation, SynergyError};
 
@@ -302,7 +302,10 @@ impl Reach {
                 Some(rate) => scene.add_gate(Gate::constant(0.0, rate)?),
                 None => gate,
             };
-            scene.add_field(body, limits, RangeOfMotion::new(g.k_rom, g.gamma).map_err(field_err)?)?;
+            let rom = scene.add_field(body, limits, RangeOfMotion::new(g.k_rom, g.gamma).map_err(field_err)?)?;
+            // The paper's Eq. 11: the barrier shares Γ (Fig. 9); on Fig. 8's constant gate
+            // shared and paced are the same.
+            scene.set_gating(rom, Gating::Shared)?;
         }
         Simulation::new(scene, self.integrator)
     }

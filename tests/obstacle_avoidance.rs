@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use nalgebra::{Point3, Vector3};
 use pmp::chain::{Data, Model};
-use pmp::field::{PositionField, RangeOfMotion, State};
+use pmp::field::{Gating, PositionField, RangeOfMotion, State};
 use pmp::synergy::{Gate, Integrator, Outcome, RunOptions, Scene, Simulation};
 use pmp_collide::{Barrier, CollisionModel, Motion, Obstacle, ObstacleField, World};
 use pmp_urdf::Robot;
@@ -18,8 +18,19 @@ fn paper_arm() -> Robot {
 }
 
 /// A 1 s reach of the hand tip to `goal` from the paper's start posture, with or without an
-/// obstacle field over `world`.
+/// obstacle field over `world` (paced, as by default).
 fn reach(robot: &Robot, goal: Vector3<f64>, world: Option<Arc<World>>, capsules: bool) -> Outcome {
+    reach_gated(robot, goal, world, capsules, Gating::Paced)
+}
+
+/// The same, with the obstacle field gated by `gating`.
+fn reach_gated(
+    robot: &Robot,
+    goal: Vector3<f64>,
+    world: Option<Arc<World>>,
+    capsules: bool,
+    gating: Gating,
+) -> Outcome {
     let model = robot.model().clone();
     let hand = model.frame_id("hand_tip").unwrap();
     let q0: Vec<f64> = [0.0, 0.0, 0.0, 30.0, 0.0, 0.0, 0.0].iter().map(|d: &f64| d.to_radians()).collect();
@@ -37,7 +48,8 @@ fn reach(robot: &Robot, goal: Vector3<f64>, world: Option<Arc<World>>, capsules:
         } else {
             ObstacleField::new(&collision, world, barrier)
         };
-        scene.add_field(body, gate, field).unwrap();
+        let id = scene.add_field(body, gate, field).unwrap();
+        scene.set_gating(id, gating).unwrap();
     }
     // A budget turns a crawling integrator into a failure instead of a hang: these gestures
     // take about 2100 evaluations.
@@ -119,12 +131,10 @@ fn a_ball_crossing_the_path_mid_gesture_is_avoided() {
 }
 
 #[test]
-fn a_goal_too_close_to_a_table_is_a_compromise_honestly_reported() {
+fn a_goal_close_to_a_table_is_reached_clear_of_it_and_eq11_compromises() {
     // A table top 20 cm below the shoulder and a goal 5 mm above it. The free gesture dips
     // the hand's box (its lowest corner hangs 7 mm below the tip) into the table. With the
-    // field, the goal lies inside the barrier's 8 cm influence: the hand stops where the pull
-    // and the push balance, clear of the table, on time, and the report says "not reached"
-    // with the residual.
+    // field, the goal lies inside the barrier's 8 cm influence.
     let robot = paper_arm();
     let goal = Vector3::new(0.35, -0.55, -0.195);
     let free = reach(&robot, goal, None, false);
@@ -133,14 +143,24 @@ fn a_goal_too_close_to_a_table_is_a_compromise_honestly_reported() {
     let world = Arc::new(world);
     let free_clearance = min_clearance(&robot, &world, &free);
     assert!(free_clearance < 0.0, "the free gesture must enter the table ({free_clearance})");
-    let avoided = reach(&robot, goal, Some(world.clone()), false);
-    let clearance = min_clearance(&robot, &world, &avoided);
-    let task = &avoided.report.tasks[0];
-    println!("table: free {free_clearance:.4}, avoided {clearance:.4}, error {:.2e}", task.error);
+    // Paced (the default): the barrier falls silent at the deadline while the attractor's Γ
+    // diverges, so the redundancy absorbs it: the hand turns its box clear of the table and
+    // reaches the goal, on time.
+    let paced = reach(&robot, goal, Some(world.clone()), false);
+    let clearance = min_clearance(&robot, &world, &paced);
+    let task = &paced.report.tasks[0];
+    println!("table, paced: free {free_clearance:.4}, avoided {clearance:.4}, error {:.2e}", task.error);
     assert!(clearance > 0.0, "clearance {clearance}");
-    assert!((avoided.report.final_time - 1.0).abs() < 1e-9);
-    // Not reached, and the residual is the tip's height above the goal: the balance point lies
-    // within the influence distance of the table.
+    assert!((paced.report.final_time - 1.0).abs() < 1e-9);
+    assert!(task.reached, "{task:?}");
+    // Eq. 11 as written (the barrier shares Γ): the hand stops where the pull and the push
+    // balance, clear of the table, and the report says "not reached" with the residual, the
+    // tip's height above the goal, within the influence distance of the table.
+    let shared = reach_gated(&robot, goal, Some(world.clone()), false, Gating::Shared);
+    let clearance = min_clearance(&robot, &world, &shared);
+    let task = &shared.report.tasks[0];
+    println!("table, shared: avoided {clearance:.4}, error {:.2e}", task.error);
+    assert!(clearance > 0.0, "clearance {clearance}");
     assert!(!task.reached && task.error > 0.0 && task.error < 0.08, "{task:?}");
     assert!((task.error - (task.value.z - goal.z)).abs() < 1e-3, "{task:?}");
 }

@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3};
 use pmp_chain::FrameId;
-use pmp_field::{Clock, Field, FieldError, FieldWork, State, StiffnessForms};
+use pmp_field::{Clock, Field, FieldError, FieldWork, Gating, State, StiffnessForms};
 
 use crate::barrier::Barrier;
 use crate::pairs::add_point_stiffness;
@@ -185,6 +185,9 @@ impl ObstaclePairs {
 impl Field for ObstacleField {
     fn name(&self) -> &str {
         &self.name
+    }
+    fn gating(&self) -> Gating {
+        Gating::Paced
     }
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Products

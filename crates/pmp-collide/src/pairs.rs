@@ -3,7 +3,7 @@
 
 use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3};
 use pmp_chain::{FrameId, Model};
-use pmp_field::{Clock, CouplingField, Field, FieldError, FieldWork, Pair, Side, State, StiffnessForms};
+use pmp_field::{Clock, CouplingField, Field, FieldError, FieldWork, Gating, Pair, Side, State, StiffnessForms};
 
 use crate::barrier::Barrier;
 use crate::link_pairs::{BodyPairs, ExcludedPair, PairProximity, SelfPairs};
@@ -100,6 +100,9 @@ impl SelfCollisionField {
 impl Field for SelfCollisionField {
     fn name(&self) -> &str {
         &self.name
+    }
+    fn gating(&self) -> Gating {
+        Gating::Paced
     }
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Products
@@ -268,6 +271,9 @@ impl BodyCollisionField {
 impl CouplingField for BodyCollisionField {
     fn name(&self) -> &str {
         &self.name
+    }
+    fn gating(&self) -> Gating {
+        Gating::Paced
     }
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Products

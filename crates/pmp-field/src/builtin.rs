@@ -6,7 +6,7 @@ use pmp_chain::{FrameId, rotation};
 
 use crate::target::{check_gain, invalid};
 use crate::{
-    Clock, Field, FieldError, FieldWork, GateId, Goal, MovingTarget, State, Stiffness, StiffnessFactors,
+    Clock, Field, FieldError, FieldWork, GateId, Gating, Goal, MovingTarget, State, Stiffness, StiffnessFactors,
     StiffnessForms, TaskKind, TaskSample,
 };
 
@@ -90,6 +90,9 @@ impl Field for PositionField {
     fn name(&self) -> &str {
         &self.name
     }
+    fn gating(&self) -> Gating {
+        Gating::Shared
+    }
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Factors
     }
@@ -161,6 +164,9 @@ impl Field for PositionField {
     }
     fn gates(&self) -> Vec<GateId> {
         self.target.gates()
+    }
+    fn reset(&mut self) {
+        self.target.reset()
     }
     fn retarget(&mut self, clock: &Clock, gamma: &[f64], gate: GateId, goal: &Goal) -> Result<(), FieldError> {
         self.target.retarget(clock, gamma, gate, goal)
@@ -248,6 +254,9 @@ impl Field for PoseField {
     fn name(&self) -> &str {
         &self.name
     }
+    fn gating(&self) -> Gating {
+        Gating::Shared
+    }
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Factors
     }
@@ -316,6 +325,9 @@ impl Field for PoseField {
     fn gates(&self) -> Vec<GateId> {
         self.target.gates()
     }
+    fn reset(&mut self) {
+        self.target.reset()
+    }
     fn retarget(&mut self, clock: &Clock, gamma: &[f64], gate: GateId, goal: &Goal) -> Result<(), FieldError> {
         let Goal::Rotation(r) = goal else {
             return Err(invalid(&self.name, "a pose task takes a rotation as its goal".into()));
@@ -383,6 +395,25 @@ impl Field for RangeOfMotion {
     fn name(&self) -> &str {
         "range_of_motion"
     }
+    fn gating(&self) -> Gating {
+        Gating::Paced
+    }
+    /// 1 at or past a limit, 0 more than three decay lengths Δq inside every limit, smooth
+    /// between (a smoothstep of the nearest joint's margin): Eq. 10's barrier then holds a joint
+    /// that a goal pushes against its limit at a bounded depth (paced alone, it would give way
+    /// by Δq·ln(1/(1 − ξ)), without bound at the deadline).
+    fn hold(&self, state: &State) -> f64 {
+        let mut hold = 0.0_f64;
+        for (v, q) in state.model.variables().iter().zip(state.q) {
+            let Some(l) = v.limits else { continue };
+            let reach = 3.0 * (l.upper - l.lower) / self.gamma;
+            if reach > 0.0 {
+                let x = (1.0 - l.margin(*q) / reach).clamp(0.0, 1.0);
+                hold = hold.max(x * x * (3.0 - 2.0 * x));
+            }
+        }
+        hold
+    }
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Factors
     }
@@ -446,6 +477,9 @@ impl PostureField {
 impl Field for PostureField {
     fn name(&self) -> &str {
         "posture"
+    }
+    fn gating(&self) -> Gating {
+        Gating::Paced
     }
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Factors

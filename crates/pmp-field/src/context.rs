@@ -20,6 +20,24 @@ pub struct Clock<'a> {
     pub sigma: &'a [f64],
 }
 
+/// How a gate drives a field bound to it.
+///
+/// The paper sums every field under one Γ (Eq. 11). Γ diverges at the deadline, which is what
+/// lands a goal attractor exactly on time; it also multiplies a barrier still pushing then, and
+/// the posture jumps by a finite amount in the last instant (a Panda past a ball: 170 rad/s in
+/// the last 5 ms). A field that is not a goal attractor is therefore *paced*: it moves with the
+/// gate's rate ξ̇ = Γ·(1 − ξ) = Γ·e^(−σ) (Eq. A1's bell), which is Γ while the gesture starts
+/// and falls smoothly to 0 at the deadline. The attractor, under the full Γ, then wins the last
+/// instant: the redundancy absorbs the barrier, the goal is reached, and q̇, q̈ end at 0.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Gating {
+    /// Weight Γ(t): a goal attractor, Eq. 11 as written. Its error vanishes at the deadline.
+    Shared,
+    /// Weight ξ̇(t) = Γ·e^(−σ) on a terminal gate (Γ itself on a constant gate): a constraint
+    /// (range of motion, obstacles, self- and body-collision, a posture preference).
+    Paced,
+}
+
 /// One body's state as a field sees it: its model, its kinematics already updated at `q`,
 /// and `q` itself.
 #[derive(Debug, Clone, Copy)]

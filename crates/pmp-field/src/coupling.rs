@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, Matrix6xX};
 use pmp_chain::Model;
 
-use crate::{Clock, FieldError, FieldWork, GateId, State, StiffnessForms};
+use crate::{Clock, FieldError, FieldWork, GateId, Gating, State, StiffnessForms};
 
 /// The two bodies' states a coupling sees, each with its kinematics current.
 #[derive(Debug, Clone, Copy)]
@@ -57,6 +57,10 @@ pub enum Side {
 pub trait CouplingField: Send + Sync + std::fmt::Debug {
     /// A short name for records and messages.
     fn name(&self) -> &str;
+
+    /// How its gate drives it ([`Gating`]): a field between bodies is usually a constraint
+    /// (keeping them apart), [`Gating::Paced`].
+    fn gating(&self) -> Gating;
 
     /// Which forms of its diagonal blocks' stiffness the coupling gives, asked once per
     /// simulation (as [`Field::stiffness_forms`](crate::Field::stiffness_forms)). Only

@@ -5,7 +5,7 @@ use std::any::Any;
 use nalgebra::{DMatrix, Matrix6xX, Vector3};
 use pmp_chain::Model;
 
-use crate::{Clock, FieldError, GateId, Goal, State, StiffnessFactors};
+use crate::{Clock, FieldError, GateId, Gating, Goal, State, StiffnessFactors};
 
 /// The kind of task a field serves, for records and reports.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -106,6 +106,22 @@ pub trait Field: Send + Sync + std::fmt::Debug {
     /// A short name for records and messages.
     fn name(&self) -> &str;
 
+    /// How its gate drives it: [`Gating::Shared`] (Γ, Eq. 11) for a goal attractor,
+    /// [`Gating::Paced`] (ξ̇) for a constraint that must not make the posture jump at the
+    /// deadline. No default: a field says which it is. A scene may override it
+    /// (pmp-synergy's `Scene::set_gating`).
+    fn gating(&self) -> Gating;
+
+    /// How near a paced constraint is to being broken at `state`, in [0, 1]. Its gate weighs it
+    /// by ξ̇ + (Γ − ξ̇)·hold: paced (ξ̇) while it is clear, so that it never makes the posture
+    /// jump at the deadline, and sharing the goal's Γ (Eq. 11's balance) where it must hold
+    /// against the goal, so that a goal it forbids cannot push through it as Γ diverges. The
+    /// default, 0, paces the field everywhere. Cheap: it is asked at every evaluation.
+    fn hold(&self, state: &State) -> f64 {
+        let _ = state;
+        0.0
+    }
+
     /// Which forms of its stiffness the field gives, asked once per simulation. The default,
     /// [`StiffnessForms::Dense`], suits a field that overrides only
     /// [`add_stiffness`](Self::add_stiffness) (or nothing).
@@ -126,6 +142,11 @@ pub trait Field: Send + Sync + std::fmt::Debug {
         let _ = state;
         Ok(())
     }
+
+    /// Forgets every change of goal ([`retarget`](Self::retarget)): the field as built, before
+    /// a gesture is run again from its start (re-timed to keep a robot's rate limits). A field
+    /// that overrides `retarget` overrides this; the default does nothing.
+    fn reset(&mut self) {}
 
     /// τ += this field's joint torques.
     fn add_torques(
@@ -213,6 +234,12 @@ impl<F: Field + ?Sized> Field for Box<F> {
     fn name(&self) -> &str {
         (**self).name()
     }
+    fn gating(&self) -> Gating {
+        (**self).gating()
+    }
+    fn hold(&self, state: &State) -> f64 {
+        (**self).hold(state)
+    }
     fn stiffness_forms(&self) -> StiffnessForms {
         (**self).stiffness_forms()
     }
@@ -221,6 +248,9 @@ impl<F: Field + ?Sized> Field for Box<F> {
     }
     fn begin(&mut self, state: &State) -> Result<(), FieldError> {
         (**self).begin(state)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
     }
     fn add_torques(
         &self,

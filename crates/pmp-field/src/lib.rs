@@ -34,7 +34,7 @@ mod gains;
 mod target;
 
 pub use builtin::{PoseField, PositionField, PostureField, RangeOfMotion};
-pub use context::{Clock, FieldError, GateId, State};
+pub use context::{Clock, FieldError, GateId, Gating, State};
 pub use coupling::{CouplingField, Pair, Side};
 pub use factors::StiffnessFactors;
 pub use field::{Field, FieldWork, StiffnessForms, TaskKind, TaskSample};

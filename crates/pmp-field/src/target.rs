@@ -267,6 +267,8 @@ pub struct MovingTarget {
     strokes: Vec<Stroke>,
     /// A moving final goal, replacing the last via point.
     path: Option<Arc<dyn GoalPath>>,
+    /// The moving goal as built, before any change of goal ([`reset`](Self::reset)).
+    built_path: Option<Arc<dyn GoalPath>>,
     restart: Option<Restart>,
 }
 
@@ -290,7 +292,7 @@ impl MovingTarget {
             check_vector("moving target", &s.to)?;
             s.rate.check("moving target")?;
         }
-        Ok(Self { fixed_start: None, start: Vector3::zeros(), strokes, path: None, restart: None })
+        Ok(Self { fixed_start: None, start: Vector3::zeros(), strokes, path: None, built_path: None, restart: None })
     }
 
     /// Starts from `p0` rather than from the task's value when the gesture begins.
@@ -304,6 +306,7 @@ impl MovingTarget {
     /// Makes the final goal follow `path` (the last stroke's via point is ignored): the task
     /// meets the path's position at the deadline.
     pub fn ending_on(mut self, path: Arc<dyn GoalPath>) -> Self {
+        self.built_path = Some(path.clone());
         self.path = Some(path);
         self
     }
@@ -399,6 +402,13 @@ impl MovingTarget {
         let bend = if g > 0.0 && g.is_finite() { v / g - rate.apply(&(goal - c)) } else { Vector3::zeros() };
         self.restart = Some(Restart { gate, sigma, from: c, to: goal, bend, rate });
         Ok(())
+    }
+
+    /// Forgets every change of goal ([`retarget`](Self::retarget)): the target as built, for a
+    /// gesture run again from its start.
+    pub fn reset(&mut self) {
+        self.restart = None;
+        self.path = self.built_path.clone();
     }
 
     /// The start p₀ (after [`begin`](Self::begin)).

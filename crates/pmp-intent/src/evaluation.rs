@@ -15,7 +15,7 @@ use std::sync::Arc;
 
 use nalgebra::Vector3;
 use pmp_chain::{Data, FrameId, Model};
-use pmp_field::{Gains, PositionField, RangeOfMotion};
+use pmp_field::{Gains, Gating, PositionField, RangeOfMotion};
 use pmp_synergy::{Gate, Integrator, RunOptions, Scene, Simulation, min_jerk};
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
@@ -212,7 +212,9 @@ pub fn reach(
             let position = PositionField::reach(tip, goal, gate, k1, k2).map_err(field_failed)?;
             scene.add_field(body, gate, position).map_err(failed)?;
             let rom = RangeOfMotion::new(Gains::PAPER.k_rom, Gains::PAPER.gamma).map_err(field_failed)?;
-            scene.add_field(body, gate, rom).map_err(failed)?;
+            // The generated partner of earlier evaluations: Eq. 11's shared gate.
+            let rom = scene.add_field(body, gate, rom).map_err(failed)?;
+            scene.set_gating(rom, Gating::Shared).map_err(failed)?;
             // A real-time run of the partner's gesture with its own onset and duration,
             // recorded at the sampling rate: it does not use the observer's time-scale trick.
             let options = RunOptions {

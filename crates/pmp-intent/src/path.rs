@@ -4,8 +4,8 @@ use std::sync::Arc;
 
 use nalgebra::Vector3;
 use pmp_chain::{FrameId, Model};
-use pmp_field::{Gains, PositionField, RangeOfMotion};
-use pmp_synergy::{Gate, Integrator, RunOptions, Scene, Simulation, SynergyError};
+use pmp_field::{Gains, Gating, PositionField, RangeOfMotion};
+use pmp_synergy::{Gate, Integrator, RateLimits, RunOptions, Scene, Simulation, SynergyError};
 
 /// Intervals of a [`HandPath`] table over τ ∈ [0, 1]: the T = 1 s gesture every 1 ms (resampled
 /// from its records, see [`RECORD_INTERVAL`]).
@@ -81,6 +81,8 @@ pub fn covert_path(
 ) -> Result<HandPath, SynergyError> {
     let mut scene = Scene::new();
     let body = scene.add_body("observer", model.clone(), q0.to_vec())?;
+    // A covert gesture: the observer's rate limits play no part in reading the partner.
+    scene.set_limits(body, RateLimits::default())?;
     let gate = scene.add_gate(Gate::terminal(0.0, 1.0)?);
     let setup = |field: &str| {
         let field = field.to_owned();
@@ -88,7 +90,10 @@ pub fn covert_path(
     };
     let position = PositionField::reach(tip, goal, gate, gains.k1, gains.k2).map_err(setup("position"))?;
     scene.add_field(body, gate, position)?;
-    scene.add_field(body, gate, RangeOfMotion::new(gains.k_rom, gains.gamma).map_err(setup("range of motion"))?)?;
+    let rom = RangeOfMotion::new(gains.k_rom, gains.gamma).map_err(setup("range of motion"))?;
+    // A covert gesture of the observer: Eq. 11's shared gate, as the readings were calibrated.
+    let rom = scene.add_field(body, gate, rom)?;
+    scene.set_gating(rom, Gating::Shared)?;
     let options = RunOptions { record_interval: Some(RECORD_INTERVAL), ..RunOptions::default() };
     let record = Simulation::new(scene, Integrator::Adaptive { tolerance })?.run(&options)?.record;
     let field = record.field("observer", "position").unwrap_or(0);

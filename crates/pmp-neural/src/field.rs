@@ -7,8 +7,8 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use nalgebra::{DMatrix, Matrix3, Matrix6xX, Rotation3, Vector3};
 use pmp_chain::rotation;
 use pmp_field::{
-    Clock, Field, FieldError, FieldWork, GateId, Goal, MovingTarget, State, Stiffness, StiffnessForms, TaskKind,
-    TaskSample,
+    Clock, Field, FieldError, FieldWork, GateId, Gating, Goal, MovingTarget, State, Stiffness, StiffnessForms,
+    TaskKind, TaskSample,
 };
 
 use crate::{Network, NeuralError, Output, Workspace};
@@ -155,6 +155,9 @@ impl Field for LearnedPositionField {
     fn name(&self) -> &str {
         &self.name
     }
+    fn gating(&self) -> Gating {
+        Gating::Shared
+    }
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Products
     }
@@ -221,6 +224,9 @@ impl Field for LearnedPositionField {
     }
     fn gates(&self) -> Vec<GateId> {
         self.target.gates()
+    }
+    fn reset(&mut self) {
+        self.target.reset()
     }
     fn retarget(&mut self, clock: &Clock, gamma: &[f64], gate: GateId, goal: &Goal) -> Result<(), FieldError> {
         self.target.retarget(clock, gamma, gate, goal)
@@ -316,6 +322,9 @@ impl Field for LearnedPoseField {
     fn name(&self) -> &str {
         &self.name
     }
+    fn gating(&self) -> Gating {
+        Gating::Shared
+    }
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Products
     }
@@ -388,6 +397,9 @@ impl Field for LearnedPoseField {
     }
     fn gates(&self) -> Vec<GateId> {
         self.target.gates()
+    }
+    fn reset(&mut self) {
+        self.target.reset()
     }
     fn retarget(&mut self, clock: &Clock, gamma: &[f64], gate: GateId, goal: &Goal) -> Result<(), FieldError> {
         let Goal::Rotation(r) = goal else {

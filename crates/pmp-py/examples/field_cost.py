@@ -26,7 +26,7 @@ def scene(extra=None):
     s.position("arm", "hand_tip", "reach", goal_offset=[0.3, -0.4, -0.3], name="hand")
     s.range_of_motion("arm", "reach")
     if extra is not None:
-        s.field("arm", "reach", extra, frame="forearm", name="python")
+        s.field("arm", "reach", extra, frame="forearm", gating="shared", name="python")
     return s
 
 

@@ -12,7 +12,7 @@ use std::sync::{Arc, Mutex};
 use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3};
 use numpy::{AllowTypeChange, PyArray1, PyArrayLikeDyn, PyArrayMethods};
 use pmp_chain::FrameId;
-use pmp_field::{Clock, Field, FieldError, FieldWork, State, StiffnessForms};
+use pmp_field::{Clock, Field, FieldError, FieldWork, Gating, State, StiffnessForms};
 use pyo3::prelude::*;
 
 /// The first exception a Python field raised, shared with the run that re-raises it.
@@ -28,6 +28,8 @@ pub struct PyField {
     /// If given, the stiffness k of the force (F ≈ −k δx near equilibrium), so that the
     /// implicit integrator treats the field as stiff: H += k Jᵀ J (Gauss–Newton).
     pub stiffness: Option<f64>,
+    /// Goal attractor (Γ) or constraint (ξ̇): the caller says which.
+    pub gating: Gating,
     pub raised: Raised,
 }
 
@@ -89,6 +91,9 @@ impl PyField {
 impl Field for PyField {
     fn name(&self) -> &str {
         &self.name
+    }
+    fn gating(&self) -> Gating {
+        self.gating
     }
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Products

@@ -133,8 +133,8 @@ pub fn scene_toml(json_text: &str) -> PyResult<String> {
 }
 
 /// A field defined in Python, as `pmp.Scene` passes it: (body, gate, name, callable, frame,
-/// point, stiffness).
-type FieldArgs = (String, String, String, Py<PyAny>, String, [f64; 3], Option<f64>);
+/// point, stiffness, gating).
+type FieldArgs = (String, String, String, Py<PyAny>, String, [f64; 3], Option<f64>, String);
 
 /// Runs a `pmp.Scene`: its TOML, plus its Python fields.
 #[pyfunction]
@@ -151,14 +151,23 @@ pub fn run_scene<'py>(
         .into_iter()
         .map(|f| {
             let raised = raised.clone();
-            let (body, gate, name, callable, frame, point, stiffness) = f;
+            let (body, gate, name, callable, frame, point, stiffness, gating) = f;
             let make = move |model: &pmp_chain::Model| -> Result<Box<dyn pmp_field::Field>, String> {
+                let gating = match gating.as_str() {
+                    "shared" => pmp_field::Gating::Shared,
+                    "paced" => pmp_field::Gating::Paced,
+                    other => {
+                        return Err(format!(
+                            "gating must be \"shared\" (a goal) or \"paced\" (a constraint), got {other:?}"
+                        ));
+                    }
+                };
                 let frame = model.frame_id(&frame).map_err(|e| format!("frame: {e}"))?;
                 if let Some(k) = stiffness.filter(|k| !(k.is_finite() && *k >= 0.0)) {
                     return Err(format!("stiffness must be finite and ≥ 0, got {k}"));
                 }
                 let point = Point3::from(point);
-                Ok(Box::new(PyField { name, callable, frame, point, stiffness, raised }))
+                Ok(Box::new(PyField { name, callable, frame, point, stiffness, gating, raised }))
             };
             ExtraField { body, gate, make: Box::new(make) }
         })

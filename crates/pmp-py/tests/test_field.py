@@ -27,7 +27,7 @@ def scene(field=None, tolerance=None):
     if field is None:
         s.position("arm", "hand_tip", "reach", goal_offset=OFFSET, k1=K1, k2=K2, name="hand")
     else:
-        s.field("arm", "reach", field, frame="hand_tip", stiffness=K2, name="hand")
+        s.field("arm", "reach", field, frame="hand_tip", gating="shared", stiffness=K2, name="hand")
     return s
 
 
@@ -71,7 +71,7 @@ def test_wrench_and_point():
     s = pmp.Scene()
     s.body("arm", "builtin:paper-arm", q0=Q0)
     s.gate("reach", 1.0)
-    s.field("arm", "reach", push, frame="hand_tip", point=[0.0, 0.0, 0.1])
+    s.field("arm", "reach", push, frame="hand_tip", gating="shared", point=[0.0, 0.0, 0.1])
     report, record = s.run()
     # A pure moment turns the hand about z: only joints whose axes have a z component move.
     position0, rotation0 = seen[0]
@@ -97,8 +97,8 @@ def test_field_errors():
     with pytest.raises(pmp.GestureError, match="must be finite"):
         scene(lambda t, q, p, r: [math.nan, 0.0, 0.0]).run()
     s = scene(lambda t, q, p, r: np.zeros(3))
-    s.field("arm", "reach", lambda t, q, p, r: np.zeros(3), frame="no_frame")
+    s.field("arm", "reach", lambda t, q, p, r: np.zeros(3), frame="no_frame", gating="shared")
     with pytest.raises(pmp.InputError, match=r"fields\[1\]"):
         s.run()
     with pytest.raises(pmp.InputError, match="callable"):
-        pmp.Scene().field("arm", "reach", 3, frame="hand_tip")
+        pmp.Scene().field("arm", "reach", 3, frame="hand_tip", gating="shared")

@@ -8,8 +8,8 @@ use std::time::Instant;
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use pmp_chain::{Data, FrameId, Model};
-use pmp_field::{Gains, PoseField, PositionField, RangeOfMotion};
-use pmp_synergy::{Gate, RunOptions, Scene, Simulation, SynergyError};
+use pmp_field::{Gains, Gating, PoseField, PositionField, RangeOfMotion};
+use pmp_synergy::{Gate, RateLimits, RunOptions, Scene, Simulation, SynergyError, Timing};
 use rayon::prelude::*;
 
 use crate::target::check_frame;
@@ -233,6 +233,8 @@ impl Reacher {
     ) -> Result<Scene, ReachError> {
         let mut scene = Scene::new();
         let body = scene.add_body("robot", self.model.clone(), q0.to_vec())?;
+        // Covert: only the end posture counts, so no rate limit is measured or kept.
+        scene.set_limits(body, RateLimits::default())?;
         let gate = Gate::terminal(0.0, self.options.duration).map_err(pmp_synergy::SynergyError::from)?;
         let gate = scene.add_gate(gate);
         scene.add_field(body, gate, PositionField::reach(self.tip, target.target_position(), gate, g.k1, g.k2)?)?;
@@ -250,7 +252,10 @@ impl Reacher {
             let field = PoseField::reach(self.tip, &relative, gate, g.k3, g.k4)?.relative_to(reference);
             scene.add_field(body, gate, field)?;
         }
-        scene.add_field(body, gate, RangeOfMotion::new(g.k_rom, g.gamma)?)?;
+        // A covert reach needs only its end posture: Eq. 11's shared gate, as it always ran
+        // (pacing the barrier would move the end postures and evaluation counts).
+        let rom = scene.add_field(body, gate, RangeOfMotion::new(g.k_rom, g.gamma)?)?;
+        scene.set_gating(rom, Gating::Shared)?;
         Ok(scene)
     }
 
@@ -279,6 +284,7 @@ impl Reacher {
             // Only the final posture matters: the gesture ends once the tolerances are met.
             stop_when_reached: true,
             max_evaluations: budget,
+            timing: Timing::AsBuilt,
         };
         match Simulation::new(scene, self.options.integrator)?.run(&options) {
             Ok(outcome) => {

@@ -73,8 +73,8 @@ pub use build::{Annotations, Built, ExtraField, MakeField, build_world};
 pub use clearance::{BodyClearance, Closest, Watch, WatchedBody};
 pub use error::ScenarioError;
 pub use format::{
-    BodySpec, EventSpec, GateSpec, GeometrySpec, IntegratorSpec, InterpolationSpec, ObstacleSpec, PolicySpec, Scenario,
-    ShapeSpec, TaskKindSpec, TaskSpec, Tolerances, load,
+    BodySpec, EventSpec, GateSpec, GatingSpec, GeometrySpec, IntegratorSpec, InterpolationSpec, LimitsSpec,
+    ObstacleSpec, PerJoint, PolicySpec, Scenario, ShapeSpec, TaskKindSpec, TaskSpec, TimingSpec, Tolerances, load,
 };
 pub use run::{ScenarioRun, run, run_file, run_str};
 

@@ -44,10 +44,15 @@ struct TaskJson<'a> {
 #[derive(Serialize)]
 struct BodyJson<'a> {
     name: &'a str,
+    /// The joints in record order (q1… of record.csv).
+    joint_names: &'a [String],
     q_rad: &'a [f64],
     limit_margins_rad: &'a [Option<f64>],
     min_limit_margin_rad: f64,
     worst_limit_violation_rad: f64,
+    /// Each rate limit the body has: its peak use per joint.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    rate_limits: Vec<LimitUseJson<'a>>,
     /// Only when the scenario has obstacles or collision tasks.
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     clearance: Option<ClearanceJson<'a>>,
@@ -82,6 +87,49 @@ impl<'a> ClearanceJson<'a> {
     }
 }
 
+/// One rate limit of a body in report.json: per joint, in `joint_names` order.
+#[derive(Serialize)]
+struct LimitUseJson<'a> {
+    /// `velocity` (rad/s), `acceleration` (rad/s²), `jerk` (rad/s³) or `effort` (N·m).
+    kind: &'static str,
+    /// Peak |value| / limit: ≤ 1 where the limit was kept at every sample.
+    peak_over_limit: &'a [f64],
+    /// Peak |value| (the kind's unit).
+    peak: &'a [f64],
+    /// When the peak happened (s).
+    peak_t_s: &'a [f64],
+}
+
+/// How the gesture was timed to keep the rate limits.
+#[derive(Serialize)]
+struct TimingJson<'a> {
+    /// The gesture's span as the scenario asks it (s).
+    asked_s: f64,
+    /// As run (s).
+    duration_s: f64,
+    /// How much later than asked it ended (s).
+    late_s: f64,
+    /// The earliest span that keeps every limit (s).
+    earliest_s: f64,
+    /// Every gate's clock slowed by this factor.
+    stretch: f64,
+    /// Every rate limit held at every sample.
+    limits_kept: bool,
+    /// The limit that set the timing: `body`, `joint`, `kind`, and the stretch it asked for.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    bound_by: Option<BoundJson<'a>>,
+    /// Gestures run to find the timing.
+    attempts: usize,
+}
+
+#[derive(Serialize)]
+struct BoundJson<'a> {
+    body: &'a str,
+    joint: &'a str,
+    kind: &'static str,
+    stretch: f64,
+}
+
 #[derive(Serialize)]
 struct StatsJson {
     evaluations: usize,
@@ -103,6 +151,9 @@ struct ReportJson<'a> {
     gates: &'a [String],
     tasks: Vec<TaskJson<'a>>,
     bodies: Vec<BodyJson<'a>>,
+    /// Only when a body has rate limits.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    timing: Option<TimingJson<'a>>,
     stats: StatsJson,
 }
 
@@ -143,13 +194,39 @@ fn report<'a>(
             .iter()
             .map(|b| BodyJson {
                 name: &b.name,
+                joint_names: &b.joint_names,
                 q_rad: &b.q,
                 limit_margins_rad: &b.limit_margins,
                 min_limit_margin_rad: b.min_limit_margin,
                 worst_limit_violation_rad: b.worst_limit_violation,
+                rate_limits: b
+                    .limit_use
+                    .iter()
+                    .map(|u| LimitUseJson {
+                        kind: u.kind.name(),
+                        peak_over_limit: &u.ratio,
+                        peak: &u.peak,
+                        peak_t_s: &u.at,
+                    })
+                    .collect(),
                 clearance: clearance.iter().find(|c| c.body == b.name).and_then(ClearanceJson::of),
             })
             .collect(),
+        timing: r.timing.as_ref().map(|t| TimingJson {
+            asked_s: t.asked_s,
+            duration_s: t.duration_s,
+            late_s: t.late_s,
+            earliest_s: t.earliest_s,
+            stretch: t.stretch,
+            limits_kept: t.limits_kept,
+            bound_by: t.bound_by.as_ref().map(|b| BoundJson {
+                body: &b.body,
+                joint: &b.joint,
+                kind: b.kind.name(),
+                stretch: b.stretch,
+            }),
+            attempts: t.attempts,
+        }),
         stats: StatsJson {
             evaluations: r.stats.evaluations,
             stiffness_evaluations: r.stats.stiffness_evaluations,

@@ -38,9 +38,14 @@ impl Built {
 }
 
 impl ScenarioRun {
-    /// The gates' deadlines (s), where Γ diverges.
+    /// The gates' deadlines (s, as run: re-timed to keep the rate limits), where Γ diverges.
     pub fn deadlines(&self) -> Vec<f64> {
-        self.simulation.scene().gates().iter().filter_map(|g| g.end()).collect()
+        self.simulation.deadlines()
+    }
+
+    /// When the goals changed (s, as run).
+    pub fn event_times(&self) -> Vec<f64> {
+        self.annotations.event_times.iter().map(|&t| self.simulation.time_as_run(t)).collect()
     }
 
     /// report.json's text; `scenario` is what its `scenario` key says (`pmp run`: the file).

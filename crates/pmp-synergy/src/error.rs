@@ -18,6 +18,13 @@ pub enum SynergyError {
     SameBody { field: String, body: String },
     #[error("compliance of body `{body}`: {reason}")]
     Compliance { body: String, reason: String },
+    /// A body's rate limit out of its range (`key`: `velocity`, `acceleration[3]`…).
+    #[error("limits of body `{body}`: `{key}` = {value}: {reason}")]
+    Limit { body: String, key: String, value: f64, reason: String },
+    /// [`Simulation::step`](crate::Simulation::step) on a scene whose bodies have rate limits,
+    /// before [`Simulation::fit`](crate::Simulation::fit) timed the gesture to keep them.
+    #[error("body `{body}` has rate limits: call Simulation::fit before stepping, so that the gesture keeps them")]
+    NotFitted { body: String },
     #[error(transparent)]
     Gate(#[from] GateError),
     #[error("field `{field}` on body `{body}`: {source}")]

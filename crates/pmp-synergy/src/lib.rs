@@ -22,6 +22,7 @@ mod cluster;
 mod error;
 mod gate;
 mod krylov;
+mod limits;
 mod lu;
 mod record;
 mod report;
@@ -31,7 +32,8 @@ mod woodbury;
 
 pub use error::{StepError, SynergyError};
 pub use gate::{Gate, GateError, min_jerk};
+pub use limits::{LimitKind, LimitUse, RateLimits, limit_use};
 pub use record::{BodySample, FieldInfo, Record, Sample, TaskTrace};
-pub use report::{BodyReport, Report, Stats, TaskReport};
+pub use report::{BodyReport, LimitBound, Report, Stats, TaskReport, TimingReport};
 pub use scene::{Body, BodyId, Compliance, FieldId, Scene};
-pub use sim::{Integrator, Outcome, Retiming, RunOptions, Simulation};
+pub use sim::{Integrator, Outcome, Retiming, RunOptions, Simulation, Timing};

@@ -3,6 +3,8 @@
 use nalgebra::Vector3;
 use pmp_field::TaskKind;
 
+use crate::{LimitKind, LimitUse};
+
 /// Counters of the integration.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Stats {
@@ -36,12 +38,53 @@ pub struct TaskReport {
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodyReport {
     pub name: String,
+    /// The joints (independent variables) in record order: q, q̇ and the limit uses below
+    /// list them in this order.
+    pub joint_names: Vec<String>,
     pub q: Vec<f64>,
     /// Distance of each joint to its nearer limit (negative outside; `None` if unlimited).
     pub limit_margins: Vec<Option<f64>>,
     pub min_limit_margin: f64,
     /// The largest excursion beyond any limit during the whole gesture (0 if none).
     pub worst_limit_violation: f64,
+    /// How much of each of its rate limits the gesture used (empty without limits), measured by
+    /// central differences of postures sampled every millisecond or finer.
+    pub limit_use: Vec<LimitUse>,
+}
+
+/// The limit that set a gesture's timing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LimitBound {
+    pub body: String,
+    pub joint: String,
+    pub kind: LimitKind,
+    /// The stretch it asked for (> 1: the gesture had to end later).
+    pub stretch: f64,
+}
+
+/// How a gesture was timed to keep its bodies' rate limits
+/// ([`Timing`](crate::Timing)).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimingReport {
+    /// The gesture's span as built: its first gate opening to its end (s).
+    pub asked_s: f64,
+    /// The span as run, every gate's clock slowed (or quickened) by `stretch` (s).
+    pub duration_s: f64,
+    /// How much later than asked the gesture ended (0 if on time).
+    pub late_s: f64,
+    /// The earliest span that keeps every limit, by the flow's time-scale invariance from the
+    /// gesture as asked (exact for a scene that only the gates time; with a moving obstacle or
+    /// a goal moving in real time, an estimate that `Timing::Earliest` measures).
+    pub earliest_s: f64,
+    /// The factor every gate's clock was slowed by.
+    pub stretch: f64,
+    /// The limit that bound the timing (the largest need of the gesture as asked; `None` when no
+    /// limit came within reach).
+    pub bound_by: Option<LimitBound>,
+    /// Every limit held at every sample of the gesture as run.
+    pub limits_kept: bool,
+    /// Gestures run to find the timing (1: as asked).
+    pub attempts: usize,
 }
 
 /// What the gesture achieved: final errors, limit margins, and whether the goal was reached.
@@ -60,6 +103,8 @@ pub struct Report {
     pub converged: bool,
     pub tasks: Vec<TaskReport>,
     pub bodies: Vec<BodyReport>,
+    /// With rate limits on a body: how the gesture was timed to keep them.
+    pub timing: Option<TimingReport>,
     pub stats: Stats,
 }
 

@@ -1,12 +1,13 @@
 //! A scene: bodies, gates, and fields bound to gates.
 
 use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use nalgebra::DMatrix;
 use pmp_chain::Model;
-use pmp_field::{CouplingField, Field, GateId};
+use pmp_field::{CouplingField, Field, GateId, Gating};
 
-use crate::{Gate, SynergyError};
+use crate::{Gate, RateLimits, SynergyError};
 
 /// A field bound in a [`Scene`] (returned by [`Scene::add_field`]): how a control loop or a
 /// scheduled event names the task whose goal it changes ([`Simulation::retarget`](crate::Simulation::retarget)).
@@ -72,12 +73,19 @@ pub struct Body {
     pub model: Arc<Model>,
     pub q0: Vec<f64>,
     pub compliance: Compliance,
+    /// The joint-rate limits its overt gestures keep (by default the model's own: a URDF's
+    /// velocity and effort limits).
+    pub limits: RateLimits,
 }
 
 pub(crate) struct Binding {
     pub body: usize,
     pub gate: usize,
+    pub gating: Gating,
     pub field: Box<dyn Field>,
+    /// The field's last [`Field::hold`] (f64 bits), set where its torques are evaluated and
+    /// read by the stiffness at the same state.
+    pub hold: AtomicU64,
 }
 
 /// A field between two bodies, bound to a gate.
@@ -85,7 +93,46 @@ pub(crate) struct Coupling {
     pub a: usize,
     pub b: usize,
     pub gate: usize,
+    pub gating: Gating,
     pub field: Box<dyn CouplingField>,
+}
+
+/// A field's weight among a simulation's gate weights, which hold Γ of every gate, then every
+/// gate's rate ξ̇ ([`Gating`]).
+fn weight_of(gate: usize, gating: Gating, weights: &[f64]) -> f64 {
+    match gating {
+        Gating::Shared => weights[gate],
+        Gating::Paced => weights[weights.len() / 2 + gate],
+    }
+}
+
+impl Binding {
+    /// This field's gate weight among `weights`: Γ, or ξ̇ + (Γ − ξ̇)·hold for a paced field.
+    pub fn weight(&self, weights: &[f64]) -> f64 {
+        match self.gating {
+            Gating::Shared => weights[self.gate],
+            Gating::Paced => {
+                let (gamma, paced) = (weights[self.gate], weights[weights.len() / 2 + self.gate]);
+                let hold = f64::from_bits(self.hold.load(Ordering::Relaxed));
+                if hold == 0.0 { paced } else { paced + (gamma - paced) * hold }
+            }
+        }
+    }
+
+    /// Asks a paced field how near it is to being broken at `state` (see [`Field::hold`]).
+    pub fn update_hold(&self, state: &pmp_field::State) {
+        if self.gating == Gating::Paced {
+            let hold = self.field.hold(state).clamp(0.0, 1.0);
+            self.hold.store(if hold.is_finite() { hold } else { 1.0 }.to_bits(), Ordering::Relaxed);
+        }
+    }
+}
+
+impl Coupling {
+    /// This coupling's gate weight (Γ or ξ̇) among `weights`.
+    pub fn weight(&self, weights: &[f64]) -> f64 {
+        weight_of(self.gate, self.gating, weights)
+    }
 }
 
 /// Everything a gesture needs: bodies, gates and the fields bound to them.
@@ -118,13 +165,24 @@ impl Scene {
         Self::default()
     }
 
-    /// Adds a body at posture `q0` with C = I. `model` is a [`Model`] or an `Arc<Model>` shared
-    /// with other scenes.
+    /// Adds a body at posture `q0` with C = I and the model's own rate limits
+    /// ([`RateLimits::of_model`]). `model` is a [`Model`] or an `Arc<Model>` shared with other
+    /// scenes.
     pub fn add_body(&mut self, name: &str, model: impl Into<Arc<Model>>, q0: Vec<f64>) -> Result<BodyId, SynergyError> {
         let model = model.into();
         model.check_configuration(&q0).map_err(|e| SynergyError::Body { body: name.to_owned(), source: e })?;
-        self.bodies.push(Body { name: name.to_owned(), model, q0, compliance: Compliance::Identity });
+        let limits = RateLimits::of_model(&model);
+        self.bodies.push(Body { name: name.to_owned(), model, q0, compliance: Compliance::Identity, limits });
         Ok(BodyId(self.bodies.len() - 1))
+    }
+
+    /// Sets a body's joint-rate limits (replacing the model's own; [`RateLimits::default`]:
+    /// none). Checked: one positive entry per joint.
+    pub fn set_limits(&mut self, body: BodyId, limits: RateLimits) -> Result<(), SynergyError> {
+        let b = self.bodies.get_mut(body.0).ok_or(SynergyError::UnknownBody(body.0))?;
+        limits.check(&b.model, &b.name)?;
+        b.limits = limits;
+        Ok(())
     }
 
     /// Sets a body's compliance C.
@@ -156,19 +214,44 @@ impl Scene {
                 return Err(SynergyError::UnknownGate { field: field.name().to_owned(), gate: g.0 });
             }
         }
-        self.bindings.push(Binding { body: body.0, gate: gate.0, field: Box::new(field) });
+        let gating = field.gating();
+        self.bindings.push(Binding {
+            body: body.0,
+            gate: gate.0,
+            gating,
+            field: Box::new(field),
+            hold: AtomicU64::new(0),
+        });
         Ok(FieldId(self.bindings.len() - 1))
     }
 
+    /// Overrides how a bound field's gate drives it ([`Gating`]; by default, as the field
+    /// says): e.g. [`Gating::Shared`] on a range of motion to draw the paper's Eq. 11 as
+    /// written (Fig. 9), where the barrier, multiplied by the diverging Γ, may still move the
+    /// posture in the last instant.
+    pub fn set_gating(&mut self, field: FieldId, gating: Gating) -> Result<(), SynergyError> {
+        let b = self.bindings.get_mut(field.0).ok_or(SynergyError::UnknownField(field.0))?;
+        b.gating = gating;
+        Ok(())
+    }
+
+    /// Overrides how a coupling's gate drives it (the `index`-th coupling added).
+    pub fn set_coupling_gating(&mut self, index: usize, gating: Gating) -> Result<(), SynergyError> {
+        let c = self.couplings.get_mut(index).ok_or(SynergyError::UnknownField(index))?;
+        c.gating = gating;
+        Ok(())
+    }
+
     /// Binds a field between bodies `a` and `b` (two different bodies) to `gate`: its torques
-    /// on both are gated by that gate's Γ.
+    /// on both are gated by that gate's Γ (or rate, [`Gating`]). Returns the coupling's index
+    /// (for [`set_coupling_gating`](Self::set_coupling_gating)).
     pub fn add_coupling(
         &mut self,
         a: BodyId,
         b: BodyId,
         gate: GateId,
         field: impl CouplingField + 'static,
-    ) -> Result<(), SynergyError> {
+    ) -> Result<usize, SynergyError> {
         for body in [a, b] {
             if body.0 >= self.bodies.len() {
                 return Err(SynergyError::UnknownBody(body.0));
@@ -182,8 +265,9 @@ impl Scene {
                 return Err(SynergyError::UnknownGate { field: field.name().to_owned(), gate: g.0 });
             }
         }
-        self.couplings.push(Coupling { a: a.0, b: b.0, gate: gate.0, field: Box::new(field) });
-        Ok(())
+        let gating = field.gating();
+        self.couplings.push(Coupling { a: a.0, b: b.0, gate: gate.0, gating, field: Box::new(field) });
+        Ok(self.couplings.len() - 1)
     }
 
     /// The bodies.

@@ -4,7 +4,7 @@
 
 use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3};
 use pmp_chain::{Data, FrameId, Model, Pose};
-use pmp_field::{Clock, CouplingField, FieldError, FieldWork, Pair, Side, State};
+use pmp_field::{Clock, CouplingField, FieldError, FieldWork, Gating, Pair, Side, State};
 use pmp_synergy::{Gate, Integrator, RunOptions, Scene, Simulation, SynergyError};
 
 /// F = k (x_b − x_a) on hand a, −F on hand b: the potential ½ k |x_b − x_a|².
@@ -24,6 +24,9 @@ impl HandSpring {
 impl CouplingField for HandSpring {
     fn name(&self) -> &str {
         "hand_spring"
+    }
+    fn gating(&self) -> Gating {
+        Gating::Shared
     }
 
     fn add_torques(

@@ -24,7 +24,7 @@ use crate::progress;
 /// no via points, no obstacles.
 fn paper_gesture(title: &str, outcome: &Outcome, models: &[&Model], gate_names: &[String]) -> Figure {
     let marks = Marks { deadlines: &[1.0], events: &[] };
-    GestureView { title, outcome, models, gate_names, marks, via: &[], surroundings: None }.figure()
+    GestureView { title, outcome, models, gate_names, marks, via: &[], surroundings: None, limits: &[] }.figure()
 }
 
 #[derive(clap::Args)]

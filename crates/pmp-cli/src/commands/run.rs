@@ -15,7 +15,7 @@ use pmp_chain::Model;
 use pmp_field::TaskKind;
 use pmp_scenario::BodyClearance;
 use pmp_scenario::report::{error_unit, kind_str};
-use pmp_synergy::Report;
+use pmp_synergy::{RateLimits, Report};
 
 use crate::output::emit;
 use crate::present::gesture::{GestureView, Marks};
@@ -47,17 +47,19 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         .map_err(|e| CliError::Message(format!("cannot create the output folder `{}`: {e}", args.out.display())))?;
     let name = args.scenario.display().to_string();
     let surroundings = Surroundings { world: &ran.annotations.world, clearance: &ran.clearance };
-    let deadlines = ran.deadlines();
+    let (deadlines, events) = (ran.deadlines(), ran.event_times());
     let title = if spec.description.is_empty() { name.clone() } else { spec.description.clone() };
     let models: Vec<&Model> = ran.simulation.scene().bodies().iter().map(|b| b.model.as_ref()).collect();
+    let limits: Vec<RateLimits> = ran.simulation.scene().bodies().iter().map(|b| b.limits.clone()).collect();
     let view = GestureView {
         title: &title,
         outcome: &ran.outcome,
         models: &models,
         gate_names: &ran.annotations.gate_names,
-        marks: Marks { deadlines: &deadlines, events: &ran.annotations.event_times },
+        marks: Marks { deadlines: &deadlines, events: &events },
         via: &ran.annotations.via,
         surroundings: Some(&surroundings),
+        limits: &limits,
     };
     let report = write(&args.out.join("report.json"), &ran.report_json(&name))?;
     let record = write(&args.out.join("record.csv"), &ran.record_csv())?;
@@ -124,6 +126,31 @@ fn summary(name: &str, report: &Report, elapsed_s: f64, clearance: &[BodyClearan
             b.name,
             b.min_limit_margin.to_degrees(),
             b.worst_limit_violation.to_degrees()
+        );
+    }
+    for b in report.bodies.iter().filter(|b| !b.limit_use.is_empty()) {
+        let uses: Vec<String> = b
+            .limit_use
+            .iter()
+            .map(|u| {
+                let (j, r) = u.ratio.iter().copied().enumerate().fold((0, 0.0), |a, x| if x.1 > a.1 { x } else { a });
+                format!("{} {:.2} ({})", u.kind.name(), r, b.joint_names[j])
+            })
+            .collect();
+        let _ = writeln!(s, "  {}: peak rate / limit: {}", b.name, uses.join(", "));
+    }
+    if let Some(t) = &report.timing {
+        let bound = t.bound_by.as_ref().map_or(String::new(), |b| {
+            format!(", bound by {}/{} {} (×{:.3})", b.body, b.joint, b.kind.name(), b.stretch)
+        });
+        let _ = writeln!(
+            s,
+            "  timing: {:.3} s asked, {:.3} s run, late {:.3} s, earliest {:.3} s{bound}{}",
+            t.asked_s,
+            t.duration_s,
+            t.late_s,
+            t.earliest_s,
+            if t.limits_kept { "" } else { "  LIMITS NOT KEPT" }
         );
     }
     for c in clearance {

@@ -5,7 +5,7 @@
 use nalgebra::{Matrix3, Vector3};
 use pmp_chain::{Data, Model};
 use pmp_field::TaskKind;
-use pmp_synergy::{Outcome, Record};
+use pmp_synergy::{Outcome, RateLimits, Record};
 use pmp_viz::{Color, Figure, GREY, Legend, PALETTE, Panel, Series};
 
 use super::scenery::{Surroundings, clearance_panel, draw_obstacles};
@@ -38,6 +38,8 @@ pub struct GestureView<'a> {
     pub via: &'a [(String, String, Vec<Vector3<f64>>)],
     /// The obstacles and the measured clearances, if the scene has any.
     pub surroundings: Option<&'a Surroundings<'a>>,
+    /// Each body's rate limits, in the record's order (empty: none drawn).
+    pub limits: &'a [RateLimits],
 }
 
 /// The plane of largest motion of a point cloud: its mean and two in-plane unit axes. A world
@@ -85,7 +87,7 @@ impl GestureView<'_> {
     /// The record's panels: path, postures, speed, distances (with Γ scaled as in the paper),
     /// clearance, pose errors, Γ, joint angles per body, torque norms.
     pub fn figure(&self) -> Figure {
-        let GestureView { title, outcome, models, gate_names, marks, via, surroundings: collisions } = *self;
+        let GestureView { title, outcome, models, gate_names, marks, via, surroundings: collisions, limits } = *self;
         let (record, deadlines) = (&outcome.record, marks.deadlines);
         let t = record.times();
         // The sample nearest each goal change.
@@ -255,12 +257,50 @@ impl GestureView<'_> {
             fig.push(panel.legend(if dof > 8 { Legend::Hidden } else { Legend::UpperLeft }));
         }
 
+        for (b, name) in record.bodies.iter().enumerate() {
+            if let Some(limits) = limits.get(b) {
+                rate_panels(&mut fig, record, b, name, limits);
+            }
+        }
+
         let mut torque = Panel::new("torque norms |τ| (before gating)").x_label("t (s)").y_label("|τ| (field units)");
         for f in 0..record.fields.len() {
             torque.push(Series::line(&label(f), xy(&t, &record.torque_norms(f))));
         }
         fig.push(torque);
         fig
+    }
+}
+
+/// Body `b`'s joint speed and acceleration as fractions of its limits, side by side, where it
+/// has them: q̇ as recorded, q̈ by central differences of it. A curve above the dashed line at 1
+/// broke its limit.
+fn rate_panels(fig: &mut Figure, record: &Record, b: usize, name: &str, limits: &RateLimits) {
+    let t = record.times();
+    let qdot: Vec<&[f64]> = record.samples.iter().map(|s| s.bodies[b].qdot.as_slice()).collect();
+    let n = t.len();
+    if n < 3 {
+        return;
+    }
+    let qddot = |k: usize, j: usize| {
+        let (a, c) = (k.saturating_sub(1), (k + 1).min(n - 1));
+        (qdot[c][j] - qdot[a][j]) / (t[c] - t[a])
+    };
+    let rows: [(Option<&[f64]>, &str, &str); 2] = [
+        (limits.velocity.as_deref(), "joint speed / limit", "|q̇| / limit"),
+        (limits.acceleration.as_deref(), "joint acceleration / limit", "|q̈| / limit"),
+    ];
+    for (i, (limit, title, unit)) in rows.into_iter().enumerate() {
+        let Some(limit) = limit else { continue };
+        let mut panel = Panel::new(&format!("{title}: {name}")).x_label("t (s)").y_label(unit);
+        for (j, l) in limit.iter().enumerate().filter(|(_, l)| l.is_finite()) {
+            let ratio: Vec<f64> =
+                (0..n).map(|k| if i == 0 { qdot[k][j].abs() / l } else { qddot(k, j).abs() / l }).collect();
+            panel.push(Series::line(&format!("q{}", j + 1), xy(&t, &ratio)));
+        }
+        let span = [t[0], t[n - 1]];
+        panel.push(Series::dashed("limit", xy(&span, &[1.0, 1.0])).color(GREY));
+        fig.push(panel.legend(if limit.len() > 8 { Legend::Hidden } else { Legend::UpperLeft }));
     }
 }
 
@@ -399,6 +439,7 @@ mod tests {
             marks,
             via: &[],
             surroundings: None,
+            limits: &[],
         };
         let figure = view.figure();
         let panel = figure.panels().iter().find(|p| p.name().starts_with("posture")).expect("a posture panel");

@@ -332,6 +332,7 @@ class Scene:
         function: Callable[..., ArrayLike],
         *,
         frame: str,
+        gating: str,
         point: ArrayLike = (0.0, 0.0, 0.0),
         stiffness: Optional[float] = None,
         name: str = "python",
@@ -340,7 +341,10 @@ class Scene:
         (3,) (N, world axes) or a wrench (6,: force, then moment) acting at ``point`` (m, in
         ``frame``'s coordinates; ``position`` and ``rotation`` are that point's and frame's
         now). pmp maps it onto the joints by the transpose Jacobian and gates it with
-        ``gate``'s Γ. ``stiffness`` (N/m), if the force is a spring, lets the implicit
+        ``gate``: ``gating="shared"`` for a goal attractor (weight Γ, which diverges at the
+        deadline: Eq. 11), ``"paced"`` for a constraint (weight ξ̇ = Γ·(1 − ξ), the gate's
+        bell-shaped rate, which falls to 0 at the deadline, so the constraint never makes the
+        posture jump there). ``stiffness`` (N/m), if the force is a spring, lets the implicit
         integrator take long steps. An exception raised by ``function`` stops the gesture and
         is re-raised (as the cause of a :class:`GestureError`)."""
         if not callable(function):
@@ -348,7 +352,7 @@ class Scene:
         point = [float(x) for x in _plain(point)]
         if len(point) != 3:
             raise _pmp.InputError(f"field `{name}`: point must have 3 coordinates, got {len(point)}")
-        self._fields.append((body, gate, name, function, frame, point, stiffness))
+        self._fields.append((body, gate, name, function, frame, point, stiffness, gating))
         return name
 
     # Output.

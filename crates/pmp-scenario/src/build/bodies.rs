@@ -4,11 +4,11 @@ use std::path::Path;
 
 use pmp_chain::{Model, Pose};
 use pmp_collide::CollisionModel;
-use pmp_synergy::{Compliance, Scene};
+use pmp_synergy::{Compliance, LimitKind, RateLimits, Scene};
 use pmp_urdf::{Robot, RobotSource, Selection};
 
 use crate::check::{degrees, err, positive, vec3};
-use crate::format::BodySpec;
+use crate::format::{BodySpec, LimitsSpec, PerJoint};
 use crate::{BodyWarning, ScenarioError};
 
 /// A body of the scene, as the tasks need it.
@@ -69,10 +69,47 @@ pub(super) fn add_bodies(
             }
             scene.set_compliance(id, Compliance::Diagonal(c.clone())).map_err(|e| err(&path, e))?;
         }
+        let limits = rate_limits(&b.limits, &model, &format!("{path}.limits"))?;
+        scene.set_limits(id, limits).map_err(|e| err(&format!("{path}.limits"), e))?;
         let placed = b.translation.is_some_and(|v| v != [0.0; 3]);
         bodies.push(BuiltBody { name: b.name.clone(), model, q0, placed, robot, collision: None });
     }
     Ok(bodies)
+}
+
+/// A body's `[bodies.limits]` over the model's own (the URDF's velocity and effort, unless
+/// `urdf = false`).
+fn rate_limits(spec: &LimitsSpec, model: &Model, path: &str) -> Result<RateLimits, ScenarioError> {
+    let mut limits = if spec.urdf { RateLimits::of_model(model) } else { RateLimits::default() };
+    let dof = model.dof();
+    let keys = [
+        (LimitKind::Velocity, &spec.velocity),
+        (LimitKind::Acceleration, &spec.acceleration),
+        (LimitKind::Jerk, &spec.jerk),
+        (LimitKind::Effort, &spec.effort),
+    ];
+    for (kind, value) in keys {
+        let Some(value) = value else { continue };
+        let key = format!("{path}.{}", kind.name());
+        let values = match value {
+            PerJoint::All(x) => vec![*x; dof],
+            PerJoint::Each(v) if v.len() == dof => v.clone(),
+            PerJoint::Each(v) => {
+                return Err(err(&key, format!("{} values for the {dof} joints (or one for all)", v.len())));
+            }
+        };
+        for (j, x) in values.iter().enumerate() {
+            positive(&format!("{key}[{j}]"), *x)?;
+        }
+        let slot = match kind {
+            LimitKind::Velocity => &mut limits.velocity,
+            LimitKind::Acceleration => &mut limits.acceleration,
+            LimitKind::Jerk => &mut limits.jerk,
+            LimitKind::Effort => &mut limits.effort,
+        };
+        *slot = Some(values);
+    }
+    Ok(limits)
 }
 
 /// Loads every URDF body's collision shapes.

@@ -9,11 +9,11 @@ use std::sync::Arc;
 
 use pmp_chain::Model;
 use pmp_collide::World;
-use pmp_synergy::{BodyId, Integrator, RunOptions, Scene, Simulation};
+use pmp_synergy::{BodyId, Integrator, RunOptions, Scene, Simulation, Timing};
 
 use crate::check::{err, positive};
 use crate::clearance::{Watch, WatchedBody};
-use crate::format::{IntegratorSpec, Scenario, TaskKindSpec};
+use crate::format::{IntegratorSpec, Scenario, TaskKindSpec, TimingSpec};
 use crate::{BodyWarning, ScenarioError};
 
 mod bodies;
@@ -160,6 +160,11 @@ impl Scenario {
             },
             stop_when_reached: false,
             max_evaluations: None,
+            timing: match self.timing {
+                TimingSpec::WithinLimits => Timing::WithinLimits,
+                TimingSpec::Earliest => Timing::Earliest,
+                TimingSpec::AsBuilt => Timing::AsBuilt,
+            },
         };
         if self.bodies.is_empty() {
             return Err(err("bodies", "a scenario needs at least one [[bodies]] entry"));

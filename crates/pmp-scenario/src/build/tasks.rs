@@ -6,7 +6,7 @@ use nalgebra::Vector3;
 use pmp_collide::{Barrier, BodyCollisionField, ObstacleField, SelfCollisionField, World};
 use pmp_field::{GateId, Goal, MovingTarget, PoseField, PositionField, PostureField, RangeOfMotion, Stiffness, Stroke};
 use pmp_neural::{LearnedPoseField, LearnedPositionField};
-use pmp_synergy::{BodyId, Scene};
+use pmp_synergy::{BodyId, FieldId, Scene};
 
 use super::bodies::{BuiltBody, body_index, shapes_of};
 use super::gates::Gates;
@@ -15,7 +15,7 @@ use super::network::{Networks, TaskOn};
 use crate::ScenarioError;
 use crate::check::{err, finite, positive, vec3};
 use crate::format::{
-    BodyCollisionTask, GeometrySpec, ObstaclesTask, PoseTask, PositionTask, PostureTask, RangeOfMotionTask,
+    BodyCollisionTask, GatingSpec, GeometrySpec, ObstaclesTask, PoseTask, PositionTask, PostureTask, RangeOfMotionTask,
     SelfCollisionTask, TaskKindSpec, TaskSpec,
 };
 
@@ -103,6 +103,7 @@ impl TaskScene<'_> {
                 self.scene.add_field(id, gate, field).map_err(|e| err(path, e))?
             }
         };
+        gate_by(&mut self.scene, field, t.gating, path)?;
         self.goal_tasks.push(GoalTask { body: bi, name: name.clone(), pose: false, field, on });
         self.via.push((body.name.clone(), name, points));
         Ok(())
@@ -159,6 +160,7 @@ impl TaskScene<'_> {
                 self.scene.add_field(id, gate, field).map_err(|e| err(path, e))?
             }
         };
+        gate_by(&mut self.scene, field, t.gating, path)?;
         self.goal_tasks.push(GoalTask { body: bi, name: name.clone(), pose: true, field, on });
         self.via.push((body.name.clone(), name, Vec::new()));
         Ok(())
@@ -171,7 +173,8 @@ impl TaskScene<'_> {
         let k = positive(&format!("{path}.k"), t.k.unwrap_or(1.0))?;
         let gamma = positive(&format!("{path}.gamma"), t.gamma.unwrap_or(50.0))?;
         let field = RangeOfMotion::new(k, gamma).map_err(|e| err(path, e))?;
-        self.scene.add_field(BodyId(bi), gate, field).map_err(|e| err(path, e))?;
+        let id = self.scene.add_field(BodyId(bi), gate, field).map_err(|e| err(path, e))?;
+        gate_by(&mut self.scene, id, t.gating, path)?;
         self.via.push((self.bodies[bi].name.clone(), TaskKindSpec::RangeOfMotion.name().to_owned(), Vec::new()));
         Ok(())
     }
@@ -187,7 +190,8 @@ impl TaskScene<'_> {
             None => body.q0.clone(),
         };
         let field = PostureField::new(rest, k).map_err(|e| err(path, e))?;
-        self.scene.add_field(BodyId(bi), gate, field).map_err(|e| err(path, e))?;
+        let id = self.scene.add_field(BodyId(bi), gate, field).map_err(|e| err(path, e))?;
+        gate_by(&mut self.scene, id, t.gating, path)?;
         self.via.push((body.name.clone(), TaskKindSpec::Posture.name().to_owned(), Vec::new()));
         Ok(())
     }
@@ -210,8 +214,9 @@ impl TaskScene<'_> {
             }
             None => field,
         };
-        self.scene.add_field(BodyId(bi), gate, field.named(&name)).map_err(|e| err(path, e))?;
-        self.via.push((body.name.clone(), name, Vec::new()));
+        let id = self.scene.add_field(BodyId(bi), gate, field.named(&name)).map_err(|e| err(path, e))?;
+        gate_by(&mut self.scene, id, t.gating, path)?;
+        self.via.push((self.bodies[bi].name.clone(), name, Vec::new()));
         Ok(())
     }
 
@@ -231,8 +236,9 @@ impl TaskScene<'_> {
             .and_then(|f| f.allow(&pairs))
             .map_err(|e| err(&format!("{path}.allow"), e))?;
         self.allowed[bi].extend(pairs.iter().map(|(a, b)| ((*a).to_owned(), (*b).to_owned())));
-        self.scene.add_field(BodyId(bi), gate, field.named(&name)).map_err(|e| err(path, e))?;
-        self.via.push((body.name.clone(), name, Vec::new()));
+        let id = self.scene.add_field(BodyId(bi), gate, field.named(&name)).map_err(|e| err(path, e))?;
+        gate_by(&mut self.scene, id, t.gating, path)?;
+        self.via.push((self.bodies[bi].name.clone(), name, Vec::new()));
         Ok(())
     }
 
@@ -254,8 +260,19 @@ impl TaskScene<'_> {
             GeometrySpec::Capsules => BodyCollisionField::capsules(ca, cb, barrier),
         };
         let field = field.named(t.name.as_deref().unwrap_or(TaskKindSpec::BodyCollision.name()));
-        self.scene.add_coupling(BodyId(a), BodyId(b), gate, field).map_err(|e| err(path, e))?;
+        let index = self.scene.add_coupling(BodyId(a), BodyId(b), gate, field).map_err(|e| err(path, e))?;
+        if let Some(g) = t.gating {
+            self.scene.set_coupling_gating(index, g.into()).map_err(|e| err(&format!("{path}.gating"), e))?;
+        }
         Ok(())
+    }
+}
+
+/// A task's `gating`, if given, over its field's own.
+fn gate_by(scene: &mut Scene, field: FieldId, gating: Option<GatingSpec>, path: &str) -> Result<(), ScenarioError> {
+    match gating {
+        Some(g) => scene.set_gating(field, g.into()).map_err(|e| err(&format!("{path}.gating"), e)),
+        None => Ok(()),
     }
 }
 

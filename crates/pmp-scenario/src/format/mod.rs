@@ -19,7 +19,7 @@ mod task;
 pub use event::{EventSpec, PolicySpec};
 pub use obstacle::{ObstacleSpec, ShapeSpec};
 pub use task::{
-    BodyCollisionTask, GeometrySpec, ObstaclesTask, PoseTask, PositionTask, PostureTask, RangeOfMotionTask,
+    BodyCollisionTask, GatingSpec, GeometrySpec, ObstaclesTask, PoseTask, PositionTask, PostureTask, RangeOfMotionTask,
     SelfCollisionTask, TaskKindSpec, TaskSpec,
 };
 
@@ -34,6 +34,11 @@ pub struct Scenario {
     pub duration: Option<f64>,
     /// Record a sample every so many seconds (default 0.005).
     pub record_interval: Option<f64>,
+    /// How a gesture whose bodies have rate limits is timed: `within_limits` (default: on time
+    /// if the limits allow, else late), `earliest` (as fast as they allow) or `as_built`
+    /// (measured, not enforced).
+    #[serde(default)]
+    pub timing: TimingSpec,
     /// `[integrator]` (default: adaptive).
     #[serde(default)]
     pub integrator: IntegratorSpec,
@@ -113,6 +118,61 @@ pub struct BodySpec {
     pub q0_deg: Option<Vec<f64>>,
     /// Diagonal compliance C (one positive entry per DoF). Default: identity.
     pub compliance: Option<Vec<f64>>,
+    /// `[bodies.limits]`: the joint-rate limits its gestures keep.
+    #[serde(default)]
+    pub limits: LimitsSpec,
+}
+
+/// `timing`: see [`Scenario::timing`].
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum TimingSpec {
+    /// On time if the limits allow it, else every gate slowed (`late_s` in the report).
+    #[default]
+    WithinLimits,
+    /// As fast as the limits allow.
+    Earliest,
+    /// As built: the limits are measured and reported, not enforced.
+    AsBuilt,
+}
+
+/// One value for every joint, or one per joint.
+#[derive(Debug, Deserialize, Clone, PartialEq)]
+#[serde(untagged)]
+pub enum PerJoint {
+    /// The same for every joint.
+    All(f64),
+    /// One per joint, base to tip.
+    Each(Vec<f64>),
+}
+
+/// `[bodies.limits]`: rate limits in SI units (rad/s, rad/s², rad/s³, N·m; m/s… and N for a
+/// prismatic joint), each one number for every joint or a list with one per joint.
+#[derive(Debug, Deserialize, Clone, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsSpec {
+    /// Apply the URDF's `<limit velocity effort>` (default true; a 0 there means "not given",
+    /// as urdfdom reads it). The keys below override them.
+    #[serde(default = "yes")]
+    pub urdf: bool,
+    /// |q̇| ≤ velocity.
+    pub velocity: Option<PerJoint>,
+    /// |q̈| ≤ acceleration.
+    pub acceleration: Option<PerJoint>,
+    /// |d³q/dt³| ≤ jerk.
+    pub jerk: Option<PerJoint>,
+    /// |τ| ≤ effort (inverse dynamics with the URDF's inertias, gravity included).
+    pub effort: Option<PerJoint>,
+}
+
+fn yes() -> bool {
+    true
+}
+
+impl Default for LimitsSpec {
+    fn default() -> Self {
+        Self { urdf: true, velocity: None, acceleration: None, jerk: None, effort: None }
+    }
 }
 
 /// `[[gates]]`: a terminal gate (`t0`, `duration`), a constant gate (`t0`, `rate`), or a stroke

@@ -35,6 +35,9 @@ pub struct PositionTask {
     pub body: String,
     /// The gate whose Γ gates this field.
     pub gate: String,
+    /// How the gate drives it: `shared` (Γ, Eq. 11) or `paced` (ξ̇, which falls to 0 at the
+    /// deadline). Default: `shared` for goals (position, pose), `paced` for the others.
+    pub gating: Option<GatingSpec>,
     /// The frame (link or frame name of the body); optional with `network` (the network's frame).
     pub frame: Option<String>,
     /// A network file written by `pmp learn` (relative to the scenario file): the field then
@@ -72,6 +75,9 @@ pub struct PoseTask {
     pub body: String,
     /// The gate whose Γ gates this field.
     pub gate: String,
+    /// How the gate drives it: `shared` (Γ, Eq. 11) or `paced` (ξ̇, which falls to 0 at the
+    /// deadline). Default: `shared` for goals (position, pose), `paced` for the others.
+    pub gating: Option<GatingSpec>,
     /// The frame (link or frame name of the body); optional with `network` (the network's frame).
     pub frame: Option<String>,
     /// A rotation network file written by `pmp learn --output rotation`.
@@ -100,6 +106,9 @@ pub struct RangeOfMotionTask {
     pub body: String,
     /// The gate whose Γ gates this field.
     pub gate: String,
+    /// How the gate drives it: `shared` (Γ, Eq. 11) or `paced` (ξ̇, which falls to 0 at the
+    /// deadline). Default: `shared` for goals (position, pose), `paced` for the others.
+    pub gating: Option<GatingSpec>,
     /// Gain (default 1).
     pub k: Option<f64>,
     /// γ (default 50).
@@ -116,6 +125,9 @@ pub struct PostureTask {
     pub body: String,
     /// The gate whose Γ gates this field.
     pub gate: String,
+    /// How the gate drives it: `shared` (Γ, Eq. 11) or `paced` (ξ̇, which falls to 0 at the
+    /// deadline). Default: `shared` for goals (position, pose), `paced` for the others.
+    pub gating: Option<GatingSpec>,
     /// Gain (default 1).
     pub k: Option<f64>,
     /// Rest posture (deg), default the body's start posture.
@@ -132,6 +144,9 @@ pub struct ObstaclesTask {
     pub body: String,
     /// The gate whose Γ gates this field.
     pub gate: String,
+    /// How the gate drives it: `shared` (Γ, Eq. 11) or `paced` (ξ̇, which falls to 0 at the
+    /// deadline). Default: `shared` for goals (position, pose), `paced` for the others.
+    pub gating: Option<GatingSpec>,
     /// Influence distance d₀ (m), default 0.1.
     pub influence: Option<f64>,
     /// Gain (default 1).
@@ -153,6 +168,9 @@ pub struct SelfCollisionTask {
     pub body: String,
     /// The gate whose Γ gates this field.
     pub gate: String,
+    /// How the gate drives it: `shared` (Γ, Eq. 11) or `paced` (ξ̇, which falls to 0 at the
+    /// deadline). Default: `shared` for goals (position, pose), `paced` for the others.
+    pub gating: Option<GatingSpec>,
     /// Influence distance d₀ (m), default 0.1.
     pub influence: Option<f64>,
     /// Gain (default 1).
@@ -174,6 +192,9 @@ pub struct BodyCollisionTask {
     pub bodies: Vec<String>,
     /// The gate whose Γ gates this field.
     pub gate: String,
+    /// How the gate drives it: `shared` (Γ, Eq. 11) or `paced` (ξ̇, which falls to 0 at the
+    /// deadline). Default: `shared` for goals (position, pose), `paced` for the others.
+    pub gating: Option<GatingSpec>,
     /// Influence distance d₀ (m), default 0.1.
     pub influence: Option<f64>,
     /// Gain (default 1).
@@ -181,6 +202,26 @@ pub struct BodyCollisionTask {
     /// `shapes` (default) or `capsules`.
     #[serde(default)]
     pub geometry: GeometrySpec,
+}
+
+/// `gating`: how a task's gate drives its field ([`pmp_field::Gating`]).
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum GatingSpec {
+    /// Weight Γ, diverging at the deadline: a goal attractor (Eq. 11 as written).
+    Shared,
+    /// Weight ξ̇ = Γ·(1 − ξ), the gate's bell-shaped rate: a constraint that never makes the
+    /// posture jump at the deadline.
+    Paced,
+}
+
+impl From<GatingSpec> for pmp_field::Gating {
+    fn from(g: GatingSpec) -> Self {
+        match g {
+            GatingSpec::Shared => Self::Shared,
+            GatingSpec::Paced => Self::Paced,
+        }
+    }
 }
 
 /// `geometry`: which collision geometry a collision field uses.

@@ -4,6 +4,7 @@ use pmp_field::{Clock, Pair, Side, State};
 
 use super::Run;
 use super::eval::{DenseStiffness, Flow, kinematics_failed};
+use super::warp::Clocked;
 use crate::{Sample, SynergyError};
 
 /// Power iterations per Euler step. Warm-started from the previous step's vector, whose matrix
@@ -141,9 +142,10 @@ impl EulerWork {
                         .map(|c| self.bodies[c.a].rate + self.bodies[c.b].rate),
                 )
                 .fold(0.0_f64, f64::max);
-            let gamma = gate.gamma(t);
+            let gamma = Clocked { gate, warp: &flow.warp }.gamma(t);
             flow.weights[g] = if lambda > 0.0 { gamma.min(1.0 / (dt * lambda)) } else { gamma };
         }
+        flow.pace();
     }
 }
 

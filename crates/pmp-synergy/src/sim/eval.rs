@@ -8,6 +8,7 @@ use pmp_chain::Data;
 use pmp_field::{Clock, FieldWork, Pair, Side, State, StiffnessForms};
 
 use super::timeline::Mode;
+use super::warp::{Clocked, Warp};
 use crate::report::Stats;
 use crate::scene::{Binding, Body, Coupling};
 use crate::{Compliance, Scene, StepError, SynergyError};
@@ -21,6 +22,11 @@ pub(super) struct Flow {
     /// f(t, y) where the integrator stands (the adaptive step's start; Euler's last flow).
     pub f0: Vec<f64>,
     pub sigma: Vec<f64>,
+    /// The gates' clock against real time (identity: as built; see `warp`).
+    pub warp: Warp,
+    /// Each gate's weight as the integrator applies it: Γ_g (normalised by the lead gate's in
+    /// σ-time), then, for paced fields, the same times e^(−σ_g) = 1 − ξ_g, i.e. ξ̇_g
+    /// ([`Gating`](pmp_field::Gating)).
     pub weights: Vec<f64>,
     pub bodies: Vec<BodyWork>,
     /// Each binding's stiffness forms (asked once) and workspace, in binding order.
@@ -74,20 +80,72 @@ pub(super) fn kinematics_failed(t: f64) -> impl Fn(pmp_chain::ChainError) -> Syn
 }
 
 impl Flow {
+    /// Starts every field from the bodies' current postures (FK current): each forgets any
+    /// change of goal (`Field::reset`) and captures its initial task value (`Field::begin`),
+    /// is asked for its stiffness forms, and gets a fresh workspace.
+    pub fn start_fields(&mut self) -> Result<(), SynergyError> {
+        self.forms.clear();
+        self.work.clear();
+        self.coupling_work.clear();
+        for w in &mut self.bodies {
+            w.matrix_free = true;
+        }
+        let y = &self.y;
+        for binding in &mut self.scene.bindings {
+            let (b, w) = (&self.scene.bodies[binding.body], &mut self.bodies[binding.body]);
+            let state = State { model: &b.model, data: &w.data, q: w.of(y) };
+            binding.field.reset();
+            binding.field.begin(&state).map_err(|e| SynergyError::Field {
+                body: b.name.clone(),
+                field: binding.field.name().to_owned(),
+                source: e,
+            })?;
+            let f = binding.field.stiffness_forms();
+            w.matrix_free &= f.products();
+            self.forms.push(f);
+            self.work.push(binding.field.make_work(&b.model));
+        }
+        for c in &mut self.scene.couplings {
+            let (ba, bb) = (&self.scene.bodies[c.a], &self.scene.bodies[c.b]);
+            let (wa, wb) = (&self.bodies[c.a], &self.bodies[c.b]);
+            let pair = Pair {
+                a: State { model: &ba.model, data: &wa.data, q: wa.of(y) },
+                b: State { model: &bb.model, data: &wb.data, q: wb.of(y) },
+            };
+            c.field.begin(&pair).map_err(|e| SynergyError::Field {
+                body: format!("{} + {}", ba.name, bb.name),
+                field: c.field.name().to_owned(),
+                source: e,
+            })?;
+            let products = c.field.stiffness_forms().products();
+            self.bodies[c.a].matrix_free &= products;
+            self.bodies[c.b].matrix_free &= products;
+            self.coupling_work.push(c.field.make_work(&ba.model, &bb.model));
+        }
+        Ok(())
+    }
+
+    /// Gate `g` in real time.
+    pub fn clocked(&self, g: usize) -> Clocked<'_> {
+        Clocked { gate: &self.scene.gates[g], warp: &self.warp }
+    }
+
     /// Sets t, σ and the gate weights for `mode` at independent variable `x`.
     pub fn set_clock(&mut self, mode: Mode, x: f64) {
         match mode {
             Mode::Time => {
                 self.t = x;
                 for (g, gate) in self.scene.gates.iter().enumerate() {
+                    let gate = Clocked { gate, warp: &self.warp };
                     self.sigma[g] = gate.sigma(x);
                     self.weights[g] = gate.gamma(x);
                 }
             }
             Mode::Gate(star) => {
-                let (t, gamma_star) = self.scene.gates[star].clock_at_sigma(x);
+                let (t, gamma_star) = Clocked { gate: &self.scene.gates[star], warp: &self.warp }.clock_at_sigma(x);
                 self.t = t;
                 for (g, gate) in self.scene.gates.iter().enumerate() {
+                    let gate = Clocked { gate, warp: &self.warp };
                     if g == star {
                         self.sigma[g] = x;
                         self.weights[g] = 1.0;
@@ -97,6 +155,18 @@ impl Flow {
                     }
                 }
             }
+        }
+        self.pace();
+    }
+
+    /// The paced weights from the shared ones: ξ̇_g = Γ_g·e^(−σ_g) on a terminal gate (exact up
+    /// to the deadline, where e^(−σ) → 0 wins over Γ → ∞), Γ_g on a constant one.
+    pub fn pace(&mut self) {
+        let g = self.sigma.len();
+        let (shared, paced) = self.weights.split_at_mut(g);
+        for ((p, w), (gate, sigma)) in paced.iter_mut().zip(shared.iter()).zip(self.scene.gates.iter().zip(&self.sigma))
+        {
+            *p = if gate.end().is_some() { *w * (-sigma).exp() } else { *w };
         }
     }
 
@@ -115,11 +185,12 @@ impl Flow {
             w.data.update(&body.model, q).map_err(kinematics_failed(clock.t))?;
             w.tau.fill(0.0);
             for (binding, work) in self.scene.bindings.iter().zip(self.work.iter_mut()).filter(|(b, _)| b.body == bi) {
-                let weight = self.weights[binding.gate];
+                let state = State { model: &body.model, data: &w.data, q };
+                binding.update_hold(&state);
+                let weight = binding.weight(&self.weights);
                 if weight == 0.0 {
                     continue;
                 }
-                let state = State { model: &body.model, data: &w.data, q };
                 let field_error = |e| SynergyError::Field {
                     body: body.name.clone(),
                     field: binding.field.name().to_owned(),
@@ -156,7 +227,7 @@ impl Flow {
             d.h.as_mut_slice().fill(0.0);
             let state = State { model: &body.model, data: &w.data, q };
             for (binding, work) in self.scene.bindings.iter().zip(self.work.iter_mut()).filter(|(b, _)| b.body == bi) {
-                let weight = self.weights[binding.gate];
+                let weight = binding.weight(&self.weights);
                 if weight == 0.0 {
                     continue;
                 }
@@ -171,7 +242,7 @@ impl Flow {
             }
         }
         for (c, work) in self.scene.couplings.iter().zip(self.coupling_work.iter_mut()) {
-            let weight = self.weights[c.gate];
+            let weight = c.weight(&self.weights);
             if weight == 0.0 {
                 continue;
             }
@@ -223,7 +294,7 @@ pub(super) fn stiffness_product(
 ) {
     tau.fill(0.0);
     for (binding, work) in bindings.iter().zip(work.iter_mut()).filter(|(b, _)| b.body == index) {
-        let weight = weights[binding.gate];
+        let weight = binding.weight(weights);
         if weight == 0.0 {
             continue;
         }
@@ -269,7 +340,7 @@ fn add_coupling_torques(
     y: &[f64],
 ) -> Result<(), SynergyError> {
     for (c, work) in scene.couplings.iter().zip(coupling_work.iter_mut()) {
-        let weight = weights[c.gate];
+        let weight = c.weight(weights);
         if weight == 0.0 {
             continue;
         }

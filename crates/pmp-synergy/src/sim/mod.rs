@@ -33,6 +33,7 @@
 
 mod euler;
 mod eval;
+mod fit;
 mod options;
 mod recorder;
 mod report;
@@ -40,11 +41,11 @@ mod rosenbrock;
 #[cfg(test)]
 mod tests;
 mod timeline;
+mod warp;
 
 use pmp_chain::{Data, OptionError};
-use pmp_field::{Pair, State};
 
-pub use options::{Integrator, RunOptions};
+pub use options::{Integrator, RunOptions, Timing};
 pub use timeline::Retiming;
 
 use crate::record::{Record, Sample};
@@ -52,9 +53,11 @@ use crate::report::{Report, Stats};
 use crate::{Scene, SynergyError};
 use euler::EulerWork;
 use eval::{BodyWork, Flow};
+use fit::Origin;
 use recorder::Recorder;
 use rosenbrock::RosenbrockWork;
 use timeline::{Mode, Scheduled, gate_events};
+use warp::Warp;
 
 /// The outcome of [`Simulation::run`].
 #[derive(Debug, Clone)]
@@ -69,6 +72,15 @@ pub struct Outcome {
 enum Method {
     Euler(EulerWork),
     Adaptive(RosenbrockWork),
+}
+
+impl Method {
+    fn new(flow: &mut Flow, integrator: Integrator) -> Self {
+        match integrator {
+            Integrator::Euler { dt } => Method::Euler(EulerWork::new(flow, dt)),
+            Integrator::Adaptive { tolerance } => Method::Adaptive(RosenbrockWork::new(flow, tolerance)),
+        }
+    }
 }
 
 /// What only a [`Simulation::run`] needs, passed down to the integrators (a control loop's
@@ -98,23 +110,31 @@ impl Run {
 pub struct Simulation {
     flow: Flow,
     method: Method,
+    integrator: Integrator,
     /// Every gate's start and deadline, sorted.
     events: Vec<f64>,
     /// Changes of goal to apply at their times, in time order.
     scheduled: Vec<Scheduled>,
     /// Γ of every gate at a change of goal (scratch).
     gamma_now: Vec<f64>,
+    /// The gesture as built, to run it again re-timed ([`fit`](Self::fit)).
+    origin: Origin,
+    /// The factor every gate's clock is slowed by (1: as built).
+    stretch: f64,
+    /// [`fit`](Self::fit) has timed the gesture to its bodies' rate limits.
+    fitted: bool,
 }
 
 impl Simulation {
-    /// Prepares `scene` for integration: checks the integrator, sizes every workspace, asks
-    /// every field once for its stiffness forms and workspace, and lets it capture its initial
-    /// task value (`Field::begin`).
-    pub fn new(mut scene: Scene, integrator: Integrator) -> Result<Self, SynergyError> {
+    /// Prepares `scene` for integration: checks the integrator and the bodies' rate limits,
+    /// sizes every workspace, asks every field once for its stiffness forms and workspace, and
+    /// lets it capture its initial task value (`Field::begin`).
+    pub fn new(scene: Scene, integrator: Integrator) -> Result<Self, SynergyError> {
         integrator.validate()?;
         let mut y = Vec::new();
         let mut bodies = Vec::new();
         for b in &scene.bodies {
+            b.limits.check(&b.model, &b.name)?;
             let n = b.model.dof();
             let mut data = Data::new(&b.model);
             data.update(&b.model, &b.q0).map_err(|e| SynergyError::Body { body: b.name.clone(), source: e })?;
@@ -131,60 +151,39 @@ impl Simulation {
             });
             y.extend_from_slice(&b.q0);
         }
-        let (mut forms, mut work) = (Vec::new(), Vec::new());
-        for binding in &mut scene.bindings {
-            let (b, w) = (&scene.bodies[binding.body], &mut bodies[binding.body]);
-            let state = State { model: &b.model, data: &w.data, q: &b.q0 };
-            binding.field.begin(&state).map_err(|e| SynergyError::Field {
-                body: b.name.clone(),
-                field: binding.field.name().to_owned(),
-                source: e,
-            })?;
-            let f = binding.field.stiffness_forms();
-            w.matrix_free &= f.products();
-            forms.push(f);
-            work.push(binding.field.make_work(&b.model));
-        }
-        let mut coupling_work = Vec::new();
-        for c in &mut scene.couplings {
-            let (ba, bb) = (&scene.bodies[c.a], &scene.bodies[c.b]);
-            let pair = Pair {
-                a: State { model: &ba.model, data: &bodies[c.a].data, q: &ba.q0 },
-                b: State { model: &bb.model, data: &bodies[c.b].data, q: &bb.q0 },
-            };
-            c.field.begin(&pair).map_err(|e| SynergyError::Field {
-                body: format!("{} + {}", ba.name, bb.name),
-                field: c.field.name().to_owned(),
-                source: e,
-            })?;
-            let products = c.field.stiffness_forms().products();
-            bodies[c.a].matrix_free &= products;
-            bodies[c.b].matrix_free &= products;
-            coupling_work.push(c.field.make_work(&ba.model, &bb.model));
-        }
         // Re-timing a gate replaces its two events: the capacity never grows.
         let mut events = Vec::with_capacity(2 * scene.gates.len());
-        gate_events(&scene.gates, &mut events);
+        gate_events(&scene.gates, &Warp::Identity, &mut events);
         let t = events.first().copied().unwrap_or(0.0).min(0.0);
         let (m, g) = (y.len(), scene.gates.len());
+        let origin = Origin { t, gates: scene.gates.clone(), scheduled: Vec::new() };
         let mut flow = Flow {
             scene,
             t,
             y,
             f0: vec![0.0; m],
             sigma: vec![0.0; g],
-            weights: vec![0.0; g],
+            warp: Warp::Identity,
+            weights: vec![0.0; 2 * g],
             bodies,
-            forms,
-            work,
-            coupling_work,
+            forms: Vec::new(),
+            work: Vec::new(),
+            coupling_work: Vec::new(),
             stats: Stats::default(),
         };
-        let method = match integrator {
-            Integrator::Euler { dt } => Method::Euler(EulerWork::new(&mut flow, dt)),
-            Integrator::Adaptive { tolerance } => Method::Adaptive(RosenbrockWork::new(&mut flow, tolerance)),
-        };
-        Ok(Self { flow, method, events, scheduled: Vec::new(), gamma_now: vec![0.0; g] })
+        flow.start_fields()?;
+        let method = Method::new(&mut flow, integrator);
+        Ok(Self {
+            flow,
+            method,
+            integrator,
+            events,
+            scheduled: Vec::new(),
+            gamma_now: vec![0.0; g],
+            origin,
+            stretch: 1.0,
+            fitted: false,
+        })
     }
 
     /// Time (s).
@@ -212,20 +211,56 @@ impl Simulation {
         self.flow.stats
     }
 
-    /// The time at which the gesture ends by default: the last gate deadline.
-    pub fn default_end(&self) -> Result<f64, SynergyError> {
-        self.flow.scene.gates.iter().filter_map(|g| g.end()).reduce(f64::max).ok_or(SynergyError::NoDuration)
+    /// Every gate's deadline (s), as the gesture runs: re-timed when it keeps rate limits.
+    pub fn deadlines(&self) -> Vec<f64> {
+        (0..self.flow.scene.gates.len()).filter_map(|g| self.flow.clocked(g).end()).collect()
     }
 
-    /// Advances the gesture by `dt` seconds (a control-loop tick). Allocation-free.
+    /// The instant (s) at which the gesture as it runs reaches instant `as_built` of the gesture
+    /// as built (the same, unless re-timed to keep rate limits).
+    pub fn time_as_run(&self, as_built: f64) -> f64 {
+        self.flow.warp.t(as_built)
+    }
+
+    /// The time at which the gesture ends by default: the last gate deadline.
+    pub fn default_end(&self) -> Result<f64, SynergyError> {
+        (0..self.flow.scene.gates.len())
+            .filter_map(|g| self.flow.clocked(g).end())
+            .reduce(f64::max)
+            .ok_or(SynergyError::NoDuration)
+    }
+
+    /// Advances the gesture by `dt` seconds (a control-loop tick). Allocation-free. A scene
+    /// whose bodies have rate limits must be [`fit`](Self::fit) first.
     pub fn step(&mut self, dt: f64) -> Result<(), SynergyError> {
         OptionError::positive("dt", dt)?;
+        if !self.fitted
+            && let Some(b) = self.flow.scene.bodies.iter().find(|b| !b.limits.is_empty())
+        {
+            return Err(SynergyError::NotFitted { body: b.name.clone() });
+        }
         self.advance_to(&mut Run::default(), self.flow.t + dt)
     }
 
-    /// Simulates the gesture to its end (covert action) and returns what it did.
+    /// Simulates the gesture to its end and returns what it did. With rate limits on a body
+    /// (from its start, as built), the gesture is timed by `options.timing` to keep them: run,
+    /// measured every millisecond, and run again with every gate's clock slowed by the factor
+    /// the tightest limit needs (the report's `timing`).
     pub fn run(&mut self, options: &RunOptions) -> Result<Outcome, SynergyError> {
         options.validate()?;
+        if self.limited() && self.at_origin() {
+            return self.run_within_limits(options);
+        }
+        let mut outcome = self.run_once(options)?;
+        if self.limited() {
+            // Stepped before: measured as it ran, not re-timed.
+            self.measure_limits(&mut outcome, None)?;
+        }
+        Ok(outcome)
+    }
+
+    /// One run from where the gesture stands, as timed now.
+    fn run_once(&mut self, options: &RunOptions) -> Result<Outcome, SynergyError> {
         let until = match options.until {
             Some(u) => u,
             None => self.default_end()?,

@@ -29,6 +29,20 @@ impl Integrator {
     }
 }
 
+/// How a gesture whose bodies have rate limits ([`RateLimits`](crate::RateLimits)) is timed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Timing {
+    /// On time when the limits allow it; otherwise every gate's clock is slowed by the factor
+    /// the tightest limit needs, and the gesture ends late (reported as `late_s`).
+    #[default]
+    WithinLimits,
+    /// As fast as the limits allow: every gate's clock is quickened or slowed until the
+    /// tightest limit is just kept.
+    Earliest,
+    /// As built: the limits are measured and reported, never enforced.
+    AsBuilt,
+}
+
 /// Options of [`Simulation::run`](crate::Simulation::run).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunOptions {
@@ -50,6 +64,8 @@ pub struct RunOptions {
     /// against a joint limit can spend 10⁴–10⁶ evaluations on rejected steps; a caller with
     /// other options (a restart) stops it early.
     pub max_evaluations: Option<usize>,
+    /// How the gesture is timed when a body has rate limits.
+    pub timing: Timing,
 }
 
 impl Default for RunOptions {
@@ -61,6 +77,7 @@ impl Default for RunOptions {
             orientation_tolerance: 1e-3,
             stop_when_reached: false,
             max_evaluations: None,
+            timing: Timing::default(),
         }
     }
 }

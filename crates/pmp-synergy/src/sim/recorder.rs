@@ -5,6 +5,7 @@ use pmp_field::{Clock, State};
 
 use super::eval::{Flow, kinematics_failed};
 use super::timeline::{Mode, deadline_horizon};
+use super::warp::{Clocked, Warp};
 use crate::record::{BodySample, Record, Sample, TaskTrace};
 use crate::{Scene, SynergyError};
 
@@ -49,7 +50,7 @@ impl Recorder {
 
     /// The independent variable of the next record sample after x, if one is due before the
     /// deadline horizon (samples past it belong to `hold`).
-    pub(super) fn next_x(&self, scene: &Scene, mode: Mode, x: f64) -> Option<f64> {
+    pub(super) fn next_x(&self, scene: &Scene, warp: &Warp, mode: Mode, x: f64) -> Option<f64> {
         if !self.interval.is_finite() {
             return None;
         }
@@ -57,7 +58,7 @@ impl Recorder {
         let xs = match mode {
             Mode::Time => next,
             Mode::Gate(star) => {
-                let gate = &scene.gates[star];
+                let gate = Clocked { gate: &scene.gates[star], warp };
                 if deadline_horizon(gate).is_some_and(|h| next >= h) {
                     return None;
                 }
@@ -81,7 +82,7 @@ impl Recorder {
         let t_new = flow.t;
         // Samples past the deadline horizon belong to `hold` at the deadline.
         let horizon = match mode {
-            Mode::Gate(star) => deadline_horizon(&flow.scene.gates[star]).unwrap_or(f64::INFINITY),
+            Mode::Gate(star) => deadline_horizon(flow.clocked(star)).unwrap_or(f64::INFINITY),
             Mode::Time => f64::INFINITY,
         };
         let mut samples = Vec::new();
@@ -92,7 +93,7 @@ impl Recorder {
             }
             let x = match mode {
                 Mode::Time => next,
-                Mode::Gate(star) => flow.scene.gates[star].sigma(next).min(xn),
+                Mode::Gate(star) => flow.clocked(star).sigma(next).min(xn),
             };
             let h = xn - xp;
             let u = if h > 0.0 { ((x - xp) / h).clamp(0.0, 1.0) } else { 1.0 };
@@ -114,7 +115,7 @@ impl Recorder {
             // errors relative to the small tracking lag.)
             let dxdt = match mode {
                 Mode::Time => 1.0,
-                Mode::Gate(star) => flow.scene.gates[star].gamma(next),
+                Mode::Gate(star) => flow.clocked(star).gamma(next),
             };
             let dy: Vec<f64> = (0..y.len())
                 .map(|i| {
@@ -125,7 +126,7 @@ impl Recorder {
                 .collect();
             let saved = flow.sigma.clone();
             for (g, gate) in flow.scene.gates.iter().enumerate() {
-                flow.sigma[g] = gate.sigma(next);
+                flow.sigma[g] = Clocked { gate, warp: &flow.warp }.sigma(next);
             }
             let sample = flow.sample_at(next, &y, &dy);
             flow.sigma = saved;
@@ -153,9 +154,11 @@ impl Recorder {
             flow.set_clock(Mode::Time, next);
             // A gate within its deadline horizon has finished: the posture holds (its Γ, up to
             // 1e16 an ulp before the deadline, would multiply the integration's residual).
-            for (w, gate) in flow.weights.iter_mut().zip(&flow.scene.gates) {
-                if deadline_horizon(gate).is_some_and(|h| next >= h) {
-                    *w = 0.0;
+            let gates = flow.scene.gates.len();
+            for (g, gate) in flow.scene.gates.iter().enumerate() {
+                if deadline_horizon(Clocked { gate, warp: &flow.warp }).is_some_and(|h| next >= h) {
+                    flow.weights[g] = 0.0;
+                    flow.weights[gates + g] = 0.0;
                 }
             }
             flow.record_velocity(budget, &y, &mut qdot)?;
@@ -217,7 +220,7 @@ impl Flow {
             }
             bodies.push(BodySample { q: q.to_vec(), qdot: qd.to_vec() });
         }
-        let gamma = self.scene.gates.iter().map(|g| g.gamma(t)).collect();
+        let gamma = self.scene.gates.iter().map(|gate| Clocked { gate, warp: &self.warp }.gamma(t)).collect();
         Ok(Sample { t, gamma, sigma: self.sigma.clone(), bodies, tasks })
     }
 
@@ -241,7 +244,7 @@ impl Flow {
         // Where q̇ may jump: a constant gate opening (Γ steps from 0 to its rate), or a deadline
         // no other gate spans (the posture holds after it, and may have been moving up to it).
         // Elsewhere Γ opens and closes smoothly and the stencil may span the event.
-        let gates = &self.scene.gates;
+        let gates: Vec<Clocked> = self.scene.gates.iter().map(|gate| Clocked { gate, warp: &self.warp }).collect();
         let breaks: Vec<f64> = events
             .iter()
             .copied()

@@ -56,10 +56,12 @@ impl Flow {
             let min_margin = margins.iter().flatten().copied().fold(f64::INFINITY, f64::min);
             bodies.push(BodyReport {
                 name: body.name.clone(),
+                joint_names: body.model.variables().iter().map(|v| v.name.clone()).collect(),
                 q: q.to_vec(),
                 limit_margins: margins,
                 min_limit_margin: min_margin,
                 worst_limit_violation: w.worst_violation,
+                limit_use: Vec::new(),
             });
         }
         let within = bodies.iter().all(|b| b.worst_limit_violation <= 0.0);
@@ -70,6 +72,7 @@ impl Flow {
             converged,
             tasks,
             bodies,
+            timing: None,
             stats: self.stats,
         })
     }

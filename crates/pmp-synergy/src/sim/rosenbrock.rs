@@ -158,7 +158,7 @@ impl RosenbrockWork {
             fsub: vec![0.0; m],
             stages: std::array::from_fn(|_| vec![0.0; m]),
             y_new: vec![0.0; m],
-            weights0: vec![0.0; g],
+            weights0: vec![0.0; 2 * g],
             sigma0: vec![0.0; g],
             t0: flow.t,
             step_guess: None,
@@ -188,7 +188,7 @@ impl RosenbrockWork {
                 wb.complete = true;
                 let fields = flow.scene.bindings.iter().zip(flow.work.iter_mut()).zip(&flow.forms);
                 for ((binding, work), forms) in fields.filter(|((b, _), _)| b.body == bi) {
-                    let weight = flow.weights[binding.gate];
+                    let weight = binding.weight(&flow.weights);
                     if weight == 0.0 {
                         continue;
                     }
@@ -223,7 +223,7 @@ impl RosenbrockWork {
             let mut cross = std::mem::take(&mut cl.cross);
             for (index, block) in &mut cross {
                 let c = &flow.scene.couplings[*index];
-                let weight = flow.weights[c.gate];
+                let weight = c.weight(&flow.weights);
                 if weight == 0.0 {
                     continue;
                 }
@@ -472,7 +472,7 @@ impl RosenbrockWork {
             // jumps, bend the solution within the step (handwriting's recorded hand speed was off
             // by 1.4 % of its peak with cubic Hermite, at the default tolerance). The step-size
             // controller keeps its untruncated proposal. Covert runs keep their full steps.
-            let next_sample = run.recorder.as_ref().and_then(|r| r.next_x(&flow.scene, mode, x));
+            let next_sample = run.recorder.as_ref().and_then(|r| r.next_x(&flow.scene, &flow.warp, mode, x));
             let landing = next_sample.filter(|&xs| xs < x + h && xs < x1);
             let last = landing.is_none() && x1.is_finite() && h >= x1 - x;
             let hh = match landing {

@@ -4,6 +4,7 @@
 use pmp_chain::OptionError;
 use pmp_field::{Clock, GateId, Goal};
 
+use super::warp::{Clocked, Warp};
 use super::{Method, Run, Simulation};
 use crate::{FieldId, Gate, SynergyError};
 
@@ -48,24 +49,26 @@ pub enum Retiming {
 }
 
 /// A change of goal waiting for its time.
+#[derive(Clone)]
 pub(super) struct Scheduled {
-    t: f64,
-    field: FieldId,
-    goal: Goal,
-    timing: Retiming,
+    pub t: f64,
+    pub field: FieldId,
+    pub goal: Goal,
+    pub timing: Retiming,
 }
 
 /// Where a gate's deadline segment ends: `DEADLINE_HORIZON` of its course before the deadline
 /// (`None` for a constant gate).
-pub(super) fn deadline_horizon(gate: &Gate) -> Option<f64> {
-    gate.end().map(|e| e - DEADLINE_HORIZON * (e - gate.start()))
+pub(super) fn deadline_horizon(gate: Clocked) -> Option<f64> {
+    let g = gate.gate;
+    g.end().map(|e| gate.warp.t(e - DEADLINE_HORIZON * (e - g.start())))
 }
 
 /// Every gate's start and deadline, sorted, without repeats (into `events`, whose capacity
 /// holds two per gate: no allocation).
-pub(super) fn gate_events(gates: &[Gate], events: &mut Vec<f64>) {
+pub(super) fn gate_events(gates: &[Gate], warp: &Warp, events: &mut Vec<f64>) {
     events.clear();
-    events.extend(gates.iter().flat_map(|g| [Some(g.start()), g.end()]).flatten());
+    events.extend(gates.iter().map(|gate| Clocked { gate, warp }).flat_map(|g| [Some(g.start()), g.end()]).flatten());
     events.sort_unstable_by(f64::total_cmp);
     events.dedup();
 }
@@ -88,17 +91,22 @@ impl Simulation {
         let g = binding.gate;
         let name = || binding.field.name().to_owned();
         let gate = flow.scene.gates[g];
-        if let Some(closed) = gate.end().filter(|&end| t >= end) {
+        if let Some(closed) = flow.clocked(g).end().filter(|&end| t >= end) {
             return Err(SynergyError::GateClosed { field: name(), t, closed });
         }
         if let Retiming::NewGate { duration } = timing {
-            let retimed =
-                gate.retimed(t, duration).map_err(|source| SynergyError::Retime { field: name(), t, source })?;
+            // In the gates' own time: the span of gesture time the real `duration` covers.
+            let s = flow.warp.s(t);
+            let retimed = gate.retimed(s, flow.warp.s(t + duration) - s).map_err(|source| SynergyError::Retime {
+                field: name(),
+                t,
+                source,
+            })?;
             flow.scene.gates[g] = retimed;
-            gate_events(&flow.scene.gates, &mut self.events);
+            gate_events(&flow.scene.gates, &flow.warp, &mut self.events);
         }
         for (gamma, gate) in self.gamma_now.iter_mut().zip(&flow.scene.gates) {
-            *gamma = gate.gamma(t);
+            *gamma = Clocked { gate, warp: &flow.warp }.gamma(t);
         }
         // σ is the integrator's own (Euler's saturated one included), never recomputed here.
         let clock = Clock { t, sigma: &flow.sigma };
@@ -119,8 +127,14 @@ impl Simulation {
         if field.0 >= self.flow.scene.bindings.len() {
             return Err(SynergyError::UnknownField(field.0));
         }
+        let change = Scheduled { t, field, goal, timing };
+        if self.at_origin() {
+            // Part of the gesture as built: run again with it when re-timed.
+            let at = self.origin.scheduled.partition_point(|s| s.t <= t);
+            self.origin.scheduled.insert(at, change.clone());
+        }
         let at = self.scheduled.partition_point(|s| s.t <= t);
-        self.scheduled.insert(at, Scheduled { t, field, goal, timing });
+        self.scheduled.insert(at, change);
         Ok(())
     }
 
@@ -157,8 +171,9 @@ impl Simulation {
                     let next = self.events.iter().copied().find(|&e| e > t).unwrap_or(f64::INFINITY);
                     let seg_end = next.min(until);
                     let scene = &flow.scene;
+                    let clocked = |g: usize| Clocked { gate: &scene.gates[g], warp: &flow.warp };
                     let open = |gate: usize| {
-                        let g = &scene.gates[gate];
+                        let g = clocked(gate);
                         g.start() <= t && g.end().is_none_or(|e| e > t)
                     };
                     let moving =
@@ -174,11 +189,12 @@ impl Simulation {
                     }
                     // The gate whose deadline ends this segment, if it may serve as the clock:
                     // Γ_g/Γ_g* must stay bounded on the segment.
-                    let lead = scene.gates.iter().position(|g| g.end() == Some(next) && g.start() <= t);
+                    let lead =
+                        (0..scene.gates.len()).map(clocked).position(|g| g.end() == Some(next) && g.start() <= t);
                     let clock_ok = lead.is_some_and(|star| {
-                        let gs = scene.gates[star];
+                        let gs = clocked(star);
                         gs.gamma(t) > 0.0
-                            || scene.gates.iter().all(|g| {
+                            || (0..scene.gates.len()).map(clocked).all(|g| {
                                 // A constant gate already open weighs Γ/Γ* → ∞ while Γ* rises
                                 // from 0 (0/0 at the start itself).
                                 let constant_open = g.end().is_none() && g.start() <= t;
@@ -187,11 +203,11 @@ impl Simulation {
                     });
                     match lead {
                         Some(star) if clock_ok => {
-                            let gs = scene.gates[star];
+                            let gs = clocked(star);
                             let s0 = gs.sigma(t);
                             let deadline = seg_end >= next;
                             let s1 = if deadline {
-                                let end = deadline_horizon(&gs).unwrap_or(next);
+                                let end = deadline_horizon(gs).unwrap_or(next);
                                 gs.sigma(end).max(s0)
                             } else {
                                 gs.sigma(seg_end)
