@@ -5,7 +5,7 @@ use std::collections::HashMap;
 use nalgebra::{Rotation3, Unit, Vector3};
 
 use crate::model::{AxisKind, FrameNode, JointNode};
-use crate::{ChainError, JointKind, Limits, Model, Pose, Variable};
+use crate::{ChainError, Inertial, JointKind, Limits, Model, Pose, Variable};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum SpecKind {
@@ -28,6 +28,8 @@ pub struct JointSpec {
     axis: Vector3<f64>,
     limits: Option<(f64, f64)>,
     mimic: Option<(String, f64, f64)>,
+    velocity: Option<f64>,
+    effort: Option<f64>,
 }
 
 impl JointSpec {
@@ -41,6 +43,8 @@ impl JointSpec {
             axis: Vector3::x(),
             limits: None,
             mimic: None,
+            velocity: None,
+            effort: None,
         }
     }
     /// A revolute joint (rad); give it limits with [`limits`](Self::limits).
@@ -78,6 +82,18 @@ impl JointSpec {
         self.limits = Some((lower, upper));
         self
     }
+    /// The largest joint speed |q̇| (rad/s or m/s): finite and positive, or the build fails
+    /// with [`ChainError::BadRateLimit`]; leave it unset for "no limit" (a URDF's 0). Ignored
+    /// for fixed and mimic joints (a mimic joint's variable is its master's).
+    pub fn velocity_limit(mut self, velocity: f64) -> Self {
+        self.velocity = Some(velocity);
+        self
+    }
+    /// The largest joint effort |τ| (N·m or N), checked as [`velocity_limit`](Self::velocity_limit).
+    pub fn effort_limit(mut self, effort: f64) -> Self {
+        self.effort = Some(effort);
+        self
+    }
     /// Makes this joint follow `master`: q = multiplier · q_master + offset (URDF `<mimic>`).
     pub fn mimic(mut self, master: &str, multiplier: f64, offset: f64) -> Self {
         self.mimic = Some((master.to_owned(), multiplier, offset));
@@ -94,6 +110,8 @@ struct PendingNode {
     node: JointNode,
     limits: Option<Limits>,
     mimic: Option<(String, f64, f64)>,
+    velocity: Option<f64>,
+    effort: Option<f64>,
 }
 
 /// Builds a [`Model`] link by link. Joints must be added parent first (topological order);
@@ -131,7 +149,14 @@ impl ModelBuilder {
     fn push_frame(&mut self, name: &str, node: Option<usize>, offset: Pose, is_link: bool) {
         self.frame_index.insert(name.to_owned(), self.frames.len());
         let offset_is_identity = crate::model::is_identity(&offset);
-        self.frames.push(FrameNode { name: name.to_owned(), node, offset, offset_is_identity, is_link });
+        self.frames.push(FrameNode {
+            name: name.to_owned(),
+            node,
+            offset,
+            offset_is_identity,
+            is_link,
+            inertial: None,
+        });
         if is_link {
             self.links.insert(name.to_owned(), LinkEntry { node, offset });
         }
@@ -162,6 +187,13 @@ impl ModelBuilder {
             (SpecKind::Continuous, _) | (_, None) => None,
             (_, Some((lo, hi))) => Some(Limits::checked(lo, hi, &spec.name)?),
         };
+        for (what, value) in [("velocity", spec.velocity), ("effort", spec.effort)] {
+            if let Some(value) = value
+                && !(value.is_finite() && value > 0.0)
+            {
+                return Err(ChainError::BadRateLimit { joint: spec.name, what, value });
+            }
+        }
         if let Some((_, m, o)) = &spec.mimic
             && !(m.is_finite() && o.is_finite())
         {
@@ -183,9 +215,12 @@ impl ModelBuilder {
                 multiplier: 1.0,
                 offset: 0.0,
                 run_start: index,
+                body: None,
             },
             limits,
             mimic: spec.mimic,
+            velocity: spec.velocity,
+            effort: spec.effort,
         });
         self.push_frame(&spec.child, Some(index), Pose::identity(), true);
         Ok(self)
@@ -204,13 +239,41 @@ impl ModelBuilder {
         Ok(self)
     }
 
-    /// Resolves mimic joints, assigns configuration variables and returns the model.
+    /// Gives the link `link` its mass properties, in the link's own frame (replacing any given
+    /// before). When the model is built they are lumped into the body of the moving joint that
+    /// carries the link (parallel-axis theorem), so that a link on a fixed joint adds to its
+    /// parent's body; a link fixed to the base carries nothing (it never moves).
+    pub fn set_inertial(&mut self, link: &str, inertial: Inertial) -> Result<&mut Self, ChainError> {
+        let &k = self.frame_index.get(link).ok_or_else(|| ChainError::UnknownLink(link.to_owned()))?;
+        if !self.frames[k].is_link {
+            return Err(ChainError::UnknownLink(link.to_owned()));
+        }
+        self.frames[k].inertial = Some(inertial.checked(&format!("link `{link}` inertial"))?);
+        Ok(self)
+    }
+
+    /// Resolves mimic joints, assigns configuration variables, lumps the links' mass properties
+    /// into their bodies and returns the model.
     pub fn build(self) -> Result<Model, ChainError> {
         let Self { name, frames, joint_names, mut nodes, .. } = self;
+        for f in &frames {
+            // A link's frame is its body's frame times `offset`: re-express, then add up.
+            if let (Some(j), Some(inertial)) = (f.node, f.inertial) {
+                let here = inertial.transformed(&f.offset);
+                let body = &mut nodes[j].node.body;
+                *body = Some(body.map_or(here, |b| b.combined(&here)));
+            }
+        }
         let mut variables = Vec::new();
         for p in nodes.iter_mut().filter(|p| p.mimic.is_none()) {
             p.node.variable = variables.len();
-            variables.push(Variable { name: p.node.name.clone(), kind: p.node.kind, limits: p.limits });
+            variables.push(Variable {
+                name: p.node.name.clone(),
+                kind: p.node.kind,
+                limits: p.limits,
+                velocity_limit: p.velocity,
+                effort_limit: p.effort,
+            });
         }
         for i in 0..nodes.len() {
             let Some((master, m, o)) = nodes[i].mimic.clone() else { continue };

@@ -16,9 +16,9 @@ use crate::{ChainError, FrameId, JointKind, Model, Pose, rotation};
 #[derive(Debug, Clone)]
 pub struct Data {
     /// World pose of each joint frame, after the joint's own motion.
-    node_pose: Vec<Pose>,
+    pub(crate) node_pose: Vec<Pose>,
     /// World unit axis zᵢ of each joint.
-    node_axis: Vec<Vector3<f64>>,
+    pub(crate) node_axis: Vec<Vector3<f64>>,
     /// Where each frame's pose lives: a frame with an identity offset *is* its joint's pose
     /// (most link frames), so only the others are stored and updated. On long chains this
     /// halves the memory `update` writes.
@@ -26,6 +26,8 @@ pub struct Data {
     /// Poses of the frames stored in their own slot, and which frame each one is.
     own_pose: Vec<Pose>,
     own_frame: Vec<usize>,
+    /// The inverse-dynamics pass's per-body velocities, accelerations and wrenches.
+    pub(crate) dynamics: crate::dynamics::Workspace,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -43,6 +45,7 @@ impl Data {
             frame_slot: Vec::new(),
             own_pose: Vec::new(),
             own_frame: Vec::new(),
+            dynamics: crate::dynamics::Workspace::new(model.nodes.len()),
         }
         .with_frames(model)
     }

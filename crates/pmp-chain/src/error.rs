@@ -32,6 +32,17 @@ pub enum ChainError {
     NonFiniteConfiguration { index: usize, name: String, value: f64 },
     #[error("rotation of {angle_deg:.6} deg is too close to a half turn: its Rodrigues vector tan(θ/2)·u diverges")]
     HalfTurn { angle_deg: f64 },
+    #[error("{what}: {reason}")]
+    BadInertial { what: String, reason: String },
+    /// A joint's velocity or effort limit that is not a finite positive number.
+    #[error("joint `{joint}`: {what} limit {value} must be finite and positive (leave it unset for no limit)")]
+    BadRateLimit { joint: String, what: &'static str, value: f64 },
+    /// A joint-space vector other than a configuration (`v`, `a`, `tau`) of the wrong length.
+    #[error("{what} has {got} values but the model has {expected} degrees of freedom")]
+    LengthMismatch { what: &'static str, expected: usize, got: usize },
+    /// A non-finite entry of a joint-space vector other than a configuration.
+    #[error("{what} value {index} (`{name}`) is not finite: {value}")]
+    NonFiniteValue { what: &'static str, index: usize, name: String, value: f64 },
     #[error("synthetic chain: {0}")]
     BadSynthetic(String),
 }

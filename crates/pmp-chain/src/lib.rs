@@ -9,7 +9,13 @@
 //! * τ += J_ωᵀ M for a moment ([`Data::add_moment_torques`]),
 //! * ẋ = J q̇ ([`Data::point_velocity`], [`Data::angular_velocity`], Eq. 6),
 //!
-//! none of which forms J. The full 6×n Jacobian ([`Data::jacobian`]) exists for tests and
+//! none of which forms J. With mass properties ([`Inertial`], one per moving body, links on
+//! fixed joints lumped in), [`rnea`] gives the inverse dynamics τ = M(q) q̈ + C(q, q̇) q̇ + g(q)
+//! on the same `Data`, also allocation-free ([`gravity_torques`] at rest). Each configuration
+//! variable carries optional velocity and effort limits ([`Variable`], [`Model::velocity_limits`],
+//! [`Model::effort_limits`]); a URDF's 0 reads as "not given".
+//!
+//! The full 6×n Jacobian ([`Data::jacobian`]) exists for tests and
 //! baselines. [`rotation`] holds the Rodrigues vector of Eqs. 13–15 and the rate matrix that
 //! gives the pose Jacobian J_ρ of Eq. A26. [`Model::paper_arm`] is the 7-DoF arm of appendix A2;
 //! [`synthetic`] makes chains of any length for scaling benchmarks.
@@ -27,7 +33,9 @@
 
 mod builder;
 mod data;
+mod dynamics;
 mod error;
+mod inertial;
 mod model;
 mod option;
 mod paper_arm;
@@ -36,7 +44,9 @@ pub mod synthetic;
 
 pub use builder::{JointSpec, ModelBuilder};
 pub use data::Data;
+pub use dynamics::{gravity_torques, rnea};
 pub use error::ChainError;
+pub use inertial::Inertial;
 pub use model::{FrameId, JointKind, Limits, Model, Variable};
 pub use option::OptionError;
 pub use paper_arm::{PAPER_ARM_DOF, PAPER_L1, PAPER_L2, PAPER_L3, PaperArmDimensions};

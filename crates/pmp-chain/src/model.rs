@@ -2,7 +2,7 @@
 
 use nalgebra::{Unit, Vector3};
 
-use crate::{ChainError, Pose};
+use crate::{ChainError, Inertial, Pose};
 
 /// The motion a moving joint allows. Fixed joints never reach the model: the builder folds
 /// them into frame offsets, so [`Data::update`](crate::Data::update) never visits them.
@@ -84,6 +84,9 @@ pub(crate) struct JointNode {
     /// has the previous node as parent. Ancestor walks then visit runs as index ranges, not
     /// as a chain of dependent parent loads.
     pub run_start: usize,
+    /// Mass properties of the body this joint moves, in this joint's frame (after its motion):
+    /// its child link and every link rigidly attached to it, lumped. `None`: massless.
+    pub body: Option<Inertial>,
 }
 
 /// Axis classification for the update's fast paths: a rotation about a coordinate axis
@@ -116,9 +119,15 @@ pub(crate) struct FrameNode {
     /// Whether `offset` is the identity (the frame pose is a copy of its node's).
     pub offset_is_identity: bool,
     pub is_link: bool,
+    /// A link's own `<inertial>`, in the link's frame (before lumping).
+    pub inertial: Option<Inertial>,
 }
 
 /// One degree of freedom: an entry of the configuration vector q.
+///
+/// Its rate limits are the independent joint's own: a mimic joint's velocity and effort limits
+/// are not folded in (unlike its position limits). A URDF `<limit velocity="0">` or
+/// `effort="0"` reads as "not given" (`None`), as urdfdom reads it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Variable {
     /// Name of the independent joint that owns it.
@@ -126,6 +135,10 @@ pub struct Variable {
     pub kind: JointKind,
     /// `None` for continuous joints. Mimic joints' own limits are already folded in.
     pub limits: Option<Limits>,
+    /// Largest |q̇| (rad/s or m/s), `None` when not given; finite and positive otherwise.
+    pub velocity_limit: Option<f64>,
+    /// Largest |τ| (N·m or N), `None` when not given; finite and positive otherwise.
+    pub effort_limit: Option<f64>,
 }
 
 /// An immutable kinematic tree (links, moving joints in topological order, frames).
@@ -154,6 +167,41 @@ impl Model {
     /// The configuration variables in order.
     pub fn variables(&self) -> &[Variable] {
         &self.variables
+    }
+
+    /// Every variable's velocity limit ([`Variable::velocity_limit`]), in DoF order.
+    pub fn velocity_limits(&self) -> Vec<Option<f64>> {
+        self.variables.iter().map(|v| v.velocity_limit).collect()
+    }
+
+    /// Every variable's effort limit ([`Variable::effort_limit`]), in DoF order.
+    pub fn effort_limits(&self) -> Vec<Option<f64>> {
+        self.variables.iter().map(|v| v.effort_limit).collect()
+    }
+
+    /// Whether any moving body has mass properties: without them [`rnea`](crate::rnea) gives
+    /// zero torques. The paper arm has none; a URDF model has those of its `<inertial>`s.
+    pub fn has_inertia(&self) -> bool {
+        self.nodes.iter().any(|n| n.body.is_some())
+    }
+
+    /// The mass properties of the body moving joint `index` carries, in that joint's frame
+    /// (after its motion): its child link and every link rigidly attached to it (fixed or
+    /// locked joints) lumped into one. `None` for a massless body or an index out of range.
+    /// Links fixed to the base carry nothing: they never move.
+    pub fn body_inertial(&self, index: usize) -> Option<&Inertial> {
+        self.nodes.get(index).and_then(|n| n.body.as_ref())
+    }
+
+    /// A link's own mass properties in its own frame, as given to the builder (before lumping);
+    /// `None` for a massless link or a user frame.
+    pub fn link_inertial(&self, frame: FrameId) -> Option<&Inertial> {
+        self.frames.get(frame.0).and_then(|f| f.inertial.as_ref())
+    }
+
+    /// The total mass of the moving bodies (kg).
+    pub fn moving_mass(&self) -> f64 {
+        self.nodes.iter().filter_map(|n| n.body.map(|b| b.mass)).sum()
     }
 
     /// Number of moving joints, mimic joints included (≥ [`dof`](Self::dof)).
