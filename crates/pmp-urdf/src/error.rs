@@ -47,6 +47,9 @@ pub enum UrdfError {
     MissingLimits { joint: String, kind: &'static str },
     #[error("joint `{joint}`: limits [{lower}, {upper}] are not a finite interval")]
     BadLimits { joint: String, lower: f64, upper: f64 },
+    /// A negative `<limit velocity>` or `effort` (0 is "not given", as in urdfdom).
+    #[error("joint `{joint}` <limit>: {attribute}=\"{value}\" is negative (0 means not given)")]
+    BadRateLimit { joint: String, attribute: &'static str, value: f64 },
     #[error("mimic joint `{joint}`: {reason}")]
     BadMimic { joint: String, reason: String },
     #[error("link `{link}`: collision geometry {reason}")]

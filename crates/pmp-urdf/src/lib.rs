@@ -15,6 +15,17 @@
 //!   offset 0 by default), the default axis x, box / cylinder / capsule / sphere / mesh
 //!   collisions, `package://` mesh names resolved without ROS ([`resolve_resource`]), xacro
 //!   *output* (the `xmlns:xacro` declaration it keeps is not xacro input), URDF versions 1.0–1.2.
+//! * **Mass properties:** each link's `<inertial>` (mass, origin xyz / rpy, ixx … izz; the
+//!   tensor is turned from the origin's axes into the link's) is lumped into the moving body
+//!   that carries the link ([`pmp_chain::Model::body_inertial`]): links on fixed joints, and in a
+//!   [`Robot::select`] links on locked joints too (e.g. a Panda's fingers), so that
+//!   [`pmp_chain::rnea`] on a chain gives what Pinocchio gives on the full robot with the other
+//!   joints locked (`buildReducedModel`). Links above the selection's base carry nothing.
+//! * **Rate limits:** `<limit velocity effort>` of revolute, continuous and prismatic joints
+//!   become [`pmp_chain::Variable::velocity_limit`] and [`pmp_chain::Variable::effort_limit`]. As in
+//!   urdfdom, **a value of 0 (or an absent attribute) means "not given"** (`None`), not "cannot
+//!   move"; a negative value is an error ([`UrdfError::BadRateLimit`]). A mimic joint's variable
+//!   keeps its master's rate limits.
 //! * **Read with a [`Warning`]** ([`Robot::warnings`], with element and line): defects in
 //!   `<visual>` and `<material>` (which pmp never reads, so they cannot stop a load); a mimic on
 //!   a fixed joint (it has no effect); a mimic whose master is missing, fixed or itself a mimic

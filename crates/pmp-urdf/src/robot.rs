@@ -4,8 +4,8 @@ use std::collections::HashMap;
 use std::ffi::OsStr;
 use std::path::Path;
 
-use nalgebra::{Rotation3, Translation3, Unit, Vector3};
-use pmp_chain::{JointSpec, Limits, Model, ModelBuilder, Pose};
+use nalgebra::{Matrix3, Rotation3, Translation3, Unit, Vector3};
+use pmp_chain::{Inertial, JointSpec, Limits, Model, ModelBuilder, Pose};
 
 use crate::collision::{Collision, Geometry};
 use crate::scan::JointLines;
@@ -56,6 +56,10 @@ pub struct Joint {
     /// `None` for continuous and fixed joints, for URDF ≥ 1.2 joints without bounds, and for
     /// `lower > upper` (pybullet's "no limit", with a [`Warning`]).
     pub limits: Option<Limits>,
+    /// `<limit velocity>` (rad/s or m/s); `None` when absent or 0 (urdfdom's "not given").
+    pub velocity_limit: Option<f64>,
+    /// `<limit effort>` (N·m or N); `None` when absent or 0 (urdfdom's "not given").
+    pub effort_limit: Option<f64>,
     /// The joint this one follows. A `<mimic>` that pmp cannot honour (on a fixed joint, or
     /// naming a missing, fixed or mimic master) is not kept here: it is a [`Warning`].
     pub mimic: Option<Mimic>,
@@ -71,6 +75,9 @@ pub struct Robot {
     pub(crate) root: String,
     pub(crate) joints: Vec<Joint>,
     pub(crate) collisions: Vec<Collision>,
+    /// Every link's `<inertial>` in the link's frame (links without one, or with mass and
+    /// tensor all zero, are left out).
+    pub(crate) inertials: Vec<(String, Inertial)>,
     pub(crate) model: Model,
     pub(crate) warnings: Vec<Warning>,
     /// Joints whose `<mimic>` was dropped because its master is unusable, with the reason: they
@@ -212,6 +219,18 @@ fn convert_joint(j: &urdf_rs::Joint, cx: JointContext<'_>) -> Result<Joint, Urdf
         }
         JointType::Continuous | JointType::Fixed => None,
     };
+    // urdfdom reads an absent or 0 velocity / effort as "not given"; URDF 1.2 (urdf-rs) reads
+    // an absent one as infinity. A negative one is an error (urdf-rs checks only from 1.2 on).
+    let rate = |attribute: &'static str, value: f64| match kind {
+        JointType::Fixed => Ok(None),
+        _ if value < 0.0 => Err(UrdfError::BadRateLimit { joint: j.name.clone(), attribute, value }),
+        _ => Ok((value > 0.0 && value.is_finite()).then_some(value)),
+    };
+    let (velocity_limit, effort_limit) = if cx.has_limit {
+        (rate("velocity", j.limit.velocity)?, rate("effort", j.limit.effort)?)
+    } else {
+        (None, None)
+    };
     let mimic = j.mimic.as_ref().map(|m| Mimic {
         joint: m.joint.clone(),
         multiplier: m.multiplier.unwrap_or(1.0),
@@ -225,8 +244,23 @@ fn convert_joint(j: &urdf_rs::Joint, cx: JointContext<'_>) -> Result<Joint, Urdf
         origin: pose(&j.origin),
         axis,
         limits,
+        velocity_limit,
+        effort_limit,
         mimic,
     })
+}
+
+/// A link's `<inertial>` in the link's frame: URDF gives the tensor about the centre of mass
+/// in the axes of `<inertial><origin>`, so it turns by that origin's rotation (R I Rᵀ) and the
+/// centre of mass is the origin's translation. urdf-rs reads an absent `<inertial>` as zeros:
+/// that is no inertial (`None`).
+fn convert_inertial(i: &urdf_rs::Inertial) -> Option<Inertial> {
+    let t = &i.inertia;
+    let tensor = Matrix3::new(t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz);
+    if i.mass.value == 0.0 && tensor.iter().all(|&x| x == 0.0) {
+        return None;
+    }
+    Some(Inertial { mass: i.mass.value, com: Vector3::zeros(), inertia: tensor }.transformed(&pose(&i.origin)))
 }
 
 /// Checks every `<mimic>` against the joint it names, as urdfdom does not. A mimic on a fixed
@@ -335,7 +369,9 @@ fn parse(text: &str, dir: Option<&Path>) -> Result<Robot, UrdfError> {
             shapes.push((link.name.clone(), c.name.clone(), pose(&c.origin), geometry));
         }
     }
-    let mut robot = assemble(&urdf.name, links[tree.root], joints, shapes)?;
+    let inertials =
+        urdf.links.iter().filter_map(|l| convert_inertial(&l.inertial).map(|i| (l.name.clone(), i))).collect();
+    let mut robot = assemble(&urdf.name, links[tree.root], joints, shapes, inertials)?;
     robot.warnings = warnings;
     robot.broken_mimics = broken_mimics;
     Ok(robot)
@@ -344,9 +380,15 @@ fn parse(text: &str, dir: Option<&Path>) -> Result<Robot, UrdfError> {
 /// Link name, element name, origin, geometry: a collision before its frame is known.
 pub(crate) type Shape = (String, Option<String>, Pose, Geometry);
 
-/// Builds the model of `joints` (parents first) rooted at `root`, and places the shapes on it
-/// (with no warnings: the caller carries those over).
-pub(crate) fn assemble(name: &str, root: &str, joints: Vec<Joint>, shapes: Vec<Shape>) -> Result<Robot, UrdfError> {
+/// Builds the model of `joints` (parents first) rooted at `root` with the links' mass
+/// properties, and places the shapes on it (with no warnings: the caller carries those over).
+pub(crate) fn assemble(
+    name: &str,
+    root: &str,
+    joints: Vec<Joint>,
+    shapes: Vec<Shape>,
+    inertials: Vec<(String, Inertial)>,
+) -> Result<Robot, UrdfError> {
     let mut builder = ModelBuilder::new(name, root);
     for j in &joints {
         let spec = match j.kind {
@@ -362,7 +404,16 @@ pub(crate) fn assemble(name: &str, root: &str, joints: Vec<Joint>, shapes: Vec<S
         if let Some(m) = &j.mimic {
             spec = spec.mimic(&m.joint, m.multiplier, m.offset);
         }
+        if let Some(v) = j.velocity_limit {
+            spec = spec.velocity_limit(v);
+        }
+        if let Some(e) = j.effort_limit {
+            spec = spec.effort_limit(e);
+        }
         builder.add_joint(spec)?;
+    }
+    for (link, inertial) in &inertials {
+        builder.set_inertial(link, *inertial)?;
     }
     let model = builder.build()?;
     let collisions = shapes
@@ -372,5 +423,14 @@ pub(crate) fn assemble(name: &str, root: &str, joints: Vec<Joint>, shapes: Vec<S
         })
         .collect::<Result<Vec<_>, UrdfError>>()?;
     let (warnings, broken_mimics) = (Vec::new(), Vec::new());
-    Ok(Robot { name: name.to_owned(), root: root.to_owned(), joints, collisions, model, warnings, broken_mimics })
+    Ok(Robot {
+        name: name.to_owned(),
+        root: root.to_owned(),
+        joints,
+        collisions,
+        inertials,
+        model,
+        warnings,
+        broken_mimics,
+    })
 }

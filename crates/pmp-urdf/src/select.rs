@@ -64,6 +64,8 @@ fn frozen(j: &Joint, origin: Pose, reversed: bool) -> Joint {
         origin,
         axis: j.axis,
         limits: None,
+        velocity_limit: None,
+        effort_limit: None,
         mimic: None,
     }
 }
@@ -183,7 +185,7 @@ impl Robot {
         let ordered = order.iter().filter_map(|&i| slots[i].take()).collect();
         let shapes: Vec<Shape> =
             self.collisions.iter().map(|c| (c.link.clone(), c.name.clone(), c.origin, c.geometry.clone())).collect();
-        let mut robot = assemble(&self.name, base, ordered, shapes)?;
+        let mut robot = assemble(&self.name, base, ordered, shapes, self.inertials.clone())?;
         robot.warnings.clone_from(&self.warnings);
         robot.broken_mimics.clone_from(&self.broken_mimics);
         Ok(robot)
