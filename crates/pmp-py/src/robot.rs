@@ -213,6 +213,41 @@ impl Chain {
         rows(q, self.model.dof(), "q", &format!("one value per joint: {}", names.join(", ")))
     }
 
+    /// RNEA over the rows of `q` (and of `v`, `a`; gravity torques without them).
+    fn dynamics<'py>(
+        &self,
+        py: Python<'py>,
+        q: &[f64],
+        motion: Option<(&[f64], &[f64])>,
+        gravity: (f64, f64, f64),
+        batch: Option<usize>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let n = self.model.dof();
+        let gravity = nalgebra::Vector3::new(gravity.0, gravity.1, gravity.2);
+        let mut data = Data::new(&self.model);
+        let mut out = vec![0.0; q.len()];
+        for (i, tau) in out.chunks_exact_mut(n.max(1)).enumerate().take(batch.unwrap_or(1)) {
+            let rows = i * n..(i + 1) * n;
+            match motion {
+                Some((v, a)) => pmp_chain::rnea(
+                    &self.model,
+                    &mut data,
+                    &q[rows.clone()],
+                    &v[rows.clone()],
+                    &a[rows],
+                    &gravity,
+                    tau,
+                ),
+                None => pmp_chain::gravity_torques(&self.model, &mut data, &q[rows], &gravity, tau),
+            }
+            .map_err(input)?;
+        }
+        match batch {
+            Some(c) => shaped(py, out, &[c, n]),
+            None => shaped(py, out, &[n]),
+        }
+    }
+
     /// Updates `data` at `q` and checks the tip pose is finite.
     fn update(&self, data: &mut Data, q: &[f64], index: usize) -> PyResult<()> {
         data.update(&self.model, q).map_err(input)?;
@@ -246,6 +281,63 @@ impl Chain {
     #[getter]
     fn upper(&self) -> Vec<f64> {
         self.model.variables().iter().map(|v| v.limits.map_or(f64::INFINITY, |l| l.upper)).collect()
+    }
+
+    /// Velocity limits (rad/s or m/s) in q's order, from the URDF's `<limit velocity>`; +inf
+    /// where none is given (a URDF's 0 means "not given", as urdfdom reads it).
+    #[getter]
+    fn velocity_limits(&self) -> Vec<f64> {
+        self.model.velocity_limits().into_iter().map(|l| l.unwrap_or(f64::INFINITY)).collect()
+    }
+
+    /// Effort limits (N·m or N) in q's order, from the URDF's `<limit effort>`; +inf where none
+    /// is given (0 means "not given").
+    #[getter]
+    fn effort_limits(&self) -> Vec<f64> {
+        self.model.effort_limits().into_iter().map(|l| l.unwrap_or(f64::INFINITY)).collect()
+    }
+
+    /// Whether the chain's moving bodies have mass properties (URDF `<inertial>`s): without
+    /// them `rnea` gives zeros.
+    #[getter]
+    fn has_inertia(&self) -> bool {
+        self.model.has_inertia()
+    }
+
+    /// Inverse dynamics (recursive Newton–Euler): the joint torques (dof,) that give q the
+    /// velocity v and acceleration a under `gravity` (m/s², in the base's frame). Bodies are the
+    /// URDF's links, those on fixed or locked joints lumped in, so the result is Pinocchio's
+    /// `rnea` on the robot with the chain's other joints locked at 0. Batches: (N, dof) each.
+    #[pyo3(signature = (q, v, a, gravity=(0.0, 0.0, -9.81)))]
+    fn rnea<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+        v: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+        a: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+        gravity: (f64, f64, f64),
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (q, batch) = self.configurations(&q)?;
+        let per = "one value per joint";
+        let (v, vb) = rows(&v, self.model.dof(), "v", per)?;
+        let (a, ab) = rows(&a, self.model.dof(), "a", per)?;
+        if vb != batch || ab != batch {
+            return Err(input(format!("q, v and a must have the same shape (batches {batch:?}, {vb:?}, {ab:?})")));
+        }
+        self.dynamics(py, &q, Some((&v, &a)), gravity, batch)
+    }
+
+    /// The gravity torques (dof,) that hold q at rest: `rnea(q, 0, 0, gravity)`; (N, dof) for
+    /// a batch.
+    #[pyo3(signature = (q, gravity=(0.0, 0.0, -9.81)))]
+    fn gravity_torques<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+        gravity: (f64, f64, f64),
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (q, batch) = self.configurations(&q)?;
+        self.dynamics(py, &q, None, gravity, batch)
     }
 
     /// The middle of every joint range (0 for a continuous joint): the default start.

@@ -75,6 +75,33 @@ class Chain:
     def upper(self) -> List[float]:
         """Upper joint limits (rad or m; +inf for a continuous joint)."""
     @property
+    def velocity_limits(self) -> List[float]:
+        """Velocity limits (rad/s or m/s) in q's order, from the URDF's ``<limit velocity>``;
+        +inf where none is given (a URDF's 0 means "not given", as urdfdom reads it)."""
+    @property
+    def effort_limits(self) -> List[float]:
+        """Effort limits (N m or N) in q's order, from ``<limit effort>``; +inf where none is
+        given (0 means "not given")."""
+    @property
+    def has_inertia(self) -> bool:
+        """Whether the chain's moving bodies have mass properties (URDF ``<inertial>``s)."""
+    def rnea(
+        self,
+        q: ArrayLike,
+        v: ArrayLike,
+        a: ArrayLike,
+        gravity: Tuple[float, float, float] = (0.0, 0.0, -9.81),
+    ) -> FloatArray:
+        """Inverse dynamics (recursive Newton-Euler): the joint torques (dof,) that give q the
+        velocity v and acceleration a under ``gravity`` (m/s^2, base frame). Links on fixed or
+        locked joints are lumped into the bodies that carry them: Pinocchio's ``rnea`` on the
+        robot with the chain's other joints locked at 0. (N, dof) in and out for a batch.
+        Raises InputError for a wrong length or a non-finite value."""
+    def gravity_torques(
+        self, q: ArrayLike, gravity: Tuple[float, float, float] = (0.0, 0.0, -9.81)
+    ) -> FloatArray:
+        """The torques (dof,) that hold q at rest against ``gravity``; (N, dof) for a batch."""
+    @property
     def mid(self) -> List[float]:
         """The middle of every joint range (0 for a continuous joint): the default start."""
     @property
