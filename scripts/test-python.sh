@@ -7,6 +7,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 venv=target/py-venv
 python3 -m venv "$venv"
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check ./crates/pmp-py pytest numpy
+# pin (Pinocchio) and example-robot-data are test_dynamics.py's reference (rnea on their robots);
+# their wheels install in ~15 s.
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check ./crates/pmp-py pytest numpy pin example-robot-data
 # pytest exits with 5 when it collects no test: under `set -e` that fails the run, as it should.
 "$venv/bin/python" -m pytest -q crates/pmp-py/tests

@@ -60,7 +60,9 @@ fn check_vector(model: &Model, x: &[f64], what: &'static str) -> Result<(), Chai
     }
 }
 
-/// Inverse dynamics by recursive Newton–Euler (see the [module](self) for the equations):
+/// Inverse dynamics by the recursive Newton–Euler algorithm (Luh, Walker & Paul 1980;
+/// Featherstone 2008 §5.3; an outward pass of body velocities and accelerations, an inward pass
+/// of wrenches, all in the base frame; the equations are in the comments of its source):
 /// writes into `tau` the joint torques (N·m, or N for a prismatic joint) that give the
 /// configuration `q` the velocity `v` and acceleration `a` under the gravity `gravity` (m/s²,
 /// in the frame the model's poses are in: its base, or the world of a
