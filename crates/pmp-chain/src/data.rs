@@ -10,6 +10,8 @@ use crate::{ChainError, FrameId, JointKind, Model, Pose, rotation};
 /// Allocate it once with [`Data::new`]; [`update`](Self::update) refills it in O(n) without
 /// allocating, and every product below reads it (no forward kinematics is recomputed).
 /// Products accumulate into `tau` (`+=`) so that several fields can share one torque vector.
+/// It also holds the per-body scratch of [`rnea`](crate::rnea) (five 3-vectors a joint), so
+/// inverse dynamics allocates nothing either.
 ///
 /// The products take `tau` / `qdot` slices of length [`Model::dof`] and **panic** on another
 /// length: that is a programming error, like an out-of-range index, not bad user input.

@@ -229,15 +229,9 @@ impl Chain {
         for (i, tau) in out.chunks_exact_mut(n.max(1)).enumerate().take(batch.unwrap_or(1)) {
             let rows = i * n..(i + 1) * n;
             match motion {
-                Some((v, a)) => pmp_chain::rnea(
-                    &self.model,
-                    &mut data,
-                    &q[rows.clone()],
-                    &v[rows.clone()],
-                    &a[rows],
-                    &gravity,
-                    tau,
-                ),
+                Some((v, a)) => {
+                    pmp_chain::rnea(&self.model, &mut data, &q[rows.clone()], &v[rows.clone()], &a[rows], &gravity, tau)
+                }
                 None => pmp_chain::gravity_torques(&self.model, &mut data, &q[rows], &gravity, tau),
             }
             .map_err(input)?;
