@@ -97,6 +97,35 @@ def test_rnea_matches_pinocchio(urdf, tip):
     assert worst <= RELATIVE
 
 
+def test_a_chain_based_below_the_root_takes_gravity_in_its_base_frame():
+    """panda_link3 → panda_hand, joints 1-3 locked at 0: the re-rooted chain's torques are
+    Pinocchio's once gravity is given in panda_link3's axes, g_base = Rᵀ g with R the base's
+    world rotation. (No joint torque depends on the links above its joint, so this checks the
+    re-rooting and the gravity frame, not the rule that the links above the base carry nothing:
+    `moving_mass` in the Rust tests does.)"""
+    path = robots_dir() / "panda_description/urdf/panda.urdf"
+    chain = pmp.Robot.from_urdf(path).chain("panda_hand", base="panda_link3")
+    names = chain.joint_names
+    assert names == [f"panda_joint{k}" for k in range(4, 8)]
+    model = reduced_pinocchio(path, names)
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    rotation = data.oMf[model.getFrameId("panda_link3")].rotation
+    gravity = rotation.T @ np.array([0.0, 0.0, -9.81])
+    rng = np.random.default_rng(5)
+    worst = 0.0
+    for _ in range(50):
+        q = rng.uniform(chain.lower, chain.upper)
+        v, a = rng.uniform(-2, 2, chain.dof), rng.uniform(-5, 5, chain.dof)
+        tau = chain.rnea(q, v, a, gravity=tuple(gravity))
+        qp, vp, ap = to_pinocchio(model, names, q, v, a)
+        expect_p = pin.rnea(model, data, qp, vp, ap)
+        expect = np.array([expect_p[model.joints[model.getJointId(n)].idx_v] for n in names])
+        worst = max(worst, np.max(np.abs(tau - expect)) / np.max(np.abs(expect)))
+    print(f"panda_link3 → panda_hand: max relative difference {worst:.2e}")
+    assert worst <= RELATIVE
+
+
 def test_batches_and_gravity_torques():
     path = robots_dir() / "ur_description/urdf/ur5_robot.urdf"
     chain = pmp.Robot.from_urdf(path).chain("tool0")
