@@ -6,7 +6,7 @@
 use nalgebra::Vector3;
 use pmp_chain::{Data, Model, rnea};
 use pmp_testkit::rng::SplitMix64;
-use pmp_urdf::{Robot, UrdfError};
+use pmp_urdf::{Robot, Selection, UrdfError};
 
 const GRAVITY: Vector3<f64> = Vector3::new(0.0, 0.0, -9.81);
 
@@ -138,8 +138,9 @@ fn iiwa14_rnea_matches_the_lagrangian() {
     assert!(worst <= FD_TOL, "{worst:e}");
 }
 
-/// A tree with a prismatic joint, a mimic joint (multiplier −1.5), a fixed side link and a
-/// branch, as URDF: the mimic's torque lands on its master through the multiplier.
+/// A tree with two moving branches off the torso (the neck, and the lift → shoulder → grip arm),
+/// a prismatic joint, a mimic joint (multiplier −1.5), a general axis and a fixed side link, as
+/// URDF: the mimic's torque lands on its master through the multiplier.
 const TREE: &str = r#"<robot name="tree">
   <link name="base"/>
   <link name="torso"><inertial><origin xyz="0 0.05 0.3" rpy="0.2 0 0.1"/><mass value="8"/>
@@ -150,6 +151,8 @@ const TREE: &str = r#"<robot name="tree">
     <inertia ixx="0.04" ixy="0" ixz="0.003" iyy="0.04" iyz="0" izz="0.005"/></inertial></link>
   <link name="camera"><inertial><origin xyz="0.02 0 0.01"/><mass value="0.5"/>
     <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>
+  <link name="head"><inertial><origin xyz="0.03 0 0.08" rpy="0.1 0.2 0.3"/><mass value="1.5"/>
+    <inertia ixx="0.006" ixy="0.0005" ixz="0" iyy="0.007" iyz="0" izz="0.004"/></inertial></link>
   <link name="finger"><inertial><origin xyz="0 0.03 0.05"/><mass value="0.4"/>
     <inertia ixx="0.0004" ixy="0" ixz="0" iyy="0.0004" iyz="0" izz="0.0001"/></inertial></link>
   <joint name="waist" type="continuous"><parent link="base"/><child link="torso"/><axis xyz="0 0 1"/></joint>
@@ -158,6 +161,8 @@ const TREE: &str = r#"<robot name="tree">
   <joint name="shoulder" type="revolute"><parent link="slider"/><child link="arm"/><origin xyz="0.2 0 0"/>
     <axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="40" velocity="2"/></joint>
   <joint name="cam_mount" type="fixed"><parent link="torso"/><child link="camera"/><origin xyz="0 0.1 0.6" rpy="0 0 1"/></joint>
+  <joint name="neck" type="revolute"><parent link="torso"/><child link="head"/><origin xyz="0 -0.1 0.7" rpy="0.2 0 0"/>
+    <axis xyz="0 0.6 0.8"/><limit lower="-1.5" upper="1.5" effort="10" velocity="3"/></joint>
   <joint name="grip" type="revolute"><parent link="arm"/><child link="finger"/><origin xyz="0 0 0.4"/>
     <axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="5" velocity="1"/><mimic joint="shoulder" multiplier="-1.5" offset="0.1"/></joint>
 </robot>"#;
@@ -166,7 +171,7 @@ const TREE: &str = r#"<robot name="tree">
 fn a_tree_with_prismatic_and_mimic_joints_matches_the_lagrangian() {
     let robot = Robot::from_urdf_str(TREE).unwrap();
     let model = robot.model();
-    assert_eq!(model.dof(), 3);
+    assert_eq!(model.dof(), 4);
     let worst = worst_against_lagrangian(model, 20, 5);
     println!("tree: max relative error against the Lagrangian {worst:e}");
     assert!(worst <= FD_TOL, "{worst:e}");
@@ -203,8 +208,8 @@ fn a_selection_lumps_the_locked_links_and_drops_those_above_its_base() {
     let robot = Robot::from_urdf_str(TREE).unwrap();
     let full = robot.model();
     let var = |name: &str| full.variable_index(name).unwrap();
-    // base → slider locks the shoulder (and its mimic finger) at 0: the arm and the finger
-    // ride on the slider's body.
+    // base → slider locks the shoulder (and its mimic finger) and the neck at 0: the arm and
+    // the finger ride on the slider's body, the head on the torso's.
     let chain = robot.chain("base", "slider").unwrap();
     assert_eq!(chain.model().dof(), 2);
     assert!((chain.model().moving_mass() - full.moving_mass()).abs() < 1e-12);
@@ -212,11 +217,16 @@ fn a_selection_lumps_the_locked_links_and_drops_those_above_its_base() {
     // torso → finger: the torso and its camera sit on the new base and carry nothing (the waist
     // at 0 puts the torso's frame on the old base's, so gravity is the same vector).
     let upper = robot.chain("torso", "finger").unwrap();
-    assert!((upper.model().moving_mass() - (2.0 + 3.0 + 0.4)).abs() < 1e-12);
+    assert!((upper.model().moving_mass() - (2.0 + 3.0 + 0.4)).abs() < 1e-12, "the head is on the base now");
     let above = against_full(full, upper.model(), &[var("lift"), var("shoulder")], 12);
-    println!("selections against the whole tree: {lumped:e}, {above:e}");
+    // Two tips, base → slider and head: the shoulder locked, both branches moving.
+    let two = robot.select(&Selection::new("base").tip("slider").tip("head")).unwrap();
+    assert_eq!(two.model().dof(), 3);
+    let order: Vec<usize> = two.model().variables().iter().map(|x| var(&x.name)).collect();
+    let branches = against_full(full, two.model(), &order, 13);
+    println!("selections against the whole tree: {lumped:e}, {above:e}, {branches:e}");
     // Same physics, different summation order (lumped tensors vs. the recursion): round-off.
-    assert!(lumped <= 1e-12 && above <= 1e-12, "{lumped:e} {above:e}");
+    assert!(lumped <= 1e-12 && above <= 1e-12 && branches <= 1e-12, "{lumped:e} {above:e} {branches:e}");
 }
 
 #[test]
