@@ -74,6 +74,21 @@ fn check_vector(model: &Model, x: &[f64], what: &'static str) -> Result<(), Chai
 /// or `tau`'s length ([`ChainError::DofMismatch`], [`ChainError::LengthMismatch`],
 /// [`ChainError::NonFiniteConfiguration`], [`ChainError::NonFiniteValue`]), a non-finite
 /// gravity ([`ChainError::NonFinite`]).
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use pmp_chain::{Data, Inertial, JointSpec, ModelBuilder, rnea};
+/// // A point mass m at l below a pivot about y: τ = m l² q̈ + m g l sin q.
+/// let (m, l, g) = (2.0, 0.5, 9.81);
+/// let mut b = ModelBuilder::new("pendulum", "base");
+/// b.add_joint(JointSpec::continuous("swing", "base", "rod").axis(Vector3::y())).unwrap();
+/// b.set_inertial("rod", Inertial::point_mass(m, Vector3::new(0.0, 0.0, -l)).unwrap()).unwrap();
+/// let model = b.build().unwrap();
+/// let mut data = Data::new(&model);
+/// let mut tau = [0.0];
+/// rnea(&model, &mut data, &[0.3], &[1.0], &[2.0], &Vector3::new(0.0, 0.0, -g), &mut tau).unwrap();
+/// assert!((tau[0] - (m * l * l * 2.0 + m * g * l * 0.3_f64.sin())).abs() < 1e-12);
+/// ```
 pub fn rnea(
     model: &Model,
     data: &mut Data,
