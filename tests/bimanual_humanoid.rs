@@ -6,7 +6,7 @@ use nalgebra::Vector3;
 use pmp::chain::{Data, Model};
 use pmp::field::{Clock, Field, FieldWork, GateId, MovingTarget, PositionField, RangeOfMotion, State, Stiffness};
 use pmp::figures::arrival_time;
-use pmp::synergy::{Gate, Integrator, RunOptions, Scene, Simulation};
+use pmp::synergy::{Gate, Integrator, RateLimits, RunOptions, Scene, Simulation};
 use pmp_urdf::{Robot, Selection};
 
 const EPS: f64 = f64::EPSILON;
@@ -140,6 +140,9 @@ fn the_scheduler_counts_the_torso_once() {
     let mut scene = Scene::new();
     let gate = scene.add_gate(Gate::constant(0.0, 1.0).unwrap());
     let body = scene.add_body("humanoid", model.clone(), q0.clone()).unwrap();
+    // The scheduler's sums are checked tick by tick on a constant gate (no end to time to): the
+    // URDF's rate limits are left out.
+    scene.set_limits(body, RateLimits::default()).unwrap();
     for (i, tip) in TIPS.iter().enumerate() {
         let field = PositionField::new(model.frame_id(tip).unwrap(), fixed(goal(i)), Stiffness::Isotropic(50.0));
         scene.add_field(body, gate, field.unwrap()).unwrap();

@@ -8,7 +8,7 @@ use pmp::chain::{Model, Pose, synthetic};
 use pmp::field::Goal;
 use pmp::field::{Clock, Field, FieldError, FieldWork, Gating, PositionField, RangeOfMotion, State, StiffnessForms};
 use pmp::figures::{START_DEG, fig9_reach};
-use pmp::synergy::{FieldId, Gate, Integrator, Retiming, Scene, Simulation};
+use pmp::synergy::{FieldId, Gate, Integrator, Retiming, RunOptions, Scene, Simulation};
 
 #[global_allocator]
 static GLOBAL: pmp_testkit::Counting = pmp_testkit::Counting;
@@ -26,6 +26,8 @@ fn control_loop_steps_do_not_allocate() {
 /// 1 ms control ticks through a whole 1 s gesture, deadline included, must not allocate. The
 /// first tick is outside the count (nothing is lazily allocated, but be fair to caches).
 fn assert_ticks_do_not_allocate(mut sim: Simulation, what: &str) {
+    // A body with rate limits (a URDF's) is timed to them first: planning, outside the count.
+    sim.fit(&RunOptions::default()).unwrap();
     sim.step(1e-3).unwrap();
     let before = pmp_testkit::allocations();
     for _ in 0..1100 {
@@ -144,13 +146,15 @@ fn long_chains_step_without_allocating_in_linear_memory() {
         assert_ticks_do_not_allocate(snake_simulation(256, integrator), &format!("256-joint snake, {integrator:?}"));
         // Setup memory: the model, its workspace and the simulation's vectors are O(n), a few
         // hundred bytes per joint (poses of 96 B, axes, per-joint scalars, a 6×n Jacobian, a
-        // 25-vector Krylov basis; the factored stiffness's 3 task rows come with the first step). A dense n×n stiffness and its factors (4 matrices) would be
-        // 4·8·n = 131 kB per joint at n = 4096. Bound: 4 kB per joint, 30× below the dense cost.
+        // 25-vector Krylov basis, inverse dynamics' spatial velocities, accelerations and forces;
+        // the factored stiffness's 3 task rows come with the first step). A dense n×n stiffness
+        // and its factors (4 matrices) would be 4·8·n = 131 kB per joint at n = 4096. Bound:
+        // 5 kB per joint, 26× below the dense cost.
         let n = 4096;
         let before = pmp_testkit::bytes();
         let sim = snake_simulation(n, integrator);
         let bytes = pmp_testkit::bytes() - before;
-        assert!(bytes <= 4096 * n, "{integrator:?}: {n}-joint setup allocated {bytes} bytes ({} per joint)", bytes / n);
+        assert!(bytes <= 5120 * n, "{integrator:?}: {n}-joint setup allocated {bytes} bytes ({} per joint)", bytes / n);
         drop(sim);
     }
 }
@@ -211,6 +215,9 @@ fn self_collision_and_body_coupling_do_not_allocate() {
     for integrator in [Integrator::default(), Integrator::Euler { dt: 1e-4 }] {
         let mut scene = Scene::new();
         let body = scene.add_body("humanoid", model.clone(), q0.clone()).unwrap();
+        // The fields' ticks are what is counted: the URDF's rate limits (whose timing would
+        // cost a dozen covert runs of the self-collision field in a debug build) are left out.
+        scene.set_limits(body, pmp::synergy::RateLimits::default()).unwrap();
         let gate = scene.add_gate(Gate::terminal(0.0, 1.0).unwrap());
         let mut data = pmp::chain::Data::new(&model);
         data.update(&model, &q0).unwrap();
@@ -244,6 +251,7 @@ fn self_collision_and_body_coupling_do_not_allocate() {
         for (name, model) in ["right", "left"].iter().zip(&models) {
             let hand = model.frame_id("hand_tip").unwrap();
             let body = scene.add_body(name, model.clone(), q0.clone()).unwrap();
+            scene.set_limits(body, pmp::synergy::RateLimits::default()).unwrap();
             let goal = Vector3::new(0.0, -0.6, 0.35);
             scene.add_field(body, gate, PositionField::reach(hand, goal, gate, 1.0, 50.0).unwrap()).unwrap();
             ids.push(body);
@@ -269,6 +277,7 @@ fn self_collision_and_body_coupling_do_not_allocate() {
 /// As `assert_ticks_do_not_allocate`, counting only the ticks themselves: every 10 ticks,
 /// outside the count, `watch` looks at the state. Returns the smallest value it saw.
 fn assert_ticks_do_not_allocate_watching(mut sim: Simulation, what: &str, watch: impl Fn(&Simulation) -> f64) -> f64 {
+    sim.fit(&RunOptions::default()).unwrap();
     sim.step(1e-3).unwrap();
     let mut smallest = watch(&sim);
     let mut count = 0;

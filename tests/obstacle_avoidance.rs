@@ -8,7 +8,7 @@ use std::sync::Arc;
 use nalgebra::{Point3, Vector3};
 use pmp::chain::{Data, Model};
 use pmp::field::{Gating, PositionField, RangeOfMotion, State};
-use pmp::synergy::{Gate, Integrator, Outcome, RunOptions, Scene, Simulation};
+use pmp::synergy::{Gate, Integrator, Outcome, RateLimits, RunOptions, Scene, Simulation};
 use pmp_collide::{Barrier, CollisionModel, Motion, Obstacle, ObstacleField, World};
 use pmp_urdf::Robot;
 
@@ -36,6 +36,9 @@ fn reach_gated(
     let q0: Vec<f64> = [0.0, 0.0, 0.0, 30.0, 0.0, 0.0, 0.0].iter().map(|d: &f64| d.to_radians()).collect();
     let mut scene = Scene::new();
     let body = scene.add_body("arm", model, q0).unwrap();
+    // Clearance at the paper's timing: robots/paper_arm.urdf's 3 rad/s would re-time the reach
+    // past the ball (tests/executable.rs keeps limits with obstacles).
+    scene.set_limits(body, RateLimits::default()).unwrap();
     let gate = scene.add_gate(Gate::terminal(0.0, 1.0).unwrap());
     scene.add_field(body, gate, PositionField::reach(hand, goal, gate, 1.0, 50.0).unwrap()).unwrap();
     scene.add_field(body, gate, RangeOfMotion::new(1.0, 50.0).unwrap()).unwrap();

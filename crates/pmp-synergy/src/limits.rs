@@ -9,31 +9,6 @@ use pmp_chain::{Data, Model};
 
 use crate::{Record, SynergyError};
 
-// Until the dynamics land in pmp-chain (issue 24, item 3): no inertias, no URDF rates.
-mod chain_dyn {
-    use pmp_chain::{ChainError, Data, Model};
-    pub fn has_inertia(_: &Model) -> bool {
-        false
-    }
-    pub fn velocity_limits(m: &Model) -> Vec<Option<f64>> {
-        vec![None; m.dof()]
-    }
-    pub fn effort_limits(m: &Model) -> Vec<Option<f64>> {
-        vec![None; m.dof()]
-    }
-    pub fn rnea(
-        _: &Model,
-        _: &mut Data,
-        _: &[f64],
-        _: &[f64],
-        _: &[f64],
-        _: &nalgebra::Vector3<f64>,
-        _: &mut [f64],
-    ) -> Result<(), ChainError> {
-        Ok(())
-    }
-}
-
 /// Which limit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum LimitKind {
@@ -82,8 +57,8 @@ impl RateLimits {
         let free = |v: Vec<Option<f64>>| {
             v.iter().any(Option::is_some).then(|| v.iter().map(|l| l.unwrap_or(f64::INFINITY)).collect())
         };
-        let effort = if chain_dyn::has_inertia(model) { free(chain_dyn::effort_limits(model)) } else { None };
-        Self { velocity: free(chain_dyn::velocity_limits(model)), effort, ..Self::default() }
+        let effort = if model.has_inertia() { free(model.effort_limits()) } else { None };
+        Self { velocity: free(model.velocity_limits()), effort, ..Self::default() }
     }
 
     /// No limit of any kind.
@@ -123,7 +98,7 @@ impl RateLimits {
                 return Err(bad(format!("{}[{j}]", kind.name()), v, "must be positive (∞: no limit), not NaN".into()));
             }
         }
-        if self.effort.is_some() && !chain_dyn::has_inertia(model) {
+        if self.effort.is_some() && !model.has_inertia() {
             return Err(SynergyError::Limit {
                 body: body.to_owned(),
                 key: "effort".into(),
@@ -244,9 +219,9 @@ pub(crate) fn measure(
                 LimitKind::Jerk => &jerk,
                 LimitKind::Effort => {
                     let (data, tau, tau_g, zero) = dynamics.as_mut().expect("effort limits");
-                    chain_dyn::rnea(model, data, series[k], &v, &a, &gravity, tau)
+                    pmp_chain::rnea(model, data, series[k], &v, &a, &gravity, tau)
                         .map_err(|e| SynergyError::Body { body: record.bodies[body].clone(), source: e })?;
-                    chain_dyn::rnea(model, data, series[k], zero, zero, &gravity, tau_g)
+                    pmp_chain::rnea(model, data, series[k], zero, zero, &gravity, tau_g)
                         .map_err(|e| SynergyError::Body { body: record.bodies[body].clone(), source: e })?;
                     for j in 0..dof {
                         let (t, g, l) = (tau[j].abs(), tau_g[j].abs(), limit[j]);
