@@ -328,3 +328,36 @@ fn learned_fields_do_not_allocate() {
         );
     }
 }
+
+#[test]
+fn controller_ticks_do_not_allocate() {
+    // The control loop around a reach with rate limits (so that it is timed to them, its
+    // commands clamped when needed): after `Controller::new` (planning), ticks allocate nothing,
+    // with a robot that lags and pulls the model.
+    use pmp::synergy::{Controller, ControllerOptions, RateLimits};
+    let limits = RateLimits { velocity: Some(vec![1.5; 7]), acceleration: Some(vec![10.0; 7]), ..Default::default() };
+    let mut scene = Scene::new();
+    let arm = Model::paper_arm();
+    let hand = arm.frame_id("hand_tip").unwrap();
+    let q0: Vec<f64> = START_DEG.iter().map(|d| d.to_radians()).collect();
+    let body = scene.add_body("arm", arm, q0).unwrap();
+    scene.set_limits(body, limits).unwrap();
+    let gate = scene.add_gate(Gate::terminal(0.0, 1.0).unwrap());
+    scene
+        .add_field(body, gate, PositionField::reach(hand, Vector3::new(-0.1, -0.45, 0.1), gate, 1.0, 50.0).unwrap())
+        .unwrap();
+    scene.add_field(body, gate, RangeOfMotion::new(1.0, 50.0).unwrap()).unwrap();
+    let sim = Simulation::new(scene, Integrator::default()).unwrap();
+    let mut controller = Controller::new(sim, ControllerOptions::default()).unwrap();
+    let mut measured = controller.simulation().q(0).to_vec();
+    let before = pmp_testkit::allocations();
+    for _ in 0..1500 {
+        let command = controller.tick(&measured, None).unwrap();
+        for (m, c) in measured.iter_mut().zip(command.q) {
+            *m += 0.1 * (c - *m);
+        }
+    }
+    let count = pmp_testkit::allocations() - before;
+    assert_eq!(count, 0, "{count} allocations in 1500 controller ticks");
+    assert!(controller.pulled() > 0 && controller.time() > 1.0);
+}

@@ -6,12 +6,13 @@
 //! One file per concern: `errors.rs` (pmp's errors as Python exceptions), `arrays.rs` (numpy
 //! in and out), `robot.rs` (`Robot`, `Chain`: kinematics and pickling), `reach.rs`
 //! (`pmp.reach`, the rayon batch without the GIL), `scenario.rs` (`run_scenario`, the scene
-//! builder's run) and `field.rs` (a field defined by a Python callable, mapped through Jᵀ).
+//! builder's run), `controller.rs` (`pmp.Controller`, a scenario as a control loop) and `field.rs` (a field defined by a Python callable, mapped through Jᵀ).
 //!
 //! Nothing here computes anything pmp's Rust crates do not: the bindings convert, check and
 //! call, so that a result from Python is the result of `pmp` on the command line.
 
 mod arrays;
+mod controller;
 mod errors;
 mod field;
 mod reach;
@@ -27,6 +28,7 @@ fn _pmp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InputError", py.get_type::<errors::InputError>())?;
     m.add("GestureError", py.get_type::<errors::GestureError>())?;
     m.add_class::<robot::Robot>()?;
+    m.add_class::<controller::PyController>()?;
     m.add_class::<robot::Chain>()?;
     m.add_function(wrap_pyfunction!(robot::restore_robot, m)?)?;
     m.add_function(wrap_pyfunction!(robot::restore_chain, m)?)?;

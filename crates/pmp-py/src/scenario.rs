@@ -16,7 +16,7 @@ use crate::errors::{gesture, input, io};
 use crate::field::{PyField, Raised};
 
 /// A scenario error as an exception: an unreadable file an `OSError`, the rest bad input.
-fn scenario_error(e: ScenarioError) -> PyErr {
+pub(crate) fn scenario_error(e: ScenarioError) -> PyErr {
     fn read_error(e: &ScenarioError) -> Option<&std::io::Error> {
         match e {
             ScenarioError::Read { source, .. } => Some(source),

@@ -123,3 +123,25 @@ def test_scene_model_keyword_names_its_replacement(root):
     scene.task("obstacles", "arm", "reach", model="capsules")
     with pytest.raises(pmp.InputError, match=r"tasks\[0\].*`model` is renamed.*geometry = \"capsules\""):
         scene.run(base_dir=root)
+
+
+def test_controller_ticks_keep_the_rate_limits_and_land_on_the_goal(root):
+    # The Panda reach of scenarios/panda_reach.toml as a control loop, the robot following its
+    # commands: the commanded rates (differences of the commanded postures, 1 ms apart) keep
+    # the URDF's velocities and Franka's accelerations, and the flange ends on its goal.
+    scenario = root / "scenarios" / "panda_reach.toml"
+    c = pmp.Controller(scenario, dt=0.001)
+    report, _ = pmp.run_scenario(scenario)
+    q = np.radians([0, -45, 0, -135, 0, 90, 45])
+    commands = [q]
+    while c.time < c.duration + 0.01:
+        q, qd, qdd = c.tick(q)
+        commands.append(q)
+    commands = np.array(commands)
+    v = np.abs(np.diff(commands, axis=0)) / 1e-3
+    a = np.abs(np.diff(commands, n=2, axis=0)) / 1e-6
+    assert (v.max(axis=0) <= np.array([2.175] * 4 + [2.61] * 3) * (1 + 1e-9)).all(), v.max(axis=0)
+    assert (a.max(axis=0) <= np.array([15, 7.5, 10, 12.5, 15, 20, 20]) * (1 + 1e-6)).all(), a.max(axis=0)
+    np.testing.assert_allclose(commands[-1], report["bodies"][0]["q_rad"], atol=1e-3)
+    with pytest.raises(pmp.InputError):
+        c.tick(np.zeros(6))

@@ -19,6 +19,7 @@
 
 pub mod analysis;
 mod cluster;
+mod controller;
 mod error;
 mod gate;
 mod krylov;
@@ -30,6 +31,7 @@ mod scene;
 mod sim;
 mod woodbury;
 
+pub use controller::{Command, Controller, ControllerOptions};
 pub use error::{StepError, SynergyError};
 pub use gate::{Gate, GateError, min_jerk};
 pub use limits::{LimitKind, LimitUse, RateLimits, limit_use};

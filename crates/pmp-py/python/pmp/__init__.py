@@ -17,6 +17,7 @@ Errors are :class:`InputError` (a ``ValueError``) for bad input, :class:`Gesture
 
 from ._pmp import (
     Chain,
+    Controller,
     GestureError,
     InputError,
     Robot,
@@ -29,6 +30,7 @@ from ._scene import Scene
 
 __all__ = [
     "Chain",
+    "Controller",
     "GestureError",
     "InputError",
     "Robot",

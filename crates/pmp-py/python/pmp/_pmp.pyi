@@ -58,6 +58,28 @@ class Robot:
         """The chain from ``base`` (default: the root link) to ``tip``; positions, rotations
         and Jacobians are in ``base``'s frame. Raises InputError for an unknown link."""
 
+class Controller:
+    """A scenario's gesture as a control loop, timed to its bodies' rate limits. Each
+    ``tick(q, qd=None)`` takes the robot's measured joints (every body's, in scene order) and
+    returns the commanded (q, qd, qdd) for the end of the tick, the limits kept. A measured
+    posture more than ``follow_tolerance`` (rad) from the internal model pulls the model toward
+    it by ``pull`` of the excess per tick. Raises InputError for a bad scenario or measurement."""
+
+    def __init__(
+        self, scenario: Union[str, "os.PathLike[str]"], dt: float = 0.001, follow_tolerance: float = 0.01, pull: float = 0.1
+    ) -> None: ...
+    def tick(
+        self, q: ArrayLike, qd: Optional[ArrayLike] = None
+    ) -> Tuple[FloatArray, FloatArray, FloatArray]: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def duration(self) -> float: ...
+    @property
+    def clamped(self) -> int: ...
+    @property
+    def pulled(self) -> int: ...
+
 class Chain:
     """A base-to-tip chain of a robot: forward kinematics and Jacobians. Pickles as its robot,
     base and tip."""

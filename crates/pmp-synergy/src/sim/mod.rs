@@ -196,6 +196,17 @@ impl Simulation {
         self.flow.bodies[index].of(&self.flow.y)
     }
 
+    /// Moves body `index` to posture `q` between steps (a control loop's feedback: the model
+    /// pulled toward the measured robot). The next step starts its flow there.
+    pub fn set_q(&mut self, index: usize, q: &[f64]) -> Result<(), SynergyError> {
+        let w = self.flow.bodies.get(index).ok_or(SynergyError::UnknownBody(index))?;
+        let body = &self.flow.scene.bodies[index];
+        body.model.check_configuration(q).map_err(|e| SynergyError::Body { body: body.name.clone(), source: e })?;
+        let (offset, dof) = (w.offset, w.dof);
+        self.flow.y[offset..offset + dof].copy_from_slice(q);
+        Ok(())
+    }
+
     /// Each gate's progress σ (exact, or as saturated by Euler).
     pub fn gate_progress(&self) -> &[f64] {
         &self.flow.sigma
