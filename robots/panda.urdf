@@ -32,11 +32,18 @@
   one sphere (the largest radius). The meshes are convex hulls of the links, hence the fans of
   capsules. Shapes of neighbouring links overlap at the joints; no hand (the file ends at the
   flange panda_link8). All numbers are metres, in the frame of the link that holds them.
+
+  Inertials (mass kg, centre of mass m and inertia kg m^2 about it, in the link frame): franka_ros's
+  franka_description values as example-robot-data 6.0.0 carries them (robots/panda_description/urdf/
+  panda.urdf), copied unchanged for panda_link0..panda_link7 after checking that every joint of this
+  file (parent, child, origin, axis, limits) equals that file's. Its panda_link8 inertial is massless
+  and is left out; its hand and fingers are not part of this file, so their 0.76 kg is not carried.
 -->
 <robot name="panda">
   <link name="panda_link0">
     <!-- box around link0.stl (x -0.154..0.072, y -0.095..0.095, z 0..0.140), grown 4 mm except below z = 0 -->
     <collision name="panda_link0_0"><origin xyz="-0.0415 0.0005 0.0725"/><geometry><box size="0.235 0.199 0.145"/></geometry></collision>
+    <inertial><origin xyz="-0.041018 -0.00014 0.049974" rpy="0 0 0"/><mass value="0.629769"/><inertia ixx="0.00315" ixy="8.2904e-07" ixz="0.00015" iyy="0.00388" iyz="8.2299e-06" izz="0.004285"/></inertial>
   </link>
   <link name="panda_link1">
     <!-- link1.stl: a 110 mm wide column (radius 55 mm) from its flat bottom at z = -0.192 up to the joint-2 housing
@@ -49,6 +56,7 @@
     <collision name="panda_link1_4"><origin xyz="0 0 0"/><geometry><sphere radius="0.063"/></geometry></collision>
     <collision name="panda_link1_5"><origin xyz="0 -0.0375 0"/><geometry><sphere radius="0.063"/></geometry></collision>
     <collision name="panda_link1_6"><origin xyz="0 -0.075 0"/><geometry><sphere radius="0.063"/></geometry></collision>
+    <inertial><origin xyz="0.003875 0.002081 -0.04762" rpy="0 0 0"/><mass value="4.970684"/><inertia ixx="0.70337" ixy="-0.000139" ixz="0.006772" iyy="0.70661" iyz="0.019169" izz="0.009117"/></inertial>
   </link>
   <link name="panda_link2">
     <!-- link2.stl (link1's shape, turned): column from its flat end at y = -0.194 to the joint-2 housing
@@ -60,6 +68,7 @@
     <collision name="panda_link2_4"><origin xyz="0 0 0"/><geometry><sphere radius="0.063"/></geometry></collision>
     <collision name="panda_link2_5"><origin xyz="0 0 0.0375"/><geometry><sphere radius="0.063"/></geometry></collision>
     <collision name="panda_link2_6"><origin xyz="0 0 0.075"/><geometry><sphere radius="0.063"/></geometry></collision>
+    <inertial><origin xyz="-0.003141 -0.02872 0.003495" rpy="0 0 0"/><mass value="0.646926"/><inertia ixx="0.007962" ixy="-0.003925" ixz="0.010254" iyy="0.02811" iyz="0.000704" izz="0.025995"/></inertial>
   </link>
   <link name="panda_link3">
     <!-- link3.stl: column from its flat bottom at z = -0.121 (radius 55 mm) to the joint-4 housing around
@@ -74,6 +83,7 @@
     <collision name="panda_link3_6"><origin xyz="0.0825 0.028 0"/><geometry><sphere radius="0.066"/></geometry></collision>
     <collision name="panda_link3_7"><origin xyz="0.0825 0.056 0"/><geometry><sphere radius="0.069"/></geometry></collision>
     <collision name="panda_link3_8"><origin xyz="0.02 0 -0.03"/><geometry><sphere radius="0.069"/></geometry></collision>
+    <inertial><origin xyz="2.7518e-02 3.9252e-02 -6.6502e-02" rpy="0 0 0"/><mass value="3.228604"/><inertia ixx="0.037242" ixy="-0.004761" ixz="-0.011396" iyy="0.036155" iyz="-0.012805" izz="0.01083"/></inertial>
   </link>
   <link name="panda_link4">
     <!-- link4.stl: joint-4 housing along z from (0 0 0) to (0 0 0.056), radius 55 mm, to the flat end at
@@ -88,6 +98,7 @@
     <collision name="panda_link4_6"><origin xyz="0 0 0.028"/><geometry><sphere radius="0.065"/></geometry></collision>
     <collision name="panda_link4_7"><origin xyz="0 0 0.056"/><geometry><sphere radius="0.066"/></geometry></collision>
     <collision name="panda_link4_8"><origin xyz="-0.0825 0.03 0.02"/><geometry><sphere radius="0.067"/></geometry></collision>
+    <inertial><origin xyz="-5.317e-02 1.04419e-01 2.7454e-02" rpy="0 0 0"/><mass value="3.587895"/><inertia ixx="0.025853" ixy="0.007796" ixz="-0.001332" iyy="0.019552" iyz="0.008641" izz="0.028323"/></inertial>
   </link>
   <link name="panda_link5">
     <!-- link5.stl (forearm): flat bottom at z = -0.265 (radius 55 mm) to the joint-6 housing along y
@@ -100,6 +111,7 @@
     <collision name="panda_link5_4"><origin xyz="0 0.05 0"/><geometry><sphere radius="0.065"/></geometry></collision>
     <collision name="panda_link5_5"><origin xyz="0 0.065 0"/><geometry><sphere radius="0.059"/></geometry></collision>
     <collision name="panda_link5_6"><origin xyz="0 0.08 0"/><geometry><sphere radius="0.069"/></geometry></collision>
+    <inertial><origin xyz="-1.1953e-02 4.1065e-02 -3.8437e-02" rpy="0 0 0"/><mass value="1.225946"/><inertia ixx="0.035549" ixy="-0.002117" ixz="-0.004037" iyy="0.029474" iyz="0.000229" izz="0.008627"/></inertial>
   </link>
   <link name="panda_link6">
     <!-- link6.stl: joint-6 housing around z (z -0.044..0.056) and joint-7 housing around the axis x = 0.088
@@ -112,6 +124,7 @@
     <collision name="panda_link6_4"><origin xyz="0.088 -0.007 0"/><geometry><sphere radius="0.067"/></geometry></collision>
     <collision name="panda_link6_5"><origin xyz="0.088 0.0155 0"/><geometry><sphere radius="0.057"/></geometry></collision>
     <collision name="panda_link6_6"><origin xyz="0.088 0.038 0"/><geometry><sphere radius="0.06"/></geometry></collision>
+    <inertial><origin xyz="6.0149e-02 -1.4117e-02 -1.0517e-02" rpy="0 0 0"/><mass value="1.666555"/><inertia ixx="0.001964" ixy="0.000109" ixz="-0.001158" iyy="0.004354" iyz="0.000341" izz="0.005433"/></inertial>
   </link>
   <link name="panda_link7">
     <!-- link7.stl (flange, z 0.052..0.107, radius 44-48 mm): cylinder r 0.052 on z 0.048..0.111; the
@@ -123,6 +136,7 @@
     <collision name="panda_link7_2"><origin xyz="0.053 0.0177 0.0865"/><geometry><sphere radius="0.043"/></geometry></collision>
     <collision name="panda_link7_3"><origin xyz="0.0177 0.053 0.0865"/><geometry><sphere radius="0.043"/></geometry></collision>
     <collision name="panda_link7_4"><origin xyz="-0.032 -0.032 0.075"/><geometry><sphere radius="0.024"/></geometry></collision>
+    <inertial><origin xyz="1.0517e-02 -4.252e-03 6.1597e-02" rpy="0 0 0"/><mass value="0.735522"/><inertia ixx="0.012516" ixy="-0.000428" ixz="-0.001196" iyy="0.010027" iyz="-0.000741" izz="0.004815"/></inertial>
   </link>
   <link name="panda_link8"/>
   <joint name="panda_joint1" type="revolute">
