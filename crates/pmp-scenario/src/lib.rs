@@ -22,7 +22,9 @@
 //! - `check`: the value checks every part shares (finite, positive, points, degrees, rotations);
 //! - `build/`: a checked scene, one file per part (gates, bodies, goals, networks, one function
 //!   per task kind, world, events);
-//! - `run`, `clearance`, [`report`]: running it, measuring clearances, writing the data files.
+//! - `run`, `clearance`, [`report`]: running it, measuring clearances, writing the data files;
+//! - [`trajectory`](mod@trajectory): the gesture resampled for a robot's controller
+//!   ([`ScenarioRun::trajectory`]), written as CSV or as ROS 2 `JointTrajectory` JSON.
 //!
 //! Errors are [`ScenarioError`]s whose text is what `pmp run` prints: a key path such as
 //! `tasks[1].frame` and what is wrong with it, prefixed by the file's name when the scenario
@@ -68,6 +70,7 @@ mod error;
 pub mod format;
 pub mod report;
 mod run;
+pub mod trajectory;
 
 pub use build::{Annotations, Built, ExtraField, MakeField, build_world};
 pub use clearance::{BodyClearance, Closest, Watch, WatchedBody};

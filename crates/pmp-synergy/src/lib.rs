@@ -13,7 +13,8 @@
 //! What lives where: `gate` (Γ and the minimum-jerk polynomial it is checked against), `scene`
 //! (bodies, compliances, fields bound to gates), `sim/` (running a scene: evaluation, the two
 //! integrators each with its workspace, gate events, records, the end report; its module doc
-//! has the map), `record` and `report` (what a run gives back), `lu`, `krylov`, `woodbury` and
+//! has the map), `record` and `report` (what a run gives back), `trajectory` (a record
+//! resampled at a fixed rate for a robot's controller), `lu`, `krylov`, `woodbury` and
 //! `cluster` (the linear algebra of the implicit stages), `error` (one enum, the failing step's
 //! cause kept as its source).
 
@@ -27,6 +28,7 @@ mod record;
 mod report;
 mod scene;
 mod sim;
+mod trajectory;
 mod woodbury;
 
 pub use error::{StepError, SynergyError};
@@ -35,3 +37,4 @@ pub use record::{BodySample, FieldInfo, Record, Sample, TaskTrace};
 pub use report::{BodyReport, Report, Stats, TaskReport};
 pub use scene::{Body, BodyId, Compliance, FieldId, Scene};
 pub use sim::{Integrator, Outcome, Retiming, RunOptions, Simulation};
+pub use trajectory::{JointTrajectory, Trajectory, TrajectoryError, TrajectoryJoint};

@@ -1,9 +1,13 @@
-//! `pmp run SCENARIO --out DIR [--quiet]`: runs a scenario file (pmp-scenario loads, builds and
-//! runs it, and writes the data files' text) and writes
+//! `pmp run SCENARIO --out DIR [--quiet] [--trajectory FILE.{csv,json} [--trajectory-rate HZ]]`:
+//! runs a scenario file (pmp-scenario loads, builds and runs it, and writes the data files'
+//! text) and writes
 //! `DIR/report.json` (the honest report), `DIR/record.csv` (one row per sample) and
 //! `DIR/gesture.png` (hand paths, speeds, distances, Γ, joint angles, torques); with the cargo
 //! feature `rerun`, also `DIR/gesture.rrd` (a rerun recording). The drawing and the
-//! recording live in `crate::present`.
+//! recording live in `crate::present`. With `--trajectory`, also the gesture resampled at
+//! `--trajectory-rate` Hz (default 1000) for a robot's controller: CSV (t, q, q̇, q̈ per joint)
+//! or ROS 2 `JointTrajectory` JSON, one message per body (pmp-scenario's `trajectory` module
+//! documents both).
 //!
 //! The exit status is 0 whenever the gesture ran, reached or not: `report.json` (and the
 //! summary) say whether every task met its tolerance.
@@ -15,7 +19,8 @@ use pmp_chain::Model;
 use pmp_field::TaskKind;
 use pmp_scenario::BodyClearance;
 use pmp_scenario::report::{error_unit, kind_str};
-use pmp_synergy::Report;
+use pmp_scenario::trajectory::TrajectoryFormat;
+use pmp_synergy::{Report, TrajectoryError};
 
 use crate::output::emit;
 use crate::present::gesture::{GestureView, Marks};
@@ -32,9 +37,30 @@ pub struct Args {
     /// Print nothing on success (errors still go to stderr).
     #[arg(long)]
     quiet: bool,
+    /// Also write the joint trajectory (t, q, q̇, q̈ per joint) to FILE: `.csv`, or `.json`
+    /// shaped like ROS 2's trajectory_msgs/JointTrajectory (one per body, keyed by body name).
+    #[arg(long, value_name = "FILE")]
+    trajectory: Option<PathBuf>,
+    /// Points per second of the trajectory (Hz); the last point is the gesture's end.
+    #[arg(long, value_name = "HZ", default_value_t = 1000.0, requires = "trajectory", allow_negative_numbers = true)]
+    trajectory_rate: f64,
+}
+
+/// The trajectory's format, checked before the gesture runs.
+fn trajectory_format(args: &Args) -> Result<Option<TrajectoryFormat>, CliError> {
+    let Some(path) = &args.trajectory else { return Ok(None) };
+    let format = TrajectoryFormat::of_path(path).ok_or_else(|| {
+        CliError::Message(format!("--trajectory `{}`: the file must end in .csv or .json", path.display()))
+    })?;
+    let rate = args.trajectory_rate;
+    if !(rate.is_finite() && rate > 0.0) {
+        return Err(CliError::Message(format!("--trajectory-rate: {}", TrajectoryError::Rate { rate })));
+    }
+    Ok(Some(format))
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
+    let trajectory = trajectory_format(args)?;
     let spec = pmp_scenario::load(&args.scenario)?;
     let dir = args.scenario.parent().unwrap_or(Path::new("."));
     let in_file = |e: pmp_scenario::ScenarioError| CliError::from(e.in_file(&args.scenario));
@@ -63,7 +89,13 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let record = write(&args.out.join("record.csv"), &ran.record_csv())?;
     let png = args.out.join("gesture.png");
     view.figure().save_png(&png).map_err(CliError::from)?;
-    let files = [report, record, png];
+    let mut files = vec![report, record, png];
+    if let (Some(format), Some(path)) = (trajectory, &args.trajectory) {
+        let resampled = ran
+            .trajectory(args.trajectory_rate)
+            .map_err(|e| CliError::Message(format!("--trajectory `{}`: {e}", path.display())))?;
+        files.push(write(path, &format.text(&resampled))?);
+    }
     #[cfg(feature = "rerun")]
     let rrd = {
         let path = args.out.join("gesture.rrd");
