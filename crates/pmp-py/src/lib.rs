@@ -6,7 +6,8 @@
 //! One file per concern: `errors.rs` (pmp's errors as Python exceptions), `arrays.rs` (numpy
 //! in and out), `robot.rs` (`Robot`, `Chain`: kinematics and pickling), `reach.rs`
 //! (`pmp.reach`, the rayon batch without the GIL), `scenario.rs` (`run_scenario`, the scene
-//! builder's run) and `field.rs` (a field defined by a Python callable, mapped through Jᵀ).
+//! builder's run), `trajectory.rs` (a run's joint trajectories, `trajectory_rate=`) and
+//! `field.rs` (a field defined by a Python callable, mapped through Jᵀ).
 //!
 //! Nothing here computes anything pmp's Rust crates do not: the bindings convert, check and
 //! call, so that a result from Python is the result of `pmp` on the command line.
@@ -17,6 +18,7 @@ mod field;
 mod reach;
 mod robot;
 mod scenario;
+mod trajectory;
 
 use pyo3::prelude::*;
 

@@ -14,6 +14,7 @@ use pyo3::types::{PyDict, PyTuple};
 
 use crate::errors::{gesture, input, io};
 use crate::field::{PyField, Raised};
+use crate::trajectory::Export;
 
 /// A scenario error as an exception: an unreadable file an `OSError`, the rest bad input.
 fn scenario_error(e: ScenarioError) -> PyErr {
@@ -30,14 +31,23 @@ fn scenario_error(e: ScenarioError) -> PyErr {
     }
 }
 
-/// (report, record): report.json as a dict, record.csv's columns as float64 arrays.
-fn results<'py>(py: Python<'py>, run: &ScenarioRun, scenario: &str) -> PyResult<Bound<'py, PyTuple>> {
+/// (report, record): report.json as a dict, record.csv's columns as float64 arrays; with an
+/// export, (report, record, trajectory).
+fn results<'py>(
+    py: Python<'py>,
+    run: &ScenarioRun,
+    scenario: &str,
+    export: Option<&Export<'_>>,
+) -> PyResult<Bound<'py, PyTuple>> {
     let report = py.import("json")?.call_method1("loads", (run.report_json(scenario),))?;
     let record = PyDict::new(py);
     for (name, column) in run.record_columns() {
         record.set_item(name, PyArray1::from_vec(py, column))?;
     }
-    (report, record).into_pyobject(py)
+    match export {
+        None => (report, record).into_pyobject(py),
+        Some(export) => (report, record, export.apply(py, run)?).into_pyobject(py),
+    }
 }
 
 /// Builds (bad input: `InputError`) and runs (a failure: `GestureError`, from the Python
@@ -79,11 +89,23 @@ fn write(run: &ScenarioRun, out: &Path, scenario: &str) -> PyResult<()> {
 /// record.csv's columns as float64 arrays under its headers (NaN for an empty cell). With
 /// `out`, also writes report.json and record.csv there, as `pmp run` does.
 ///
+/// With `trajectory_rate` (Hz) or `trajectory_out` (a `.csv` or `.json` file, written as
+/// `pmp run --trajectory` does; rate 1000 Hz if not given), returns `(report, record,
+/// trajectory)`: the gesture resampled at that rate, `{body: {"joint_names", "t",
+/// "positions", "velocities", "accelerations"}}` with (points, joints) arrays.
+///
 /// Raises `pmp.InputError` for a malformed scenario, `pmp.GestureError` for a gesture that
 /// failed, `FileNotFoundError` for a missing file.
 #[pyfunction]
-#[pyo3(signature = (path, out=None))]
-pub fn run_scenario<'py>(py: Python<'py>, path: PathBuf, out: Option<PathBuf>) -> PyResult<Bound<'py, PyTuple>> {
+#[pyo3(signature = (path, out=None, *, trajectory_rate=None, trajectory_out=None))]
+pub fn run_scenario<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    out: Option<PathBuf>,
+    trajectory_rate: Option<f64>,
+    trajectory_out: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let export = Export::of(trajectory_rate, trajectory_out.as_deref())?;
     let scenario = pmp_scenario::load(&path).map_err(scenario_error)?;
     let dir = path.parent().unwrap_or(Path::new("."));
     let run = build_and_run(py, &scenario, dir, Vec::new(), &Raised::default(), Some(&path))?;
@@ -91,37 +113,49 @@ pub fn run_scenario<'py>(py: Python<'py>, path: PathBuf, out: Option<PathBuf>) -
     if let Some(out) = out {
         write(&run, &out, &name)?;
     }
-    results(py, &run, &name)
+    results(py, &run, &name, export.as_ref())
 }
 
-/// Runs a scenario given as TOML text; relative paths resolve in `base_dir`.
+/// Runs a scenario given as TOML text; relative paths resolve in `base_dir`. The trajectory
+/// arguments are `run_scenario`'s.
 #[pyfunction]
-#[pyo3(signature = (toml_text, base_dir=PathBuf::from("."), out=None))]
+#[pyo3(signature = (toml_text, base_dir=PathBuf::from("."), out=None, *, trajectory_rate=None, trajectory_out=None))]
 pub fn run_scenario_str<'py>(
     py: Python<'py>,
     toml_text: &str,
     base_dir: PathBuf,
     out: Option<PathBuf>,
+    trajectory_rate: Option<f64>,
+    trajectory_out: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyTuple>> {
-    run_text(py, toml_text, &base_dir, Vec::new(), &Raised::default(), out.as_deref(), "<string>")
+    let export = Export::of(trajectory_rate, trajectory_out.as_deref())?;
+    let outputs = Outputs { out: out.as_deref(), export: export.as_ref(), name: "<string>" };
+    run_text(py, toml_text, &base_dir, Vec::new(), &Raised::default(), &outputs)
 }
 
-/// Parses, builds and runs TOML text with `extra` fields; writes to `out`, names the run `name`.
+/// Where a run's results go: report.json and record.csv to `out`, a trajectory if asked; the
+/// run is called `name` in report.json.
+struct Outputs<'a> {
+    out: Option<&'a Path>,
+    export: Option<&'a Export<'a>>,
+    name: &'a str,
+}
+
+/// Parses, builds and runs TOML text with `extra` fields.
 fn run_text<'py>(
     py: Python<'py>,
     toml_text: &str,
     base_dir: &Path,
     extra: Vec<ExtraField>,
     raised: &Raised,
-    out: Option<&Path>,
-    name: &str,
+    outputs: &Outputs<'_>,
 ) -> PyResult<Bound<'py, PyTuple>> {
     let scenario = Scenario::from_toml_str(toml_text).map_err(scenario_error)?;
     let run = build_and_run(py, &scenario, base_dir, extra, raised, None)?;
-    if let Some(out) = out {
-        write(&run, out, name)?;
+    if let Some(out) = outputs.out {
+        write(&run, out, outputs.name)?;
     }
-    results(py, &run, name)
+    results(py, &run, outputs.name, outputs.export)
 }
 
 /// The scenario TOML of a scene description (JSON text from `pmp.Scene`).
@@ -138,14 +172,17 @@ type FieldArgs = (String, String, String, Py<PyAny>, String, [f64; 3], Option<f6
 
 /// Runs a `pmp.Scene`: its TOML, plus its Python fields.
 #[pyfunction]
-#[pyo3(name = "_run_scene", signature = (toml_text, base_dir, fields, out=None))]
+#[pyo3(name = "_run_scene", signature = (toml_text, base_dir, fields, out=None, trajectory_rate=None, trajectory_out=None))]
 pub fn run_scene<'py>(
     py: Python<'py>,
     toml_text: &str,
     base_dir: PathBuf,
     fields: Vec<FieldArgs>,
     out: Option<PathBuf>,
+    trajectory_rate: Option<f64>,
+    trajectory_out: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyTuple>> {
+    let export = Export::of(trajectory_rate, trajectory_out.as_deref())?;
     let raised: Raised = Arc::new(Mutex::new(None));
     let extra = fields
         .into_iter()
@@ -163,5 +200,6 @@ pub fn run_scene<'py>(
             ExtraField { body, gate, make: Box::new(make) }
         })
         .collect();
-    run_text(py, toml_text, &base_dir, extra, &raised, out.as_deref(), "<scene>")
+    let outputs = Outputs { out: out.as_deref(), export: export.as_ref(), name: "<scene>" };
+    run_text(py, toml_text, &base_dir, extra, &raised, &outputs)
 }

@@ -126,22 +126,46 @@ def reach(
     (bool), ``micros``, ``evaluations``, ``attempts``; ``errors`` (a list: None, or why the
     gesture failed) and ``wall_micros`` (the whole batch)."""
 
-def run_scenario(path: PathLike, out: Optional[PathLike] = None) -> Tuple[Dict[str, Any], Dict[str, FloatArray]]:
+def run_scenario(
+    path: PathLike,
+    out: Optional[PathLike] = None,
+    *,
+    trajectory_rate: Optional[float] = None,
+    trajectory_out: Optional[PathLike] = None,
+) -> Tuple[Any, ...]:
     """Runs a scenario file (``scenarios/README.md``): ``(report, record)``, report.json as a
     dict and record.csv's columns as float64 arrays under its headers (NaN for an empty cell).
     With ``out``, also writes report.json and record.csv there, as ``pmp run`` does.
+
+    With ``trajectory_rate`` (Hz) or ``trajectory_out`` (a ``.csv`` or ``.json`` file, written
+    as ``pmp run --trajectory`` writes it; 1000 Hz if no rate is given), returns ``(report,
+    record, trajectory)``: ``{body: {"joint_names": [...], "t": (N,), "positions": (N, dof),
+    "velocities": (N, dof), "accelerations": (N, dof)}}``, the gesture resampled at that rate
+    (quintic Hermite through the recorded q, q̇), its last point at the gesture's end. A rate
+    that is not positive and finite, or another extension, raises InputError before the run.
 
     Raises InputError for a malformed scenario, GestureError for a gesture that failed,
     FileNotFoundError for a missing file."""
 
 def run_scenario_str(
-    toml_text: str, base_dir: PathLike = ".", out: Optional[PathLike] = None
-) -> Tuple[Dict[str, Any], Dict[str, FloatArray]]:
-    """Runs a scenario given as TOML text; relative paths resolve in ``base_dir``."""
+    toml_text: str,
+    base_dir: PathLike = ".",
+    out: Optional[PathLike] = None,
+    *,
+    trajectory_rate: Optional[float] = None,
+    trajectory_out: Optional[PathLike] = None,
+) -> Tuple[Any, ...]:
+    """Runs a scenario given as TOML text; relative paths resolve in ``base_dir``. The
+    trajectory arguments are :func:`run_scenario`'s."""
 
 def _restore_robot(builtin: str, text: Optional[str], dir: Optional[PathLike], path: Optional[PathLike]) -> Robot: ...
 def _restore_chain(robot: Robot, tip: str, base: Optional[str]) -> Chain: ...
 def _scene_toml(json_text: str) -> str: ...
 def _run_scene(
-    toml_text: str, base_dir: PathLike, fields: List[Tuple[Any, ...]], out: Optional[PathLike] = None
-) -> Tuple[Dict[str, Any], Dict[str, FloatArray]]: ...
+    toml_text: str,
+    base_dir: PathLike,
+    fields: List[Tuple[Any, ...]],
+    out: Optional[PathLike] = None,
+    trajectory_rate: Optional[float] = None,
+    trajectory_out: Optional[PathLike] = None,
+) -> Tuple[Any, ...]: ...

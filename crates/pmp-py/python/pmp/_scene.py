@@ -374,13 +374,26 @@ class Scene:
         return text
 
     def run(
-        self, base_dir: Union[str, "os.PathLike[str]"] = ".", out: Optional[Union[str, "os.PathLike[str]"]] = None
-    ) -> Tuple[Dict[str, Any], Dict[str, Any]]:
+        self,
+        base_dir: Union[str, "os.PathLike[str]"] = ".",
+        out: Optional[Union[str, "os.PathLike[str]"]] = None,
+        *,
+        trajectory_rate: Optional[float] = None,
+        trajectory_out: Optional[Union[str, "os.PathLike[str]"]] = None,
+    ) -> Tuple[Any, ...]:
         """Runs the gesture: ``(report, record)`` as :func:`run_scenario` returns them.
         Relative paths (URDFs, meshes, networks) resolve in ``base_dir``; with ``out``,
-        report.json and record.csv are written there."""
+        report.json and record.csv are written there. With ``trajectory_rate`` or
+        ``trajectory_out``, ``(report, record, trajectory)`` as :func:`run_scenario` returns them."""
         text = _pmp._scene_toml(json.dumps(self._description()))
-        return _pmp._run_scene(text, os.fspath(base_dir), list(self._fields), None if out is None else os.fspath(out))
+        return _pmp._run_scene(
+            text,
+            os.fspath(base_dir),
+            list(self._fields),
+            None if out is None else os.fspath(out),
+            trajectory_rate,
+            None if trajectory_out is None else os.fspath(trajectory_out),
+        )
 
     def __repr__(self) -> str:
         counts = (len(self._bodies), len(self._gates), len(self._tasks) + len(self._fields))
