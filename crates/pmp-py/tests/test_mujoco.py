@@ -65,3 +65,25 @@ def test_past_a_ball(cases):
 @UNTIL_LIMITS
 def test_crossing_ball(cases):
     check(harness.follow(cases["crossing ball"]))
+
+
+def test_pmp_and_mujoco_agree_on_the_hand(cases):
+    # Same kinematics: MuJoCo's forward kinematics of the exported postures puts its "hand"
+    # site where pmp's record puts the flange (1 ms record = the 1 kHz points), to rounding.
+    import numpy as np
+
+    import pmp
+
+    _, record, trajectory = pmp.run_scenario_str(cases["free reach"].toml, trajectory_rate=1000)
+    _, flange = harness.hand_path(record)
+    model = harness.build_model(ball=False)
+    data = mujoco.MjData(model)
+    hand = model.site("hand").id
+    q = trajectory["panda"]["positions"]
+    assert len(q) == len(flange)
+    worst = 0.0
+    for k in range(0, len(q), 50):
+        data.qpos[:] = q[k]
+        mujoco.mj_kinematics(model, data)
+        worst = max(worst, float(np.abs(data.site_xpos[hand] - flange[k]).max()))
+    assert worst < 1e-12
