@@ -13,7 +13,8 @@
 //! What lives where: `gate` (Γ and the minimum-jerk polynomial it is checked against), `scene`
 //! (bodies, compliances, fields bound to gates), `sim/` (running a scene: evaluation, the two
 //! integrators each with its workspace, gate events, records, the end report; its module doc
-//! has the map), `record` and `report` (what a run gives back), `lu`, `krylov`, `woodbury` and
+//! has the map), `record` and `report` (what a run gives back), `trajectory` (a record
+//! resampled at a fixed rate for a robot's controller), `lu`, `krylov`, `woodbury` and
 //! `cluster` (the linear algebra of the implicit stages), `error` (one enum, the failing step's
 //! cause kept as its source).
 
@@ -29,6 +30,7 @@ mod record;
 mod report;
 mod scene;
 mod sim;
+mod trajectory;
 mod woodbury;
 
 pub use controller::{Command, Controller, ControllerOptions};
@@ -39,3 +41,4 @@ pub use record::{BodySample, FieldInfo, Record, Sample, TaskTrace};
 pub use report::{BodyReport, LimitBound, Report, Stats, TaskReport, TimingReport};
 pub use scene::{Body, BodyId, Compliance, FieldId, Scene};
 pub use sim::{Integrator, Outcome, Retiming, RunOptions, Simulation, Timing};
+pub use trajectory::{JointTrajectory, Trajectory, TrajectoryError, TrajectoryJoint};
