@@ -54,6 +54,15 @@ impl Barrier {
         (self.gain * x * x, 2.0 * self.gain * x * d0 / (d * d))
     }
 
+    /// How near the barrier is to being broken at clearance `d` (a paced field's hold, see
+    /// `pmp_field::Field::hold`): 0 beyond d₀/20, 1 at contact, a smoothstep between. A goal
+    /// that presses a link onto an obstacle yields its Γ in the last millimetres, so that the
+    /// paced barrier holds the link clear.
+    pub fn hold(&self, d: f64) -> f64 {
+        let x = (1.0 - d / (0.05 * self.influence)).clamp(0.0, 1.0);
+        x * x * (3.0 - 2.0 * x)
+    }
+
     /// U(d), the potential of [`force`](Self::force) above the floor (f = −U′): 0 beyond d₀.
     pub fn potential(&self, d: f64) -> f64 {
         let d0 = self.influence;
@@ -63,3 +72,8 @@ impl Barrier {
         self.gain * (d0 * d0 * (1.0 / d - 1.0 / d0) - 2.0 * d0 * (d0 / d).ln() + d0 - d)
     }
 }
+
+/// What a collision field's torques leave for its `hold`: the smallest clearance they saw
+/// within d₀ (∞ if none).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Nearest(pub f64);

@@ -7,7 +7,7 @@ use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3};
 use pmp_chain::FrameId;
 use pmp_field::{Clock, Field, FieldError, FieldWork, Gating, State, StiffnessForms};
 
-use crate::barrier::Barrier;
+use crate::barrier::{Barrier, Nearest};
 use crate::pairs::add_point_stiffness;
 use crate::part::Part;
 use crate::query::{Clearance, PlacedObstacle, Target, closest, contact, plane_contacts};
@@ -189,6 +189,12 @@ impl Field for ObstacleField {
     fn gating(&self) -> Gating {
         Gating::Paced
     }
+    fn make_work(&self, _model: &pmp_chain::Model) -> FieldWork {
+        FieldWork::new(Nearest(f64::INFINITY))
+    }
+    fn hold(&self, _state: &State, work: &FieldWork) -> f64 {
+        work.get::<Nearest>().map_or(0.0, |n| self.barrier.hold(n.0))
+    }
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Products
     }
@@ -197,14 +203,19 @@ impl Field for ObstacleField {
         &self,
         state: &State,
         clock: &Clock,
-        _work: &mut FieldWork,
+        work: &mut FieldWork,
         tau: &mut [f64],
     ) -> Result<(), FieldError> {
+        let mut nearest = f64::INFINITY;
         self.for_each_proximity(state, clock.t, self.barrier.influence, |p| {
+            nearest = nearest.min(p.distance);
             let (f, _) = self.barrier.force(p.distance);
             // Away from the obstacle: −n, so that τ = Jᵀ F = f·∂d/∂q climbs the clearance.
             state.data.add_force_torques(state.model, p.frame, &p.point, &(-f * p.normal), tau);
         });
+        if let Some(n) = work.get_mut::<Nearest>() {
+            n.0 = nearest;
+        }
         Ok(())
     }
 

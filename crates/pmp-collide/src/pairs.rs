@@ -5,7 +5,7 @@ use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3};
 use pmp_chain::{FrameId, Model};
 use pmp_field::{Clock, CouplingField, Field, FieldError, FieldWork, Gating, Pair, Side, State, StiffnessForms};
 
-use crate::barrier::Barrier;
+use crate::barrier::{Barrier, Nearest};
 use crate::link_pairs::{BodyPairs, ExcludedPair, PairProximity, SelfPairs};
 use crate::query::Clearance;
 use crate::{CollideError, CollisionModel};
@@ -104,6 +104,12 @@ impl Field for SelfCollisionField {
     fn gating(&self) -> Gating {
         Gating::Paced
     }
+    fn make_work(&self, _model: &pmp_chain::Model) -> FieldWork {
+        FieldWork::new(Nearest(f64::INFINITY))
+    }
+    fn hold(&self, _state: &State, work: &FieldWork) -> f64 {
+        work.get::<Nearest>().map_or(0.0, |n| self.barrier.hold(n.0))
+    }
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Products
     }
@@ -112,15 +118,20 @@ impl Field for SelfCollisionField {
         &self,
         state: &State,
         _clock: &Clock,
-        _work: &mut FieldWork,
+        work: &mut FieldWork,
         tau: &mut [f64],
     ) -> Result<(), FieldError> {
+        let mut nearest = f64::INFINITY;
         self.for_each_proximity(state, self.barrier.influence(), |p| {
+            nearest = nearest.min(p.distance);
             let (f, _) = self.barrier.force(p.distance);
             let (m, d) = (state.model, state.data);
             d.add_force_torques(m, p.frame_a, &p.point_a, &(-f * p.normal), tau);
             d.add_force_torques(m, p.frame_b, &p.point_b, &(f * p.normal), tau);
         });
+        if let Some(n) = work.get_mut::<Nearest>() {
+            n.0 = nearest;
+        }
         Ok(())
     }
 

@@ -28,7 +28,9 @@ pub struct Clock<'a> {
 /// the last 5 ms). A field that is not a goal attractor is therefore *paced*: it moves with the
 /// gate's rate ξ̇ = Γ·(1 − ξ) = Γ·e^(−σ) (Eq. A1's bell), which is Γ while the gesture starts
 /// and falls smoothly to 0 at the deadline. The attractor, under the full Γ, then wins the last
-/// instant: the redundancy absorbs the barrier, the goal is reached, and q̇, q̈ end at 0.
+/// instant: the redundancy absorbs the barrier, the goal is reached, and q̇, q̈ end at 0. A
+/// constraint at its limit ([`Field::hold`](crate::Field::hold)) holds its body's goals back to
+/// its own ξ̇, so that a goal it forbids cannot push through it either.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Gating {
     /// Weight Γ(t): a goal attractor, Eq. 11 as written. Its error vanishes at the deadline.

@@ -81,6 +81,11 @@ impl FieldWork {
     pub fn get_mut<T: Any>(&mut self) -> Option<&mut T> {
         self.0.as_mut()?.downcast_mut()
     }
+
+    /// The scratch, read-only.
+    pub fn get<T: Any>(&self) -> Option<&T> {
+        self.0.as_ref()?.downcast_ref()
+    }
 }
 
 impl std::fmt::Debug for FieldWork {
@@ -112,13 +117,16 @@ pub trait Field: Send + Sync + std::fmt::Debug {
     /// (pmp-synergy's `Scene::set_gating`).
     fn gating(&self) -> Gating;
 
-    /// How near a paced constraint is to being broken at `state`, in [0, 1]. Its gate weighs it
-    /// by ξ̇ + (Γ − ξ̇)·hold: paced (ξ̇) while it is clear, so that it never makes the posture
-    /// jump at the deadline, and sharing the goal's Γ (Eq. 11's balance) where it must hold
-    /// against the goal, so that a goal it forbids cannot push through it as Γ diverges. The
-    /// default, 0, paces the field everywhere. Cheap: it is asked at every evaluation.
-    fn hold(&self, state: &State) -> f64 {
-        let _ = state;
+    /// How near a paced constraint is to being broken at `state`, in [0, 1], asked right after
+    /// [`add_torques`](Self::add_torques) at that state (so that it may read what that left in
+    /// `work`). The goals on the same body keep Γ·(1 − hold) + ξ̇·hold of their gate's weight
+    /// (the largest hold of the body's constraints counts): the full Γ while every constraint
+    /// is clear, and the constraints' own ξ̇ where one is at its limit. A goal that a
+    /// constraint forbids then cannot push through it as Γ diverges (Eq. 11's balance, both
+    /// fading together, so nothing is squeezed into the deadline's last instant), and the
+    /// report says "not reached". The default, 0, never holds a goal back.
+    fn hold(&self, state: &State, work: &FieldWork) -> f64 {
+        let _ = (state, work);
         0.0
     }
 
@@ -237,8 +245,8 @@ impl<F: Field + ?Sized> Field for Box<F> {
     fn gating(&self) -> Gating {
         (**self).gating()
     }
-    fn hold(&self, state: &State) -> f64 {
-        (**self).hold(state)
+    fn hold(&self, state: &State, work: &FieldWork) -> f64 {
+        (**self).hold(state, work)
     }
     fn stiffness_forms(&self) -> StiffnessForms {
         (**self).stiffness_forms()

@@ -11,7 +11,7 @@ with M from ``mj_fullM`` and the bias c (gravity, Coriolis) from ``qfrc_bias``, 
 saturated at the URDF's ``effort``. A ball obstacle is a MuJoCo geom too (a mocap body, moved
 along the scenario's waypoints), so that MuJoCo's own contacts say whether the arm touched it.
 
-Three cases: a free reach of the flange, 0.6 m in 1.5 s from the "ready" posture; the same past
+Three cases: a free reach of the flange, 0.59 m in 1.5 s from the "ready" posture; the same past
 a ball of radius 8 cm at mid-path (an ``obstacles`` task on the reach's gate); a ball crossing
 the free path at 0.6 m/s. For each it measures the hand's tracking error, arm–ball contacts, and
 the peak joint speed / URDF velocity limit, acceleration / Franka's published limit and
@@ -40,7 +40,7 @@ READY_DEG = [0, -45, 0, -135, 0, 90, 45]
 # Franka's published joint acceleration limits (rad/s²), "Limits for Panda" (FCI documentation).
 FRANKA_ACCELERATION = np.array([15, 7.5, 10, 12.5, 15, 20, 20], dtype=float)
 DURATION = 1.5
-GOAL_OFFSET = [0.0, 0.6, 0.0]  # m, base frame: 0.6 m to the left, level
+GOAL_OFFSET = [0.15, 0.45, -0.35]  # m, base frame: 0.59 m forward, left and down (issue 24's reach)
 BALL_RADIUS = 0.08
 CROSSING_SPEED = 0.6  # m/s
 RATE = 1000.0  # Hz: the export's rate and MuJoCo's
@@ -75,7 +75,7 @@ base = "panda_link0"
 tip = "panda_link8"
 q0_deg = {READY_DEG}
 [bodies.limits]             # the URDF's velocity and effort apply; Franka's accelerations and jerks
-acceleration = {list(FRANKA_ACCELERATION)}
+acceleration = {FRANKA_ACCELERATION.tolist()}
 jerk = [7500, 3750, 5000, 6250, 7500, 10000, 10000]
 
 [[gates]]
@@ -134,11 +134,12 @@ def cases() -> List[Case]:
     free = Case("free reach", scenario_toml())
     _, record = pmp.run_scenario_str(free.toml)
     t, p = hand_path(record)
-    # Mid-path: where the free hand has covered half its path length; the ball sits there,
-    # 3 cm above it, so that the barrier's push has a side (a centre on the path is a saddle).
+    # Mid-path: the ball's centre on the straight line from the start to the goal, halfway (as
+    # issue 24 measured it); the crossing ball below passes where the free hand has covered half
+    # its path length.
     s = np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
     k = int(np.searchsorted(s, s[-1] / 2))
-    centre = p[k] + np.array([0.0, 0.0, 0.03])
+    centre = p[0] + 0.5 * np.array(GOAL_OFFSET)
     ball = f"""
 [[obstacles]]
 name = "ball"

@@ -83,9 +83,9 @@ pub(crate) struct Binding {
     pub gate: usize,
     pub gating: Gating,
     pub field: Box<dyn Field>,
-    /// The field's last [`Field::hold`] (f64 bits), set where its torques are evaluated and
-    /// read by the stiffness at the same state.
-    pub hold: AtomicU64,
+    /// A goal's: the hold of its body's nearest constraint at the last evaluation (f64 bits), set
+    /// where the torques are evaluated and read by the stiffness at the same state.
+    pub held: AtomicU64,
 }
 
 /// A field between two bodies, bound to a gate.
@@ -107,24 +107,27 @@ fn weight_of(gate: usize, gating: Gating, weights: &[f64]) -> f64 {
 }
 
 impl Binding {
-    /// This field's gate weight among `weights`: Γ, or ξ̇ + (Γ − ξ̇)·hold for a paced field.
+    /// This field's gate weight among `weights`: ξ̇ for a paced constraint; for a goal,
+    /// ξ̇ + (Γ − ξ̇)·(1 − held), `held` the hold of its body's nearest constraint at the last
+    /// evaluation: Γ (Eq. 11) while every constraint is clear, and the constraints' own ξ̇ where
+    /// one is at its limit, so that a goal it forbids cannot push through it as Γ diverges, and
+    /// nothing is squeezed into the deadline's last instant (both fade together).
     pub fn weight(&self, weights: &[f64]) -> f64 {
+        let (gamma, paced) = (weights[self.gate], weights[weights.len() / 2 + self.gate]);
         match self.gating {
-            Gating::Shared => weights[self.gate],
-            Gating::Paced => {
-                let (gamma, paced) = (weights[self.gate], weights[weights.len() / 2 + self.gate]);
-                let hold = f64::from_bits(self.hold.load(Ordering::Relaxed));
-                if hold == 0.0 { paced } else { paced + (gamma - paced) * hold }
+            Gating::Paced => paced,
+            Gating::Shared => {
+                let held = f64::from_bits(self.held.load(Ordering::Relaxed));
+                if held == 0.0 { gamma } else { gamma + (paced - gamma) * held }
             }
         }
     }
 
-    /// Asks a paced field how near it is to being broken at `state` (see [`Field::hold`]).
-    pub fn update_hold(&self, state: &pmp_field::State) {
-        if self.gating == Gating::Paced {
-            let hold = self.field.hold(state).clamp(0.0, 1.0);
-            self.hold.store(if hold.is_finite() { hold } else { 1.0 }.to_bits(), Ordering::Relaxed);
-        }
+    /// Records the hold of the body's nearest constraint (see [`Field::hold`]) for a goal's
+    /// weight, where the torques are evaluated (the stiffness at the same state reads it).
+    pub fn set_held(&self, held: f64) {
+        let held = if held.is_finite() { held.clamp(0.0, 1.0) } else { 1.0 };
+        self.held.store(held.to_bits(), Ordering::Relaxed);
     }
 }
 
@@ -220,7 +223,7 @@ impl Scene {
             gate: gate.0,
             gating,
             field: Box::new(field),
-            hold: AtomicU64::new(0),
+            held: AtomicU64::new(0),
         });
         Ok(FieldId(self.bindings.len() - 1))
     }

@@ -5,7 +5,7 @@
 
 use nalgebra::{DMatrix, Matrix6xX};
 use pmp_chain::Data;
-use pmp_field::{Clock, FieldWork, Pair, Side, State, StiffnessForms};
+use pmp_field::{Clock, FieldWork, Gating, Pair, Side, State, StiffnessForms};
 
 use super::timeline::Mode;
 use super::warp::{Clocked, Warp};
@@ -184,26 +184,37 @@ impl Flow {
             let q = w.of(y);
             w.data.update(&body.model, q).map_err(kinematics_failed(clock.t))?;
             w.tau.fill(0.0);
-            for (binding, work) in self.scene.bindings.iter().zip(self.work.iter_mut()).filter(|(b, _)| b.body == bi) {
-                let state = State { model: &body.model, data: &w.data, q };
-                binding.update_hold(&state);
-                let weight = binding.weight(&self.weights);
-                if weight == 0.0 {
-                    continue;
+            // Constraints first: how near the nearest is to being broken (`Field::hold`, after
+            // its torques) sets how much of Γ the goals keep (`Binding::weight`).
+            let mut held = 0.0_f64;
+            for pass in [Gating::Paced, Gating::Shared] {
+                let bindings = self.scene.bindings.iter().zip(self.work.iter_mut());
+                for (binding, work) in bindings.filter(|(b, _)| b.body == bi && b.gating == pass) {
+                    let state = State { model: &body.model, data: &w.data, q };
+                    let field_error = |e| SynergyError::Field {
+                        body: body.name.clone(),
+                        field: binding.field.name().to_owned(),
+                        source: e,
+                    };
+                    if pass == Gating::Shared {
+                        binding.set_held(held);
+                    }
+                    let weight = binding.weight(&self.weights);
+                    if weight == 0.0 {
+                        continue;
+                    }
+                    // At unit weight (the lead gate in σ-time) a goal adds into τ directly.
+                    if weight == 1.0 && pass == Gating::Shared {
+                        binding.field.add_torques(&state, &clock, work, &mut w.tau).map_err(field_error)?;
+                        continue;
+                    }
+                    w.tmp.fill(0.0);
+                    binding.field.add_torques(&state, &clock, work, &mut w.tmp).map_err(field_error)?;
+                    if pass == Gating::Paced {
+                        held = held.max(binding.field.hold(&state, work).clamp(0.0, 1.0));
+                    }
+                    w.tau.iter_mut().zip(&w.tmp).for_each(|(t, x)| *t += weight * x);
                 }
-                let field_error = |e| SynergyError::Field {
-                    body: body.name.clone(),
-                    field: binding.field.name().to_owned(),
-                    source: e,
-                };
-                // At unit weight (the lead gate in σ-time) a field adds into τ directly.
-                if weight == 1.0 {
-                    binding.field.add_torques(&state, &clock, work, &mut w.tau).map_err(field_error)?;
-                    continue;
-                }
-                w.tmp.fill(0.0);
-                binding.field.add_torques(&state, &clock, work, &mut w.tmp).map_err(field_error)?;
-                w.tau.iter_mut().zip(&w.tmp).for_each(|(t, x)| *t += weight * x);
             }
         }
         add_coupling_torques(&self.scene, &mut self.bodies, &mut self.coupling_work, &self.weights, &clock, y)?;
