@@ -29,7 +29,7 @@ pub struct Data {
     own_pose: Vec<Pose>,
     own_frame: Vec<usize>,
     /// The inverse-dynamics pass's per-body velocities, accelerations and wrenches.
-    pub(crate) dynamics: crate::dynamics::Workspace,
+    pub(crate) dynamics: DynamicsWork,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -47,7 +47,7 @@ impl Data {
             frame_slot: Vec::new(),
             own_pose: Vec::new(),
             own_frame: Vec::new(),
-            dynamics: crate::dynamics::Workspace::new(model.nodes.len()),
+            dynamics: DynamicsWork::new(model.nodes.len()),
         }
         .with_frames(model)
     }
@@ -318,4 +318,23 @@ fn rotate_about(pose: &mut Pose, n: &JointNode, angle: f64) {
     let (a, b) = (m.column(i).into_owned(), m.column(j).into_owned());
     m.set_column(i, &(a * c + b * s));
     m.set_column(j, &(b * c - a * s));
+}
+
+/// Inverse dynamics' per-body quantities of one pass (`crate::rnea`), sized once in [`Data::new`] (five 3-vectors a joint).
+#[derive(Debug, Clone)]
+pub(crate) struct DynamicsWork {
+    pub omega: Vec<Vector3<f64>>,
+    pub alpha: Vec<Vector3<f64>>,
+    /// Linear acceleration of each joint origin, gravity included (a₀ = −g).
+    pub accel: Vec<Vector3<f64>>,
+    /// Force and moment (about the joint origin) the joint passes to its subtree.
+    pub force: Vec<Vector3<f64>>,
+    pub moment: Vec<Vector3<f64>>,
+}
+
+impl DynamicsWork {
+    pub fn new(joints: usize) -> Self {
+        let zeros = || vec![Vector3::zeros(); joints];
+        Self { omega: zeros(), alpha: zeros(), accel: zeros(), force: zeros(), moment: zeros() }
+    }
 }

@@ -28,25 +28,6 @@ use nalgebra::Vector3;
 
 use crate::{ChainError, Data, JointKind, Model};
 
-/// The per-body quantities of one pass, sized once in [`Data::new`] (five 3-vectors a joint).
-#[derive(Debug, Clone)]
-pub(crate) struct Workspace {
-    omega: Vec<Vector3<f64>>,
-    alpha: Vec<Vector3<f64>>,
-    /// Linear acceleration of each joint origin, gravity included (a₀ = −g).
-    accel: Vec<Vector3<f64>>,
-    /// Force and moment (about the joint origin) the joint passes to its subtree.
-    force: Vec<Vector3<f64>>,
-    moment: Vec<Vector3<f64>>,
-}
-
-impl Workspace {
-    pub fn new(joints: usize) -> Self {
-        let zeros = || vec![Vector3::zeros(); joints];
-        Self { omega: zeros(), alpha: zeros(), accel: zeros(), force: zeros(), moment: zeros() }
-    }
-}
-
 /// Checks a joint-space vector `x` named `what`: length [`Model::dof`], every entry finite.
 fn check_vector(model: &Model, x: &[f64], what: &'static str) -> Result<(), ChainError> {
     if x.len() != model.dof() {

@@ -398,7 +398,7 @@ impl Field for RangeOfMotion {
     fn gating(&self) -> Gating {
         Gating::Paced
     }
-    /// 1 at or past a limit, 0 more than one decay length Δq inside every limit, smooth between
+    /// 1 at or past a limit, 0 more than three decay lengths Δq inside every limit, smooth between
     /// (a smoothstep of the nearest joint's margin): a goal that pushes a joint against its limit
     /// then yields its Γ, and Eq. 10's barrier holds the joint at a bounded depth (against a goal
     /// under the full Γ, a paced barrier would give way by Δq·ln(1/(1 − ξ)), without bound at
@@ -407,7 +407,7 @@ impl Field for RangeOfMotion {
         let mut hold = 0.0_f64;
         for (v, q) in state.model.variables().iter().zip(state.q) {
             let Some(l) = v.limits else { continue };
-            let reach = (l.upper - l.lower) / self.gamma;
+            let reach = 3.0 * (l.upper - l.lower) / self.gamma;
             if reach > 0.0 {
                 let x = (1.0 - l.margin(*q) / reach).clamp(0.0, 1.0);
                 hold = hold.max(x * x * (3.0 - 2.0 * x));

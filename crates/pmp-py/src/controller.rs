@@ -11,6 +11,9 @@ use pyo3::prelude::*;
 use crate::errors::{gesture, input};
 use crate::scenario::scenario_error;
 
+/// A command as numpy arrays: (q, q̇, q̈).
+type CommandArrays<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
 /// A scenario's gesture as a control loop: `Controller(scenario, dt=0.001,
 /// follow_tolerance=0.01, pull=0.1)`; `tick(q, qd=None)` → (q, qd, qdd) numpy arrays, every
 /// body's joints in scene order.
@@ -41,7 +44,7 @@ impl PyController {
         py: Python<'py>,
         q: PyReadonlyArray1<'py, f64>,
         qd: Option<PyReadonlyArray1<'py, f64>>,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    ) -> PyResult<CommandArrays<'py>> {
         let q = q.as_slice().map_err(input)?;
         let qd = match &qd {
             Some(v) => Some(v.as_slice().map_err(input)?),

@@ -40,7 +40,7 @@ fn run(robot: impl Fn(&[f64], &[f64]) -> Vec<f64>) -> (Controller, Vec<f64>, f64
     let mut measured = c.simulation().q(0).to_vec();
     let (mut v_peak, mut a_peak) = (0.0_f64, 0.0_f64);
     let mut last = measured.clone();
-    let mut last_qd = vec![0.0; 7];
+    let mut last_qd = [0.0; 7];
     while c.time() < c.duration() + 0.05 {
         let command = c.tick(&measured, None).unwrap();
         for j in 0..7 {

@@ -244,15 +244,23 @@ fn a_paced_barrier_never_makes_the_posture_jump_at_the_deadline() {
 #[test]
 fn a_joint_pushed_against_its_limit_is_held_and_the_landing_slowed_to_its_rates() {
     // Fig. 8's goal, which pushes joints against their ranges: the barrier must hold against
-    // the attractor to the deadline. Paced alone it would give way by Δq·ln(1/(1 − ξ)); its
-    // `hold` makes it share Γ near the limit, so no joint ends farther past its limit than with
-    // Eq. 11's shared gate (+10 %, or 1 mrad).
+    // the attractor to the deadline. Against a goal under the full Γ a paced barrier would give
+    // way by Δq·ln(1/(1 − ξ)) (39 Δq at the integrator's deadline horizon); its `hold` makes the
+    // goal yield near the limit, so the joint stops at the balance of equal weights, where the
+    // exponential barrier, e^(depth/Δq), meets a pull K₂|e||J| ≈ 10: depth ≤ Δq·ln 10 ≈ 2.3 Δq.
+    // Bound: 3 Δq of the joint with the smallest Δq (Eq. 11's shared gate stays inside: its
+    // barrier is as strong as the goal from the start).
     let goal = Vector3::new(-0.1, -0.2, -0.1);
     let shared = reach_with_rom(goal, Gating::Shared, RateLimits::default());
     let paced = reach_with_rom(goal, Gating::Paced, RateLimits::default());
     let (vs, vp) = (shared.report.max_limit_violation(), paced.report.max_limit_violation());
     println!("violation: shared {:.3} deg, paced {:.3} deg", vs.to_degrees(), vp.to_degrees());
-    assert!(vp <= 1.1 * vs + 1e-3, "paced {vp} vs shared {vs}");
+    let dq = Model::paper_arm()
+        .variables()
+        .iter()
+        .filter_map(|v| v.limits.map(|l| (l.upper - l.lower) / 50.0))
+        .fold(f64::INFINITY, f64::min);
+    assert!(vp <= 3.0 * dq, "paced {vp} vs shared {vs}, Δq {dq}");
     // The balance's slow mode still lands in the last instant (20 rad/s). With a velocity limit
     // the clock is slowed there: the landing keeps it.
     let limited =

@@ -16,7 +16,7 @@ use super::options::Timing;
 use super::timeline::gate_events;
 use super::warp::Warp;
 use super::{Method, Outcome, RunOptions, Scheduled, Simulation};
-use crate::limits::measure;
+use crate::rates::measure;
 use crate::report::{LimitBound, TimingReport};
 use crate::{Gate, Retiming, Sample, SynergyError};
 
@@ -134,12 +134,15 @@ impl Simulation {
                 keep_every(&mut outcome.record.samples, fine, options.record_interval);
                 return Ok(outcome);
             }
+            // The margin grows with the attempts: a need that hovers at 1 (an integration
+            // detail that moves with the clock) is passed within a few.
+            let margin = MARGIN.powi(attempts as i32);
             for (k, s) in factor.iter_mut().zip(&slow) {
                 *k = if attempts == 1 && options.timing == Timing::Earliest {
-                    (MARGIN * s).max(FASTEST)
+                    (margin * s).max(FASTEST)
                 } else {
                     // Only ever slower: a stretch slowed once stays slowed.
-                    *k * (MARGIN * s).max(1.0)
+                    *k * (margin * s).max(1.0)
                 };
             }
             self.restart(Warp::table(ts, fine, factor.clone()))?;

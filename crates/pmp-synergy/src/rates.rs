@@ -1,0 +1,141 @@
+//! Measuring how much of its rate limits a record used: central differences of its postures
+//! (what a user checks a record with) and inverse dynamics for the torques.
+
+use pmp_chain::{Data, Model};
+
+use crate::limits::{LimitKind, LimitUse, RateLimits};
+use crate::{Record, SynergyError};
+
+/// Central differences of q at uniform spacing `h`, the record padded at both ends with its
+/// first and last postures (the robot is at rest before and after the gesture): the velocity,
+/// acceleration and jerk at every sample. The same differences a user checks a record with.
+pub(crate) struct Differences {
+    h: f64,
+}
+
+impl Differences {
+    /// q of joint `j` at sample `k` (padded).
+    fn q(series: &[&[f64]], k: isize, j: usize) -> f64 {
+        let last = series.len() as isize - 1;
+        series[k.clamp(0, last) as usize][j]
+    }
+
+    /// (q̇, q̈, jerk) of joint `j` at sample `k`.
+    fn at(&self, series: &[&[f64]], k: usize, j: usize) -> (f64, f64, f64) {
+        let k = k as isize;
+        let q = |d: isize| Self::q(series, k + d, j);
+        let h = self.h;
+        let v = (q(1) - q(-1)) / (2.0 * h);
+        let a = (q(1) - 2.0 * q(0) + q(-1)) / (h * h);
+        let jerk = (q(2) - 2.0 * q(1) + 2.0 * q(-1) - q(-2)) / (2.0 * h * h * h);
+        (v, a, jerk)
+    }
+}
+
+/// How much of `limits` body `body` of `record` used, by central differences of its postures
+/// at the record's spacing (the samples must be evenly spaced but for the last, which is the
+/// end posture held; the first is held before the gesture). One [`LimitUse`] per kind given.
+/// Effort needs `model`'s inertias; gravity is −9.81 m/s² along the base frame's z.
+pub fn limit_use(
+    record: &Record,
+    body: usize,
+    model: &Model,
+    limits: &RateLimits,
+) -> Result<Vec<LimitUse>, SynergyError> {
+    measure(record, body, model, limits, None)
+}
+
+/// [`limit_use`], and into `need` (one entry per sample, if given) the largest stretch any joint
+/// and limit asks for at each sample, kept if larger than what is there.
+pub(crate) fn measure(
+    record: &Record,
+    body: usize,
+    model: &Model,
+    limits: &RateLimits,
+    mut need: Option<&mut [f64]>,
+) -> Result<Vec<LimitUse>, SynergyError> {
+    let n = record.samples.len();
+    if n < 2 {
+        return Err(SynergyError::TooFewSamples { samples: n, needed: 2 });
+    }
+    let h = record.samples[1].t - record.samples[0].t;
+    let series: Vec<&[f64]> = record.samples.iter().map(|s| s.bodies[body].q.as_slice()).collect();
+    let times: Vec<f64> = record.samples.iter().map(|s| s.t).collect();
+    let diff = Differences { h };
+    let dof = model.dof();
+    let mut uses: Vec<LimitUse> = LimitKind::ALL
+        .iter()
+        .filter(|k| limits.get(**k).is_some())
+        .map(|&kind| LimitUse {
+            kind,
+            peak: vec![0.0; dof],
+            at: vec![times[0]; dof],
+            ratio: vec![0.0; dof],
+            stretch: vec![0.0; dof],
+        })
+        .collect();
+    let gravity = nalgebra::Vector3::new(0.0, 0.0, -9.81);
+    let mut dynamics =
+        limits.effort.as_ref().map(|_| (Data::new(model), vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]));
+    let (mut v, mut a, mut jerk) = (vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]);
+    let mut sample_need = need.take();
+    for k in 0..n {
+        for j in 0..dof {
+            (v[j], a[j], jerk[j]) = diff.at(&series, k, j);
+        }
+        for u in uses.iter_mut() {
+            let limit = limits.get(u.kind).expect("filtered above");
+            let values: &[f64] = match u.kind {
+                LimitKind::Velocity => &v,
+                LimitKind::Acceleration => &a,
+                LimitKind::Jerk => &jerk,
+                LimitKind::Effort => {
+                    let (data, tau, tau_g, zero) = dynamics.as_mut().expect("effort limits");
+                    pmp_chain::rnea(model, data, series[k], &v, &a, &gravity, tau)
+                        .map_err(|e| SynergyError::Body { body: record.bodies[body].clone(), source: e })?;
+                    pmp_chain::rnea(model, data, series[k], zero, zero, &gravity, tau_g)
+                        .map_err(|e| SynergyError::Body { body: record.bodies[body].clone(), source: e })?;
+                    for j in 0..dof {
+                        let (t, g, l) = (tau[j].abs(), tau_g[j].abs(), limit[j]);
+                        if t > u.peak[j] {
+                            (u.peak[j], u.at[j]) = (t, times[k]);
+                        }
+                        u.ratio[j] = u.ratio[j].max(t / l);
+                        let inertial = (tau[j] - tau_g[j]).abs();
+                        let need = if inertial == 0.0 {
+                            if g <= l { 0.0 } else { f64::INFINITY }
+                        } else if g < l {
+                            (inertial / (l - g)).sqrt()
+                        } else {
+                            f64::INFINITY
+                        };
+                        u.stretch[j] = u.stretch[j].max(need);
+                        if let Some(at) = sample_need.as_deref_mut() {
+                            at[k] = at[k].max(need);
+                        }
+                    }
+                    continue;
+                }
+            };
+            let order = match u.kind {
+                LimitKind::Velocity => 1.0,
+                LimitKind::Acceleration => 2.0,
+                _ => 3.0,
+            };
+            for j in 0..dof {
+                let x = values[j].abs();
+                if x > u.peak[j] {
+                    (u.peak[j], u.at[j]) = (x, times[k]);
+                }
+                let r = x / limit[j];
+                u.ratio[j] = u.ratio[j].max(r);
+                let stretch = r.powf(1.0 / order);
+                u.stretch[j] = u.stretch[j].max(stretch);
+                if let Some(at) = sample_need.as_deref_mut() {
+                    at[k] = at[k].max(stretch);
+                }
+            }
+        }
+    }
+    Ok(uses)
+}
