@@ -1,6 +1,7 @@
 //! Timing a gesture to its bodies' rate limits: run it, measure every millisecond how much of
 //! each limit it used, and run it again from its start with the gates' clock slowed where, and
-//! only where, a limit asked for it.
+//! only where, a limit asked for it (and, when the gesture must end late anyway, quickened
+//! where it has slack, so that it ends as early as its limits allow).
 //!
 //! Why slowing the clock: the gated flow keeps its path under any common, monotone change of
 //! the gates' clock ([`Warp`]): with ds/dt = λ the posture traces the same q(s), at q̇ = λ q',
@@ -137,9 +138,28 @@ impl Simulation {
             // The margin grows with the attempts: a need that hovers at 1 (an integration
             // detail that moves with the clock) is passed within a few.
             let margin = MARGIN.powi(attempts as i32);
+            // The first re-timing sets dt/ds = max(floor, need): where a limit needs it slower,
+            // elsewhere no faster than the floor. The floor is 1 (as asked) when that keeps the
+            // deadline; for a gesture that would end late it is lowered, its slack stretches
+            // quickened, until it ends on time, or as early as its limits allow (the earliest
+            // timing's floor), so that it is late by no more than it must be.
+            let span = |floor: f64| (0..nodes).map(|i| (margin * slow[i]).max(floor)).sum::<f64>() * fine;
+            let floor = match options.timing {
+                Timing::Earliest => FASTEST,
+                _ if span(1.0) <= asked => 1.0,
+                _ if span(FASTEST) >= asked => FASTEST,
+                _ => {
+                    let (mut lo, mut hi) = (FASTEST, 1.0);
+                    for _ in 0..50 {
+                        let mid = 0.5 * (lo + hi);
+                        if span(mid) > asked { hi = mid } else { lo = mid }
+                    }
+                    lo
+                }
+            };
             for (k, s) in factor.iter_mut().zip(&slow) {
-                *k = if attempts == 1 && options.timing == Timing::Earliest {
-                    (margin * s).max(FASTEST)
+                *k = if attempts == 1 {
+                    (margin * s).max(floor)
                 } else {
                     // Only ever slower: a stretch slowed once stays slowed.
                     *k * (margin * s).max(1.0)

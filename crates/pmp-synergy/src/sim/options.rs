@@ -32,8 +32,9 @@ impl Integrator {
 /// How a gesture whose bodies have rate limits ([`RateLimits`](crate::RateLimits)) is timed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Timing {
-    /// On time when the limits allow it; otherwise every gate's clock is slowed by the factor
-    /// the tightest limit needs, and the gesture ends late (reported as `late_s`).
+    /// On time when the limits allow it; otherwise the gates' clock is slowed where a limit
+    /// needs it (and quickened where the gesture has slack), and the gesture ends late, as early
+    /// as its limits allow (reported as `late_s`).
     #[default]
     WithinLimits,
     /// As fast as the limits allow: every gate's clock is quickened or slowed until the
