@@ -77,3 +77,22 @@ impl Barrier {
 /// within d₀ (∞ if none).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Nearest(pub f64);
+
+impl Nearest {
+    /// A collision field's workspace: nothing seen yet.
+    pub fn work() -> pmp_field::FieldWork {
+        pmp_field::FieldWork::new(Nearest(f64::INFINITY))
+    }
+
+    /// Records the smallest clearance `d` the field's torques saw.
+    pub fn store(work: &mut pmp_field::FieldWork, d: f64) {
+        if let Some(n) = work.get_mut::<Nearest>() {
+            n.0 = d;
+        }
+    }
+
+    /// The field's hold under `barrier` from what its torques recorded (0 without a record).
+    pub fn hold(work: &pmp_field::FieldWork, barrier: &Barrier) -> f64 {
+        work.get::<Nearest>().map_or(0.0, |n| barrier.hold(n.0))
+    }
+}

@@ -190,10 +190,10 @@ impl Field for ObstacleField {
         Gating::Paced
     }
     fn make_work(&self, _model: &pmp_chain::Model) -> FieldWork {
-        FieldWork::new(Nearest(f64::INFINITY))
+        Nearest::work()
     }
     fn hold(&self, _state: &State, work: &FieldWork) -> f64 {
-        work.get::<Nearest>().map_or(0.0, |n| self.barrier.hold(n.0))
+        Nearest::hold(work, &self.barrier)
     }
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Products
@@ -213,9 +213,7 @@ impl Field for ObstacleField {
             // Away from the obstacle: −n, so that τ = Jᵀ F = f·∂d/∂q climbs the clearance.
             state.data.add_force_torques(state.model, p.frame, &p.point, &(-f * p.normal), tau);
         });
-        if let Some(n) = work.get_mut::<Nearest>() {
-            n.0 = nearest;
-        }
+        Nearest::store(work, nearest);
         Ok(())
     }
 

@@ -105,10 +105,10 @@ impl Field for SelfCollisionField {
         Gating::Paced
     }
     fn make_work(&self, _model: &pmp_chain::Model) -> FieldWork {
-        FieldWork::new(Nearest(f64::INFINITY))
+        Nearest::work()
     }
     fn hold(&self, _state: &State, work: &FieldWork) -> f64 {
-        work.get::<Nearest>().map_or(0.0, |n| self.barrier.hold(n.0))
+        Nearest::hold(work, &self.barrier)
     }
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Products
@@ -129,9 +129,7 @@ impl Field for SelfCollisionField {
             d.add_force_torques(m, p.frame_a, &p.point_a, &(-f * p.normal), tau);
             d.add_force_torques(m, p.frame_b, &p.point_b, &(f * p.normal), tau);
         });
-        if let Some(n) = work.get_mut::<Nearest>() {
-            n.0 = nearest;
-        }
+        Nearest::store(work, nearest);
         Ok(())
     }
 

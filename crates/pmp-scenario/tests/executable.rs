@@ -84,6 +84,27 @@ fn worst_ratios(run: &ScenarioRun) -> [f64; 4] {
     worst
 }
 
+/// A ball of 8 cm placed (or moved) by `place` (`translation = …` or `waypoints = …`), with the
+/// Panda's obstacles task on the reach gate (influence 10 cm).
+fn ball(place: &str) -> String {
+    format!(
+        r#"
+[[obstacles]]
+name = "ball"
+shape = "sphere"
+radius = 0.08
+{place}
+
+[[tasks]]
+name = "ball"
+body = "panda"
+kind = "obstacles"
+gate = "reach"
+influence = 0.1
+"#
+    )
+}
+
 fn check(name: &str, run: &ScenarioRun) {
     let report = &run.outcome.report;
     let timing = report.timing.as_ref().expect("the Panda has rate limits");
@@ -114,22 +135,7 @@ fn the_free_reach_keeps_every_limit() {
 #[test]
 fn the_reach_past_a_ball_at_mid_path_keeps_every_limit_and_ends_on_the_goal() {
     // The flange starts at (0.307, 0, 0.590); the ball sits on the straight path's midpoint.
-    let run = panda(
-        r#"
-[[obstacles]]
-name = "ball"
-shape = "sphere"
-radius = 0.08
-translation = [0.382, 0.225, 0.415]
-
-[[tasks]]
-name = "ball"
-body = "panda"
-kind = "obstacles"
-gate = "reach"
-influence = 0.1
-"#,
-    );
+    let run = panda(&ball("translation = [0.382, 0.225, 0.415]"));
     check("ball", &run);
     assert!(run.outcome.report.timing.as_ref().unwrap().late_s > 0.0, "the barrier's release needs a slower clock");
 }
@@ -137,22 +143,7 @@ influence = 0.1
 #[test]
 fn the_reach_past_a_crossing_ball_keeps_every_limit() {
     // A ball crossing the path at 0.6 m/s, at the midpoint when the free gesture is there.
-    let run = panda(
-        r#"
-[[obstacles]]
-name = "ball"
-shape = "sphere"
-radius = 0.08
-waypoints = [[0.0, 0.382, -0.225, 0.415], [1.5, 0.382, 0.675, 0.415]]
-
-[[tasks]]
-name = "ball"
-body = "panda"
-kind = "obstacles"
-gate = "reach"
-influence = 0.1
-"#,
-    );
+    let run = panda(&ball("waypoints = [[0.0, 0.382, -0.225, 0.415], [1.5, 0.382, 0.675, 0.415]]"));
     check("crossing ball", &run);
 }
 

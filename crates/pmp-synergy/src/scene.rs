@@ -113,11 +113,11 @@ impl Binding {
     /// one is at its limit, so that a goal it forbids cannot push through it as Γ diverges, and
     /// nothing is squeezed into the deadline's last instant (both fade together).
     pub fn weight(&self, weights: &[f64]) -> f64 {
-        let (gamma, paced) = (weights[self.gate], weights[weights.len() / 2 + self.gate]);
+        let paced = weight_of(self.gate, Gating::Paced, weights);
         match self.gating {
             Gating::Paced => paced,
             Gating::Shared => {
-                let held = f64::from_bits(self.held.load(Ordering::Relaxed));
+                let (gamma, held) = (weights[self.gate], f64::from_bits(self.held.load(Ordering::Relaxed)));
                 if held == 0.0 { gamma } else { gamma + (paced - gamma) * held }
             }
         }

@@ -211,7 +211,8 @@ impl Flow {
                     w.tmp.fill(0.0);
                     binding.field.add_torques(&state, &clock, work, &mut w.tmp).map_err(field_error)?;
                     if pass == Gating::Paced {
-                        held = held.max(binding.field.hold(&state, work).clamp(0.0, 1.0));
+                        // `set_held` clamps it to [0, 1] (a NaN hold is ignored by `max`).
+                        held = held.max(binding.field.hold(&state, work));
                     }
                     w.tau.iter_mut().zip(&w.tmp).for_each(|(t, x)| *t += weight * x);
                 }
