@@ -32,6 +32,11 @@ pub enum ChainError {
     NonFiniteConfiguration { index: usize, name: String, value: f64 },
     #[error("rotation of {angle_deg:.6} deg is too close to a half turn: its Rodrigues vector tan(θ/2)·u diverges")]
     HalfTurn { angle_deg: f64 },
+    /// Two rotations a half turn apart: two shortest paths join them, so no geodesic midpoint.
+    #[error(
+        "the rotations are {angle_deg:.6} deg apart, a half turn: two shortest paths join them, so they have no midpoint"
+    )]
+    NoMidpoint { angle_deg: f64 },
     #[error("{what}: {reason}")]
     BadInertial { what: String, reason: String },
     /// A joint's velocity or effort limit that is not a finite positive number.

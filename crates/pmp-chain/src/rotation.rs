@@ -45,6 +45,27 @@ pub fn rodrigues_from_rotation(rotation: &Rotation3<f64>) -> Result<Vector3<f64>
     Ok(v / w)
 }
 
+/// Rotations closer than this (rad) to a half turn apart have no [`geodesic_midpoint`].
+///
+/// Why this small: the midpoint is a·exp(½ log(aᵀb)), and log picks the shorter way round by
+/// the sign of the relative quaternion's w = cos(θ/2). w is computed from a rotation matrix to
+/// a few ε (≈ 1e-15), so its sign, hence the midpoint, is certain while w > 1e-12, i.e. up to
+/// θ = π − 2e-12. Only a (numerically) exact half turn, such as 180° typed in degrees, is refused.
+pub const MIDPOINT_MARGIN: f64 = 2e-12;
+
+/// The midpoint of the shortest rotation from `a` to `b`: a·exp(½ log(aᵀb)), the reference that
+/// puts both at |ρ| = tan(θ/4) ≤ 1 (a pose task's ρ measured from it never nears the half turn
+/// where ρ = tan(θ/2)·u diverges). [`ChainError::NoMidpoint`] for rotations a half turn apart
+/// (within [`MIDPOINT_MARGIN`]): there two shortest paths exist.
+pub fn geodesic_midpoint(a: &Rotation3<f64>, b: &Rotation3<f64>) -> Result<Rotation3<f64>, ChainError> {
+    let relative = UnitQuaternion::from_rotation_matrix(&(a.inverse() * b));
+    if relative.w.abs() < (0.5 * MIDPOINT_MARGIN).sin() || !relative.w.is_finite() {
+        return Err(ChainError::NoMidpoint { angle_deg: relative.angle().to_degrees() });
+    }
+    // Through the quaternion: its angle is atan2-based, exact near 0 and never NaN.
+    Ok(a * Rotation3::from_scaled_axis(relative.scaled_axis() * 0.5))
+}
+
 /// Rotation angle θ = 2·atan|ρ| (rad) of a Rodrigues vector.
 pub fn rodrigues_angle(rho: &Vector3<f64>) -> f64 {
     2.0 * rho.norm().atan()

@@ -6,8 +6,8 @@ use pmp_chain::{FrameId, rotation};
 
 use crate::target::{check_gain, invalid};
 use crate::{
-    Clock, Field, FieldError, FieldWork, GateId, Gating, Goal, MovingTarget, State, Stiffness, StiffnessFactors,
-    StiffnessForms, TaskKind, TaskSample,
+    Clock, Field, FieldError, FieldWork, GateId, Gating, Goal, MovingTarget, PoseFrame, State, Stiffness,
+    StiffnessFactors, StiffnessForms, TaskKind, TaskSample,
 };
 
 /// H += Aᵀ S A for a 3×n matrix A given column by column (no allocation).
@@ -177,15 +177,16 @@ impl Field for PositionField {
 /// target ρ_T with Φ = K₄ (ρ_T − ρ), τ = J_ρᵀ Φ.
 ///
 /// ρ is measured relative to a reference rotation R_ref: ρ = ρ(R_refᵀ R_ee). The default
-/// R_ref = I is the paper's (world) convention. A reference near the gesture (e.g. the goal)
-/// keeps ρ away from the half-turn singularity for any goal orientation. J_ρᵀ Φ is computed
-/// as a moment M = R_ref G(ρ)ᵀ Φ with G = ½(I + ρρᵀ − \[ρ\]×), so no 3×n J_ρ is formed.
+/// R_ref = I is the paper's (world) convention. A reference near the gesture keeps ρ away from
+/// the half-turn singularity: [`reach_about_midpoint`](Self::reach_about_midpoint) reaches any goal short of
+/// a half turn from the start (see [`PoseFrame`]). J_ρᵀ Φ is computed as a moment
+/// M = R_ref G(ρ)ᵀ Φ with G = ½(I + ρρᵀ − \[ρ\]×), so no 3×n J_ρ is formed.
 #[derive(Debug, Clone)]
 pub struct PoseField {
     name: String,
     frame: FrameId,
-    /// R_ref; `None` is the identity (the paper's world convention), which skips its products.
-    reference: Option<Rotation3<f64>>,
+    /// R_ref (the paper's world convention by default).
+    reference: PoseFrame,
     target: MovingTarget,
     stiffness: Stiffness,
 }
@@ -194,7 +195,7 @@ impl PoseField {
     /// Attracts the Rodrigues vector of `frame` (relative to the world) to `target`.
     pub fn new(frame: FrameId, target: MovingTarget, stiffness: Stiffness) -> Result<Self, FieldError> {
         stiffness.check("pose field")?;
-        Ok(Self { name: "pose".into(), frame, reference: None, target, stiffness })
+        Ok(Self { name: "pose".into(), frame, reference: PoseFrame::world(), target, stiffness })
     }
 
     /// The paper's pose reach (Fig. 9): goal rotation under `gate`, isotropic K₃/B and K₄.
@@ -210,9 +211,25 @@ impl PoseField {
         Self::new(frame, target, Stiffness::isotropic(k4)?)
     }
 
+    /// [`reach`](Self::reach) with ρ measured from the geodesic midpoint of the frame's rotation
+    /// when the gesture begins and `goal` ([`PoseFrame::midpoint`]): any goal short of a half
+    /// turn from the start, a flange turned over included, where the world's ρ diverges.
+    pub fn reach_about_midpoint(
+        frame: FrameId,
+        goal: &Rotation3<f64>,
+        gate: GateId,
+        k3_over_b: f64,
+        k4: f64,
+    ) -> Result<Self, FieldError> {
+        // The goal's ρ is set when the midpoint is (`begin`); until then the target aims at 0.
+        let target = MovingTarget::toward(gate, Vector3::zeros(), Stiffness::isotropic(k3_over_b)?)?;
+        let field = Self::new(frame, target, Stiffness::isotropic(k4)?)?;
+        Ok(Self { reference: PoseFrame::midpoint(*goal), ..field })
+    }
+
     /// Measures ρ relative to `reference` (targets must be expressed relative to it too).
     pub fn relative_to(mut self, reference: Rotation3<f64>) -> Self {
-        self.reference = (reference != Rotation3::identity()).then_some(reference);
+        self.reference = PoseFrame::fixed(reference);
         self
     }
 
@@ -224,7 +241,7 @@ impl PoseField {
 
     fn rho(&self, state: &State) -> Result<Vector3<f64>, FieldError> {
         let r = &state.data.frame_pose(self.frame).rotation;
-        match &self.reference {
+        match self.reference.rotation() {
             None => Ok(rotation::rodrigues_from_rotation(r)?),
             Some(reference) => Ok(rotation::rodrigues_from_rotation(&(reference.inverse() * r))?),
         }
@@ -232,12 +249,12 @@ impl PoseField {
 
     /// A world vector in the reference frame: R_refᵀ v.
     fn to_reference(&self, v: Vector3<f64>) -> Vector3<f64> {
-        self.reference.map_or(v, |r| r.inverse() * v)
+        self.reference.rotation().map_or(v, |r| r.inverse() * v)
     }
 
     /// A vector of the reference frame in world coordinates: R_ref v.
     fn to_world(&self, v: Vector3<f64>) -> Vector3<f64> {
-        self.reference.map_or(v, |r| r * v)
+        self.reference.rotation().map_or(v, |r| r * v)
     }
 
     /// A = G(ρ) R_refᵀ, with the frame's 6×n Jacobian in `jacobian`: J_ρ = A J_ω. `None` where ρ
@@ -246,7 +263,7 @@ impl PoseField {
         let rho = self.rho(state).ok()?;
         let p = state.data.frame_position(self.frame);
         state.data.jacobian_into(state.model, self.frame, &p, jacobian);
-        Some(rotation::rodrigues_rate(&rho) * self.reference.map_or(Matrix3::identity(), |r| *r.inverse().matrix()))
+        Some(rotation::rodrigues_rate(&rho) * self.reference.rotation().map_or(Matrix3::identity(), |r| *r.inverse().matrix()))
     }
 }
 
@@ -261,6 +278,8 @@ impl Field for PoseField {
         StiffnessForms::Factors
     }
     fn begin(&mut self, state: &State) -> Result<(), FieldError> {
+        let start = state.data.frame_pose(self.frame).rotation;
+        self.reference.begin(&self.name, &start, &mut self.target)?;
         let rho = self.rho(state)?;
         self.target.begin(rho);
         Ok(())
@@ -333,9 +352,7 @@ impl Field for PoseField {
             return Err(invalid(&self.name, "a pose task takes a rotation as its goal".into()));
         };
         // The goal as ρ relative to the reference, like the target (Eq. 16).
-        let relative = self.reference.map_or(*r, |reference| reference.inverse() * r);
-        let rho = rotation::rodrigues_from_rotation(&relative)?;
-        self.target.retarget(clock, gamma, gate, &Goal::Point(rho))
+        self.reference.retarget(clock, gamma, gate, r, &mut self.target)
     }
 }
 

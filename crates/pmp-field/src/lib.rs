@@ -23,7 +23,7 @@
 //! what fields and targets are evaluated with), `field` (the [`Field`] trait, its
 //! [`StiffnessForms`] and [`FieldWork`]), `coupling` (the two-body trait), `target` (block A),
 //! `builtin` (the paper's fields), `factors` (the factored stiffness D + Lᵀ S L), `gains` (the
-//! six gains of a reach and their one check).
+//! six gains of a reach and their one check), `reference` (where a pose task measures ρ from).
 
 mod builtin;
 mod context;
@@ -31,6 +31,7 @@ mod coupling;
 mod factors;
 mod field;
 mod gains;
+mod reference;
 mod target;
 
 pub use builtin::{PoseField, PositionField, PostureField, RangeOfMotion};
@@ -39,4 +40,5 @@ pub use coupling::{CouplingField, Pair, Side};
 pub use factors::StiffnessFactors;
 pub use field::{Field, FieldWork, StiffnessForms, TaskKind, TaskSample};
 pub use gains::Gains;
+pub use reference::PoseFrame;
 pub use target::{Goal, GoalPath, Interpolation, MovingTarget, Stiffness, Stroke, Waypoints};

@@ -390,18 +390,53 @@ impl MovingTarget {
                 return Err(invalid("moving target", "takes a point as its goal, not a rotation".into()));
             }
         };
+        let now = (self.value(clock), self.velocity(clock, gamma));
+        self.restart_from(clock, gamma, gate, (goal, path), now)
+    }
+
+    /// [`retarget`](Self::retarget) toward the point `goal` from value c and velocity v =
+    /// dp_T/dt given by the caller, for a target whose coordinates change at the event (a pose
+    /// task re-centring its reference: the same rotation has a new ρ).
+    pub fn retarget_from(
+        &mut self,
+        clock: &Clock,
+        gamma: &[f64],
+        gate: GateId,
+        goal: Vector3<f64>,
+        now: (Vector3<f64>, Vector3<f64>),
+    ) -> Result<(), FieldError> {
+        check_vector("target value", &now.0)?;
+        check_vector("target velocity", &now.1)?;
+        self.restart_from(clock, gamma, gate, (goal, None), now)
+    }
+
+    fn restart_from(
+        &mut self,
+        clock: &Clock,
+        gamma: &[f64],
+        gate: GateId,
+        (goal, path): (Vector3<f64>, Option<Arc<dyn GoalPath>>),
+        (c, v): (Vector3<f64>, Vector3<f64>),
+    ) -> Result<(), FieldError> {
         check_vector("new goal", &goal)?;
         let sigma = clock.sigma[gate.0];
         if !sigma.is_finite() {
             return Err(invalid("moving target", "its gate has closed: the gesture is over".into()));
         }
-        let (c, v) = (self.value(clock), self.velocity(clock, gamma));
         let rate = self.restart.map_or_else(|| self.strokes.last().expect("one stroke at least").rate, |r| r.rate);
         self.path = path;
         let g = gamma[gate.0];
         let bend = if g > 0.0 && g.is_finite() { v / g - rate.apply(&(goal - c)) } else { Vector3::zeros() };
         self.restart = Some(Restart { gate, sigma, from: c, to: goal, bend, rate });
         Ok(())
+    }
+
+    /// Moves the last via point (the goal as built) to `to`: a pose target re-expressed in the
+    /// reference its field chose when the gesture began.
+    pub(crate) fn aim(&mut self, to: Vector3<f64>) {
+        if let Some(last) = self.strokes.last_mut() {
+            last.to = to;
+        }
     }
 
     /// Forgets every change of goal ([`retarget`](Self::retarget)): the target as built, for a

@@ -7,8 +7,8 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use nalgebra::{DMatrix, Matrix3, Matrix6xX, Rotation3, Vector3};
 use pmp_chain::rotation;
 use pmp_field::{
-    Clock, Field, FieldError, FieldWork, GateId, Gating, Goal, MovingTarget, State, Stiffness, StiffnessForms,
-    TaskKind, TaskSample,
+    Clock, Field, FieldError, FieldWork, GateId, Gating, Goal, MovingTarget, PoseFrame, State, Stiffness,
+    StiffnessForms, TaskKind, TaskSample,
 };
 
 use crate::{Network, NeuralError, Output, Workspace};
@@ -242,7 +242,8 @@ impl Field for LearnedPositionField {
 pub struct LearnedPoseField {
     name: String,
     learned: Learned,
-    reference: Matrix3<f64>,
+    /// R_ref (the world by default).
+    reference: PoseFrame,
     target: MovingTarget,
     stiffness: Stiffness,
 }
@@ -253,7 +254,7 @@ impl LearnedPoseField {
         Ok(Self {
             name: "learned pose".into(),
             learned: Learned::new(network, Output::Rotation)?,
-            reference: Matrix3::identity(),
+            reference: PoseFrame::world(),
             target,
             stiffness,
         })
@@ -273,10 +274,30 @@ impl LearnedPoseField {
         Self::new(network, target, stiffness)
     }
 
+    /// [`reach`](Self::reach) with ρ measured from the geodesic midpoint of the predicted
+    /// rotation when the gesture begins and `goal` ([`PoseFrame::midpoint`]): any goal short of
+    /// a half turn from the start.
+    pub fn reach_about_midpoint(
+        network: Arc<Network>,
+        goal: &Rotation3<f64>,
+        gate: GateId,
+        k3_over_b: f64,
+        k4: f64,
+    ) -> Result<Self, NeuralError> {
+        // The goal's ρ is set when the midpoint is (`begin`); until then the target aims at 0.
+        let (target, stiffness) = reach_target(gate, Vector3::zeros(), k3_over_b, k4)?;
+        Ok(Self { reference: PoseFrame::midpoint(*goal), ..Self::new(network, target, stiffness)? })
+    }
+
     /// Measures ρ relative to `reference` (targets must be expressed relative to it too).
     pub fn relative_to(mut self, reference: Rotation3<f64>) -> Self {
-        self.reference = *reference.matrix();
+        self.reference = PoseFrame::fixed(reference);
         self
+    }
+
+    /// R_ref as a matrix (the identity for the world).
+    fn reference_matrix(&self) -> Matrix3<f64> {
+        self.reference.rotation().map_or_else(Matrix3::identity, |r| *r.matrix())
     }
 
     /// Renames the field.
@@ -288,7 +309,7 @@ impl LearnedPoseField {
     /// M = R_refᵀ Y and ρ(M) (Eq. A29), after a forward pass into `s`.
     fn rho(&self, s: &mut Scratch, q: &[f64]) -> (Matrix3<f64>, Vector3<f64>) {
         let y = s.forward(&self.learned.network, q);
-        let m = self.reference.transpose() * Matrix3::from_row_slice(y);
+        let m = self.reference_matrix().transpose() * Matrix3::from_row_slice(y);
         let d = 1.0 + m.trace();
         (m, Vector3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]) / d)
     }
@@ -299,7 +320,7 @@ impl LearnedPoseField {
         let d = 1.0 + m.trace();
         let pr = phi.dot(rho);
         let g = Matrix3::new(-pr, -phi.z, phi.y, phi.z, -pr, -phi.x, -phi.y, phi.x, -pr) / d;
-        let gy = self.reference * g;
+        let gy = self.reference_matrix() * g;
         for i in 0..3 {
             for j in 0..3 {
                 out[3 * i + j] = gy[(i, j)];
@@ -311,7 +332,7 @@ impl LearnedPoseField {
     fn rho_rate(&self, s: &mut Scratch, m: &Matrix3<f64>, rho: &Vector3<f64>, v: &[f64]) -> Vector3<f64> {
         let mut ydot = [0.0; 9];
         self.learned.network.jacobian_product(&mut s.ws, v, &mut ydot);
-        let mdot = self.reference.transpose() * Matrix3::from_row_slice(&ydot);
+        let mdot = self.reference_matrix().transpose() * Matrix3::from_row_slice(&ydot);
         let d = 1.0 + m.trace();
         let n = Vector3::new(mdot[(2, 1)] - mdot[(1, 2)], mdot[(0, 2)] - mdot[(2, 0)], mdot[(1, 0)] - mdot[(0, 1)]);
         (n - rho * mdot.trace()) / d
@@ -330,6 +351,12 @@ impl Field for LearnedPoseField {
     }
     fn begin(&mut self, state: &State) -> Result<(), FieldError> {
         self.learned.check_body(&self.name, state)?;
+        if self.reference.is_midpoint() {
+            // The predicted Y(q) need not be exactly orthonormal: its nearest rotation.
+            let y = Matrix3::from_row_slice(self.learned.lock().forward(&self.learned.network, state.q));
+            let start = Rotation3::from_matrix(&y);
+            self.reference.begin(&self.name, &start, &mut self.target)?;
+        }
         let (_, rho) = self.rho(&mut self.learned.lock(), state.q);
         self.target.begin(rho);
         Ok(())
@@ -409,8 +436,6 @@ impl Field for LearnedPoseField {
             });
         };
         // ρ of the goal relative to the reference, as the target is (Eq. 16).
-        let relative = Rotation3::from_matrix_unchecked(self.reference.transpose() * r.matrix());
-        let rho = rotation::rodrigues_from_rotation(&relative)?;
-        self.target.retarget(clock, gamma, gate, &Goal::Point(rho))
+        self.reference.retarget(clock, gamma, gate, r, &mut self.target)
     }
 }

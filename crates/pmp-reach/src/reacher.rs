@@ -41,7 +41,6 @@ pub struct Reacher {
     tip: FrameId,
     options: ReachOptions,
     q0: Vec<f64>,
-    start_rotation: Rotation3<f64>,
     restarts: Vec<Vec<f64>>,
     /// Built on the first miss, then shared: its 1024 forward kinematics take 0.5–0.8 ms, over
     /// a hundred times the rest of a reacher's setup (4 µs), too much for one made for a single
@@ -185,10 +184,9 @@ impl Reacher {
         };
         let mut data = Data::new(&model);
         data.update(&model, &q0).map_err(ReachError::Tip)?;
-        let start_rotation = data.frame_pose(tip).rotation;
         // The first attempt and the near starts need none of them.
         let restarts = restart_postures(&model, options.attempts.saturating_sub(1 + NEAREST_RESTARTS));
-        Ok(Self { model, tip, options, q0, start_rotation, restarts, library: OnceLock::new() })
+        Ok(Self { model, tip, options, q0, restarts, library: OnceLock::new() })
     }
 
     /// The model.
@@ -221,14 +219,13 @@ impl Reacher {
     /// terminal gate Γ(0, T), the position field, the pose field (pose mode) and the
     /// range-of-motion barrier.
     pub fn scene(&self, target: &Target) -> Result<Scene, ReachError> {
-        self.scene_with(target, &self.q0, &self.start_rotation, &self.options.gains)
+        self.scene_with(target, &self.q0, &self.options.gains)
     }
 
     fn scene_with(
         &self,
         target: &Target,
         q0: &[f64],
-        start_rotation: &Rotation3<f64>,
         g: &Gains,
     ) -> Result<Scene, ReachError> {
         let mut scene = Scene::new();
@@ -241,15 +238,10 @@ impl Reacher {
         if self.options.mode == Mode::Pose {
             let goal = target.target_rotation().ok_or(ReachError::MissingRotation)?;
             // ρ is measured from the geodesic midpoint of the start and goal rotations, so both
-            // ends have |ρ| = tan(θ/4) ≤ 1 for any θ ≤ π, far from the half turn where
+            // ends have |ρ| = tan(θ/4) ≤ 1 for any θ < π, far from the half turn where
             // ρ = tan(θ/2)·u diverges (a world-frame ρ would meet it on every target that
-            // points the flange down: that is a half turn about a horizontal axis). ρ_start
-            // = −ρ_goal, so the straight moving target ρ_T(σ) is the geodesic itself.
-            // Through the quaternion: its angle is atan2-based, exact near 0 and never NaN.
-            let half = UnitQuaternion::from_rotation_matrix(&(start_rotation.inverse() * goal)).scaled_axis() * 0.5;
-            let reference = start_rotation * Rotation3::from_scaled_axis(half);
-            let relative = reference.inverse() * goal;
-            let field = PoseField::reach(self.tip, &relative, gate, g.k3, g.k4)?.relative_to(reference);
+            // points the flange down: that is a half turn about a horizontal axis).
+            let field = PoseField::reach_about_midpoint(self.tip, &goal, gate, g.k3, g.k4)?;
             scene.add_field(body, gate, field)?;
         }
         // A covert reach needs only its end posture: Eq. 11's shared gate, as it always ran
@@ -268,14 +260,7 @@ impl Reacher {
         gains: &Gains,
         budget: Option<usize>,
     ) -> Result<(Option<Vec<f64>>, usize), ReachError> {
-        let start_rotation = if q0 == self.q0.as_slice() {
-            self.start_rotation
-        } else {
-            let mut data = Data::new(&self.model);
-            data.update(&self.model, q0).map_err(ReachError::Tip)?;
-            data.frame_pose(self.tip).rotation
-        };
-        let scene = self.scene_with(target, q0, &start_rotation, gains)?;
+        let scene = self.scene_with(target, q0, gains)?;
         let options = RunOptions {
             until: None,
             record_interval: None,

@@ -53,6 +53,10 @@ struct BodyJson<'a> {
     /// Each rate limit the body has: its peak use per joint.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     rate_limits: Vec<LimitUseJson<'a>>,
+    /// [first, last] time (s) the joint speeds were held under their ceiling (an obstacle
+    /// thrown into the body, a gesture timed far faster than its limits); absent if never.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    speed_ceiling_s: Option<[f64; 2]>,
     /// Only when the scenario has obstacles or collision tasks.
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     clearance: Option<ClearanceJson<'a>>,
@@ -209,6 +213,7 @@ fn report<'a>(
                         peak_t_s: &u.at,
                     })
                     .collect(),
+                speed_ceiling_s: b.speed_ceiling.map(|(a, b)| [a, b]),
                 clearance: clearance.iter().find(|c| c.body == b.name).and_then(ClearanceJson::of),
             })
             .collect(),

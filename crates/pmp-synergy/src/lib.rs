@@ -37,7 +37,7 @@ mod woodbury;
 pub use controller::{Command, Controller, ControllerOptions};
 pub use error::{StepError, SynergyError};
 pub use gate::{Gate, GateError, min_jerk};
-pub use limits::{LimitKind, LimitUse, RateLimits};
+pub use limits::{DEFAULT_SPEED_CEILING, LimitKind, LimitUse, RateLimits, SPEED_CEILING_FACTOR};
 pub use rates::limit_use;
 pub use record::{BodySample, FieldInfo, Record, Sample, TaskTrace};
 pub use report::{BodyReport, LimitBound, Report, Stats, TaskReport, TimingReport};

@@ -37,6 +37,23 @@ impl LimitKind {
     }
 }
 
+/// The speed ceiling of a joint with a velocity limit v: dq/ds never exceeds
+/// `SPEED_CEILING_FACTOR`·v in the gesture's own time s (as built, before any re-timing).
+///
+/// Why a ceiling at all: a barrier's force is finite but huge at contact (10⁸ k, see
+/// `pmp_collide::Barrier`), so an obstacle that jumps into an arm would fling it at thousands of
+/// rad/s. Why in s and not in real time: a cap on dq/ds is the same in every re-timed run, so the
+/// path stays one path under the warp (`sim/warp.rs`) and re-timing (at most this factor, near the
+/// event) brings the joint back inside v. Why 10: ordinary gestures reach it only when timed 10×
+/// faster than their limits allow (5×, where the soft ceiling starts to bend), and re-timing ten
+/// times slower over a few milliseconds of contact costs little.
+pub const SPEED_CEILING_FACTOR: f64 = 10.0;
+
+/// The speed ceiling (rad/s, m/s for a prismatic joint) of a joint without a velocity limit.
+/// 20 rad/s is above the fastest human joint rotations of throwing (~15 rad/s at the elbow)
+/// and several times any joint speed of the paper's figures (≤ 3 rad/s).
+pub const DEFAULT_SPEED_CEILING: f64 = 20.0;
+
 /// Per-joint limits of a body, one entry per variable ([`Model::variables`] order), in SI
 /// units: rad/s, rad/s², rad/s³, N·m (m/s… and N for a prismatic joint). `None`: that kind is
 /// not limited; `f64::INFINITY` leaves one joint free. Every overt gesture of the body keeps
@@ -51,6 +68,15 @@ pub struct RateLimits {
 }
 
 impl RateLimits {
+    /// Each joint's speed ceiling in gesture time ([`SPEED_CEILING_FACTOR`],
+    /// [`DEFAULT_SPEED_CEILING`]), for `dof` joints.
+    pub fn speed_ceiling(&self, dof: usize) -> Vec<f64> {
+        let limit = |i: usize| self.velocity.as_ref().map_or(f64::INFINITY, |v| v[i]);
+        (0..dof)
+            .map(|i| if limit(i).is_finite() { SPEED_CEILING_FACTOR * limit(i) } else { DEFAULT_SPEED_CEILING })
+            .collect()
+    }
+
     /// The model's own velocity and effort limits (a URDF's `<limit velocity effort>`; a
     /// joint without one is free). Effort only with inertias to compute torques from.
     pub fn of_model(model: &Model) -> Self {

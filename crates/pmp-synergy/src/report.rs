@@ -50,6 +50,10 @@ pub struct BodyReport {
     /// How much of each of its rate limits the gesture used (empty without limits), measured by
     /// central differences of postures sampled every millisecond or finer.
     pub limit_use: Vec<LimitUse>,
+    /// The first and last times (s) at which the body's joint speeds were held under their
+    /// ceiling ([`SPEED_CEILING_FACTOR`](crate::SPEED_CEILING_FACTOR): an obstacle thrown into
+    /// it, a gesture timed far faster than its limits); `None` if they never neared it.
+    pub speed_ceiling: Option<(f64, f64)>,
 }
 
 /// The limit that set a gesture's timing.

@@ -160,6 +160,18 @@ fn summary(name: &str, report: &Report, elapsed_s: f64, clearance: &[BodyClearan
             b.worst_limit_violation.to_degrees()
         );
     }
+    for b in &report.bodies {
+        if let Some((first, last)) = b.speed_ceiling {
+            let _ = writeln!(
+                s,
+                "  {}: SPEED CEILING HIT from {first:.4} s to {last:.4} s (joint speeds held under {}× their limits, \
+                 {} rad/s without one)",
+                b.name,
+                pmp_synergy::SPEED_CEILING_FACTOR,
+                pmp_synergy::DEFAULT_SPEED_CEILING
+            );
+        }
+    }
     for b in report.bodies.iter().filter(|b| !b.limit_use.is_empty()) {
         let uses: Vec<String> = b
             .limit_use

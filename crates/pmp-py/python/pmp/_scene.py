@@ -231,10 +231,14 @@ class Scene:
         k2: Optional[float] = None,
         network: Optional[str] = None,
         name: Optional[str] = None,
+        reference: Optional[str] = None,
     ) -> str:
         """A frame's rotation toward a goal (Rodrigues, Eqs. 16–17): a ``rotation`` matrix,
         ``axis`` and ``angle_deg``, or ``goal_posture`` (rad). With ``network`` (a rotation
-        network written by ``pmp learn --output rotation``), the field pulls on that model."""
+        network written by ``pmp learn --output rotation``), the field pulls on that model.
+        ``reference``: where ρ is measured from, ``"midpoint"`` (default) of the start and the
+        goal, so that any goal short of a half turn from the start is reached, or ``"world"``
+        (the paper's Eqs. 16–17)."""
         return self.task(
             "pose",
             body,
@@ -244,6 +248,7 @@ class Scene:
             axis=axis,
             angle_deg=angle_deg,
             goal_posture_deg=_degrees(goal_posture),
+            reference=reference,
             k1=k1,
             k2=k2,
             network=network,

@@ -16,7 +16,7 @@ use crate::ScenarioError;
 use crate::check::{err, finite, positive, vec3};
 use crate::format::{
     BodyCollisionTask, GatingSpec, GeometrySpec, ObstaclesTask, PoseTask, PositionTask, PostureTask, RangeOfMotionTask,
-    SelfCollisionTask, TaskKindSpec, TaskSpec,
+    ReferenceSpec, SelfCollisionTask, TaskKindSpec, TaskSpec,
 };
 
 /// The scene as the tasks are added to it, with what the tasks leave for the run and the
@@ -148,15 +148,24 @@ impl TaskScene<'_> {
             err(path, "a pose task needs exactly one of `axis` with `angle_deg`, `matrix`, `goal_posture_deg`")
         })?;
         let id = BodyId(bi);
+        let midpoint = t.reference == ReferenceSpec::Midpoint;
         let field = match on.clone() {
             TaskModel::Kinematics(f) => {
-                let field = PoseField::reach(f, &rotation, gate, k3, k4).map_err(|e| err(path, e))?.named(&name);
+                let field = if midpoint {
+                    PoseField::reach_about_midpoint(f, &rotation, gate, k3, k4)
+                } else {
+                    PoseField::reach(f, &rotation, gate, k3, k4)
+                };
+                let field = field.map_err(|e| err(path, e))?.named(&name);
                 self.scene.add_field(id, gate, field).map_err(|e| err(path, e))?
             }
             TaskModel::Learned(n) => {
-                let field = LearnedPoseField::reach(n, &rotation, gate, k3, k4)
-                    .map_err(|e| err(&format!("{path}.network"), e))?
-                    .named(&name);
+                let field = if midpoint {
+                    LearnedPoseField::reach_about_midpoint(n, &rotation, gate, k3, k4)
+                } else {
+                    LearnedPoseField::reach(n, &rotation, gate, k3, k4)
+                };
+                let field = field.map_err(|e| err(&format!("{path}.network"), e))?.named(&name);
                 self.scene.add_field(id, gate, field).map_err(|e| err(path, e))?
             }
         };

@@ -20,7 +20,7 @@ pub use event::{EventSpec, PolicySpec};
 pub use obstacle::{ObstacleSpec, ShapeSpec};
 pub use task::{
     BodyCollisionTask, GatingSpec, GeometrySpec, ObstaclesTask, PoseTask, PositionTask, PostureTask, RangeOfMotionTask,
-    SelfCollisionTask, TaskKindSpec, TaskSpec,
+    ReferenceSpec, SelfCollisionTask, TaskKindSpec, TaskSpec,
 };
 
 /// A scenario file as written.

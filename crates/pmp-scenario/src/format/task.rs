@@ -90,6 +90,9 @@ pub struct PoseTask {
     pub angle_deg: Option<f64>,
     /// …or a 3×3 rotation matrix (rows).
     pub matrix: Option<[[f64; 3]; 3]>,
+    /// Where ρ is measured from: `midpoint` (the default) or `world`.
+    #[serde(default)]
+    pub reference: ReferenceSpec,
     /// Target rate K₃/B, default 1.
     pub k1: Option<f64>,
     /// Field stiffness K₄, default 15.
@@ -222,6 +225,19 @@ impl From<GatingSpec> for pmp_field::Gating {
             GatingSpec::Paced => Self::Paced,
         }
     }
+}
+
+/// `reference`: where a pose task measures its Rodrigues vector from
+/// ([`pmp_field::PoseFrame`]).
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ReferenceSpec {
+    /// The geodesic midpoint of the start and the goal (re-centred at a change of goal): any
+    /// goal short of a half turn from the start, a flange pointing down included.
+    #[default]
+    Midpoint,
+    /// The world frame, as Eqs. 16–17 write it: refuses a start or goal a half turn from it.
+    World,
 }
 
 /// `geometry`: which collision geometry a collision field uses.

@@ -28,6 +28,9 @@ pub(super) struct Flow {
     /// σ-time), then, for paced fields, the same times e^(−σ_g) = 1 − ξ_g, i.e. ξ̇_g
     /// ([`Gating`](pmp_field::Gating)).
     pub weights: Vec<f64>,
+    /// dq/ds (gesture time, as built) per unit of the flow as evaluated: the real-time flow
+    /// times dt/ds, and in σ-time also times the lead gate's Γ.
+    pub s_rate: f64,
     pub bodies: Vec<BodyWork>,
     /// Each binding's stiffness forms (asked once) and workspace, in binding order.
     pub forms: Vec<StiffnessForms>,
@@ -50,6 +53,10 @@ pub(super) struct BodyWork {
     /// Every field on the body applies its stiffness as a product (O(n)).
     pub matrix_free: bool,
     pub worst_violation: f64,
+    /// Each joint's speed ceiling in gesture time (`RateLimits::speed_ceiling`).
+    pub ceiling: Vec<f64>,
+    /// The first and last real times the ceiling bent the flow ([`Flow::eval`]).
+    pub ceiling_hit: Option<(f64, f64)>,
 }
 
 /// A body's stiffness formed densely (n×n each).
@@ -72,6 +79,15 @@ impl BodyWork {
     pub fn of<'y>(&self, y: &'y [f64]) -> &'y [f64] {
         &y[self.offset..self.offset + self.dof]
     }
+}
+
+/// The soft speed ceiling: the factor m that scales a body's flow whose largest speed is r
+/// times its ceiling. m = 1 up to r = ½ (the flow untouched: ordinary gestures stay exactly
+/// what they were), then m = f(r)/r with f(r) = 1 − 1/(4r), which is C¹ at ½ (f = ½, f′ = 1)
+/// and below 1 for every r: the direction of the flow is kept, its speed never reaches the
+/// ceiling.
+fn ceiling_factor(r: f64) -> f64 {
+    if r <= 0.5 { 1.0 } else { (1.0 - 0.25 / r) / r }
 }
 
 /// A step's kinematics failed at time `t`.
@@ -140,6 +156,7 @@ impl Flow {
                     self.sigma[g] = gate.sigma(x);
                     self.weights[g] = gate.gamma(x);
                 }
+                self.s_rate = self.warp.factor_at_real(x);
             }
             Mode::Gate(star) => {
                 let (t, gamma_star) = Clocked { gate: &self.scene.gates[star], warp: &self.warp }.clock_at_sigma(x);
@@ -154,6 +171,7 @@ impl Flow {
                         self.weights[g] = gate.gamma(t) / gamma_star;
                     }
                 }
+                self.s_rate = gamma_star * self.warp.factor_at_real(t);
             }
         }
         self.pace();
@@ -219,8 +237,16 @@ impl Flow {
             }
         }
         add_coupling_torques(&self.scene, &mut self.bodies, &mut self.coupling_work, &self.weights, &clock, y)?;
-        for (body, w) in self.scene.bodies.iter().zip(&self.bodies) {
-            body.compliance.apply(&w.tau, &mut out[w.offset..w.offset + w.dof]);
+        for (body, w) in self.scene.bodies.iter().zip(self.bodies.iter_mut()) {
+            let out = &mut out[w.offset..w.offset + w.dof];
+            body.compliance.apply(&w.tau, out);
+            let r = out.iter().zip(&w.ceiling).fold(0.0_f64, |r, (v, c)| r.max(v.abs() * self.s_rate / c));
+            let m = ceiling_factor(r);
+            if m < 1.0 {
+                out.iter_mut().for_each(|v| *v *= m);
+                let (first, _) = w.ceiling_hit.unwrap_or((self.t, self.t));
+                w.ceiling_hit = Some((first.min(self.t), self.t));
+            }
         }
         if out.iter().any(|x| !x.is_finite()) {
             return Err(SynergyError::StepFailed { t: self.t, source: StepError::NonFiniteTorque });

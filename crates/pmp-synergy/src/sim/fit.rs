@@ -222,6 +222,7 @@ impl Simulation {
                 .update(&body.model, &body.q0)
                 .map_err(|e| SynergyError::Body { body: body.name.clone(), source: e })?;
             w.worst_violation = 0.0;
+            w.ceiling_hit = None;
         }
         flow.start_fields()?;
         self.method = Method::new(flow, self.integrator);

@@ -148,6 +148,8 @@ impl Simulation {
                 dense: None,
                 matrix_free: true,
                 worst_violation: 0.0,
+                ceiling: b.limits.speed_ceiling(n),
+                ceiling_hit: None,
             });
             y.extend_from_slice(&b.q0);
         }
@@ -165,6 +167,7 @@ impl Simulation {
             sigma: vec![0.0; g],
             warp: Warp::Identity,
             weights: vec![0.0; 2 * g],
+            s_rate: 1.0,
             bodies,
             forms: Vec::new(),
             work: Vec::new(),

@@ -62,6 +62,7 @@ impl Flow {
                 min_limit_margin: min_margin,
                 worst_limit_violation: w.worst_violation,
                 limit_use: Vec::new(),
+                speed_ceiling: w.ceiling_hit,
             });
         }
         let within = bodies.iter().all(|b| b.worst_limit_violation <= 0.0);

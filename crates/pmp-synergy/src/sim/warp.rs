@@ -56,6 +56,14 @@ impl Warp {
         }
     }
 
+    /// The slow-down factor dt/ds at real time `t`.
+    pub fn factor_at_real(&self, t: f64) -> f64 {
+        match self {
+            Self::Identity => 1.0,
+            warp => warp.factor_at_s(warp.s(t)),
+        }
+    }
+
     /// Real time at gesture time `s`.
     pub fn t(&self, s: f64) -> f64 {
         match self {
