@@ -248,7 +248,7 @@ fn link_shape(c: &Collision, hulls: &mut HullCache) -> Result<LinkShape, Collide
             if !scale.iter().all(|&s| s != 0.0 && s.is_finite()) {
                 return Err(degenerate(
                     "mesh",
-                    format!("scale {} {} {}: each must be non-zero", scale.x, scale.y, scale.z),
+                    format!("scale {} {} {}: each must be finite and non-zero", scale.x, scale.y, scale.z),
                 ));
             }
             let key = (path.clone(), [scale.x, scale.y, scale.z].map(f64::to_bits));

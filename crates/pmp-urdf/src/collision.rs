@@ -40,7 +40,8 @@ pub enum Geometry {
         filename: String,
         /// The file found on this machine, if any.
         resolved: Option<PathBuf>,
-        /// `<mesh scale>`, componentwise.
+        /// `<mesh scale>`, componentwise; NaN when the attribute is not three finite numbers
+        /// (a [`Warning`](crate::Warning) says so): the kinematics load, a shape cannot be built.
         scale: Vector3<f64>,
     },
 }

@@ -30,7 +30,12 @@
 //!   `<visual>` and `<material>` (which pmp never reads, so they cannot stop a load); a mimic on
 //!   a fixed joint (it has no effect); a mimic whose master is missing, fixed or itself a mimic
 //!   (dropped: its joint moves freely in [`Robot::model`], and a [`Robot::select`] that moves it
-//!   is refused with [`UrdfError::BadMimic`]); `lower > upper`, pybullet's "no limit".
+//!   is refused with [`UrdfError::BadMimic`]); `lower > upper`, pybullet's "no limit"; a
+//!   repeated element that urdfdom reads once (a joint's second `<axis>`, `<origin>` or
+//!   `<limit>`, a second shape in a `<geometry>`: the first counts, as in urdfdom); a collision
+//!   `<mesh scale>` that is not three finite numbers (the kinematics load, and building that
+//!   shape fails later, as building any shape of a missing mesh does); `quat_xyzw` in a URDF 1.0
+//!   file (ignored, as urdfdom ignores it; URDF 1.1 and 1.2 apply it).
 //! * **Refused with an error** that names the element: unexpanded xacro (`xacro:` elements,
 //!   `${…}` / `$(…)`), a `version` that is not `major.minor` or not supported, floating /
 //!   planar / spherical joints, malformed or non-finite numbers and vectors of the wrong length

@@ -364,8 +364,15 @@ fn parse(text: &str, dir: Option<&Path>) -> Result<Robot, UrdfError> {
     let ros = std::env::var_os("ROS_PACKAGE_PATH");
     let mut shapes = Vec::new();
     for link in &urdf.links {
-        for c in &link.collision {
-            let geometry = convert_geometry(&link.name, &c.geometry, dir, ros.as_deref())?;
+        for (i, c) in link.collision.iter().enumerate() {
+            let mut geometry = convert_geometry(&link.name, &c.geometry, dir, ros.as_deref())?;
+            // An unreadable `scale` was cut by the scan (with a warning): NaN makes building the
+            // shape fail, as urdfdom fails the link, while the kinematics load.
+            if let Geometry::Mesh { scale, .. } = &mut geometry
+                && scanned.bad_mesh_scales.iter().any(|(l, k)| *l == link.name && *k == i)
+            {
+                *scale = Vector3::repeat(f64::NAN);
+            }
             shapes.push((link.name.clone(), c.name.clone(), pose(&c.origin), geometry));
         }
     }

@@ -10,6 +10,16 @@
 //! use them, and a defect in them (a `<texture/>` without `filename`, a garbled colour) must
 //! never stop a load. Their defects become [`Warning`]s. The cut keeps every newline, so the
 //! line numbers of the text urdf-rs sees are the file's.
+//!
+//! Three more things are cut, each with a [`Warning`], so that a file loads as urdfdom loads it:
+//! * a repeated element that urdfdom reads once (`FirstChildElement`: a joint's second `<axis>`,
+//!   `<origin>`, `<limit>`…, a link's second `<inertial>`, a second shape in a `<geometry>`):
+//!   urdfdom reads the first and never looks at the others, which urdf-rs refuses;
+//! * a collision `<mesh scale>` that is not three finite numbers: a mesh is only read when
+//!   collision shapes are built, so its defect is kept for then ([`Scan::bad_mesh_scales`]) and
+//!   does not stop the kinematics;
+//! * `quat_xyzw` of an `<origin>` before URDF 1.1, which urdfdom and urdf-rs ignore (it is not
+//!   checked either).
 
 use std::collections::HashMap;
 
@@ -28,7 +38,11 @@ pub(crate) struct Scan {
     pub version: (u32, u32),
     /// Defects of the dropped visual data.
     pub warnings: Vec<Warning>,
-    /// Byte ranges of the `<visual>` and `<material>` elements, cut before urdf-rs reads the text.
+    /// `(link, index of the link's <collision>)` of each collision mesh whose `scale` cannot be
+    /// read: its attribute is cut (urdf-rs reads no scale), and building its shape must fail.
+    pub bad_mesh_scales: Vec<(String, usize)>,
+    /// Byte ranges cut before urdf-rs reads the text: `<visual>` and `<material>` elements,
+    /// repeated elements, unreadable mesh scales.
     cuts: Vec<(usize, usize)>,
 }
 
@@ -131,7 +145,18 @@ fn xacro(hint: impl Into<String>) -> UrdfError {
     UrdfError::Xacro { hint: hint.into() }
 }
 
-/// An open `<visual>` or top-level `<material>`: its defects are warnings, its bytes are cut.
+/// What an element cut out of the text was.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Cut {
+    /// A link's `<visual>`: its defects are warnings.
+    Visual,
+    /// A top-level `<material>`: its defects are warnings.
+    Material,
+    /// A repeated element that urdfdom reads once: one warning, its content is never read.
+    Repeat,
+}
+
+/// An open element being cut: its bytes go, its defects are at most warnings.
 struct Dropped {
     /// Depth of its element (`stack.len()` when it opened).
     depth: usize,
@@ -139,6 +164,33 @@ struct Dropped {
     start: usize,
     /// For a `<visual>`: whether a `<geometry>` child was seen.
     geometry: bool,
+    kind: Cut,
+}
+
+/// Whether `child`, opening inside the open elements `path` (its parent last) after the
+/// children `seen`, is one that urdfdom never reads: it reads these with `FirstChildElement`
+/// (joint.cpp, link.cpp), so only the first one counts; of a `<geometry>`, only the first child.
+fn repeated(path: &[String], seen: &[String], child: &str) -> bool {
+    let path: Vec<&str> = path.iter().map(String::as_str).collect();
+    let once: &[&str] = match path[..] {
+        [_, "joint"] => {
+            &["origin", "parent", "child", "axis", "limit", "safety_controller", "calibration", "mimic", "dynamics"]
+        }
+        [_, "link"] => &["inertial"],
+        [_, "link", "inertial"] => &["origin", "mass", "inertia"],
+        [_, "link", "collision"] => &["origin", "geometry"],
+        [_, "link", "collision", "geometry"] => return !seen.is_empty(),
+        _ => return false,
+    };
+    once.contains(&child) && seen.iter().any(|s| s == child)
+}
+
+/// The byte range of `part` in `text`, when `part` is a slice of it (quick-xml's events borrow
+/// the text they read).
+fn range_in(text: &str, part: &[u8]) -> Option<(usize, usize)> {
+    let start = (part.as_ptr() as usize).checked_sub(text.as_ptr() as usize)?;
+    let end = start.checked_add(part.len())?;
+    (end <= text.len()).then_some((start, end))
 }
 
 struct Scanner<'a> {
@@ -146,10 +198,14 @@ struct Scanner<'a> {
     reader: Reader<&'a [u8]>,
     /// Open elements, outermost first.
     stack: Vec<String>,
+    /// The names of the children read so far of each open element (beside `stack`).
+    seen: Vec<Vec<String>>,
     /// `link `x`` or `joint `y`` while inside one, for messages.
     context: String,
     /// Name of the joint being read, if any.
     joint: Option<String>,
+    /// Name of the link being read, if any, and how many `<collision>`s it has opened so far.
+    link: Option<(String, usize)>,
     /// The visual data being read, if any.
     dropped: Option<Dropped>,
     scan: Scan,
@@ -165,16 +221,21 @@ impl<'a> Scanner<'a> {
     }
 
     /// Reads one opening (or empty) element that starts at byte `start`.
-    fn element(&mut self, e: &BytesStart<'_>, start: usize) -> Result<String, UrdfError> {
+    fn element(&mut self, e: &BytesStart<'a>, start: usize) -> Result<String, UrdfError> {
         let name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
         if name.starts_with("xacro:") {
             return Err(xacro(format!("element <{name}>")));
         }
         let depth = self.stack.len();
+        // Each attribute with the bytes it spans (key to closing quote), for a cut.
         let mut attributes = Vec::new();
+        let mut spans = Vec::new();
         for attribute in e.attributes() {
             let attribute = attribute.map_err(|err| self.xml_error(err))?;
             let key = String::from_utf8_lossy(attribute.key.as_ref()).into_owned();
+            let span = range_in(self.text, attribute.key.as_ref())
+                .zip(range_in(self.text, &attribute.value))
+                .map(|((from, _), (_, to))| (from, (to + 1).min(self.text.len())));
             let value =
                 attribute.decode_and_unescape_value(self.reader.decoder()).map_err(|err| self.xml_error(err))?;
             // A namespace declaration alone is not xacro input: xacro keeps it in its output.
@@ -182,6 +243,7 @@ impl<'a> Scanner<'a> {
                 return Err(xacro(format!("substitution `{value}` in attribute `{key}`")));
             }
             attributes.push((key, value.into_owned()));
+            spans.push(span);
         }
         if depth == 0 {
             if name != "robot" {
@@ -199,25 +261,44 @@ impl<'a> Scanner<'a> {
         if depth == 1 && (name == "link" || name == "joint") {
             let own = attributes.iter().find(|(k, _)| k == "name").map_or("", |(_, v)| v.as_str()).to_owned();
             self.context = format!("{name} `{own}`");
+            self.link = (name == "link").then(|| (own.clone(), 0));
             self.joint = (name == "joint").then_some(own);
+        }
+        let repeat = self.dropped.is_none() && depth > 0 && repeated(&self.stack, &self.seen[depth - 1], &name);
+        if depth > 0 {
+            self.seen[depth - 1].push(name.clone());
+        }
+        if repeat {
+            let parent = &self.stack[depth - 1];
+            let first = if parent == "geometry" { "shape".to_owned() } else { format!("<{name}>") };
+            let message =
+                format!("<{parent}> has a {first} already: urdfdom reads only the first, so this one is ignored");
+            let element = format!("{} <{name}>", self.context);
+            self.scan.warnings.push(Warning::new(element, self.line(), message));
+            self.dropped = Some(Dropped { depth, start, geometry: false, kind: Cut::Repeat });
+            return Ok(name);
         }
         let opens_visual = depth == 2 && name == "visual" && self.stack[1] == "link";
         if self.dropped.is_none() && (opens_visual || (depth == 1 && name == "material")) {
-            self.dropped = Some(Dropped { depth, start, geometry: false });
+            let kind = if opens_visual { Cut::Visual } else { Cut::Material };
+            self.dropped = Some(Dropped { depth, start, geometry: false, kind });
             if depth == 1 {
                 self.context =
                     format!("material `{}`", attributes.iter().find(|(k, _)| k == "name").map_or("", |(_, v)| v));
             }
         }
-        let in_visual = self.dropped.as_ref().is_some_and(|d| d.depth == 2) && name != "visual";
+        let in_visual = self.dropped.as_ref().is_some_and(|d| d.kind == Cut::Visual) && name != "visual";
         let element = if in_visual {
             format!("{} <visual> <{name}>", self.context)
         } else {
             format!("{} <{name}>", self.context)
         };
         if let Some(dropped) = &mut self.dropped {
+            if dropped.kind == Cut::Repeat {
+                return Ok(name);
+            }
             dropped.geometry |= depth == dropped.depth + 1 && name == "geometry";
-            let what = if dropped.depth == 2 { "the visual is not read" } else { "the material is not read" };
+            let what = if dropped.kind == Cut::Visual { "the visual is not read" } else { "the material is not read" };
             let mut warnings: Vec<String> = bad_numbers(&name, &attributes)
                 .map(|(key, value, expected)| format!("attribute `{key}=\"{value}\"` must be {expected}; {what}"))
                 .collect();
@@ -228,8 +309,15 @@ impl<'a> Scanner<'a> {
             self.scan.warnings.extend(warnings.into_iter().map(|m| Warning::new(&element, line, m)));
             return Ok(name);
         }
+        if depth == 2
+            && name == "collision"
+            && let Some((_, count)) = &mut self.link
+        {
+            *count += 1;
+        }
         let inside_body = self.stack.get(1).is_some_and(|s| s == "link" || s == "joint");
         if inside_body {
+            self.defer(&name, &element, &mut attributes, &spans);
             if let Some((attribute, value, expected)) = bad_numbers(&name, &attributes).next() {
                 return Err(UrdfError::BadNumber {
                     element,
@@ -254,6 +342,42 @@ impl<'a> Scanner<'a> {
         Ok(name)
     }
 
+    /// Takes out of `attributes` (each spanning `spans`) the ones that are not checked now, with
+    /// a warning each: `quat_xyzw` before URDF 1.1 (ignored), and an unreadable collision
+    /// `<mesh scale>` (cut from the text, and kept for when the shapes are built).
+    fn defer(
+        &mut self,
+        name: &str,
+        element: &str,
+        attributes: &mut Vec<(String, String)>,
+        spans: &[Option<(usize, usize)>],
+    ) {
+        let line = self.line();
+        let before_1_1 = self.scan.version < (1, 1);
+        let ignored_quat = |k: &str| name == "origin" && k == "quat_xyzw" && before_1_1;
+        let in_collision = self.stack.get(2).is_some_and(|s| s == "collision");
+        let bad_scale = |k: &str, v: &str| name == "mesh" && in_collision && k == "scale" && !strict_numbers(v, 3);
+        let mut kept = Vec::with_capacity(attributes.len());
+        for ((key, value), span) in attributes.drain(..).zip(spans) {
+            if ignored_quat(&key) {
+                let message = "`quat_xyzw` is URDF 1.1 and this file is version 1.0: it is ignored (as urdfdom \
+                     ignores it), the orientation is `rpy`";
+                self.scan.warnings.push(Warning::new(element, line, message));
+            } else if let (true, Some(span), Some((link, count))) = (bad_scale(&key, &value), span, &self.link) {
+                let message = format!(
+                    "attribute `scale=\"{value}\"` must be 3 finite numbers: the kinematics load, but this \
+                     mesh's collision shape cannot be built (urdfdom refuses the link)"
+                );
+                self.scan.warnings.push(Warning::new(element, line, message));
+                self.scan.bad_mesh_scales.push((link.clone(), count.saturating_sub(1)));
+                self.scan.cuts.push(*span);
+            } else {
+                kept.push((key, value));
+            }
+        }
+        *attributes = kept;
+    }
+
     fn position(&self) -> usize {
         usize::try_from(self.reader.buffer_position()).unwrap_or(usize::MAX).min(self.text.len())
     }
@@ -261,7 +385,7 @@ impl<'a> Scanner<'a> {
     /// Called after the element at `depth` has closed, its last byte before `end`.
     fn closed(&mut self, depth: usize, end: usize) {
         let Some(dropped) = self.dropped.take_if(|d| d.depth == depth) else { return };
-        if dropped.depth == 2 && !dropped.geometry {
+        if dropped.kind == Cut::Visual && !dropped.geometry {
             let message = "<visual> has no <geometry>; the visual is not read";
             self.scan.warnings.push(Warning::new(format!("{} <visual>", self.context), self.line(), message));
         }
@@ -276,6 +400,7 @@ impl<'a> Scanner<'a> {
                 Ok(Event::Start(e)) => {
                     let name = self.element(&e, start)?;
                     self.stack.push(name);
+                    self.seen.push(Vec::new());
                 }
                 Ok(Event::Empty(e)) => {
                     self.element(&e, start)?;
@@ -283,9 +408,11 @@ impl<'a> Scanner<'a> {
                 }
                 Ok(Event::End(_)) => {
                     self.stack.pop();
+                    self.seen.pop();
                     self.closed(self.stack.len(), self.position());
                     if self.stack.len() == 1 {
                         self.joint = None;
+                        self.link = None;
                     }
                 }
                 Ok(Event::Eof) => return Ok(self.scan),
@@ -301,8 +428,10 @@ pub(crate) fn scan(text: &str) -> Result<Scan, UrdfError> {
         text,
         reader: Reader::from_str(text),
         stack: Vec::new(),
+        seen: Vec::new(),
         context: String::new(),
         joint: None,
+        link: None,
         dropped: None,
         scan: Scan { version: (1, 0), ..Scan::default() },
     };

@@ -83,15 +83,21 @@ fn the_version_attribute_is_checked_as_urdfdom_checks_it() {
             other => panic!("{value}: {other:?}"),
         }
     }
-    for value in ["2", "2.0", "1.3", "0.9"] {
+    // Well formed but not a version pmp reads (urdfdom 6.0: "versions from 1.0 upto 1.2").
+    for value in ["2.0", "1.3", "0.9", "1.10"] {
         let text = format!(r#"<robot name="r" version="{value}"><link name="a"/></robot>"#);
-        assert!(
-            matches!(
-                Robot::from_urdf_str(&text),
-                Err(UrdfError::BadVersion { .. } | UrdfError::UnsupportedVersion { .. })
-            ),
-            "{value}"
-        );
+        match Robot::from_urdf_str(&text) {
+            Err(UrdfError::UnsupportedVersion { value: v }) => assert_eq!(v, value),
+            other => panic!("{value}: {other:?}"),
+        }
+    }
+    // A bare major number is malformed, not unsupported (urdfdom: "in the form 'x.y'").
+    match Robot::from_urdf_str(r#"<robot name="r" version="2"><link name="a"/></robot>"#) {
+        Err(UrdfError::BadVersion { value, reason }) => {
+            assert_eq!(value, "2");
+            assert!(reason.contains("form"), "{reason}");
+        }
+        other => panic!("2: {other:?}"),
     }
     for value in ["1.0", "1.1", "1.2"] {
         let text = format!(r#"<robot name="r" version="{value}"><link name="a"/></robot>"#);
