@@ -1,7 +1,7 @@
 //! Changing a task's goal in mid-gesture (re-targeting), goals that move (hand-over), and
-//! their errors. The speed bounds are the product's targets: the hand's speed between
-//! consecutive 1 ms samples changes by at most 2 % of its peak, and the new goal is met within
-//! 1 mm at the deadline.
+//! their errors. The speed bounds: no jump of the hand's speed at a change of goal (the step
+//! between the 1 ms samples across the change is at most twice the largest step within
+//! ±20 ms of it, see [`event_step`]), and the new goal is met within 1 mm at the deadline.
 
 use std::sync::Arc;
 
@@ -55,6 +55,34 @@ fn largest_speed_step(v: &[(f64, f64)]) -> f64 {
     v.windows(2).map(|w| (w[1].1 - w[0].1).abs()).fold(0.0, f64::max) / peak
 }
 
+/// The speed step across an event at `t` (the larger of the two 1 ms steps that end or start
+/// at `t`) and the largest step within ±20 ms of it, the event's own steps left out.
+///
+/// Why "≤ 2× the neighbours'": a smooth speed changes between 1 ms samples by |v̇|·1 ms, and v̇
+/// changes little over 20 ms (minimum jerk: |v̇| ≤ 5.77 D/T², a step of ≤ 0.31 % of the peak
+/// 1.875 D/T at T = 1 s; |v̈| ≤ 60 D/T³ moves it by ≤ 0.06 % of the peak in 20 ms). A change of
+/// goal may kink the speed (v̇ differs either side): the step across a kink lies between the
+/// slopes on its two sides, both in the window, so it is at most 1× the neighbours'. The
+/// second factor of 1 covers the recorded speed's own error, ~1e-5 of the peak
+/// (pmp-scenario's recorded_speed.rs), twice per step. A jump J of the speed adds J to the
+/// event's step: it fails once J exceeds about the neighbours' step, ≈ 0.2–0.3 % of the peak
+/// here, so that the 1.5 % jump the old bound (2 % of the peak per step) let through fails.
+fn event_step(v: &[(f64, f64)], t: f64) -> (f64, f64) {
+    let peak = v.iter().map(|x| x.1).fold(0.0, f64::max);
+    let (mut at, mut around) = (0.0_f64, 0.0_f64);
+    for w in v.windows(2) {
+        let step = (w[1].1 - w[0].1).abs() / peak;
+        let touches = (w[0].0 - t).abs() < 1e-9 || (w[1].0 - t).abs() < 1e-9;
+        if touches {
+            at = at.max(step);
+        } else if w[0].0 >= t - 0.02 - 1e-9 && w[1].0 <= t + 0.02 + 1e-9 {
+            around = around.max(step);
+        }
+    }
+    assert!(at > 0.0 && around > 0.0, "samples either side of {t}");
+    (at, around)
+}
+
 /// Local maxima of the speed above 5 % of the peak (sub-movements).
 fn speed_maxima(v: &[(f64, f64)]) -> usize {
     let peak = v.iter().map(|x| x.1).fold(0.0, f64::max);
@@ -74,13 +102,16 @@ fn a_goal_jump_keeps_the_deadline_and_the_speed_smooth() {
     let out = run_to(&mut sim, 1.0);
     let error = (out.report.tasks[0].value - second).norm();
     let v = speeds(&out);
-    let (step, maxima) = (largest_speed_step(&v), speed_maxima(&v));
+    let ((at, around), maxima) = (event_step(&v, 0.4), speed_maxima(&v));
     println!(
-        "keep deadline: error {error:.2e} m, largest 1 ms speed step {:.3} % of the peak, {maxima} maxima",
-        100.0 * step
+        "keep deadline: error {error:.2e} m, speed step at the change {:.4} % of the peak, within ±20 ms {:.4} %, \
+         largest anywhere {:.4} %, {maxima} maxima",
+        100.0 * at,
+        100.0 * around,
+        100.0 * largest_speed_step(&v),
     );
     assert!(error <= 1e-3, "new goal missed by {error} m");
-    assert!(step <= 0.02, "speed step {step}");
+    assert!(at <= 2.0 * around, "the speed jumps at the change: {at} against {around} around it");
     assert_eq!(maxima, 1, "one bell, not a second one started at the jump");
     // The jump did change the gesture: halfway after it, the hand is off the line to the old goal.
     let p0 = hand_position(&Model::paper_arm(), &q0());
@@ -95,18 +126,20 @@ fn a_new_gate_ends_the_gesture_at_its_own_deadline() {
     sim.schedule(0.4, task, Goal::Point(second), Retiming::NewGate { duration: 0.8 }).unwrap();
     let out = run_to(&mut sim, 1.3);
     let v = speeds(&out);
-    let step = largest_speed_step(&v);
+    let (step, around) = event_step(&v, 0.4);
     let at = |t: f64| (hand_at(&out, t) - second).norm();
     println!(
-        "new gate: {:.1} mm to go at the old deadline, {:.2e} m at the new one, step {:.3} %",
+        "new gate: {:.1} mm to go at the old deadline, {:.2e} m at the new one, step at the change {:.4} %, \
+         within ±20 ms {:.4} %",
         1e3 * at(1.0),
         at(1.2),
-        100.0 * step
+        100.0 * step,
+        100.0 * around
     );
     assert_eq!(sim.scene().gates()[0].end(), Some(0.4 + 0.8), "the deadline moved to now + duration");
     assert!(at(1.0) > 0.01, "still on the way at the old deadline");
     assert!(at(1.2) <= 1e-3 && out.report.tasks[0].error <= 1e-3, "arrived at the new deadline");
-    assert!(step <= 0.02, "speed step {step}");
+    assert!(step <= 2.0 * around, "the speed jumps at the change: {step} against {around} around it");
     assert_eq!(speed_maxima(&v), 1);
     // Γ is continuous at the change (Gate::retimed): the samples either side differ by Γ's own
     // slope over 1 ms, not by a jump.

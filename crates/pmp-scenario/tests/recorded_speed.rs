@@ -26,8 +26,16 @@ fn record(file: &str, edit: impl Fn(&mut Scenario)) -> Record {
 /// 0.4 s strokes: 4e-6 m/s, 2e-6 of the peak; and the path's error (~1e-10 m) over 2δ: 5e-7
 /// m/s. Both are < 1 % of the bound asserted.
 fn worst_speed_error(file: &str, field_name: &str) -> f64 {
+    worst_speed_error_at(file, field_name, None)
+}
+
+fn worst_speed_error_at(file: &str, field_name: &str, tolerance: Option<f64>) -> f64 {
     let fine = 1e-4;
-    let recorded = record(file, |_| {});
+    let recorded = record(file, |s| {
+        if let Some(t) = tolerance {
+            s.integrator = IntegratorSpec::Adaptive { tolerance: Some(t) };
+        }
+    });
     let reference = record(file, |s| {
         s.record_interval = Some(fine);
         s.integrator = IntegratorSpec::Adaptive { tolerance: Some(1e-10) };
@@ -38,7 +46,9 @@ fn worst_speed_error(file: &str, field_name: &str) -> f64 {
     let times = reference.times();
     let peak = speeds.iter().copied().fold(0.0, f64::max);
     let mut worst = 0.0_f64;
-    for (sample, v) in recorded.samples.iter().zip(&speeds) {
+    let (mut t_worst, mut path_worst) = (0.0, 0.0_f64);
+    let values = recorded.task_values(field);
+    for ((sample, v), x) in recorded.samples.iter().zip(&speeds).zip(&values) {
         // The reference sample at the same time (both grids start at 0).
         let k = (sample.t / fine).round() as usize;
         if k == 0 || k + 1 >= path.len() {
@@ -46,8 +56,13 @@ fn worst_speed_error(file: &str, field_name: &str) -> f64 {
         }
         assert!((times[k] - sample.t).abs() < 1e-9, "grids agree at {}", sample.t);
         let v_ref = (path[k + 1] - path[k - 1]).norm() / (2.0 * fine);
+        path_worst = path_worst.max((x - path[k]).norm());
+        if (v - v_ref).abs() / peak > worst {
+            t_worst = sample.t;
+        }
         worst = worst.max((v - v_ref).abs() / peak);
     }
+    println!("{file} tol {tolerance:?}: worst {worst:.3e} of peak {peak:.3} at t = {t_worst}, path error {path_worst:.3e} m");
     worst
 }
 
@@ -65,4 +80,13 @@ fn handwriting_records_a_smooth_hand_speed() {
 fn fig9_records_a_smooth_hand_speed() {
     let worst = worst_speed_error("fig9.toml", "hand");
     assert!(worst <= 2e-3, "largest recorded-speed error: {:.3} % of the peak", 100.0 * worst);
+}
+
+#[test]
+#[ignore]
+fn diagnose() {
+    for t in [1e-5, 1e-6, 1e-7] {
+        worst_speed_error_at("fig9.toml", "hand", Some(t));
+        worst_speed_error_at("handwriting.toml", "hand", Some(t));
+    }
 }
