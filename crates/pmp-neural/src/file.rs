@@ -8,7 +8,7 @@ use std::path::Path;
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 
 use crate::network::Layer;
-use crate::{Architecture, Network, NeuralError, Scaling, TrainingReport};
+use crate::{Architecture, FileProblem, Network, NeuralError, Scaling, TrainingReport};
 
 /// The format tag in the metadata; a file without it is not a pmp network.
 const FORMAT: &str = "pmp-neural/1";
@@ -52,91 +52,93 @@ impl Network {
             .map_err(|e| NeuralError::BadFile { path: path.display().to_string(), reason: e.to_string() })
     }
 
-    /// Reads a network written by [`save`](Self::save).
+    /// Reads a network written by [`save`](Self::save): an I/O failure is
+    /// [`NeuralError::BadFile`], contents that are not a valid network
+    /// [`NeuralError::NetworkFile`].
     pub fn load(path: impl AsRef<Path>) -> Result<Self, NeuralError> {
         let path = path.as_ref();
         let name = path.display().to_string();
         let data =
             std::fs::read(path).map_err(|e| NeuralError::BadFile { path: name.clone(), reason: e.to_string() })?;
-        Self::from_bytes(&data).map_err(|reason| NeuralError::BadFile { path: name, reason })
+        Self::from_bytes(&data).map_err(|problem| NeuralError::NetworkFile { path: name, problem })
     }
 
-    /// Parses safetensors bytes, checking that every tensor has the shape the architecture
-    /// says and every value is finite. The error is a reason for [`NeuralError::BadFile`].
-    pub fn from_bytes(data: &[u8]) -> Result<Self, String> {
-        let (_, header) = SafeTensors::read_metadata(data).map_err(|e| format!("not a safetensors file ({e})"))?;
-        let tensors = SafeTensors::deserialize(data).map_err(|e| format!("not a safetensors file ({e})"))?;
+    /// Parses safetensors bytes. Refused, each with its [`FileProblem`]: another format tag or
+    /// none, missing or malformed metadata, a missing, extra or misshapen tensor, a value that is
+    /// not finite, a scale that is not positive and normal. Never panics on any input.
+    pub fn from_bytes(data: &[u8]) -> Result<Self, FileProblem> {
+        let not_safetensors = |e: safetensors::SafeTensorError| FileProblem::NotSafetensors(e.to_string());
+        let (_, header) = SafeTensors::read_metadata(data).map_err(not_safetensors)?;
+        let tensors = SafeTensors::deserialize(data).map_err(not_safetensors)?;
         let meta = header.metadata().clone().unwrap_or_default();
-        let field = |key: &str| meta.get(key).ok_or_else(|| format!("no `{key}` in the metadata"));
-        if field("format")? != FORMAT {
-            return Err(format!("format `{}`, expected `{FORMAT}`", field("format")?));
+        match meta.get("format") {
+            Some(tag) if tag == FORMAT => {}
+            found => return Err(FileProblem::Format { found: found.cloned(), expected: FORMAT }),
         }
-        let parse = |key: &str| -> Result<serde_json::Value, String> {
-            serde_json::from_str(field(key)?).map_err(|e| format!("metadata `{key}`: {e}"))
+        let field = |key: &'static str| {
+            meta.get(key).ok_or_else(|| FileProblem::Metadata { key, reason: "missing".into() })
         };
-        let architecture: Architecture =
-            serde_json::from_value(parse("architecture")?).map_err(|e| format!("metadata `architecture`: {e}"))?;
-        let joints: Vec<String> =
-            serde_json::from_value(parse("joints")?).map_err(|e| format!("metadata `joints`: {e}"))?;
+        fn parse<T: serde::de::DeserializeOwned>(key: &'static str, text: &str) -> Result<T, FileProblem> {
+            serde_json::from_str(text).map_err(|e| FileProblem::Metadata { key, reason: e.to_string() })
+        }
+        let architecture: Architecture = parse("architecture", field("architecture")?)?;
+        let joints: Vec<String> = parse("joints", field("joints")?)?;
         let frame = field("frame")?.clone();
-        let report: Option<TrainingReport> = match meta.get("report") {
-            None => None,
-            Some(_) => Some(serde_json::from_value(parse("report")?).map_err(|e| format!("metadata `report`: {e}"))?),
-        };
+        let report: Option<TrainingReport> = meta.get("report").map(|r| parse("report", r)).transpose()?;
         if architecture.hidden.is_empty() || architecture.hidden.contains(&0) || architecture.inputs == 0 {
-            return Err(format!("architecture {} has an empty layer", architecture.describe()));
+            let reason = format!("{} has an empty layer", architecture.describe());
+            return Err(FileProblem::Metadata { key: "architecture", reason });
         }
         if joints.len() != architecture.inputs {
-            return Err(format!("{} joint names for {} inputs", joints.len(), architecture.inputs));
+            let reason = format!("{} joint names for {} inputs", joints.len(), architecture.inputs);
+            return Err(FileProblem::Metadata { key: "joints", reason });
         }
-        let read = |name: &str, shape: &[usize]| -> Result<Vec<f64>, String> {
-            let t = tensors.tensor(name).map_err(|_| format!("no tensor `{name}`"))?;
+        let read = |name: &str, shape: &[usize]| -> Result<Vec<f64>, FileProblem> {
+            let t = tensors.tensor(name).map_err(|_| FileProblem::MissingTensor(name.to_owned()))?;
             if t.dtype() != Dtype::F64 || t.shape() != shape {
-                return Err(format!(
-                    "tensor `{name}` is {:?} {:?}, architecture {} needs F64 {shape:?}",
-                    t.dtype(),
-                    t.shape(),
-                    architecture.describe()
-                ));
+                return Err(FileProblem::Shape {
+                    name: name.to_owned(),
+                    found: format!("{:?} {:?}", t.dtype(), t.shape()),
+                    expected: shape.to_vec(),
+                    architecture: architecture.describe(),
+                });
             }
             let v: Vec<f64> =
                 t.data().chunks_exact(8).map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes"))).collect();
-            if !v.iter().all(|x| x.is_finite()) {
-                return Err(format!("tensor `{name}` has a value that is not finite"));
+            match v.iter().position(|x| !x.is_finite()) {
+                Some(index) => Err(FileProblem::NotFinite { name: name.to_owned(), index, value: v[index] }),
+                None => Ok(v),
             }
-            Ok(v)
         };
         let widths = architecture.widths();
+        let mut expected = Vec::new();
         let mut layers = Vec::new();
         for (l, w) in widths.windows(2).enumerate() {
             let (rows, cols) = (w[1], w[0]);
-            layers.push(Layer::new(
-                rows,
-                cols,
-                read(&format!("layer{l}.weight"), &[rows, cols])?,
-                read(&format!("layer{l}.bias"), &[rows])?,
-            ));
+            let (weight, bias) = (format!("layer{l}.weight"), format!("layer{l}.bias"));
+            layers.push(Layer::new(rows, cols, read(&weight, &[rows, cols])?, read(&bias, &[rows])?));
+            expected.extend([weight, bias]);
         }
-        if tensors.names().len() != 2 * layers.len() + 4 {
-            return Err(format!(
-                "{} tensors, architecture {} has {}",
-                tensors.names().len(),
-                architecture.describe(),
-                2 * layers.len() + 4
-            ));
-        }
-        let scaling = |name: &str, n: usize| -> Result<Scaling, String> {
-            let s = Scaling {
-                offset: read(&format!("{name}.offset"), &[n])?,
-                scale: read(&format!("{name}.scale"), &[n])?,
-            };
-            if s.scale.contains(&0.0) {
-                return Err(format!("`{name}.scale` has a zero"));
+        let scaling = |name: &str, n: usize| -> Result<Scaling, FileProblem> {
+            let scale_name = format!("{name}.scale");
+            let s = Scaling { offset: read(&format!("{name}.offset"), &[n])?, scale: read(&scale_name, &[n])? };
+            // Inputs are divided by their scales (Eq. A18's normalisation) and Jᵀ F divides by
+            // them too: zero or subnormal gives infinities, negative would mirror a joint.
+            match s.scale.iter().position(|x| !(x.is_normal() && *x > 0.0)) {
+                Some(index) => Err(FileProblem::Scale { name: scale_name, index, value: s.scale[index] }),
+                None => Ok(s),
             }
-            Ok(s)
         };
         let input = scaling("input", architecture.inputs)?;
         let output = scaling("output", architecture.output.len())?;
+        for name in ["input", "output"] {
+            expected.extend([format!("{name}.offset"), format!("{name}.scale")]);
+        }
+        let mut extra: Vec<String> = tensors.names().into_iter().filter(|n| !expected.iter().any(|e| e == n)).map(str::to_owned).collect();
+        if !extra.is_empty() {
+            extra.sort();
+            return Err(FileProblem::ExtraTensors(extra));
+        }
         Ok(Self { architecture, joints, frame, input, output, layers, report })
     }
 }

@@ -37,7 +37,7 @@ mod network;
 mod train;
 
 pub use babble::{Babbling, Dataset, ModelSource, Source, uniform_postures};
-pub use error::NeuralError;
+pub use error::{FileProblem, NeuralError};
 pub use field::{LearnedPoseField, LearnedPositionField};
 pub use network::{Activation, Architecture, Network, Output, Scaling, TrainingReport, Workspace};
 pub use train::{Training, evaluate};

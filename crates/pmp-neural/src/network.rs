@@ -29,6 +29,9 @@ impl Activation {
                 (z, 1.0 - z * z)
             }
             Self::Algebraic => {
+                // Beyond |h| ≈ 1.3e154, h² overflows and g = h·0 = 0 instead of ±1 (∞: NaN). g
+                // is ±1 within an ulp from |h| ≈ 1e8 on, so the clamp moves nothing else.
+                let h = h.clamp(-1e150, 1e150);
                 let r = 1.0 / (1.0 + h * h).sqrt();
                 (h * r, r * r * r)
             }

@@ -179,8 +179,9 @@ impl Training {
         Ok(())
     }
 
-    /// Trains a network on `data`. Deterministic for a seed (on one machine: faer's kernels
-    /// may differ between CPUs), unless the time budget cuts it short.
+    /// Trains a network on `data`. Deterministic for a seed on one machine, on any number of
+    /// threads (L-BFGS sums its full batch in a fixed order), unless the time budget cuts it
+    /// short; faer's kernels may differ between CPUs.
     pub fn train(&self, data: &Dataset) -> Result<Network, NeuralError> {
         self.validate()?;
         data.check()?;
@@ -260,9 +261,7 @@ impl Training {
         // Phase 2, full-batch L-BFGS from Adam's best weights.
         values.copy_from_slice(&best.values);
         let mut memory = Lbfgs::new(self.memory);
-        let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(train.len().div_ceil(CHUNK));
-        let mut works: Vec<(Batch, Vec<f64>)> =
-            (0..threads).map(|_| (Batch::new(&widths, CHUNK.min(train.len())), vec![0.0; layout.len])).collect();
+        let mut works = FullBatch::new(&widths, layout.len, train.len());
         let mut loss = full_batch(&layout, &values, g, &mut works, &set, &train, &mut grad);
         let (mut trial, mut trial_grad, mut direction) =
             (vec![0.0; layout.len], vec![0.0; layout.len], vec![0.0; layout.len]);
@@ -524,44 +523,75 @@ fn backward(
     }
 }
 
-/// Loss and gradient over the whole training set, in chunks shared between threads (one
-/// workspace and one gradient each, summed at the end).
+/// The parts a full batch of `n` samples is summed over: at most [`PARTS`], each of at most
+/// [`CHUNK`] samples while the batch allows. A function of `n` alone, never of the thread count,
+/// so that the sum over parts, taken in part order, is the same on any number of threads.
+fn part_length(n: usize) -> usize {
+    n.div_ceil(n.div_ceil(CHUNK).clamp(1, PARTS)).max(1)
+}
+
+/// Most parts of a full batch: its threads' useful count, and its partial gradients' memory.
+const PARTS: usize = 32;
+
+/// The full batch's workspaces: one partial loss and gradient per part, one [`Batch`] per
+/// thread (made when a thread is first used).
+struct FullBatch {
+    widths: Vec<usize>,
+    parts: Vec<(f64, Vec<f64>)>,
+    works: Vec<Batch>,
+}
+
+impl FullBatch {
+    fn new(widths: &[usize], parameters: usize, samples: usize) -> Self {
+        let parts = samples.div_ceil(part_length(samples));
+        Self { widths: widths.to_vec(), parts: vec![(0.0, vec![0.0; parameters]); parts], works: Vec::new() }
+    }
+}
+
+/// Loss and gradient over the whole training set. The parts of [`part_length`] are shared
+/// between rayon's threads (part p on thread p mod T), each summed into its own gradient, and the
+/// parts are then added in part order: the same floating-point sums on 1 thread or 32.
 fn full_batch(
     layout: &Layout,
     values: &[f64],
     g: Activation,
-    works: &mut [(Batch, Vec<f64>)],
+    fb: &mut FullBatch,
     set: &Normalised,
     samples: &[usize],
     grad: &mut [f64],
 ) -> f64 {
-    let part = samples.len().div_ceil(works.len());
-    let loss = std::thread::scope(|scope| {
-        let jobs: Vec<_> = works
-            .iter_mut()
-            .zip(samples.chunks(part))
-            .map(|((work, grad), mine)| {
-                scope.spawn(move || {
-                    let m = set.outputs;
-                    let layers = layout.shapes.len();
-                    let mut sum = 0.0;
+    let len = part_length(samples.len());
+    let threads = rayon::current_num_threads().clamp(1, fb.parts.len());
+    while fb.works.len() < threads {
+        fb.works.push(Batch::new(&fb.widths, CHUNK.min(len)));
+    }
+    let mut mine: Vec<Vec<(&[usize], &mut (f64, Vec<f64>))>> = (0..threads).map(|_| Vec::new()).collect();
+    for (p, (part, slot)) in samples.chunks(len).zip(&mut fb.parts).enumerate() {
+        mine[p % threads].push((part, slot));
+    }
+    rayon::scope(|scope| {
+        for (work, mine) in fb.works.iter_mut().zip(mine) {
+            scope.spawn(move |_| {
+                let (m, layers) = (set.outputs, layout.shapes.len());
+                for (part, (sum, grad)) in mine {
+                    *sum = 0.0;
                     grad.fill(0.0);
-                    for chunk in mine.chunks(CHUNK) {
+                    for chunk in part.chunks(CHUNK) {
                         work.load(set, chunk);
                         forward(layout, values, g, work, chunk.len());
                         for i in 0..m * chunk.len() {
-                            sum += (work.a[layers][i] - work.target[i]).powi(2);
+                            *sum += (work.a[layers][i] - work.target[i]).powi(2);
                         }
                         backward(layout, values, work, chunk.len(), samples.len(), true, grad);
                     }
-                    sum
-                })
-            })
-            .collect();
-        jobs.into_iter().map(|j| j.join().expect("a training thread panicked")).sum::<f64>()
+                }
+            });
+        }
     });
     grad.fill(0.0);
-    for (_, part) in works.iter().take(samples.len().div_ceil(part)) {
+    let mut loss = 0.0;
+    for (sum, part) in &fb.parts {
+        loss += sum;
         grad.iter_mut().zip(part).for_each(|(g, p)| *g += p);
     }
     loss / (samples.len() * set.outputs) as f64

@@ -98,6 +98,14 @@ fn learned_pose_field_is_the_transpose_of_the_rodrigues_jacobian_through_the_net
     assert!((rate - Vector3::new(fd[0], fd[1], fd[2])).norm() <= 1e-7 * fd.norm());
     let mut hd = DMatrix::zeros(7, 7);
     field.add_stiffness(&state, &clock, &mut FieldWork::default(), &mut Matrix6xX::zeros(7), &mut hd);
+    // The dense stiffness is Gauss–Newton, J_ρᵀ K J_ρ with K = 15 I, against the same J_ρ from
+    // finite differences. J_fd = J_ρ + E with ‖E‖_F ≤ δ‖J_ρ‖_F, δ = 1e-7 (the bound above), so
+    // ‖J_fdᵀ K J_fd − J_ρᵀ K J_ρ‖_F ≤ 15 (2δ + δ²) ‖J_ρ‖_F² (‖Aᵀ B‖_F ≤ ‖A‖_F ‖B‖_F), and
+    // ‖J_ρ‖_F ≤ ‖J_fd‖_F/(1 − δ); the products' own round-off (~10 ε relative) is far below.
+    let delta = 1e-7;
+    let from_fd = j_rho.transpose() * &j_rho * 15.0;
+    let bound = 15.0 * (2.0 * delta + delta * delta) * j_rho.norm_squared() / (1.0 - delta).powi(2);
+    assert!((&hd - &from_fd).norm() <= bound, "pose stiffness {} from J_ρ (bound {bound})", (&hd - &from_fd).norm());
     let mut hv = vec![0.0; 7];
     assert!(field.stiffness_forms().products());
     field.add_stiffness_product(&state, &clock, &mut FieldWork::default(), &v, &mut hv);

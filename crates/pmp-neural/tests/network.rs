@@ -2,7 +2,9 @@
 //! pass, the adjoint identity, files, and bad input.
 
 use pmp_chain::{Model, OptionError};
-use pmp_neural::{Activation, Babbling, ModelSource, Network, NeuralError, Output, Source, Training, uniform_postures};
+use pmp_neural::{
+    Activation, Babbling, FileProblem, ModelSource, Network, NeuralError, Output, Source, Training, uniform_postures,
+};
 
 /// A briefly trained network (its weights are generic, not special: a few iterations from a
 /// random start), paper arm → hand position or rotation.
@@ -75,19 +77,19 @@ fn a_network_file_loads_back_bit_exactly_and_bad_files_are_typed_errors() {
     let bad = |data: &[u8]| {
         std::fs::write(&path, data).unwrap();
         match Network::load(&path) {
-            Err(NeuralError::BadFile { reason, .. }) => reason,
-            other => panic!("expected a bad-file error, got {other:?}"),
+            Err(NeuralError::NetworkFile { problem, .. }) => problem,
+            other => panic!("expected a network-file error, got {other:?}"),
         }
     };
-    assert!(bad(&bytes[..bytes.len() / 2]).contains("not a safetensors file"), "truncated");
-    assert!(bad(b"").contains("not a safetensors file"), "empty");
+    assert!(matches!(bad(&bytes[..bytes.len() / 2]), FileProblem::NotSafetensors(_)), "truncated");
+    assert!(matches!(bad(b""), FileProblem::NotSafetensors(_)), "empty");
     // Another architecture: a file from an 8-8 network whose metadata claims 9-8 (same header length).
     let (from, to) = (br#"\"hidden\":[8,8]"#, br#"\"hidden\":[9,8]"#);
     let at = bytes.windows(from.len()).position(|w| w == from).expect("the architecture is in the metadata");
     let mut other = bytes.clone();
     other[at..at + to.len()].copy_from_slice(to);
-    let reason = bad(&other);
-    assert!(reason.contains("needs F64 [9, 7]"), "shape mismatch is reported: {reason}");
+    let problem = bad(&other);
+    assert!(problem.to_string().contains("needs F64 [9, 7]"), "shape mismatch is reported: {problem}");
     assert!(matches!(Network::load(dir.join("missing")), Err(NeuralError::BadFile { .. })));
     std::fs::remove_dir_all(&dir).ok();
 }
