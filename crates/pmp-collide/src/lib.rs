@@ -92,4 +92,4 @@ pub use mesh::{MeshHull, MeshInfo, MeshVertices, load_mesh_vertices, mesh_hull};
 pub use model::{CollisionModel, LinkGeometry, LinkShape};
 pub use pairs::{BodyCollisionField, SelfCollisionField};
 pub use query::Clearance;
-pub use world::{Motion, Obstacle, ObstacleMotion, TriangleMesh, World};
+pub use world::{MAX_SHAPE_SIZE, MIN_OBSTACLE_SIZE, Motion, Obstacle, ObstacleMotion, TriangleMesh, World};

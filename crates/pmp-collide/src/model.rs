@@ -11,7 +11,7 @@ use pmp_urdf::{Collision, Geometry, Robot};
 use crate::capsule::{BoundingCapsule, Sphere, bounding_capsule, cover_spheres};
 use crate::convert;
 use crate::mesh::{MeshInfo, mesh_hull};
-use crate::{CollideError, MeshError};
+use crate::{CollideError, MAX_SHAPE_SIZE, MeshError};
 
 /// One collision shape of a link: a parry shape and where it sits in the link frame.
 ///
@@ -264,6 +264,14 @@ fn link_shape(c: &Collision, hulls: &mut HullCache) -> Result<LinkShape, Collide
             (shape, Some(info))
         }
     };
+    // parry's EPA indexes out of bounds on a box side of 1e308 m (issue 25): every shape and
+    // its offset from the link within MAX_SHAPE_SIZE (a kilometre) before parry sees them.
+    let radius = shape.compute_local_bounding_sphere().radius();
+    let offset = placement.translation.vector.norm();
+    if !(radius <= MAX_SHAPE_SIZE && offset <= MAX_SHAPE_SIZE) {
+        let reason = format!("its bounding radius ({radius} m) and its offset ({offset} m) must be ≤ {MAX_SHAPE_SIZE} m");
+        return Err(degenerate(c.geometry.kind(), reason));
+    }
     Ok(LinkShape {
         link: c.link.clone(),
         frame: c.frame,

@@ -55,11 +55,22 @@ pub struct Obstacle {
     bound: Option<(Point3<f64>, f64)>,
 }
 
+/// The smallest size of an obstacle (m): a micron, below any robot's tolerance. A smaller
+/// shape is a typo, and parry's GJK/EPA tolerances (absolute, ~1e-7) cannot resolve it.
+pub const MIN_OBSTACLE_SIZE: f64 = 1e-6;
+
+/// The largest size of any collision shape, obstacle or link (m): its sides, radii and
+/// lengths, its bounding sphere's radius, a link shape's offset from its link. A robot scene
+/// is metres; a kilometre holds any workcell. parry's EPA indexes out of bounds on a box side
+/// of 1e308 m (issue 25), and its tolerances are absolute: shapes must stay within ~10¹⁰ of them.
+pub const MAX_SHAPE_SIZE: f64 = 1e3;
+
 fn check(name: &str, what: &str, values: &[f64]) -> Result<(), CollideError> {
-    if values.iter().all(|v| v.is_finite() && *v > 0.0) {
+    if values.iter().all(|v| (MIN_OBSTACLE_SIZE..=MAX_SHAPE_SIZE).contains(v)) {
         Ok(())
     } else {
-        Err(CollideError::BadObstacle { name: name.to_owned(), reason: format!("{what} must be finite and > 0") })
+        let reason = format!("{what} must be in [{MIN_OBSTACLE_SIZE}, {MAX_SHAPE_SIZE}] m, got {values:?}");
+        Err(CollideError::BadObstacle { name: name.to_owned(), reason })
     }
 }
 
@@ -73,8 +84,9 @@ fn check_pose(name: &str, pose: &Pose) -> Result<(), CollideError> {
 }
 
 impl Obstacle {
-    /// Any parry shape at `pose` (world ← shape). Prefer the constructors below, which take
-    /// URDF conventions (full box sizes, capsule and cylinder axes along z).
+    /// Any parry shape at `pose` (world ← shape), its bounding sphere's radius at most
+    /// [`MAX_SHAPE_SIZE`]. Prefer the constructors below, which take URDF conventions (full
+    /// box sizes, capsule and cylinder axes along z).
     pub fn new(name: &str, shape: SharedShape, pose: Pose) -> Result<Self, CollideError> {
         check_pose(name, &pose)?;
         let bound = (shape.as_halfspace().is_none()).then(|| {
@@ -82,6 +94,12 @@ impl Obstacle {
             let c = sphere.center();
             (Point3::new(c.x, c.y, c.z), sphere.radius())
         });
+        if let Some((c, r)) = bound
+            && !(r <= MAX_SHAPE_SIZE && c.coords.norm() <= MAX_SHAPE_SIZE)
+        {
+            let reason = format!("its bounding sphere (radius {r} m) must lie within {MAX_SHAPE_SIZE} m of its centre");
+            return Err(CollideError::BadObstacle { name: name.to_owned(), reason });
+        }
         Ok(Self { name: name.to_owned(), shape, pose, motion: Motion::Fixed, bound })
     }
 
@@ -101,8 +119,9 @@ impl Obstacle {
     /// inflated by `radius`.
     pub fn capsule(name: &str, radius: f64, length: f64, pose: Pose) -> Result<Self, CollideError> {
         check(name, "the radius", &[radius])?;
-        if !(length.is_finite() && length >= 0.0) {
-            return Err(CollideError::BadObstacle { name: name.to_owned(), reason: "the length must be ≥ 0".into() });
+        if !(0.0..=MAX_SHAPE_SIZE).contains(&length) {
+            let reason = format!("the length must be in [0, {MAX_SHAPE_SIZE}] m, got {length}");
+            return Err(CollideError::BadObstacle { name: name.to_owned(), reason });
         }
         Self::new(name, SharedShape::capsule_z(length / 2.0, radius), pose)
     }

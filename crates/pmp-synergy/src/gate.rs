@@ -6,15 +6,28 @@
 //! below uses 1 − ξ(τ) = ξ(1 − τ) (the profile is symmetric). That keeps it accurate right up
 //! to the deadline, where 1 − ξ would otherwise cancel.
 
+/// The bound on a gate's times (s): |t₀| and T at most 10⁹ s, 32 years of a control loop's
+/// clock, where f64 still resolves 0.1 µs (ulp(10⁹) ≈ 1.2e-7). Beyond, a gate's course is lost
+/// in rounding: t₀ = −1e308 with T = 1 closes at t₀ + T = t₀, and a run over such gates never
+/// ended (issue 25).
+pub const MAX_GATE_TIME: f64 = 1e9;
+
+/// The most strokes of a sequence ([`Gate::strokes`]): each is a gate that every derivative
+/// evaluation visits and every record sample holds (Γ and σ); 10⁴ is pages of handwriting, and
+/// keeps a sample's gates within 160 kB.
+pub const MAX_STROKES: usize = 10_000;
+
 /// Why a gate could not be made.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GateError {
-    #[error("gate duration must be finite and positive, got {0} s")]
+    #[error("gate duration must be positive and at most {MAX_GATE_TIME} s, got {0} s")]
     Duration(f64),
-    #[error("gate start time must be finite, got {0} s")]
+    #[error("gate start time must be within ±{MAX_GATE_TIME} s, got {0} s")]
     Start(f64),
     #[error("constant gate rate must be finite and non-negative, got {0}")]
     Rate(f64),
+    #[error("a stroke sequence has at most {MAX_STROKES} strokes, got {0}")]
+    Strokes(usize),
     #[error(
         "a gate moving at Γ = {gamma:.3}/s cannot be stretched to {duration} s without a jump in speed: \
          at most {longest:.3} s from now"
@@ -46,10 +59,10 @@ pub fn min_jerk(tau: f64) -> f64 {
 impl Gate {
     /// A terminal-attractor gate opening at `t0` for `duration` seconds.
     pub fn terminal(t0: f64, duration: f64) -> Result<Self, GateError> {
-        if !t0.is_finite() {
+        if !(t0.abs() <= MAX_GATE_TIME) {
             return Err(GateError::Start(t0));
         }
-        if !(duration.is_finite() && duration > 0.0) {
+        if !(duration > 0.0 && duration <= MAX_GATE_TIME) {
             return Err(GateError::Duration(duration));
         }
         Ok(Self::Terminal { t0, duration })
@@ -57,7 +70,7 @@ impl Gate {
 
     /// A constant gate Γ = `rate` from `t0` on.
     pub fn constant(t0: f64, rate: f64) -> Result<Self, GateError> {
-        if !t0.is_finite() {
+        if !(t0.abs() <= MAX_GATE_TIME) {
             return Err(GateError::Start(t0));
         }
         if !(rate.is_finite() && rate >= 0.0) {
@@ -70,6 +83,9 @@ impl Gate {
     /// `1 − overlap` of its course (overlap 0.5 = the paper's 50 %).
     pub fn strokes(t0: f64, duration: f64, count: usize, overlap: f64) -> Result<Vec<Self>, GateError> {
         Self::terminal(t0, duration)?;
+        if count > MAX_STROKES {
+            return Err(GateError::Strokes(count));
+        }
         let advance = duration * (1.0 - overlap.clamp(0.0, 0.999));
         (0..count).map(|i| Self::terminal(t0 + advance * i as f64, duration)).collect()
     }
@@ -81,10 +97,10 @@ impl Gate {
     /// h(τ) = a = Γₑ·duration, and a < 3 bounds the duration (a gate cannot slow down). Before
     /// the gate opens (Γₑ = 0) it is a fresh gate from `t`. σ continues from its value now.
     pub fn retimed(&self, t: f64, duration: f64) -> Result<Self, GateError> {
-        if !t.is_finite() {
+        if !(t.abs() <= MAX_GATE_TIME) {
             return Err(GateError::Start(t));
         }
-        if !(duration.is_finite() && duration > 0.0) {
+        if !(duration > 0.0 && duration <= MAX_GATE_TIME) {
             return Err(GateError::Duration(duration));
         }
         let (gamma, sigma) = (self.gamma(t), self.sigma(t));

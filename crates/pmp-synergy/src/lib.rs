@@ -36,7 +36,7 @@ mod woodbury;
 
 pub use controller::{Command, Controller, ControllerOptions};
 pub use error::{StepError, SynergyError};
-pub use gate::{Gate, GateError, min_jerk};
+pub use gate::{Gate, GateError, MAX_GATE_TIME, MAX_STROKES, min_jerk};
 pub use limits::{LimitKind, LimitUse, RateLimits};
 pub use rates::limit_use;
 pub use record::{BodySample, FieldInfo, Record, Sample, TaskTrace};

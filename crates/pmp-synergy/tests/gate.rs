@@ -385,3 +385,22 @@ fn a_retimed_gate_continues_smoothly_and_closes_when_asked() {
     assert!((fresh.xi(0.5) - min_jerk(0.5)).abs() < 1e-12);
     assert!(g.retimed(0.4, 0.0).is_err() && g.retimed(f64::NAN, 1.0).is_err());
 }
+
+/// A gate's times are bounded by MAX_GATE_TIME (10⁹ s): a stroke sequence opening at −1e308 s
+/// ran for minutes, its memory growing (issue 25), because t₀ + T rounds to t₀ there.
+#[test]
+fn absurd_gate_times_and_stroke_counts_are_refused() {
+    use pmp_synergy::{MAX_GATE_TIME, MAX_STROKES};
+    assert_eq!(Gate::strokes(-1e308, 0.4, 3, 0.5), Err(GateError::Start(-1e308)));
+    assert_eq!(Gate::terminal(0.0, 1e308), Err(GateError::Duration(1e308)));
+    assert_eq!(Gate::constant(2e9, 1.0), Err(GateError::Start(2e9)));
+    assert_eq!(Gate::strokes(0.0, 0.4, MAX_STROKES + 1, 0.5), Err(GateError::Strokes(MAX_STROKES + 1)));
+    // Every stroke's start is checked: strokes of 10⁹ s advancing 0.5·10⁹ s each pass 10⁹ s
+    // at the fourth.
+    assert!(matches!(Gate::strokes(0.0, MAX_GATE_TIME, MAX_STROKES, 0.5), Err(GateError::Start(_))));
+    let g = Gate::terminal(0.0, 1.0).unwrap();
+    assert_eq!(g.retimed(-1e308, 1.0), Err(GateError::Start(-1e308)));
+    // At the bounds they are gates.
+    assert!(Gate::terminal(-MAX_GATE_TIME, MAX_GATE_TIME).is_ok());
+    assert_eq!(Gate::strokes(0.0, 0.4, MAX_STROKES, 0.5).map(|g| g.len()), Ok(MAX_STROKES));
+}

@@ -7,7 +7,7 @@ use pmp_collide::CollisionModel;
 use pmp_synergy::{Compliance, LimitKind, RateLimits, Scene};
 use pmp_urdf::{Robot, RobotSource, Selection};
 
-use crate::check::{degrees, err, positive, vec3};
+use crate::check::{GAIN, POSITION, RATE_LIMIT, degrees, err, vec3, within};
 use crate::format::{BodySpec, LimitsSpec, PerJoint};
 use crate::{BodyWarning, ScenarioError};
 
@@ -41,7 +41,7 @@ pub(super) fn add_bodies(
         let (model, robot) = load_body(b, dir, &path, warnings)?;
         let model = match b.translation {
             Some(t) => {
-                let t = vec3(&format!("{path}.translation"), t)?;
+                let t = vec3(&format!("{path}.translation"), t, POSITION)?;
                 model.placed_at(&Pose::translation(t.x, t.y, t.z))
             }
             None => model,
@@ -65,7 +65,7 @@ pub(super) fn add_bodies(
                 ));
             }
             for (k, x) in c.iter().enumerate() {
-                positive(&format!("{path}.compliance[{k}]"), *x)?;
+                within(&format!("{path}.compliance[{k}]"), *x, GAIN)?;
             }
             scene.set_compliance(id, Compliance::Diagonal(c.clone())).map_err(|e| err(&path, e))?;
         }
@@ -99,7 +99,7 @@ fn rate_limits(spec: &LimitsSpec, model: &Model, path: &str) -> Result<RateLimit
             }
         };
         for (j, x) in values.iter().enumerate() {
-            positive(&format!("{key}[{j}]"), *x)?;
+            within(&format!("{key}[{j}]"), *x, RATE_LIMIT)?;
         }
         let slot = match kind {
             LimitKind::Velocity => &mut limits.velocity,

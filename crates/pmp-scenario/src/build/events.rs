@@ -7,7 +7,7 @@ use pmp_synergy::{Retiming, Simulation};
 use super::bodies::BuiltBody;
 use super::goals::{GoalKeys, GoalTask, point_goal, position_of, rotation_goal};
 use crate::ScenarioError;
-use crate::check::{err, finite, positive};
+use crate::check::{DURATION, TIME, err, within};
 use crate::format::{EventSpec, PolicySpec};
 
 /// Checks every event and schedules it on the simulation; returns the event times.
@@ -20,7 +20,7 @@ pub(super) fn schedule(
     let mut times = Vec::with_capacity(events.len());
     for (i, e) in events.iter().enumerate() {
         let path = format!("events[{i}]");
-        let t = finite(&format!("{path}.t"), e.t)?;
+        let t = within(&format!("{path}.t"), e.t, TIME)?;
         if t < simulation.time() {
             return Err(err(
                 &format!("{path}.t"),
@@ -66,7 +66,7 @@ pub(super) fn schedule(
             (PolicySpec::KeepDeadline, Some(_)) => {
                 return Err(err(&format!("{path}.duration"), "only a `new_gate` event takes a duration"));
             }
-            (PolicySpec::NewGate, Some(d)) => Retiming::NewGate { duration: positive(&format!("{path}.duration"), d)? },
+            (PolicySpec::NewGate, Some(d)) => Retiming::NewGate { duration: within(&format!("{path}.duration"), d, DURATION)? },
             (PolicySpec::NewGate, None) => {
                 return Err(err(&format!("{path}.duration"), "missing: a `new_gate` event needs the new duration (s)"));
             }

@@ -3,10 +3,10 @@
 use std::collections::HashMap;
 
 use pmp_field::GateId;
-use pmp_synergy::{Gate, Scene};
+use pmp_synergy::{Gate, MAX_STROKES, Scene};
 
 use crate::ScenarioError;
-use crate::check::{err, finite, positive};
+use crate::check::{DURATION, GATE_RATE, TIME, err, within};
 use crate::format::GateSpec;
 
 /// The scene's gates by name: one id for a single gate, `count` for a stroke sequence.
@@ -14,18 +14,28 @@ pub(super) struct Gates<'a> {
     ids: HashMap<&'a str, (Vec<GateId>, bool)>,
     /// Gate names, in scene order (stroke sequences as `name[i]`).
     pub names: Vec<String>,
+    /// The last deadline of any gate (s), or `None` without terminal gates.
+    pub last_end: Option<f64>,
 }
 
 impl<'a> Gates<'a> {
     /// Checks `specs` and adds their gates to `scene`.
     pub fn add(specs: &'a [GateSpec], scene: &mut Scene) -> Result<Self, ScenarioError> {
-        let mut gates = Gates { ids: HashMap::new(), names: Vec::new() };
+        let mut gates = Gates { ids: HashMap::new(), names: Vec::new(), last_end: None };
         for (i, g) in specs.iter().enumerate() {
             let path = format!("gates[{i}]");
             if gates.ids.contains_key(g.name.as_str()) {
                 return Err(err(&format!("{path}.name"), format!("duplicate gate name `{}`", g.name)));
             }
             let made = made(g, &path)?;
+            // Every gate closes within TIME (a day and more): a stroke sequence of allowed
+            // durations and counts may still reach past it.
+            if let Some(end) = made.iter().filter_map(Gate::end).reduce(f64::max) {
+                if end > TIME.max {
+                    return Err(err(&path, format!("closes at {end} s, after {} s (scenarios/README.md, \"Ranges\")", TIME.max)));
+                }
+                gates.last_end = Some(gates.last_end.map_or(end, |e| e.max(end)));
+            }
             let single = made.len() == 1 && g.count.is_none();
             let ids = made
                 .into_iter()
@@ -73,23 +83,23 @@ impl<'a> Gates<'a> {
 
 /// The gates of one `[[gates]]` entry: a terminal or constant gate, or a stroke sequence.
 fn made(g: &GateSpec, path: &str) -> Result<Vec<Gate>, ScenarioError> {
-    let t0 = finite(&format!("{path}.t0"), g.t0)?;
+    let t0 = within(&format!("{path}.t0"), g.t0, TIME)?;
     Ok(match (g.duration, g.rate, g.count) {
         (Some(d), None, None) => {
             if g.overlap.is_some() {
                 return Err(err(&format!("{path}.overlap"), "only a stroke sequence (with `count`) has an overlap"));
             }
-            vec![Gate::terminal(t0, positive(&format!("{path}.duration"), d)?).map_err(|e| err(path, e))?]
+            vec![Gate::terminal(t0, within(&format!("{path}.duration"), d, DURATION)?).map_err(|e| err(path, e))?]
         }
         (None, Some(rate), None) => {
-            vec![Gate::constant(t0, finite(&format!("{path}.rate"), rate)?).map_err(|e| err(path, e))?]
+            vec![Gate::constant(t0, within(&format!("{path}.rate"), rate, GATE_RATE)?).map_err(|e| err(path, e))?]
         }
         (Some(d), None, Some(count)) => {
-            let d = positive(&format!("{path}.duration"), d)?;
-            if count == 0 {
-                return Err(err(&format!("{path}.count"), "a stroke sequence needs at least one stroke"));
+            let d = within(&format!("{path}.duration"), d, DURATION)?;
+            if !(1..=MAX_STROKES).contains(&count) {
+                return Err(err(&format!("{path}.count"), format!("must be in [1, {MAX_STROKES}] strokes, got {count}")));
             }
-            let overlap = finite(&format!("{path}.overlap"), g.overlap.unwrap_or(0.5))?;
+            let overlap = g.overlap.unwrap_or(0.5);
             if !(0.0..1.0).contains(&overlap) {
                 return Err(err(&format!("{path}.overlap"), format!("must be in [0, 1), got {overlap}")));
             }

@@ -11,7 +11,7 @@ use pmp_synergy::FieldId;
 
 use super::bodies::BuiltBody;
 use crate::ScenarioError;
-use crate::check::{axis_angle, degrees, err, finite, rotation_matrix, vec3};
+use crate::check::{POSITION, axis_angle, degrees, err, rotation_matrix, vec3, waypoint};
 use crate::format::{EventSpec, InterpolationSpec, PoseTask, PositionTask};
 
 /// What a position or pose task measures: a frame of the body's kinematics, or the output of a
@@ -107,9 +107,9 @@ pub(super) fn point_goal(
         return Err(err(&format!("{path}.goal_interpolation"), "only `goal_waypoints` are interpolated"));
     }
     Ok(Some(match (keys.goal, keys.goal_offset, keys.goal_posture_deg, keys.goal_waypoints) {
-        (Some(goal), None, None, None) => Goal::Point(vec3(&format!("{path}.goal"), goal)?),
+        (Some(goal), None, None, None) => Goal::Point(vec3(&format!("{path}.goal"), goal, POSITION)?),
         (None, Some(offset), None, None) => {
-            Goal::Point(position_at(&body.q0) + vec3(&format!("{path}.goal_offset"), offset)?)
+            Goal::Point(position_at(&body.q0) + vec3(&format!("{path}.goal_offset"), offset, POSITION)?)
         }
         (None, None, Some(q), None) => {
             Goal::Point(position_at(&posture(body, q, &format!("{path}.goal_posture_deg"))?))
@@ -120,7 +120,7 @@ pub(super) fn point_goal(
                 .iter()
                 .enumerate()
                 .map(|(k, p)| {
-                    Ok((finite(&format!("{key}[{k}]"), p[0])?, vec3(&format!("{key}[{k}]"), [p[1], p[2], p[3]])?))
+                    waypoint(&format!("{key}[{k}]"), *p)
                 })
                 .collect::<Result<Vec<_>, ScenarioError>>()?;
             let interpolation = match keys.goal_interpolation {

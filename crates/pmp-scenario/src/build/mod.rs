@@ -11,7 +11,10 @@ use pmp_chain::Model;
 use pmp_collide::World;
 use pmp_synergy::{BodyId, Integrator, RunOptions, Scene, Simulation, Timing};
 
-use crate::check::{err, positive};
+use crate::check::{
+    DURATION, MAX_EULER_STEPS, MAX_SAMPLES, POSE_TOLERANCE, POSITION_TOLERANCE, RECORD_INTERVAL, STEP, TOLERANCE, err,
+    within,
+};
 use crate::clearance::{Watch, WatchedBody};
 use crate::format::{IntegratorSpec, Scenario, TaskKindSpec, TimingSpec};
 use crate::{BodyWarning, ScenarioError};
@@ -85,6 +88,7 @@ impl Scenario {
         let (integrator, options) = self.run_options()?;
         let mut scene = Scene::new();
         let gates = gates::Gates::add(&self.gates, &mut scene)?;
+        budget(&integrator, &options, gates.last_end)?;
         let mut warnings = Vec::new();
         let mut bodies = bodies::add_bodies(&self.bodies, dir, &mut scene, &mut warnings)?;
         let world = Arc::new(build_world(&self.obstacles, dir)?);
@@ -140,22 +144,22 @@ impl Scenario {
         let integrator = match self.integrator {
             IntegratorSpec::Adaptive { tolerance: None } => Integrator::default(),
             IntegratorSpec::Adaptive { tolerance: Some(t) } => {
-                Integrator::Adaptive { tolerance: positive("integrator.tolerance", t)? }
+                Integrator::Adaptive { tolerance: within("integrator.tolerance", t, TOLERANCE)? }
             }
-            IntegratorSpec::Euler { dt } => Integrator::Euler { dt: positive("integrator.dt", dt)? },
+            IntegratorSpec::Euler { dt } => Integrator::Euler { dt: within("integrator.dt", dt, STEP)? },
         };
         let defaults = RunOptions::default();
         let options = RunOptions {
-            until: self.duration.map(|d| positive("duration", d)).transpose()?,
+            until: self.duration.map(|d| within("duration", d, DURATION)).transpose()?,
             record_interval: Some(
-                self.record_interval.map(|r| positive("record_interval", r)).transpose()?.unwrap_or(0.005),
+                self.record_interval.map(|r| within("record_interval", r, RECORD_INTERVAL)).transpose()?.unwrap_or(0.005),
             ),
             position_tolerance: match self.tolerances.position {
-                Some(t) => positive("tolerances.position", t)?,
+                Some(t) => within("tolerances.position", t, POSITION_TOLERANCE)?,
                 None => defaults.position_tolerance,
             },
             orientation_tolerance: match self.tolerances.pose_deg {
-                Some(t) => positive("tolerances.pose_deg", t)?.to_radians(),
+                Some(t) => within("tolerances.pose_deg", t, POSE_TOLERANCE)?.to_radians(),
                 None => defaults.orientation_tolerance,
             },
             stop_when_reached: false,
@@ -168,12 +172,6 @@ impl Scenario {
         };
         if self.bodies.is_empty() {
             return Err(err("bodies", "a scenario needs at least one [[bodies]] entry"));
-        }
-        if let Some(r) = options.record_interval {
-            let span = options.until.unwrap_or(1.0);
-            if span / r > 2e6 {
-                return Err(err("record_interval", format!("{r} s gives more than 2 million samples")));
-            }
         }
         Ok((integrator, options))
     }
@@ -201,4 +199,25 @@ impl Scenario {
         let pairs = self.measure_clearance || has(TaskKindSpec::BodyCollision, None);
         Ok(Watch::new(&watched, s.world.clone(), pairs)?)
     }
+}
+
+/// The run's size: its record at most [`MAX_SAMPLES`] samples (it must fit in memory), Euler's
+/// steps at most [`MAX_EULER_STEPS`], over the run's span (`duration`, else the last gate
+/// deadline; rate limits may stretch it, up to the fit's own bound).
+fn budget(integrator: &Integrator, options: &RunOptions, last_end: Option<f64>) -> Result<(), ScenarioError> {
+    let Some(span) = options.until.or(last_end) else { return Ok(()) };
+    if let Some(r) = options.record_interval
+        && span / r > MAX_SAMPLES
+    {
+        return Err(err(
+            "record_interval",
+            format!("a record every {r} s over {span} s is {:.3e} samples, more than {MAX_SAMPLES:e}", span / r),
+        ));
+    }
+    if let Integrator::Euler { dt } = *integrator
+        && span / dt > MAX_EULER_STEPS
+    {
+        return Err(err("integrator.dt", format!("{:.3e} steps over {span} s, more than {MAX_EULER_STEPS:e}", span / dt)));
+    }
+    Ok(())
 }

@@ -13,7 +13,7 @@ use super::gates::Gates;
 use super::goals::{GoalKeys, GoalTask, TaskModel, point_goal, position_of, rotation_goal};
 use super::network::{Networks, TaskOn};
 use crate::ScenarioError;
-use crate::check::{err, finite, positive, vec3};
+use crate::check::{ANGLE, GAIN, POSITION, SIZE, err, vec3, within};
 use crate::format::{
     BodyCollisionTask, GatingSpec, GeometrySpec, ObstaclesTask, PoseTask, PositionTask, PostureTask, RangeOfMotionTask,
     SelfCollisionTask, TaskKindSpec, TaskSpec,
@@ -65,9 +65,9 @@ impl TaskScene<'_> {
         let on = TaskOn { network: t.network.as_deref(), frame: t.frame.as_deref(), kind: TaskKindSpec::Position };
         let on = self.networks.task_model(&on, body, path)?;
         let position_at = |q: &[f64]| position_of(&on, body, q);
-        let k1 = positive(&format!("{path}.k1"), t.k1.unwrap_or(1.0))?;
-        let k2 = positive(&format!("{path}.k2"), t.k2.unwrap_or(50.0))?;
-        let alpha = finite(&format!("{path}.alpha_deg"), t.alpha_deg.unwrap_or(0.0))?;
+        let k1 = within(&format!("{path}.k1"), t.k1.unwrap_or(1.0), GAIN)?;
+        let k2 = within(&format!("{path}.k2"), t.k2.unwrap_or(50.0), GAIN)?;
+        let alpha = within(&format!("{path}.alpha_deg"), t.alpha_deg.unwrap_or(0.0), ANGLE)?;
         let rate = if alpha == 0.0 { Stiffness::isotropic(k1) } else { Stiffness::rotated(k1, alpha.to_radians()) }
             .map_err(|e| err(&format!("{path}.alpha_deg"), e))?;
         let keys = GoalKeys::of_position(t);
@@ -130,7 +130,7 @@ impl TaskScene<'_> {
             ));
         }
         let pts: Vec<Vector3<f64>> =
-            points.iter().enumerate().map(|(k, p)| vec3(&format!("{path}.via[{k}]"), *p)).collect::<Result<_, _>>()?;
+            points.iter().enumerate().map(|(k, p)| vec3(&format!("{path}.via[{k}]"), *p, POSITION)).collect::<Result<_, _>>()?;
         let strokes = pts.iter().zip(ids).map(|(p, g)| Stroke { gate: *g, to: *p, rate }).collect();
         Ok((MovingTarget::through(strokes).map_err(|e| err(path, e))?, pts))
     }
@@ -142,8 +142,8 @@ impl TaskScene<'_> {
         let body = &self.bodies[bi];
         let on = TaskOn { network: t.network.as_deref(), frame: t.frame.as_deref(), kind: TaskKindSpec::Pose };
         let on = self.networks.task_model(&on, body, path)?;
-        let k3 = positive(&format!("{path}.k1"), t.k1.unwrap_or(1.0))?;
-        let k4 = positive(&format!("{path}.k2"), t.k2.unwrap_or(15.0))?;
+        let k3 = within(&format!("{path}.k1"), t.k1.unwrap_or(1.0), GAIN)?;
+        let k4 = within(&format!("{path}.k2"), t.k2.unwrap_or(15.0), GAIN)?;
         let rotation = rotation_goal(&GoalKeys::of_pose(t), &on, body, path)?.ok_or_else(|| {
             err(path, "a pose task needs exactly one of `axis` with `angle_deg`, `matrix`, `goal_posture_deg`")
         })?;
@@ -170,8 +170,8 @@ impl TaskScene<'_> {
     fn range_of_motion(&mut self, t: &RangeOfMotionTask, path: &str) -> Result<(), ScenarioError> {
         let (bi, gate) = self.bind(&t.body, &t.gate, path)?;
         fixed_name(&t.name, path)?;
-        let k = positive(&format!("{path}.k"), t.k.unwrap_or(1.0))?;
-        let gamma = positive(&format!("{path}.gamma"), t.gamma.unwrap_or(50.0))?;
+        let k = within(&format!("{path}.k"), t.k.unwrap_or(1.0), GAIN)?;
+        let gamma = within(&format!("{path}.gamma"), t.gamma.unwrap_or(50.0), GAIN)?;
         let field = RangeOfMotion::new(k, gamma).map_err(|e| err(path, e))?;
         let id = self.scene.add_field(BodyId(bi), gate, field).map_err(|e| err(path, e))?;
         gate_by(&mut self.scene, id, t.gating, path)?;
@@ -184,7 +184,7 @@ impl TaskScene<'_> {
         let (bi, gate) = self.bind(&t.body, &t.gate, path)?;
         fixed_name(&t.name, path)?;
         let body = &self.bodies[bi];
-        let k = positive(&format!("{path}.k"), t.k.unwrap_or(1.0))?;
+        let k = within(&format!("{path}.k"), t.k.unwrap_or(1.0), GAIN)?;
         let rest = match &t.rest_deg {
             Some(r) => super::goals::posture(body, r, &format!("{path}.rest_deg"))?,
             None => body.q0.clone(),
@@ -286,7 +286,7 @@ fn fixed_name(name: &Option<String>, path: &str) -> Result<(), ScenarioError> {
 
 /// A collision task's barrier: `influence` d₀ (m, default 0.1) and gain `k` (default 1).
 fn barrier(influence: Option<f64>, k: Option<f64>, path: &str) -> Result<Barrier, ScenarioError> {
-    let influence = positive(&format!("{path}.influence"), influence.unwrap_or(0.1))?;
-    let k = positive(&format!("{path}.k"), k.unwrap_or(1.0))?;
+    let influence = within(&format!("{path}.influence"), influence.unwrap_or(0.1), SIZE)?;
+    let k = within(&format!("{path}.k"), k.unwrap_or(1.0), GAIN)?;
     Barrier::new(influence, k).map_err(|e| err(path, e))
 }

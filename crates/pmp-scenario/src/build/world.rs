@@ -7,7 +7,9 @@ use pmp_chain::Pose;
 use pmp_collide::{Motion, Obstacle, World};
 
 use crate::ScenarioError;
-use crate::check::{axis_angle, err, finite, positive, rotation_matrix, vec3};
+use crate::check::{
+    DIRECTION, LENGTH, POSITION, SCALE, SIZE, SPEED, TIME, axis_angle, err, rotation_matrix, vec3, waypoint, within,
+};
 use crate::format::{ObstacleSpec, ShapeSpec};
 
 impl ShapeSpec {
@@ -65,7 +67,7 @@ fn build(o: &ObstacleSpec, dir: &Path, path: &str) -> Result<Obstacle, ScenarioE
     }
     let need =
         |k: &str, v: Option<f64>| v.ok_or_else(|| err(&key(k), format!("missing: a `{}` needs it", o.shape.name())));
-    let translation = vec3(&key("translation"), o.translation.unwrap_or([0.0; 3]))?;
+    let translation = vec3(&key("translation"), o.translation.unwrap_or([0.0; 3]), POSITION)?;
     let rotation = match (o.axis, o.angle_deg, o.matrix) {
         (None, None, None) => Rotation3::identity(),
         (Some(axis), Some(angle), None) => axis_angle(path, axis, angle)?,
@@ -76,37 +78,35 @@ fn build(o: &ObstacleSpec, dir: &Path, path: &str) -> Result<Obstacle, ScenarioE
     let collide = |e: pmp_collide::CollideError| err(path, e);
     let obstacle = match o.shape {
         ShapeSpec::Sphere => {
-            let r = positive(&key("radius"), need("radius", o.radius)?)?;
+            let r = within(&key("radius"), need("radius", o.radius)?, SIZE)?;
             Obstacle::new(&o.name, pmp_collide::SharedShape::ball(r), pose).map_err(collide)?
         }
         ShapeSpec::Box => {
             let size = o.size.ok_or_else(|| err(&key("size"), "missing: a `box` needs it"))?;
-            let size = vec3(&key("size"), size)?;
-            for (c, v) in size.iter().enumerate() {
-                positive(&format!("{}[{c}]", key("size")), *v)?;
-            }
+            let size = vec3(&key("size"), size, SIZE)?;
             Obstacle::cuboid(&o.name, size, pose).map_err(collide)?
         }
         ShapeSpec::Capsule | ShapeSpec::Cylinder => {
-            let r = positive(&key("radius"), need("radius", o.radius)?)?;
-            let l = finite(&key("length"), need("length", o.length)?)?;
+            let r = within(&key("radius"), need("radius", o.radius)?, SIZE)?;
+            let l = need("length", o.length)?;
             if o.shape == ShapeSpec::Capsule {
-                Obstacle::capsule(&o.name, r, l, pose).map_err(collide)?
+                Obstacle::capsule(&o.name, r, within(&key("length"), l, LENGTH)?, pose).map_err(collide)?
             } else {
-                Obstacle::cylinder(&o.name, r, positive(&key("length"), l)?, pose).map_err(collide)?
+                Obstacle::cylinder(&o.name, r, within(&key("length"), l, SIZE)?, pose).map_err(collide)?
             }
         }
         ShapeSpec::Plane => {
             if o.translation.is_some() || o.axis.is_some() || o.matrix.is_some() {
                 return Err(err(path, "a plane is placed by `normal` and `offset` only"));
             }
-            let n = vec3(&key("normal"), o.normal.ok_or_else(|| err(&key("normal"), "missing: a `plane` needs it"))?)?;
-            let offset = finite(&key("offset"), need("offset", o.offset)?)?;
+            let normal = o.normal.ok_or_else(|| err(&key("normal"), "missing: a `plane` needs it"))?;
+            let n = vec3(&key("normal"), normal, DIRECTION)?;
+            let offset = within(&key("offset"), need("offset", o.offset)?, POSITION)?;
             Obstacle::half_space(&o.name, n, offset).map_err(collide)?
         }
         ShapeSpec::Mesh => {
             let file = o.file.as_deref().ok_or_else(|| err(&key("file"), "missing: a `mesh` needs it"))?;
-            let scale = vec3(&key("scale"), o.scale.unwrap_or([1.0; 3]))?;
+            let scale = vec3(&key("scale"), o.scale.unwrap_or([1.0; 3]), SCALE)?;
             Obstacle::convex_mesh(&o.name, &dir.join(file), scale, pose).map_err(collide)?
         }
     };
@@ -118,7 +118,7 @@ fn build(o: &ObstacleSpec, dir: &Path, path: &str) -> Result<Obstacle, ScenarioE
             return Ok(obstacle);
         }
         (Some(v), None) => {
-            Motion::Velocity { t0: finite(&key("t0"), o.t0.unwrap_or(0.0))?, velocity: vec3(&key("velocity"), v)? }
+            Motion::Velocity { t0: within(&key("t0"), o.t0.unwrap_or(0.0), TIME)?, velocity: vec3(&key("velocity"), v, SPEED)? }
         }
         (None, Some(points)) => {
             if o.translation.is_some() {
@@ -126,8 +126,7 @@ fn build(o: &ObstacleSpec, dir: &Path, path: &str) -> Result<Obstacle, ScenarioE
             }
             let mut path_points = Vec::new();
             for (k, p) in points.iter().enumerate() {
-                let t = finite(&format!("{}[{k}]", key("waypoints")), p[0])?;
-                path_points.push((t, vec3(&format!("{}[{k}]", key("waypoints")), [p[1], p[2], p[3]])?));
+                path_points.push(waypoint(&format!("{}[{k}]", key("waypoints")), *p)?);
             }
             Motion::Waypoints(pmp_field::Waypoints::new(path_points).map_err(|e| err(&key("waypoints"), e))?)
         }
