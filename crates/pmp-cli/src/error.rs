@@ -5,6 +5,7 @@ use pmp_baseline::BaselineError;
 use pmp_chain::ChainError;
 use pmp_collide::CollideError;
 use pmp_intent::IntentError;
+use pmp_io::WriteError;
 use pmp_neural::NeuralError;
 use pmp_reach::ReachError;
 use pmp_scenario::ScenarioError;
@@ -35,4 +36,7 @@ pub enum CliError {
     Baseline(#[from] BaselineError),
     #[error(transparent)]
     Viz(#[from] VizError),
+    /// An output file that could not be written (the error names it and the failed step).
+    #[error(transparent)]
+    Write(#[from] WriteError),
 }

@@ -60,8 +60,27 @@ enum Command {
     Bench(commands::bench::Args),
 }
 
+/// The exit status after an interrupt: 128 + SIGINT, as shells report it.
+const INTERRUPTED: u8 = 130;
+
+/// On Ctrl-C (or SIGTERM, SIGHUP): remove the temporaries of unfinished files and exit. Every
+/// output lands through pmp-io, so the files already in place are complete, and a batch being
+/// renamed (`pmp run`'s report and record) finishes first: nothing is left half-written.
+fn handle_interrupts() {
+    let installed = ctrlc::set_handler(|| {
+        // Held until the exit: no file is renamed into place after this point.
+        let _held = pmp_io::interrupt();
+        eprintln!("pmp: interrupted; the files already written are complete, the others were not written");
+        std::process::exit(i32::from(INTERRUPTED));
+    });
+    if let Err(e) = installed {
+        eprintln!("pmp: warning: no interrupt handler ({e}): Ctrl-C may leave temporary files (*.tmp-*)");
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    handle_interrupts();
     let result = match &cli.command {
         Command::Inspect(args) => commands::inspect::run(args),
         Command::Fk(args) => commands::fk::run(args),

@@ -28,6 +28,9 @@ pub enum NeuralError {
     BadData { line: usize, reason: String },
     #[error("network file `{path}`: {reason}")]
     BadFile { path: String, reason: String },
+    /// A network file that could not be written (it names the file and the failed step).
+    #[error(transparent)]
+    Write(#[from] pmp_io::WriteError),
     #[error("the network has {inputs} inputs but the body has {dof} degrees of freedom")]
     DofMismatch { inputs: usize, dof: usize },
     #[error("the network was trained on joints {network:?} but the body's are {body:?}")]

@@ -45,11 +45,10 @@ impl Network {
         safetensors::serialize(views, Some(meta)).expect("f64 tensors always serialise")
     }
 
-    /// Writes the network to `path`.
+    /// Writes the network to `path`, atomically (pmp-io): an interrupted or failed save leaves
+    /// the old file (or none), never a truncated one that [`load`](Self::load) would refuse.
     pub fn save(&self, path: impl AsRef<Path>) -> Result<(), NeuralError> {
-        let path = path.as_ref();
-        std::fs::write(path, self.to_bytes())
-            .map_err(|e| NeuralError::BadFile { path: path.display().to_string(), reason: e.to_string() })
+        Ok(pmp_io::write(path, self.to_bytes())?)
     }
 
     /// Reads a network written by [`save`](Self::save).

@@ -78,11 +78,13 @@ fn build_and_run(
 /// Writes report.json and record.csv to `out` (as `pmp run --out`, without the pictures).
 fn write(run: &ScenarioRun, out: &Path, scenario: &str) -> PyResult<()> {
     std::fs::create_dir_all(out).map_err(|e| io(&e, format!("cannot create `{}`: {e}", out.display())))?;
-    for (name, text) in [("report.json", run.report_json(scenario)), ("record.csv", run.record_csv())] {
-        let path = out.join(name);
-        std::fs::write(&path, text).map_err(|e| io(&e, format!("cannot write `{}`: {e}", path.display())))?;
-    }
-    Ok(())
+    // As `pmp run`: both land whole (pmp-io), report.json renamed last, so a new report is
+    // never beside an old record.
+    let fail = |e: pmp_io::WriteError| io(e.io_error(), &e);
+    let mut batch = pmp_io::Batch::new();
+    batch.write(out.join("record.csv"), run.record_csv()).map_err(fail)?;
+    batch.write(out.join("report.json"), run.report_json(scenario)).map_err(fail)?;
+    batch.commit().map_err(fail)
 }
 
 /// Runs a scenario file (scenarios/README.md): `(report, record)`, report.json as a dict and

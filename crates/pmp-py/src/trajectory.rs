@@ -48,8 +48,8 @@ impl<'a> Export<'a> {
     pub fn apply<'py>(&self, py: Python<'py>, run: &ScenarioRun) -> PyResult<Bound<'py, PyDict>> {
         let trajectory = run.trajectory(self.rate).map_err(input)?;
         if let Some((path, format)) = self.file {
-            std::fs::write(path, format.text(&trajectory))
-                .map_err(|e| io(&e, format!("cannot write `{}`: {e}", path.display())))?;
+            // Whole or not at all (pmp-io), as `pmp run --trajectory` writes it.
+            pmp_io::write(path, format.text(&trajectory)).map_err(|e| io(e.io_error(), &e))?;
         }
         dict(py, &trajectory)
     }

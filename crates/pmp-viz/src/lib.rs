@@ -31,9 +31,12 @@ pub enum VizError {
     /// A figure without panels, or with a zero size.
     #[error("figure: {0}")]
     Empty(String),
-    /// The drawing backend failed (e.g. the PNG file could not be written).
+    /// The drawing backend or the PNG encoder failed.
     #[error("cannot draw `{path}`: {reason}")]
     Draw { path: String, reason: String },
+    /// The PNG file could not be written (it keeps its old content, or stays absent).
+    #[error(transparent)]
+    Write(#[from] pmp_io::WriteError),
 }
 
 /// An RGB colour.
@@ -324,23 +327,41 @@ impl Figure {
 
     /// Draws the figure into an RGB buffer (3 bytes a pixel, row-major), of [`size`](Self::size).
     pub fn render_rgb(&self) -> Result<Vec<u8>, VizError> {
+        self.render("<memory>").map(|(buffer, _)| buffer)
+    }
+
+    /// The RGB buffer and its size; `name` is the file named in a drawing error.
+    fn render(&self, name: &str) -> Result<(Vec<u8>, (u32, u32)), VizError> {
         let (w, h) = self.check()?;
         let mut buffer = vec![255u8; (w * h * 3) as usize];
         {
             let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
-            self.draw(&root, "<memory>")?;
+            self.draw(&root, name)?;
         }
-        Ok(buffer)
+        Ok((buffer, (w, h)))
     }
 
-    /// Draws the figure and writes it as a PNG file.
+    /// Draws the figure and writes it as a PNG file, atomically (pmp-io): a reader sees the
+    /// old file or the new one complete, never a part of it.
     pub fn save_png(&self, path: impl AsRef<Path>) -> Result<(), VizError> {
         let path = path.as_ref();
-        let (w, h) = self.check()?;
-        let name = path.display().to_string();
-        let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
-        self.draw(&root, &name)?;
-        root.present().map_err(|e| VizError::Draw { path: name, reason: e.to_string() })
+        // Encoded here rather than by plotters, which opens the file itself: so every failure of
+        // the file (no folder, a full disk) is a typed pmp-io error, and the bytes go through the
+        // same temporary-fsync-rename as every other output.
+        let png = self.png_named(&path.display().to_string())?;
+        pmp_io::write(path, png)?;
+        Ok(())
+    }
+
+    /// Draws the figure and encodes it as PNG bytes, for a caller that writes the file with
+    /// others (`pmp run` lands gesture.png with its report in one `pmp_io::Batch`).
+    pub fn png(&self) -> Result<Vec<u8>, VizError> {
+        self.png_named("<memory>")
+    }
+
+    fn png_named(&self, name: &str) -> Result<Vec<u8>, VizError> {
+        let (buffer, (w, h)) = self.render(name)?;
+        encode_png(&buffer, w, h).map_err(|e| VizError::Draw { path: name.to_owned(), reason: e.to_string() })
     }
 
     fn check(&self) -> Result<(u32, u32), VizError> {
@@ -373,6 +394,20 @@ impl Figure {
         }
         Ok(())
     }
+}
+
+/// An RGB buffer as PNG bytes, with the settings of the image crate's encoder that plotters
+/// used before (default compression, adaptive filtering).
+fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, png::EncodingError> {
+    let mut out = Vec::new();
+    let mut encoder = png::Encoder::new(&mut out, w, h);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(rgb)?;
+    writer.finish()?;
+    Ok(out)
 }
 
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
@@ -579,6 +614,27 @@ mod tests {
     fn unwritable_path_is_an_error() {
         let fig = Figure::new(1).with(Panel::new("p").with(Series::line("a", sine())));
         let e = fig.save_png("/nonexistent-dir/x.png").unwrap_err();
-        assert!(matches!(e, VizError::Draw { .. }), "{e}");
+        let VizError::Write(w) = &e else { panic!("{e}") };
+        assert_eq!(w.path(), Path::new("/nonexistent-dir/x.png"));
+        assert!(e.to_string().contains("/nonexistent-dir/x.png"), "{e}");
+    }
+
+    #[test]
+    fn a_saved_figure_decodes_to_its_rendering() {
+        let fig = Figure::new(1).with(Panel::new("p").with(Series::line("a", sine())));
+        let dir = std::env::temp_dir().join(format!("pmp-viz-save-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("x.png");
+        fig.save_png(&path).unwrap();
+        let decoder = png::Decoder::new(std::fs::File::open(&path).unwrap());
+        let mut reader = decoder.read_info().unwrap();
+        let mut pixels = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut pixels).unwrap();
+        assert_eq!((info.width, info.height), fig.size());
+        assert_eq!(&pixels[..info.buffer_size()], fig.render_rgb().unwrap().as_slice());
+        // Nothing left beside it but the file itself.
+        let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names, ["x.png"]);
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

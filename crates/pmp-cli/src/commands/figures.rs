@@ -3,6 +3,9 @@
 //!
 //! Every figure comes from `pmp::figures` with the default integrator: the same functions that
 //! `tests/paper_figures.rs` asserts. Units are SI; degrees only where a key says `deg`.
+//!
+//! Each file lands whole as soon as its figure is drawn (pmp-io), summary.json last: after
+//! Ctrl-C, the figures already finished are complete and the rest are absent (or old).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -207,7 +210,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let path = out.join("summary.json");
     let mut json = serde_json::to_string_pretty(&summary).expect("plain data serialises");
     json.push('\n');
-    std::fs::write(&path, json).map_err(|e| CliError::Message(format!("cannot write `{}`: {e}", path.display())))?;
+    pmp_io::write(&path, json)?;
     written.push(path);
     if !args.quiet {
         let mut text = String::new();

@@ -9,6 +9,10 @@
 //! or ROS 2 `JointTrajectory` JSON, one message per body (pmp-scenario's `trajectory` module
 //! documents both).
 //!
+//! Every file lands whole or not at all (pmp-io: a temporary beside it, fsync, rename), and
+//! all of them together, report.json renamed last: a report.json is never newer than the
+//! record.csv beside it. An error, or Ctrl-C, before that leaves the old files in place.
+//!
 //! The exit status is 0 whenever the gesture ran, reached or not: `report.json` (and the
 //! summary) say whether every task met its tolerance.
 
@@ -87,40 +91,31 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         surroundings: Some(&surroundings),
         limits: &limits,
     };
-    let report = write(&args.out.join("report.json"), &ran.report_json(&name))?;
-    let record = write(&args.out.join("record.csv"), &ran.record_csv())?;
-    let png = args.out.join("gesture.png");
-    view.figure().save_png(&png).map_err(CliError::from)?;
-    let mut files = vec![report, record, png];
+    // One batch, renamed in this order, report.json last: once a reader sees the new report,
+    // the record, the figure, the trajectory and the recording beside it are the new ones too.
+    // Until the rename, each file is a temporary beside it; an error or Ctrl-C removes them.
+    let mut batch = pmp_io::Batch::new();
+    batch.write(args.out.join("record.csv"), ran.record_csv())?;
+    batch.write(args.out.join("gesture.png"), view.figure().png()?)?;
     if let (Some(format), Some(path)) = (trajectory, &args.trajectory) {
         let resampled = ran
             .trajectory(args.trajectory_rate)
             .map_err(|e| CliError::Message(format!("--trajectory `{}`: {e}", path.display())))?;
-        files.push(write(path, &format.text(&resampled))?);
+        batch.write(path, format.text(&resampled))?;
     }
     #[cfg(feature = "rerun")]
-    let rrd = {
-        let path = args.out.join("gesture.rrd");
-        crate::present::rrd::write(&path, &view)?;
-        Some(path)
-    };
-    #[cfg(not(feature = "rerun"))]
-    let rrd: Option<PathBuf> = None;
+    crate::present::rrd::stage(&mut batch, &args.out.join("gesture.rrd"), &view)?;
+    batch.write(args.out.join("report.json"), ran.report_json(&name))?;
+    // Listed in the order a reader knows them: the report first.
+    let mut files: Vec<String> = batch.destinations().map(|p| p.display().to_string()).collect();
+    files.rotate_right(1);
+    batch.commit()?;
     if !args.quiet {
         let mut text = summary(&name, &ran.outcome.report, ran.elapsed_s, &ran.clearance);
-        let _ = writeln!(
-            text,
-            "wrote {}",
-            files.iter().chain(&rrd).map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
-        );
+        let _ = writeln!(text, "wrote {}", files.join(", "));
         emit(&text)?;
     }
     Ok(())
-}
-
-fn write(path: &Path, text: &str) -> Result<PathBuf, CliError> {
-    std::fs::write(path, text).map_err(|e| CliError::Message(format!("cannot write `{}`: {e}", path.display())))?;
-    Ok(path.to_owned())
 }
 
 /// The human summary printed after a run.

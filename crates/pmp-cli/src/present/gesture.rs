@@ -21,7 +21,7 @@ pub struct Marks<'a> {
 }
 
 /// What the presenters show of one gesture: [`GestureView::figure`] draws it and, with the
-/// feature `rerun`, `present::rrd::write` records it.
+/// feature `rerun`, `present::rrd::stage` records it.
 #[derive(Clone, Copy)]
 pub struct GestureView<'a> {
     /// The figure's title.

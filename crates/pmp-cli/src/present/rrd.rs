@@ -33,11 +33,17 @@ use crate::CliError;
 /// The application id shown by the viewer.
 pub const APP_ID: &str = "pmp";
 
-/// Writes the recording of `view` to `path` (its title and via points are not recorded).
-pub fn write(path: &Path, view: &GestureView) -> Result<(), CliError> {
+/// Stages the recording of `view` for `path` in `batch` (its title and via points are not
+/// recorded): rerun writes a temporary `….rrd` beside it, renamed when the batch commits.
+pub fn stage(batch: &mut pmp_io::Batch, path: &Path, view: &GestureView) -> Result<(), CliError> {
+    batch.write_with(path, |temporary| write(temporary, path, view))
+}
+
+/// Writes the recording to `temporary`; errors name `path`, the file the user asked for.
+fn write(temporary: &Path, path: &Path, view: &GestureView) -> Result<(), CliError> {
     let fail = |e: &dyn std::fmt::Display| CliError::Message(format!("cannot write `{}`: {e}", path.display()));
     // `enabled(true)`: the `RERUN=off` environment variable must not silently skip the file.
-    let rec = rerun::RecordingStreamBuilder::new(APP_ID).enabled(true).save(path).map_err(|e| fail(&e))?;
+    let rec = rerun::RecordingStreamBuilder::new(APP_ID).enabled(true).save(temporary).map_err(|e| fail(&e))?;
     log_gesture(&rec, view).map_err(|e| match e {
         LogError::Rerun(e) => fail(&e),
         LogError::Cli(e) => e,
