@@ -32,6 +32,9 @@ pub enum NeuralError {
     /// A network file that was read but is not a valid pmp network.
     #[error("network file `{path}`: {problem}")]
     NetworkFile { path: String, problem: FileProblem },
+    /// A network file that could not be written (it names the file and the failed step).
+    #[error(transparent)]
+    Write(#[from] pmp_io::WriteError),
     #[error("the network has {inputs} inputs but the body has {dof} degrees of freedom")]
     DofMismatch { inputs: usize, dof: usize },
     #[error("the network was trained on joints {network:?} but the body's are {body:?}")]
