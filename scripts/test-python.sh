@@ -10,7 +10,8 @@ venv=target/py-venv
 python3 -m venv "$venv"
 # pin (Pinocchio) and example-robot-data are test_dynamics.py's reference (rnea on their robots),
 # mujoco test_mujoco.py's physics (a Panda following pmp's gestures); their wheels install in
-# under a minute.
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check ./crates/pmp-py pytest numpy pin example-robot-data mujoco
+# under a minute. ray runs examples/reachability_ray.py in test_ray.py (two local workers, 1000
+# targets): its wheel (cp311, manylinux x86_64) adds RAY_INSTALL to the install, the test RAY_TEST.
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check ./crates/pmp-py pytest numpy pin example-robot-data mujoco ray
 # pytest exits with 5 when it collects no test: under `set -e` that fails the run, as it should.
 "$venv/bin/python" -m pytest -q crates/pmp-py/tests

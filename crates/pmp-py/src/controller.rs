@@ -9,6 +9,7 @@ use pmp_synergy::{Controller, ControllerOptions};
 use pyo3::prelude::*;
 
 use crate::errors::{gesture, input};
+use crate::interrupt::{Signals, with_note};
 use crate::scenario::scenario_error;
 
 /// A command as numpy arrays: (q, q̇, q̈).
@@ -29,11 +30,19 @@ impl PyController {
     fn new(py: Python<'_>, scenario: PathBuf, dt: f64, follow_tolerance: f64, pull: f64) -> PyResult<Self> {
         let spec = pmp_scenario::load(&scenario).map_err(scenario_error)?;
         let dir = scenario.parent().map(PathBuf::from).unwrap_or_default();
-        let built = spec.build(&dir).map_err(|e| scenario_error(e.in_file(&scenario)))?;
+        let mut built = spec.build(&dir).map_err(|e| scenario_error(e.in_file(&scenario)))?;
+        // The timing run can be long: a Ctrl-C stops it (the ticks never poll).
+        let signals = Signals::default();
+        built.simulation.set_interrupt(Some(signals.interrupt()));
         let options = ControllerOptions { dt, follow_tolerance, pull, run: built.options.clone() };
         options.validate().map_err(input)?;
         // Timing the gesture to the limits runs it covertly: without the GIL.
-        let inner = py.detach(|| Controller::new(built.simulation, options)).map_err(gesture)?;
+        let inner = py.detach(|| Controller::new(built.simulation, options));
+        if let Some(signal) = signals.take() {
+            let note = inner.err().map_or_else(|| "pmp: interrupted".to_owned(), |e| format!("pmp: {e}"));
+            return Err(with_note(py, signal, &note));
+        }
+        let inner = inner.map_err(gesture)?;
         Ok(Self { inner })
     }
 

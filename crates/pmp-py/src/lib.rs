@@ -8,7 +8,8 @@
 //! (`pmp.reach`, the rayon batch without the GIL), `scenario.rs` (`run_scenario`, the scene
 //! builder's run), `controller.rs` (`pmp.Controller`, a scenario as a control loop),
 //! `trajectory.rs` (a run's joint trajectories, `trajectory_rate=`) and `field.rs` (a field
-//! defined by a Python callable, mapped through Jᵀ).
+//! defined by a Python callable, mapped through Jᵀ) and `interrupt.rs` (Ctrl-C during the long
+//! calls that release the GIL).
 //!
 //! Nothing here computes anything pmp's Rust crates do not: the bindings convert, check and
 //! call, so that a result from Python is the result of `pmp` on the command line.
@@ -17,6 +18,7 @@ mod arrays;
 mod controller;
 mod errors;
 mod field;
+mod interrupt;
 mod reach;
 mod robot;
 mod scenario;
@@ -40,5 +42,6 @@ fn _pmp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario::run_scenario_str, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::scene_toml, m)?)?;
     m.add_function(wrap_pyfunction!(scenario::run_scene, m)?)?;
+    m.add_function(wrap_pyfunction!(interrupt::signal_checks, m)?)?;
     Ok(())
 }

@@ -13,6 +13,7 @@ use pyo3::types::PyDict;
 
 use crate::arrays::{rows, shaped};
 use crate::errors::input;
+use crate::interrupt::{self, CHECK_INTERVAL, with_note};
 use crate::robot::Chain;
 
 /// The `start` argument: "mid", "zero" or a posture.
@@ -102,10 +103,15 @@ fn targets(
 /// `position_error_m`, `orientation_error_rad` (NaN in position mode), `within_limits` (bool),
 /// `micros`, `evaluations`, `attempts`; `errors` (a list: None, or why the gesture failed) and
 /// `wall_micros` (the whole batch). Bad input raises `pmp.InputError`.
+///
+/// The batch runs in chunks: `chunk` targets each (default: about 20 ms of work each, sized by
+/// the rate measured so far). Between two chunks, on the calling thread, `progress(done,
+/// total)` is called if given, and Python's signal handlers run: a Ctrl-C raises
+/// `KeyboardInterrupt` within one chunk, with a note of how many targets were done.
 #[pyfunction]
 #[pyo3(signature = (
     chain, positions, rotations=None, mode="pose", *, start=None, duration=None, tolerance=None,
-    attempts=None, budget=None, gains=None, threads=None
+    attempts=None, budget=None, gains=None, threads=None, chunk=None, progress=None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn reach<'py>(
@@ -121,6 +127,8 @@ pub fn reach<'py>(
     budget: Option<usize>,
     gains: Option<&Bound<'py, PyAny>>,
     threads: Option<usize>,
+    chunk: Option<usize>,
+    progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let chain = chain.get();
     let mode = match mode {
@@ -155,15 +163,64 @@ pub fn reach<'py>(
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
-    // The batch runs on rayon's threads: other Python threads go on meanwhile.
-    let (results, wall_s) = py.detach(|| {
-        let clock = Instant::now();
-        let results = reacher.reach_on(&targets, threads, &|| ());
-        (results, clock.elapsed().as_secs_f64())
-    });
-    let results = results.map_err(input)?;
+    let chunk = match chunk {
+        Some(0) => return Err(input("chunk must be at least 1 target")),
+        c => c,
+    };
+    let (results, wall_s) = reach_in_chunks(py, &reacher, &targets, threads, chunk, progress)?;
     output(py, &results, chain.model().dof(), batched, wall_s)
 }
+
+/// The batch in chunks, each on rayon's threads without the GIL (other Python threads go on
+/// meanwhile); between two chunks, on the calling thread, `progress(done, total)` and
+/// Python's signal handlers. `chunk` targets per chunk, or (`None`) as many as take about
+/// [`CHECK_INTERVAL`] at the rate measured so far: a Ctrl-C stops the batch within one chunk.
+/// The results and the batch's wall time (s).
+fn reach_in_chunks(
+    py: Python<'_>,
+    reacher: &Reacher,
+    targets: &[Target],
+    threads: usize,
+    chunk: Option<usize>,
+    progress: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(Vec<Reached>, f64)> {
+    let clock = Instant::now();
+    let total = targets.len();
+    let mut results = Vec::with_capacity(total);
+    // The first chunk gives each thread one target: its rate sizes the next ones.
+    let mut size = chunk.unwrap_or(threads);
+    let mut busy_s = 0.0;
+    while results.len() < total {
+        let slice = &targets[results.len()..(results.len() + size).min(total)];
+        let (part, s) = py.detach(|| {
+            let clock = Instant::now();
+            (reacher.reach_on(slice, threads, &|| ()), clock.elapsed().as_secs_f64())
+        });
+        results.extend(part.map_err(input)?);
+        busy_s += s;
+        let done = results.len();
+        let stopped = |e| with_note(py, e, &format!("pmp.reach: stopped after {done} of {total} targets"));
+        if let Some(progress) = progress {
+            progress.call1((done, total)).map_err(stopped)?;
+        }
+        interrupt::check(py).map_err(stopped)?;
+        if chunk.is_none() {
+            let rate = done as f64 / busy_s.max(1e-9);
+            // At least a target per thread, at most MAX_CHUNK (unless there are more threads).
+            let wanted = (rate * CHECK_INTERVAL.as_secs_f64()).round().min(MAX_CHUNK as f64) as usize;
+            size = wanted.max(threads);
+        }
+    }
+    Ok((results, clock.elapsed().as_secs_f64()))
+}
+
+/// One target's outcome.
+type Reached = Result<ReachResult, ReachError>;
+
+/// The largest automatic chunk (targets). The size follows the mean rate so far, so a run of
+/// cheap targets (reached at once) before costly ones (unreachable: every attempt spent)
+/// makes a chunk longer than [`CHECK_INTERVAL`]; this caps how long.
+const MAX_CHUNK: usize = 1 << 14;
 
 /// The results as numpy arrays, one entry per target (a single target: no batch axis).
 fn output<'py>(

@@ -9,11 +9,13 @@ use std::sync::{Arc, Mutex};
 use nalgebra::Point3;
 use numpy::PyArray1;
 use pmp_scenario::{ExtraField, Scenario, ScenarioError, ScenarioRun};
+use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 
 use crate::errors::{gesture, input, io};
 use crate::field::{PyField, Raised};
+use crate::interrupt::{Signals, with_note};
 use crate::trajectory::Export;
 
 /// A scenario error as an exception: an unreadable file an `OSError`, the rest bad input.
@@ -51,7 +53,9 @@ fn results<'py>(
 }
 
 /// Builds (bad input: `InputError`) and runs (a failure: `GestureError`, from the Python
-/// field's own exception if one raised) without the GIL; `file` names the errors' file.
+/// field's own exception if one raised) without the GIL; `file` names the errors' file. A
+/// signal during the run raises its handler's exception (`KeyboardInterrupt`) within
+/// [`CHECK_INTERVAL`](crate::interrupt::CHECK_INTERVAL), noted with the time reached.
 fn build_and_run(
     py: Python<'_>,
     scenario: &Scenario,
@@ -64,15 +68,32 @@ fn build_and_run(
         Some(f) => e.in_file(f),
         None => e,
     };
-    let built = scenario.build_with(dir, extra).map_err(|e| scenario_error(in_file(e)))?;
+    let mut built = scenario.build_with(dir, extra).map_err(|e| scenario_error(in_file(e)))?;
+    let signals = Signals::default();
+    built.simulation.set_interrupt(Some(signals.interrupt()));
     let ran = py.detach(|| built.run());
-    ran.map_err(|e| {
-        let error = gesture(in_file(e));
-        if let Some(cause) = raised.lock().ok().and_then(|mut r| r.take()) {
-            error.set_cause(py, Some(cause));
+    match ran {
+        // A handler's exception always surfaces, even if the run got to its end meanwhile.
+        Ok(run) => signals.take().map_or(Ok(run), Err),
+        Err(e) => {
+            let e = in_file(e);
+            let cause = raised.lock().ok().and_then(|mut r| r.take());
+            match (signals.take(), cause) {
+                // The signal, seen by the run's poll or raised inside a Python field.
+                (Some(signal), _) => Err(with_note(py, signal, &format!("pmp: {e}"))),
+                (None, Some(c)) if c.is_instance_of::<PyKeyboardInterrupt>(py) => {
+                    Err(with_note(py, c, &format!("pmp: {e}")))
+                }
+                (None, cause) => {
+                    let error = gesture(e);
+                    if let Some(cause) = cause {
+                        error.set_cause(py, Some(cause));
+                    }
+                    Err(error)
+                }
+            }
         }
-        error
-    })
+    }
 }
 
 /// Writes report.json and record.csv to `out` (as `pmp run --out`, without the pictures).

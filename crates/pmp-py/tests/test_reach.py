@@ -1,8 +1,10 @@
 """pmp.reach: the same postures as `pmp reach`, the reported errors checked against forward
-kinematics, the GIL released during the batch, and the error paths."""
+kinematics, the GIL released during the batch (counted), chunking and progress, and the error
+paths."""
 
 import json
 import subprocess
+import sys
 import threading
 import time
 
@@ -59,27 +61,58 @@ def test_single_target_and_start(paper_arm):
 
 
 def test_batch_releases_the_gil(panda):
+    # Another Python thread runs bursts of bytecode, each ending in sleep(0), which hands the
+    # GIL back. Counted, not timed: a call holding the GIL would let it run no burst while Rust
+    # works, only at most one just before the call and one just after (a forced switch of the
+    # interpreter between reading the count and entering or leaving the call): ≤ 2. Released,
+    # the thread gets the GIL back after every burst, thousands of times over the batch.
     positions, rotations = panda.random_targets(300, seed=7)
-    done = threading.Event()
-    span = {}
+    bursts = [0]
+    stop = threading.Event()
 
-    def work():
-        start = time.perf_counter()
-        pmp.reach(panda, positions, rotations, threads=1)
-        span["s"] = time.perf_counter() - start
-        done.set()
+    def spin():
+        while not stop.is_set():
+            for _ in range(1000):
+                pass
+            bursts[0] += 1
+            time.sleep(0)
 
-    ticks = []
-    worker = threading.Thread(target=work)
-    worker.start()
-    while not done.is_set():
-        ticks.append(time.perf_counter())
-        time.sleep(0.001)
-    worker.join()
-    gaps = np.diff(ticks)
-    # With the GIL held for the whole batch this thread would stall for all of it; released, it
-    # wakes every ~1 ms (scheduling noise aside: a gap under half the batch is unambiguous).
-    assert len(ticks) > 10 and gaps.max() < 0.5 * span["s"], (gaps.max(), span["s"])
+    spinner = threading.Thread(target=spin)
+    spinner.start()
+    try:
+        before = bursts[0]
+        # One chunk: no Python runs on this thread between the targets.
+        pmp.reach(panda, positions, rotations, threads=1, chunk=len(positions))
+        during = bursts[0] - before
+    finally:
+        stop.set()
+        spinner.join()
+    assert during > 10 * 2, during
+
+
+def test_chunks_and_progress_leave_the_results_unchanged(panda):
+    positions, rotations = panda.random_targets(50, seed=2)
+    whole = pmp.reach(panda, positions, rotations, threads=2, chunk=50)
+    calls = []
+    chunked = pmp.reach(panda, positions, rotations, threads=2, chunk=7, progress=lambda d, t: calls.append((d, t)))
+    automatic = pmp.reach(panda, positions, rotations, threads=2)
+    # Each target's gesture is its own: how the batch is cut cannot change a bit of it.
+    for out in (chunked, automatic):
+        for key in ("q", "reached", "position_error_m", "orientation_error_rad", "evaluations", "attempts"):
+            np.testing.assert_array_equal(out[key], whole[key], err_msg=key)
+    assert calls == [(min(7 * (i + 1), 50), 50) for i in range(8)]
+
+    class Stop(Exception):
+        pass
+
+    def stop(done, total):
+        raise Stop
+
+    # The callback's exception ends the batch after the first chunk, noted.
+    with pytest.raises(Stop) as caught:
+        pmp.reach(panda, positions, rotations, chunk=5, progress=stop)
+    if sys.version_info >= (3, 11):  # notes: PEP 678
+        assert caught.value.__notes__ == ["pmp.reach: stopped after 5 of 50 targets"]
 
 
 def test_reach_errors(panda):
@@ -96,6 +129,8 @@ def test_reach_errors(panda):
         pmp.reach(panda, [[0, float("nan"), 0]], mode="position")
     with pytest.raises(pmp.InputError, match="threads"):
         pmp.reach(panda, positions, rotations, threads=0)
+    with pytest.raises(pmp.InputError, match="chunk"):
+        pmp.reach(panda, positions, rotations, chunk=0)
     with pytest.raises(pmp.InputError, match="start"):
         pmp.reach(panda, positions, rotations, start=np.zeros(3))
     with pytest.raises(pmp.InputError, match="gains"):

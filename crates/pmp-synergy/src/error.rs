@@ -50,6 +50,9 @@ pub enum SynergyError {
     TooFewSamples { samples: usize, needed: usize },
     #[error("the gesture spent its budget of {budget} evaluations at t = {t} s")]
     EvaluationBudget { budget: usize, t: f64 },
+    /// The run's [`Interrupt`](crate::Interrupt) stopped it at time `t` (s, as integrated).
+    #[error("the gesture was interrupted at t = {t} s")]
+    Interrupted { t: f64 },
     #[error("no field with index {0}")]
     UnknownField(usize),
     #[error(

@@ -42,5 +42,5 @@ pub use rates::limit_use;
 pub use record::{BodySample, FieldInfo, Record, Sample, TaskTrace};
 pub use report::{BodyReport, LimitBound, Report, Stats, TaskReport, TimingReport};
 pub use scene::{Body, BodyId, Compliance, FieldId, Scene};
-pub use sim::{Integrator, Outcome, Retiming, RunOptions, Simulation, Timing};
+pub use sim::{Integrator, Interrupt, Outcome, Retiming, RunOptions, Simulation, Timing};
 pub use trajectory::{JointTrajectory, Trajectory, TrajectoryError, TrajectoryJoint};

@@ -2,7 +2,7 @@
 
 import os
 import pathlib
-from typing import Any, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -161,6 +161,8 @@ def reach(
     budget: Optional[int] = None,
     gains: Union[Mapping[str, float], Sequence[float], None] = None,
     threads: Optional[int] = None,
+    chunk: Optional[int] = None,
+    progress: Optional[Callable[[int, int], Any]] = None,
 ) -> Dict[str, Any]:
     """Reaches the chain's tip to each target by a covert PMP gesture (``pmp reach --help``
     explains the method and the defaults), on ``threads`` threads (default: every core)
@@ -173,7 +175,12 @@ def reach(
     Returns a dict of arrays, one entry per target: ``reached`` (bool), ``q`` (N, dof),
     ``position_error_m``, ``orientation_error_rad`` (NaN in position mode), ``within_limits``
     (bool), ``micros``, ``evaluations``, ``attempts``; ``errors`` (a list: None, or why the
-    gesture failed) and ``wall_micros`` (the whole batch)."""
+    gesture failed) and ``wall_micros`` (the whole batch).
+
+    The batch runs in chunks: ``chunk`` targets each (default: about 20 ms of work each, sized
+    by the rate measured so far). Between two chunks, on the calling thread, ``progress(done,
+    total)`` is called if given, and Python's signal handlers run: Ctrl-C raises
+    ``KeyboardInterrupt`` within one chunk, with a note of how many targets were done."""
 
 def run_scenario(
     path: PathLike,
@@ -194,7 +201,9 @@ def run_scenario(
     that is not positive and finite, or another extension, raises InputError before the run.
 
     Raises InputError for a malformed scenario, GestureError for a gesture that failed,
-    FileNotFoundError for a missing file."""
+    FileNotFoundError for a missing file. The run checks Python's signals every 20 ms of
+    work: Ctrl-C raises ``KeyboardInterrupt`` (noted with the gesture time reached); so do
+    :class:`Scene`'s ``run`` and the timing run of :class:`Controller`."""
 
 def run_scenario_str(
     toml_text: str,
@@ -210,6 +219,8 @@ def run_scenario_str(
 def _restore_robot(builtin: str, text: Optional[str], dir: Optional[PathLike], path: Optional[PathLike]) -> Robot: ...
 def _restore_chain(robot: Robot, tip: str, base: Optional[str]) -> Chain: ...
 def _scene_toml(json_text: str) -> str: ...
+def _signal_checks() -> int:
+    """How many times pmp's long calls have checked Python's signals in this process."""
 def _run_scene(
     toml_text: str,
     base_dir: PathLike,

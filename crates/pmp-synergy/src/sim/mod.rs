@@ -34,6 +34,7 @@
 mod euler;
 mod eval;
 mod fit;
+mod interrupt;
 mod options;
 mod recorder;
 mod report;
@@ -45,6 +46,7 @@ mod warp;
 
 use pmp_chain::{Data, OptionError};
 
+pub use interrupt::Interrupt;
 pub use options::{Integrator, RunOptions, Timing};
 pub use timeline::Retiming;
 
@@ -92,6 +94,8 @@ struct Run {
     stop_tolerances: Option<(f64, f64)>,
     /// With `max_evaluations`: (the count at which the run aborts, the budget).
     budget: Option<(usize, usize)>,
+    /// The simulation's [`Interrupt`], polled before every step.
+    interrupt: Option<Interrupt>,
 }
 
 impl Run {
@@ -100,6 +104,14 @@ impl Run {
         match &mut self.recorder {
             Some(recorder) => recorder.hold(flow, self.budget, t),
             None => Ok(()),
+        }
+    }
+
+    /// [`SynergyError::Interrupted`] at time `t` once the interrupt asks for it.
+    fn poll(&self, t: f64) -> Result<(), SynergyError> {
+        match &self.interrupt {
+            Some(i) if i.requested() => Err(SynergyError::Interrupted { t }),
+            _ => Ok(()),
         }
     }
 }
@@ -123,6 +135,8 @@ pub struct Simulation {
     stretch: f64,
     /// [`fit`](Self::fit) has timed the gesture to its bodies' rate limits.
     fitted: bool,
+    /// Polled between the steps of [`run`](Self::run) (not of [`step`](Self::step)).
+    interrupt: Option<Interrupt>,
 }
 
 impl Simulation {
@@ -183,6 +197,7 @@ impl Simulation {
             origin,
             stretch: 1.0,
             fitted: false,
+            interrupt: None,
         })
     }
 
@@ -241,6 +256,13 @@ impl Simulation {
             .ok_or(SynergyError::NoDuration)
     }
 
+    /// Lets `interrupt` stop every later [`run`](Self::run) (and [`fit`](Self::fit)) between
+    /// two steps, with [`SynergyError::Interrupted`]; `None` removes it. A control loop's
+    /// [`step`](Self::step) is short and never polls it.
+    pub fn set_interrupt(&mut self, interrupt: Option<Interrupt>) {
+        self.interrupt = interrupt;
+    }
+
     /// Advances the gesture by `dt` seconds (a control-loop tick). Allocation-free. A scene
     /// whose bodies have rate limits must be [`fit`](Self::fit) first.
     pub fn step(&mut self, dt: f64) -> Result<(), SynergyError> {
@@ -284,6 +306,7 @@ impl Simulation {
                 .stop_when_reached
                 .then_some((options.position_tolerance, options.orientation_tolerance)),
             budget: options.max_evaluations.map(|b| (self.flow.stats.evaluations.saturating_add(b), b)),
+            interrupt: self.interrupt.clone(),
         };
         let result = self.advance_to(&mut run, until);
         let mut recorder = run.recorder.take().expect("recorder set above");

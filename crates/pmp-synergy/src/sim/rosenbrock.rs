@@ -483,6 +483,7 @@ impl RosenbrockWork {
             if hh.is_nan() || hh <= 0.0 {
                 return Err(SynergyError::StepFailed { t: flow.t, source: StepError::NonPositiveStep(hh) });
             }
+            run.poll(flow.t)?;
             let err = self.step(flow, budget, mode, x, hh)?;
             if err <= 1.0 {
                 flow.stats.steps += 1;

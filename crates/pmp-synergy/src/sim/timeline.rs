@@ -161,6 +161,7 @@ impl Simulation {
                 let steps = ((until - start) / dt * (1.0 - 1e-12)).ceil().max(0.0) as usize;
                 for k in 0..steps {
                     let h = (start + (k + 1) as f64 * dt).min(until) - flow.t;
+                    run.poll(flow.t)?;
                     euler.step(flow, run, h)?;
                 }
                 Ok(())
