@@ -9,7 +9,7 @@
 #[path = "../fuzz/src/lib.rs"]
 mod fuzz;
 
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::collections::BTreeMap;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::PathBuf;
@@ -35,13 +35,28 @@ thread_local! {
     /// The message and place of the last panic on this thread (the hook records it; the
     /// targets run on the tests' threads in parallel).
     static PANIC: RefCell<Option<String>> = const { RefCell::new(None) };
+    /// Whether this thread is running a fuzz input now: only those panics are recorded; a
+    /// failing assertion of the test itself prints as usual.
+    static IN_TARGET: Cell<bool> = const { Cell::new(false) };
 }
 
-/// One hook for the whole test binary: records instead of printing.
+/// Runs `f` with its panics recorded in [`PANIC`] instead of printed.
+fn capturing<T>(f: impl FnOnce() -> T) -> T {
+    IN_TARGET.with(|c| c.set(true));
+    let out = f();
+    IN_TARGET.with(|c| c.set(false));
+    out
+}
+
+/// One hook for the whole test binary: records a fuzz input's panic instead of printing it.
 fn record_panics() {
     static HOOK: Once = Once::new();
     HOOK.call_once(|| {
-        std::panic::set_hook(Box::new(|info| {
+        let default = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !IN_TARGET.with(Cell::get) {
+                return default(info);
+            }
             let message = info
                 .payload()
                 .downcast_ref::<&str>()
@@ -72,7 +87,7 @@ impl Tally {
     /// Runs `input` (named `name`) through `target`.
     fn run(&mut self, target: Target, name: &str, input: &[u8]) -> Option<Result<(), String>> {
         let start = Instant::now();
-        let outcome = catch_unwind(AssertUnwindSafe(|| target.run(input)));
+        let outcome = capturing(|| catch_unwind(AssertUnwindSafe(|| target.run(input))));
         let took = start.elapsed();
         if took > self.slowest.0 {
             self.slowest = (took, name.to_owned());
@@ -208,7 +223,8 @@ fn network_corpus() {
 #[test]
 fn observation_values() {
     record_panics();
-    const SPECIAL: [f64; 9] = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 0.0, -0.0, f64::MAX, f64::MIN_POSITIVE, 5e-324, 1.0];
+    const SPECIAL: [f64; 9] =
+        [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 0.0, -0.0, f64::MAX, f64::MIN_POSITIVE, 5e-324, 1.0];
     let mut rng = Rng::new(0x0b5e_17ed);
     let value = |rng: &mut Rng| {
         if rng.below(8) == 0 {
@@ -226,7 +242,7 @@ fn observation_values() {
             t.sort_by(f64::total_cmp);
         }
         let x: Vec<[f64; 3]> = (0..m).map(|_| [value(&mut rng), value(&mut rng), value(&mut rng)]).collect();
-        match catch_unwind(|| fuzz::observation_values(&t, &x)) {
+        match capturing(|| catch_unwind(|| fuzz::observation_values(&t, &x))) {
             Ok(Ok(())) => accepted += 1,
             Ok(Err(_)) => refused += 1,
             Err(_) => panic!("case {case}: t = {t:?}, x = {x:?}: {:?}", PANIC.with(|p| p.borrow_mut().take())),

@@ -93,7 +93,7 @@ pub fn babble(data: &[u8]) -> Result<(), String> {
 /// Jacobian at its input offset (a posture inside its training range), and its bytes read back
 /// to the same network.
 pub fn network(data: &[u8]) -> Result<(), String> {
-    let network = Network::from_bytes(data)?;
+    let network = Network::from_bytes(data).map_err(|e| e.to_string())?;
     let q = network.scaling().0.offset.clone();
     let _ = network.predict(&q);
     let _ = network.jacobian(&q);
@@ -163,12 +163,9 @@ impl Target {
     /// `fuzz/seeds/NAME`.
     pub fn seed_dirs(self) -> &'static [&'static str] {
         match self {
-            Target::Urdf => &[
-                "robots",
-                "crates/pmp-urdf/tests/accepted",
-                "crates/pmp-urdf/tests/malformed",
-                "fuzz/seeds/urdf",
-            ],
+            Target::Urdf => {
+                &["robots", "crates/pmp-urdf/tests/accepted", "crates/pmp-urdf/tests/malformed", "fuzz/seeds/urdf"]
+            }
             Target::Scenario => &["scenarios", "fuzz/seeds/scenario"],
             Target::Observation => &["fuzz/seeds/observation"],
             Target::Candidates => &["fuzz/seeds/candidates"],

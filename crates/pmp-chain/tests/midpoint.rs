@@ -32,7 +32,10 @@ fn the_midpoint_halves_the_shortest_rotation_up_to_a_whisker_of_a_half_turn() {
 fn an_exact_half_turn_has_no_midpoint() {
     let a = Rotation3::from_axis_angle(&Vector3::z_axis(), 0.4);
     // 180° typed in degrees, and a rotation matrix diag(1, −1, −1): both exact half turns.
-    for b in [a * Rotation3::from_axis_angle(&Vector3::x_axis(), 180f64.to_radians()), a * Rotation3::from_matrix_unchecked(nalgebra::Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0)))] {
+    for b in [
+        a * Rotation3::from_axis_angle(&Vector3::x_axis(), 180f64.to_radians()),
+        a * Rotation3::from_matrix_unchecked(nalgebra::Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0))),
+    ] {
         match geodesic_midpoint(&a, &b) {
             Err(ChainError::NoMidpoint { angle_deg }) => assert!((angle_deg - 180.0).abs() < 1e-6, "{angle_deg}"),
             other => panic!("expected NoMidpoint, got {other:?}"),

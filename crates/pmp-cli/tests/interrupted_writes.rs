@@ -169,7 +169,7 @@ fn a_run_killed_mid_write_leaves_old_or_complete_files() {
     // 20 % past it (runs on a loaded machine vary), so some land on every file being written.
     let window = total.saturating_sub(first).max(Duration::from_millis(5));
     eprintln!("reference run {total:.2?}, writes begin at {first:.2?}, record {} bytes", new["record.csv"].len());
-    let mut rng = Seeded(0x5eed_0f_25);
+    let mut rng = Seeded(0x5eed_0f25);
     let mut outcomes: BTreeMap<String, usize> = BTreeMap::new();
     let mut leftover = 0;
     const TRIALS: usize = 12;
@@ -188,7 +188,9 @@ fn a_run_killed_mid_write_leaves_old_or_complete_files() {
         *outcomes.entry(format!("{:?}", s.values().collect::<Vec<_>>())).or_default() += 1;
     }
     // Temporaries may stay after SIGKILL (nothing can remove them); they are never outputs.
-    eprintln!("{TRIALS} SIGKILLs, states of [gesture.png, record.csv, report.json]: {outcomes:?}; {leftover} temporaries left");
+    eprintln!(
+        "{TRIALS} SIGKILLs, states of [gesture.png, record.csv, report.json]: {outcomes:?}; {leftover} temporaries left"
+    );
 }
 
 /// SIGINT to a child, by the `kill` command (std has no signal API).

@@ -172,7 +172,11 @@ fn broken_scenarios_name_the_problem() {
             scenario("", "goal = [0.3, -0.5, 0.6]").replace("hand_tip", "hand_top"),
             &["tasks[0].frame", "unknown frame `hand_top`", "hand_tip"],
         ),
-        ("negative_duration", scenario("duration = -1.0", "goal = [0.3, -0.5, 0.6]"), &["duration", "positive", "-1"]),
+        (
+            "negative_duration",
+            scenario("duration = -1.0", "goal = [0.3, -0.5, 0.6]"),
+            &["duration", "must be in", "got -1"],
+        ),
         ("nan_goal", scenario("", "goal = [nan, -0.5, 0.6]"), &["tasks[0].goal[0]", "finite", "NaN"]),
         (
             "unknown_gate",

@@ -269,7 +269,8 @@ fn link_shape(c: &Collision, hulls: &mut HullCache) -> Result<LinkShape, Collide
     let radius = shape.compute_local_bounding_sphere().radius();
     let offset = placement.translation.vector.norm();
     if !(radius <= MAX_SHAPE_SIZE && offset <= MAX_SHAPE_SIZE) {
-        let reason = format!("its bounding radius ({radius} m) and its offset ({offset} m) must be ≤ {MAX_SHAPE_SIZE} m");
+        let reason =
+            format!("its bounding radius ({radius} m) and its offset ({offset} m) must be ≤ {MAX_SHAPE_SIZE} m");
         return Err(degenerate(c.geometry.kind(), reason));
     }
     Ok(LinkShape {

@@ -129,7 +129,12 @@ fn assert_matches(what: &str, h: &DMatrix<f64>, fd: &DMatrix<f64>, bound: &DMatr
         for j in 0..h.ncols() {
             let error = (h[(i, j)] - fd[(i, j)]).abs();
             let allowed = bound[(i, j)] + 1e-13 * scale;
-            assert!(error <= allowed, "{what} ({i}, {j}): H {} vs Σκĝĝᵀ {} (allowed {allowed:e})", h[(i, j)], fd[(i, j)]);
+            assert!(
+                error <= allowed,
+                "{what} ({i}, {j}): H {} vs Σκĝĝᵀ {} (allowed {allowed:e})",
+                h[(i, j)],
+                fd[(i, j)]
+            );
             worst = worst.max(error);
             worst_bound = worst_bound.max(allowed);
         }
@@ -174,7 +179,7 @@ fn the_obstacle_stiffness_is_gauss_newton_of_the_pair_distances() {
     // pass through the shoulder, the elbow and the wrist.
     for (capsules, how) in [
         (true, Differencing { step: 3e-6, lever: 1.5, noise: |_| CLOSED_FORM_NOISE }),
-        (false, Differencing { step: 5e-5, lever: 1.5, noise: gjk_noise }),
+        (false, Differencing { step: 2e-4, lever: 1.5, noise: gjk_noise }),
     ] {
         let (robot, field, q) = obstacle_scene(capsules);
         let model = robot.model();
@@ -275,6 +280,7 @@ fn the_self_collision_stiffness_is_gauss_newton_of_the_pair_distances() {
         let make = if capsules { SelfCollisionField::capsules } else { SelfCollisionField::new };
         let field = make(&collision, model, &reference, Barrier::new(0.1, 0.5).unwrap()).unwrap();
         let q = close_posture(model, &field, 23, 3, 0.1);
+        // The steps of the obstacle test, for the same reasons (closed forms, GJK).
         let how = if capsules {
             Differencing { step: 3e-6, lever: 2.0, noise: |_| CLOSED_FORM_NOISE }
         } else {
@@ -300,10 +306,11 @@ fn the_body_collision_stiffness_is_gauss_newton_of_the_pair_distances_on_each_si
         } else {
             BodyCollisionField::new(&collision, &collision, barrier)
         };
+        // The steps of the obstacle test, for the same reasons (closed forms, GJK).
         let how = if capsules {
             Differencing { step: 3e-6, lever: 1.5, noise: |_| CLOSED_FORM_NOISE }
         } else {
-            Differencing { step: 5e-5, lever: 1.5, noise: gjk_noise }
+            Differencing { step: 2e-4, lever: 1.5, noise: gjk_noise }
         };
         let distances = |qa: &[f64], qb: &[f64]| {
             let (mut da, mut db) = (Data::new(&a), Data::new(&b));

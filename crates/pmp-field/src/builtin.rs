@@ -263,7 +263,10 @@ impl PoseField {
         let rho = self.rho(state).ok()?;
         let p = state.data.frame_position(self.frame);
         state.data.jacobian_into(state.model, self.frame, &p, jacobian);
-        Some(rotation::rodrigues_rate(&rho) * self.reference.rotation().map_or(Matrix3::identity(), |r| *r.inverse().matrix()))
+        Some(
+            rotation::rodrigues_rate(&rho)
+                * self.reference.rotation().map_or(Matrix3::identity(), |r| *r.inverse().matrix()),
+        )
     }
 }
 

@@ -91,7 +91,8 @@ impl PoseFrame {
         let c_new = rodrigues_from_rotation(&(reference.inverse() * now))?;
         // ρ̇ = G(ρ) ω with ω in reference coordinates (see `rodrigues_rate`), and
         // G⁻¹ = 2 (I + [ρ]×) / (1 + |ρ|²) (G (I + [ρ]×) = ½ (1 + |ρ|²) I since [ρ]×² = ρρᵀ − |ρ|² I).
-        let omega_world = old * ((Rotation3::identity().matrix() + c.cross_matrix()) * v * (2.0 / (1.0 + c.norm_squared())));
+        let omega_world =
+            old * ((Rotation3::identity().matrix() + c.cross_matrix()) * v * (2.0 / (1.0 + c.norm_squared())));
         let v_new = rodrigues_rate(&c_new) * (reference.inverse() * omega_world);
         let rho_goal = rodrigues_from_rotation(&(reference.inverse() * goal))?;
         target.retarget_from(clock, gamma, gate, rho_goal, (c_new, v_new))?;

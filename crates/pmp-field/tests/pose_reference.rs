@@ -63,7 +63,10 @@ fn re_centring_at_a_change_of_goal_keeps_the_targets_rotation_and_spin_continuou
     assert!((frame.rotation().unwrap().inverse() * old_reference).angle() > 0.1, "the reference moved");
     let (after, after_next) = (world(&frame, &t, te), world(&frame, &t, te + h));
     // Same rotation at the event, to rounding (a few ε through two Rodrigues conversions).
-    assert!((before.inverse() * after).angle() < 1e-12, "{}", (before.inverse() * after).angle());
+    // Compared entrywise: `angle()` of a near-identity rotation goes through acos, which
+    // resolves no angle below √(2ε) ≈ 2e-8.
+    let jump = (before.matrix() - after.matrix()).amax();
+    assert!(jump < 1e-12, "{jump}");
     // One-sided differences of the world rotation before and after: each is ω(tₑ) + O(h|ω̇|);
     // |ω̇| ≲ 30 rad/s² here (a 2.5 rad turn in 1 s, Γ up to 1.9/s), so they agree to ~1e-4.
     let spin_before = (before * before_prev.inverse()).scaled_axis() / h;
@@ -71,7 +74,9 @@ fn re_centring_at_a_change_of_goal_keeps_the_targets_rotation_and_spin_continuou
     assert!(spin_before.norm() > 0.5, "the target turns at the event: {spin_before:?}");
     assert!((spin_before - spin_after).norm() < 1e-4 * (1.0 + spin_before.norm()), "{spin_before:?} vs {spin_after:?}");
     // And it arrives: at the deadline the target is the new goal.
-    assert!((world(&frame, &t, 1.0).inverse() * new_goal).angle() < 1e-9);
+    // (Entrywise again, to the same rounding.)
+    let miss = (world(&frame, &t, 1.0).matrix() - new_goal.matrix()).amax();
+    assert!(miss < 1e-12, "{miss}");
 }
 
 #[test]
@@ -87,7 +92,9 @@ fn a_pose_field_about_the_midpoint_refuses_an_exact_half_turn_from_its_start() {
     let mut field = PoseField::reach_about_midpoint(hand, &turned, gate, 1.0, 15.0).unwrap();
     let state = State { model: &arm, data: &data, q: &q };
     match field.begin(&state) {
-        Err(FieldError::Chain(pmp_chain::ChainError::NoMidpoint { angle_deg })) => assert!((angle_deg - 180.0).abs() < 1e-6),
+        Err(FieldError::Chain(pmp_chain::ChainError::NoMidpoint { angle_deg })) => {
+            assert!((angle_deg - 180.0).abs() < 1e-6)
+        }
         other => panic!("expected NoMidpoint, got {other:?}"),
     }
     // 179° is reached from a reference a quarter-turn of ρ away: the task starts at error 179°.

@@ -74,9 +74,8 @@ impl Network {
             Some(tag) if tag == FORMAT => {}
             found => return Err(FileProblem::Format { found: found.cloned(), expected: FORMAT }),
         }
-        let field = |key: &'static str| {
-            meta.get(key).ok_or_else(|| FileProblem::Metadata { key, reason: "missing".into() })
-        };
+        let field =
+            |key: &'static str| meta.get(key).ok_or_else(|| FileProblem::Metadata { key, reason: "missing".into() });
         fn parse<T: serde::de::DeserializeOwned>(key: &'static str, text: &str) -> Result<T, FileProblem> {
             serde_json::from_str(text).map_err(|e| FileProblem::Metadata { key, reason: e.to_string() })
         }
@@ -133,7 +132,8 @@ impl Network {
         for name in ["input", "output"] {
             expected.extend([format!("{name}.offset"), format!("{name}.scale")]);
         }
-        let mut extra: Vec<String> = tensors.names().into_iter().filter(|n| !expected.iter().any(|e| e == n)).map(str::to_owned).collect();
+        let mut extra: Vec<String> =
+            tensors.names().into_iter().filter(|n| !expected.iter().any(|e| e == n)).map(str::to_owned).collect();
         if !extra.is_empty() {
             extra.sort();
             return Err(FileProblem::ExtraTensors(extra));

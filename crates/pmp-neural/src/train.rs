@@ -548,6 +548,9 @@ impl FullBatch {
     }
 }
 
+/// One part of a full batch for a thread: its samples, and its partial loss and gradient.
+type PartJob<'a> = (&'a [usize], &'a mut (f64, Vec<f64>));
+
 /// Loss and gradient over the whole training set. The parts of [`part_length`] are shared
 /// between rayon's threads (part p on thread p mod T), each summed into its own gradient, and the
 /// parts are then added in part order: the same floating-point sums on 1 thread or 32.
@@ -565,7 +568,7 @@ fn full_batch(
     while fb.works.len() < threads {
         fb.works.push(Batch::new(&fb.widths, CHUNK.min(len)));
     }
-    let mut mine: Vec<Vec<(&[usize], &mut (f64, Vec<f64>))>> = (0..threads).map(|_| Vec::new()).collect();
+    let mut mine: Vec<Vec<PartJob>> = (0..threads).map(|_| Vec::new()).collect();
     for (p, (part, slot)) in samples.chunks(len).zip(&mut fb.parts).enumerate() {
         mine[p % threads].push((part, slot));
     }

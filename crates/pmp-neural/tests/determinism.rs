@@ -52,7 +52,8 @@ fn the_same_weights_on_one_two_and_three_threads() {
 fn training_time() {
     let mut arm = ModelSource::new(Model::paper_arm(), "hand_tip", Output::Position).unwrap();
     let data = Babbling { samples: 20_000, ..Babbling::default() }.run(&mut arm).unwrap();
-    let training = Training { adam_epochs: 3, lbfgs_iterations: 150, max_seconds: f64::INFINITY, ..Training::default() };
+    let training =
+        Training { adam_epochs: 3, lbfgs_iterations: 150, max_seconds: f64::INFINITY, ..Training::default() };
     for run in 0..3 {
         let started = Instant::now();
         let net = training.train(&data).unwrap();

@@ -121,7 +121,9 @@ fn missing_extra_misshapen_and_non_finite_tensors_are_refused() {
     // W of layer 0 is 5 × 7: stored as 7 × 5 (the same bytes), or as f32.
     let mut p = parts();
     p.tensor("layer0.weight").2 = vec![7, 5];
-    assert!(matches!(p.load(), Err(FileProblem::Shape { name, expected, .. }) if name == "layer0.weight" && expected == [5, 7]));
+    assert!(
+        matches!(p.load(), Err(FileProblem::Shape { name, expected, .. }) if name == "layer0.weight" && expected == [5, 7])
+    );
     let mut p = parts();
     let t = p.tensor("layer2.bias");
     (t.1, t.2) = (Dtype::F32, vec![6]); // 3 f64 = 6 f32

@@ -174,7 +174,8 @@ impl Reference {
     fn evaluate(&self, q: &[f64], qdot: &[f64], force: &[f64]) -> [Bounded; 3] {
         let (offset, scale) = &self.input;
         // (q − o)/s: two roundings.
-        let mut x: Bounded = q.iter().zip(offset).zip(scale).map(|((q, o), s)| (q - o) / s).map(|v| (v, gamma(2) * v.abs())).collect();
+        let mut x: Bounded =
+            q.iter().zip(offset).zip(scale).map(|((q, o), s)| (q - o) / s).map(|v| (v, gamma(2) * v.abs())).collect();
         let hidden = self.layers.len() - 1;
         let mut gains = Vec::new();
         for l in 0..hidden {
@@ -185,19 +186,34 @@ impl Reference {
         let (offset, scale) = &self.output;
         // o + s y: two roundings, on |o| + |s y|.
         let y = self.affine(hidden, &x, true, false);
-        let y = y.iter().zip(offset).zip(scale).map(|((&(y, e), o), s)| (o + s * y, s.abs() * e + gamma(2) * (o.abs() + (s * y).abs()))).collect();
+        let y = y
+            .iter()
+            .zip(offset)
+            .zip(scale)
+            .map(|((&(y, e), o), s)| (o + s * y, s.abs() * e + gamma(2) * (o.abs() + (s * y).abs())))
+            .collect();
         // J q̇ (Eq. A21): q̇/s, then W, ⊙ g′ layer by layer, then W and × s.
         let mut a: Bounded = qdot.iter().zip(&self.input.1).map(|(v, s)| (v / s, U * (v / s).abs())).collect();
-        for l in 0..hidden {
-            a = Self::times(&self.affine(l, &a, false, false), &gains[l]);
+        for (l, gain) in gains.iter().enumerate().take(hidden) {
+            a = Self::times(&self.affine(l, &a, false, false), gain);
         }
-        let jv = self.affine(hidden, &a, false, false).iter().zip(scale).map(|(&(v, e), s)| (v * s, s.abs() * e + U * (v * s).abs())).collect();
+        let jv = self
+            .affine(hidden, &a, false, false)
+            .iter()
+            .zip(scale)
+            .map(|(&(v, e), s)| (v * s, s.abs() * e + U * (v * s).abs()))
+            .collect();
         // Jᵀ F (Eq. A23): F × s, then Wᵀ, ⊙ g′ back to the inputs, then / s.
         let mut a: Bounded = force.iter().zip(scale).map(|(f, s)| (f * s, U * (f * s).abs())).collect();
         for l in (1..=hidden).rev() {
             a = Self::times(&self.affine(l, &a, false, true), &gains[l - 1]);
         }
-        let jtf = self.affine(0, &a, false, true).iter().zip(&self.input.1).map(|(&(v, e), s)| (v / s, e / s.abs() + U * (v / s).abs())).collect();
+        let jtf = self
+            .affine(0, &a, false, true)
+            .iter()
+            .zip(&self.input.1)
+            .map(|(&(v, e), s)| (v / s, e / s.abs() + U * (v / s).abs()))
+            .collect();
         [y, jv, jtf]
     }
 }
@@ -245,7 +261,11 @@ fn golden_networks_load_and_predict_as_stored() {
                         now[k],
                         stored[k]
                     );
-                    assert!((v - now[k]).abs() <= bound, "{name} sample {s} {what}[{k}]: reference {v}, network {}", now[k]);
+                    assert!(
+                        (v - now[k]).abs() <= bound,
+                        "{name} sample {s} {what}[{k}]: reference {v}, network {}",
+                        now[k]
+                    );
                     if e > 0.0 {
                         worst = worst.max((now[k] - stored[k]).abs() / e);
                     }

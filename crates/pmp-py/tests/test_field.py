@@ -73,10 +73,24 @@ def test_wrench_and_point():
     s.gate("reach", 1.0)
     s.field("arm", "reach", push, frame="hand_tip", gating="shared", point=[0.0, 0.0, 0.1])
     report, record = s.run()
-    # A pure moment turns the hand about z: only joints whose axes have a z component move.
+    chain = pmp.Robot.paper_arm().chain("hand_tip")
     position0, rotation0 = seen[0]
-    np.testing.assert_allclose(position0, pmp.Robot.paper_arm().chain("hand_tip").fk(Q0)[0] + rotation0 @ [0, 0, 0.1],
-                               atol=1e-12)
+    np.testing.assert_allclose(position0, chain.fk(Q0)[0] + rotation0 @ [0, 0, 0.1], atol=1e-12)
+    # A pure moment M turns the hand about z: Jᵀ maps it onto joint i as τᵢ = aᵢ·M (Eq. 8), aᵢ the
+    # joint's axis (the Jacobian's angular rows), so at the start only the joints whose axes have
+    # a z component move. The others start only once the moving ones have turned their axes:
+    # their motion at the first record sample is second order in the gate's progress σ (σ = 1e-5
+    # at t = 0.01 of a 1 s minimum-jerk gate), ~1e-5 of the first-order joints'; 1e-3 is the bound.
+    a_z = chain.jacobian(Q0)[5]
+    columns = [name for name in record if name.startswith("arm.q")]
+    assert len(columns) == 7
+    k = int(np.argmax(record["t_s"] > 0))
+    dq = np.array([record[c][k] - record[c][0] for c in columns])
+    moving, still = np.abs(a_z) > 0.1, np.abs(a_z) < 1e-12
+    assert moving.any() and still.any() and (moving | still).all(), a_z
+    assert np.abs(dq[still]).max() <= 1e-3 * np.abs(dq[moving]).max(), (dq, a_z)
+    # And those move the way the moment turns them (the compliance is positive).
+    assert (np.sign(dq[moving]) == np.sign(a_z[moving])).all(), (dq, a_z)
     assert np.abs(np.array(report["bodies"][0]["q_rad"]) - Q0).max() > 1e-3
 
 

@@ -6,7 +6,7 @@
 use std::sync::{Arc, OnceLock};
 use std::time::Instant;
 
-use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use pmp_chain::{Data, FrameId, Model};
 use pmp_field::{Gains, Gating, PoseField, PositionField, RangeOfMotion};
 use pmp_synergy::{Gate, RateLimits, RunOptions, Scene, Simulation, SynergyError, Timing};
@@ -222,12 +222,7 @@ impl Reacher {
         self.scene_with(target, &self.q0, &self.options.gains)
     }
 
-    fn scene_with(
-        &self,
-        target: &Target,
-        q0: &[f64],
-        g: &Gains,
-    ) -> Result<Scene, ReachError> {
+    fn scene_with(&self, target: &Target, q0: &[f64], g: &Gains) -> Result<Scene, ReachError> {
         let mut scene = Scene::new();
         let body = scene.add_body("robot", self.model.clone(), q0.to_vec())?;
         // Covert: only the end posture counts, so no rate limit is measured or kept.

@@ -62,7 +62,10 @@ fn rz(angle: f64) -> Matrix3<f64> {
 fn targets(count: usize) -> Vec<(Vector3<f64>, f64)> {
     let mut rng = SplitMix64::new(41);
     let mut uniform = |(lo, hi): (f64, f64)| lo + (hi - lo) * rng.next_f64();
-    let master = (LIMITS[1].0.max((MIMIC_LIMITS.0 - OFFSET) / MULTIPLIER), LIMITS[1].1.min((MIMIC_LIMITS.1 - OFFSET) / MULTIPLIER));
+    let master = (
+        LIMITS[1].0.max((MIMIC_LIMITS.0 - OFFSET) / MULTIPLIER),
+        LIMITS[1].1.min((MIMIC_LIMITS.1 - OFFSET) / MULTIPLIER),
+    );
     (0..count)
         .map(|_| {
             let q = [uniform(LIMITS[0]), uniform(master), uniform(LIMITS[2])];

@@ -103,7 +103,22 @@ pub(crate) fn within(path: &str, v: f64, range: Range) -> Result<f64, ScenarioEr
         Ok(v)
     } else {
         let what = if v.is_finite() { "must be" } else { "must be a finite number" };
-        Err(err(path, format!("{what} in {range} (scenarios/README.md, \"Ranges\"), got {v}")))
+        Err(err(path, format!("{what} in {range} (scenarios/README.md, \"Ranges\"), got {}", Number(v))))
+    }
+}
+
+/// A number as a person types it: `1e308`, not its 309 digits (`{}` of an f64 prints every
+/// digit of a large one); plain `{}` between 10⁻⁴ and 10¹⁵, where that is short.
+struct Number(f64);
+
+impl std::fmt::Display for Number {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let a = self.0.abs();
+        if a == 0.0 || !a.is_finite() || (1e-4..1e15).contains(&a) {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{:e}", self.0)
+        }
     }
 }
 
@@ -118,8 +133,8 @@ pub(crate) fn vec3(path: &str, v: [f64; 3], range: Range) -> Result<Vector3<f64>
 /// A waypoint [t, x, y, z]: t within [`TIME`], x, y, z within [`POSITION`].
 pub(crate) fn waypoint(path: &str, p: [f64; 4]) -> Result<(f64, Vector3<f64>), ScenarioError> {
     let t = within(&format!("{path}[0]"), p[0], TIME)?;
-    for i in 1..4 {
-        within(&format!("{path}[{i}]"), p[i], POSITION)?;
+    for (i, x) in p.iter().enumerate().skip(1) {
+        within(&format!("{path}[{i}]"), *x, POSITION)?;
     }
     Ok((t, Vector3::new(p[1], p[2], p[3])))
 }

@@ -45,7 +45,8 @@ fn values(file: &str) -> Value {
     let samples: Vec<Value> = FRACTIONS
         .iter()
         .map(|f| {
-            let s = record.samples.iter().min_by(|a, b| (a.t - f * end).abs().total_cmp(&(b.t - f * end).abs())).unwrap();
+            let s =
+                record.samples.iter().min_by(|a, b| (a.t - f * end).abs().total_cmp(&(b.t - f * end).abs())).unwrap();
             let bodies: serde_json::Map<String, Value> =
                 record.bodies.iter().zip(&s.bodies).map(|(name, b)| (name.clone(), json!(b.q))).collect();
             let tasks: serde_json::Map<String, Value> = record

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use pmp_scenario::{Scenario, ScenarioError};
 
-/// A scenario that builds (paper arm, one gate, a goal, an obstacle, a stroke sequence), with
+/// A scenario that builds (the paper arm with its collision shapes, one gate, a goal, an obstacle, a stroke sequence), with
 /// `{NAME}` markers for the values the tests replace.
 const BASE: &str = r#"
 duration = {DURATION}
@@ -14,7 +14,8 @@ record_interval = {INTERVAL}
 
 [[bodies]]
 name = "arm"
-robot = "builtin:paper-arm"
+robot = "robots/paper_arm.urdf"
+tip = "hand_tip"
 q0_deg = [0, 0, 0, {Q}, 0, 0, 0]
 compliance = [1, 1, 1, 1, 1, 1, {C}]
 
@@ -92,7 +93,8 @@ fn with(name: &str, value: &str) -> String {
 /// The key of the error that building `text` gives (`None`: it built).
 fn refused_key(text: &str) -> Option<(String, String)> {
     let scenario = Scenario::from_toml_str(text).unwrap_or_else(|e| panic!("parse: {e}"));
-    match scenario.build(Path::new(".")) {
+    // Robot paths are relative to the repository's root.
+    match scenario.build(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")) {
         Ok(_) => None,
         Err(ScenarioError::Invalid { key, message }) => Some((key, message)),
         Err(e) => panic!("not a keyed error: {e}"),

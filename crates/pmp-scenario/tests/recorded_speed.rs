@@ -62,29 +62,39 @@ fn worst_speed_error_at(file: &str, field_name: &str, tolerance: Option<f64>) ->
         }
         worst = worst.max((v - v_ref).abs() / peak);
     }
-    println!("{file} tol {tolerance:?}: worst {worst:.3e} of peak {peak:.3} at t = {t_worst}, path error {path_worst:.3e} m");
+    println!(
+        "{file} tol {tolerance:?}: worst {worst:.3e} of peak {peak:.3} at t = {t_worst}, path error {path_worst:.3e} m"
+    );
     worst
 }
 
 /// The bound asked: 0.2 % of the peak. What it excludes: with cubic Hermite dense output (or the
 /// flow evaluated at the recorded posture), handwriting's speed erred by 1.4 % (1.6 %) of its
 /// peak, in sample-to-sample ripples, because the stiff hand field turns the integrator's
-/// tolerated posture error into speed. Measured now: 1.1e-3 (handwriting), 5e-6 (Fig. 9).
+/// tolerated posture error into speed. Measured now: 8.6e-4 (handwriting), 1.9e-6 (Fig. 9).
 #[test]
 fn handwriting_records_a_smooth_hand_speed() {
     let worst = worst_speed_error("handwriting.toml", "hand");
     assert!(worst <= 2e-3, "largest recorded-speed error: {:.3} % of the peak", 100.0 * worst);
 }
 
+/// Fig. 9 at its own scale. Its single 1 s reach is gentle (|p‴| ≤ 60 D/T³ ≈ 30 m/s³: the
+/// reference's truncation is 5e-8 m/s), and its recorded speed errs by 1.9e-6 of the peak at the
+/// default tolerance. The comparison itself has a floor: with the recorded run converged 100×
+/// tighter (tolerance 1e-7), the error reads 8.9e-6, the reference's own error (its path's
+/// ~1e-10 m over 2δ and the differences of two adaptive grids), not the recorded flow's. The bound
+/// is twice that floor, 2e-5, a hundredth of handwriting's: a regression of Fig. 9's recorded
+/// speed by more than 10× fails it, where the shared 2e-3 let 1000× through.
 #[test]
 fn fig9_records_a_smooth_hand_speed() {
     let worst = worst_speed_error("fig9.toml", "hand");
-    assert!(worst <= 2e-3, "largest recorded-speed error: {:.3} % of the peak", 100.0 * worst);
+    assert!(worst <= 2e-5, "largest recorded-speed error: {:.5} % of the peak", 100.0 * worst);
 }
 
+/// The numbers quoted above: both scenarios at tolerances 1e-5 (the default), 1e-6 and 1e-7.
 #[test]
-#[ignore]
-fn diagnose() {
+#[ignore = "a measurement, printed: cargo test -p pmp-scenario --test recorded_speed -- --ignored --nocapture"]
+fn measure_the_recorded_speed_error_against_the_tolerance() {
     for t in [1e-5, 1e-6, 1e-7] {
         worst_speed_error_at("fig9.toml", "hand", Some(t));
         worst_speed_error_at("handwriting.toml", "hand", Some(t));

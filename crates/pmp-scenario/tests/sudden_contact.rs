@@ -57,7 +57,7 @@ fn forearm_at(run: &ScenarioRun, t: f64) -> [f64; 3] {
     let mut data = Data::new(model);
     data.update(model, &sample.bodies[0].q).unwrap();
     let p = |name: &str| data.frame_position(model.frame_id(name).unwrap());
-    let m = (p("panda_link4") + p("panda_link5")) * 0.5;
+    let m = nalgebra::center(&p("panda_link4"), &p("panda_link5"));
     [m.x, m.y, m.z]
 }
 
@@ -90,31 +90,55 @@ fn worst_speed_over(run: &ScenarioRun, ceiling: &[f64; 7]) -> (f64, f64) {
     let mut worst = (0.0_f64, 0.0);
     for k in 1..s.len() - 1 {
         let h = s[k + 1].t - s[k - 1].t;
-        for j in 0..7 {
+        for (j, c) in ceiling.iter().enumerate() {
             let v = (s[k + 1].bodies[0].q[j] - s[k - 1].bodies[0].q[j]) / h;
-            if v.abs() / ceiling[j] > worst.0 {
-                worst = (v.abs() / ceiling[j], s[k].t);
+            if v.abs() / c > worst.0 {
+                worst = (v.abs() / c, s[k].t);
             }
         }
     }
     worst
 }
 
-fn check(name: &str, limits: &str, integrator: &str, ceiling: [f64; 7]) {
+/// Whether the speed ceiling must bend the flow after the teleport: the adaptive integrator
+/// follows the barrier's force (10⁸ k) as it is, and without the ceiling would fling the
+/// joints; forward Euler saturates each gate at the flow's stiffest rate (its stability bound,
+/// `sim/euler.rs`), which already bounds every step, so its flow may stay under the ceiling.
+#[derive(Clone, Copy, PartialEq)]
+enum Bent {
+    Must,
+    May,
+}
+
+fn check(name: &str, limits: &str, integrator: &str, ceiling: [f64; 7], bent: Bent) {
     let free = run(&scenario(limits, integrator, ""));
     let at = forearm_at(&free, TELEPORT);
     let hit = run(&scenario(limits, integrator, &ball(at)));
     let body = &hit.outcome.report.bodies[0];
     let (worst, when) = worst_speed_over(&hit, &ceiling);
-    let (first, last) = body.speed_ceiling.expect("the ceiling was hit and the report says so");
-    println!("{name}: ball at {at:?}; ceiling hit {first:.4}…{last:.4} s; peak speed/ceiling {worst:.3} at {when:.3} s");
+    let flange = &hit.outcome.report.tasks[0];
+    println!(
+        "{name}: ball at {at:?}; ceiling hit {:?} s; peak speed/ceiling {worst:.3} at {when:.3} s; flange error \
+         {:.3} m, reached {}",
+        body.speed_ceiling, flange.error, flange.reached
+    );
     // The soft ceiling never lets a speed reach it (f(r) < 1 for every r).
     assert!(worst < 1.0, "{name}: {worst} at {when}");
-    // It bent the flow just after the teleport (the first evaluation there, at most one step
-    // of the integrator late: Euler's 0.1 ms, the adaptive one's few ms).
-    assert!((TELEPORT..TELEPORT + 0.01).contains(&first), "{name}: first {first}");
+    match body.speed_ceiling {
+        // It bent the flow just after the teleport (the first evaluation there, at most one
+        // step of the integrator late: Euler's 0.1 ms, the adaptive one's few ms).
+        Some((first, _)) => assert!((TELEPORT..TELEPORT + 0.01).contains(&first), "{name}: first {first}"),
+        // Not bent: then no evaluation's speed passed half the ceiling, where bending starts,
+        // and no recorded one either (a difference quotient averages the flow).
+        None => {
+            assert!(bent == Bent::May, "{name}: the ceiling was hit and the report says so");
+            assert!(worst <= 0.5, "{name}: {worst} with no hit reported");
+        }
+    }
     // And the free gesture never neared it (its peak stays below half the ceiling).
     assert!(free.outcome.report.bodies[0].speed_ceiling.is_none(), "{name}: free run");
+    // The ball stays in the forearm: the flange cannot get there, and the report says so.
+    assert!(!flange.reached && flange.error > flange.tolerance, "{name}: {flange:?}");
     // The gesture ends: the run reaches the deadline with finite postures.
     assert!(hit.outcome.report.final_time >= 1.5 - 1e-9);
     assert!(body.q.iter().all(|x| x.is_finite()));
@@ -125,12 +149,12 @@ const NO_LIMITS: &str = "[bodies.limits]\nurdf = false";
 
 #[test]
 fn a_ball_teleported_into_the_forearm_keeps_the_speeds_under_the_ceiling_adaptive() {
-    check("adaptive, URDF velocities", URDF_LIMITS, "", VELOCITY.map(|v| SPEED_CEILING_FACTOR * v));
-    check("adaptive, no limits", NO_LIMITS, "", [DEFAULT_SPEED_CEILING; 7]);
+    check("adaptive, URDF velocities", URDF_LIMITS, "", VELOCITY.map(|v| SPEED_CEILING_FACTOR * v), Bent::Must);
+    check("adaptive, no limits", NO_LIMITS, "", [DEFAULT_SPEED_CEILING; 7], Bent::Must);
 }
 
 #[test]
 fn a_ball_teleported_into_the_forearm_keeps_the_speeds_under_the_ceiling_euler() {
     let euler = "[integrator]\nkind = \"euler\"\ndt = 1e-4";
-    check("Euler, no limits", NO_LIMITS, euler, [DEFAULT_SPEED_CEILING; 7]);
+    check("Euler, URDF velocities", URDF_LIMITS, euler, VELOCITY.map(|v| SPEED_CEILING_FACTOR * v), Bent::May);
 }

@@ -59,7 +59,7 @@ pub fn min_jerk(tau: f64) -> f64 {
 impl Gate {
     /// A terminal-attractor gate opening at `t0` for `duration` seconds.
     pub fn terminal(t0: f64, duration: f64) -> Result<Self, GateError> {
-        if !(t0.abs() <= MAX_GATE_TIME) {
+        if t0.is_nan() || t0.abs() > MAX_GATE_TIME {
             return Err(GateError::Start(t0));
         }
         if !(duration > 0.0 && duration <= MAX_GATE_TIME) {
@@ -70,7 +70,7 @@ impl Gate {
 
     /// A constant gate Γ = `rate` from `t0` on.
     pub fn constant(t0: f64, rate: f64) -> Result<Self, GateError> {
-        if !(t0.abs() <= MAX_GATE_TIME) {
+        if t0.is_nan() || t0.abs() > MAX_GATE_TIME {
             return Err(GateError::Start(t0));
         }
         if !(rate.is_finite() && rate >= 0.0) {
@@ -97,7 +97,7 @@ impl Gate {
     /// h(τ) = a = Γₑ·duration, and a < 3 bounds the duration (a gate cannot slow down). Before
     /// the gate opens (Γₑ = 0) it is a fresh gate from `t`. σ continues from its value now.
     pub fn retimed(&self, t: f64, duration: f64) -> Result<Self, GateError> {
-        if !(t.abs() <= MAX_GATE_TIME) {
+        if t.is_nan() || t.abs() > MAX_GATE_TIME {
             return Err(GateError::Start(t));
         }
         if !(duration > 0.0 && duration <= MAX_GATE_TIME) {

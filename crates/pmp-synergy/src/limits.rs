@@ -50,9 +50,14 @@ impl LimitKind {
 pub const SPEED_CEILING_FACTOR: f64 = 10.0;
 
 /// The speed ceiling (rad/s, m/s for a prismatic joint) of a joint without a velocity limit.
-/// 20 rad/s is above the fastest human joint rotations of throwing (~15 rad/s at the elbow)
-/// and several times any joint speed of the paper's figures (≤ 3 rad/s).
-pub const DEFAULT_SPEED_CEILING: f64 = 20.0;
+///
+/// Why 200: the soft ceiling bends the flow from half of it, 100 rad/s, and the paper's ideal
+/// flows must pass untouched. Their joints stay under 3 rad/s for most of the gesture, but in
+/// the last microseconds, where Γ → ∞ closes the residual a constraint held open, they reach
+/// 44 rad/s (Fig. 9), 21 rad/s (Fig. 8) and 17 rad/s (handwriting), measured at every
+/// derivative evaluation of the scenarios: 100 rad/s leaves a factor 2.3 above the fastest.
+/// A sudden contact flings an unbounded arm at 160 rad/s to thousands (issue 25): bent here.
+pub const DEFAULT_SPEED_CEILING: f64 = 200.0;
 
 /// Per-joint limits of a body, one entry per variable ([`Model::variables`] order), in SI
 /// units: rad/s, rad/s², rad/s³, N·m (m/s… and N for a prismatic joint). `None`: that kind is

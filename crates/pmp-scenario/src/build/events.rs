@@ -66,7 +66,9 @@ pub(super) fn schedule(
             (PolicySpec::KeepDeadline, Some(_)) => {
                 return Err(err(&format!("{path}.duration"), "only a `new_gate` event takes a duration"));
             }
-            (PolicySpec::NewGate, Some(d)) => Retiming::NewGate { duration: within(&format!("{path}.duration"), d, DURATION)? },
+            (PolicySpec::NewGate, Some(d)) => {
+                Retiming::NewGate { duration: within(&format!("{path}.duration"), d, DURATION)? }
+            }
             (PolicySpec::NewGate, None) => {
                 return Err(err(&format!("{path}.duration"), "missing: a `new_gate` event needs the new duration (s)"));
             }

@@ -32,7 +32,10 @@ impl<'a> Gates<'a> {
             // durations and counts may still reach past it.
             if let Some(end) = made.iter().filter_map(Gate::end).reduce(f64::max) {
                 if end > TIME.max {
-                    return Err(err(&path, format!("closes at {end} s, after {} s (scenarios/README.md, \"Ranges\")", TIME.max)));
+                    return Err(err(
+                        &path,
+                        format!("closes at {end} s, after {} s (scenarios/README.md, \"Ranges\")", TIME.max),
+                    ));
                 }
                 gates.last_end = Some(gates.last_end.map_or(end, |e| e.max(end)));
             }
@@ -97,7 +100,10 @@ fn made(g: &GateSpec, path: &str) -> Result<Vec<Gate>, ScenarioError> {
         (Some(d), None, Some(count)) => {
             let d = within(&format!("{path}.duration"), d, DURATION)?;
             if !(1..=MAX_STROKES).contains(&count) {
-                return Err(err(&format!("{path}.count"), format!("must be in [1, {MAX_STROKES}] strokes, got {count}")));
+                return Err(err(
+                    &format!("{path}.count"),
+                    format!("must be in [1, {MAX_STROKES}] strokes, got {count}"),
+                ));
             }
             let overlap = g.overlap.unwrap_or(0.5);
             if !(0.0..1.0).contains(&overlap) {

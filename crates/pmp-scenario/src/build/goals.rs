@@ -119,9 +119,7 @@ pub(super) fn point_goal(
             let points = points
                 .iter()
                 .enumerate()
-                .map(|(k, p)| {
-                    waypoint(&format!("{key}[{k}]"), *p)
-                })
+                .map(|(k, p)| waypoint(&format!("{key}[{k}]"), *p))
                 .collect::<Result<Vec<_>, ScenarioError>>()?;
             let interpolation = match keys.goal_interpolation {
                 Some(InterpolationSpec::Cubic) => Interpolation::Cubic,

@@ -152,7 +152,10 @@ impl Scenario {
         let options = RunOptions {
             until: self.duration.map(|d| within("duration", d, DURATION)).transpose()?,
             record_interval: Some(
-                self.record_interval.map(|r| within("record_interval", r, RECORD_INTERVAL)).transpose()?.unwrap_or(0.005),
+                self.record_interval
+                    .map(|r| within("record_interval", r, RECORD_INTERVAL))
+                    .transpose()?
+                    .unwrap_or(0.005),
             ),
             position_tolerance: match self.tolerances.position {
                 Some(t) => within("tolerances.position", t, POSITION_TOLERANCE)?,
@@ -217,7 +220,10 @@ fn budget(integrator: &Integrator, options: &RunOptions, last_end: Option<f64>) 
     if let Integrator::Euler { dt } = *integrator
         && span / dt > MAX_EULER_STEPS
     {
-        return Err(err("integrator.dt", format!("{:.3e} steps over {span} s, more than {MAX_EULER_STEPS:e}", span / dt)));
+        return Err(err(
+            "integrator.dt",
+            format!("{:.3e} steps over {span} s, more than {MAX_EULER_STEPS:e}", span / dt),
+        ));
     }
     Ok(())
 }

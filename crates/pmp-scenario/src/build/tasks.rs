@@ -129,8 +129,11 @@ impl TaskScene<'_> {
                 format!("{} via points for the {} strokes of `{seq}`", points.len(), ids.len()),
             ));
         }
-        let pts: Vec<Vector3<f64>> =
-            points.iter().enumerate().map(|(k, p)| vec3(&format!("{path}.via[{k}]"), *p, POSITION)).collect::<Result<_, _>>()?;
+        let pts: Vec<Vector3<f64>> = points
+            .iter()
+            .enumerate()
+            .map(|(k, p)| vec3(&format!("{path}.via[{k}]"), *p, POSITION))
+            .collect::<Result<_, _>>()?;
         let strokes = pts.iter().zip(ids).map(|(p, g)| Stroke { gate: *g, to: *p, rate }).collect();
         Ok((MovingTarget::through(strokes).map_err(|e| err(path, e))?, pts))
     }

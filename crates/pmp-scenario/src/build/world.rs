@@ -117,9 +117,10 @@ fn build(o: &ObstacleSpec, dir: &Path, path: &str) -> Result<Obstacle, ScenarioE
             }
             return Ok(obstacle);
         }
-        (Some(v), None) => {
-            Motion::Velocity { t0: within(&key("t0"), o.t0.unwrap_or(0.0), TIME)?, velocity: vec3(&key("velocity"), v, SPEED)? }
-        }
+        (Some(v), None) => Motion::Velocity {
+            t0: within(&key("t0"), o.t0.unwrap_or(0.0), TIME)?,
+            velocity: vec3(&key("velocity"), v, SPEED)?,
+        },
         (None, Some(points)) => {
             if o.translation.is_some() {
                 return Err(err(&key("translation"), "a waypoint motion gives the positions: drop `translation`"));
