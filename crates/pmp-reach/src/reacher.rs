@@ -265,6 +265,8 @@ impl Reacher {
             stop_when_reached: true,
             max_evaluations: budget,
             timing: Timing::AsBuilt,
+            // Covert: nothing moves, and a capped flow only takes longer to the same posture.
+            speed_ceiling: false,
         };
         match Simulation::new(scene, self.options.integrator)?.run(&options) {
             Ok(outcome) => {

@@ -9,6 +9,10 @@ use pmp_field::{PoseField, PositionField, RangeOfMotion};
 use pmp_synergy::{Gate, Integrator, RunOptions, Scene, Simulation, SynergyError};
 
 fn reach() -> Simulation {
+    Simulation::new(reach_scene(), Integrator::default()).unwrap()
+}
+
+fn reach_scene() -> Scene {
     let arm = Model::paper_arm();
     let hand = arm.frame_id("hand_tip").unwrap();
     // The goal: the hand pose at a feasible posture (reachable by construction).
@@ -24,7 +28,7 @@ fn reach() -> Simulation {
     scene.add_field(body, gate, PositionField::reach(hand, position, gate, 1.0, 50.0).unwrap()).unwrap();
     scene.add_field(body, gate, PoseField::reach(hand, &goal.rotation, gate, 1.0, 15.0).unwrap()).unwrap();
     scene.add_field(body, gate, RangeOfMotion::new(1.0, 50.0).unwrap()).unwrap();
-    Simulation::new(scene, Integrator::default()).unwrap()
+    scene
 }
 
 #[test]
@@ -66,4 +70,39 @@ fn an_evaluation_budget_ends_the_gesture_with_a_typed_error() {
     }
     assert_eq!(sim.stats().evaluations, 100);
     assert!(reach().run(&options(10_000)).unwrap().report.reached);
+}
+
+/// `speed_ceiling`: on by default, off for a covert search. The same reach with velocity limits
+/// of 0.05 rad/s (ceiling 10× that, bending from 0.25 rad/s) as built, i.e. not re-timed: its
+/// joints, which move ~1 rad in 1 s, pass half the ceiling, so the capped flow is bent and ends
+/// elsewhere; uncapped, it is the reach without limits (as built, a limit enters the flow only
+/// through the ceiling), to the integrator's error.
+#[test]
+fn the_speed_ceiling_bends_a_run_unless_turned_off() {
+    use pmp_synergy::{RateLimits, Timing};
+    let limited = || {
+        let mut scene = reach_scene();
+        let limits = RateLimits { velocity: Some(vec![0.05; 7]), ..RateLimits::default() };
+        scene.set_limits(pmp_synergy::BodyId(0), limits).unwrap();
+        Simulation::new(scene, Integrator::default()).unwrap()
+    };
+    let options = |ceiling| RunOptions {
+        record_interval: None,
+        timing: Timing::AsBuilt,
+        speed_ceiling: ceiling,
+        ..RunOptions::default()
+    };
+    let capped = limited().run(&options(true)).unwrap().report;
+    let free = limited().run(&options(false)).unwrap().report;
+    let unlimited = reach().run(&options(false)).unwrap().report;
+    let (first, last) = capped.bodies[0].speed_ceiling.expect("the capped run was bent");
+    assert!(0.0 <= first && first < last && last <= 1.0, "{first}…{last}");
+    assert_eq!(free.bodies[0].speed_ceiling, None);
+    let gap = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    let (bent, noise) = (gap(&capped.bodies[0].q, &free.bodies[0].q), gap(&free.bodies[0].q, &unlimited.bodies[0].q));
+    println!("capped vs uncapped: {bent:.2e} rad; uncapped vs no limits: {noise:.2e} rad");
+    // The limited run is sampled every millisecond (to measure its rates), which moves the
+    // adaptive steps, so the uncapped run differs from the unlimited one by the integrator's
+    // error; the cap moves it by more than 100× that.
+    assert!(bent > 100.0 * noise, "{bent} against {noise}");
 }

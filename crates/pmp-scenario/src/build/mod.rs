@@ -172,6 +172,7 @@ impl Scenario {
                 TimingSpec::Earliest => Timing::Earliest,
                 TimingSpec::AsBuilt => Timing::AsBuilt,
             },
+            speed_ceiling: true,
         };
         if self.bodies.is_empty() {
             return Err(err("bodies", "a scenario needs at least one [[bodies]] entry"));

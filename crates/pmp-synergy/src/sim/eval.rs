@@ -31,6 +31,8 @@ pub(super) struct Flow {
     /// dq/ds (gesture time, as built) per unit of the flow as evaluated: the real-time flow
     /// times dt/ds, and in σ-time also times the lead gate's Γ.
     pub s_rate: f64,
+    /// Whether the speed ceiling applies ([`RunOptions::speed_ceiling`](crate::RunOptions)).
+    pub ceiling_on: bool,
     pub bodies: Vec<BodyWork>,
     /// Each binding's stiffness forms (asked once) and workspace, in binding order.
     pub forms: Vec<StiffnessForms>,
@@ -240,6 +242,9 @@ impl Flow {
         for (body, w) in self.scene.bodies.iter().zip(self.bodies.iter_mut()) {
             let out = &mut out[w.offset..w.offset + w.dof];
             body.compliance.apply(&w.tau, out);
+            if !self.ceiling_on {
+                continue;
+            }
             let r = out.iter().zip(&w.ceiling).fold(0.0_f64, |r, (v, c)| r.max(v.abs() * self.s_rate / c));
             let m = ceiling_factor(r);
             if m < 1.0 {

@@ -182,6 +182,7 @@ impl Simulation {
             warp: Warp::Identity,
             weights: vec![0.0; 2 * g],
             s_rate: 1.0,
+            ceiling_on: true,
             bodies,
             forms: Vec::new(),
             work: Vec::new(),
@@ -284,6 +285,14 @@ impl Simulation {
     /// the tightest limit needs (the report's `timing`).
     pub fn run(&mut self, options: &RunOptions) -> Result<Outcome, SynergyError> {
         options.validate()?;
+        self.flow.ceiling_on = options.speed_ceiling;
+        let outcome = self.run_timed(options);
+        // `step` always caps.
+        self.flow.ceiling_on = true;
+        outcome
+    }
+
+    fn run_timed(&mut self, options: &RunOptions) -> Result<Outcome, SynergyError> {
         if self.limited() && self.at_origin() {
             return self.run_within_limits(options);
         }

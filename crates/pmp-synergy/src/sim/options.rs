@@ -67,6 +67,13 @@ pub struct RunOptions {
     pub max_evaluations: Option<usize>,
     /// How the gesture is timed when a body has rate limits.
     pub timing: Timing,
+    /// Soft-cap each joint's speed in gesture time
+    /// ([`RateLimits::speed_ceiling`](crate::RateLimits::speed_ceiling)), so that a sudden
+    /// contact cannot fling the arm. On by default, and always in
+    /// [`Simulation::step`](crate::Simulation::step). A covert search, where no joint moves and
+    /// only the final posture counts, may turn it off: there the cap only slows the search
+    /// (pmp-reach: 17 % more evaluations over 1000 Panda pose reaches with it).
+    pub speed_ceiling: bool,
 }
 
 impl Default for RunOptions {
@@ -79,6 +86,7 @@ impl Default for RunOptions {
             stop_when_reached: false,
             max_evaluations: None,
             timing: Timing::default(),
+            speed_ceiling: true,
         }
     }
 }
