@@ -271,3 +271,27 @@ fn a_joint_pushed_against_its_limit_is_held_and_the_landing_slowed_to_its_rates(
     let [v, _, _] = peaks(&limited.record);
     assert!(v.iter().all(|&x| x <= 2.0), "{v:?}");
 }
+
+/// Limits that would slow a gesture beyond what its check run may hold end at the cap, smooth,
+/// with an honest report. A velocity limit of 1e-6 rad/s asks the 1 s reach for a stretch of
+/// thousands where its joints move; the check runs every millisecond and holds at most 2·10⁵
+/// samples, so dt/ds stops at 2·10⁵ · 1 ms / 1 s = 200 everywhere. (An absurd URDF inertia asked
+/// 10⁸ this way, and the uncapped run grew to 23 GB.)
+#[test]
+fn limits_beyond_the_largest_stretch_end_at_it_and_say_they_were_not_kept() {
+    let limits = RateLimits { velocity: Some(vec![1e-6; 7]), ..RateLimits::default() };
+    let outcome = reach(limits).run(&options()).unwrap();
+    let timing = outcome.report.timing.expect("a limited run is timed");
+    let bound = timing.bound_by.clone().expect("a limit bound it");
+    println!(
+        "stretch {:.1}, late {:.1} s, earliest {:.1} s, bound by {bound:?}",
+        timing.stretch, timing.late_s, timing.earliest_s
+    );
+    assert!(!timing.limits_kept);
+    assert_eq!(bound.kind, LimitKind::Velocity);
+    assert!(bound.stretch > 200.0, "the limit asks for more than the cap: {}", bound.stretch);
+    assert!(timing.stretch <= 200.0 * (1.0 + 1e-9), "{}", timing.stretch);
+    // What keeping it would take, said: the earliest end that keeps the limit lies beyond.
+    assert!(timing.earliest_s > timing.duration_s, "{} vs {}", timing.earliest_s, timing.duration_s);
+    assert!(outcome.record.samples.len() <= 200_002);
+}

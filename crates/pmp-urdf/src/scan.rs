@@ -118,16 +118,40 @@ fn arity(element: &str, attribute: &str) -> Option<usize> {
     }
 }
 
-/// The numeric attributes of element `name` that are not the right count of finite numbers:
-/// (attribute, value, what it must be).
+/// The largest magnitude a numeric attribute may have, where one is set, and its unit. Lengths
+/// within a kilometre (pmp-collide's `MAX_SHAPE_SIZE`): beyond, f64 kinematics lose the
+/// millimetre and parry's absolute tolerances their meaning; a joint 10⁹ m from its parent made
+/// `pmp reach` crawl for minutes. Masses within 10⁶ kg and inertias within 10⁶ kg·m² (a loaded
+/// truck): an inertia of 10¹⁹ asked rate limits for a stretch of 10⁸. urdfdom reads any finite
+/// number; no robot description comes near these.
+fn magnitude_bound(element: &str, attribute: &str) -> Option<(f64, &'static str)> {
+    match (element, attribute) {
+        ("origin", "xyz") | ("box", "size") | ("cylinder" | "capsule", "radius" | "length") | ("sphere", "radius") => {
+            Some((1e3, "m"))
+        }
+        ("mass", "value") => Some((1e6, "kg")),
+        ("inertia", _) => Some((1e6, "kg·m²")),
+        _ => None,
+    }
+}
+
+/// The numeric attributes of element `name` that are not the right count of finite numbers
+/// within their bound: (attribute, value, what it must be).
 fn bad_numbers<'a>(
     name: &'a str,
     attributes: &'a [(String, String)],
 ) -> impl Iterator<Item = (&'a str, &'a str, String)> {
     attributes.iter().filter_map(move |(key, value)| {
         let count = arity(name, key)?;
-        let expected = if count == 1 { "a finite number".to_owned() } else { format!("{count} finite numbers") };
-        (!strict_numbers(value, count)).then_some((key.as_str(), value.as_str(), expected))
+        let mut expected = if count == 1 { "a finite number".to_owned() } else { format!("{count} finite numbers") };
+        let bound = magnitude_bound(name, key);
+        if let Some((max, unit)) = bound {
+            expected.push_str(&format!(" within ±{max} {unit}"));
+        }
+        let within = |v: &str| {
+            bound.is_none_or(|(max, _)| v.split_whitespace().all(|t| t.parse::<f64>().is_ok_and(|x| x.abs() <= max)))
+        };
+        (!(strict_numbers(value, count) && within(value))).then_some((key.as_str(), value.as_str(), expected))
     })
 }
 

@@ -54,6 +54,10 @@ malformed! {
     not_robot => UrdfError::Invalid(ref m) if m.contains("<model>"),
     negative_radius => UrdfError::BadGeometry { ref link, .. } if link == "a",
     empty_link_name => UrdfError::EmptyName("link"),
+    far_origin => UrdfError::BadNumber { ref element, ref attribute, ref expected, .. }
+        if element == "joint `j` <origin>" && attribute == "xyz" && expected.contains("±1000 m"),
+    huge_inertia => UrdfError::BadNumber { ref attribute, ref expected, .. }
+        if attribute == "ixz" && expected.contains("kg·m²"),
 }
 
 /// urdfdom's own version tests (urdf_version_test.cpp): each of these is refused there, with the

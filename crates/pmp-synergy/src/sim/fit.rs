@@ -35,6 +35,14 @@ const MARGIN: f64 = 1.02;
 /// Runs at most, when the re-timed gesture still does not keep its limits.
 const MAX_ATTEMPTS: usize = 8;
 
+/// The most samples a check run records: ~2.5 kB each for a 7-DoF body with three fields, so
+/// ~500 MB, the bound of a scenario's own record. It caps how much a gesture may be slowed:
+/// dt/ds ≤ `MAX_RUN_SAMPLES`·fine/asked everywhere (133× for a 1.5 s gesture checked every
+/// millisecond, 10× for one of 20 s or more). A gesture its limits would slow more (an absurd
+/// inertia of 10¹⁹ kg·m², measured: a run that grew to 23 GB) ends at that cap, its report
+/// saying that its limits were not kept, and which one bound it.
+const MAX_RUN_SAMPLES: f64 = 2e5;
+
 /// The fastest the clock may run ([`Timing::Earliest`]): dt/ds ≥ this.
 const FASTEST: f64 = 0.05;
 
@@ -94,6 +102,7 @@ impl Simulation {
         let fine = check_interval(options.record_interval, asked);
         // dt/ds on nodes of gesture time, at the check spacing.
         let nodes = ((asked / fine).ceil() as usize + 1).max(2);
+        let cap = (MAX_RUN_SAMPLES * fine / asked.max(fine)).max(1.0);
         let mut factor = vec![1.0; nodes];
         let mut first: Option<(f64, Option<LimitBound>)> = None;
         let mut attempts = 0;
@@ -110,8 +119,45 @@ impl Simulation {
             let slow = spread(&self.flow.warp, &outcome.record.samples, &local, (ts, fine, nodes), asked);
             let earliest = || (0..nodes).map(|i| (MARGIN * slow[i]).max(FASTEST)).sum::<f64>() * fine;
             let (earliest_s, bound_by) = first.get_or_insert_with(|| (earliest(), bound)).clone();
+            // The margin grows with the attempts: a need that hovers at 1 (an integration
+            // detail that moves with the clock) is passed within a few.
+            let margin = MARGIN.powi(attempts as i32);
+            // The first re-timing sets dt/ds = max(floor, need): where a limit needs it slower,
+            // elsewhere no faster than the floor. The floor is 1 (as asked) when that keeps the
+            // deadline; for a gesture that would end late it is lowered, its slack stretches
+            // quickened, until it ends on time, or as early as its limits allow (the earliest
+            // timing's floor), so that it is late by no more than it must be.
+            let span = |floor: f64| (0..nodes).map(|i| (margin * slow[i]).max(floor)).sum::<f64>() * fine;
+            let floor = match options.timing {
+                Timing::Earliest => FASTEST,
+                _ if span(1.0) <= asked => 1.0,
+                _ if span(FASTEST) >= asked => FASTEST,
+                _ => {
+                    let (mut lo, mut hi) = (FASTEST, 1.0);
+                    for _ in 0..50 {
+                        let mid = 0.5 * (lo + hi);
+                        if span(mid) > asked { hi = mid } else { lo = mid }
+                    }
+                    lo
+                }
+            };
+            let next: Vec<f64> = factor
+                .iter()
+                .zip(&slow)
+                .map(|(k, s)| {
+                    let k = if attempts == 1 {
+                        (margin * s).max(floor)
+                    } else {
+                        // Only ever slower: a stretch slowed once stays slowed.
+                        k * (margin * s).max(1.0)
+                    };
+                    k.min(cap)
+                })
+                .collect();
+            // At the cap, the next run would be this one again.
             let done = attempts == MAX_ATTEMPTS
                 || !need.is_finite()
+                || (attempts > 1 && next == factor)
                 || match options.timing {
                     Timing::AsBuilt => true,
                     Timing::WithinLimits => need <= 1.0,
@@ -135,36 +181,7 @@ impl Simulation {
                 keep_every(&mut outcome.record.samples, fine, options.record_interval);
                 return Ok(outcome);
             }
-            // The margin grows with the attempts: a need that hovers at 1 (an integration
-            // detail that moves with the clock) is passed within a few.
-            let margin = MARGIN.powi(attempts as i32);
-            // The first re-timing sets dt/ds = max(floor, need): where a limit needs it slower,
-            // elsewhere no faster than the floor. The floor is 1 (as asked) when that keeps the
-            // deadline; for a gesture that would end late it is lowered, its slack stretches
-            // quickened, until it ends on time, or as early as its limits allow (the earliest
-            // timing's floor), so that it is late by no more than it must be.
-            let span = |floor: f64| (0..nodes).map(|i| (margin * slow[i]).max(floor)).sum::<f64>() * fine;
-            let floor = match options.timing {
-                Timing::Earliest => FASTEST,
-                _ if span(1.0) <= asked => 1.0,
-                _ if span(FASTEST) >= asked => FASTEST,
-                _ => {
-                    let (mut lo, mut hi) = (FASTEST, 1.0);
-                    for _ in 0..50 {
-                        let mid = 0.5 * (lo + hi);
-                        if span(mid) > asked { hi = mid } else { lo = mid }
-                    }
-                    lo
-                }
-            };
-            for (k, s) in factor.iter_mut().zip(&slow) {
-                *k = if attempts == 1 {
-                    (margin * s).max(floor)
-                } else {
-                    // Only ever slower: a stretch slowed once stays slowed.
-                    *k * (margin * s).max(1.0)
-                };
-            }
+            factor = next;
             self.restart(Warp::table(ts, fine, factor.clone()))?;
         }
     }
