@@ -34,23 +34,34 @@ fn obstacle_sizes_outside_their_bounds_are_refused() {
     Obstacle::capsule("o", 0.1, 0.0, pose).unwrap();
 }
 
+/// The 1e308 box of a URDF is refused when the URDF is read (pmp-urdf bounds every length to
+/// ±1 km); what passes those bounds one number at a time can still exceed 1 km as a shape, and
+/// that is refused here: a cylinder of radius 1 km and length 1 km has a bounding sphere of
+/// √(1000² + 500²) = 1118 m.
 #[test]
-fn a_urdf_box_of_side_1e308_is_a_degenerate_shape() {
-    let urdf = |size: &str| {
+fn link_shapes_beyond_a_kilometre_are_refused() {
+    let urdf = |geometry: &str| {
         format!(
-            r#"<robot name="r"><link name="base"/><link name="arm"><collision><geometry><box size="{size}"/></geometry></collision></link>
+            r#"<robot name="r"><link name="base"/><link name="arm"><collision><geometry>{geometry}</geometry></collision></link>
                <joint name="j" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
                <limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#
         )
     };
-    let robot = Robot::from_urdf_str(&urdf("0.1 1e308 0.1")).unwrap();
+    match Robot::from_urdf_str(&urdf(r#"<box size="0.1 1e308 0.1"/>"#)) {
+        Err(pmp_urdf::UrdfError::BadNumber { attribute, expected, .. }) => {
+            assert_eq!(attribute, "size");
+            assert!(expected.contains("±1000 m"), "{expected}");
+        }
+        other => panic!("{other:?}"),
+    }
+    let robot = Robot::from_urdf_str(&urdf(r#"<cylinder radius="1000" length="1000"/>"#)).unwrap();
     match CollisionModel::from_robot(&robot) {
         Err(CollideError::DegenerateShape { link, kind, reason }) => {
-            assert_eq!((link.as_str(), kind), ("arm", "box"));
+            assert_eq!((link.as_str(), kind), ("arm", "cylinder"));
             assert!(reason.contains("≤ 1000 m"), "{reason}");
         }
         other => panic!("{other:?}"),
     }
     // A 1 km box (half-diagonal < 1 km) is a shape.
-    CollisionModel::from_robot(&Robot::from_urdf_str(&urdf("1000 1 1")).unwrap()).unwrap();
+    CollisionModel::from_robot(&Robot::from_urdf_str(&urdf(r#"<box size="1000 1 1"/>"#)).unwrap()).unwrap();
 }

@@ -110,6 +110,39 @@ impl Watch {
         })
     }
 
+    /// The deepest overlap of a moving link with an obstacle at time `t`, each body at its
+    /// posture in `q` (`None`: not checked): (body, link, obstacle, depth in m), or `None`. A barrier cannot push a
+    /// link out of an obstacle it starts inside: its normal flips as the link moves, so the
+    /// flow chatters in place (a pole through a Panda's base ran for minutes). Links that no
+    /// joint moves cannot get out either way and are left out, and so are half-spaces: their
+    /// contacts are cover balls, which enclose a shape and may dip below a surface it only
+    /// touches.
+    pub fn overlap(&self, t: f64, q: &[Option<&[f64]>]) -> Option<(String, String, String, f64)> {
+        let mut deepest: Option<(String, String, String, f64)> = None;
+        for (i, w) in self.bodies.iter().enumerate() {
+            let (Some(pairs), Some(Some(qi))) = (&w.obstacles, q.get(i)) else { continue };
+            let model = &self.models[i];
+            let mut data = Data::new(model);
+            if data.update(model, qi).is_err() {
+                continue;
+            }
+            let state = State { model, data: &data, q: qi };
+            let obstacles = pairs.world().obstacles();
+            pairs.for_each_proximity(&state, t, 0.0, |p| {
+                let solid = obstacles[p.obstacle].shape().as_halfspace().is_none();
+                if p.distance < 0.0
+                    && solid
+                    && !model.variables_moving(p.frame).is_empty()
+                    && deepest.as_ref().is_none_or(|d| -p.distance > d.3)
+                {
+                    let link = model.frame_name(p.frame).to_owned();
+                    deepest = Some((self.names[i].clone(), link, obstacles[p.obstacle].name().to_owned(), -p.distance));
+                }
+            });
+        }
+        deepest
+    }
+
     /// Every body's clearance at every sample of `record`.
     pub fn measure(&self, record: &Record) -> Vec<BodyClearance> {
         let mut out: Vec<BodyClearance> = self

@@ -40,6 +40,7 @@ translation = [0.3, -0.4, {Z}]
 name = "ball"
 shape = "sphere"
 radius = {R}
+translation = [1.5, 1.5, 1.5]
 velocity = [0, {V}, 0]
 
 [[tasks]]

@@ -158,3 +158,29 @@ fn a_ball_teleported_into_the_forearm_keeps_the_speeds_under_the_ceiling_euler()
     let euler = "[integrator]\nkind = \"euler\"\ndt = 1e-4";
     check("Euler, URDF velocities", URDF_LIMITS, euler, VELOCITY.map(|v| SPEED_CEILING_FACTOR * v), Bent::May);
 }
+
+/// The same ball inside the forearm from the start is refused when the scenario is built, by
+/// the obstacle's key and with the link: a barrier cannot push a link out of an obstacle it
+/// starts inside (its normal flips as the link moves; a pole through a Panda's base ran for
+/// minutes in issue 25's campaign). A ball only touching nothing at the start builds.
+#[test]
+fn a_ball_inside_the_forearm_at_the_start_is_refused() {
+    let free = run(&scenario(URDF_LIMITS, "", ""));
+    let start = forearm_at(&free, 0.0);
+    let inside = format!(
+        "[[obstacles]]\nname = \"ball\"\nshape = \"sphere\"\nradius = 0.06\ntranslation = [{}, {}, {}]\n\n\
+         [[tasks]]\nname = \"ball\"\nbody = \"panda\"\nkind = \"obstacles\"\ngate = \"reach\"\ninfluence = 0.1\n",
+        start[0], start[1], start[2]
+    );
+    let text = scenario(URDF_LIMITS, "", &inside);
+    let error = run_str(&text, &Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")).err().expect("refused");
+    let message = error.to_string();
+    println!("{message}");
+    assert!(
+        message.contains("obstacles[0]") && message.contains("at the start") && message.contains("panda_link"),
+        "{message}"
+    );
+    // Moved 0.5 m aside, the same ball builds and runs.
+    let aside = inside.replace(&format!("translation = [{}", start[0]), &format!("translation = [{}", start[0] + 0.5));
+    assert!(run_str(&scenario(URDF_LIMITS, "", &aside), &Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")).is_ok());
+}

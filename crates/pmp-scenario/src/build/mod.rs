@@ -122,6 +122,18 @@ impl Scenario {
             s.via.push((s.bodies[bi].name.clone(), name, Vec::new()));
         }
         let watch = if needs_collision { Some(self.watch(&s)?) } else { None };
+        // A body with an obstacles task must not start inside an obstacle (Watch::overlap).
+        let avoiding =
+            |name: &str| self.tasks.iter().any(|t| t.kind() == TaskKindSpec::Obstacles && t.body() == Some(name));
+        let q0: Vec<Option<&[f64]>> = s.bodies.iter().map(|b| avoiding(&b.name).then_some(b.q0.as_slice())).collect();
+        if let Some((body, link, obstacle, depth)) = watch.as_ref().and_then(|w| w.overlap(0.0, &q0)) {
+            let i = self.obstacles.iter().position(|o| o.name == obstacle).unwrap_or(0);
+            let message = format!(
+                "overlaps link `{link}` of body `{body}` by {depth:.3} m at the start: a barrier cannot push a link \
+                 out of an obstacle it starts inside; move the obstacle or the start posture"
+            );
+            return Err(err(&format!("obstacles[{i}]"), message));
+        }
         // Record fields are ordered by body, then by binding order: reorder `via` to match.
         let bodies = &s.bodies;
         s.via.sort_by_key(|(b, _, _)| bodies.iter().position(|x| &x.name == b));
