@@ -221,9 +221,9 @@ impl PoseField {
         k3_over_b: f64,
         k4: f64,
     ) -> Result<Self, FieldError> {
-        // The goal's ρ is set when the midpoint is (`begin`); until then the target aims at 0.
-        let target = MovingTarget::toward(gate, Vector3::zeros(), Stiffness::isotropic(k3_over_b)?)?;
-        let field = Self::new(frame, target, Stiffness::isotropic(k4)?)?;
+        // The goal's ρ is set when the midpoint is (`begin`); until then the target aims at the
+        // identity's ρ, 0.
+        let field = Self::reach(frame, &Rotation3::identity(), gate, k3_over_b, k4)?;
         Ok(Self { reference: PoseFrame::midpoint(*goal), ..field })
     }
 

@@ -284,9 +284,10 @@ impl LearnedPoseField {
         k3_over_b: f64,
         k4: f64,
     ) -> Result<Self, NeuralError> {
-        // The goal's ρ is set when the midpoint is (`begin`); until then the target aims at 0.
-        let (target, stiffness) = reach_target(gate, Vector3::zeros(), k3_over_b, k4)?;
-        Ok(Self { reference: PoseFrame::midpoint(*goal), ..Self::new(network, target, stiffness)? })
+        // The goal's ρ is set when the midpoint is (`begin`); until then the target aims at the
+        // identity's ρ, 0.
+        let field = Self::reach(network, &Rotation3::identity(), gate, k3_over_b, k4)?;
+        Ok(Self { reference: PoseFrame::midpoint(*goal), ..field })
     }
 
     /// Measures ρ relative to `reference` (targets must be expressed relative to it too).
