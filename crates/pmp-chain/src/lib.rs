@@ -37,6 +37,7 @@ mod dynamics;
 mod error;
 mod inertial;
 mod model;
+pub mod names;
 mod option;
 mod paper_arm;
 pub mod rotation;

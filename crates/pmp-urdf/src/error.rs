@@ -56,10 +56,12 @@ pub enum UrdfError {
     BadGeometry { link: String, reason: String },
     #[error(transparent)]
     Chain(#[from] ChainError),
-    #[error("no link named `{0}`")]
-    UnknownLink(String),
-    #[error("no joint named `{0}`")]
-    UnknownJoint(String),
+    /// `hint`: "did you mean" and, when they are few, the links there are
+    /// ([`pmp_chain::names::hint`]).
+    #[error("no link named `{name}`{hint}")]
+    UnknownLink { name: String, hint: String },
+    #[error("no joint named `{name}`{hint}")]
+    UnknownJoint { name: String, hint: String },
     #[error("a selection needs at least one tip link")]
     NoTips,
     #[error("link `{tip}` is not below the base link `{base}`")]

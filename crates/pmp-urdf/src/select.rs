@@ -84,12 +84,16 @@ impl Robot {
         let joints = &self.joints;
         let n = joints.len();
         let link_exists = |l: &str| self.model.frame_id(l).is_ok();
+        let unknown_link = |l: &str| UrdfError::UnknownLink {
+            name: l.to_owned(),
+            hint: pmp_chain::names::hint(l, self.model.frames()),
+        };
         let index: HashMap<&str, usize> = joints.iter().enumerate().map(|(i, j)| (j.name.as_str(), i)).collect();
         let parent_joint: HashMap<&str, usize> =
             joints.iter().enumerate().map(|(i, j)| (j.child.as_str(), i)).collect();
         let base = selection.base.as_str();
         if !link_exists(base) {
-            return Err(UrdfError::UnknownLink(base.to_owned()));
+            return Err(unknown_link(base));
         }
         if selection.tips.is_empty() {
             return Err(UrdfError::NoTips);
@@ -98,7 +102,7 @@ impl Robot {
         let mut rank: Vec<Option<usize>> = vec![None; n];
         for (t, tip) in selection.tips.iter().enumerate() {
             if !link_exists(tip) {
-                return Err(UrdfError::UnknownLink(tip.clone()));
+                return Err(unknown_link(tip));
             }
             let mut link = tip.as_str();
             while link != base {
@@ -128,7 +132,10 @@ impl Robot {
         let mut value = vec![0.0; n];
         let mut seen = vec![false; n];
         for (name, v) in &selection.locked {
-            let &i = index.get(name.as_str()).ok_or_else(|| UrdfError::UnknownJoint(name.clone()))?;
+            let &i = index.get(name.as_str()).ok_or_else(|| UrdfError::UnknownJoint {
+                name: name.clone(),
+                hint: pmp_chain::names::hint(name, joints.iter().map(|j| j.name.as_str())),
+            })?;
             let j = &joints[i];
             let bad = |reason: String| Err(UrdfError::BadLock { joint: name.clone(), reason });
             if j.kind == JointType::Fixed {

@@ -239,11 +239,11 @@ fn a_base_below_the_root_keeps_the_links_above_it() {
 fn selection_errors_are_typed() {
     let robot = load("humanoid.urdf");
     let e = |s: Selection| robot.select(&s).unwrap_err();
-    assert!(matches!(e(Selection::new("ghost").tip("chest")), UrdfError::UnknownLink(l) if l == "ghost"));
+    assert!(matches!(e(Selection::new("ghost").tip("chest")), UrdfError::UnknownLink { name, .. } if name == "ghost"));
     assert!(matches!(e(Selection::new("pelvis")), UrdfError::NoTips));
     assert!(matches!(e(Selection::new("right_arm_base").tip("left_hand_tip")), UrdfError::TipNotBelowBase { .. }));
     let base = || Selection::new("pelvis").tip("right_hand_tip");
-    assert!(matches!(e(base().lock("ghost", 0.0)), UrdfError::UnknownJoint(_)));
+    assert!(matches!(e(base().lock("ghost", 0.0)), UrdfError::UnknownJoint { .. }));
     assert!(matches!(e(base().lock("torso_yaw", 0.0)), UrdfError::BadLock { reason, .. } if reason.contains("moves")));
     assert!(
         matches!(e(base().lock("left_elbow_roll", -1.0)), UrdfError::BadLock { reason, .. } if reason.contains("outside"))
