@@ -15,6 +15,63 @@ use crate::ChainError;
 /// ≈ 2·10⁶ and its relative accuracy degrades as ε/cos(θ/2).
 pub const HALF_TURN_MARGIN: f64 = 1e-6;
 
+/// How far a rotation typed as a matrix may be from orthonormal: max |RᵀR − I| ≤ this. Rows typed
+/// with 7 significant digits or more pass; a matrix rounded to 3 digits (|RᵀR − I| ~ 1e-3) does
+/// not: it is another rotation by up to 0.06°, and its sign of error is unknown.
+pub const ORTHONORMAL_TOLERANCE: f64 = 1e-6;
+
+/// Why a matrix is not a rotation ([`rotation_from_matrix`]). Every reader of rotations (scenario
+/// files, targets files, Python) says it in these words, adding where the matrix was.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum NotRotation {
+    /// An entry is NaN or infinite.
+    #[error("not a rotation: an entry is not finite")]
+    NonFinite,
+    /// max |RᵀR − I| exceeds [`ORTHONORMAL_TOLERANCE`].
+    #[error(
+        "not a rotation: max |RᵀR − I| = {deviation:.1e} exceeds {ORTHONORMAL_TOLERANCE:.0e} (give the entries \
+         to 7 significant digits or more)"
+    )]
+    NotOrthonormal {
+        /// max |RᵀR − I|.
+        deviation: f64,
+    },
+    /// det R < 0: a reflection.
+    #[error("not a rotation: det = {determinant:.6} (a reflection; a rotation has det = +1)")]
+    Reflection {
+        /// det R.
+        determinant: f64,
+    },
+}
+
+/// A rotation matrix checked: finite, orthonormal within [`ORTHONORMAL_TOLERANCE`], det = +1;
+/// then re-orthonormalised so that later products stay exact rotations (unless it already is
+/// one to rounding: a rotation printed in full and read back is the same rotation).
+pub fn rotation_from_matrix(m: &Matrix3<f64>) -> Result<Rotation3<f64>, NotRotation> {
+    if m.iter().any(|x| !x.is_finite()) {
+        return Err(NotRotation::NonFinite);
+    }
+    let deviation = (m.transpose() * m - Matrix3::identity()).amax();
+    if deviation > ORTHONORMAL_TOLERANCE {
+        return Err(NotRotation::NotOrthonormal { deviation });
+    }
+    let determinant = m.determinant();
+    if determinant <= 0.0 {
+        return Err(NotRotation::Reflection { determinant });
+    }
+    if deviation <= 8.0 * f64::EPSILON {
+        return Ok(Rotation3::from_matrix_unchecked(*m));
+    }
+    // Polar projection by Newton steps R ← ½(R + R⁻ᵀ): within 1e-6 of a rotation, two steps
+    // reach machine precision. (det > 0 and near-orthonormal: always invertible.)
+    let mut r = *m;
+    for _ in 0..3 {
+        let inv_t = r.try_inverse().ok_or(NotRotation::NotOrthonormal { deviation })?.transpose();
+        r = 0.5 * (r + inv_t);
+    }
+    Ok(Rotation3::from_matrix_unchecked(r))
+}
+
 /// Eq. (14): the rotation matrix of a Rodrigues vector,
 /// R = ((1 − ρᵀρ) I + 2ρρᵀ + 2\[ρ\]×) / (1 + ρᵀρ). Defined for every finite ρ.
 pub fn rotation_from_rodrigues(rho: &Vector3<f64>) -> Rotation3<f64> {

@@ -133,11 +133,11 @@ fn malformed_input_is_a_clear_error() {
     let cases = [
         (
             format!("[{good}, {{\"position\": [0.4, 0, 0.5], \"rotation\": [[1, 0, 0], [0, 2, 0], [0, 0, 1]]}}]"),
-            "targets[1].rotation: rotation is not orthonormal",
+            "targets[1].rotation: not a rotation: max |RᵀR − I| = ",
         ),
         (
             format!("[{good}, {{\"position\": [0.4, 0, 0.5], \"rotation\": [[1, 0, 0], [0, 1, 0], [0, 0, -1]]}}]"),
-            "targets[1].rotation: rotation is a reflection",
+            "targets[1].rotation: not a rotation: det = ",
         ),
         ("[{\"rotation\": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}]".to_owned(), "targets[0]: missing \"position\""),
         ("[{\"position\": [0.4, 0.5]}]".to_owned(), "targets[0].position: expected a list of 3 numbers"),

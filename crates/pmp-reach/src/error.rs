@@ -11,21 +11,10 @@ pub enum TargetError {
     /// A position component is NaN or infinite.
     #[error("position is not finite: [{}, {}, {}]", .0[0], .0[1], .0[2])]
     NonFinitePosition([f64; 3]),
-    /// A rotation entry is NaN or infinite.
-    #[error("rotation is not finite")]
-    NonFiniteRotation,
-    /// ‖RᵀR − I‖_max exceeds [`ORTHONORMAL_TOLERANCE`](crate::ORTHONORMAL_TOLERANCE).
-    #[error("rotation is not orthonormal (max |RᵀR − I| = {deviation:e})")]
-    NotOrthonormal {
-        /// max |RᵀR − I|.
-        deviation: f64,
-    },
-    /// det R is not +1 (a reflection).
-    #[error("rotation is a reflection (det = {determinant})")]
-    Reflection {
-        /// det R.
-        determinant: f64,
-    },
+    /// The rotation is not one (not finite, not orthonormal, a reflection), in the words every
+    /// reader of rotations uses.
+    #[error(transparent)]
+    Rotation(#[from] pmp_chain::rotation::NotRotation),
 }
 
 impl TargetError {

@@ -5,9 +5,7 @@ use pmp_chain::{Data, FrameId, JointKind, Model};
 
 use crate::{ReachError, TargetError};
 
-/// How far a target rotation may be from orthonormal: max |RᵀR − I| ≤ this. Rotations typed
-/// with 7 to 8 significant digits pass; anything that is not a rotation does not.
-pub const ORTHONORMAL_TOLERANCE: f64 = 1e-6;
+pub use pmp_chain::rotation::ORTHONORMAL_TOLERANCE;
 
 /// A target of the chain's tip, in the chain's base frame: a position (m) and, for pose
 /// reaches, a rotation. Built only through the validating constructors, so a `Target` is
@@ -53,30 +51,7 @@ impl Target {
 }
 
 fn check_rotation(m: Matrix3<f64>) -> Result<Rotation3<f64>, TargetError> {
-    if m.iter().any(|x| !x.is_finite()) {
-        return Err(TargetError::NonFiniteRotation);
-    }
-    let deviation = (m.transpose() * m - Matrix3::identity()).amax();
-    if deviation.is_nan() || deviation > ORTHONORMAL_TOLERANCE {
-        return Err(TargetError::NotOrthonormal { deviation });
-    }
-    let determinant = m.determinant();
-    if determinant <= 0.0 {
-        return Err(TargetError::Reflection { determinant });
-    }
-    // Already a rotation to rounding: keep it as is, so that a target printed in full and read
-    // back is the same target.
-    if deviation <= 8.0 * f64::EPSILON {
-        return Ok(Rotation3::from_matrix_unchecked(m));
-    }
-    // Orthonormalise (polar projection by a few Newton steps R ← ½(R + R⁻ᵀ)): the input is
-    // within 1e-6 of a rotation, so two steps reach machine precision.
-    let mut r = m;
-    for _ in 0..3 {
-        let inv_t = r.try_inverse().ok_or(TargetError::NotOrthonormal { deviation })?.transpose();
-        r = 0.5 * (r + inv_t);
-    }
-    Ok(Rotation3::from_matrix_unchecked(r))
+    pmp_chain::rotation::rotation_from_matrix(&m).map_err(TargetError::Rotation)
 }
 
 /// SplitMix64: a tiny, well-mixed, seedable generator (no dependency, same numbers everywhere).

@@ -5,6 +5,7 @@ use std::f64::consts::FRAC_PI_2;
 use std::path::PathBuf;
 
 use nalgebra::{Matrix3, Matrix4, Vector3};
+use pmp_chain::rotation::NotRotation;
 use pmp_chain::{ChainError, Data, Model, OptionError};
 use pmp_reach::*;
 use pmp_synergy::{Integrator, RunOptions, Simulation};
@@ -112,9 +113,9 @@ fn bad_inputs_are_typed_errors() {
     let p = Vector3::new(0.3, 0.1, 0.5);
     let r = *nalgebra::Rotation3::from_euler_angles(0.1, 0.2, 0.3).matrix();
     assert!(matches!(Target::position(Vector3::new(f64::NAN, 0.0, 0.0)), Err(TargetError::NonFinitePosition(_))));
-    assert!(matches!(Target::pose(p, r * 2.0), Err(TargetError::NotOrthonormal { .. })));
-    assert!(matches!(Target::pose(p, -r), Err(TargetError::Reflection { .. })));
-    assert_eq!(TargetError::NonFiniteRotation.field(), "rotation");
+    assert!(matches!(Target::pose(p, r * 2.0), Err(TargetError::Rotation(NotRotation::NotOrthonormal { .. }))));
+    assert!(matches!(Target::pose(p, -r), Err(TargetError::Rotation(NotRotation::Reflection { .. }))));
+    assert_eq!(TargetError::Rotation(NotRotation::NonFinite).field(), "rotation");
 
     let start = ReachOptions { start: Start::Posture(vec![0.0; 3]), ..ReachOptions::default() };
     let e = Reacher::new(panda(), "panda_link8", start).unwrap_err();

@@ -154,18 +154,13 @@ pub(crate) fn axis_angle(path: &str, axis: [f64; 3], angle_deg: f64) -> Result<R
     Ok(Rotation3::from_axis_angle(&a, angle.to_radians()))
 }
 
-/// A rotation matrix given by its rows: orthonormal (to 1e-6) with determinant +1.
+/// A rotation matrix given by its rows: orthonormal (to
+/// [`ORTHONORMAL_TOLERANCE`](pmp_chain::rotation::ORTHONORMAL_TOLERANCE)) with determinant +1,
+/// worded as every reader of rotations words it.
 pub(crate) fn rotation_matrix(path: &str, m: [[f64; 3]; 3]) -> Result<Rotation3<f64>, ScenarioError> {
     for (i, row) in m.iter().enumerate() {
         vec3(&format!("{path}[{i}]"), *row, DIRECTION)?;
     }
-    let r = Matrix3::from_fn(|i, j| m[i][j]);
-    let orthogonality = (r.transpose() * r - Matrix3::identity()).amax();
-    if orthogonality > 1e-6 || r.determinant() < 0.0 {
-        return Err(err(
-            path,
-            format!("not a rotation (|RᵀR − I| = {orthogonality:.2e}, det = {:.6})", r.determinant()),
-        ));
-    }
-    Ok(Rotation3::from_matrix_eps(&r, 1e-12, 100, Rotation3::identity()))
+    pmp_chain::rotation::rotation_from_matrix(&Matrix3::from_fn(|i, j| m[i][j]))
+        .map_err(|e| err(path, format!("{e}; or give the rotation as `axis` = [x, y, z] and `angle_deg`")))
 }
