@@ -209,6 +209,11 @@ impl Model {
         self.nodes.len()
     }
 
+    /// The name of moving joint `index` (0 ≤ index < [`joint_count`](Self::joint_count)).
+    pub fn joint_name(&self, index: usize) -> &str {
+        &self.nodes[index].name
+    }
+
     /// Names of all frames (links first-come, user frames) in index order.
     pub fn frames(&self) -> impl ExactSizeIterator<Item = &str> {
         self.frames.iter().map(|f| f.name.as_str())
@@ -219,6 +224,34 @@ impl Model {
     /// tree's shape, for drawing it.
     pub fn joint_parent(&self, index: usize) -> Option<usize> {
         self.nodes.get(index).and_then(|n| n.parent)
+    }
+
+    /// How far `frame` can ever be from the origin of the first moving joint on its path (the
+    /// joint nearest the base): that joint, and an upper bound on the distance (m). `None` for a
+    /// frame no joint moves. Revolute joints keep the distances between consecutive joint
+    /// origins, so the bound is their sum (the arm stretched straight); a prismatic joint adds
+    /// its travel twice (it moves its own origin too); an unlimited prismatic joint makes it
+    /// infinite. Explains "beyond reach" without solving anything.
+    pub fn reach_bound(&self, frame: FrameId) -> Option<(usize, f64)> {
+        let f = self.frames.get(frame.0)?;
+        let mut node = f.node?;
+        let mut radius = f.offset.translation.vector.norm();
+        loop {
+            let n = &self.nodes[node];
+            if n.kind == JointKind::Prismatic {
+                let travel = self.variables[n.variable]
+                    .limits
+                    .map_or(f64::INFINITY, |l| l.lower.abs().max(l.upper.abs()) * n.multiplier.abs() + n.offset.abs());
+                radius += 2.0 * travel;
+            }
+            match n.parent {
+                Some(p) => {
+                    radius += n.origin.translation.vector.norm();
+                    node = p;
+                }
+                None => return Some((node, radius)),
+            }
+        }
     }
 
     /// The moving joint that carries `frame`: `None` for a frame fixed to the base.

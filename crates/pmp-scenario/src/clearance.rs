@@ -73,6 +73,11 @@ pub struct BodyClearance {
     pub min: Option<Closest>,
     /// Samples with clearance < 0.
     pub penetrations: usize,
+    /// At the first sample, the closest pair of each kind (`obstacle`, `self`, `body`) measured.
+    pub first: Vec<Closest>,
+    /// At the last sample (the deadline), the closest pair of each kind: a barrier whose
+    /// influence reaches past it still pushes at the end.
+    pub last: Vec<Closest>,
 }
 
 impl Watch {
@@ -148,49 +153,71 @@ impl Watch {
         let mut out: Vec<BodyClearance> = self
             .names
             .iter()
-            .map(|n| BodyClearance { body: n.clone(), samples: Vec::new(), min: None, penetrations: 0 })
+            .map(|n| BodyClearance {
+                body: n.clone(),
+                samples: Vec::new(),
+                min: None,
+                penetrations: 0,
+                first: Vec::new(),
+                last: Vec::new(),
+            })
             .collect();
         let mut data: Vec<Data> = self.models.iter().map(Data::new).collect();
-        for s in &record.samples {
+        let n = record.samples.len();
+        for (k, s) in record.samples.iter().enumerate() {
             for ((d, m), b) in data.iter_mut().zip(&self.models).zip(&s.bodies) {
                 d.update(m, &b.q).expect("recorded postures fit their models");
             }
-            let state = |i: usize| State { model: &self.models[i], data: &data[i], q: &s.bodies[i].q };
-            let mut best: Vec<Option<Closest>> = vec![None; self.models.len()];
-            let mut offer = |i: usize, c: Closest| {
-                if best[i].as_ref().is_none_or(|b| c.distance < b.distance) {
-                    best[i] = Some(c);
-                }
-            };
-            for (i, w) in self.bodies.iter().enumerate() {
-                let found = w.obstacles.as_ref().and_then(|f| f.clearance(&state(i), s.t));
-                if let Some(c) = found {
-                    offer(i, Closest { distance: c.distance, link: c.link, other: c.other, kind: "obstacle", t: s.t });
-                }
-                if let Some(c) = w.own.as_ref().and_then(|f| f.clearance(&state(i))) {
-                    offer(i, Closest { distance: c.distance, link: c.link, other: c.other, kind: "self", t: s.t });
-                }
-            }
-            for (i, j, between) in &self.pairs {
-                if let Some(c) = between.clearance(&state(*i), &state(*j)) {
-                    let (ni, nj) = (&self.names[*i], &self.names[*j]);
-                    let (d, t) = (c.distance, s.t);
-                    let other = format!("{nj}/{}", c.other);
-                    offer(*i, Closest { distance: d, link: c.link.clone(), other, kind: "body", t });
-                    let other = format!("{ni}/{}", c.link);
-                    offer(*j, Closest { distance: d, link: c.other, other, kind: "body", t });
-                }
-            }
-            for (o, b) in out.iter_mut().zip(best) {
-                o.samples.push(b.as_ref().map(|c| c.distance));
-                if let Some(c) = b {
+            let found = self.closest_by_kind(&data, s);
+            for (o, mut kinds) in out.iter_mut().zip(found) {
+                let best = kinds.iter().min_by(|a, b| a.distance.total_cmp(&b.distance)).cloned();
+                o.samples.push(best.as_ref().map(|c| c.distance));
+                if let Some(c) = best {
                     o.penetrations += usize::from(c.distance < 0.0);
                     if o.min.as_ref().is_none_or(|m| c.distance < m.distance) {
                         o.min = Some(c);
                     }
                 }
+                kinds.sort_by(|a, b| a.distance.total_cmp(&b.distance));
+                if k == 0 {
+                    o.first.clone_from(&kinds);
+                }
+                if k + 1 == n {
+                    o.last = kinds;
+                }
             }
         }
         out
+    }
+
+    /// Per body, the closest pair of each kind at sample `s` (`data` updated to its postures).
+    fn closest_by_kind(&self, data: &[Data], s: &pmp_synergy::Sample) -> Vec<Vec<Closest>> {
+        let state = |i: usize| State { model: &self.models[i], data: &data[i], q: &s.bodies[i].q };
+        let mut best: Vec<Vec<Closest>> = vec![Vec::new(); self.models.len()];
+        let mut offer = |i: usize, c: Closest| match best[i].iter_mut().find(|b| b.kind == c.kind) {
+            Some(b) if c.distance < b.distance => *b = c,
+            Some(_) => {}
+            None => best[i].push(c),
+        };
+        for (i, w) in self.bodies.iter().enumerate() {
+            let found = w.obstacles.as_ref().and_then(|f| f.clearance(&state(i), s.t));
+            if let Some(c) = found {
+                offer(i, Closest { distance: c.distance, link: c.link, other: c.other, kind: "obstacle", t: s.t });
+            }
+            if let Some(c) = w.own.as_ref().and_then(|f| f.clearance(&state(i))) {
+                offer(i, Closest { distance: c.distance, link: c.link, other: c.other, kind: "self", t: s.t });
+            }
+        }
+        for (i, j, between) in &self.pairs {
+            if let Some(c) = between.clearance(&state(*i), &state(*j)) {
+                let (ni, nj) = (&self.names[*i], &self.names[*j]);
+                let (d, t) = (c.distance, s.t);
+                let other = format!("{nj}/{}", c.other);
+                offer(*i, Closest { distance: d, link: c.link.clone(), other, kind: "body", t });
+                let other = format!("{ni}/{}", c.link);
+                offer(*j, Closest { distance: d, link: c.other, other, kind: "body", t });
+            }
+        }
+        best
     }
 }

@@ -67,25 +67,40 @@ mod build;
 mod check;
 mod clearance;
 mod error;
+mod explain;
 pub mod format;
 pub mod report;
 mod run;
 pub mod trajectory;
 
-pub use build::{Annotations, Built, ExtraField, MakeField, build_world};
+pub use build::{Annotations, BarrierNote, Built, ExtraField, MakeField, ReachNote, TaskNote, build_world};
 pub use clearance::{BodyClearance, Closest, Watch, WatchedBody};
 pub use error::ScenarioError;
+pub use explain::{Verdict, Why};
 pub use format::{
     BodySpec, EventSpec, GateSpec, GatingSpec, GeometrySpec, IntegratorSpec, InterpolationSpec, LimitsSpec,
     ObstacleSpec, PerJoint, PolicySpec, Scenario, ShapeSpec, TaskKindSpec, TaskSpec, TimingSpec, Tolerances, load,
 };
 pub use run::{ScenarioRun, run, run_file, run_str};
 
-/// A warning from loading a body's URDF: a defect that was read past.
-#[derive(Debug, Clone)]
-pub struct BodyWarning {
-    /// The body's key, such as `bodies[0].robot`.
+/// Something a scenario says that runs but is probably not what was meant (a start posture
+/// outside the joint ranges, a goal beyond reach, a run cut before its deadline…), or a URDF
+/// defect that was read past. `pmp run` prints each as `warning: KEY: MESSAGE`; report.json
+/// lists them under `warnings`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Warning {
+    /// What kind of slip, as report.json spells it (scenarios/README.md lists them): `urdf`,
+    /// `joint_outside_limits`, `goal_beyond_reach`, `duration_before_deadline`, `no_obstacles`,
+    /// `frame_past_tip`, `near_half_turn`.
+    pub kind: &'static str,
+    /// The key it is about, such as `bodies[0].q0_deg` or `tasks[1].goal`.
     pub key: String,
-    /// The warning, with its element and line.
-    pub warning: pmp_urdf::Warning,
+    /// What is wrong and what to change, in a sentence or two.
+    pub message: String,
+}
+
+impl Warning {
+    pub(crate) fn new(kind: &'static str, key: impl Into<String>, message: impl Into<String>) -> Self {
+        Self { kind, key: key.into(), message: message.into() }
+    }
 }

@@ -2,9 +2,10 @@
 //! and `record.csv` (one row per sample), also as named columns.
 
 use pmp_field::TaskKind;
-use pmp_synergy::{Record, Report};
+use pmp_synergy::Record;
 use serde::Serialize;
 
+use crate::ScenarioRun;
 use crate::clearance::BodyClearance;
 
 /// The unit of a task kind's error, as report.json's `error_unit` says: `m`, `rad` or nothing.
@@ -37,8 +38,25 @@ struct TaskJson<'a> {
     error_deg: Option<f64>,
     tolerance: f64,
     reached: bool,
+    /// Why it was not reached (absent when it was).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    why: Vec<WhyJson<'a>>,
     value: [f64; 3],
     goal: [f64; 3],
+}
+
+/// A reason, or a warning: its kind and its sentence.
+#[derive(Serialize)]
+struct WhyJson<'a> {
+    kind: &'static str,
+    message: &'a str,
+}
+
+#[derive(Serialize)]
+struct WarningJson<'a> {
+    kind: &'static str,
+    key: &'a str,
+    message: &'a str,
 }
 
 #[derive(Serialize)]
@@ -46,6 +64,8 @@ struct BodyJson<'a> {
     name: &'a str,
     /// The joints in record order (q1… of record.csv).
     joint_names: &'a [String],
+    /// record.csv's columns of those joints, in the same order.
+    record_columns: Vec<String>,
     q_rad: &'a [f64],
     limit_margins_rad: &'a [Option<f64>],
     min_limit_margin_rad: f64,
@@ -147,9 +167,20 @@ struct StatsJson {
 struct ReportJson<'a> {
     scenario: &'a str,
     description: &'a str,
+    /// Every goal met and no shape through another.
     reached: bool,
+    /// Every task within its tolerance (penetration aside).
+    goals_met: bool,
+    /// What is wrong with the gesture as a whole (penetration, a start in collision).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    why: Vec<WhyJson<'a>>,
     within_limits: bool,
+    /// The posture stopped moving (|dq/dσ| < 1e-11) at every deadline.
+    posture_settled: bool,
+    /// The former name of `posture_settled`, kept for existing scripts.
     converged: bool,
+    /// What the scenario probably did not mean (scenarios/README.md lists the kinds).
+    warnings: Vec<WarningJson<'a>>,
     final_time_s: f64,
     max_limit_violation_rad: f64,
     gates: &'a [String],
@@ -161,26 +192,36 @@ struct ReportJson<'a> {
     stats: StatsJson,
 }
 
-fn report<'a>(
-    scenario: &'a str,
-    description: &'a str,
-    r: &'a Report,
-    gates: &'a [String],
-    clearance: &'a [BodyClearance],
-) -> ReportJson<'a> {
+fn whys(w: &[crate::Why]) -> Vec<WhyJson<'_>> {
+    w.iter().map(|w| WhyJson { kind: w.kind, message: &w.message }).collect()
+}
+
+fn report<'a>(scenario: &'a str, run: &'a ScenarioRun) -> ReportJson<'a> {
+    let r = &run.outcome.report;
+    let (gates, clearance) = (&run.annotations.gate_names, &run.clearance);
     ReportJson {
         scenario,
-        description,
-        reached: r.reached,
+        description: &run.annotations.description,
+        reached: run.verdict.reached,
+        goals_met: r.reached,
+        why: whys(&run.verdict.gesture),
         within_limits: r.within_limits,
+        posture_settled: r.converged,
         converged: r.converged,
+        warnings: run
+            .annotations
+            .warnings
+            .iter()
+            .map(|w| WarningJson { kind: w.kind, key: &w.key, message: &w.message })
+            .collect(),
         final_time_s: r.final_time,
         max_limit_violation_rad: r.max_limit_violation(),
         gates,
         tasks: r
             .tasks
             .iter()
-            .map(|t| TaskJson {
+            .zip(&run.verdict.tasks)
+            .map(|(t, why)| TaskJson {
                 body: &t.body,
                 field: &t.field,
                 kind: kind_str(t.kind),
@@ -189,6 +230,7 @@ fn report<'a>(
                 error_deg: (t.kind == TaskKind::Pose).then(|| t.error.to_degrees()),
                 tolerance: t.tolerance,
                 reached: t.reached,
+                why: whys(why),
                 value: t.value.into(),
                 goal: t.goal.into(),
             })
@@ -199,6 +241,7 @@ fn report<'a>(
             .map(|b| BodyJson {
                 name: &b.name,
                 joint_names: &b.joint_names,
+                record_columns: (1..=b.joint_names.len()).map(|j| format!("{}.q{j}_rad", b.name)).collect(),
                 q_rad: &b.q,
                 limit_margins_rad: &b.limit_margins,
                 min_limit_margin_rad: b.min_limit_margin,
@@ -244,28 +287,15 @@ fn report<'a>(
 
 /// `report.json`: the report with units in the key names. `scenario` is what its `scenario`
 /// key says (`pmp run` puts the file's path there).
-pub fn report_json(
-    scenario: &str,
-    description: &str,
-    r: &Report,
-    gates: &[String],
-    clearance: &[BodyClearance],
-) -> String {
-    let mut text = serde_json::to_string_pretty(&report(scenario, description, r, gates, clearance))
-        .expect("plain data serialises");
+pub fn report_json(scenario: &str, run: &ScenarioRun) -> String {
+    let mut text = serde_json::to_string_pretty(&report(scenario, run)).expect("plain data serialises");
     text.push('\n');
     text
 }
 
 /// [`report_json`] as a JSON value.
-pub fn report_value(
-    scenario: &str,
-    description: &str,
-    r: &Report,
-    gates: &[String],
-    clearance: &[BodyClearance],
-) -> serde_json::Value {
-    serde_json::to_value(report(scenario, description, r, gates, clearance)).expect("plain data serialises")
+pub fn report_value(scenario: &str, run: &ScenarioRun) -> serde_json::Value {
+    serde_json::to_value(report(scenario, run)).expect("plain data serialises")
 }
 
 /// The record as a table: the column names of record.csv and its columns, `None` for an empty

@@ -8,7 +8,7 @@ use pmp_synergy::{Outcome, Simulation};
 
 use crate::clearance::BodyClearance;
 use crate::report::{record_columns, record_csv, report_json, report_value};
-use crate::{Annotations, Built, Scenario, ScenarioError, load};
+use crate::{Annotations, Built, Scenario, ScenarioError, Verdict, load};
 
 /// A scenario that ran: plain data for the report, the record and the pictures.
 pub struct ScenarioRun {
@@ -23,6 +23,8 @@ pub struct ScenarioRun {
     pub annotations: Annotations,
     /// Wall time of the gesture itself (s), clearance measurement excluded.
     pub elapsed_s: f64,
+    /// Whether the gesture reached its goals cleanly, and why each unmet goal fell short.
+    pub verdict: Verdict,
 }
 
 impl Built {
@@ -33,7 +35,8 @@ impl Built {
         let outcome = simulation.run(&options)?;
         let elapsed_s = started.elapsed().as_secs_f64();
         let clearance = watch.as_ref().map(|w| w.measure(&outcome.record)).unwrap_or_default();
-        Ok(ScenarioRun { outcome, clearance, simulation, annotations, elapsed_s })
+        let verdict = crate::explain::judge(&outcome.report, &clearance, &annotations, &simulation);
+        Ok(ScenarioRun { outcome, clearance, simulation, annotations, elapsed_s, verdict })
     }
 }
 
@@ -50,24 +53,12 @@ impl ScenarioRun {
 
     /// report.json's text; `scenario` is what its `scenario` key says (`pmp run`: the file).
     pub fn report_json(&self, scenario: &str) -> String {
-        report_json(
-            scenario,
-            &self.annotations.description,
-            &self.outcome.report,
-            &self.annotations.gate_names,
-            &self.clearance,
-        )
+        report_json(scenario, self)
     }
 
     /// report.json as a JSON value.
     pub fn report_value(&self, scenario: &str) -> serde_json::Value {
-        report_value(
-            scenario,
-            &self.annotations.description,
-            &self.outcome.report,
-            &self.annotations.gate_names,
-            &self.clearance,
-        )
+        report_value(scenario, self)
     }
 
     /// record.csv's text.

@@ -14,22 +14,25 @@
 //! record.csv beside it. An error, or Ctrl-C, before that leaves the old files in place.
 //!
 //! The exit status is 0 whenever the gesture ran, reached or not: `report.json` (and the
-//! summary) say whether every task met its tolerance.
+//! summary) say whether every task met its tolerance, and why not; with `--strict` it is 1 when
+//! the gesture did not reach its goals (the files are written all the same). Before the run,
+//! what the scenario probably did not mean is printed as warnings (stderr); `--json` prints
+//! report.json instead of the summary.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use pmp_chain::Model;
 use pmp_field::TaskKind;
-use pmp_scenario::BodyClearance;
 use pmp_scenario::report::{error_unit, kind_str};
 use pmp_scenario::trajectory::TrajectoryFormat;
+use pmp_scenario::{BodyClearance, Verdict};
 use pmp_synergy::{RateLimits, Report, TrajectoryError};
 
+use crate::CliError;
 use crate::output::emit;
 use crate::present::gesture::{GestureView, Marks};
 use crate::present::scenery::Surroundings;
-use crate::{CliError, robot_arg};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -38,9 +41,16 @@ pub struct Args {
     /// Output folder (created if missing).
     #[arg(long)]
     out: PathBuf,
-    /// Print nothing on success (errors still go to stderr).
-    #[arg(long)]
+    /// Print nothing on success (errors and warnings still go to stderr).
+    #[arg(long, conflicts_with = "json")]
     quiet: bool,
+    /// Print report.json on stdout instead of the summary.
+    #[arg(long)]
+    json: bool,
+    /// Exit with status 1 when the gesture does not reach its goals (for scripts); the files
+    /// are written all the same.
+    #[arg(long)]
+    strict: bool,
     /// Also write the joint trajectory (t, q, q̇, q̈ per joint) to FILE: `.csv`, or `.json`
     /// shaped like ROS 2's trajectory_msgs/JointTrajectory (one per body, keyed by body name).
     #[arg(long, value_name = "FILE")]
@@ -70,7 +80,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let in_file = |e: pmp_scenario::ScenarioError| CliError::from(e.in_file(&args.scenario));
     let built = spec.build(dir).map_err(in_file)?;
     for w in &built.annotations.warnings {
-        robot_arg::print_warnings(&w.key, std::slice::from_ref(&w.warning));
+        eprintln!("pmp: warning: {}: {}: {}", args.scenario.display(), w.key, w.message);
     }
     let ran = built.run().map_err(in_file)?;
     std::fs::create_dir_all(&args.out)
@@ -110,29 +120,41 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let mut files: Vec<String> = batch.destinations().map(|p| p.display().to_string()).collect();
     files.rotate_right(1);
     batch.commit()?;
-    if !args.quiet {
-        let mut text = summary(&name, &ran.outcome.report, ran.elapsed_s, &ran.clearance);
+    if args.json {
+        emit(&ran.report_json(&name))?;
+    } else if !args.quiet {
+        let mut text = summary(&name, &ran.outcome.report, &ran.verdict, ran.elapsed_s, &ran.clearance);
         let _ = writeln!(text, "wrote {}", files.join(", "));
         emit(&text)?;
+    }
+    if args.strict && !ran.verdict.reached {
+        return Err(CliError::Message(format!(
+            "--strict: {name} did not reach its goals (report.json's `why` says why)"
+        )));
     }
     Ok(())
 }
 
-/// The human summary printed after a run.
-fn summary(name: &str, report: &Report, elapsed_s: f64, clearance: &[BodyClearance]) -> String {
+/// The human summary printed after a run: the headline, each task (and why it fell short), the
+/// limits, the timing and the clearances.
+fn summary(name: &str, report: &Report, verdict: &Verdict, elapsed_s: f64, clearance: &[BodyClearance]) -> String {
     let yes = |b: bool| if b { "yes" } else { "NO" };
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "{name}: reached {}, within limits {}, t = {:.3} s ({} evaluations, {} steps, {:.2} s wall)",
-        yes(report.reached),
+        "{name}: reached {}{}, within joint ranges {}, t = {:.3} s ({} evaluations, {} steps, {:.2} s wall)",
+        yes(verdict.reached),
+        if report.reached && !verdict.reached { " (every goal met, but see below)" } else { "" },
         yes(report.within_limits),
         report.final_time,
         report.stats.evaluations,
         report.stats.steps,
         elapsed_s
     );
-    for t in &report.tasks {
+    for w in &verdict.gesture {
+        let _ = writeln!(s, "  {}: {}", w.kind.to_uppercase().replace('_', " "), w.message);
+    }
+    for (t, whys) in report.tasks.iter().zip(&verdict.tasks) {
         let (e, tol, u) = match t.kind {
             TaskKind::Pose => (t.error.to_degrees(), t.tolerance.to_degrees(), "deg"),
             k => (t.error, t.tolerance, error_unit(k)),
@@ -145,6 +167,9 @@ fn summary(name: &str, report: &Report, elapsed_s: f64, clearance: &[BodyClearan
             kind_str(t.kind),
             if t.reached { "" } else { "  NOT REACHED" }
         );
+        for w in whys {
+            let _ = writeln!(s, "    why ({}): {}", w.kind, w.message);
+        }
     }
     for b in &report.bodies {
         let _ = writeln!(

@@ -5,11 +5,11 @@ use std::path::Path;
 use pmp_chain::{Model, Pose};
 use pmp_collide::CollisionModel;
 use pmp_synergy::{Compliance, LimitKind, RateLimits, Scene};
-use pmp_urdf::{Robot, RobotSource, Selection};
+use pmp_urdf::{JointType, Robot, RobotSource, Selection, UrdfError};
 
 use crate::check::{GAIN, POSITION, RATE_LIMIT, degrees, err, vec3, within};
 use crate::format::{BodySpec, LimitsSpec, PerJoint};
-use crate::{BodyWarning, ScenarioError};
+use crate::{ScenarioError, Warning};
 
 /// A body of the scene, as the tasks need it.
 pub(super) struct BuiltBody {
@@ -22,6 +22,12 @@ pub(super) struct BuiltBody {
     pub robot: Option<Robot>,
     /// Its collision shapes, loaded when the scenario has obstacles or collision tasks.
     pub collision: Option<CollisionModel>,
+    /// The selection's tips (URDF bodies), for messages.
+    pub tips: Vec<String>,
+    /// Per link below the base, the URDF's moving joints above it that the selection froze
+    /// (the link lies past the chain's tips): a task on such a frame moves fewer joints than
+    /// the URDF has for it.
+    pub frozen: Vec<(String, Vec<String>)>,
 }
 
 /// Checks and loads `specs` (URDF paths relative to `dir`) and adds them to `scene`; the
@@ -30,7 +36,7 @@ pub(super) fn add_bodies(
     specs: &[BodySpec],
     dir: &Path,
     scene: &mut Scene,
-    warnings: &mut Vec<BodyWarning>,
+    warnings: &mut Vec<Warning>,
 ) -> Result<Vec<BuiltBody>, ScenarioError> {
     let mut bodies: Vec<BuiltBody> = Vec::new();
     for (i, b) in specs.iter().enumerate() {
@@ -38,7 +44,7 @@ pub(super) fn add_bodies(
         if bodies.iter().any(|x| x.name == b.name) {
             return Err(err(&format!("{path}.name"), format!("duplicate body name `{}`", b.name)));
         }
-        let (model, robot) = load_body(b, dir, &path, warnings)?;
+        let Loaded { model, robot, tips, frozen } = load_body(b, dir, &path, warnings)?;
         let model = match b.translation {
             Some(t) => {
                 let t = vec3(&format!("{path}.translation"), t, POSITION)?;
@@ -51,10 +57,21 @@ pub(super) fn add_bodies(
             None => model.mid_configuration(),
         };
         if q0.len() != model.dof() {
+            let names: Vec<&str> = model.variables().iter().map(|v| v.name.as_str()).collect();
             return Err(err(
                 &format!("{path}.q0_deg"),
-                format!("{} values for the {} degrees of freedom of `{}`", q0.len(), model.dof(), b.name),
+                format!(
+                    "{} values for the {} degrees of freedom of `{}` ({})",
+                    q0.len(),
+                    model.dof(),
+                    b.name,
+                    names.join(", ")
+                ),
             ));
+        }
+        let then = "the gesture starts there, and the report will say `within_limits: false`";
+        if let Some(w) = outside_limits(&model, &q0, &format!("{path}.q0_deg"), then) {
+            warnings.push(w);
         }
         let id = scene.add_body(&b.name, model.clone(), q0.clone()).map_err(|e| err(&path, e))?;
         if let Some(c) = &b.compliance {
@@ -72,7 +89,7 @@ pub(super) fn add_bodies(
         let limits = rate_limits(&b.limits, &model, &format!("{path}.limits"))?;
         scene.set_limits(id, limits).map_err(|e| err(&format!("{path}.limits"), e))?;
         let placed = b.translation.is_some_and(|v| v != [0.0; 3]);
-        bodies.push(BuiltBody { name: b.name.clone(), model, q0, placed, robot, collision: None });
+        bodies.push(BuiltBody { name: b.name.clone(), model, q0, placed, robot, collision: None, tips, frozen });
     }
     Ok(bodies)
 }
@@ -123,14 +140,18 @@ pub(super) fn load_collisions(bodies: &mut [BuiltBody]) -> Result<(), ScenarioEr
     Ok(())
 }
 
+/// A body's model as loaded: the chain, the URDF selection it was cut from (`None` for a
+/// built-in model), the tips and the frozen joints above each link (see [`BuiltBody`]).
+struct Loaded {
+    model: Model,
+    robot: Option<Robot>,
+    tips: Vec<String>,
+    frozen: Vec<(String, Vec<String>)>,
+}
+
 /// The model of a body's `robot`: a built-in model whole, or the URDF's chain from `base` to
 /// `tip` (or `tips`), with the URDF it was cut from.
-fn load_body(
-    b: &BodySpec,
-    dir: &Path,
-    path: &str,
-    warnings: &mut Vec<BodyWarning>,
-) -> Result<(Model, Option<Robot>), ScenarioError> {
+fn load_body(b: &BodySpec, dir: &Path, path: &str, warnings: &mut Vec<Warning>) -> Result<Loaded, ScenarioError> {
     let key = format!("{path}.robot");
     match RobotSource::parse_in(&b.robot, dir).map_err(|e| err(&key, e))? {
         RobotSource::Builtin(model) => {
@@ -141,29 +162,122 @@ fn load_body(
                     "a built-in robot is used whole (base and tips are for URDFs)",
                 ));
             }
-            Ok((model, None))
+            Ok(Loaded { model, robot: None, tips: Vec::new(), frozen: Vec::new() })
         }
         RobotSource::Urdf(robot) => {
-            let tips: Vec<&str> = match (&b.tip, &b.tips) {
-                (Some(tip), None) => vec![tip.as_str()],
-                (None, Some(tips)) if !tips.is_empty() => tips.iter().map(String::as_str).collect(),
+            let (tips, tips_key): (Vec<&str>, String) = match (&b.tip, &b.tips) {
+                (Some(tip), None) => (vec![tip.as_str()], format!("{path}.tip")),
+                (None, Some(tips)) if !tips.is_empty() => {
+                    (tips.iter().map(String::as_str).collect(), format!("{path}.tips"))
+                }
                 (Some(_), Some(_)) => return Err(err(&format!("{path}.tips"), "give `tip` or `tips`, not both")),
-                _ => return Err(err(&format!("{path}.tip"), "a URDF body needs `tip` (a link) or `tips`")),
+                _ => {
+                    let leaves = robot.tips().iter().map(|t| format!("`{t}`")).collect::<Vec<_>>().join(", ");
+                    return Err(err(
+                        &format!("{path}.tip"),
+                        format!("a URDF body needs `tip` (a link) or `tips` (the URDF's outermost links: {leaves})"),
+                    ));
+                }
             };
             let base = b.base.as_deref().unwrap_or(robot.root());
+            let base_key = format!("{path}.base");
             let selection = tips.iter().fold(Selection::new(base), |s, t| s.tip(t));
-            let chain = robot.select(&selection).map_err(|e| err(path, e))?;
-            warnings.extend(chain.warnings().iter().map(|w| BodyWarning { key: key.clone(), warning: w.clone() }));
-            Ok((chain.model().clone(), Some(chain)))
+            let chain = robot.select(&selection).map_err(|e| match &e {
+                UrdfError::UnknownLink { name, .. } if b.base.as_deref() == Some(name.as_str()) => err(&base_key, e),
+                UrdfError::UnknownLink { .. } | UrdfError::TipNotBelowBase { .. } => err(&tips_key, e),
+                _ => err(path, e),
+            })?;
+            if chain.model().dof() == 0 {
+                let leaves = robot.tips().iter().map(|t| format!("`{t}`")).collect::<Vec<_>>().join(", ");
+                return Err(err(
+                    &tips_key,
+                    format!(
+                        "the chain from `{base}` to {} moves no joint (only fixed joints between them): a tip is a \
+                         link the arm carries, such as the URDF's outermost links {leaves}",
+                        tips.iter().map(|t| format!("`{t}`")).collect::<Vec<_>>().join(", ")
+                    ),
+                ));
+            }
+            warnings.extend(chain.warnings().iter().map(|w| Warning::new("urdf", key.clone(), w.to_string())));
+            let frozen = frozen_joints(&robot, chain.model(), base);
+            Ok(Loaded {
+                model: chain.model().clone(),
+                robot: Some(chain),
+                tips: tips.iter().map(|t| (*t).to_owned()).collect(),
+                frozen,
+            })
         }
     }
+}
+
+/// For each link below `base`, the moving joints of `robot` on its way up to `base` that the
+/// selected `model` does not move.
+fn frozen_joints(robot: &Robot, model: &Model, base: &str) -> Vec<(String, Vec<String>)> {
+    let parent_joint = |link: &str| robot.joints().iter().find(|j| j.child == link);
+    let moves = |j: &pmp_urdf::Joint| {
+        let master = j.mimic.as_ref().map_or(j.name.as_str(), |m| m.joint.as_str());
+        model.variable_index(master).is_ok()
+    };
+    let mut out = Vec::new();
+    for link in robot.links() {
+        let (mut at, mut frozen) = (link, Vec::new());
+        let mut below_base = false;
+        while let Some(j) = parent_joint(at) {
+            if at == base {
+                break;
+            }
+            if j.kind != JointType::Fixed && !moves(j) {
+                frozen.push(j.name.clone());
+            }
+            at = &j.parent;
+            below_base |= at == base;
+        }
+        if below_base && !frozen.is_empty() {
+            frozen.reverse();
+            out.push((link.to_owned(), frozen));
+        }
+    }
+    out
+}
+
+/// A warning when `q` puts joints of `model` outside their ranges (the key `key`, in degrees).
+/// `then` says what follows from it.
+pub(super) fn outside_limits(model: &Model, q: &[f64], key: &str, then: &str) -> Option<Warning> {
+    let outside: Vec<String> = model
+        .variables()
+        .iter()
+        .zip(q)
+        .filter_map(|(v, &x)| {
+            let l = v.limits?;
+            (l.margin(x) < 0.0).then(|| {
+                let unit = if v.kind == pmp_chain::JointKind::Prismatic { "m" } else { "deg" };
+                let show = |x: f64| if unit == "m" { x } else { x.to_degrees() };
+                format!("`{}` = {:.4} outside [{:.4}, {:.4}] {unit}", v.name, show(x), show(l.lower), show(l.upper))
+            })
+        })
+        .collect();
+    (!outside.is_empty()).then(|| {
+        Warning::new(
+            "joint_outside_limits",
+            key,
+            format!(
+                "{} joint{} outside {} range: {}; {then} (the values are degrees)",
+                outside.len(),
+                if outside.len() == 1 { "" } else { "s" },
+                if outside.len() == 1 { "its" } else { "their" },
+                outside.join(", ")
+            ),
+        )
+    })
 }
 
 /// The index of the body `name`, or an error of `key` that lists the bodies.
 pub(super) fn body_index(bodies: &[BuiltBody], name: &str, key: &str) -> Result<usize, ScenarioError> {
     bodies.iter().position(|b| b.name == name).ok_or_else(|| {
         let known: Vec<&str> = bodies.iter().map(|b| b.name.as_str()).collect();
-        err(key, format!("unknown body `{name}` (bodies: {})", known.join(", ")))
+        let hint = pmp_chain::names::closest(name, known.iter().copied())
+            .map_or(String::new(), |c| format!("; did you mean `{c}`?"));
+        err(key, format!("unknown body `{name}`{hint} (bodies: {})", known.join(", ")))
     })
 }
 

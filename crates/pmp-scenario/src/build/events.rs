@@ -94,9 +94,11 @@ fn find_task<'a>(
         [task] => Ok(task),
         [] => {
             let known: Vec<String> = tasks.iter().map(|t| format!("{}/{}", bodies[t.body].name, t.name)).collect();
+            let closest = pmp_chain::names::closest(&e.task, tasks.iter().map(|t| t.name.as_str()));
+            let hint = closest.map_or(String::new(), |c| format!("; did you mean `{c}`?"));
             Err(err(
                 &format!("{path}.task"),
-                format!("no position or pose task `{}` (tasks with a goal: {})", e.task, known.join(", ")),
+                format!("no position or pose task `{}`{hint} (tasks with a goal: {})", e.task, known.join(", ")),
             ))
         }
         _ => Err(err(&format!("{path}.body"), format!("several bodies have a task `{}`: say which body", e.task))),

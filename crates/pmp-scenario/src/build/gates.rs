@@ -78,7 +78,9 @@ impl<'a> Gates<'a> {
             (None, _) => {
                 let mut known: Vec<&str> = self.ids.keys().copied().collect();
                 known.sort_unstable();
-                err(path, format!("unknown gate `{name}` (gates: {})", known.join(", ")))
+                let hint = pmp_chain::names::closest(name, known.iter().copied())
+                    .map_or(String::new(), |c| format!("; did you mean `{c}`?"));
+                err(path, format!("unknown gate `{name}`{hint} (gates: {})", known.join(", ")))
             }
         }
     }

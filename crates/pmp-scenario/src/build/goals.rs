@@ -167,8 +167,8 @@ pub(super) fn frame(body: &BuiltBody, name: Option<&str>, path: &str) -> Result<
     let key = format!("{path}.frame");
     let name = name.ok_or_else(|| err(&key, "missing: which frame of the body"))?;
     body.model.frame_id(name).map_err(|_| {
-        let frames: Vec<&str> = body.model.frames().collect();
-        err(&key, format!("unknown frame `{name}` of body `{}` (frames: {})", body.name, frames.join(", ")))
+        let hint = pmp_chain::names::hint(name, body.model.frames());
+        err(&key, format!("unknown frame `{name}` of body `{}`{hint}", body.name))
     })
 }
 

@@ -17,7 +17,7 @@ use crate::check::{
 };
 use crate::clearance::{Watch, WatchedBody};
 use crate::format::{IntegratorSpec, Scenario, TaskKindSpec, TimingSpec};
-use crate::{BodyWarning, ScenarioError};
+use crate::{ScenarioError, Warning};
 
 mod bodies;
 mod events;
@@ -43,8 +43,100 @@ pub struct Annotations {
     pub world: Arc<World>,
     /// When the scenario's events change a goal (s), for the plots.
     pub event_times: Vec<f64>,
-    /// What loading the bodies' URDFs warned about (defects that were read past).
-    pub warnings: Vec<BodyWarning>,
+    /// What the scenario probably did not mean, and URDF defects read past ([`Warning`]).
+    pub warnings: Vec<Warning>,
+    /// The position and pose tasks, for the explanations of an unmet goal.
+    pub tasks: Vec<TaskNote>,
+    /// The constraints that can hold a goal back: barriers (with their influence) and range of
+    /// motion.
+    pub barriers: Vec<BarrierNote>,
+    /// The scenario's `duration` (s), if it gives one.
+    pub duration: Option<f64>,
+}
+
+/// A position or pose task as the explanations of an unmet goal see it.
+#[derive(Debug, Clone)]
+pub struct TaskNote {
+    /// The body's name.
+    pub body: String,
+    /// The task's (field's) name.
+    pub field: String,
+    /// Its key, `tasks[i]`.
+    pub key: String,
+    /// The index of its gate in the scene.
+    pub gate: usize,
+    /// How far its frame can reach (a position task on the kinematics).
+    pub reach: Option<ReachNote>,
+}
+
+/// How far a frame can ever be from the first joint of its chain ([`Model::reach_bound`]).
+#[derive(Debug, Clone)]
+pub struct ReachNote {
+    /// The first moving joint on the frame's path from the base.
+    pub joint: String,
+    /// Its origin (world, m), fixed by the base.
+    pub origin: nalgebra::Vector3<f64>,
+    /// No posture puts the frame farther from `origin` than this (m).
+    pub radius: f64,
+}
+
+impl ReachNote {
+    /// The reach of `frame` of `model`, from the origin of its first joint at posture `q`.
+    pub(crate) fn of(model: &Model, q: &[f64], frame: pmp_chain::FrameId) -> Option<Self> {
+        let (first, radius) = model.reach_bound(frame)?;
+        let mut data = pmp_chain::Data::new(model);
+        data.update(model, q).ok()?;
+        Some(Self { joint: model.joint_name(first).to_owned(), origin: data.joint_origin_axis(first).0.coords, radius })
+    }
+
+    /// The distance of `point` from the first joint (m).
+    pub fn distance(&self, point: &nalgebra::Vector3<f64>) -> f64 {
+        (point - self.origin).norm()
+    }
+
+    /// Why `goal` cannot be reached, when it is beyond the radius: a sentence, with a hint at
+    /// millimetres when the goal read in metres ÷ 1000 would be within reach.
+    pub fn why_beyond(&self, goal: &nalgebra::Vector3<f64>) -> Option<String> {
+        let d = self.distance(goal);
+        if d <= self.radius {
+            return None;
+        }
+        let mm = goal / 1000.0;
+        let hint = if self.distance(&mm) <= self.radius {
+            format!(
+                " (given in mm? scenario lengths are in metres: [{:.4}, {:.4}, {:.4}] is within reach)",
+                mm.x, mm.y, mm.z
+            )
+        } else {
+            String::new()
+        };
+        Some(format!(
+            "the goal is {d:.3} m from joint `{}` at [{:.3}, {:.3}, {:.3}], beyond the {:.3} m the chain can ever \
+             reach from it{hint}",
+            self.joint, self.origin.x, self.origin.y, self.origin.z, self.radius
+        ))
+    }
+
+    /// A `goal_beyond_reach` warning of `key` when `goal` is out of reach.
+    pub(crate) fn beyond(&self, goal: &nalgebra::Vector3<f64>, key: &str) -> Option<Warning> {
+        let why = self.why_beyond(goal)?;
+        Some(Warning::new("goal_beyond_reach", key, format!("{why}: the gesture will end short of it")))
+    }
+}
+
+/// A constraint that can hold a body's goals back.
+#[derive(Debug, Clone)]
+pub struct BarrierNote {
+    /// The body it acts on.
+    pub body: String,
+    /// The task's name.
+    pub task: String,
+    /// Its key, `tasks[i]`.
+    pub key: String,
+    /// `obstacle`, `self`, `body` (the clearance kinds) or `range_of_motion`.
+    pub kind: &'static str,
+    /// The barrier's influence d₀ (m); `None` for the range of motion.
+    pub influence: Option<f64>,
 }
 
 /// A ready scenario: the simulation and how to run it.
@@ -108,6 +200,9 @@ impl Scenario {
             networks: network::Networks::new(dir),
             via: Vec::new(),
             goal_tasks: Vec::new(),
+            notes: Vec::new(),
+            barriers: Vec::new(),
+            warnings: Vec::new(),
         };
         for (i, t) in self.tasks.iter().enumerate() {
             s.add(t, &format!("tasks[{i}]"))?;
@@ -139,6 +234,19 @@ impl Scenario {
         s.via.sort_by_key(|(b, _, _)| bodies.iter().position(|x| &x.name == b));
         let mut simulation = Simulation::new(s.scene, integrator)?;
         let event_times = events::schedule(&self.events, &s.goal_tasks, &s.bodies, &mut simulation)?;
+        warnings.append(&mut s.warnings);
+        if let (Some(until), Some(end)) = (options.until, s.gates.last_end)
+            && until < end
+        {
+            warnings.push(Warning::new(
+                "duration_before_deadline",
+                "duration",
+                format!(
+                    "the run stops at {until} s, before the last gate deadline at {end} s: its goals cannot be \
+                     met; remove `duration` (the default runs to the last deadline) or make it ≥ {end}"
+                ),
+            ));
+        }
         let annotations = Annotations {
             description: self.description.clone(),
             gate_names: s.gates.names,
@@ -146,6 +254,9 @@ impl Scenario {
             world: s.world,
             event_times,
             warnings,
+            tasks: s.notes,
+            barriers: s.barriers,
+            duration: options.until,
         };
         Ok(Built { simulation, options, watch, annotations })
     }

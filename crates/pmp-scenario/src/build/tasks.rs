@@ -12,12 +12,13 @@ use super::bodies::{BuiltBody, body_index, shapes_of};
 use super::gates::Gates;
 use super::goals::{GoalKeys, GoalTask, TaskModel, point_goal, position_of, rotation_goal};
 use super::network::{Networks, TaskOn};
-use crate::ScenarioError;
+use super::{BarrierNote, ReachNote, TaskNote};
 use crate::check::{ANGLE, GAIN, POSITION, SIZE, err, vec3, within};
 use crate::format::{
     BodyCollisionTask, GatingSpec, GeometrySpec, ObstaclesTask, PoseTask, PositionTask, PostureTask, RangeOfMotionTask,
     ReferenceSpec, SelfCollisionTask, TaskKindSpec, TaskSpec,
 };
+use crate::{ScenarioError, Warning};
 
 /// The scene as the tasks are added to it, with what the tasks leave for the run and the
 /// events.
@@ -33,6 +34,12 @@ pub(super) struct TaskScene<'a> {
     pub goal_tasks: Vec<GoalTask>,
     /// Per body, the link pairs its self-collision tasks allow to touch.
     pub allowed: Vec<Vec<(String, String)>>,
+    /// Position and pose tasks, for the explanations of an unmet goal.
+    pub notes: Vec<TaskNote>,
+    /// Constraints that can hold a goal back (barriers, range of motion).
+    pub barriers: Vec<BarrierNote>,
+    /// What the tasks probably did not mean.
+    pub warnings: Vec<Warning>,
 }
 
 impl TaskScene<'_> {
@@ -104,6 +111,37 @@ impl TaskScene<'_> {
             }
         };
         gate_by(&mut self.scene, field, t.gating, path)?;
+        let reach = match &on {
+            TaskModel::Kinematics(f) => {
+                self.warnings.extend(frame_past_tip(body, *f, &format!("{path}.frame")));
+                ReachNote::of(&body.model, &body.q0, *f)
+            }
+            TaskModel::Learned(_) => None,
+        };
+        let goals: Vec<Vector3<f64>> = match (&t.goal, &t.goal_waypoints) {
+            (Some(g), _) => vec![Vector3::from(*g)],
+            (None, Some(w)) => w.iter().map(|p| Vector3::new(p[1], p[2], p[3])).collect(),
+            _ => Vec::new(),
+        };
+        let key = if t.goal.is_some() { format!("{path}.goal") } else { format!("{path}.goal_waypoints") };
+        self.warnings.extend(posture_outside_limits(
+            body,
+            t.goal_posture_deg.as_deref(),
+            &format!("{path}.goal_posture_deg"),
+        ));
+        if let Some(r) = &reach
+            && let Some(far) = goals.iter().max_by(|a, b| r.distance(a).total_cmp(&r.distance(b)))
+            && let Some(w) = r.beyond(far, &key)
+        {
+            self.warnings.push(w);
+        }
+        self.notes.push(TaskNote {
+            body: body.name.clone(),
+            field: name.clone(),
+            key: path.to_owned(),
+            gate: gate.0,
+            reach,
+        });
         self.goal_tasks.push(GoalTask { body: bi, name: name.clone(), pose: false, field, on });
         self.via.push((body.name.clone(), name, points));
         Ok(())
@@ -150,8 +188,87 @@ impl TaskScene<'_> {
         let rotation = rotation_goal(&GoalKeys::of_pose(t), &on, body, path)?.ok_or_else(|| {
             err(path, "a pose task needs exactly one of `axis` with `angle_deg`, `matrix`, `goal_posture_deg`")
         })?;
+        self.warnings.extend(posture_outside_limits(
+            body,
+            t.goal_posture_deg.as_deref(),
+            &format!("{path}.goal_posture_deg"),
+        ));
         let id = BodyId(bi);
         let midpoint = t.reference == ReferenceSpec::Midpoint;
+        let start = match &on {
+            TaskModel::Kinematics(f) => {
+                self.warnings.extend(frame_past_tip(body, *f, &format!("{path}.frame")));
+                let mut data = pmp_chain::Data::new(&body.model);
+                data.update(&body.model, &body.q0).map_err(|e| err(path, e))?;
+                Some(data.frame_pose(*f).rotation)
+            }
+            TaskModel::Learned(_) => None,
+        };
+        let explain = |e: pmp_field::FieldError| -> ScenarioError {
+            // The world-referenced field fails on a rotation a half turn from the world: say
+            // which one it is (often the start, not the goal) and what to change.
+            match (&start, midpoint) {
+                (Some(r0), false) => {
+                    let (at_start, at_goal) = (r0.angle().to_degrees(), rotation.angle().to_degrees());
+                    err(
+                        path,
+                        format!(
+                            "{e}. With `reference = \"world\"` the rotations are measured from the world frame: the \
+                             frame at the start is {at_start:.1}° from it, the goal {at_goal:.1}°; a half turn has no \
+                             Rodrigues vector. Use `reference = \"midpoint\"` (the default), which measures them \
+                             from between the start and the goal"
+                        ),
+                    )
+                }
+                (Some(r0), true) => err(
+                    path,
+                    format!(
+                        "{e}. The goal is {:.1}° from the frame's rotation at the start: two half turns lead there, \
+                         so the gesture has no shortest way; tilt the goal by a few degrees, or start elsewhere",
+                        r0.rotation_to(&rotation).angle().to_degrees()
+                    ),
+                ),
+                (None, _) => err(path, e),
+            }
+        };
+        // The world-referenced field cannot start (or end) a half turn from the world: say so
+        // here, naming which rotation it is, rather than when the run begins.
+        if let (Some(r0), false) = (&start, midpoint) {
+            let half = |r: &nalgebra::Rotation3<f64>| pmp_chain::rotation::rodrigues_from_rotation(r).is_err();
+            if half(r0) || half(&rotation) {
+                let which = if half(r0) { "the frame's rotation at the start" } else { "the goal" };
+                return Err(err(
+                    &format!("{path}.reference"),
+                    format!(
+                        "with `reference = \"world\"` the rotations are measured from the world frame, and {which} is \
+                         a half turn from it (start {:.1}°, goal {:.1}° from the world): its Rodrigues vector \
+                         tan(θ/2)·u diverges. Use `reference = \"midpoint\"` (the default), which measures them \
+                         from between the start and the goal",
+                        r0.angle().to_degrees(),
+                        rotation.angle().to_degrees()
+                    ),
+                ));
+            }
+        }
+        if let (Some(r0), true) = (&start, midpoint) {
+            let turn = r0.rotation_to(&rotation);
+            let apart = turn.angle().to_degrees();
+            if apart > NEAR_HALF_TURN_DEG && apart < 180.0 - 1e-4 {
+                // The turn's axis in world coordinates (rotation_to is R_goal · R_startᵀ).
+                let axis = turn.axis().map_or(nalgebra::Vector3::z(), |a| a.into_inner());
+                self.warnings.push(Warning::new(
+                    "near_half_turn",
+                    path,
+                    format!(
+                        "the goal is {apart:.1}° from the frame's rotation at the start: near a half turn the \
+                         other way round is nearly as short, and a degree of tilt in the goal picks between them. \
+                         The gesture turns the frame {apart:.1}° about the world axis [{:.3}, {:.3}, {:.3}]; \
+                         check that this is the way you mean",
+                        axis.x, axis.y, axis.z
+                    ),
+                ));
+            }
+        }
         let field = match on.clone() {
             TaskModel::Kinematics(f) => {
                 let field = if midpoint {
@@ -159,7 +276,7 @@ impl TaskScene<'_> {
                 } else {
                     PoseField::reach(f, &rotation, gate, k3, k4)
                 };
-                let field = field.map_err(|e| err(path, e))?.named(&name);
+                let field = field.map_err(explain)?.named(&name);
                 self.scene.add_field(id, gate, field).map_err(|e| err(path, e))?
             }
             TaskModel::Learned(n) => {
@@ -173,6 +290,13 @@ impl TaskScene<'_> {
             }
         };
         gate_by(&mut self.scene, field, t.gating, path)?;
+        self.notes.push(TaskNote {
+            body: body.name.clone(),
+            field: name.clone(),
+            key: path.to_owned(),
+            gate: gate.0,
+            reach: None,
+        });
         self.goal_tasks.push(GoalTask { body: bi, name: name.clone(), pose: true, field, on });
         self.via.push((body.name.clone(), name, Vec::new()));
         Ok(())
@@ -185,6 +309,13 @@ impl TaskScene<'_> {
         let k = within(&format!("{path}.k"), t.k.unwrap_or(1.0), GAIN)?;
         let gamma = within(&format!("{path}.gamma"), t.gamma.unwrap_or(50.0), GAIN)?;
         let field = RangeOfMotion::new(k, gamma).map_err(|e| err(path, e))?;
+        self.barriers.push(BarrierNote {
+            body: self.bodies[bi].name.clone(),
+            task: TaskKindSpec::RangeOfMotion.name().to_owned(),
+            key: path.to_owned(),
+            kind: "range_of_motion",
+            influence: None,
+        });
         let id = self.scene.add_field(BodyId(bi), gate, field).map_err(|e| err(path, e))?;
         gate_by(&mut self.scene, id, t.gating, path)?;
         self.via.push((self.bodies[bi].name.clone(), TaskKindSpec::RangeOfMotion.name().to_owned(), Vec::new()));
@@ -201,6 +332,7 @@ impl TaskScene<'_> {
             Some(r) => super::goals::posture(body, r, &format!("{path}.rest_deg"))?,
             None => body.q0.clone(),
         };
+        self.warnings.extend(posture_outside_limits(body, t.rest_deg.as_deref(), &format!("{path}.rest_deg")));
         let field = PostureField::new(rest, k).map_err(|e| err(path, e))?;
         let id = self.scene.add_field(BodyId(bi), gate, field).map_err(|e| err(path, e))?;
         gate_by(&mut self.scene, id, t.gating, path)?;
@@ -215,6 +347,21 @@ impl TaskScene<'_> {
         let body = &self.bodies[bi];
         let barrier = barrier(t.influence, t.k, path)?;
         let collision = shapes_of(body, path)?;
+        if self.world.obstacles().is_empty() {
+            self.warnings.push(Warning::new(
+                "no_obstacles",
+                path,
+                "an `obstacles` task, but the scenario has no `[[obstacles]]`: the field has nothing to keep the \
+                 body off (add obstacles, or remove the task)",
+            ));
+        }
+        self.barriers.push(BarrierNote {
+            body: body.name.clone(),
+            task: name.clone(),
+            key: path.to_owned(),
+            kind: "obstacle",
+            influence: Some(barrier.influence()),
+        });
         let field = match t.geometry {
             GeometrySpec::Shapes => ObstacleField::new(collision, self.world.clone(), barrier),
             GeometrySpec::Capsules => ObstacleField::capsules(collision, self.world.clone(), barrier),
@@ -239,6 +386,13 @@ impl TaskScene<'_> {
         let body = &self.bodies[bi];
         let barrier = barrier(t.influence, t.k, path)?;
         let collision = shapes_of(body, path)?;
+        self.barriers.push(BarrierNote {
+            body: body.name.clone(),
+            task: name.clone(),
+            key: path.to_owned(),
+            kind: "self",
+            influence: Some(barrier.influence()),
+        });
         let make = match t.geometry {
             GeometrySpec::Shapes => SelfCollisionField::new,
             GeometrySpec::Capsules => SelfCollisionField::capsules,
@@ -267,6 +421,16 @@ impl TaskScene<'_> {
         }
         let barrier = barrier(t.influence, t.k, path)?;
         let (ca, cb) = (shapes_of(&self.bodies[a], path)?, shapes_of(&self.bodies[b], path)?);
+        let task = t.name.clone().unwrap_or_else(|| TaskKindSpec::BodyCollision.name().to_owned());
+        for body in [a, b] {
+            self.barriers.push(BarrierNote {
+                body: self.bodies[body].name.clone(),
+                task: task.clone(),
+                key: path.to_owned(),
+                kind: "body",
+                influence: Some(barrier.influence()),
+            });
+        }
         let field = match t.geometry {
             GeometrySpec::Shapes => BodyCollisionField::new(ca, cb, barrier),
             GeometrySpec::Capsules => BodyCollisionField::capsules(ca, cb, barrier),
@@ -279,6 +443,37 @@ impl TaskScene<'_> {
         Ok(())
     }
 }
+
+/// A warning when `frame` lies past the body's tips: joints between them are frozen.
+fn frame_past_tip(b: &BuiltBody, frame: pmp_chain::FrameId, key: &str) -> Option<Warning> {
+    let name = b.model.frame_name(frame);
+    let (_, frozen) = b.frozen.iter().find(|(link, _)| link == name)?;
+    let joints = frozen.iter().map(|j| format!("`{j}`")).collect::<Vec<_>>().join(", ");
+    Some(Warning::new(
+        "frame_past_tip",
+        key,
+        format!(
+            "`{name}` lies past the chain's tip{} {}: the URDF's joint{} {joints} between them {} frozen \
+             (the chain moves {} joints); to move {}, set the body's `tip = \"{name}\"`",
+            if b.tips.len() == 1 { "" } else { "s" },
+            b.tips.iter().map(|t| format!("`{t}`")).collect::<Vec<_>>().join(", "),
+            if frozen.len() == 1 { "" } else { "s" },
+            if frozen.len() == 1 { "is" } else { "are" },
+            b.model.dof(),
+            if frozen.len() == 1 { "it" } else { "them" },
+        ),
+    ))
+}
+
+/// A warning when a posture key (deg, already checked) puts joints outside their ranges.
+fn posture_outside_limits(body: &BuiltBody, q_deg: Option<&[f64]>, key: &str) -> Option<Warning> {
+    let q: Vec<f64> = q_deg?.iter().map(|d| d.to_radians()).collect();
+    let then = "a posture the joints' ranges do not allow";
+    super::bodies::outside_limits(&body.model, &q, key, then)
+}
+
+/// A pose goal closer than this to a half turn from the start (deg) is warned about.
+const NEAR_HALF_TURN_DEG: f64 = 170.0;
 
 /// A task's `gating`, if given, over its field's own.
 fn gate_by(scene: &mut Scene, field: FieldId, gating: Option<GatingSpec>, path: &str) -> Result<(), ScenarioError> {

@@ -215,6 +215,68 @@ impl Scenario {
     /// Parses a scenario from its TOML text (the shape only: [`Scenario::build`] checks the
     /// meaning). The message names the key and shows the line.
     pub fn from_toml_str(text: &str) -> Result<Self, ScenarioError> {
-        toml::from_str(text).map_err(|e| ScenarioError::Parse { message: e.to_string() })
+        toml::from_str(text).map_err(|e: toml::de::Error| {
+            let table = e.span().and_then(|span| text.get(span)).unwrap_or_default();
+            ScenarioError::Parse { message: format!("{}{}", e.to_string().trim_end(), parse_hint(e.message(), table)) }
+        })
     }
+}
+
+/// Keys of other tools and of habit, and the scenario key that says it (`half_extents` of
+/// parry, rapier and MuJoCo's `size`; `position` for `translation`).
+const KEY_ALIASES: &[(&str, &str)] = &[
+    ("half_extents", "size (full side lengths, m)"),
+    ("extents", "size (full side lengths, m)"),
+    ("dimensions", "size (full side lengths, m)"),
+    ("position", "translation"),
+    ("pos", "translation"),
+    ("origin", "translation"),
+    ("xyz", "translation"),
+    ("target", "goal"),
+    ("q0", "q0_deg (degrees)"),
+    ("q0_rad", "q0_deg (degrees)"),
+    ("start", "q0_deg (degrees)"),
+    ("start_deg", "q0_deg"),
+    ("rest", "rest_deg (degrees)"),
+    ("angle", "angle_deg (degrees)"),
+    ("link", "frame"),
+    ("ee", "frame"),
+    ("urdf", "robot"),
+    ("type", "kind"),
+    ("d0", "influence"),
+    ("margin", "influence"),
+];
+
+/// What to add to toml's message so that it says what to change: "did you mean" for an unknown
+/// key or kind (by edit distance among the ones toml lists, or a key of another tool), and for
+/// a list written as one table (`[bodies]` for `[[bodies]]`), the right brackets. `table` is
+/// the text toml's span points at.
+fn parse_hint(message: &str, table: &str) -> String {
+    let quoted = |s: &str| -> Vec<String> { s.split('`').skip(1).step_by(2).map(str::to_owned).collect() };
+    for (head, what) in [("unknown field `", "key"), ("unknown variant `", "value")] {
+        let Some(start) = message.find(head) else { continue };
+        let rest = &message[start + head.len()..];
+        let Some(end) = rest.find('`') else { continue };
+        let given = &rest[..end];
+        let expected = quoted(rest.get(end + 1..).unwrap_or_default());
+        if let Some(&(_, key)) = KEY_ALIASES.iter().find(|(alias, _)| *alias == given)
+            && expected.iter().any(|e| key.split(' ').next() == Some(e.as_str()))
+        {
+            return format!("\nhint: the {what} for this is `{key}`");
+        }
+        if let Some(c) = pmp_chain::names::closest(given, expected.iter().map(String::as_str)) {
+            return format!("\nhint: did you mean `{c}`?");
+        }
+    }
+    let trimmed = table.trim();
+    if message.contains("invalid type: map, expected a sequence")
+        && let Some(name) = trimmed.strip_prefix('[').and_then(|t| t.strip_suffix(']'))
+        && !name.starts_with('[')
+    {
+        return format!(
+            "\nhint: `{name}` is a list of tables: write `[[{name}]]` (double brackets) before each entry, \
+             not `[{name}]`"
+        );
+    }
+    String::new()
 }
