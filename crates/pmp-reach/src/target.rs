@@ -121,6 +121,8 @@ pub(crate) fn check_frame(model: &Model, frame: FrameId) -> Result<(), ReachErro
 
 #[cfg(test)]
 mod tests {
+    use pmp_chain::rotation::NotRotation;
+
     use super::*;
 
     #[test]
@@ -133,13 +135,13 @@ mod tests {
         let t = Target::pose(p, noisy).unwrap();
         let back = t.target_rotation().unwrap();
         assert!((back.matrix().transpose() * back.matrix() - Matrix3::identity()).amax() < 1e-15);
-        assert!(matches!(Target::pose(p, r * 1.01), Err(TargetError::NotOrthonormal { .. })));
-        assert!(matches!(Target::pose(p, -r), Err(TargetError::Reflection { .. })));
+        assert!(matches!(Target::pose(p, r * 1.01), Err(TargetError::Rotation(NotRotation::NotOrthonormal { .. }))));
+        assert!(matches!(Target::pose(p, -r), Err(TargetError::Rotation(NotRotation::Reflection { .. }))));
         // Projection is idempotent: a projected rotation is kept bit for bit.
         assert_eq!(Target::pose(p, *back.matrix()).unwrap().target_rotation(), Some(back));
         let mut nan = r;
         nan[(1, 2)] = f64::NAN;
-        assert_eq!(Target::pose(p, nan), Err(TargetError::NonFiniteRotation));
+        assert_eq!(Target::pose(p, nan), Err(TargetError::Rotation(NotRotation::NonFinite)));
         assert!(matches!(
             Target::position(Vector3::new(f64::INFINITY, 0.0, 0.0)),
             Err(TargetError::NonFinitePosition(_))
