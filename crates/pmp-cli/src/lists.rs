@@ -6,6 +6,7 @@ use std::ffi::OsStr;
 
 use clap::builder::TypedValueParser;
 use clap::error::ErrorKind;
+use pmp_reach::Start;
 
 /// A clap value parser from a function that reads one element (trimmed) or says what is
 /// wrong with it.
@@ -41,6 +42,28 @@ pub const RANGE: Element<(f64, f64)> = Element(|t| {
         return Err(format!("{lo}:{hi} has lo > hi"));
     }
     Ok((lo, hi))
+});
+
+/// A posture: `mid` (the middle of every range), `zero`, or values comma-separated (rad for
+/// revolute joints, m for prismatic ones). One value (`--q 0,1` is not split by clap): the
+/// words and a list cannot be mixed. Shared by `fk --q`, `reach --start` and `intent --start`.
+pub const POSTURE: Element<Start> = Element(|t| match t {
+    "mid" => Ok(Start::Mid),
+    "zero" => Ok(Start::Zero),
+    list => list
+        .split(',')
+        .map(|v| {
+            finite(v.trim()).map_err(|e| {
+                // A word alone is more likely a misspelt `mid` or `zero` than a number.
+                if list.contains(',') || v.trim().parse::<f64>().is_ok() {
+                    e
+                } else {
+                    format!("`{v}` is neither `mid`, `zero` nor a list of numbers V1,V2,…")
+                }
+            })
+        })
+        .collect::<Result<_, _>>()
+        .map(Start::Posture),
 });
 
 /// `t` as a finite number.

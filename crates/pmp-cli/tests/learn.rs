@@ -136,7 +136,7 @@ fn learn_rejects_bad_options_with_messages() {
     fails(&with(&["--samples", "100", "--test-samples", "0"]), "--test-samples");
     let nowhere = ["learn", "builtin:paper-arm", "--tip", "hand_tip", "--samples", "100", "--out", "/nonexistent/x"];
     fails(&nowhere, "`/nonexistent` does not exist");
-    fails(&with(&["--samples", "100", "--ranges-deg", "0:10"]), "1 pairs but the chain has 7 degrees of freedom");
+    fails(&with(&["--samples", "100", "--ranges-deg", "0:10"]), "1 pair but the chain has 7 degrees of freedom");
     fails(&with(&["--samples", "100", "--ranges-deg", "10:0,0:1,0:1,0:1,0:1,0:1,0:1"]), "lo > hi");
     fails(&with(&["--samples", "100", "--ranges-deg", "0:1,0:1,0:1,-30:-10,0:1,0:1,0:1"]), "outside its limits");
     fails(&with(&["--samples", "100", "--ranges-deg", "0:1,0:1,0:1,0:1,0:1,0:1,a:1"]), "`a` is not a finite number");

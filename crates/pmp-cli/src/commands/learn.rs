@@ -107,7 +107,7 @@ type Convert = fn(f64) -> f64;
 /// `--ranges-deg`: one `lo:hi` pair per DoF (deg; m for prismatic joints), clipped to `limits`
 /// (rad, m). Returns the ranges (rad, m) and the warnings about clipped pairs.
 fn clip_ranges(pairs: &[(f64, f64)], model: &Model, limits: &[(f64, f64)]) -> Result<Clipped, CliError> {
-    robot_arg::one_per_dof(model, "--ranges-deg", pairs.len(), "pairs")?;
+    robot_arg::one_per_dof(model, "--ranges-deg", pairs.len(), "pair")?;
     let mut ranges = Vec::new();
     let mut warnings = Vec::new();
     for ((&(lo, hi), &(lower, upper)), variable) in pairs.iter().zip(limits).zip(model.variables()) {
@@ -171,7 +171,6 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     }
 
     let RobotChain { model, warnings } = args.chain.load()?;
-    args.chain.tip_frame(&model)?;
     if model.dof() == 0 {
         return Err(CliError::Message(format!(
             "the chain to `{}` has no degrees of freedom: nothing to learn",
