@@ -67,7 +67,7 @@ fn fk_json_of_a_urdf_chain_is_the_library_result_to_the_last_digit() {
 }
 
 #[test]
-fn fk_text_of_a_builtin_arm_is_the_library_result_to_the_last_digit() {
+fn fk_text_of_a_builtin_arm_is_the_library_result_rounded_to_6_decimals() {
     let q = [0.1, 0.2, 0.3, 1.0, -0.4, 0.1, 0.2];
     let arg = q.map(|v| v.to_string()).join(",");
     let text = stdout(&pmp(&["fk", "builtin:paper-arm", "--tip", "hand_tip", "--q", &arg]));
@@ -89,7 +89,13 @@ fn fk_text_of_a_builtin_arm_is_the_library_result_to_the_last_digit() {
         })
         .collect();
     assert_eq!(numbers.len(), 7 + 3 + 9 + 42);
-    assert_eq!(numbers, flat);
+    for (got, want) in numbers.iter().zip(&flat) {
+        assert!((got - want).abs() <= 5e-7, "{got} is not {want} rounded to 6 decimals");
+    }
+    // Fixed decimals, no exponents: `0` for what rounds to zero, else 6 decimals.
+    let tokens: Vec<&str> =
+        text.lines().skip(1).flat_map(str::split_whitespace).filter(|t| t.parse::<f64>().is_ok()).collect();
+    assert!(tokens.iter().all(|t| *t == "0" || t.split_once('.').is_some_and(|(_, d)| d.len() == 6)), "{text}");
     assert!(text.starts_with("joints: shoulder_yaw shoulder_pitch"));
 }
 

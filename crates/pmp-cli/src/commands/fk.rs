@@ -1,44 +1,48 @@
-//! `pmp fk ROBOT --base B --tip T (--q v1,v2,… | --q-file F.json) [--json]`.
+//! `pmp fk ROBOT --base B --tip T (--q v1,v2,…|zero|mid | --q-deg v1,v2,… | --q-file F.json)
+//! [--json]`.
 //!
 //! Prints, for each configuration, the tip's position and rotation relative to the base link
 //! and the 6×n Jacobian of the tip point in the base link's axes (linear rows first), with one
 //! column per joint of the chain, base to tip (mimic joints folded into their masters; joints
-//! off the chain held at 0). Numbers are printed in full, as shortest round-trip decimals (Rust's
-//! `{:?}`, which switches to exponent notation for tiny and huge values; serde_json in JSON), so
-//! the output is the library's result to the last digit. What loading the URDF warned about goes
-//! to stderr, or into the JSON's `warnings` list.
+//! off the chain held at 0). The text is rounded to 6 decimals (µm, µrad), for reading; the
+//! JSON has every number in full, as shortest round-trip decimals (serde_json), so it is the
+//! library's result to the last digit. What loading the URDF warned about goes to stderr, or
+//! into the JSON's `warnings` list; joint values outside their limits are warned about on
+//! stderr, and computed all the same.
 
 use std::fmt::Write;
 use std::path::PathBuf;
 
-use pmp_chain::{Data, FrameId, Model};
+use pmp_chain::{Data, FrameId, Model, Variable};
+use pmp_reach::Start;
 use serde::Serialize;
 
 use pmp_urdf::{RobotChain, RobotSource};
 
 use crate::CliError;
-use crate::lists::FINITE;
+use crate::lists::{FINITE, POSTURE};
 use crate::output::emit;
-use crate::robot_arg::{self, ChainArgs};
+use crate::robot_arg::{self, ChainArgs, Given, Unit};
 
 #[derive(clap::Args)]
+// Exactly one of the three: a missing one names them all.
+#[command(group(clap::ArgGroup::new("configuration").args(["q", "q_deg", "q_file"]).required(true).multiple(false)))]
 pub struct Args {
     #[command(flatten)]
     chain: ChainArgs,
-    /// One configuration: comma-separated joint values, base to tip (rad, m).
-    #[arg(
-        long,
-        value_name = "V1,V2,…",
-        value_delimiter = ',',
-        value_parser = FINITE,
-        allow_hyphen_values = true,
-        required_unless_present = "q_file"
-    )]
-    q: Option<Vec<f64>>,
-    /// A JSON file holding a list of configurations, e.g. [[0, 0.1], [0.2, 0.3]].
-    #[arg(long, value_name = "FILE", conflicts_with = "q")]
+    /// One configuration: joint values base to tip, comma-separated, in radians (m for
+    /// prismatic joints; --q-deg for degrees), or `zero`, or `mid` (the middle of every range).
+    #[arg(long, value_name = "V1,V2,…|zero|mid", value_parser = POSTURE, allow_hyphen_values = true)]
+    q: Option<Start>,
+    /// One configuration in degrees (m for prismatic joints), comma-separated, base to tip.
+    #[arg(long, value_name = "D1,D2,…", value_delimiter = ',', value_parser = FINITE, allow_hyphen_values = true)]
+    q_deg: Option<Vec<f64>>,
+    /// A JSON file holding a list of configurations in radians (m for prismatic joints), e.g.
+    /// [[0, 0.1], [0.2, 0.3]].
+    #[arg(long, value_name = "FILE")]
     q_file: Option<PathBuf>,
-    /// Print JSON: {"joints": […], "results": [{"q", "position", "rotation", "jacobian"}…]}.
+    /// Print JSON, every number in full (the text rounds to 6 decimals): {"joints": […],
+    /// "results": [{"q" (rad, m), "position" (m), "rotation", "jacobian"}…], "warnings"}.
     #[arg(long)]
     json: bool,
 }
@@ -59,7 +63,7 @@ fn chain(args: &ChainArgs) -> Result<Chain, CliError> {
     let loaded = robot_arg::load(&args.robot)?;
     let whole = matches!(loaded, RobotSource::Urdf(_));
     let RobotChain { model, warnings } = loaded.chain(args.base.as_deref(), &args.tip)?;
-    let tip = model.frame_id(&args.tip)?;
+    let tip = args.tip_frame(&model)?;
     let columns = if whole { (0..model.dof()).collect() } else { model.variables_moving(tip) };
     let joints = columns.iter().map(|&c| model.variables()[c].name.clone()).collect();
     Ok(Chain { model, warnings, tip, columns, joints })
@@ -95,9 +99,9 @@ struct Evaluation {
 fn evaluate(chain: &Chain, data: &mut Data, q_chain: &[f64], index: usize) -> Result<Evaluation, CliError> {
     if q_chain.len() != chain.columns.len() {
         return Err(CliError::Message(format!(
-            "configuration {index} has {} values but the chain has {} joints ({})",
-            q_chain.len(),
-            chain.columns.len(),
+            "configuration {index} has {} but the chain has {} ({})",
+            robot_arg::plural(q_chain.len(), "value"),
+            robot_arg::plural(chain.columns.len(), "joint"),
             chain.joints.join(", ")
         )));
     }
@@ -126,20 +130,34 @@ fn evaluate(chain: &Chain, data: &mut Data, q_chain: &[f64], index: usize) -> Re
     }
 }
 
+/// Decimals of the text output: µm for positions, 1e-6 for rotations and Jacobians.
+const DECIMALS: usize = 6;
+
+/// `x` rounded to [`DECIMALS`], right-aligned for columns; what rounds to zero prints as `0`
+/// (never `-0.000000`, nor the `-9.8e-12` of rounding noise).
+fn fixed(x: f64) -> String {
+    let half_ulp = 0.5 * 10f64.powi(-(DECIMALS as i32));
+    if x.abs() < half_ulp {
+        format!("{:>w$}", "0", w = DECIMALS + 4)
+    } else {
+        format!("{x:>w$.DECIMALS$}", w = DECIMALS + 4)
+    }
+}
+
 fn join(values: &[f64]) -> String {
-    values.iter().map(|v| format!("{v:?}")).collect::<Vec<_>>().join(" ")
+    values.iter().map(|&v| fixed(v)).collect::<Vec<_>>().join(" ")
 }
 
 fn text(out: &Output<'_>) -> String {
     let mut s = format!("joints: {}\n", out.joints.join(" "));
     for e in &out.results {
-        let _ = writeln!(s, "\nq: {}", join(&e.q));
-        let _ = writeln!(s, "position: {}", join(&e.position));
+        let _ = writeln!(s, "\nq (rad, m): {}", join(&e.q));
+        let _ = writeln!(s, "position (m): {}", join(&e.position));
         let _ = writeln!(s, "rotation:");
         for row in &e.rotation {
             let _ = writeln!(s, "  {}", join(row));
         }
-        let _ = writeln!(s, "jacobian (rows vx vy vz wx wy wz):");
+        let _ = writeln!(s, "jacobian (rows vx vy vz wx wy wz, per unit of each joint):");
         for row in &e.jacobian {
             let _ = writeln!(s, "  {}", join(row));
         }
@@ -147,13 +165,38 @@ fn text(out: &Output<'_>) -> String {
     s
 }
 
+/// The configurations to evaluate (rad, m), each with where it came from, as a warning about
+/// its limits names it.
+fn configurations(args: &Args, chain: &Chain, variables: &[&Variable]) -> Result<Vec<(Given, Vec<f64>)>, CliError> {
+    Ok(match (&args.q, &args.q_deg, &args.q_file) {
+        (Some(Start::Posture(q)), _, _) => vec![(Given::radians("--q", "--q-deg"), q.clone())],
+        (Some(Start::Zero), _, _) => vec![(Given::word("--q zero"), vec![0.0; variables.len()])],
+        (Some(Start::Mid), _, _) => {
+            let mid = chain.model.mid_configuration();
+            vec![(Given::word("--q mid"), chain.columns.iter().map(|&c| mid[c]).collect())]
+        }
+        (None, Some(deg), _) => vec![(Given::degrees("--q-deg"), robot_arg::to_si(variables, deg, Unit::Degrees))],
+        (None, None, Some(path)) => read_q_file(path)?
+            .into_iter()
+            .enumerate()
+            .map(|(i, q)| (Given::radians(format!("--q-file[{i}]"), "radians in the file (or --q-deg)"), q))
+            .collect(),
+        (None, None, None) => return Err(CliError::Message("give --q, --q-deg or --q-file".to_owned())),
+    })
+}
+
 pub fn run(args: &Args) -> Result<(), CliError> {
-    let configurations = match (&args.q, &args.q_file) {
-        (Some(q), _) => vec![q.clone()],
-        (None, Some(path)) => read_q_file(path)?,
-        (None, None) => return Err(CliError::Message("give --q or --q-file".to_owned())),
-    };
     let chain = chain(&args.chain)?;
+    let variables: Vec<&Variable> = chain.columns.iter().map(|&c| &chain.model.variables()[c]).collect();
+    let given = configurations(args, &chain, &variables)?;
+    let mut configurations = Vec::with_capacity(given.len());
+    for (g, q) in given {
+        // A wrong length is an error in `evaluate`; only whole configurations are checked here.
+        if q.len() == variables.len() {
+            robot_arg::print_lines(&robot_arg::limit_warnings(&g, &variables, &q));
+        }
+        configurations.push(q);
+    }
     let mut data = Data::new(&chain.model);
     let results = configurations
         .iter()
