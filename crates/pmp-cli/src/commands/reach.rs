@@ -1,5 +1,7 @@
 //! `pmp reach ROBOT --base B --tip T (--targets F.json | --random N [--seed S]) [--mode pose|position]
-//! [--start mid|zero|v1,v2,…] [--threads N] [--duration T] [--tolerance TOL] [--gains …] [--json]`.
+//! [--start mid|zero|v1,v2,… | --start-deg d1,d2,…] [--threads N] [--duration T]
+//! [--integrator-tolerance TOL] [--position-tolerance M] [--orientation-tolerance RAD] [--gains …]
+//! [--json]`.
 //!
 //! One covert PMP gesture per target (pmp-reach), in parallel on all cores by default; per
 //! target: reached, final q, errors, joint limits, µs; then the success rate, the median and
@@ -18,10 +20,10 @@ use serde_json::Value;
 use pmp_urdf::RobotChain;
 
 use crate::CliError;
-use crate::lists::{Element, FINITE, finite};
+use crate::lists::{FINITE, POSTURE};
 use crate::output::emit;
 use crate::progress;
-use crate::robot_arg::{self, ChainArgs};
+use crate::robot_arg::{self, ChainArgs, Given, Unit};
 
 /// The long help: what the command does and why its defaults are what they are.
 pub const LONG_ABOUT: &str = "\
@@ -32,8 +34,9 @@ Each gesture starts from the start posture under one terminal gate Γ(0, T) with
 field (K1, K2), a Rodrigues pose field (K3, K4; pose mode) and the range-of-motion barrier
 (K_RoM, γ), and runs without records; it ends as soon as every task is within its tolerance
 (only the final posture matters). The final posture is checked by forward kinematics:
-a target is reached when the position error is ≤ 1e-4 m, the orientation error (pose mode)
-≤ 1e-3 rad, and every joint is inside its limits. Targets are in the base link's frame.
+a target is reached when the position error is ≤ 1e-4 m (--position-tolerance), the
+orientation error (pose mode) ≤ 1e-3 rad (--orientation-tolerance), and every joint is
+inside its limits. Targets are in the base link's frame.
 A gesture that misses is followed (up to --attempts) by a corrective one from where it
 ended (K2, K4 ×1000) if it ended inside the limits within 1 cm / 0.05 rad, else by one from
 a new posture (the three library postures whose tips lie nearest the target, then fresh
@@ -53,8 +56,9 @@ then evaluations; Panda pose: 99.9 % reached, median 67 evaluations):
                    limit are met to 1e-4 m (γ = 50: 40 % more evaluations, fewer reached)
   T = 1 s          a covert gesture integrates in the gate's progress σ, where the flow
                    dq/dσ = C·τ does not depend on T: T only labels time
-  tolerance 3e-2   only the final posture matters, an equilibrium the L-stable steps reach
-                   whatever the path's accuracy: 1e-2 costs 15 % more, 3e-3 45 %
+  integrator tolerance 3e-2 (--integrator-tolerance, not the reach's tolerances above)
+                   only the final posture matters, an equilibrium the L-stable steps
+                   reach whatever the path's accuracy: 1e-2 costs 15 % more, 3e-3 45 %
   attempts 35      one gesture from mid reaches 80 % of Panda pose targets (the misses are
                    caught at joint limits or slow near the stretched elbow); the next three
                    start from the library postures whose tips lie nearest the target, the
@@ -75,14 +79,16 @@ enum ModeArg {
     "base",
     "Base link of the chain [default: the robot's root link]; targets are in its frame"
 )))]
+// Exactly one source of targets: a missing one names both.
+#[command(group(clap::ArgGroup::new("target_source").args(["targets", "random"]).required(true).multiple(false)))]
 pub struct Args {
     #[command(flatten)]
     chain: ChainArgs,
     /// JSON file of targets: [{"position": [x, y, z], "rotation": [[…], […], […]]}, …].
-    #[arg(long, value_name = "FILE", required_unless_present = "random", conflicts_with = "random")]
+    #[arg(long, value_name = "FILE")]
     targets: Option<PathBuf>,
     /// Instead of --targets: N random reachable targets (the tip pose at postures drawn
-    /// uniformly inside the joint limits).
+    /// uniformly inside the joint limits); N ≥ 1.
     #[arg(long, value_name = "N")]
     random: Option<usize>,
     /// Seed of --random.
@@ -91,42 +97,71 @@ pub struct Args {
     /// pose: position and orientation; position: position only.
     #[arg(long, value_enum, default_value = "pose")]
     mode: ModeArg,
-    /// Start posture: mid (middle of every range), zero, or comma-separated values (rad, m).
-    #[arg(long, default_value = "mid", value_name = "mid|zero|V1,V2,…", value_parser = START, allow_hyphen_values = true)]
+    /// Start posture: mid (middle of every range), zero, or joint values comma-separated in
+    /// radians (m for prismatic joints; --start-deg for degrees).
+    #[arg(long, default_value = "mid", value_name = "mid|zero|V1,V2,…", value_parser = POSTURE, allow_hyphen_values = true)]
     start: Start,
+    /// Start posture in degrees (m for prismatic joints), comma-separated, base to tip.
+    #[arg(long, value_name = "D1,D2,…", value_delimiter = ',', value_parser = FINITE, allow_hyphen_values = true, conflicts_with = "start")]
+    start_deg: Option<Vec<f64>>,
     /// Worker threads [default: one per core]; 1 runs the targets one after the other.
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
-    /// Gate duration T (s) [default: 1].
-    #[arg(long, value_name = "T")]
+    #[arg(long, value_name = "T", help = format!("Gate duration T (s) [default: {}]", defaults().duration))]
     duration: Option<f64>,
-    /// Error tolerance of the adaptive integrator [default: see above].
-    #[arg(long, value_name = "TOL")]
-    tolerance: Option<f64>,
-    /// Gestures tried per target [default: see above]; 1: only the gesture from the start.
-    #[arg(long, value_name = "N")]
+    // `--tolerance` was this option's name: kept, hidden, so that scripts keep running.
+    #[arg(long, value_name = "TOL", alias = "tolerance", help = integrator_tolerance_help())]
+    integrator_tolerance: Option<f64>,
+    #[arg(long, value_name = "M", help = format!(
+        "A target is reached when the tip is this close to it (m) [default: {:e}]",
+        defaults().position_tolerance
+    ))]
+    position_tolerance: Option<f64>,
+    #[arg(long, value_name = "RAD", help = format!(
+        "…and, in pose mode, when its orientation error is at most this (rad) [default: {:e}]",
+        defaults().orientation_tolerance
+    ))]
+    orientation_tolerance: Option<f64>,
+    #[arg(long, value_name = "N", help = format!(
+        "Gestures tried per target [default: {}]; 1: only the gesture from the start",
+        defaults().attempts
+    ))]
     attempts: Option<usize>,
-    /// Derivative evaluations one gesture may spend before it is abandoned [default: see
-    /// above]; 0: no limit.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", help = format!(
+        "Derivative evaluations one gesture may spend before it is abandoned [default: {}]; 0: no limit",
+        defaults().evaluation_budget.map_or("none".to_owned(), |n| n.to_string())
+    ))]
     budget: Option<usize>,
-    /// Gains K1,K2,K3,K4,K_RoM,γ [default: see above].
-    #[arg(long, value_name = "K1,K2,K3,K4,KROM,GAMMA", value_delimiter = ',', value_parser = FINITE)]
+    #[arg(long, value_name = "K1,K2,K3,K4,KROM,GAMMA", value_delimiter = ',', value_parser = FINITE, help = {
+        let g = defaults().gains;
+        format!("Gains K1,K2,K3,K4,K_RoM,γ [default: {},{},{},{},{},{}]", g.k1, g.k2, g.k3, g.k4, g.k_rom, g.gamma)
+    })]
     gains: Option<Vec<f64>>,
-    /// Print JSON: {"results": [{"reached", "q", "position_error_m", "orientation_error_rad"
-    /// (null in position mode), "within_limits", "micros", "evaluations", "attempts"}…], "success_rate",
-    /// "median_micros", "p95_micros", "wall_micros"}. A target whose gesture failed has
-    /// "reached": false, nulls and an "error" message.
+    /// Print JSON: {"results": [{"target": {"position", "rotation" (pose mode)}, "reached", "q",
+    /// "position_error_m", "orientation_error_rad" (null in position mode), "within_limits",
+    /// "micros", "evaluations", "attempts"}…], "success_rate", "median_micros", "p95_micros",
+    /// "wall_micros", "warnings"}. A target whose gesture failed has "reached": false, nulls and
+    /// an "error" message.
     #[arg(long)]
     json: bool,
 }
 
-/// `--start`: `mid`, `zero` or a posture, comma-separated (one value: its list is not split).
-const START: Element<Start> = Element(|t| match t {
-    "mid" => Ok(Start::Mid),
-    "zero" => Ok(Start::Zero),
-    list => list.split(',').map(|v| finite(v.trim())).collect::<Result<_, _>>().map(Start::Posture),
-});
+/// The library's defaults, which the help shows and an option left out keeps.
+fn defaults() -> ReachOptions {
+    ReachOptions::default()
+}
+
+fn integrator_tolerance_help() -> String {
+    let default = match defaults().integrator {
+        Integrator::Adaptive { tolerance } => format!(" [default: {tolerance:e}]"),
+        Integrator::Euler { .. } => String::new(),
+    };
+    format!(
+        "Error tolerance of the adaptive integrator that runs each gesture (rad, mixed absolute and \
+         relative): how accurately the path is followed, not how close the tip must come, which \
+         --position-tolerance and --orientation-tolerance set{default}"
+    )
+}
 
 /// `--gains`: the six gains.
 fn gains(values: &[f64]) -> Result<Gains, CliError> {
@@ -194,8 +229,30 @@ pub fn parse_targets(text: &str, mode: Mode) -> Result<Vec<Target>, CliError> {
         .collect()
 }
 
+/// A target as the JSON output gives it back, so that each result can be matched to its
+/// target (random ones are known only from here).
+#[derive(Serialize)]
+struct JsonTarget {
+    position: [f64; 3],
+    /// Row-major, as in a targets file; only in pose mode (position mode ignores it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    rotation: Option<[[f64; 3]; 3]>,
+}
+
+impl JsonTarget {
+    fn new(target: &Target, mode: Mode) -> Self {
+        let p = target.target_position();
+        let rotation = target.target_rotation().filter(|_| mode == Mode::Pose).map(|r| {
+            let m = r.matrix();
+            [0, 1, 2].map(|i| [m[(i, 0)], m[(i, 1)], m[(i, 2)]])
+        });
+        Self { position: [p.x, p.y, p.z], rotation }
+    }
+}
+
 #[derive(Serialize)]
 struct JsonResult<'a> {
+    target: JsonTarget,
     reached: bool,
     q: Option<&'a [f64]>,
     position_error_m: Option<f64>,
@@ -209,9 +266,10 @@ struct JsonResult<'a> {
 }
 
 impl<'a> JsonResult<'a> {
-    fn new(result: &'a Result<ReachResult, ReachError>) -> Self {
+    fn new(result: &'a Result<ReachResult, ReachError>, target: JsonTarget) -> Self {
         match result {
             Ok(r) => Self {
+                target,
                 reached: r.reached,
                 q: Some(&r.q),
                 position_error_m: Some(r.position_error_m),
@@ -223,6 +281,7 @@ impl<'a> JsonResult<'a> {
                 error: None,
             },
             Err(e) => Self {
+                target,
                 reached: false,
                 q: None,
                 position_error_m: None,
@@ -292,37 +351,75 @@ fn text(results: &[Result<ReachResult, ReachError>], summary: &Summary, wall_s: 
         100.0 * summary.success_rate,
         if summary.errors > 0 { format!(", {} failed with an error", summary.errors) } else { String::new() }
     );
+    if summary.median_micros.is_finite() {
+        let evaluations = summary.median_evaluations;
+        let _ = writeln!(
+            s,
+            "time per reach: median {:.1} µs, p95 {:.1} µs (median {evaluations} evaluation{})",
+            summary.median_micros,
+            summary.p95_micros,
+            if evaluations == 1.0 { "" } else { "s" }
+        );
+    } else {
+        // Every reach failed with an error: no time to summarise (not `median NaN µs`).
+        let _ = writeln!(s, "time per reach: none measured");
+    }
     let _ = writeln!(
         s,
-        "time per reach: median {:.1} µs, p95 {:.1} µs (median {} evaluations)",
-        summary.median_micros, summary.p95_micros, summary.median_evaluations
-    );
-    let _ = writeln!(
-        s,
-        "wall time: {:.1} ms for {} targets on {threads} thread{}: {:.0} reaches/s",
+        "wall time: {:.1} ms for {} on {}: {:.0} reaches/s",
         wall_s * 1e3,
-        summary.count,
-        if threads == 1 { "" } else { "s" },
+        robot_arg::plural(summary.count, "target"),
+        robot_arg::plural(threads, "thread"),
         summary.count as f64 / wall_s
     );
     s
 }
 
+/// The start posture, and what to warn about it: values outside their limits, degrees typed
+/// as radians.
+fn start(args: &Args, model: &pmp_chain::Model) -> Result<(Start, Vec<String>), CliError> {
+    let variables: Vec<&pmp_chain::Variable> = model.variables().iter().collect();
+    let (given, q) = match (&args.start_deg, &args.start) {
+        (Some(deg), _) => {
+            robot_arg::one_per_dof(model, "--start-deg", deg.len(), "value")?;
+            (Given::degrees("--start-deg"), robot_arg::to_si(&variables, deg, Unit::Degrees))
+        }
+        (None, Start::Posture(q)) => {
+            robot_arg::one_per_dof(model, "--start", q.len(), "value")?;
+            (Given::radians("--start", "--start-deg"), q.clone())
+        }
+        (None, Start::Zero) => (Given::word("--start zero"), vec![0.0; model.dof()]),
+        // The middle of every range is inside it.
+        (None, Start::Mid) => return Ok((Start::Mid, Vec::new())),
+    };
+    let warnings = robot_arg::limit_warnings(&given, &variables, &q);
+    let start = if args.start_deg.is_some() { Start::Posture(q) } else { args.start.clone() };
+    Ok((start, warnings))
+}
+
 pub fn run(args: &Args) -> Result<(), CliError> {
+    // Before loading anything: zero targets would print a summary of nothing (median NaN µs).
+    if args.random == Some(0) {
+        return Err(CliError::Message("--random 0: give at least 1 target".to_owned()));
+    }
     let RobotChain { model, warnings } = args.chain.load()?;
     let mode = match args.mode {
         ModeArg::Pose => Mode::Pose,
         ModeArg::Position => Mode::Position,
     };
-    if let Start::Posture(q) = &args.start {
-        robot_arg::one_per_dof(&model, "--start", q.len(), "values")?;
-    }
-    let mut options = ReachOptions { mode, start: args.start.clone(), ..ReachOptions::default() };
+    let (start, start_warnings) = start(args, &model)?;
+    let mut options = ReachOptions { mode, start, ..ReachOptions::default() };
     if let Some(t) = args.duration {
         options.duration = t;
     }
-    if let Some(tol) = args.tolerance {
+    if let Some(tol) = args.integrator_tolerance {
         options.integrator = Integrator::Adaptive { tolerance: tol };
+    }
+    if let Some(tol) = args.position_tolerance {
+        options.position_tolerance = tol;
+    }
+    if let Some(tol) = args.orientation_tolerance {
+        options.orientation_tolerance = tol;
     }
     if let Some(n) = args.attempts {
         options.attempts = n;
@@ -339,10 +436,16 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         (Some(path), None) => {
             let text = std::fs::read_to_string(path)
                 .map_err(|e| CliError::Message(format!("cannot read `{}`: {e}", path.display())))?;
-            parse_targets(&text, mode).map_err(|e| CliError::Message(format!("`{}`: {e}", path.display())))?
+            let targets =
+                parse_targets(&text, mode).map_err(|e| CliError::Message(format!("`{}`: {e}", path.display())))?;
+            if targets.is_empty() {
+                return Err(CliError::Message(format!("`{}`: the list of targets is empty", path.display())));
+            }
+            targets
         }
         (None, None) => return Err(CliError::Message("give --targets or --random".to_owned())),
     };
+    robot_arg::print_lines(&start_warnings);
     let threads = match args.threads {
         Some(0) => return Err(CliError::Message("--threads must be at least 1".to_owned())),
         Some(n) => n,
@@ -357,7 +460,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     if args.json {
         let finite = |x: f64| x.is_finite().then_some(x);
         let out = JsonOutput {
-            results: results.iter().map(JsonResult::new).collect(),
+            results: results.iter().zip(&targets).map(|(r, t)| JsonResult::new(r, JsonTarget::new(t, mode))).collect(),
             success_rate: summary.success_rate,
             median_micros: finite(summary.median_micros),
             p95_micros: finite(summary.p95_micros),
