@@ -1,4 +1,5 @@
-//! `pmp intent ROBOT [--base B] --tip T --observed OBS.csv --candidates C.json [--start q…]
+//! `pmp intent ROBOT [--base B] --tip T --observed OBS.csv --candidates C.json
+//! [--start q…|mid|zero | --start-deg d…]
 //! [--noise SIGMA] [--json]`.
 //!
 //! Intention reading (pmp-intent): the observer's own covert gesture toward each candidate goal,
@@ -8,15 +9,17 @@
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
+use pmp_chain::{Model, Variable};
 use pmp_intent::{IntentOptions, Observation, Observer, Ranking, parse_candidates};
+use pmp_reach::Start;
 use serde::Serialize;
 
 use pmp_urdf::RobotChain;
 
 use crate::CliError;
-use crate::lists::FINITE;
+use crate::lists::{FINITE, POSTURE};
 use crate::output::emit;
-use crate::robot_arg::{self, ChainArgs};
+use crate::robot_arg::{self, ChainArgs, Given, Unit};
 
 /// The long help.
 pub const LONG_ABOUT: &str = "\
@@ -50,10 +53,14 @@ pub struct Args {
     /// JSON file of candidate goals: [[x, y, z], …].
     #[arg(long, value_name = "C.json")]
     candidates: PathBuf,
-    /// The partner's start posture, comma-separated (rad, m) [default: inferred from the first
+    /// The partner's start posture: joint values comma-separated in radians (m for prismatic
+    /// joints; --start-deg for degrees), or mid, or zero [default: inferred from the first
     /// observed position].
-    #[arg(long, value_name = "V1,V2,…", value_delimiter = ',', value_parser = FINITE, allow_hyphen_values = true)]
-    start: Option<Vec<f64>>,
+    #[arg(long, value_name = "V1,V2,…|mid|zero", value_parser = POSTURE, allow_hyphen_values = true)]
+    start: Option<Start>,
+    /// The partner's start posture in degrees (m for prismatic joints), comma-separated.
+    #[arg(long, value_name = "D1,D2,…", value_delimiter = ',', value_parser = FINITE, allow_hyphen_values = true, conflicts_with = "start")]
+    start_deg: Option<Vec<f64>>,
     /// σ of the observation noise per coordinate (m).
     #[arg(long, default_value_t = 0.002, value_name = "SIGMA", allow_hyphen_values = true)]
     noise: f64,
@@ -97,6 +104,27 @@ fn table(r: &Ranking) -> String {
     out
 }
 
+/// `--start` or `--start-deg` (rad, m), checked against the chain; warns on stderr about values
+/// outside their limits.
+fn start(args: &Args, model: &Model) -> Result<Option<Vec<f64>>, CliError> {
+    let variables: Vec<&Variable> = model.variables().iter().collect();
+    let (given, q) = match (&args.start_deg, &args.start) {
+        (Some(deg), _) => {
+            robot_arg::one_per_dof(model, "--start-deg", deg.len(), "value")?;
+            (Given::degrees("--start-deg"), robot_arg::to_si(&variables, deg, Unit::Degrees))
+        }
+        (None, Some(Start::Posture(q))) => {
+            robot_arg::one_per_dof(model, "--start", q.len(), "value")?;
+            (Given::radians("--start", "--start-deg"), q.clone())
+        }
+        (None, Some(Start::Zero)) => (Given::word("--start zero"), vec![0.0; model.dof()]),
+        (None, Some(Start::Mid)) => return Ok(Some(model.mid_configuration())),
+        (None, None) => return Ok(None),
+    };
+    robot_arg::print_lines(&robot_arg::limit_warnings(&given, &variables, &q));
+    Ok(Some(q))
+}
+
 pub fn run(args: &Args) -> Result<(), CliError> {
     if !(args.noise.is_finite() && args.noise > 0.0) {
         return Err(CliError::Message(format!("--noise {}: σ must be finite and positive", args.noise)));
@@ -106,11 +134,11 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let candidates = parse_candidates(&read(&args.candidates)?)
         .map_err(|e| CliError::Message(format!("`{}`: {e}", args.candidates.display())))?;
     let RobotChain { model, warnings } = args.chain.load()?;
-    args.chain.tip_frame(&model)?;
     robot_arg::print_warnings(&args.chain.robot, &warnings);
+    let start = start(args, &model)?;
     let options = IntentOptions { noise: args.noise, ..IntentOptions::default() };
     let observer = Observer::new(model, &args.chain.tip, options).map_err(CliError::from)?;
-    let ranking = observer.rank(&observed, &candidates, args.start.as_deref()).map_err(CliError::from)?;
+    let ranking = observer.rank(&observed, &candidates, start.as_deref()).map_err(CliError::from)?;
     if args.json {
         let out = JsonOutput {
             posterior: &ranking.posterior,
