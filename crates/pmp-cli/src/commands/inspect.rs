@@ -1,11 +1,13 @@
-//! `pmp inspect ROBOT [--collision]`: the tree, the tips, the degrees of freedom, the load
-//! warnings and, with `--collision`, every link's collision shapes as pmp-collide builds them.
+//! `pmp inspect ROBOT [--collision | --json]`: the tree, the tips, the degrees of freedom, the
+//! load warnings and, with `--collision`, every link's collision shapes as pmp-collide builds
+//! them; `--json` gives the same (without collision shapes) for programs.
 
 use std::fmt::Write;
 
-use pmp_chain::Model;
+use pmp_chain::{JointKind, Model};
 use pmp_collide::{CollisionModel, LinkGeometry, LinkShape};
 use pmp_urdf::{Geometry, Joint, JointType, Robot, RobotSource};
+use serde::Serialize;
 
 use crate::CliError;
 use crate::output::emit;
@@ -19,10 +21,138 @@ pub struct Args {
     /// and after the convex hull) and its bounding capsule. Reads the mesh files.
     #[arg(long)]
     collision: bool,
+    /// Print JSON: {"name", "source" ("urdf" or "builtin"), "root", "dof", "links" (names; a
+    /// built-in model: its frames), "joints": [{"name", "type" (revolute, continuous, prismatic,
+    /// fixed, …), "parent", "child", "axis", "limits": [lower, upper] or null, "mimic":
+    /// {"joint", "multiplier", "offset"} or null}…] (document order; a built-in model has none),
+    /// "tips", "variables": [{"name", "type" (revolute or prismatic), "limits" (rad or m, or
+    /// null)}…] (the degrees of freedom, base to tip), "collision_shapes", "warnings"}.
+    #[arg(long, conflicts_with = "collision")]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct JsonJoint<'a> {
+    name: &'a str,
+    #[serde(rename = "type")]
+    kind: &'a str,
+    parent: &'a str,
+    child: &'a str,
+    axis: [f64; 3],
+    limits: Option<[f64; 2]>,
+    mimic: Option<JsonMimic<'a>>,
+}
+
+#[derive(Serialize)]
+struct JsonMimic<'a> {
+    joint: &'a str,
+    multiplier: f64,
+    offset: f64,
+}
+
+#[derive(Serialize)]
+struct JsonVariable<'a> {
+    name: &'a str,
+    #[serde(rename = "type")]
+    kind: &'static str,
+    limits: Option<[f64; 2]>,
+}
+
+#[derive(Serialize)]
+struct JsonRobot<'a> {
+    name: &'a str,
+    source: &'static str,
+    root: &'a str,
+    dof: usize,
+    links: Vec<&'a str>,
+    joints: Vec<JsonJoint<'a>>,
+    tips: Vec<&'a str>,
+    variables: Vec<JsonVariable<'a>>,
+    collision_shapes: usize,
+    warnings: Vec<robot_arg::JsonWarning<'a>>,
+}
+
+fn variables(model: &Model) -> Vec<JsonVariable<'_>> {
+    model
+        .variables()
+        .iter()
+        .map(|v| JsonVariable {
+            name: &v.name,
+            kind: match v.kind {
+                JointKind::Revolute => "revolute",
+                JointKind::Prismatic => "prismatic",
+            },
+            limits: v.limits.map(|l| [l.lower, l.upper]),
+        })
+        .collect()
+}
+
+/// The tips of a built-in model: on each joint that carries no other, the last frame it
+/// carries (frames are listed parents first, so a frame fixed on the hand comes after it).
+fn builtin_tips(model: &Model) -> Vec<&str> {
+    let parents: Vec<Option<usize>> = (0..model.joint_count()).map(|j| model.joint_parent(j)).collect();
+    let on = |name: &str| model.frame_id(name).ok().and_then(|f| model.frame_joint(f));
+    let frames: Vec<&str> = model.frames().collect();
+    (0..model.joint_count())
+        .filter(|&j| !parents.contains(&Some(j)))
+        .filter_map(|j| frames.iter().rev().find(|f| on(f) == Some(j)).copied())
+        .collect()
+}
+
+fn json(source: &RobotSource) -> Result<String, CliError> {
+    let out = match source {
+        RobotSource::Urdf(robot) => JsonRobot {
+            name: robot.name(),
+            source: "urdf",
+            root: robot.root(),
+            dof: robot.model().dof(),
+            links: robot.links().collect(),
+            joints: robot
+                .joints()
+                .iter()
+                .map(|j| JsonJoint {
+                    name: &j.name,
+                    kind: j.kind.as_str(),
+                    parent: &j.parent,
+                    child: &j.child,
+                    axis: [j.axis.x, j.axis.y, j.axis.z],
+                    limits: j.limits.map(|l| [l.lower, l.upper]),
+                    mimic: j.mimic.as_ref().map(|m| JsonMimic {
+                        joint: &m.joint,
+                        multiplier: m.multiplier,
+                        offset: m.offset,
+                    }),
+                })
+                .collect(),
+            tips: robot.tips(),
+            variables: variables(robot.model()),
+            collision_shapes: robot.collisions().len(),
+            warnings: robot_arg::json_warnings(robot.warnings()),
+        },
+        RobotSource::Builtin(model) => JsonRobot {
+            name: model.name(),
+            source: "builtin",
+            root: source.root(),
+            dof: model.dof(),
+            links: model.frames().collect(),
+            joints: Vec::new(),
+            tips: builtin_tips(model),
+            variables: variables(model),
+            collision_shapes: 0,
+            warnings: Vec::new(),
+        },
+    };
+    serde_json::to_string_pretty(&out)
+        .map(|j| j + "\n")
+        .map_err(|e| CliError::Message(format!("cannot write JSON: {e}")))
 }
 
 pub fn run(args: &Args) -> Result<(), CliError> {
-    let text = match robot_arg::load(&args.robot)? {
+    let source = robot_arg::load(&args.robot)?;
+    if args.json {
+        return emit(&json(&source)?);
+    }
+    let text = match source {
         RobotSource::Urdf(robot) if args.collision => {
             let collision = CollisionModel::from_robot(&robot).map_err(CliError::from)?;
             describe_robot(&robot) + &describe_collision(&collision)
@@ -148,6 +278,7 @@ fn describe_model(model: &Model) -> String {
     for name in model.frames() {
         let _ = writeln!(s, "  {name}");
     }
+    let _ = writeln!(s, "\ntips: {}", builtin_tips(model).join(", "));
     let _ = writeln!(s, "\ndegrees of freedom:");
     for v in model.variables() {
         let _ = match v.limits {
