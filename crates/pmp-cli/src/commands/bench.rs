@@ -110,7 +110,23 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     }
 }
 
+/// Largest snake `--dof` accepts (pmp_chain::synthetic's bound).
+const MAX_DOF: usize = 10_000;
+
+/// The log-log slope line, or why there is none: a slope needs two different sizes.
+fn slope_line(dof: &[usize], what: &str, pmp: f64, dls: f64) -> String {
+    let (lo, hi) = (dof.iter().min().copied().unwrap_or(0), dof.iter().max().copied().unwrap_or(0));
+    if lo == hi {
+        return format!("no log-log slope: it needs at least two different sizes (--dof {lo} gives one)\n");
+    }
+    format!("log-log slope{what} over {lo} → {hi} joints: PMP {pmp:.3}, DLS {dls:.3}\n")
+}
+
 fn scaling(args: &ScalingArgs) -> Result<(), CliError> {
+    // Before any timing: a bad size must not cost the sizes before it.
+    if let Some(&n) = args.dof.iter().find(|&&n| n == 0 || n > MAX_DOF) {
+        return Err(CliError::Message(format!("--dof {n}: each size must be 1…{MAX_DOF} joints")));
+    }
     if args.solve {
         let dof = if args.dof.is_empty() { SOLVE_DOFS.to_vec() } else { args.dof.clone() };
         return solve(&dof, args.targets, args.json);
@@ -161,9 +177,10 @@ fn scaling(args: &ScalingArgs) -> Result<(), CliError> {
         let json = serde_json::to_string(&out).map_err(|e| CliError::Message(format!("cannot write JSON: {e}")))?;
         return emit(&(json + "\n"));
     }
-    let (lo, hi) = (dof.iter().min().expect("non-empty"), dof.iter().max().expect("non-empty"));
-    let _ = writeln!(text, "log-log slope over {lo} → {hi} joints: PMP {:.3}, DLS {:.3}", out.pmp_slope, out.dls_slope);
-    let _ = writeln!(text, "(1 is a step linear in the DoF)");
+    text.push_str(&slope_line(&dof, "", out.pmp_slope, out.dls_slope));
+    if out.pmp_slope.is_finite() {
+        let _ = writeln!(text, "(1 is a step linear in the DoF)");
+    }
     emit(&text)
 }
 
@@ -191,7 +208,8 @@ fn solve(dof: &[usize], targets: usize, json: bool) -> Result<(), CliError> {
     };
     if !json {
         emit(&format!(
-            "time to 1e-4 m, {targets} targets per size, 1 m snakes (medians)\n   dof       pmp µs   evaluations  reached       dls µs   iterations  reached\n"
+            "time to 1e-4 m, {} per size, 1 m snakes (medians)\n   dof       pmp µs   evaluations  reached       dls µs   iterations  reached\n",
+            crate::robot_arg::plural(targets, "target")
         ))?;
     }
     for &n in dof {
@@ -225,9 +243,5 @@ fn solve(dof: &[usize], targets: usize, json: bool) -> Result<(), CliError> {
         let json = serde_json::to_string(&out).map_err(|e| CliError::Message(format!("cannot write JSON: {e}")))?;
         return emit(&(json + "\n"));
     }
-    let (lo, hi) = (dof.iter().min().expect("non-empty"), dof.iter().max().expect("non-empty"));
-    emit(&format!(
-        "log-log slope of the median time over {lo} → {hi} joints: PMP {:.3}, DLS {:.3}\n",
-        out.pmp_slope, out.dls_slope
-    ))
+    emit(&slope_line(dof, " of the median time", out.pmp_slope, out.dls_slope))
 }
