@@ -91,9 +91,10 @@ pub struct Args {
     /// uniformly inside the joint limits); N ≥ 1.
     #[arg(long, value_name = "N")]
     random: Option<usize>,
-    /// Seed of --random.
-    #[arg(long, default_value_t = 1, requires = "random")]
-    seed: u64,
+    /// Seed of --random [default: 1].
+    // Checked in `run`: clap's `requires = "random"` lets `--targets F --seed 2` through.
+    #[arg(long)]
+    seed: Option<u64>,
     /// pose: position and orientation; position: position only.
     #[arg(long, value_enum, default_value = "pose")]
     mode: ModeArg,
@@ -107,17 +108,17 @@ pub struct Args {
     /// Worker threads [default: one per core]; 1 runs the targets one after the other.
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
-    #[arg(long, value_name = "T", help = format!("Gate duration T (s) [default: {}]", defaults().duration))]
+    #[arg(long, allow_hyphen_values = true, value_name = "T", help = format!("Gate duration T (s) [default: {}]", defaults().duration))]
     duration: Option<f64>,
     // `--tolerance` was this option's name: kept, hidden, so that scripts keep running.
-    #[arg(long, value_name = "TOL", alias = "tolerance", help = integrator_tolerance_help())]
+    #[arg(long, allow_hyphen_values = true, value_name = "TOL", alias = "tolerance", help = integrator_tolerance_help())]
     integrator_tolerance: Option<f64>,
-    #[arg(long, value_name = "M", help = format!(
+    #[arg(long, allow_hyphen_values = true, value_name = "M", help = format!(
         "A target is reached when the tip is this close to it (m) [default: {:e}]",
         defaults().position_tolerance
     ))]
     position_tolerance: Option<f64>,
-    #[arg(long, value_name = "RAD", help = format!(
+    #[arg(long, allow_hyphen_values = true, value_name = "RAD", help = format!(
         "…and, in pose mode, when its orientation error is at most this (rad) [default: {:e}]",
         defaults().orientation_tolerance
     ))]
@@ -132,7 +133,7 @@ pub struct Args {
         defaults().evaluation_budget.map_or("none".to_owned(), |n| n.to_string())
     ))]
     budget: Option<usize>,
-    #[arg(long, value_name = "K1,K2,K3,K4,KROM,GAMMA", value_delimiter = ',', value_parser = FINITE, help = {
+    #[arg(long, value_name = "K1,K2,K3,K4,KROM,GAMMA", allow_hyphen_values = true, value_delimiter = ',', value_parser = FINITE, help = {
         let g = defaults().gains;
         format!("Gains K1,K2,K3,K4,K_RoM,γ [default: {},{},{},{},{},{}]", g.k1, g.k2, g.k3, g.k4, g.k_rom, g.gamma)
     })]
@@ -402,6 +403,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     if args.random == Some(0) {
         return Err(CliError::Message("--random 0: give at least 1 target".to_owned()));
     }
+    if args.seed.is_some() && args.random.is_none() {
+        return Err(CliError::Message("--seed is the seed of --random: a targets file has no use for it".to_owned()));
+    }
     let RobotChain { model, warnings } = args.chain.load()?;
     let mode = match args.mode {
         ModeArg::Pose => Mode::Pose,
@@ -432,7 +436,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     }
     let reacher = Reacher::new(model, &args.chain.tip, options).map_err(CliError::from)?;
     let targets = match (&args.targets, args.random) {
-        (_, Some(n)) => reacher.random_targets(n, args.seed).map_err(CliError::from)?,
+        (_, Some(n)) => reacher.random_targets(n, args.seed.unwrap_or(1)).map_err(CliError::from)?,
         (Some(path), None) => {
             let text = std::fs::read_to_string(path)
                 .map_err(|e| CliError::Message(format!("cannot read `{}`: {e}", path.display())))?;
