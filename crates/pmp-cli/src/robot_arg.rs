@@ -24,6 +24,10 @@ pub fn load(arg: &str) -> Result<RobotSource, CliError> {
             hint(&format!("builtin:{name}"), choices())
         ))),
         Err(e) if !arg.starts_with("builtin:") && !std::path::Path::new(arg).exists() => {
+            let with_extension = format!("{arg}.urdf");
+            if std::path::Path::new(&with_extension).is_file() {
+                return Err(CliError::Message(format!("{e}; did you mean `{with_extension}`?")));
+            }
             let builtin = format!("builtin:{arg}");
             // `closest` skips an exact match: `paper-arm` is `builtin:paper-arm` itself.
             let exact = choices().find(|b| *b == builtin);
