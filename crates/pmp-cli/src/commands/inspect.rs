@@ -210,10 +210,9 @@ fn link_lines(s: &mut String, link: &LinkGeometry) {
 fn describe_collision(collision: &CollisionModel) -> String {
     let with_shapes = collision.links().iter().filter(|l| !l.shapes().is_empty()).count();
     let mut s = format!(
-        "\ncollision: {} shapes on {} of {} links (sizes in m, origins in the link frame)\n",
-        collision.shape_count(),
-        with_shapes,
-        collision.links().len()
+        "\ncollision: {} on {with_shapes} of {} (sizes in m, origins in the link frame)\n",
+        robot_arg::plural(collision.shape_count(), "shape"),
+        robot_arg::plural(collision.links().len(), "link")
     );
     for link in collision.links() {
         link_lines(&mut s, link);
@@ -240,11 +239,11 @@ fn describe_robot(robot: &Robot) -> String {
     let model = robot.model();
     let fixed = robot.joints().iter().filter(|j| j.kind == JointType::Fixed).count();
     let mut s = format!(
-        "robot `{}`: {} DoF, {} links, {} joints ({} fixed), root `{}`\n\ntree:\n",
+        "robot `{}`: {} DoF, {}, {} ({} fixed), root `{}`\n\ntree:\n",
         robot.name(),
         model.dof(),
-        robot.links().count(),
-        robot.joints().len(),
+        robot_arg::plural(robot.links().count(), "link"),
+        robot_arg::plural(robot.joints().len(), "joint"),
         fixed,
         robot.root()
     );

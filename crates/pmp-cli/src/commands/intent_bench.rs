@@ -79,7 +79,8 @@ struct JsonOutput {
 
 fn table(args: &Args, report: &Report, wall_s: f64) -> String {
     let mut out = String::new();
-    let _ = writeln!(out, "intention reading, paper arm, {} trials per generator, seed {}", args.trials, args.seed);
+    let trials = crate::robot_arg::plural(args.trials, "trial");
+    let _ = writeln!(out, "intention reading, paper arm, {trials} per generator, seed {}", args.seed);
     let _ = writeln!(out, "generator  observed  PMP intent  baseline  true posterior  wrong@≥0.99  |ΔT|/T");
     for c in &report.cells {
         let _ = writeln!(

@@ -206,7 +206,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             Training { hidden: args.hidden.clone(), max_seconds: args.seconds, seed: args.seed, ..Training::default() };
         let mut network = training.train(&data)?;
         let seconds = started.elapsed().as_secs_f64();
-        spinner.set_message(format!("testing on {} postures", args.test_samples));
+        spinner.set_message(format!("testing on {}", robot_arg::plural(args.test_samples, "posture")));
         // The test postures: another stream than the babbling's (same seed, complemented).
         let (test_rms, max_test) = evaluate(&mut network, &mut source, args.test_samples, !args.seed)?;
         Ok::<_, CliError>((network, babbled, seconds, test_rms, max_test))
@@ -283,8 +283,8 @@ fn summary(
     );
     let _ = writeln!(
         s,
-        "  test RMS {test_rms:.3e} {u}, max {max_test:.3e} {u} ({} postures uniform within the full joint limits)",
-        args.test_samples
+        "  test RMS {test_rms:.3e} {u}, max {max_test:.3e} {u} ({} uniform within the full joint limits)",
+        robot_arg::plural(args.test_samples, "posture")
     );
     let _ = writeln!(s, "wrote {} ({seconds:.2} s babbling and training)", args.out.display());
     s
