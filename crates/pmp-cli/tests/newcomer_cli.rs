@@ -404,3 +404,31 @@ fn wrong_names_suggest_the_closest() {
         "did you mean `panda_link0`?",
     );
 }
+
+#[test]
+fn inspect_counts_one_link_as_one() {
+    let dir = scratch("newcomer-one-link");
+    let file = dir.join("r.urdf");
+    std::fs::write(&file, r#"<robot name="r"><link name="a"><collision><geometry><sphere radius="0.1"/></geometry></collision></link></robot>"#).unwrap();
+    let file = file.display().to_string();
+    let text = stdout(&pmp(&["inspect", &file, "--collision"]));
+    assert!(text.starts_with("robot `r`: 0 DoF, 1 link, 0 joints (0 fixed), root `a`"), "{text}");
+    assert!(text.contains("\ncollision: 1 shape on 1 of 1 link ("), "{text}");
+}
+
+#[test]
+fn slips_of_the_hand_get_clear_messages() {
+    let panda = robot("panda.urdf");
+    let missing = panda.trim_end_matches(".urdf");
+    fails(&["inspect", missing], &format!("did you mean `{panda}`?"));
+    let dir = scratch("newcomer-seed");
+    let file = dir.join("targets.json");
+    std::fs::write(&file, r#"[{"position": [0.4, 0, 0.5]}]"#).unwrap();
+    let file = file.display().to_string();
+    let args = ["reach", &panda, "--tip", "panda_link8", "--mode", "position", "--targets", &file];
+    fails(&[&args[..], &["--seed", "2"]].concat(), "--seed is the seed of --random");
+    assert!(pmp(&args).status.success());
+    // Negative numbers reach the checks instead of being taken for options.
+    fails(&["reach", &panda, "--tip", "panda_link8", "--random", "1", "--duration", "-1"], "`duration` = -1");
+    fails(&["reach", &panda, "--tip", "panda_link8", "--random", "1", "--gains", "-1,1,1,1,1,1"], "`k1` = -1");
+}
