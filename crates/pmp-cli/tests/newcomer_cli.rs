@@ -432,3 +432,18 @@ fn slips_of_the_hand_get_clear_messages() {
     fails(&["reach", &panda, "--tip", "panda_link8", "--random", "1", "--duration", "-1"], "`duration` = -1");
     fails(&["reach", &panda, "--tip", "panda_link8", "--random", "1", "--gains", "-1,1,1,1,1,1"], "`k1` = -1");
 }
+
+#[test]
+fn a_large_q_file_counts_its_warnings_instead_of_listing_them() {
+    let dir = scratch("newcomer-many");
+    let file = dir.join("q.json");
+    let bad = "[0, 0, 0, 0, 0, 1, 0]";
+    std::fs::write(&file, format!("[{}]", vec![bad; 8].join(", "))).unwrap();
+    let out = fk_panda(&["--q-file", file.to_str().unwrap(), "--json"]);
+    assert_eq!(json(&out)["results"].as_array().unwrap().len(), 8);
+    let err = stderr(&out);
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 6, "{err}");
+    assert!(lines[4].starts_with("pmp: warning: --q-file[4]: joint `panda_joint4` = 0 rad"), "{err}");
+    assert_eq!(lines[5], "pmp: warning: --q-file: 3 configurations have values outside their limits too");
+}

@@ -130,6 +130,10 @@ fn evaluate(chain: &Chain, data: &mut Data, q_chain: &[f64], index: usize) -> Re
     }
 }
 
+/// A large --q-file warns about its first few configurations outside the limits, then counts
+/// the others: a thousand warnings would bury the result.
+const WARNED_CONFIGURATIONS_AT_MOST: usize = 5;
+
 /// Decimals of the text output: µm for positions, 1e-6 for rotations and Jacobians.
 const DECIMALS: usize = 6;
 
@@ -190,12 +194,22 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let variables: Vec<&Variable> = chain.columns.iter().map(|&c| &chain.model.variables()[c]).collect();
     let given = configurations(args, &chain, &variables)?;
     let mut configurations = Vec::with_capacity(given.len());
+    let mut warned = 0;
     for (g, q) in given {
         // A wrong length is an error in `evaluate`; only whole configurations are checked here.
-        if q.len() == variables.len() {
-            robot_arg::print_lines(&robot_arg::limit_warnings(&g, &variables, &q));
+        let lines = if q.len() == variables.len() { robot_arg::limit_warnings(&g, &variables, &q) } else { Vec::new() };
+        if !lines.is_empty() {
+            warned += 1;
+            if warned <= WARNED_CONFIGURATIONS_AT_MOST {
+                robot_arg::print_lines(&lines);
+            }
         }
         configurations.push(q);
+    }
+    if warned > WARNED_CONFIGURATIONS_AT_MOST {
+        let more = warned - WARNED_CONFIGURATIONS_AT_MOST;
+        let more = robot_arg::count(more, "configuration has", "configurations have");
+        robot_arg::print_lines(&[format!("--q-file: {more} values outside their limits too")]);
     }
     let mut data = Data::new(&chain.model);
     let results = configurations
