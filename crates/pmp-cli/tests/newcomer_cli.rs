@@ -438,7 +438,7 @@ fn a_large_q_file_counts_its_warnings_instead_of_listing_them() {
     let dir = scratch("newcomer-many");
     let file = dir.join("q.json");
     let bad = "[0, 0, 0, 0, 0, 1, 0]";
-    std::fs::write(&file, format!("[{}]", vec![bad; 8].join(", "))).unwrap();
+    std::fs::write(&file, format!("[{}]", [bad; 8].join(", "))).unwrap();
     let out = fk_panda(&["--q-file", file.to_str().unwrap(), "--json"]);
     assert_eq!(json(&out)["results"].as_array().unwrap().len(), 8);
     let err = stderr(&out);
