@@ -107,7 +107,7 @@ type Convert = fn(f64) -> f64;
 /// `--ranges-deg`: one `lo:hi` pair per DoF (deg; m for prismatic joints), clipped to `limits`
 /// (rad, m). Returns the ranges (rad, m) and the warnings about clipped pairs.
 fn clip_ranges(pairs: &[(f64, f64)], model: &Model, limits: &[(f64, f64)]) -> Result<Clipped, CliError> {
-    robot_arg::one_per_dof(model, "--ranges-deg", pairs.len(), "pairs")?;
+    robot_arg::one_per_dof(model, "--ranges-deg", pairs.len(), "pair")?;
     let mut ranges = Vec::new();
     let mut warnings = Vec::new();
     for ((&(lo, hi), &(lower, upper)), variable) in pairs.iter().zip(limits).zip(model.variables()) {
@@ -171,7 +171,6 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     }
 
     let RobotChain { model, warnings } = args.chain.load()?;
-    args.chain.tip_frame(&model)?;
     if model.dof() == 0 {
         return Err(CliError::Message(format!(
             "the chain to `{}` has no degrees of freedom: nothing to learn",
@@ -207,7 +206,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             Training { hidden: args.hidden.clone(), max_seconds: args.seconds, seed: args.seed, ..Training::default() };
         let mut network = training.train(&data)?;
         let seconds = started.elapsed().as_secs_f64();
-        spinner.set_message(format!("testing on {} postures", args.test_samples));
+        spinner.set_message(format!("testing on {}", robot_arg::plural(args.test_samples, "posture")));
         // The test postures: another stream than the babbling's (same seed, complemented).
         let (test_rms, max_test) = evaluate(&mut network, &mut source, args.test_samples, !args.seed)?;
         Ok::<_, CliError>((network, babbled, seconds, test_rms, max_test))
@@ -284,8 +283,8 @@ fn summary(
     );
     let _ = writeln!(
         s,
-        "  test RMS {test_rms:.3e} {u}, max {max_test:.3e} {u} ({} postures uniform within the full joint limits)",
-        args.test_samples
+        "  test RMS {test_rms:.3e} {u}, max {max_test:.3e} {u} ({} uniform within the full joint limits)",
+        robot_arg::plural(args.test_samples, "posture")
     );
     let _ = writeln!(s, "wrote {} ({seconds:.2} s babbling and training)", args.out.display());
     s
