@@ -29,8 +29,9 @@ pub enum NotRotation {
     NonFinite,
     /// max |RᵀR − I| exceeds [`ORTHONORMAL_TOLERANCE`].
     #[error(
-        "not a rotation: max |RᵀR − I| = {deviation:.1e} exceeds {ORTHONORMAL_TOLERANCE:.0e} (give the entries \
-         to 7 significant digits or more)"
+        "not a rotation: max |RᵀR − I| = {} exceeds {ORTHONORMAL_TOLERANCE:.0e} (give the entries to 7 \
+         significant digits or more)",
+        short(*deviation)
     )]
     NotOrthonormal {
         /// max |RᵀR − I|.
@@ -42,6 +43,11 @@ pub enum NotRotation {
         /// det R.
         determinant: f64,
     },
+}
+
+/// A deviation as a person reads it: 0.021 or 3.000, and 2.1e-4 below 0.01.
+fn short(x: f64) -> String {
+    if x >= 0.01 { format!("{x:.3}") } else { format!("{x:.1e}") }
 }
 
 /// A rotation matrix checked: finite, orthonormal within [`ORTHONORMAL_TOLERANCE`], det = +1;

@@ -33,25 +33,6 @@ pub struct Verdict {
     pub gesture: Vec<Why>,
 }
 
-/// A suggested influence d₀ (m) that a barrier ending at `clearance` would not reach: 80 % of
-/// it, to two significant digits.
-fn smaller_influence(clearance: f64) -> f64 {
-    let x = 0.8 * clearance;
-    if x <= 0.0 {
-        return 0.0;
-    }
-    // Divide by a power of ten rather than multiply by its inverse: the result then prints as
-    // the short decimal it is (0.055, not 0.055000000000000004).
-    let k = 1 - x.log10().floor() as i32;
-    if k >= 0 {
-        let p = 10f64.powi(k);
-        (x * p).floor() / p
-    } else {
-        let p = 10f64.powi(-k);
-        (x / p).floor() * p
-    }
-}
-
 /// A length (m) as a person reads it: 4 decimals, or 2 significant digits below 0.1 mm.
 fn metres(x: f64) -> String {
     if x != 0.0 && x.abs() < 1e-4 { format!("{x:.1e} m") } else { format!("{x:.4} m") }
@@ -212,24 +193,28 @@ fn why(
         }
     }
     // A joint held at its range by the range of motion.
-    if notes.barriers.iter().any(|b| b.body == t.body && b.kind == "range_of_motion")
+    if let Some(rom) = notes.barriers.iter().find(|b| b.body == t.body && b.kind == "range_of_motion")
         && let Some(body) = report.bodies.iter().find(|b| b.name == t.body)
+        && let Some(model) = sim.scene().bodies().iter().find(|b| b.name == t.body).map(|b| &b.model)
     {
+        // Within its hold zone (3Δq of a limit, Δq = range/γ), the barrier stops the goals.
         let held: Vec<String> = body
             .limit_margins
             .iter()
-            .zip(&body.joint_names)
-            .filter_map(|(m, name)| m.filter(|m| *m < JOINT_HELD).map(|m| format!("`{name}` ({:.2}°)", m.to_degrees())))
+            .zip(model.variables())
+            .filter_map(|(m, v)| {
+                let (m, l) = (m.as_ref()?, v.limits?);
+                (*m < rom.reach * (l.upper - l.lower)).then(|| format!("`{}` ({:.2}° from it)", v.name, m.to_degrees()))
+            })
             .collect();
         if !held.is_empty() {
             out.push(Why {
                 kind: "joint_limit",
                 message: format!(
-                    "the range of motion holds {} at {} limit (final margin{} {}): the goal needs {} past it; \
-                     a goal the joints can reach, another start posture, or a wider range in the URDF",
+                    "the range of motion holds {} at {} limit: {}; the goal needs {} past it: a goal the \
+                     joints can reach, another start posture, or a wider range in the URDF",
                     if held.len() == 1 { "joint" } else { "joints" },
                     if held.len() == 1 { "its" } else { "their" },
-                    if held.len() == 1 { "" } else { "s" },
                     held.join(", "),
                     if held.len() == 1 { "it" } else { "them" },
                 ),
@@ -256,48 +241,39 @@ fn why(
     out
 }
 
-/// A joint closer than this to its limit at the end (rad, 1°) is "held" there.
-const JOINT_HELD: f64 = 0.0175;
-
-/// The barrier `b`, if it still pushes at the deadline: the last sample's closest pair of its
-/// kind inside its influence.
+/// The barrier `b`, if it holds the goal back at the deadline: a shared barrier whose influence
+/// reaches the last sample's closest pair of its kind (its push grows with Γ, as the goal's
+/// does), or a paced one within the last twentieth of its influence, where it stops the goals
+/// from pushing the link in ([`Barrier::hold`](pmp_collide::Barrier::hold)).
 fn barrier_why(b: &BarrierNote, clearance: Option<&BodyClearance>) -> Option<Why> {
-    let d0 = b.influence?;
+    let d0 = b.reach;
     let last = clearance?.last.iter().find(|c| c.kind == b.kind && c.distance < d0)?;
-    let release = if last.distance > 0.0 {
+    let message = if b.shared {
         format!(
-            "an influence below {:.4} m (`influence = {}` in {}) releases the goal, or move the goal away from it",
-            last.distance,
-            smaller_influence(last.distance),
-            b.key
-        )
-    } else {
-        "the shapes touch: move the goal away from it".to_owned()
-    };
-    Some(Why {
-        kind: "barrier_at_deadline",
-        message: format!(
-            "the {} barrier `{}` still pushes at the deadline: {}, inside its influence {} m; {release}",
+            "the {} barrier `{}` is gated \"shared\" and still pushes at the deadline: {}, inside its influence {d0} m, \
+             and its push grows with Γ as the goal's does; remove `gating = \"shared\"` from {} (the paced default \
+             fades it by the deadline), or make `influence` smaller than the clearance the goal leaves",
             b.kind,
             b.task,
             closest_text(last),
-            d0
-        ),
-    })
+            b.key
+        )
+    } else if last.distance < HOLD_FRACTION * d0 {
+        format!(
+            "the {} barrier `{}` holds the goal back: {}, within {} of contact (a twentieth of its influence {d0} m), \
+             where a barrier stops the goals pushing the link in; the goal is too close to it for this link: move \
+             the goal away, or make `influence` in {} smaller",
+            b.kind,
+            b.task,
+            closest_text(last),
+            metres(HOLD_FRACTION * d0),
+            b.key
+        )
+    } else {
+        return None;
+    };
+    Some(Why { kind: "barrier_at_deadline", message })
 }
 
-#[cfg(test)]
-mod tests {
-    use super::smaller_influence;
-
-    #[test]
-    fn the_suggested_influence_is_below_the_clearance() {
-        assert_eq!(smaller_influence(0.069), 0.055);
-        assert_eq!(smaller_influence(0.0123), 0.0098);
-        assert_eq!(smaller_influence(45.0), 36.0);
-        for c in [1e-4, 0.003, 0.05, 0.099, 0.7, 45.0] {
-            let s = smaller_influence(c);
-            assert!(s < c && s > 0.7 * c, "{c} → {s}");
-        }
-    }
-}
+/// A paced barrier holds the goals within this fraction of its influence of contact.
+const HOLD_FRACTION: f64 = 0.05;

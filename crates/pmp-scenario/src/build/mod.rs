@@ -135,8 +135,11 @@ pub struct BarrierNote {
     pub key: String,
     /// `obstacle`, `self`, `body` (the clearance kinds) or `range_of_motion`.
     pub kind: &'static str,
-    /// The barrier's influence d₀ (m); `None` for the range of motion.
-    pub influence: Option<f64>,
+    /// Where it starts to act: a barrier's influence d₀ (m); for the range of motion, the zone
+    /// near each limit where it holds goals back, as a fraction of the joint's range (3/γ).
+    pub reach: f64,
+    /// Gated `shared` (Γ, like a goal) rather than paced: its push then grows to the deadline.
+    pub shared: bool,
 }
 
 /// A ready scenario: the simulation and how to run it.

@@ -314,7 +314,8 @@ impl TaskScene<'_> {
             task: TaskKindSpec::RangeOfMotion.name().to_owned(),
             key: path.to_owned(),
             kind: "range_of_motion",
-            influence: None,
+            reach: 3.0 / gamma,
+            shared: t.gating == Some(GatingSpec::Shared),
         });
         let id = self.scene.add_field(BodyId(bi), gate, field).map_err(|e| err(path, e))?;
         gate_by(&mut self.scene, id, t.gating, path)?;
@@ -360,7 +361,8 @@ impl TaskScene<'_> {
             task: name.clone(),
             key: path.to_owned(),
             kind: "obstacle",
-            influence: Some(barrier.influence()),
+            reach: barrier.influence(),
+            shared: t.gating == Some(GatingSpec::Shared),
         });
         let field = match t.geometry {
             GeometrySpec::Shapes => ObstacleField::new(collision, self.world.clone(), barrier),
@@ -391,7 +393,8 @@ impl TaskScene<'_> {
             task: name.clone(),
             key: path.to_owned(),
             kind: "self",
-            influence: Some(barrier.influence()),
+            reach: barrier.influence(),
+            shared: t.gating == Some(GatingSpec::Shared),
         });
         let make = match t.geometry {
             GeometrySpec::Shapes => SelfCollisionField::new,
@@ -428,7 +431,8 @@ impl TaskScene<'_> {
                 task: task.clone(),
                 key: path.to_owned(),
                 kind: "body",
-                influence: Some(barrier.influence()),
+                reach: barrier.influence(),
+                shared: t.gating == Some(GatingSpec::Shared),
             });
         }
         let field = match t.geometry {

@@ -217,7 +217,9 @@ impl Scenario {
     pub fn from_toml_str(text: &str) -> Result<Self, ScenarioError> {
         toml::from_str(text).map_err(|e: toml::de::Error| {
             let table = e.span().and_then(|span| text.get(span)).unwrap_or_default();
-            ScenarioError::Parse { message: format!("{}{}", e.to_string().trim_end(), parse_hint(e.message(), table)) }
+            let (message, hint) = (e.to_string(), parse_hint(e.message(), table));
+            let message = if hint.is_empty() { message } else { format!("{}{hint}\n", message.trim_end()) };
+            ScenarioError::Parse { message }
         })
     }
 }
