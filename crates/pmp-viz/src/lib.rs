@@ -1,8 +1,10 @@
 //! # pmp-viz
 //!
-//! PNG plots of gestures: a [`Figure`] is a grid of [`Panel`]s, each a set of [`Series`]
-//! (lines, dashed lines, markers) with a title, axis labels and a legend. Rendering uses
-//! plotters' bitmap backend and a bundled DejaVu Sans font, so no system font library is needed.
+//! PNG plots of gestures: a [`Figure`] is a grid of [`Panel`]s under a title and lines of
+//! notes, each panel a set of [`Series`] (lines, dashed lines, markers) with a title, axis labels
+//! and a legend, by default in a corner free of data or else above the plot ([`Legend::Auto`]).
+//! Rendering uses plotters' bitmap backend and a bundled DejaVu Sans font, so no system font
+//! library is needed.
 //!
 //! ```no_run
 //! use pmp_viz::{Figure, Panel, Series};
@@ -20,7 +22,8 @@ use std::sync::OnceLock;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::{Color as _, FontStyle};
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use plotters::style::{Color as _, FontDesc, FontFamily, FontStyle};
 
 /// Why a figure could not be drawn or written.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -124,18 +127,83 @@ impl Series {
     pub fn points(&self) -> &[(f64, f64)] {
         &self.points
     }
+
+    /// The legend label (`None`: kept out of the legend).
+    pub fn label(&self) -> Option<&str> {
+        self.label.as_deref()
+    }
 }
 
 /// Where a panel's legend goes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Legend {
+    /// The first corner, in the order of the four below, where the legend covers no data
+    /// ([`legend_corner`]); above the plot if there is none.
     #[default]
+    Auto,
     UpperRight,
     UpperLeft,
     LowerRight,
     LowerLeft,
+    /// Above the plotting area, outside it, in as many columns as fit its width (the plot is
+    /// made shorter to make room).
+    Above,
     /// No legend.
     Hidden,
+}
+
+/// The corner of a plot `plot` = (width, height) px where a legend box of `size` px, `inset` px
+/// from both edges, covers none of `points` (px from the plot's upper left corner, y down),
+/// tried in the order upper right, upper left, lower right, lower left; `None` if every corner
+/// covers some (or the box does not fit).
+pub fn legend_corner(plot: (f64, f64), size: (f64, f64), inset: f64, points: &[(f64, f64)]) -> Option<Legend> {
+    if size.0 + 2.0 * inset > plot.0 || size.1 + 2.0 * inset > plot.1 {
+        return None;
+    }
+    let corners = [
+        (Legend::UpperRight, (plot.0 - inset - size.0, inset)),
+        (Legend::UpperLeft, (inset, inset)),
+        (Legend::LowerRight, (plot.0 - inset - size.0, plot.1 - inset - size.1)),
+        (Legend::LowerLeft, (inset, plot.1 - inset - size.1)),
+    ];
+    corners.into_iter().find_map(|(corner, (x, y))| {
+        let inside = |p: &(f64, f64)| p.0 >= x && p.0 <= x + size.0 && p.1 >= y && p.1 <= y + size.1;
+        (!points.iter().any(inside)).then_some(corner)
+    })
+}
+
+/// A readable axis label for the direction `d` in the world (a plot plane's axis), in metres:
+/// `x (m)` along a world axis, else the nearest world axis and the tilt away from it, to whole
+/// degrees, e.g. `x tilted 36° toward +z (m)` for (0.81, 0, 0.59), or
+/// `−y tilted 20° toward +x and +z (m)` when the tilt leans on both other axes.
+pub fn direction_label(d: [f64; 3]) -> String {
+    const AXES: [&str; 3] = ["x", "y", "z"];
+    let n = d.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if !(n.is_finite() && n > 0.0) {
+        return "distance (m)".into();
+    }
+    let u = d.map(|v| v / n);
+    let k = (0..3).max_by(|&a, &b| u[a].abs().total_cmp(&u[b].abs())).expect("three axes");
+    let sign = |v: f64| if v < 0.0 { "−" } else { "+" };
+    let main = format!("{}{}", if u[k] < 0.0 { "−" } else { "" }, AXES[k]);
+    let tilt = u[k].abs().min(1.0).acos().to_degrees();
+    // Rounded as printed: below half a degree the axis is the world's.
+    if tilt < 0.5 {
+        return format!("{main} (m)");
+    }
+    let others: Vec<usize> = (0..3).filter(|&i| i != k).collect();
+    let r = tilt.to_radians().sin();
+    // The tilt's own direction in the other two axes: one of them if it holds 94 % of it
+    // (within 20°), else both.
+    let (a, b) = (u[others[0]] / r, u[others[1]] / r);
+    let toward = if a.abs() >= 0.94 {
+        format!("{}{}", sign(a), AXES[others[0]])
+    } else if b.abs() >= 0.94 {
+        format!("{}{}", sign(b), AXES[others[1]])
+    } else {
+        format!("{}{} and {}{}", sign(a), AXES[others[0]], sign(b), AXES[others[1]])
+    };
+    format!("{main} tilted {tilt:.0}° toward {toward} (m)")
 }
 
 /// One plot: axes, labels, series.
@@ -260,10 +328,11 @@ fn padded((lo, hi): (f64, f64), log: bool) -> (f64, f64) {
     (lo - 0.05 * span, hi + 0.05 * span)
 }
 
-/// A grid of panels, filled row by row.
+/// A grid of panels, filled row by row, under a title and lines of notes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Figure {
     title: Option<String>,
+    notes: Vec<(String, Color)>,
     columns: usize,
     panel_size: (u32, u32),
     panels: Vec<Panel>,
@@ -271,6 +340,31 @@ pub struct Figure {
 
 const TITLE_HEIGHT: u32 = 40;
 const FONT: &str = "sans-serif";
+/// Notes: font size and line height (px), and the smaller ones used past [`NOTES_SHRINK`] lines.
+const NOTE_FONT: (u32, u32) = (15, 20);
+const NOTE_FONT_SMALL: (u32, u32) = (13, 16);
+const NOTES_SHRINK: usize = 10;
+/// Left and right margin of the notes, and the space under them (px).
+const NOTE_MARGIN: u32 = 24;
+const NOTE_PAD: u32 = 8;
+
+/// `text` broken at spaces into lines no wider than `width` px by `measure` (a word wider than
+/// that stays whole); continuation lines are indented by two spaces.
+fn wrap(text: &str, width: f64, measure: &dyn Fn(&str) -> f64) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    let mut line = String::new();
+    for word in text.split(' ') {
+        let candidate = if line.is_empty() { word.to_owned() } else { format!("{line} {word}") };
+        if line.trim().is_empty() || measure(&candidate) <= width {
+            line = candidate;
+        } else {
+            lines.push(std::mem::take(&mut line));
+            line = format!("  {word}");
+        }
+    }
+    lines.push(line);
+    lines
+}
 
 fn register_font() -> Result<(), VizError> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
@@ -286,7 +380,48 @@ fn rgb(c: Color) -> RGBColor {
 impl Figure {
     /// An empty figure with `columns` panels per row (at least 1).
     pub fn new(columns: usize) -> Self {
-        Self { title: None, columns: columns.max(1), panel_size: (560, 400), panels: Vec::new() }
+        Self { title: None, notes: Vec::new(), columns: columns.max(1), panel_size: (560, 400), panels: Vec::new() }
+    }
+
+    /// Adds a line of notes under the title, printed as given in `color` (a line wider than the
+    /// figure is wrapped at spaces; past ten lines all are set smaller).
+    pub fn note(mut self, text: &str, color: Color) -> Self {
+        self.push_note(text, color);
+        self
+    }
+
+    /// Adds a line of notes in place.
+    pub fn push_note(&mut self, text: &str, color: Color) {
+        self.notes.push((text.to_owned(), color));
+    }
+
+    /// The notes as drawn: wrapped to the figure's width, with the font size and line height.
+    fn note_lines(&self) -> (Vec<(String, Color)>, (u32, u32)) {
+        if self.notes.is_empty() {
+            return (Vec::new(), NOTE_FONT);
+        }
+        let width = f64::from(self.width().saturating_sub(2 * NOTE_MARGIN));
+        let lay = |(size, _): (u32, u32)| -> Vec<(String, Color)> {
+            let font = FontDesc::new(FontFamily::Name(FONT), f64::from(size), FontStyle::Normal);
+            // Without the font (it failed to register: drawing fails anyway), about 0.6 em a character.
+            let measure = |t: &str| {
+                font.box_size(t).map_or(0.6 * f64::from(size) * t.chars().count() as f64, |(w, _)| f64::from(w))
+            };
+            self.notes.iter().flat_map(|(t, c)| wrap(t, width, &measure).into_iter().map(|l| (l, *c))).collect()
+        };
+        let _ = register_font();
+        let lines = lay(NOTE_FONT);
+        if lines.len() > NOTES_SHRINK { (lay(NOTE_FONT_SMALL), NOTE_FONT_SMALL) } else { (lines, NOTE_FONT) }
+    }
+
+    /// The height of the notes block (0 without notes).
+    fn notes_height(&self) -> u32 {
+        let (lines, (_, line)) = self.note_lines();
+        if lines.is_empty() { 0 } else { lines.len() as u32 * line + NOTE_PAD }
+    }
+
+    fn width(&self) -> u32 {
+        self.columns.min(self.panels.len().max(1)) as u32 * self.panel_size.0
     }
 
     /// A title across the top.
@@ -320,9 +455,8 @@ impl Figure {
     /// The whole image size in pixels.
     pub fn size(&self) -> (u32, u32) {
         let rows = self.panels.len().div_ceil(self.columns) as u32;
-        let columns = self.columns.min(self.panels.len().max(1)) as u32;
         let title = if self.title.is_some() { TITLE_HEIGHT } else { 0 };
-        (columns * self.panel_size.0, rows * self.panel_size.1 + title)
+        (self.width(), rows * self.panel_size.1 + title + self.notes_height())
     }
 
     /// Draws the figure into an RGB buffer (3 bytes a pixel, row-major), of [`size`](Self::size).
@@ -379,7 +513,7 @@ impl Figure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, path: &str) -> Result<(), VizError> {
         let err = |e: &dyn std::fmt::Display| VizError::Draw { path: path.to_owned(), reason: e.to_string() };
         root.fill(&WHITE).map_err(|e| err(&e))?;
-        let area = match &self.title {
+        let mut area = match &self.title {
             Some(title) => {
                 let (top, rest) = root.split_vertically(TITLE_HEIGHT);
                 top.titled(title, (FONT, 24).into_font()).map_err(|e| err(&e))?;
@@ -387,6 +521,16 @@ impl Figure {
             }
             None => root.clone(),
         };
+        let (notes, (size, line)) = self.note_lines();
+        if !notes.is_empty() {
+            let (top, rest) = area.split_vertically(self.notes_height());
+            for (k, (text, color)) in notes.iter().enumerate() {
+                let style = (FONT, size).into_font().color(&rgb(*color));
+                let y = (k as u32 * line + (line - size) / 2) as i32;
+                top.draw(&Text::new(text.as_str(), (NOTE_MARGIN as i32, y), style)).map_err(|e| err(&e))?;
+            }
+            area = rest;
+        }
         let rows = self.panels.len().div_ceil(self.columns);
         let cells = area.split_evenly((rows, self.columns.min(self.panels.len())));
         for (panel, cell) in self.panels.iter().zip(&cells) {
@@ -412,7 +556,85 @@ fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, png::EncodingError>
 
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
-fn draw_panel<DB: DrawingBackend>(panel: &Panel, area: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+/// A panel's layout (px): margins round it, the label areas, the caption's font size.
+const MARGIN: u32 = 10;
+const MARGIN_RIGHT: u32 = 18;
+const X_LABEL_AREA: u32 = 42;
+const Y_LABEL_AREA: u32 = 70;
+const CAPTION_FONT: u32 = 18;
+/// A legend's layout (px): font size, padding inside the box, row height, the sample glyph's
+/// width and the gap after it, the space between columns, the inset from the plot's edges.
+const LEGEND_FONT: u32 = 13;
+const LEGEND_PAD: u32 = 6;
+const LEGEND_ROW: u32 = 17;
+const LEGEND_GLYPH: u32 = 22;
+const LEGEND_GAP: u32 = 6;
+const LEGEND_COLUMN_GAP: u32 = 16;
+const LEGEND_INSET: u32 = 8;
+
+/// One legend row.
+struct Entry<'a> {
+    label: &'a str,
+    style: Style,
+    color: RGBColor,
+}
+
+/// The series' colour as drawn: its own, else the palette's by its index.
+fn series_color(s: &Series, i: usize) -> RGBColor {
+    rgb(s.color.unwrap_or(PALETTE[i % PALETTE.len()]))
+}
+
+/// The legend's rows: every labelled series with something to draw, in order.
+fn legend_entries(panel: &Panel) -> Vec<Entry<'_>> {
+    panel
+        .series
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.points.iter().any(|p| panel.usable(p)))
+        .filter_map(|(i, s)| s.label.as_deref().map(|label| Entry { label, style: s.style, color: series_color(s, i) }))
+        .collect()
+}
+
+/// The width of each legend row (px): glyph, gap, label.
+fn entry_widths<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, entries: &[Entry]) -> Vec<u32> {
+    let font = (FONT, LEGEND_FONT).into_text_style(area);
+    entries
+        .iter()
+        .map(|e| {
+            let text = area
+                .estimate_text_size(e.label, &font)
+                .map_or(LEGEND_FONT * e.label.chars().count() as u32 * 6 / 10, |s| s.0);
+            LEGEND_GLYPH + LEGEND_GAP + text
+        })
+        .collect()
+}
+
+/// A legend's columns: how many, each one's width (px).
+#[derive(Debug, Clone, Copy)]
+struct Columns {
+    count: usize,
+    width: u32,
+}
+
+impl Columns {
+    /// As many columns of the widest row as fit `room` px (at least one, at most one a row).
+    fn fitting(widths: &[u32], room: u32) -> Self {
+        let width = widths.iter().copied().max().unwrap_or(0);
+        let fit = (room.saturating_sub(2 * LEGEND_PAD) + LEGEND_COLUMN_GAP) / (width + LEGEND_COLUMN_GAP).max(1);
+        Self { count: (fit as usize).clamp(1, widths.len().max(1)), width }
+    }
+
+    /// The box's size (px) for `rows` entries.
+    fn size(&self, entries: usize) -> (u32, u32) {
+        let rows = entries.div_ceil(self.count) as u32;
+        let count = self.count as u32;
+        (2 * LEGEND_PAD + count * self.width + (count - 1) * LEGEND_COLUMN_GAP, 2 * LEGEND_PAD + rows * LEGEND_ROW)
+    }
+}
+
+/// The axis ranges for a plotting area of `plot` px: the caller's, else the data's padded;
+/// with equal aspect, the range with fewer units per pixel widened about its centre.
+fn ranges(panel: &Panel, plot: (f64, f64)) -> ((f64, f64), (f64, f64)) {
     let mut bounds = panel.bounds();
     if panel.equal_aspect && bounds.0.1 > bounds.0.0 && bounds.1.1 == bounds.1.0 {
         // A flat path: the aspect rule below gives y the x scale (not the ±1 of a lone value).
@@ -423,10 +645,8 @@ fn draw_panel<DB: DrawingBackend>(panel: &Panel, area: &DrawingArea<DB, Shift>) 
     }
     let mut x = panel.x_range.unwrap_or_else(|| padded(bounds.0, panel.log.0));
     let mut y = panel.y_range.unwrap_or_else(|| padded(bounds.1, panel.log.1));
-    let (w, h) = area.dim_in_pixel();
-    let (plot_w, plot_h) = (w.saturating_sub(90).max(1) as f64, h.saturating_sub(90).max(1) as f64);
+    let (plot_w, plot_h) = (plot.0.max(1.0), plot.1.max(1.0));
     if panel.equal_aspect && !panel.log.0 && !panel.log.1 {
-        // Widen the range whose metres per pixel are smaller.
         let (sx, sy) = ((x.1 - x.0) / plot_w, (y.1 - y.0) / plot_h);
         if sx < sy {
             let c = 0.5 * (x.0 + x.1);
@@ -436,9 +656,89 @@ fn draw_panel<DB: DrawingBackend>(panel: &Panel, area: &DrawingArea<DB, Shift>) 
             y = (c - 0.5 * sx * plot_h, c + 0.5 * sx * plot_h);
         }
     }
-    let mut builder = ChartBuilder::on(area);
-    builder.margin(10).margin_right(18).x_label_area_size(42).y_label_area_size(70).caption(&panel.title, (FONT, 18));
-    match panel.log {
+    (x, y)
+}
+
+/// The series' points in pixels of a plotting area of `plot` px (from its upper left, y
+/// down), lines filled in every few pixels: what a legend must not cover.
+fn pixel_points(panel: &Panel, (x, y): ((f64, f64), (f64, f64)), plot: (f64, f64)) -> Vec<(f64, f64)> {
+    let scale = |v: f64, (lo, hi): (f64, f64), log: bool| {
+        if log { (v.log10() - lo.log10()) / (hi.log10() - lo.log10()) } else { (v - lo) / (hi - lo) }
+    };
+    let to_px = |p: &(f64, f64)| (scale(p.0, x, panel.log.0) * plot.0, (1.0 - scale(p.1, y, panel.log.1)) * plot.1);
+    let mut out = Vec::new();
+    for s in &panel.series {
+        let mut last: Option<(f64, f64)> = None;
+        for p in &s.points {
+            if !panel.usable(p) {
+                last = None;
+                continue;
+            }
+            let q = to_px(p);
+            if let (Some(a), Style::Line(_) | Style::Dashed(_)) = (last, s.style) {
+                let steps = ((q.0 - a.0).hypot(q.1 - a.1) / 3.0).ceil().min(10_000.0) as usize;
+                out.extend((1..steps).map(|k| {
+                    let f = k as f64 / steps as f64;
+                    (a.0 + f * (q.0 - a.0), a.1 + f * (q.1 - a.1))
+                }));
+            }
+            out.push(q);
+            last = Some(q);
+        }
+    }
+    out
+}
+
+fn draw_panel<DB: DrawingBackend>(panel: &Panel, area: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+    let (w, h) = area.dim_in_pixel();
+    let caption_style = (FONT, CAPTION_FONT).into_text_style(area);
+    let caption = area.estimate_text_size(&panel.title, &caption_style).map_or(CAPTION_FONT, |s| s.1);
+    // `titled` pads the caption by up to 5 px above and below.
+    let caption_h = caption + 2 * (caption / 2).min(5);
+    // The plotting area's size under a legend strip `strip` px high.
+    let plot_for = |strip: u32| {
+        let plot_w = w.saturating_sub(MARGIN + MARGIN_RIGHT + Y_LABEL_AREA);
+        let plot_h = h.saturating_sub(2 * MARGIN + caption_h + X_LABEL_AREA + strip);
+        (f64::from(plot_w), f64::from(plot_h))
+    };
+    let entries = if panel.legend == Legend::Hidden { Vec::new() } else { legend_entries(panel) };
+    let widths = entry_widths(area, &entries);
+    let single = Columns { count: 1, width: widths.iter().copied().max().unwrap_or(0) };
+    let mut range = ranges(panel, plot_for(0));
+    // Auto: a corner free of data, else above the plot.
+    let placement = match panel.legend {
+        _ if entries.is_empty() => Legend::Hidden,
+        Legend::Auto => {
+            let (plot, size) = (plot_for(0), single.size(entries.len()));
+            let points = pixel_points(panel, range, plot);
+            // Inflated by the widest stroke or marker, which reaches past its points.
+            let covered = (f64::from(size.0) + 12.0, f64::from(size.1) + 12.0);
+            legend_corner(plot, covered, f64::from(LEGEND_INSET) - 6.0, &points).unwrap_or(Legend::Above)
+        }
+        other => other,
+    };
+    let columns = if placement == Legend::Above { Columns::fitting(&widths, plot_for(0).0 as u32) } else { single };
+    let size = columns.size(entries.len());
+    let strip = if placement == Legend::Above { size.1 } else { 0 };
+    if strip > 0 {
+        range = ranges(panel, plot_for(strip));
+    }
+    let (x, y) = range;
+    let (plot_w, plot_h) = plot_for(strip);
+    // About one tick label per 50 px across and 30 px up: fewer than plotters' ten on a narrow
+    // axis, where they would run into each other.
+    let (x_ticks, y_ticks) = (((plot_w / 50.0) as usize).clamp(2, 10), ((plot_h / 30.0) as usize).clamp(2, 10));
+    // The caption, the legend strip (if any), then the chart.
+    let rest = area.margin(MARGIN, 0, 0, 0).titled(&panel.title, caption_style)?;
+    let chart_area = if strip > 0 { rest.split_vertically(strip).1 } else { rest };
+    let mut builder = ChartBuilder::on(&chart_area);
+    builder
+        .margin(MARGIN)
+        .margin_top(0)
+        .margin_right(MARGIN_RIGHT)
+        .x_label_area_size(X_LABEL_AREA)
+        .y_label_area_size(Y_LABEL_AREA);
+    let plot = match panel.log {
         (true, true) => {
             let mut chart = builder.build_cartesian_2d((x.0..x.1).log_scale(), (y.0..y.1).log_scale())?;
             chart
@@ -451,13 +751,15 @@ fn draw_panel<DB: DrawingBackend>(panel: &Panel, area: &DrawingArea<DB, Shift>) 
                 .x_label_formatter(&|v| tick(*v))
                 .y_label_formatter(&|v| tick(*v))
                 .draw()?;
-            draw_series(panel, &mut chart)
+            draw_series(panel, &mut chart)?;
+            chart.plotting_area().get_pixel_range()
         }
         (false, true) => {
             let mut chart = builder.build_cartesian_2d(x.0..x.1, (y.0..y.1).log_scale())?;
             chart
                 .configure_mesh()
                 .light_line_style(WHITE.mix(0.0))
+                .x_labels(x_ticks)
                 .x_desc(&panel.x_label)
                 .y_desc(&panel.y_label)
                 .label_style((FONT, 13))
@@ -465,7 +767,8 @@ fn draw_panel<DB: DrawingBackend>(panel: &Panel, area: &DrawingArea<DB, Shift>) 
                 .x_label_formatter(&|v| tick(*v))
                 .y_label_formatter(&|v| tick(*v))
                 .draw()?;
-            draw_series(panel, &mut chart)
+            draw_series(panel, &mut chart)?;
+            chart.plotting_area().get_pixel_range()
         }
         _ => {
             let mut chart = builder.build_cartesian_2d(x.0..x.1, y.0..y.1)?;
@@ -473,6 +776,8 @@ fn draw_panel<DB: DrawingBackend>(panel: &Panel, area: &DrawingArea<DB, Shift>) 
                 .configure_mesh()
                 .light_line_style(WHITE.mix(0.0))
                 .bold_line_style(BLACK.mix(0.08))
+                .x_labels(x_ticks)
+                .y_labels(y_ticks)
                 .x_desc(&panel.x_label)
                 .y_desc(&panel.y_label)
                 .label_style((FONT, 13))
@@ -480,9 +785,64 @@ fn draw_panel<DB: DrawingBackend>(panel: &Panel, area: &DrawingArea<DB, Shift>) 
                 .x_label_formatter(&|v| tick(*v))
                 .y_label_formatter(&|v| tick(*v))
                 .draw()?;
-            draw_series(panel, &mut chart)
+            draw_series(panel, &mut chart)?;
+            chart.plotting_area().get_pixel_range()
         }
+    };
+    // The plotting area in the cell's pixels.
+    let base = area.get_base_pixel();
+    let (px, py) = ((plot.0.start - base.0, plot.0.end - base.0), (plot.1.start - base.1, plot.1.end - base.1));
+    let (bw, bh, i) = (size.0 as i32, size.1 as i32, LEGEND_INSET as i32);
+    let at = match placement {
+        Legend::Hidden | Legend::Auto => return Ok(()),
+        Legend::UpperRight => (px.1 - i - bw, py.0 + i),
+        Legend::UpperLeft => (px.0 + i, py.0 + i),
+        Legend::LowerRight => (px.1 - i - bw, py.1 - i - bh),
+        Legend::LowerLeft => (px.0 + i, py.1 - i - bh),
+        // Level with the plot's left edge, the glyphs' padding out of the frame.
+        Legend::Above => (px.0 - LEGEND_PAD as i32, py.0 - bh),
+    };
+    draw_legend(area, at, size, columns, &entries, placement != Legend::Above)
+}
+
+/// The legend with its upper left corner at `at` (cell px), `size` px, its rows filled left
+/// to right in `columns`: a sample of each series' style and its label, in a framed white box
+/// if `framed` (over the plot).
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    at: (i32, i32),
+    (w, h): (u32, u32),
+    columns: Columns,
+    entries: &[Entry],
+    framed: bool,
+) -> DrawResult<DB> {
+    let (x0, y0) = at;
+    if framed {
+        let corner = (x0 + w as i32, y0 + h as i32);
+        area.draw(&Rectangle::new([at, corner], WHITE.filled()))?;
+        area.draw(&Rectangle::new([at, corner], BLACK.mix(0.3).stroke_width(1)))?;
     }
+    let pad = LEGEND_PAD as i32;
+    let font = (FONT, LEGEND_FONT).into_text_style(area).pos(Pos::new(HPos::Left, VPos::Center));
+    for (k, e) in entries.iter().enumerate() {
+        let (row, column) = ((k / columns.count) as i32, (k % columns.count) as i32);
+        let left = x0 + pad + column * (columns.width + LEGEND_COLUMN_GAP) as i32;
+        let (gx, gy) = (left, y0 + pad + row * LEGEND_ROW as i32 + LEGEND_ROW as i32 / 2);
+        let g = LEGEND_GLYPH as i32;
+        match e.style {
+            Style::Markers(_) => area.draw(&Circle::new((gx + g / 2, gy), 4, e.color.filled()))?,
+            Style::Crosses(_) => area.draw(&Cross::new((gx + g / 2, gy), 5, e.color.stroke_width(2)))?,
+            Style::Line(_) => area.draw(&PathElement::new(vec![(gx, gy), (gx + g, gy)], e.color.stroke_width(2)))?,
+            Style::Dashed(_) => {
+                for d in [0, 9, 18] {
+                    let dash = vec![(gx + d, gy), (gx + (d + 5).min(g), gy)];
+                    area.draw(&PathElement::new(dash, e.color.stroke_width(2)))?;
+                }
+            }
+        }
+        area.draw(&Text::new(e.label, (gx + g + LEGEND_GAP as i32, gy), font.clone()))?;
+    }
+    Ok(())
 }
 
 /// A tick label without float noise ("0.30000000000000004" → "0.3").
@@ -506,9 +866,8 @@ where
     X: Ranged<ValueType = f64>,
     Y: Ranged<ValueType = f64>,
 {
-    let mut any_label = false;
     for (i, s) in panel.series.iter().enumerate() {
-        let color = rgb(s.color.unwrap_or(PALETTE[i % PALETTE.len()]));
+        let color = series_color(s, i);
         // Break lines at skipped points.
         let mut runs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
         for p in &s.points {
@@ -518,9 +877,8 @@ where
                 runs.push(Vec::new());
             }
         }
-        let mut label = s.label.as_deref();
         for run in runs.into_iter().filter(|r| !r.is_empty()) {
-            let anno = match s.style {
+            match s.style {
                 Style::Line(w) => chart.draw_series(LineSeries::new(run, color.stroke_width(w)))?,
                 Style::Dashed(w) => chart.draw_series(DashedLineSeries::new(run, 8, 5, color.stroke_width(w)))?,
                 Style::Markers(r) => chart.draw_series(run.into_iter().map(|p| Circle::new(p, r, color.filled())))?,
@@ -528,33 +886,7 @@ where
                     chart.draw_series(run.into_iter().map(|p| Cross::new(p, r, color.stroke_width(2))))?
                 }
             };
-            // Only the first run of a series enters the legend.
-            let Some(text) = label.take() else { continue };
-            any_label = true;
-            let style = s.style;
-            anno.label(text).legend(move |(x, y)| match style {
-                Style::Markers(_) => Circle::new((x + 10, y), 4, color.filled()).into_dyn(),
-                Style::Crosses(_) => Cross::new((x + 10, y), 5, color.stroke_width(2)).into_dyn(),
-                Style::Dashed(_) => PathElement::new(vec![(x, y), (x + 8, y)], color.stroke_width(2)).into_dyn(),
-                Style::Line(_) => PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)).into_dyn(),
-            });
         }
-    }
-    let position = match panel.legend {
-        Legend::Hidden => return Ok(()),
-        Legend::UpperRight => SeriesLabelPosition::UpperRight,
-        Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
-        Legend::LowerRight => SeriesLabelPosition::LowerRight,
-        Legend::LowerLeft => SeriesLabelPosition::LowerLeft,
-    };
-    if any_label {
-        chart
-            .configure_series_labels()
-            .position(position)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK.mix(0.3))
-            .label_font((FONT, 13))
-            .draw()?;
     }
     Ok(())
 }
@@ -617,6 +949,50 @@ mod tests {
         let VizError::Write(w) = &e else { panic!("{e}") };
         assert_eq!(w.path(), Path::new("/nonexistent-dir/x.png"));
         assert!(e.to_string().contains("/nonexistent-dir/x.png"), "{e}");
+    }
+
+    /// Notes make the figure taller by a line each (wrapped lines count twice), and past ten
+    /// lines they are set smaller so that a long list does not take a panel's height.
+    #[test]
+    fn notes_are_wrapped_and_shrunk() {
+        let panel = Panel::new("p").with(Series::line("a", sine()));
+        let bare = Figure::new(2).title("t").with(panel.clone()).with(panel.clone());
+        let (w, h) = bare.size();
+        let one = bare.clone().note("reached: yes", Color(0, 0, 0));
+        assert_eq!(one.size(), (w, h + NOTE_FONT.1 + NOTE_PAD));
+        let long = "word ".repeat(80);
+        let wrapped = bare.clone().note(&long, Color(0, 0, 0));
+        let (lines, _) = wrapped.note_lines();
+        assert!(lines.len() >= 2, "{lines:?}");
+        assert!(lines[1..].iter().all(|(l, _)| l.starts_with("  word")), "{lines:?}");
+        assert_eq!(wrapped.size().1, h + lines.len() as u32 * NOTE_FONT.1 + NOTE_PAD);
+        let mut many = bare.clone();
+        for k in 0..(NOTES_SHRINK + 1) {
+            many.push_note(&format!("line {k}"), Color(200, 0, 0));
+        }
+        assert_eq!(many.size().1, h + (NOTES_SHRINK as u32 + 1) * NOTE_FONT_SMALL.1 + NOTE_PAD);
+        // Drawn: the buffer has the size announced.
+        assert_eq!(many.render_rgb().unwrap().len(), (many.size().0 * many.size().1 * 3) as usize);
+    }
+
+    #[test]
+    fn wrap_breaks_at_spaces_and_keeps_long_words() {
+        let measure = |t: &str| t.chars().count() as f64;
+        assert_eq!(wrap("aa bb cc", 5.0, &measure), ["aa bb", "  cc"]);
+        assert_eq!(wrap("abcdefgh ij", 5.0, &measure), ["abcdefgh", "  ij"]);
+        assert_eq!(wrap("short", 50.0, &measure), ["short"]);
+    }
+
+    /// A legend above the plot takes as many columns as fit, never more than its rows.
+    #[test]
+    fn legend_columns_fit_the_room() {
+        let c = Columns::fitting(&[100, 80, 120], 1000);
+        assert_eq!((c.count, c.width), (3, 120));
+        assert_eq!(c.size(3), (2 * LEGEND_PAD + 3 * 120 + 2 * LEGEND_COLUMN_GAP, 2 * LEGEND_PAD + LEGEND_ROW));
+        let c = Columns::fitting(&[100; 7], 2 * LEGEND_PAD + 2 * 100 + LEGEND_COLUMN_GAP);
+        assert_eq!(c.count, 2);
+        assert_eq!(c.size(7).1, 2 * LEGEND_PAD + 4 * LEGEND_ROW);
+        assert_eq!(Columns::fitting(&[500], 100).count, 1);
     }
 
     #[test]
