@@ -27,7 +27,8 @@ use crate::progress;
 /// no via points, no obstacles.
 fn paper_gesture(title: &str, outcome: &Outcome, models: &[&Model], gate_names: &[String]) -> Figure {
     let marks = Marks { deadlines: &[1.0], events: &[] };
-    GestureView { title, outcome, models, gate_names, marks, via: &[], surroundings: None, limits: &[] }.figure()
+    GestureView { title, status: &[], outcome, models, gate_names, marks, via: &[], surroundings: None, limits: &[] }
+        .figure()
 }
 
 #[derive(clap::Args)]

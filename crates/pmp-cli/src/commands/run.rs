@@ -81,8 +81,10 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let title = if spec.description.is_empty() { name.clone() } else { spec.description.clone() };
     let models: Vec<&Model> = ran.simulation.scene().bodies().iter().map(|b| b.model.as_ref()).collect();
     let limits: Vec<RateLimits> = ran.simulation.scene().bodies().iter().map(|b| b.limits.clone()).collect();
+    let status = crate::present::gesture::status_lines(&ran.outcome.report);
     let view = GestureView {
         title: &title,
+        status: &status,
         outcome: &ran.outcome,
         models: &models,
         gate_names: &ran.annotations.gate_names,

@@ -1,15 +1,18 @@
-//! `gesture.png`: a run's figure, drawn from one [`GestureView`]. The hand path in the plane of
-//! largest motion (with obstacles, via points and goals), the bodies as stick figures, speeds,
-//! distances, pose errors, clearances, gates Γ, joint angles per body and torque norms.
+//! `gesture.png`: a run's figure, drawn from one [`GestureView`]. Under the title, the status
+//! lines (reached or not, each task's final error); then the hand path in the plane of largest
+//! motion and seen across it (with obstacles, via points, goals and the closest approach), the
+//! bodies as stick figures among the obstacles, clearances, speeds, distances, pose errors,
+//! gates Γ, joint angles per body (by the joints' names) and torque norms.
 
 use nalgebra::{Matrix3, Vector3};
 use pmp_chain::{Data, Model};
 use pmp_field::TaskKind;
 use pmp_synergy::{Outcome, RateLimits, Record};
-use pmp_viz::{Color, Figure, GREY, Legend, PALETTE, Panel, Series};
+use pmp_viz::{Color, Figure, GREY, PALETTE, Panel, Series, direction_label};
 
-use super::scenery::{Surroundings, clearance_panel, draw_obstacles};
+use super::scenery::{CLOSEST, Surroundings, clearance_panel, closest_approach, draw_obstacles};
 use super::series::{GAMMA_CLIP, clipped, speeds_without_deadlines, xy};
+pub use super::status::status_lines;
 
 /// Instants a gesture figure marks.
 #[derive(Clone, Copy)]
@@ -26,6 +29,9 @@ pub struct Marks<'a> {
 pub struct GestureView<'a> {
     /// The figure's title.
     pub title: &'a str,
+    /// Lines printed under the title as given, any number (e.g. [`status_lines`]); a line
+    /// with the word `NO` or `NOT` in it is printed in red.
+    pub status: &'a [String],
     /// The run: its record and its report.
     pub outcome: &'a Outcome,
     /// The bodies' models, in the record's order (any other count: no posture panel).
@@ -42,10 +48,60 @@ pub struct GestureView<'a> {
     pub limits: &'a [RateLimits],
 }
 
-/// The plane of largest motion of a point cloud: its mean and two in-plane unit axes. A world
-/// coordinate plane that keeps at least 90 % of the spread is used as is (readable axes, e.g.
-/// a writing plane); otherwise the two principal directions.
-fn principal_plane(points: &[Vector3<f64>]) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+/// The colour of a status line: red when it says something failed (a word `NO` or `NOT`).
+pub fn status_color(line: &str) -> Color {
+    let failed = line.split(|c: char| !c.is_alphanumeric()).any(|w| w == "NO" || w == "NOT");
+    if failed { Color(200, 0, 0) } else { Color(30, 30, 30) }
+}
+
+/// A plane to draw 3-D points on: `origin + u e1 + v e2`, the origin the foot of the world
+/// origin on it, so that u and v are world coordinates along e1 and e2 (not offsets).
+#[derive(Clone, Copy, Debug)]
+struct Plane {
+    origin: Vector3<f64>,
+    e1: Vector3<f64>,
+    e2: Vector3<f64>,
+}
+
+impl Plane {
+    /// The plane through `point` spanned by the unit vectors `e1` and `e2`.
+    fn through(point: Vector3<f64>, e1: Vector3<f64>, e2: Vector3<f64>) -> Self {
+        Self { origin: point - point.dot(&e1) * e1 - point.dot(&e2) * e2, e1, e2 }
+    }
+
+    fn project(&self, p: &Vector3<f64>) -> (f64, f64) {
+        ((p - self.origin).dot(&self.e1), (p - self.origin).dot(&self.e2))
+    }
+
+    /// The plane seen edge-on: the one across it through the same centre, spanned by its
+    /// normal and the one of its axes nearer the world's vertical (z up, as a side view),
+    /// or by its first axis and the normal when the normal is the nearer (a plane seen from
+    /// above is then seen from its side).
+    fn across(&self, centre: Vector3<f64>) -> Self {
+        let mut n = self.e1.cross(&self.e2).normalize();
+        // Deterministic sign: the largest component positive.
+        if n[n.iamax()] < 0.0 {
+            n = -n;
+        }
+        let (a, b) = if n.z.abs() >= self.e1.z.abs().max(self.e2.z.abs()) {
+            (self.e1, n)
+        } else if self.e1.z.abs() >= self.e2.z.abs() {
+            (n, self.e1)
+        } else {
+            (n, self.e2)
+        };
+        Self::through(centre, a, b)
+    }
+
+    fn labels(&self) -> (String, String) {
+        (direction_label(self.e1.into()), direction_label(self.e2.into()))
+    }
+}
+
+/// The plane of largest motion of a point cloud, and the cloud's mean. A world coordinate
+/// plane that keeps at least 90 % of the spread is used as is (readable axes, e.g. a writing
+/// plane); otherwise the two principal directions.
+fn principal_plane(points: &[Vector3<f64>]) -> (Plane, Vector3<f64>) {
     let n = points.len().max(1) as f64;
     let mean = points.iter().sum::<Vector3<f64>>() / n;
     let cov = points.iter().map(|p| (p - mean) * (p - mean).transpose()).sum::<Matrix3<f64>>() / n;
@@ -55,8 +111,7 @@ fn principal_plane(points: &[Vector3<f64>]) -> (Vector3<f64>, Vector3<f64>, Vect
         let drop = (0..3).min_by(|&a, &b| cov[(a, a)].total_cmp(&cov[(b, b)])).expect("three axes");
         if cov[(drop, drop)] <= 0.1 * total {
             let keep: Vec<usize> = (0..3).filter(|&k| k != drop).collect();
-            // World coordinates, not offsets: the axes read x, y or z.
-            return (Vector3::zeros(), Vector3::ith(keep[0], 1.0), Vector3::ith(keep[1], 1.0));
+            return (Plane::through(mean, Vector3::ith(keep[0], 1.0), Vector3::ith(keep[1], 1.0)), mean);
         }
     }
     let eig = cov.symmetric_eigen();
@@ -72,30 +127,37 @@ fn principal_plane(points: &[Vector3<f64>]) -> (Vector3<f64>, Vector3<f64>, Vect
     if !(e1.norm() > 0.5 && e2.norm() > 0.5) || eig.eigenvalues[order[0]] <= 0.0 {
         (e1, e2) = (Vector3::x(), Vector3::y());
     }
-    (mean, e1, e2)
+    (Plane::through(mean, e1, e2), mean)
 }
 
-/// An axis label: `x (m)` for a world axis, else the direction.
-fn direction_label(e: &Vector3<f64>) -> String {
-    match (0..3).find(|&k| e[k] == 1.0) {
-        Some(k) => format!("{} (m)", ["x", "y", "z"][k]),
-        None => format!("along ({:.2}, {:.2}, {:.2}) (m)", e.x, e.y, e.z),
-    }
+/// The names of body `b`'s joints in the record's order: its model's variables, else the
+/// report's, else q1, q2, …
+fn joint_names(view: &GestureView, b: usize, dof: usize) -> Vec<String> {
+    let from_model = view
+        .models
+        .get(b)
+        .filter(|_| view.models.len() == view.outcome.record.bodies.len())
+        .map(|m| m.variables().iter().map(|v| v.name.clone()).collect::<Vec<_>>());
+    let from_report = view.outcome.report.bodies.get(b).map(|r| r.joint_names.clone());
+    from_model
+        .into_iter()
+        .chain(from_report)
+        .find(|names| names.len() == dof)
+        .unwrap_or_else(|| (1..=dof).map(|j| format!("q{j}")).collect())
 }
+
+/// Legend entries for a joint panel: more joints than fit are left unnamed (too many to tell
+/// apart by colour anyway).
+const NAMED_JOINTS: usize = 16;
 
 impl GestureView<'_> {
-    /// The record's panels: path, postures, speed, distances (with Γ scaled as in the paper),
-    /// clearance, pose errors, Γ, joint angles per body, torque norms.
+    /// The record's panels: path in its plane and across it, postures, clearance, speed,
+    /// distances (with Γ scaled as in the paper), pose errors, Γ, joint angles per body, rates,
+    /// torque norms; the status lines under the title.
     pub fn figure(&self) -> Figure {
-        let GestureView { title, outcome, models, gate_names, marks, via, surroundings: collisions, limits } = *self;
+        let GestureView { title, status, outcome, gate_names, marks, surroundings: collisions, limits, .. } = *self;
         let (record, deadlines) = (&outcome.record, marks.deadlines);
         let t = record.times();
-        // The sample nearest each goal change.
-        let event_samples: Vec<usize> = marks
-            .events
-            .iter()
-            .filter_map(|e| (0..t.len()).min_by(|&a, &b| (t[a] - e).abs().total_cmp(&(t[b] - e).abs())))
-            .collect();
         let kind = |f: usize| record.samples.first().and_then(|s| s.tasks[f].task).map(|task| task.kind);
         let positions: Vec<usize> = (0..record.fields.len()).filter(|&f| kind(f) == Some(TaskKind::Position)).collect();
         let poses: Vec<usize> = (0..record.fields.len()).filter(|&f| kind(f) == Some(TaskKind::Pose)).collect();
@@ -104,8 +166,11 @@ impl GestureView<'_> {
             if record.bodies.len() > 1 { format!("{} {}", info.body, info.name) } else { info.name.clone() }
         };
         let mut fig = Figure::new(2).title(title);
+        for line in status {
+            fig.push_note(line, status_color(line));
+        }
 
-        // Paths in the plane of largest motion.
+        // Paths in the plane of largest motion, and across it.
         if !positions.is_empty() {
             let mut cloud: Vec<Vector3<f64>> = Vec::new();
             for &f in &positions {
@@ -119,74 +184,24 @@ impl GestureView<'_> {
                 let centres = c.world.obstacles().iter().filter(|o| o.shape().as_halfspace().is_none());
                 plane_cloud.extend(centres.map(|o| o.pose_at(t0).translation.vector));
             }
-            let (mean, e1, e2) = principal_plane(&plane_cloud);
-            let project = |p: &Vector3<f64>| ((p - mean).dot(&e1), (p - mean).dot(&e2));
-            let mut panel = Panel::new("hand path (plane of largest motion)")
-                .x_label(&direction_label(&e1))
-                .y_label(&direction_label(&e2));
-            for (i, &f) in positions.iter().enumerate() {
-                let c = PALETTE[i % PALETTE.len()];
-                let values = record.task_values(f);
-                // Legend entries for the markers once (the first task's).
-                let once = |text: &'static str| if i == 0 { text } else { "" };
-                panel.push(Series::line(&label(f), values.iter().map(project).collect()).color(c));
-                panel.push(
-                    Series::dashed(once("moving target"), record.moving_targets(f).iter().map(project).collect())
-                        .color(c),
-                );
-                if let Some(p) = values.first() {
-                    panel.push(Series::markers(once("start"), vec![project(p)]).color(c));
-                }
-                if !event_samples.is_empty() {
-                    let at: Vec<(f64, f64)> =
-                        event_samples.iter().filter_map(|&k| values.get(k)).map(project).collect();
-                    panel.push(Series::markers(once("hand at a goal change"), at).color(GREY));
-                }
-                let points = via.iter().find(|(b, n, _)| *b == record.fields[f].body && *n == record.fields[f].name);
-                if let Some((_, _, points)) = points.filter(|(_, _, p)| !p.is_empty()) {
-                    let points = points.iter().map(project).collect();
-                    panel.push(
-                        Series::markers(once("via points"), points).color(GREY).style(pmp_viz::Style::Markers(4)),
-                    );
-                }
-                // A goal that moved (a partner's hand) dashed; goals left by a change, grey crosses.
-                let goals: Vec<Vector3<f64>> =
-                    record.samples.iter().filter_map(|s| s.tasks[f].task.map(|task| task.goal)).collect();
-                let (mut path, mut left) = (vec![goals.first().map(project)], Vec::new());
-                for w in goals.windows(2) {
-                    let step = (w[1] - w[0]).norm();
-                    if step > 1e-3 {
-                        left.push(project(&w[0]));
-                        path.push(None);
-                    } else if step > 1e-12 {
-                        path.push(Some(project(&w[1])));
-                    }
-                }
-                let moving: Vec<(f64, f64)> = path.into_iter().flatten().collect();
-                if moving.len() > 2 {
-                    panel.push(
-                        Series::dashed(once("goal (moving)"), moving).color(GREY).style(pmp_viz::Style::Dashed(1)),
-                    );
-                }
-                if !left.is_empty() {
-                    panel.push(Series::crosses(once("earlier goals"), left).color(GREY));
-                }
-                if let Some(task) = outcome.report.task(&record.fields[f].body, &record.fields[f].name) {
-                    panel.push(Series::crosses(once("goal"), vec![project(&task.goal)]).color(Color(0, 0, 0)));
-                }
+            let (plane, mean) = principal_plane(&plane_cloud);
+            let side = plane.across(mean);
+            let with_obstacles = collisions.is_some_and(|c| !c.world.obstacles().is_empty());
+            fig.push(self.path_panel("hand path (plane of largest motion)", &plane, &positions, &cloud));
+            // A projection can show the hand crossing an obstacle it passes in front of: the view
+            // across the plane shows the depth, wherever there are obstacles or the path leaves
+            // the plane by more than a centimetre (a flat path would be a line there).
+            let normal = plane.e1.cross(&plane.e2);
+            let depth = cloud.iter().map(|p| (p - mean).dot(&normal).abs()).fold(0.0, f64::max);
+            if with_obstacles || depth > 0.01 {
+                // The same markers as beside it: no second legend.
+                let across = self.path_panel("the same path, seen across that plane", &side, &positions, &cloud);
+                fig.push(across.legend(pmp_viz::Legend::Hidden));
             }
-            if let Some(c) = collisions.filter(|c| !c.world.obstacles().is_empty()) {
-                let (us, vs): (Vec<f64>, Vec<f64>) = cloud.iter().map(project).unzip();
-                let span = |x: &[f64]| {
-                    let (lo, hi) =
-                        x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
-                    let pad = 0.25 * (hi - lo).max(0.1);
-                    (lo - pad, hi + pad)
-                };
-                draw_obstacles(&mut panel, c.world, &t, &project, (&mean, &e1, &e2), (span(&us), span(&vs)));
+            if let Some(panel) = posture_panel(self, &positions, &plane, with_obstacles.then_some(&cloud)) {
+                fig.push(panel);
             }
-            fig.push(panel.equal_aspect().legend(Legend::UpperRight));
-            if let Some(panel) = posture_panel(record, models, &positions, &project, (&e1, &e2)) {
+            if let Some(panel) = collisions.and_then(|c| clearance_panel(&t, c.clearance, record.bodies.len() > 1)) {
                 fig.push(panel);
             }
 
@@ -217,8 +232,7 @@ impl GestureView<'_> {
             push_scaled_gamma(&mut dist, record, &t, top);
             push_event_lines(&mut dist, marks.events, top);
             fig.push(dist);
-        }
-        if let Some(panel) = collisions.and_then(|c| clearance_panel(&t, c.clearance, record.bodies.len() > 1)) {
+        } else if let Some(panel) = collisions.and_then(|c| clearance_panel(&t, c.clearance, record.bodies.len() > 1)) {
             fig.push(panel);
         }
         if !poses.is_empty() {
@@ -244,22 +258,24 @@ impl GestureView<'_> {
             let series = Series::line(if many { "" } else { &name }, xy(&t, &clipped(&values)));
             gamma.push(if many { series.style(pmp_viz::Style::Line(1)) } else { series });
         }
-        fig.push(gamma.y_range(0.0, GAMMA_CLIP * 1.05).legend(Legend::UpperLeft));
+        fig.push(gamma.y_range(0.0, GAMMA_CLIP * 1.05));
 
         for (b, name) in record.bodies.iter().enumerate() {
             let q = record.joint_angles(b);
             let mut panel = Panel::new(&format!("joint angles: {name}")).x_label("t (s)").y_label("q (deg)");
             let dof = q.first().map_or(0, Vec::len);
-            for j in 0..dof {
+            let names = joint_names(self, b, dof);
+            for (j, joint) in names.iter().enumerate() {
                 let series: Vec<f64> = q.iter().map(|row| row[j].to_degrees()).collect();
-                panel.push(Series::line(&format!("q{}", j + 1), xy(&t, &series)));
+                panel.push(Series::line(if dof > NAMED_JOINTS { "" } else { joint }, xy(&t, &series)));
             }
-            fig.push(panel.legend(if dof > 8 { Legend::Hidden } else { Legend::UpperLeft }));
+            fig.push(panel);
         }
 
         for (b, name) in record.bodies.iter().enumerate() {
             if let Some(limits) = limits.get(b) {
-                rate_panels(&mut fig, record, b, name, limits);
+                let dof = record.samples.first().map_or(0, |s| s.bodies[b].q.len());
+                rate_panels(&mut fig, record, b, name, limits, &joint_names(self, b, dof));
             }
         }
 
@@ -275,7 +291,7 @@ impl GestureView<'_> {
 /// Body `b`'s joint speed and acceleration as fractions of its limits, side by side, where it
 /// has them: q̇ as recorded, q̈ by central differences of it. A curve above the dashed line at 1
 /// broke its limit.
-fn rate_panels(fig: &mut Figure, record: &Record, b: usize, name: &str, limits: &RateLimits) {
+fn rate_panels(fig: &mut Figure, record: &Record, b: usize, name: &str, limits: &RateLimits, joints: &[String]) {
     let t = record.times();
     let qdot: Vec<&[f64]> = record.samples.iter().map(|s| s.bodies[b].qdot.as_slice()).collect();
     let n = t.len();
@@ -296,11 +312,12 @@ fn rate_panels(fig: &mut Figure, record: &Record, b: usize, name: &str, limits: 
         for (j, l) in limit.iter().enumerate().filter(|(_, l)| l.is_finite()) {
             let ratio: Vec<f64> =
                 (0..n).map(|k| if i == 0 { qdot[k][j].abs() / l } else { qddot(k, j).abs() / l }).collect();
-            panel.push(Series::line(&format!("q{}", j + 1), xy(&t, &ratio)));
+            let joint = joints.get(j).map_or_else(|| format!("q{}", j + 1), Clone::clone);
+            panel.push(Series::line(if limit.len() > NAMED_JOINTS { "" } else { &joint }, xy(&t, &ratio)));
         }
         let span = [t[0], t[n - 1]];
         panel.push(Series::dashed("limit", xy(&span, &[1.0, 1.0])).color(GREY));
-        fig.push(panel.legend(if limit.len() > 8 { Legend::Hidden } else { Legend::UpperLeft }));
+        fig.push(panel);
     }
 }
 
@@ -329,29 +346,40 @@ pub fn skeleton(model: &Model, data: &Data) -> Vec<[Vector3<f64>; 2]> {
 }
 
 /// The bodies as stick figures at a few instants, light to dark, in the plane of the hand path
-/// (which is drawn behind them), the hands marked. `None` without models.
+/// (which is drawn behind them), among the obstacles (`cloud`: the points their half-spaces'
+/// traces must span, `None` without obstacles), the hands marked. `None` without models.
 fn posture_panel(
-    record: &Record,
-    models: &[&Model],
+    view: &GestureView,
     positions: &[usize],
-    project: &dyn Fn(&Vector3<f64>) -> (f64, f64),
-    (e1, e2): (&Vector3<f64>, &Vector3<f64>),
+    plane: &Plane,
+    cloud: Option<&[Vector3<f64>]>,
 ) -> Option<Panel> {
+    let (record, models) = (&view.outcome.record, view.models);
     let n = record.samples.len();
     if models.len() != record.bodies.len() || n == 0 {
         return None;
     }
-    let mut panel =
-        Panel::new("posture (stick figures, same plane)").x_label(&direction_label(e1)).y_label(&direction_label(e2));
+    let project = |p: &Vector3<f64>| plane.project(p);
+    let (x, y) = plane.labels();
+    let mut panel = Panel::new("posture (stick figures, same plane)").x_label(&x).y_label(&y);
     for &f in positions {
         let path = record.task_values(f).iter().map(project).collect();
         panel.push(Series::line("", path).color(Color(200, 200, 200)).style(pmp_viz::Style::Line(1)));
     }
     let instants: Vec<usize> = (0..POSTURES).map(|k| k * (n - 1) / (POSTURES - 1).max(1)).collect();
-    for (k, &sample) in instants.iter().enumerate() {
+    // And at the closest approach (the link that came closest is on the figure, not
+    // necessarily the hand), in its colour: of the body that came nearest.
+    let t = record.times();
+    let closest = view
+        .surroundings
+        .and_then(|c| closest_approach(c.clearance).into_iter().min_by(|a, b| a.distance.total_cmp(&b.distance)))
+        .and_then(|a| (0..n).min_by(|&i, &j| (t[i] - a.t).abs().total_cmp(&(t[j] - a.t).abs())));
+    let shaded = instants.iter().enumerate().map(|(k, &sample)| {
         let shade = (190.0 * (1.0 - k as f64 / (POSTURES - 1) as f64)) as u8;
-        let colour = Color(shade, shade, 255u8.saturating_sub(shade / 3));
-        let label = format!("t = {:.2} s", record.samples[sample].t);
+        (sample, Color(shade, shade, 255u8.saturating_sub(shade / 3)), format!("t = {:.2} s", t[sample]))
+    });
+    let nearest = closest.map(|sample| (sample, CLOSEST, format!("closest approach, t = {:.2} s", t[sample])));
+    for (sample, colour, label) in shaded.chain(nearest) {
         let mut first = true;
         for (b, model) in models.iter().enumerate() {
             let mut data = Data::new(model);
@@ -368,7 +396,112 @@ fn posture_panel(
             positions.iter().filter_map(|&f| record.task_values(f).get(sample).map(project)).collect();
         panel.push(Series::markers("", hands).color(colour));
     }
-    Some(panel.equal_aspect().legend(Legend::UpperRight))
+    if let (Some(c), Some(cloud)) = (view.surroundings, cloud) {
+        draw_obstacles(&mut panel, c.world, &record.times(), &project, plane_axes(plane), spans(cloud, plane));
+    }
+    Some(panel.equal_aspect())
+}
+
+/// The plane as `draw_obstacles` takes it: a point on it and its two axes.
+fn plane_axes(plane: &Plane) -> (&Vector3<f64>, &Vector3<f64>, &Vector3<f64>) {
+    (&plane.origin, &plane.e1, &plane.e2)
+}
+
+/// The span of `cloud` on the plane's two axes, padded by a quarter of it (at least 2.5 cm):
+/// how far the trace of a half-space (a floor, a wall) is drawn.
+fn spans(cloud: &[Vector3<f64>], plane: &Plane) -> ((f64, f64), (f64, f64)) {
+    let (us, vs): (Vec<f64>, Vec<f64>) = cloud.iter().map(|p| plane.project(p)).unzip();
+    let span = |x: &[f64]| {
+        let (lo, hi) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(*v), h.max(*v)));
+        let pad = 0.25 * (hi - lo).max(0.1);
+        (lo - pad, hi + pad)
+    };
+    (span(&us), span(&vs))
+}
+
+impl GestureView<'_> {
+    /// The hand paths of the position tasks `positions` on `plane`: each with its moving
+    /// target, start, the hand at goal changes, via points, goals, the obstacles and the hand
+    /// at each body's closest approach. `cloud` (paths and targets) spans the half-spaces.
+    fn path_panel(&self, title: &str, plane: &Plane, positions: &[usize], cloud: &[Vector3<f64>]) -> Panel {
+        let (record, outcome) = (&self.outcome.record, self.outcome);
+        let t = record.times();
+        let project = |p: &Vector3<f64>| plane.project(p);
+        // The sample nearest each goal change.
+        let nearest = |e: f64| (0..t.len()).min_by(|&a, &b| (t[a] - e).abs().total_cmp(&(t[b] - e).abs()));
+        let event_samples: Vec<usize> = self.marks.events.iter().filter_map(|&e| nearest(e)).collect();
+        let label = |f: usize| {
+            let info = &record.fields[f];
+            if record.bodies.len() > 1 { format!("{} {}", info.body, info.name) } else { info.name.clone() }
+        };
+        let (x, y) = plane.labels();
+        let mut panel = Panel::new(title).x_label(&x).y_label(&y);
+        if let Some(c) = self.surroundings.filter(|c| !c.world.obstacles().is_empty()) {
+            draw_obstacles(&mut panel, c.world, &t, &project, plane_axes(plane), spans(cloud, plane));
+        }
+        for (i, &f) in positions.iter().enumerate() {
+            let c = PALETTE[i % PALETTE.len()];
+            let values = record.task_values(f);
+            // Legend entries for the markers once (the first task's).
+            let once = |text: &'static str| if i == 0 { text } else { "" };
+            panel.push(Series::line(&label(f), values.iter().map(project).collect()).color(c));
+            panel.push(
+                Series::dashed(once("moving target"), record.moving_targets(f).iter().map(project).collect()).color(c),
+            );
+            if let Some(p) = values.first() {
+                panel.push(Series::markers(once("start"), vec![project(p)]).color(c));
+            }
+            if !event_samples.is_empty() {
+                let at: Vec<(f64, f64)> = event_samples.iter().filter_map(|&k| values.get(k)).map(project).collect();
+                panel.push(Series::markers(once("hand at a goal change"), at).color(GREY));
+            }
+            let points = self.via.iter().find(|(b, n, _)| *b == record.fields[f].body && *n == record.fields[f].name);
+            if let Some((_, _, points)) = points.filter(|(_, _, p)| !p.is_empty()) {
+                let points = points.iter().map(project).collect();
+                panel.push(Series::markers(once("via points"), points).color(GREY).style(pmp_viz::Style::Markers(4)));
+            }
+            // A goal that moved (a partner's hand) dashed; goals left by a change, grey crosses.
+            let goals: Vec<Vector3<f64>> =
+                record.samples.iter().filter_map(|s| s.tasks[f].task.map(|task| task.goal)).collect();
+            let (mut path, mut left) = (vec![goals.first().map(project)], Vec::new());
+            for w in goals.windows(2) {
+                let step = (w[1] - w[0]).norm();
+                if step > 1e-3 {
+                    left.push(project(&w[0]));
+                    path.push(None);
+                } else if step > 1e-12 {
+                    path.push(Some(project(&w[1])));
+                }
+            }
+            let moving: Vec<(f64, f64)> = path.into_iter().flatten().collect();
+            if moving.len() > 2 {
+                panel.push(Series::dashed(once("goal (moving)"), moving).color(GREY).style(pmp_viz::Style::Dashed(1)));
+            }
+            if !left.is_empty() {
+                panel.push(Series::crosses(once("earlier goals"), left).color(GREY));
+            }
+            if let Some(task) = outcome.report.task(&record.fields[f].body, &record.fields[f].name) {
+                panel.push(Series::crosses(once("goal"), vec![project(&task.goal)]).color(Color(0, 0, 0)));
+            }
+        }
+        // Where each body came closest (its clearance panel says to what): its hands then.
+        if let Some(c) = self.surroundings {
+            let mut first = true;
+            for closest in closest_approach(c.clearance) {
+                let Some(k) = nearest(closest.t) else { continue };
+                let hands: Vec<(f64, f64)> = positions
+                    .iter()
+                    .filter(|&&f| record.fields[f].body == closest.body)
+                    .filter_map(|&f| record.task_values(f).get(k).map(project))
+                    .collect();
+                let text = format!("closest approach (t = {:.2} s)", closest.t);
+                let name = if first && !hands.is_empty() { text.as_str() } else { "" };
+                first &= hands.is_empty();
+                panel.push(Series::markers(name, hands).color(CLOSEST).style(pmp_viz::Style::Markers(4)));
+            }
+        }
+        panel.equal_aspect()
+    }
 }
 
 /// Dashed vertical lines from 0 to `top` at the goal changes.
@@ -395,7 +528,9 @@ fn push_scaled_gamma(panel: &mut Panel, record: &Record, t: &[f64], top: f64) {
 
 #[cfg(test)]
 mod tests {
+    use nalgebra::Vector3;
     use pmp_chain::{Data, Model, PAPER_L1, PAPER_L2, PAPER_L3};
+    use pmp_viz::Color;
 
     use super::skeleton;
 
@@ -433,6 +568,7 @@ mod tests {
         let gates = ["Γ".into()];
         let view = super::GestureView {
             title: "fig6",
+            status: &[],
             outcome: &outcome,
             models: &[&arm],
             gate_names: &gates,
@@ -453,5 +589,78 @@ mod tests {
         // Without models (or with the wrong number) there is no such panel.
         let bare = super::GestureView { models: &[], ..view }.figure();
         assert!(bare.panels().iter().all(|p| !p.name().starts_with("posture")));
+    }
+
+    /// The joint panels' legends are the URDF's joint names, in the record's order: from the
+    /// model, and from the report when the view has no models; the status lines are the notes,
+    /// red where they say NO or NOT.
+    #[test]
+    fn the_legends_name_the_joints_and_the_notes_are_the_status() {
+        let arm = Model::paper_arm();
+        let outcome = pmp::figures::fig6_reach(pmp::synergy::Integrator::default()).run().unwrap();
+        let names: Vec<String> = arm.variables().iter().map(|v| v.name.clone()).collect();
+        assert!(names.iter().all(|n| !n.starts_with('q')), "{names:?}");
+        let status = super::status_lines(&outcome.report);
+        let view = super::GestureView {
+            title: "fig6",
+            status: &status,
+            outcome: &outcome,
+            models: &[&arm],
+            gate_names: &[],
+            marks: super::Marks { deadlines: &[1.0], events: &[] },
+            via: &[],
+            surroundings: None,
+            limits: &[],
+        };
+        let labels = |view: &super::GestureView| -> Vec<String> {
+            let figure = view.figure();
+            let panel = figure.panels().iter().find(|p| p.name() == "joint angles: right").expect("a joint panel");
+            panel.series().iter().filter_map(|s| s.label().map(str::to_owned)).collect()
+        };
+        assert_eq!(labels(&view), names);
+        assert_eq!(labels(&super::GestureView { models: &[], ..view }), names, "the report's names");
+        assert_eq!(super::status_color(&status[0]), Color(30, 30, 30), "{status:?}");
+        assert_eq!(super::status_color("reached: NO (1 of 1 task NOT within tolerance)"), Color(200, 0, 0));
+        assert_eq!(super::status_color("right/hand: ...: NOT REACHED"), Color(200, 0, 0));
+        assert_eq!(super::status_color("NOTE: NOW"), Color(30, 30, 30), "whole words only");
+    }
+
+    /// The hand path is also drawn across its plane when it leaves the plane; the view across
+    /// a world plane keeps z up, and the axes are world axes.
+    #[test]
+    fn the_path_is_also_seen_across_its_plane() {
+        let xy = super::Plane::through(Vector3::new(0.3, 0.2, 0.5), Vector3::x(), Vector3::y());
+        // The foot of the world origin: (u, v) are world coordinates.
+        assert_eq!(xy.project(&Vector3::new(0.4, -0.1, 7.0)), (0.4, -0.1));
+        let side = xy.across(Vector3::new(0.3, 0.2, 0.5));
+        assert_eq!((side.e1, side.e2), (Vector3::x(), Vector3::z()));
+        let yz = super::Plane::through(Vector3::zeros(), Vector3::y(), Vector3::z());
+        let side = yz.across(Vector3::new(0.5, 0.0, 0.0));
+        assert_eq!((side.e1, side.e2), (Vector3::x(), Vector3::z()));
+        assert_eq!(side.labels(), ("x (m)".to_owned(), "z (m)".to_owned()));
+        // Fig. 6's reach leaves every plane: two path panels, then the postures.
+        let arm = Model::paper_arm();
+        let outcome = pmp::figures::fig6_reach(pmp::synergy::Integrator::default()).run().unwrap();
+        let view = super::GestureView {
+            title: "fig6",
+            status: &[],
+            outcome: &outcome,
+            models: &[&arm],
+            gate_names: &[],
+            marks: super::Marks { deadlines: &[1.0], events: &[] },
+            via: &[],
+            surroundings: None,
+            limits: &[],
+        };
+        let figure = view.figure();
+        let names: Vec<&str> = figure.panels().iter().map(|p| p.name()).take(3).collect();
+        assert_eq!(
+            names,
+            [
+                "hand path (plane of largest motion)",
+                "the same path, seen across that plane",
+                "posture (stick figures, same plane)"
+            ]
+        );
     }
 }

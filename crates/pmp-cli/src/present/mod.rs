@@ -5,12 +5,15 @@
 //! - [`gesture`]: `gesture.png`, the run's figure (also the paper's Figs. 6–9 in `pmp figures`);
 //! - [`scenery`]: the [`scenery::Surroundings`] (obstacles, clearances) and their panels;
 //! - [`series`]: time series as plotted (Γ clipped, speeds without the deadline samples);
+//! - [`status`]: the lines under the figure's title (reached or not, each task's final error);
 //! - `rrd` (cargo feature `rerun`): `gesture.rrd`, a rerun recording of the same view.
 //!
-//! Imports run one way: `gesture` and `rrd` use `scenery` and `series`, which use neither.
+//! Imports run one way: `gesture` and `rrd` use `scenery`, `series` and `status`, which use
+//! none of them.
 
 pub mod gesture;
 #[cfg(feature = "rerun")]
 pub mod rrd;
 pub mod scenery;
 pub mod series;
+pub mod status;

@@ -103,16 +103,54 @@ pub fn draw_obstacles(
     }
 }
 
-/// Clearance over time per body, with the zero line (below it, shapes penetrate).
+/// The colour of the closest approach, in the clearance panel and on the hand paths.
+pub const CLOSEST: Color = Color(230, 120, 0);
+
+/// Where and when one body came closest to something measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Approach<'a> {
+    /// The body.
+    pub body: &'a str,
+    /// When (s).
+    pub t: f64,
+    /// The clearance then (m; negative: penetration).
+    pub distance: f64,
+    /// Which of its links, to what: `wrist_1_link to obstacle box`, `right_hand to self
+    /// left_hand`, `panda_link7 to body b/panda_link7` (as the run's summary says it).
+    pub between: String,
+}
+
+/// Each body's closest approach over the gesture, for the bodies that were measured.
+pub fn closest_approach(clearance: &[BodyClearance]) -> Vec<Approach<'_>> {
+    clearance
+        .iter()
+        .filter_map(|c| {
+            let m = c.min.as_ref()?;
+            let between = format!("{} to {} {}", m.link, m.kind, m.other);
+            Some(Approach { body: &c.body, t: m.t, distance: m.distance, between })
+        })
+        .collect()
+}
+
+/// Clearance over time per body (the smallest gap between any of its links and anything
+/// measured: obstacles, and its own links or other bodies where the scenario watches them),
+/// each body's closest approach marked and named, and the zero line (below it, shapes
+/// penetrate).
 pub fn clearance_panel(times: &[f64], clearance: &[BodyClearance], many_bodies: bool) -> Option<Panel> {
     if clearance.iter().all(|c| c.samples.iter().all(Option::is_none)) {
         return None;
     }
-    let mut panel = Panel::new("clearance (below 0: penetration)").x_label("t (s)").y_label("clearance (m)");
+    let mut panel =
+        Panel::new("clearance: smallest gap of all links (< 0: penetration)").x_label("t (s)").y_label("clearance (m)");
     for (b, c) in clearance.iter().enumerate() {
         let points: Vec<(f64, f64)> = times.iter().zip(&c.samples).map(|(&t, d)| (t, d.unwrap_or(f64::NAN))).collect();
-        let label = if many_bodies { c.body.clone() } else { "smallest clearance".into() };
+        let label = if many_bodies { c.body.clone() } else { "smallest gap".into() };
         panel.push(Series::line(&label, points).color(PALETTE[b % PALETTE.len()]));
+    }
+    for a in closest_approach(clearance) {
+        let who = if many_bodies { format!("{}: ", a.body) } else { String::new() };
+        let label = format!("{who}{:.3} m at {:.2} s, {}", a.distance, a.t, a.between);
+        panel.push(Series::markers(&label, vec![(a.t, a.distance)]).color(CLOSEST));
     }
     let ends = (times.first().copied().unwrap_or(0.0), times.last().copied().unwrap_or(1.0));
     panel.push(Series::dashed("", vec![(ends.0, 0.0), (ends.1, 0.0)]).color(Color(0, 0, 0)).style(Style::Dashed(1)));
