@@ -397,7 +397,8 @@ fn posture_panel(
         panel.push(Series::markers("", hands).color(colour));
     }
     if let (Some(c), Some(cloud)) = (view.surroundings, cloud) {
-        draw_obstacles(&mut panel, c.world, &record.times(), &project, plane_axes(plane), spans(cloud, plane));
+        let at = closest.map(|k| t[k]);
+        draw_obstacles(&mut panel, c.world, &t, &project, plane_axes(plane), spans(cloud, plane), at);
     }
     Some(panel.equal_aspect())
 }
@@ -437,7 +438,8 @@ impl GestureView<'_> {
         let (x, y) = plane.labels();
         let mut panel = Panel::new(title).x_label(&x).y_label(&y);
         if let Some(c) = self.surroundings.filter(|c| !c.world.obstacles().is_empty()) {
-            draw_obstacles(&mut panel, c.world, &t, &project, plane_axes(plane), spans(cloud, plane));
+            let at = closest_approach(c.clearance).into_iter().min_by(|a, b| a.distance.total_cmp(&b.distance));
+            draw_obstacles(&mut panel, c.world, &t, &project, plane_axes(plane), spans(cloud, plane), at.map(|a| a.t));
         }
         for (i, &f) in positions.iter().enumerate() {
             let c = PALETTE[i % PALETTE.len()];

@@ -3,7 +3,7 @@
 //! panel.
 
 use nalgebra::Vector3;
-use pmp_collide::{Sphere, World, cover_spheres};
+use pmp_collide::{Obstacle, Sphere, World, cover_spheres};
 use pmp_scenario::BodyClearance;
 use pmp_viz::{Color, GREY, PALETTE, Panel, Series, Style};
 
@@ -51,8 +51,27 @@ fn hull_2d(mut points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
     hull
 }
 
+/// An obstacle's outline on the plot plane at time `t`: the hull of its covering balls'
+/// silhouettes (exact for a ball or a capsule, a box's or a mesh hull's corners, a cylinder's
+/// rims; any other shape's bounding box).
+fn outline(o: &Obstacle, t: f64, project: &dyn Fn(&Vector3<f64>) -> (f64, f64)) -> Vec<(f64, f64)> {
+    let mut spheres: Vec<Sphere> = Vec::new();
+    cover_spheres(&**o.shape(), &o.pose_at(t), &mut spheres);
+    let mut points = Vec::new();
+    for s in &spheres {
+        let c = project(&s.center.coords);
+        if s.radius > 0.0 {
+            points.extend(circle(c, s.radius));
+        } else {
+            points.push(c);
+        }
+    }
+    hull_2d(points)
+}
+
 /// Adds each obstacle's outline (its silhouette projected on the plot plane, at the start of
-/// the gesture) to the path panel, and the path of a moving obstacle's centre, dashed.
+/// the gesture) to the path panel, and the path of a moving obstacle's centre, dashed; a moving
+/// obstacle also where it was at `closest` (s), the closest approach, in [`CLOSEST`].
 /// The plane is mean + u e1 + v e2 (`axes`), `project` maps world points to (u, v), and
 /// `bounds` = ((u_min, u_max), (v_min, v_max)) spans the trace of a half-space.
 pub fn draw_obstacles(
@@ -62,9 +81,11 @@ pub fn draw_obstacles(
     project: &dyn Fn(&Vector3<f64>) -> (f64, f64),
     axes: (&Vector3<f64>, &Vector3<f64>, &Vector3<f64>),
     bounds: ((f64, f64), (f64, f64)),
+    closest: Option<f64>,
 ) {
     let (mean, e1, e2) = axes;
     let t0 = times.first().copied().unwrap_or(0.0);
+    let mut moved = false;
     for (i, o) in world.obstacles().iter().enumerate() {
         let label = if i == 0 { "obstacles" } else { "" };
         let pose = o.pose_at(t0);
@@ -84,21 +105,15 @@ pub fn draw_obstacles(
             panel.push(Series::line(label, line).color(GREY));
             continue;
         }
-        let mut spheres: Vec<Sphere> = Vec::new();
-        cover_spheres(&**o.shape(), &pose, &mut spheres);
-        let mut points = Vec::new();
-        for s in &spheres {
-            let c = project(&s.center.coords);
-            if s.radius > 0.0 {
-                points.extend(circle(c, s.radius));
-            } else {
-                points.push(c);
-            }
-        }
-        panel.push(Series::line(label, hull_2d(points)).color(GREY));
+        panel.push(Series::line(label, outline(o, t0, project)).color(GREY));
         if o.is_moving() {
             let path: Vec<(f64, f64)> = times.iter().map(|&t| project(&o.pose_at(t).translation.vector)).collect();
             panel.push(Series::dashed("", path).color(GREY).style(Style::Dashed(1)));
+            if let Some(t) = closest {
+                let label = if moved { String::new() } else { format!("obstacle at t = {t:.2} s") };
+                moved = true;
+                panel.push(Series::line(&label, outline(o, t, project)).color(CLOSEST));
+            }
         }
     }
 }
