@@ -162,7 +162,7 @@ fn gesture_png_prints_the_status_in_red_when_not_reached() {
         assert_eq!(report.contains("\"reached\": true"), reached, "{name}: {report}");
         let (w, h, pixels) = decode(&out.join("gesture.png"));
         assert_eq!(w, 2 * 560, "{name}");
-        assert!(h > TITLE + NOTES + 3 * 400 && (h - TITLE - NOTES) % 400 == 0, "{name}: height {h}");
+        assert!(h > TITLE + NOTES + 3 * 400 && (h - TITLE - NOTES).is_multiple_of(400), "{name}: height {h}");
         let band = &pixels[(TITLE * w) as usize..((TITLE + NOTES) * w) as usize];
         let text = band.iter().filter(|p| **p != [255, 255, 255]).count();
         let red = band.iter().filter(|p| reddish(p)).count();
