@@ -146,9 +146,25 @@ fn joint_names(view: &GestureView, b: usize, dof: usize) -> Vec<String> {
         .unwrap_or_else(|| (1..=dof).map(|j| format!("q{j}")).collect())
 }
 
-/// Legend entries for a joint panel: more joints than fit are left unnamed (too many to tell
-/// apart by colour anyway).
-const NAMED_JOINTS: usize = 16;
+/// The joints drawn in one panel: as many as the palette has colours, so that the legend
+/// tells every curve apart.
+const JOINTS_PER_PANEL: usize = PALETTE.len();
+
+/// A body's `dof` joints split into panels of at most [`JOINTS_PER_PANEL`], as even as can be
+/// (17 joints: 9 and 8).
+fn joint_groups(dof: usize) -> Vec<std::ops::Range<usize>> {
+    let panels = dof.div_ceil(JOINTS_PER_PANEL).max(1);
+    (0..panels).map(|k| k * dof / panels..(k + 1) * dof / panels).collect()
+}
+
+/// A joint panel's title: `what: body`, and which joints when the body has more panels.
+fn joint_title(what: &str, body: &str, group: &std::ops::Range<usize>, dof: usize) -> String {
+    if group.len() == dof {
+        format!("{what}: {body}")
+    } else {
+        format!("{what}: {body}, joints {}–{} of {dof}", group.start + 1, group.end)
+    }
+}
 
 impl GestureView<'_> {
     /// The record's panels: path in its plane and across it, postures, clearance, speed,
@@ -262,14 +278,17 @@ impl GestureView<'_> {
 
         for (b, name) in record.bodies.iter().enumerate() {
             let q = record.joint_angles(b);
-            let mut panel = Panel::new(&format!("joint angles: {name}")).x_label("t (s)").y_label("q (deg)");
             let dof = q.first().map_or(0, Vec::len);
             let names = joint_names(self, b, dof);
-            for (j, joint) in names.iter().enumerate() {
-                let series: Vec<f64> = q.iter().map(|row| row[j].to_degrees()).collect();
-                panel.push(Series::line(if dof > NAMED_JOINTS { "" } else { joint }, xy(&t, &series)));
+            for group in joint_groups(dof) {
+                let title = joint_title("joint angles", name, &group, dof);
+                let mut panel = Panel::new(&title).x_label("t (s)").y_label("q (deg)");
+                for j in group {
+                    let series: Vec<f64> = q.iter().map(|row| row[j].to_degrees()).collect();
+                    panel.push(Series::line(&names[j], xy(&t, &series)));
+                }
+                fig.push(panel);
             }
-            fig.push(panel);
         }
 
         for (b, name) in record.bodies.iter().enumerate() {
@@ -306,18 +325,24 @@ fn rate_panels(fig: &mut Figure, record: &Record, b: usize, name: &str, limits: 
         (limits.velocity.as_deref(), "joint speed / limit", "|q̇| / limit"),
         (limits.acceleration.as_deref(), "joint acceleration / limit", "|q̈| / limit"),
     ];
-    for (i, (limit, title, unit)) in rows.into_iter().enumerate() {
-        let Some(limit) = limit else { continue };
-        let mut panel = Panel::new(&format!("{title}: {name}")).x_label("t (s)").y_label(unit);
-        for (j, l) in limit.iter().enumerate().filter(|(_, l)| l.is_finite()) {
-            let ratio: Vec<f64> =
-                (0..n).map(|k| if i == 0 { qdot[k][j].abs() / l } else { qddot(k, j).abs() / l }).collect();
-            let joint = joints.get(j).map_or_else(|| format!("q{}", j + 1), Clone::clone);
-            panel.push(Series::line(if limit.len() > NAMED_JOINTS { "" } else { &joint }, xy(&t, &ratio)));
+    let dof = qdot.first().map_or(0, |q| q.len());
+    for group in joint_groups(dof) {
+        for (i, (limit, title, unit)) in rows.iter().enumerate() {
+            let Some(limit) = limit else { continue };
+            let mut panel = Panel::new(&joint_title(title, name, &group, dof)).x_label("t (s)").y_label(unit);
+            for j in group.clone() {
+                let Some(l) = limit.get(j).filter(|l| l.is_finite()) else { continue };
+                let ratio: Vec<f64> =
+                    (0..n).map(|k| if i == 0 { qdot[k][j].abs() / l } else { qddot(k, j).abs() / l }).collect();
+                let joint = joints.get(j).map_or_else(|| format!("q{}", j + 1), Clone::clone);
+                // The colour of the joint's angle curve: its place in the group.
+                let c = PALETTE[(j - group.start) % PALETTE.len()];
+                panel.push(Series::line(&joint, xy(&t, &ratio)).color(c));
+            }
+            let span = [t[0], t[n - 1]];
+            panel.push(Series::dashed("limit", xy(&span, &[1.0, 1.0])).color(GREY));
+            fig.push(panel);
         }
-        let span = [t[0], t[n - 1]];
-        panel.push(Series::dashed("limit", xy(&span, &[1.0, 1.0])).color(GREY));
-        fig.push(panel);
     }
 }
 
@@ -664,5 +689,20 @@ mod tests {
                 "posture (stick figures, same plane)"
             ]
         );
+    }
+
+    /// A body with more joints than colours gets more joint panels, as even as can be.
+    #[test]
+    fn many_joints_are_split_into_panels() {
+        assert_eq!(super::joint_groups(7), [0..7]);
+        assert_eq!(super::joint_groups(10), [0..10]);
+        assert_eq!(super::joint_groups(17), [0..8, 8..17]);
+        assert_eq!(super::joint_groups(25), [0..8, 8..16, 16..25]);
+        assert_eq!(super::joint_groups(0), [0..0]);
+        assert_eq!(
+            super::joint_title("joint angles", "humanoid", &(8..17), 17),
+            "joint angles: humanoid, joints 9–17 of 17"
+        );
+        assert_eq!(super::joint_title("joint angles", "arm", &(0..6), 6), "joint angles: arm");
     }
 }
