@@ -694,11 +694,12 @@ mod tests {
     /// A body with more joints than colours gets more joint panels, as even as can be.
     #[test]
     fn many_joints_are_split_into_panels() {
-        assert_eq!(super::joint_groups(7), [0..7]);
-        assert_eq!(super::joint_groups(10), [0..10]);
+        // Up to ten: one panel of them all.
+        for dof in [0, 7, 10] {
+            assert_eq!(super::joint_groups(dof), std::iter::once(0..dof).collect::<Vec<_>>());
+        }
         assert_eq!(super::joint_groups(17), [0..8, 8..17]);
         assert_eq!(super::joint_groups(25), [0..8, 8..16, 16..25]);
-        assert_eq!(super::joint_groups(0), [0..0]);
         assert_eq!(
             super::joint_title("joint angles", "humanoid", &(8..17), 17),
             "joint angles: humanoid, joints 9–17 of 17"
