@@ -819,7 +819,8 @@ fn draw_legend<DB: DrawingBackend>(
     let (x0, y0) = at;
     if framed {
         let corner = (x0 + w as i32, y0 + h as i32);
-        area.draw(&Rectangle::new([at, corner], WHITE.filled()))?;
+        // Translucent as plotters drew it: a corner the caller chose may lie over data.
+        area.draw(&Rectangle::new([at, corner], WHITE.mix(0.85).filled()))?;
         area.draw(&Rectangle::new([at, corner], BLACK.mix(0.3).stroke_width(1)))?;
     }
     let pad = LEGEND_PAD as i32;
