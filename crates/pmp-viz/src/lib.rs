@@ -218,12 +218,24 @@ pub struct Panel {
     equal_aspect: bool,
     log: (bool, bool),
     legend: Legend,
+    /// An empty cell of the grid: nothing is drawn.
+    blank: bool,
 }
 
 impl Panel {
     /// An empty panel titled `title`.
     pub fn new(title: &str) -> Self {
         Self { title: title.to_owned(), ..Self::default() }
+    }
+
+    /// An empty cell: nothing drawn, not even axes (see [`Figure::new_row`]).
+    pub fn blank() -> Self {
+        Self { blank: true, ..Self::default() }
+    }
+
+    /// Whether this is an empty cell.
+    pub fn is_blank(&self) -> bool {
+        self.blank
     }
 
     /// The panel's title.
@@ -445,6 +457,14 @@ impl Figure {
     /// Adds a panel in place.
     pub fn push(&mut self, panel: Panel) {
         self.panels.push(panel);
+    }
+
+    /// Leaves the rest of the current row empty, so that the next panel starts a row (panels
+    /// meant side by side stay side by side); nothing if the row is full or no panel is in it.
+    pub fn new_row(&mut self) {
+        while !self.panels.len().is_multiple_of(self.columns) {
+            self.panels.push(Panel::blank());
+        }
     }
 
     /// The panels.
@@ -690,6 +710,9 @@ fn pixel_points(panel: &Panel, (x, y): ((f64, f64), (f64, f64)), plot: (f64, f64
 }
 
 fn draw_panel<DB: DrawingBackend>(panel: &Panel, area: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+    if panel.blank {
+        return Ok(());
+    }
     let (w, h) = area.dim_in_pixel();
     let caption_style = (FONT, CAPTION_FONT).into_text_style(area);
     let caption = area.estimate_text_size(&panel.title, &caption_style).map_or(CAPTION_FONT, |s| s.1);
@@ -974,6 +997,27 @@ mod tests {
         assert_eq!(many.size().1, h + (NOTES_SHRINK as u32 + 1) * NOTE_FONT_SMALL.1 + NOTE_PAD);
         // Drawn: the buffer has the size announced.
         assert_eq!(many.render_rgb().unwrap().len(), (many.size().0 * many.size().1 * 3) as usize);
+    }
+
+    #[test]
+    fn a_new_row_pads_with_blank_cells() {
+        let panel = Panel::new("p").with(Series::line("a", sine()));
+        let mut fig = Figure::new(2).with(panel.clone());
+        fig.new_row();
+        assert_eq!(fig.panels().len(), 2);
+        assert!(fig.panels()[1].is_blank() && !fig.panels()[0].is_blank());
+        fig.new_row();
+        assert_eq!(fig.panels().len(), 2, "a full row stays as it is");
+        fig.push(panel);
+        assert_eq!(fig.size().1, 2 * 400);
+        // The blank cell stays white.
+        let rgb = fig.render_rgb().unwrap();
+        let (w, _) = fig.size();
+        let right_top: Vec<&[u8]> = (0..400)
+            .flat_map(|y| (560..w).map(move |x| (y * w + x) as usize))
+            .map(|i| &rgb[3 * i..3 * i + 3])
+            .collect();
+        assert!(right_top.iter().all(|p| *p == [255, 255, 255]));
     }
 
     #[test]

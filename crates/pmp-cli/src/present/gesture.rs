@@ -327,6 +327,10 @@ fn rate_panels(fig: &mut Figure, record: &Record, b: usize, name: &str, limits: 
     ];
     let dof = qdot.first().map_or(0, |q| q.len());
     for group in joint_groups(dof) {
+        // Speed and acceleration side by side, on a row of their own.
+        if rows.iter().all(|(limit, _, _)| limit.is_some()) {
+            fig.new_row();
+        }
         for (i, (limit, title, unit)) in rows.iter().enumerate() {
             let Some(limit) = limit else { continue };
             let mut panel = Panel::new(&joint_title(title, name, &group, dof)).x_label("t (s)").y_label(unit);
