@@ -135,7 +135,9 @@ impl Unit {
 
 /// `values` written in `unit`, one per variable of `variables`, in rad and m.
 pub fn to_si(variables: &[&Variable], values: &[f64], unit: Unit) -> Vec<f64> {
-    variables.iter().zip(values).map(|(v, &x)| unit.to_si(v.kind, x)).collect()
+    // Every value is kept, converted where its joint is known: a list of the wrong length stays
+    // wrong, for the length check downstream to report (zip would cut it silently).
+    values.iter().enumerate().map(|(i, &x)| variables.get(i).map_or(x, |v| unit.to_si(v.kind, x))).collect()
 }
 
 /// Where joint values came from, for [`limit_warnings`]: the option as the user wrote it

@@ -35,6 +35,8 @@ fn every_scenario_runs_and_reaches_its_goals() {
 
         let report: Value = serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
         assert_eq!(report["reached"], true, "{name}: {report:#}");
+        // A shipped scenario is one a user copies: it must not carry a slip worth a warning.
+        assert_eq!(report["warnings"], serde_json::json!([]), "{name}: {report:#}");
         assert_eq!(report["within_limits"], true, "{name}: {report:#}");
         let tasks = report["tasks"].as_array().unwrap();
         assert!(!tasks.is_empty(), "{name}: no tasks");

@@ -26,12 +26,14 @@ pub enum ScenarioError {
     },
     /// A key has a value the format does not accept (an unknown frame or gate, a non-finite
     /// number, a key of another kind of task…).
-    #[error("{key}: {message}")]
+    #[error("{key}{}: {message}", line.map_or(String::new(), |l| format!(" (line {l})")))]
     Invalid {
         /// Where, as a path such as `tasks[1].frame` (or a section such as `bodies`).
         key: String,
         /// What is wrong with it.
         message: String,
+        /// The key's line in the scenario's text, when it is written there.
+        line: Option<usize>,
     },
     /// A robot could not be loaded: its URDF, or `builtin:NAME` naming no built-in model.
     #[error(transparent)]
@@ -53,6 +55,18 @@ pub enum ScenarioError {
 }
 
 impl ScenarioError {
+    /// This error with the line of its key in `text` (when it is a keyed error whose key is
+    /// written there).
+    pub(crate) fn at_line(self, text: Option<&str>) -> Self {
+        match (self, text) {
+            (Self::Invalid { key, message, line: None }, Some(text)) => {
+                let line = crate::format::line_of(text, &key);
+                Self::Invalid { key, message, line }
+            }
+            (e, _) => e,
+        }
+    }
+
     /// This error, named as one of the scenario file `file` (as `pmp run` reports it).
     pub fn in_file(self, file: impl Into<PathBuf>) -> Self {
         Self::InFile { file: file.into(), source: Box::new(self) }
@@ -61,5 +75,5 @@ impl ScenarioError {
 
 /// The error of the key `key`.
 pub(crate) fn err(key: &str, message: impl std::fmt::Display) -> ScenarioError {
-    ScenarioError::Invalid { key: key.to_owned(), message: message.to_string() }
+    ScenarioError::Invalid { key: key.to_owned(), message: message.to_string(), line: None }
 }

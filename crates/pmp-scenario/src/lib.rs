@@ -97,10 +97,21 @@ pub struct Warning {
     pub key: String,
     /// What is wrong and what to change, in a sentence or two.
     pub message: String,
+    /// The key's line in the scenario's text, when it is written there.
+    pub line: Option<usize>,
 }
 
 impl Warning {
     pub(crate) fn new(kind: &'static str, key: impl Into<String>, message: impl Into<String>) -> Self {
-        Self { kind, key: key.into(), message: message.into() }
+        Self { kind, key: key.into(), message: message.into(), line: None }
+    }
+}
+
+impl std::fmt::Display for Warning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.line {
+            Some(l) => write!(f, "{} (line {l}): {}", self.key, self.message),
+            None => write!(f, "{}: {}", self.key, self.message),
+        }
     }
 }

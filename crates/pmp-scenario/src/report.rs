@@ -56,6 +56,8 @@ struct WhyJson<'a> {
 struct WarningJson<'a> {
     kind: &'static str,
     key: &'a str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    line: Option<usize>,
     message: &'a str,
 }
 
@@ -212,7 +214,7 @@ fn report<'a>(scenario: &'a str, run: &'a ScenarioRun) -> ReportJson<'a> {
             .annotations
             .warnings
             .iter()
-            .map(|w| WarningJson { kind: w.kind, key: &w.key, message: &w.message })
+            .map(|w| WarningJson { kind: w.kind, key: &w.key, line: w.line, message: &w.message })
             .collect(),
         final_time_s: r.final_time,
         max_limit_violation_rad: r.max_limit_violation(),

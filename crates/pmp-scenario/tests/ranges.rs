@@ -97,7 +97,7 @@ fn refused_key(text: &str) -> Option<(String, String)> {
     // Robot paths are relative to the repository's root.
     match scenario.build(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")) {
         Ok(_) => None,
-        Err(ScenarioError::Invalid { key, message }) => Some((key, message)),
+        Err(ScenarioError::Invalid { key, message, .. }) => Some((key, message)),
         Err(e) => panic!("not a keyed error: {e}"),
     }
 }

@@ -80,7 +80,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let in_file = |e: pmp_scenario::ScenarioError| CliError::from(e.in_file(&args.scenario));
     let built = spec.build(dir).map_err(in_file)?;
     for w in &built.annotations.warnings {
-        eprintln!("pmp: warning: {}: {}: {}", args.scenario.display(), w.key, w.message);
+        eprintln!("pmp: warning: {}: {w}", args.scenario.display());
     }
     let ran = built.run().map_err(in_file)?;
     std::fs::create_dir_all(&args.out)
@@ -91,7 +91,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let title = if spec.description.is_empty() { name.clone() } else { spec.description.clone() };
     let models: Vec<&Model> = ran.simulation.scene().bodies().iter().map(|b| b.model.as_ref()).collect();
     let limits: Vec<RateLimits> = ran.simulation.scene().bodies().iter().map(|b| b.limits.clone()).collect();
-    let status = crate::present::gesture::status_lines(&ran.outcome.report);
+    let status = crate::present::status::verdict_lines(&ran.outcome.report, &ran.verdict);
     let view = GestureView {
         title: &title,
         status: &status,

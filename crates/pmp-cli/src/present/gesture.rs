@@ -12,7 +12,6 @@ use pmp_viz::{Color, Figure, GREY, PALETTE, Panel, Series, direction_label};
 
 use super::scenery::{CLOSEST, Surroundings, clearance_panel, closest_approach, draw_obstacles};
 use super::series::{GAMMA_CLIP, clipped, speeds_without_deadlines, xy};
-pub use super::status::status_lines;
 
 /// Instants a gesture figure marks.
 #[derive(Clone, Copy)]
@@ -29,7 +28,7 @@ pub struct Marks<'a> {
 pub struct GestureView<'a> {
     /// The figure's title.
     pub title: &'a str,
-    /// Lines printed under the title as given, any number (e.g. [`status_lines`]); a line
+    /// Lines printed under the title as given, any number (e.g. [`verdict_lines`](super::status::verdict_lines)); a line
     /// with the word `NO` or `NOT` in it is printed in red.
     pub status: &'a [String],
     /// The run: its record and its report.
@@ -631,7 +630,7 @@ mod tests {
         let outcome = pmp::figures::fig6_reach(pmp::synergy::Integrator::default()).run().unwrap();
         let names: Vec<String> = arm.variables().iter().map(|v| v.name.clone()).collect();
         assert!(names.iter().all(|n| !n.starts_with('q')), "{names:?}");
-        let status = super::status_lines(&outcome.report);
+        let status = crate::present::status::status_lines(&outcome.report);
         let view = super::GestureView {
             title: "fig6",
             status: &status,

@@ -42,6 +42,28 @@ pub fn status_lines(report: &Report) -> Vec<String> {
     lines
 }
 
+/// [`status_lines`] with the verdict of a scenario run: the headline says "reached: NO" when a
+/// shape went through another although every goal was met, the gesture's faults follow it, and
+/// each unmet task's reasons follow its line.
+pub fn verdict_lines(report: &Report, verdict: &pmp_scenario::Verdict) -> Vec<String> {
+    let lines = status_lines(report);
+    let mut out = Vec::with_capacity(lines.len());
+    let mut lines = lines.into_iter();
+    if let Some(head) = lines.next() {
+        out.push(if report.reached && !verdict.reached {
+            head.replacen("reached: yes", "reached: NO (every goal met, but see below)", 1)
+        } else {
+            head
+        });
+    }
+    out.extend(verdict.gesture.iter().map(|w| format!("NOT CLEAN ({}): {}", w.kind, w.message)));
+    for (line, whys) in lines.zip(&verdict.tasks) {
+        out.push(line);
+        out.extend(whys.iter().map(|w| format!("    why ({}): {}", w.kind, w.message)));
+    }
+    out
+}
+
 /// A number as the status lines print it: three significant digits (trailing zeros dropped),
 /// in plain notation from 0.001 to 10 000 and in scientific notation beyond.
 pub fn number(v: f64) -> String {

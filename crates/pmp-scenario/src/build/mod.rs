@@ -101,8 +101,9 @@ impl ReachNote {
         if d <= self.radius {
             return None;
         }
+        // A goal typed in millimetres is hundreds of reaches away, and within reach ÷ 1000.
         let mm = goal / 1000.0;
-        let hint = if self.distance(&mm) <= self.radius {
+        let hint = if d > 50.0 * self.radius && self.distance(&mm) <= self.radius {
             format!(
                 " (given in mm? scenario lengths are in metres: [{:.4}, {:.4}, {:.4}] is within reach)",
                 mm.x, mm.y, mm.z
@@ -180,6 +181,16 @@ impl Scenario {
     /// user's own [`Field`](pmp_field::Field) type) bound to the scenario's bodies and gates by
     /// name, after its tasks. Their errors are keyed `fields[i]`.
     pub fn build_with(&self, dir: &Path, extra: Vec<ExtraField>) -> Result<Built, ScenarioError> {
+        let mut built = self.build_checked(dir, extra).map_err(|e| e.at_line(self.source.as_deref()))?;
+        if let Some(text) = self.source.as_deref() {
+            for w in &mut built.annotations.warnings {
+                w.line = crate::format::line_of(text, &w.key);
+            }
+        }
+        Ok(built)
+    }
+
+    fn build_checked(&self, dir: &Path, extra: Vec<ExtraField>) -> Result<Built, ScenarioError> {
         let (integrator, options) = self.run_options()?;
         let mut scene = Scene::new();
         let gates = gates::Gates::add(&self.gates, &mut scene)?;
