@@ -119,7 +119,10 @@ fn a_barrier_pushing_at_the_deadline_is_named_with_its_clearance_and_the_fix_wor
     let (o, out) = run("shared_pole", &pole(true, 0.1), &[]);
     let (stdout, _) = outputs(&o);
     assert!(o.status.success());
-    has(&stdout, &["reached NO", "NOT REACHED", "why (barrier_at_deadline)", "`pole`", "panda_link7", "influence 0.1 m"]);
+    has(
+        &stdout,
+        &["reached NO", "NOT REACHED", "why (barrier_at_deadline)", "`pole`", "panda_link7", "influence 0.1 m"],
+    );
     let r = report(&out);
     let why = &r["tasks"][0]["why"][0];
     assert_eq!(why["kind"], "barrier_at_deadline", "{r:#}");
@@ -224,7 +227,8 @@ goal_offset = [0.0, 0.0, 0.05]
 #[test]
 fn slips_that_run_are_warned_about_with_their_key_and_line() {
     // A start posture outside the joint ranges.
-    let text = ARM.replace("robot = \"builtin:paper-arm\"", "robot = \"builtin:paper-arm\"\nq0_deg = [0, 0, 0, 400, 0, 0, 0]");
+    let text =
+        ARM.replace("robot = \"builtin:paper-arm\"", "robot = \"builtin:paper-arm\"\nq0_deg = [0, 0, 0, 400, 0, 0, 0]");
     let (o, _) = run("q0", &text, &[]);
     has(&outputs(&o).1, &["bodies[0].q0_deg (line 5)", "joint outside its range", "= 400.0000 outside"]);
     // An obstacles task without obstacles.
@@ -239,7 +243,15 @@ fn slips_that_run_are_warned_about_with_their_key_and_line() {
         robot("ur5.urdf")
     );
     let (o, out) = run("past_tip", &ur5, &[]);
-    has(&outputs(&o).1, &["tasks[0].frame (line", "`tool0` lies past the chain's tip `wrist_2_link`", "`wrist_3_joint`", "tip = \"tool0\""]);
+    has(
+        &outputs(&o).1,
+        &[
+            "tasks[0].frame (line",
+            "`tool0` lies past the chain's tip `wrist_2_link`",
+            "`wrist_3_joint`",
+            "tip = \"tool0\"",
+        ],
+    );
     assert_eq!(report(&out)["warnings"][0]["kind"], "frame_past_tip");
     // The shipped scenarios warn about nothing (every_scenario_runs_and_reaches_its_goals
     // checks `warnings` is empty in each report).
@@ -250,16 +262,35 @@ fn half_turns_name_the_rotation_at_fault() {
     // reference = "world" with the hand starting a half turn from the world: the message says
     // it is the start, not the goal, and what to change.
     let pose = |extra: &str| {
-        format!(
-            "{ARM}\n[[tasks]]\nbody = \"arm\"\nkind = \"pose\"\nframe = \"hand_tip\"\ngate = \"reach\"\n{extra}\n"
-        )
-        .replace("robot = \"builtin:paper-arm\"", "robot = \"builtin:paper-arm\"\nq0_deg = [180, 0, 0, 0, 0, 0, 0]")
+        format!("{ARM}\n[[tasks]]\nbody = \"arm\"\nkind = \"pose\"\nframe = \"hand_tip\"\ngate = \"reach\"\n{extra}\n")
+            .replace("robot = \"builtin:paper-arm\"", "robot = \"builtin:paper-arm\"\nq0_deg = [180, 0, 0, 0, 0, 0, 0]")
     };
     let err = refused("world_half_turn", &pose("axis = [0, 0, 1]\nangle_deg = 90\nreference = \"world\""));
-    has(&err, &["tasks[1].reference (line", "the frame's rotation at the start is a half turn", "start 180.0°, goal 90.0°", "reference = \"midpoint\""]);
+    has(
+        &err,
+        &[
+            "tasks[1].reference (line",
+            "the frame's rotation at the start is a half turn",
+            "start 180.0°, goal 90.0°",
+            "reference = \"midpoint\"",
+        ],
+    );
     // A goal 179° from the start runs, with a warning naming the turn it takes.
-    let (o, out) = run("near_half_turn", &pose("axis = [1, 0, 0]\nangle_deg = 179\nreference = \"world\"").replace("q0_deg = [180, 0, 0, 0, 0, 0, 0]", "q0_deg = [0, 0, 0, 0, 0, 0, 0]").replace("\nreference = \"world\"", ""), &[]);
-    has(&outputs(&o).1, &["tasks[1] (line", "179.0° from the frame's rotation at the start", "about the world axis [1.000, 0.000, 0.000]"]);
+    let (o, out) = run(
+        "near_half_turn",
+        &pose("axis = [1, 0, 0]\nangle_deg = 179\nreference = \"world\"")
+            .replace("q0_deg = [180, 0, 0, 0, 0, 0, 0]", "q0_deg = [0, 0, 0, 0, 0, 0, 0]")
+            .replace("\nreference = \"world\"", ""),
+        &[],
+    );
+    has(
+        &outputs(&o).1,
+        &[
+            "tasks[1] (line",
+            "179.0° from the frame's rotation at the start",
+            "about the world axis [1.000, 0.000, 0.000]",
+        ],
+    );
     assert_eq!(report(&out)["warnings"][0]["kind"], "near_half_turn");
 }
 
@@ -272,24 +303,48 @@ fn misspelt_names_and_keys_get_did_you_mean() {
             robot("ur5.urdf")
         )
     };
-    has(&refused("tip", &ur5("tip = \"tool_0\"")), &["bodies[0].tip (line 4)", "no link named `tool_0`; did you mean `tool0`?"]);
-    has(&refused("base", &ur5("tip = \"tool0\"\nbase = \"bse_link\"")), &["bodies[0].base", "did you mean `base_link`?"]);
+    has(
+        &refused("tip", &ur5("tip = \"tool_0\"")),
+        &["bodies[0].tip (line 4)", "no link named `tool_0`; did you mean `tool0`?"],
+    );
+    has(
+        &refused("base", &ur5("tip = \"tool0\"\nbase = \"bse_link\"")),
+        &["bodies[0].base", "did you mean `base_link`?"],
+    );
     has(&refused("fixed_tip", &ur5("tip = \"base_link\"")), &["bodies[0].tip", "moves no joint", "outermost links"]);
     has(&refused("no_tip", &ur5("")), &["bodies[0].tip", "needs `tip`", "`tool0`"]);
     let good = ur5("tip = \"tool0\"");
     let at = format!("tasks[0].frame (line {})", line(&good, "frame"));
     has(&refused("frame", &good.replace("frame = \"tool0\"", "frame = \"tool_0\"")), &[&at, "did you mean `tool0`?"]);
-    has(&refused("gate", &good.replace("gate = \"reach\"", "gate = \"raech\"")), &["tasks[0].gate", "did you mean `reach`?"]);
+    has(
+        &refused("gate", &good.replace("gate = \"reach\"", "gate = \"raech\"")),
+        &["tasks[0].gate", "did you mean `reach`?"],
+    );
     has(&refused("body", &good.replace("body = \"arm\"", "body = \"amr\"")), &["tasks[0].body", "did you mean `arm`?"]);
-    has(&refused("key", &good.replace("goal_offset", "goal_ofset")), &["unknown field `goal_ofset`", "hint: did you mean `goal_offset`?"]);
-    has(&refused("kind", &good.replace("\"position\"", "\"positon\"")), &["unknown variant `positon`", "did you mean `position`?"]);
-    has(&refused("table", &good.replace("[[bodies]]", "[bodies]")), &["`bodies` is a list of tables: write `[[bodies]]`"]);
+    has(
+        &refused("key", &good.replace("goal_offset", "goal_ofset")),
+        &["unknown field `goal_ofset`", "hint: did you mean `goal_offset`?"],
+    );
+    has(
+        &refused("kind", &good.replace("\"position\"", "\"positon\"")),
+        &["unknown variant `positon`", "did you mean `position`?"],
+    );
+    has(
+        &refused("table", &good.replace("[[bodies]]", "[bodies]")),
+        &["`bodies` is a list of tables: write `[[bodies]]`"],
+    );
     let box_ = format!("{good}\n[[obstacles]]\nname = \"box\"\nshape = \"box\"\nhalf_extents = [0.1, 0.1, 0.1]\n");
-    has(&refused("alias", &box_), &["unknown field `half_extents`", "the key for this is `size (full side lengths, m)`"]);
+    has(
+        &refused("alias", &box_),
+        &["unknown field `half_extents`", "the key for this is `size (full side lengths, m)`"],
+    );
     let ball = format!("{good}\n[[obstacles]]\nname = \"ball\"\nshape = \"ball\"\nradius = 0.1\n");
     has(&refused("ball", &ball), &["unknown variant `ball`", "the value for this is `sphere`"]);
     // A task key of another kind lists that kind's keys only.
-    let err = refused("other_kind", &good.replace("goal_offset = [0, 0, 0.05]", "goal_offset = [0, 0, 0.05]\ninfluence = 0.1"));
+    let err = refused(
+        "other_kind",
+        &good.replace("goal_offset = [0, 0, 0.05]", "goal_offset = [0, 0, 0.05]\ninfluence = 0.1"),
+    );
     has(&err, &["tasks[0] (a `position` task): unknown field `influence`", "`goal_offset`"]);
     assert!(!err.contains("`geometry`"), "{err}");
 }
