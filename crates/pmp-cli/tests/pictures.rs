@@ -91,6 +91,35 @@ fn report(tasks: Vec<TaskReport>) -> Report {
 }
 
 #[test]
+fn verdict_lines_flip_the_headline_on_penetration_and_put_reasons_under_their_task() {
+    use pmp_scenario::{Verdict, Why};
+    let why = |kind: &'static str, message: &str| Why { kind, message: message.into() };
+    let met = report(vec![task("hand", TaskKind::Position, 2e-12, 1e-3), task("pose", TaskKind::Pose, 0.5, 1e-3)]);
+    let verdict = Verdict {
+        reached: false,
+        tasks: vec![Vec::new(), vec![why("joint_limit", "held"), why("other_goal", "the hand")]],
+        gesture: vec![why("penetration", "through the box")],
+    };
+    let lines = status::verdict_lines(&met, &verdict);
+    assert_eq!(
+        lines[1..],
+        [
+            "NOT CLEAN (penetration): through the box",
+            "arm/hand: final error 2.00e-12 m, tolerance 0.001 m: reached",
+            "arm/pose: final error 28.6 deg, tolerance 0.0573 deg: NOT REACHED",
+            "    why (joint_limit): held",
+            "    why (other_goal): the hand",
+        ]
+    );
+    // The goals alone were not all met here; with every goal met, the headline still says NO.
+    let all_met = report(vec![task("hand", TaskKind::Position, 2e-12, 1e-3)]);
+    let through = Verdict { reached: false, tasks: vec![Vec::new()], gesture: verdict.gesture.clone() };
+    assert!(status::verdict_lines(&all_met, &through)[0].starts_with("reached: NO (every goal met, but see below)"));
+    let clean = Verdict { reached: true, tasks: vec![Vec::new()], gesture: Vec::new() };
+    assert_eq!(status::verdict_lines(&all_met, &clean), status::status_lines(&all_met));
+}
+
+#[test]
 fn status_lines_say_reached_or_not_per_task() {
     let reached = report(vec![
         task("hand", TaskKind::Position, 2.1e-12, 1e-3),
@@ -141,8 +170,9 @@ fn reddish(p: &[u8; 3]) -> bool {
 }
 
 /// `pmp run` on Fig. 6 (reached) and on the same reach to a goal 3 m away (not reached): each
-/// gesture.png is two panels wide, with a title, two status lines (headline and the one task)
-/// and whole rows of panels under them; the status lines are red only when the goal is missed.
+/// gesture.png is two panels wide, with a title, two status lines (headline and the one task;
+/// then why it was missed) and whole rows of panels under them; the status lines are red only
+/// when the goal is missed.
 #[test]
 fn gesture_png_prints_the_status_in_red_when_not_reached() {
     const TITLE: u32 = 40;
@@ -162,7 +192,15 @@ fn gesture_png_prints_the_status_in_red_when_not_reached() {
         assert_eq!(report.contains("\"reached\": true"), reached, "{name}: {report}");
         let (w, h, pixels) = decode(&out.join("gesture.png"));
         assert_eq!(w, 2 * 560, "{name}");
-        assert!(h > TITLE + NOTES + 3 * 400 && (h - TITLE - NOTES).is_multiple_of(400), "{name}: height {h}");
+        // Whole rows of panels under the notes: two status lines when reached, and at least one
+        // more (why the goal was missed) when not.
+        let notes = (h - TITLE) % 400;
+        assert!(h > TITLE + NOTES + 3 * 400, "{name}: height {h}");
+        if reached {
+            assert_eq!(notes, NOTES, "{name}: height {h}");
+        } else {
+            assert!(notes >= NOTES + 20, "{name}: height {h}, notes {notes}");
+        }
         let band = &pixels[(TITLE * w) as usize..((TITLE + NOTES) * w) as usize];
         let text = band.iter().filter(|p| **p != [255, 255, 255]).count();
         let red = band.iter().filter(|p| reddish(p)).count();

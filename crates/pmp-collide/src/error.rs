@@ -12,7 +12,7 @@ use std::path::PathBuf;
 pub enum CollideError {
     /// The URDF names a mesh that was not found on this machine (see
     /// [`pmp_urdf::resolve_resource`] for where `package://` and relative names are looked up).
-    #[error("link `{link}`: mesh `{filename}` not found")]
+    #[error("link `{link}`: mesh `{filename}` not found{}", where_looked(filename))]
     MeshNotFound {
         /// The link whose `<collision>` names the mesh.
         link: String,
@@ -114,5 +114,19 @@ impl MeshError {
                 CollideError::DegenerateHull { link, path, vertices, reason }
             }
         }
+    }
+}
+
+/// Where a mesh name was looked up ([`pmp_urdf::resolve_resource`]), for the message: a URDF
+/// copied out of its package loses its meshes, and nothing else says where they were sought.
+fn where_looked(filename: &str) -> &'static str {
+    if filename.starts_with("package://") {
+        " (a `package://PKG/…` path is looked up in each folder of ROS_PACKAGE_PATH, then in the \
+         URDF's folder and every folder above it: keep the URDF inside its package's tree, or set \
+         ROS_PACKAGE_PATH to the folder that holds PKG)"
+    } else if filename.starts_with("http://") || filename.starts_with("https://") {
+        " (meshes are not downloaded: save it and name the file)"
+    } else {
+        " (a relative path is taken from the URDF's folder)"
     }
 }

@@ -60,7 +60,7 @@ impl ScenarioError {
     pub(crate) fn at_line(self, text: Option<&str>) -> Self {
         match (self, text) {
             (Self::Invalid { key, message, line: None }, Some(text)) => {
-                let line = crate::format::line_of(text, &key);
+                let line = crate::lines::line_of(text, &key);
                 Self::Invalid { key, message, line }
             }
             (e, _) => e,

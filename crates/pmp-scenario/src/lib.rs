@@ -69,6 +69,7 @@ mod clearance;
 mod error;
 mod explain;
 pub mod format;
+mod lines;
 pub mod report;
 mod run;
 pub mod trajectory;

@@ -388,3 +388,26 @@ pub fn record_columns(record: &Record, gates: &[String], clearance: &[BodyCleara
     }
     head.into_iter().zip(columns).map(|(h, c)| (h, c.into_iter().map(|v| v.unwrap_or(f64::NAN)).collect())).collect()
 }
+
+/// The data files of a run.
+impl ScenarioRun {
+    /// report.json's text; `scenario` is what its `scenario` key says (`pmp run`: the file).
+    pub fn report_json(&self, scenario: &str) -> String {
+        report_json(scenario, self)
+    }
+
+    /// report.json as a JSON value.
+    pub fn report_value(&self, scenario: &str) -> serde_json::Value {
+        report_value(scenario, self)
+    }
+
+    /// record.csv's text.
+    pub fn record_csv(&self) -> String {
+        record_csv(&self.outcome.record, &self.annotations.gate_names, &self.clearance)
+    }
+
+    /// record.csv's columns: its headers, in its order, with NaN for an empty cell.
+    pub fn record_columns(&self) -> Vec<(String, Vec<f64>)> {
+        record_columns(&self.outcome.record, &self.annotations.gate_names, &self.clearance)
+    }
+}

@@ -7,7 +7,6 @@ use std::time::Instant;
 use pmp_synergy::{Outcome, Simulation};
 
 use crate::clearance::BodyClearance;
-use crate::report::{record_columns, record_csv, report_json, report_value};
 use crate::{Annotations, Built, Scenario, ScenarioError, Verdict, load};
 
 /// A scenario that ran: plain data for the report, the record and the pictures.
@@ -49,26 +48,6 @@ impl ScenarioRun {
     /// When the goals changed (s, as run).
     pub fn event_times(&self) -> Vec<f64> {
         self.annotations.event_times.iter().map(|&t| self.simulation.time_as_run(t)).collect()
-    }
-
-    /// report.json's text; `scenario` is what its `scenario` key says (`pmp run`: the file).
-    pub fn report_json(&self, scenario: &str) -> String {
-        report_json(scenario, self)
-    }
-
-    /// report.json as a JSON value.
-    pub fn report_value(&self, scenario: &str) -> serde_json::Value {
-        report_value(scenario, self)
-    }
-
-    /// record.csv's text.
-    pub fn record_csv(&self) -> String {
-        record_csv(&self.outcome.record, &self.annotations.gate_names, &self.clearance)
-    }
-
-    /// record.csv's columns: its headers, in its order, with NaN for an empty cell.
-    pub fn record_columns(&self) -> Vec<(String, Vec<f64>)> {
-        record_columns(&self.outcome.record, &self.annotations.gate_names, &self.clearance)
     }
 }
 

@@ -84,7 +84,7 @@ fn a_scenario_from_text_resolves_relative_paths_against_its_base_dir() {
     // Against another folder, the same path names no file: the error says which body's robot.
     let elsewhere = scratch("elsewhere");
     let err = run_str(text, &elsewhere).err().expect("no robots/ there");
-    assert!(err.to_string().starts_with("bodies[0].robot: "), "{err}");
+    assert!(err.to_string().starts_with("bodies[0].robot (line 4): "), "{err}");
     assert!(err.to_string().contains("robots/panda.urdf"), "{err}");
 }
 
@@ -101,14 +101,15 @@ fn broken_scenarios_give_the_command_lines_messages() {
     // `pmp: error: `).
     std::fs::write(&file, format!("{body}{gate}{task}gate = \"nope\"\n")).unwrap();
     let err = run_file(&file).err().unwrap();
-    assert_eq!(err.to_string(), format!("{shown}: tasks[0].gate: unknown gate `nope` (gates: reach)"));
+    // The key's line: three lines of body, three of gate, five of task, then `gate`.
+    assert_eq!(err.to_string(), format!("{shown}: tasks[0].gate (line 12): unknown gate `nope` (gates: reach)"));
     let ScenarioError::InFile { source, .. } = &err else { panic!("{err:?}") };
     assert!(matches!(&**source, ScenarioError::Invalid { key, .. } if key == "tasks[0].gate"), "{source:?}");
 
     // From text, the same message without the file.
     let text = std::fs::read_to_string(&file).unwrap();
     let err = run_str(&text, &dir).err().unwrap();
-    assert_eq!(err.to_string(), "tasks[0].gate: unknown gate `nope` (gates: reach)");
+    assert_eq!(err.to_string(), "tasks[0].gate (line 12): unknown gate `nope` (gates: reach)");
 
     // A shape error: toml's message, after the file's name.
     std::fs::write(&file, format!("{body}colour = \"red\"\n{gate}")).unwrap();
@@ -131,7 +132,7 @@ fn broken_scenarios_give_the_command_lines_messages() {
     assert_eq!(
         err,
         format!(
-            "{shown}: bodies[0].robot: unknown built-in robot `paper-leg` (known: builtin:paper-arm, builtin:paper-arm-left)"
+            "{shown}: bodies[0].robot (line 3): unknown built-in robot `paper-leg` (known: builtin:paper-arm, builtin:paper-arm-left)"
         )
     );
 }

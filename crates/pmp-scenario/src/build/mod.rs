@@ -184,7 +184,7 @@ impl Scenario {
         let mut built = self.build_checked(dir, extra).map_err(|e| e.at_line(self.source.as_deref()))?;
         if let Some(text) = self.source.as_deref() {
             for w in &mut built.annotations.warnings {
-                w.line = crate::format::line_of(text, &w.key);
+                w.line = crate::lines::line_of(text, &w.key);
             }
         }
         Ok(built)
