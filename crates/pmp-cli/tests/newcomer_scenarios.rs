@@ -314,6 +314,12 @@ fn misspelt_names_and_keys_get_did_you_mean() {
     has(&refused("fixed_tip", &ur5("tip = \"base_link\"")), &["bodies[0].tip", "moves no joint", "outermost links"]);
     has(&refused("no_tip", &ur5("")), &["bodies[0].tip", "needs `tip`", "`tool0`"]);
     let good = ur5("tip = \"tool0\"");
+    // A misspelt robot file, and a path given from the current directory instead of the
+    // scenario's folder (tests run in crates/pmp-cli, the scenario is written elsewhere).
+    let misspelt = good.replace(&robot("ur5.urdf"), &robot("ur55.urdf"));
+    has(&refused("robot_file", &misspelt), &["bodies[0].robot (line 3)", "cannot read", "did you mean `", "ur5.urdf`?"]);
+    let from_cwd = good.replace(&robot("ur5.urdf"), "../../robots/ur5.urdf");
+    has(&refused("robot_cwd", &from_cwd), &["relative to the scenario file's folder", "from the current directory"]);
     let at = format!("tasks[0].frame (line {})", line(&good, "frame"));
     has(&refused("frame", &good.replace("frame = \"tool0\"", "frame = \"tool_0\"")), &[&at, "did you mean `tool0`?"]);
     has(

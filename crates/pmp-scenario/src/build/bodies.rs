@@ -153,7 +153,11 @@ struct Loaded {
 /// `tip` (or `tips`), with the URDF it was cut from.
 fn load_body(b: &BodySpec, dir: &Path, path: &str, warnings: &mut Vec<Warning>) -> Result<Loaded, ScenarioError> {
     let key = format!("{path}.robot");
-    match RobotSource::parse_in(&b.robot, dir).map_err(|e| err(&key, e))? {
+    let source = RobotSource::parse_in(&b.robot, dir).map_err(|e| match e {
+        UrdfError::Io { .. } => err(&key, format!("{e}{}", missing_robot_hint(&b.robot, dir))),
+        e => err(&key, e),
+    })?;
+    match source {
         RobotSource::Builtin(model) => {
             let keys = [("base", b.base.is_some()), ("tip", b.tip.is_some()), ("tips", b.tips.is_some())];
             if let Some((key, _)) = keys.iter().find(|(_, set)| *set) {
@@ -207,6 +211,34 @@ fn load_body(b: &BodySpec, dir: &Path, path: &str, warnings: &mut Vec<Warning>) 
                 frozen,
             })
         }
+    }
+}
+
+/// What a robot path that names no file probably meant: a file of a close name in its folder,
+/// or the same path from the current directory (robot paths are relative to the scenario's
+/// folder).
+fn missing_robot_hint(robot: &str, dir: &Path) -> String {
+    let given = Path::new(robot);
+    if given.is_relative() && given.is_file() && !dir.as_os_str().is_empty() && dir != Path::new(".") {
+        return format!(
+            "; robot paths are relative to the scenario file's folder `{}`, and `{robot}` is a file from the \
+             current directory: give it from the scenario's folder, or as an absolute path",
+            dir.display()
+        );
+    }
+    let wanted = dir.join(given);
+    let (Some(folder), Some(name)) = (wanted.parent(), wanted.file_name().and_then(|n| n.to_str())) else {
+        return String::new();
+    };
+    let Ok(entries) = std::fs::read_dir(folder) else { return String::new() };
+    let files: Vec<String> = entries
+        .flatten()
+        .filter_map(|e| e.file_name().to_str().map(str::to_owned))
+        .filter(|f| f.ends_with(".urdf"))
+        .collect();
+    match pmp_chain::names::closest(name, files.iter().map(String::as_str)) {
+        Some(f) => format!("; did you mean `{}`?", Path::new(robot).with_file_name(f).display()),
+        None => String::new(),
     }
 }
 
