@@ -317,7 +317,10 @@ fn misspelt_names_and_keys_get_did_you_mean() {
     // A misspelt robot file, and a path given from the current directory instead of the
     // scenario's folder (tests run in crates/pmp-cli, the scenario is written elsewhere).
     let misspelt = good.replace(&robot("ur5.urdf"), &robot("ur55.urdf"));
-    has(&refused("robot_file", &misspelt), &["bodies[0].robot (line 3)", "cannot read", "did you mean `", "ur5.urdf`?"]);
+    has(
+        &refused("robot_file", &misspelt),
+        &["bodies[0].robot (line 3)", "cannot read", "did you mean `", "ur5.urdf`?"],
+    );
     let from_cwd = good.replace(&robot("ur5.urdf"), "../../robots/ur5.urdf");
     has(&refused("robot_cwd", &from_cwd), &["relative to the scenario file's folder", "from the current directory"]);
     let at = format!("tasks[0].frame (line {})", line(&good, "frame"));
@@ -346,6 +349,16 @@ fn misspelt_names_and_keys_get_did_you_mean() {
     );
     let ball = format!("{good}\n[[obstacles]]\nname = \"ball\"\nshape = \"ball\"\nradius = 0.1\n");
     has(&refused("ball", &ball), &["unknown variant `ball`", "the value for this is `sphere`"]);
+    // A point of two numbers names its key; a position goal in a pose task says where it goes.
+    has(
+        &refused("short_point", &good.replace("goal_offset = [0, 0, 0.05]", "goal_offset = [0, 0.05]")),
+        &["invalid length 2", "(in `goal_offset`: a point is [x, y, z]"],
+    );
+    let pose = good.replace("kind = \"position\"", "kind = \"pose\"");
+    has(
+        &refused("pose_point", &pose),
+        &["unknown field `goal_offset`", "a pose task's goal is a rotation", "`position` task of its own"],
+    );
     // A task key of another kind lists that kind's keys only.
     let err = refused(
         "other_kind",

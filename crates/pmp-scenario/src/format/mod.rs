@@ -269,6 +269,9 @@ const KEY_ALIASES: &[(&str, &str)] = &[
 /// the text toml's span points at.
 fn parse_hint(message: &str, table: &str) -> String {
     let quoted = |s: &str| -> Vec<String> { s.split('`').skip(1).step_by(2).map(str::to_owned).collect() };
+    if message.contains("\nhint: ") {
+        return String::new(); // the task's own hint says it better
+    }
     for (head, what) in [("unknown field `", "key"), ("unknown variant `", "value")] {
         let Some(start) = message.find(head) else { continue };
         let rest = &message[start + head.len()..];

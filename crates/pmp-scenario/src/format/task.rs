@@ -332,8 +332,10 @@ pub(super) fn tasks<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Vec<Ta
                     "{at}: the key `model` is renamed: use `{new} = {model}` (see scenarios/README.md)"
                 )));
             }
-            TaskSpec::deserialize(toml::Value::Table(table))
-                .map_err(|e| serde::de::Error::custom(format!("{at}: {}", e.message())))
+            TaskSpec::deserialize(toml::Value::Table(table.clone())).map_err(|e| {
+                let hint = task_hint(kind.as_deref(), e.message(), &table);
+                serde::de::Error::custom(format!("{at}: {}{hint}", e.message()))
+            })
         })
         .collect()
 }
@@ -345,5 +347,37 @@ fn renamed_model(kind: &str) -> Option<&'static str> {
         "position" | "pose" => Some("network"),
         "obstacles" | "self_collision" | "body_collision" => Some("geometry"),
         _ => None,
+    }
+}
+
+/// What a task's parse error leaves out: which key has a list of the wrong length (serde names
+/// none), and for a goal key of the other goal kind, where that goal goes.
+fn task_hint(kind: Option<&str>, message: &str, table: &toml::Table) -> String {
+    if let Some(rest) = message.strip_prefix("invalid length ") {
+        let n: Option<usize> = rest.split(',').next().and_then(|n| n.trim().parse().ok());
+        let keys: Vec<&str> = table
+            .iter()
+            .filter(|(_, v)| v.as_array().is_some_and(|a| Some(a.len()) == n))
+            .map(|(k, _)| k.as_str())
+            .collect();
+        if !keys.is_empty() {
+            let keys: Vec<String> = keys.iter().map(|k| format!("`{k}`")).collect();
+            return format!(" (in {}: a point is [x, y, z] in m, a waypoint [t, x, y, z])", keys.join(" or "));
+        }
+        return String::new();
+    }
+    let unknown = message.strip_prefix("unknown field `").and_then(|r| r.split('`').next());
+    let position_goal = ["goal", "goal_offset", "goal_waypoints", "via", "strokes", "alpha_deg"];
+    let pose_goal = ["axis", "angle_deg", "matrix", "reference"];
+    match (kind, unknown) {
+        (Some("pose"), Some(k)) if position_goal.contains(&k) => format!(
+            "\nhint: `{k}` is a position goal; a pose task's goal is a rotation (`axis` + `angle_deg`, `matrix` or \
+             `goal_posture_deg`): give the position in a `position` task of its own"
+        ),
+        (Some("position"), Some(k)) if pose_goal.contains(&k) => format!(
+            "\nhint: `{k}` is a rotation goal; a position task's goal is a point (`goal`, `goal_offset`, \
+             `goal_posture_deg`, `goal_waypoints`, `via`): give the rotation in a `pose` task of its own"
+        ),
+        _ => String::new(),
     }
 }
