@@ -447,3 +447,18 @@ fn a_large_q_file_counts_its_warnings_instead_of_listing_them() {
     assert!(lines[4].starts_with("pmp: warning: --q-file[4]: joint `panda_joint4` = 0 rad"), "{err}");
     assert_eq!(lines[5], "pmp: warning: --q-file: 3 configurations have values outside their limits too");
 }
+
+#[test]
+fn a_built_in_model_prints_its_joints_as_a_urdf_tree_does() {
+    let text = stdout(&pmp(&["inspect", "builtin:paper-arm"]));
+    // The URDF's word for the kind and limits to 4 decimals, not `Revolute` and 17 digits.
+    assert!(text.contains("  shoulder_yaw (revolute, limits [-1.5708, 1.5708])"), "{text}");
+    assert!(!text.contains("Revolute") && !text.contains("1.5707963267948966"), "{text}");
+}
+
+#[test]
+fn degree_lists_of_the_wrong_length_are_refused_not_cut() {
+    // Seven degrees for the four joints up to panda_link4: the length check sees all seven.
+    let path = robot("panda.urdf");
+    fails(&["fk", &path, "--tip", "panda_link4", "--q-deg", "0,0,0,-90,0,0,0"], "7 values but the chain has 4 joints");
+}

@@ -280,9 +280,14 @@ fn describe_model(model: &Model) -> String {
     let _ = writeln!(s, "\ntips: {}", builtin_tips(model).join(", "));
     let _ = writeln!(s, "\ndegrees of freedom:");
     for v in model.variables() {
+        // As a URDF's tree prints them: the URDF's word for the kind, limits to 4 decimals.
+        let kind = match v.kind {
+            pmp_chain::JointKind::Revolute => "revolute",
+            pmp_chain::JointKind::Prismatic => "prismatic",
+        };
         let _ = match v.limits {
-            Some(l) => writeln!(s, "  {} ({:?}, limits [{}, {}])", v.name, v.kind, l.lower, l.upper),
-            None => writeln!(s, "  {} ({:?}, unlimited)", v.name, v.kind),
+            Some(l) => writeln!(s, "  {} ({kind}, limits [{:.4}, {:.4}])", v.name, l.lower, l.upper),
+            None => writeln!(s, "  {} ({kind}, unlimited)", v.name),
         };
     }
     s
