@@ -305,6 +305,10 @@ pub struct Cell {
     pub median_samples: f64,
     /// Trials ranked wrongly with a posterior of the best ≥ 0.99 (over-confidence).
     pub confident_wrong: usize,
+    /// Trials ranked wrongly with a posterior of the best ≥ 0.9: confident errors.
+    pub wrong_at_90: usize,
+    /// Expected calibration error of the top-1 posterior ([`calibration_error`]).
+    pub calibration_error: f64,
     /// Trials PMP ranked right and the baseline wrong (for a paired comparison).
     pub only_pmp_correct: usize,
     /// Trials the baseline got right and PMP wrong.
@@ -375,6 +379,29 @@ struct Tally {
     duration_errors: Vec<f64>,
     samples: Vec<f64>,
     confident_wrong: usize,
+    wrong_at_90: usize,
+    /// (top-1 posterior, whether top-1 was right) per trial.
+    top: Vec<(f64, bool)>,
+}
+
+/// Bins of [`calibration_error`].
+pub const CALIBRATION_BINS: usize = 10;
+
+/// The expected calibration error of `(confidence, correct)` pairs: the confidences binned in
+/// [`CALIBRATION_BINS`] equal-width bins over [0, 1] (1 in the last), and the mean over bins of
+/// |accuracy − mean confidence| weighted by the bin's share of the pairs. 0 for no pairs. A
+/// posterior that means what it says has an ECE near 0: of the rankings that say 0.8, 80 % are
+/// right.
+pub fn calibration_error(pairs: &[(f64, bool)]) -> f64 {
+    let mut bins = [(0usize, 0.0f64, 0usize); CALIBRATION_BINS];
+    for &(p, right) in pairs {
+        let b = ((p.clamp(0.0, 1.0) * CALIBRATION_BINS as f64) as usize).min(CALIBRATION_BINS - 1);
+        bins[b].0 += 1;
+        bins[b].1 += p;
+        bins[b].2 += usize::from(right);
+    }
+    let n = pairs.len().max(1) as f64;
+    bins.iter().filter(|b| b.0 > 0).map(|&(_, conf, right)| (right as f64 - conf).abs() / n).sum()
 }
 
 impl Evaluation {
@@ -413,7 +440,10 @@ impl Evaluation {
                     cell.duration_errors
                         .push((ranking.duration_s[trial.truth] - reach.duration).abs() / reach.duration);
                     cell.samples.push(observed.len() as f64);
-                    cell.confident_wrong += usize::from(!pmp && ranking.posterior[ranking.best] >= 0.99);
+                    let top = ranking.posterior[ranking.best];
+                    cell.confident_wrong += usize::from(!pmp && top >= 0.99);
+                    cell.wrong_at_90 += usize::from(!pmp && top >= 0.9);
+                    cell.top.push((top, pmp));
                 }
             }
         }
@@ -431,6 +461,8 @@ impl Evaluation {
                     median_duration_error: median(&t.duration_errors),
                     median_samples: median(&t.samples),
                     confident_wrong: t.confident_wrong,
+                    wrong_at_90: t.wrong_at_90,
+                    calibration_error: calibration_error(&t.top),
                     only_pmp_correct: t.only_pmp,
                     only_baseline_correct: t.only_baseline,
                 });

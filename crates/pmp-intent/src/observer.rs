@@ -44,6 +44,13 @@ pub struct IntentOptions {
     pub tolerance: f64,
     /// Run the candidates' covert gestures and fits in parallel (rayon).
     pub parallel: bool,
+    /// Also explain the observation by a straight minimum-jerk hand path to each candidate
+    /// ([`HandPath::straight`]), beside the observer's own covert gesture: each candidate's
+    /// likelihood is then the mean of the two families' (equal prior weight). Why: a partner
+    /// is not the observer. A person's hand path is nearly straight where the observer's own
+    /// arm curves by centimetres, and a wrong candidate whose curved path happens to fit would
+    /// otherwise win, confidently.
+    pub straight_paths: bool,
 }
 
 impl Default for IntentOptions {
@@ -57,6 +64,7 @@ impl Default for IntentOptions {
             grid: (24, 16),
             tolerance: 1e-5,
             parallel: true,
+            straight_paths: true,
         }
     }
 }
@@ -93,6 +101,9 @@ pub struct Ranking {
     pub duration_s: Vec<f64>,
     /// The best-fitting onset t₀* (s, on the observation's clock).
     pub onset_s: Vec<f64>,
+    /// Per candidate, the share of its likelihood that the straight minimum-jerk path explains
+    /// (0: the observer's own gesture explains it all; absent family: 0).
+    pub straight_share: Vec<f64>,
     /// The candidate with the largest posterior.
     pub best: usize,
     /// The start posture of the covert gestures (inferred or given).
@@ -107,6 +118,9 @@ pub struct Ranking {
 pub struct Prepared {
     start: Vec<f64>,
     paths: Vec<HandPath>,
+    /// Straight minimum-jerk paths from the first observed position (empty when the option is
+    /// off).
+    straight: Vec<HandPath>,
 }
 
 impl Prepared {
@@ -225,7 +239,11 @@ impl Observer {
             candidates.iter().enumerate().map(one).collect()
         };
         let paths = results.into_iter().collect::<Result<Vec<_>, _>>()?;
-        Ok(Prepared { start, paths })
+        let straight = match self.options.straight_paths {
+            true => candidates.iter().map(|g| HandPath::straight(first_position, *g)).collect(),
+            false => Vec::new(),
+        };
+        Ok(Prepared { start, paths, straight })
     }
 
     /// Ranks `candidates` as the goal of `observed` (see the type's docs). `start`: the
@@ -269,12 +287,34 @@ impl Observer {
             };
             fit::fit(&like, &model)
         };
-        let fits: Vec<fit::Fit> = if o.parallel {
-            prepared.paths.par_iter().map(one).collect()
+        // Both families of every candidate, in one parallel pass: (own gesture, straight).
+        let both = |k: usize| (one(&prepared.paths[k]), prepared.straight.get(k).map(one));
+        let fits: Vec<(fit::Fit, Option<fit::Fit>)> = if o.parallel {
+            (0..prepared.paths.len()).into_par_iter().map(both).collect()
         } else {
-            prepared.paths.iter().map(one).collect()
+            (0..prepared.paths.len()).map(both).collect()
         };
-        let log_likelihood: Vec<f64> = fits.iter().map(|f| f.evidence).collect();
+        // p(x | goal) = ½ p(x | goal, own) + ½ p(x | goal, straight), in logs.
+        let mixed: Vec<(f64, f64)> = fits
+            .iter()
+            .map(|(own, straight)| match straight {
+                Some(s) => {
+                    let top = own.evidence.max(s.evidence);
+                    let (a, b) = ((own.evidence - top).exp(), (s.evidence - top).exp());
+                    (top + (0.5 * (a + b)).ln(), b / (a + b))
+                }
+                None => (own.evidence, 0.0),
+            })
+            .collect();
+        // The fit reported is the family that explains the candidate better.
+        let fits: Vec<fit::Fit> = fits
+            .iter()
+            .map(|(own, straight)| match straight {
+                Some(s) if s.evidence > own.evidence => *s,
+                _ => *own,
+            })
+            .collect();
+        let log_likelihood: Vec<f64> = mixed.iter().map(|m| m.0).collect();
         let max = log_likelihood.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let weights: Vec<f64> = log_likelihood.iter().map(|l| (l - max).exp()).collect();
         let total: f64 = weights.iter().sum();
@@ -286,6 +326,7 @@ impl Observer {
             peak_log_likelihood: fits.iter().map(|f| f.peak).collect(),
             duration_s: fits.iter().map(|f| f.duration).collect(),
             onset_s: fits.iter().map(|f| f.onset).collect(),
+            straight_share: mixed.iter().map(|m| m.1).collect(),
             best,
             start: prepared.start.clone(),
             micros: clock.elapsed().as_secs_f64() * 1e6,

@@ -41,6 +41,17 @@ impl HandPath {
         a + (b - a) * f
     }
 
+    /// The straight minimum-jerk path from `start` to `goal` (Flash & Hogan 1985, the classic
+    /// model of a human reach): x(τ) = start + (goal − start)·ξ(τ), ξ = 10τ³ − 15τ⁴ + 6τ⁵,
+    /// on the same table as a covert gesture. A partner who does not move like the observer's
+    /// arm (its hand path curved by its own joints) often moves like this.
+    pub fn straight(start: Vector3<f64>, goal: Vector3<f64>) -> Self {
+        let d = goal - start;
+        let points =
+            (0..=PATH_INTERVALS).map(|i| start + d * pmp_synergy::min_jerk(i as f64 / PATH_INTERVALS as f64)).collect();
+        Self { points }
+    }
+
     /// The start x(0).
     pub fn start(&self) -> Vector3<f64> {
         self.points[0]

@@ -9,7 +9,8 @@ use pmp_chain::Model;
 use pmp_field::{Gains, PositionField, RangeOfMotion};
 use pmp_intent::evaluation::Random;
 use pmp_intent::{
-    IntentError, IntentOptions, MIN_SAMPLES, Observation, Observer, PATH_INTERVALS, covert_path, parse_candidates,
+    HandPath, IntentError, IntentOptions, MIN_SAMPLES, Observation, Observer, PATH_INTERVALS, covert_path,
+    parse_candidates,
 };
 use pmp_synergy::{Gate, Integrator, RunOptions, Scene, Simulation};
 
@@ -274,4 +275,72 @@ fn bad_inputs_get_typed_errors() {
     let t: Vec<f64> = (0..6).map(|i| i as f64 * 0.01).collect();
     let away = Observation::new(t, vec![Vector3::new(2.0, 0.0, 0.0); 6]).unwrap();
     assert!(matches!(observer.rank(&away, &goals, None), Err(IntentError::StartUnreachable { .. })));
+}
+
+#[test]
+fn the_straight_path_is_the_minimum_jerk_line() {
+    let (a, b) = (Vector3::new(0.1, -0.2, 0.3), Vector3::new(0.4, 0.1, 0.2));
+    let path = HandPath::straight(a, b);
+    // Linear interpolation of the quintic over 1000 intervals: |error| ≤ h²/8 · max|ξ''|·|b − a|
+    // with max|ξ''| = 10/√3 (at τ = ½ ∓ √3/6), about 7.2e-7 |b − a|.
+    let bound = 1e-6 / 8.0 * 10.0 / 3f64.sqrt() * (b - a).norm() * 1.01;
+    for k in 0..=997 {
+        let tau = k as f64 / 997.0;
+        let exact = a + (b - a) * pmp_synergy::min_jerk(tau);
+        assert!((path.at(tau) - exact).norm() <= bound, "τ = {tau}");
+    }
+    assert_eq!(path.start(), a);
+    assert!((path.end() - b).norm() < 1e-15);
+}
+
+/// A straight minimum-jerk reach toward `goal` from the START hand: onset 0.05 s, T = 1 s,
+/// sampled every 10 ms up to `fraction`, with 2 mm of noise.
+fn straight_reach(observer: &Observer, goal: Vector3<f64>, fraction: f64, seed: u64) -> Observation {
+    let start = observer.hand(&START).unwrap();
+    let mut rng = Random::new(seed);
+    let n = ((0.05 + fraction) / 0.01).floor() as usize + 1;
+    let t: Vec<f64> = (0..n).map(|i| i as f64 * 0.01).collect();
+    let x = t
+        .iter()
+        .map(|t| {
+            let noise = Vector3::new(rng.normal(), rng.normal(), rng.normal()) * 0.002;
+            start + (goal - start) * pmp_synergy::min_jerk(t - 0.05) + noise
+        })
+        .collect();
+    Observation::new(t, x).unwrap()
+}
+
+#[test]
+fn each_family_explains_the_movements_of_its_kind() {
+    let o = observer(IntentOptions::default());
+    let goals = goals(&o);
+    for k in 0..goals.len() {
+        // A straight reach: ranked right, and explained mostly by the straight family.
+        let straight = o.rank(&straight_reach(&o, goals[k], 0.5, 10 + k as u64), &goals, Some(&START)).unwrap();
+        assert_eq!(straight.best, k, "{straight:?}");
+        assert!(straight.straight_share[k] > 0.5, "goal {k}: {:?}", straight.straight_share);
+        // The observer's own reach: ranked right, and explained mostly by its own gesture.
+        let own = o.rank(&own_reach(goals[k], 0.05, 1.0, 0.5, 0.002, 20 + k as u64), &goals, Some(&START)).unwrap();
+        assert_eq!(own.best, k, "{own:?}");
+        assert!(own.straight_share[k] < 0.5, "goal {k}: {:?}", own.straight_share);
+    }
+    // Without the straight family, the shares are 0 and the likelihood is the own gesture's.
+    let own_only = observer(IntentOptions { straight_paths: false, ..IntentOptions::default() });
+    let r = own_only.rank(&own_reach(goals[0], 0.05, 1.0, 0.5, 0.002, 7), &goals, Some(&START)).unwrap();
+    assert!(r.straight_share.iter().all(|&s| s == 0.0));
+}
+
+#[test]
+fn the_calibration_error_is_the_weighted_gap_between_accuracy_and_confidence() {
+    use pmp_intent::evaluation::calibration_error;
+    // Bin [0.9, 1]: 10 rankings at 0.95, 9 right: |0.9 − 0.95| on 10 of 12. Bin [0.5, 0.6): 2 at
+    // 0.55, 1 right: |0.5 − 0.55| on 2 of 12. ECE = (10·0.05 + 2·0.05)/12 = 0.05.
+    let mut pairs = vec![(0.95, true); 9];
+    pairs.push((0.95, false));
+    pairs.extend([(0.55, true), (0.55, false)]);
+    assert!((calibration_error(&pairs) - 0.05).abs() < 1e-12);
+    // Right as often as it says: 0; always sure and always wrong: 1.
+    assert!(calibration_error(&[(0.25, true), (0.25, false), (0.25, false), (0.25, false)]).abs() < 1e-12);
+    assert!((calibration_error(&[(1.0, false); 5]) - 1.0).abs() < 1e-12);
+    assert_eq!(calibration_error(&[]), 0.0);
 }

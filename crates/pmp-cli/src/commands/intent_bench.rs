@@ -47,9 +47,15 @@ pub struct Args {
     /// Tell the observer the partner's true start posture (what it cannot know otherwise).
     #[arg(long)]
     known_start: bool,
+    /// Explain the observations by the observer's own covert gesture only, without the
+    /// straight minimum-jerk family (to measure what that family adds).
+    #[arg(long)]
+    own_gesture_only: bool,
     /// Print one JSON object: {"trials", "seed", "cells": [{"generator", "fraction",
-    /// "pmp_accuracy", "baseline_accuracy", "mean_true_posterior", "confident_wrong",
-    /// "median_duration_error", "median_samples"}…], "median_micros", "wall_s"}.
+    /// "pmp_accuracy", "baseline_accuracy", "mean_true_posterior", "confident_wrong" (wrong at a
+    /// top posterior ≥ 0.99), "wrong_at_90" (≥ 0.9), "calibration_error" (the top-1 posterior's
+    /// expected calibration error, 10 bins), "median_duration_error", "median_samples"}…],
+    /// "median_micros", "wall_s"}.
     #[arg(long)]
     json: bool,
 }
@@ -62,6 +68,8 @@ struct JsonCell {
     baseline_accuracy: f64,
     mean_true_posterior: f64,
     confident_wrong: usize,
+    wrong_at_90: usize,
+    calibration_error: f64,
     median_duration_error: f64,
     median_samples: f64,
 }
@@ -81,17 +89,22 @@ fn table(args: &Args, report: &Report, wall_s: f64) -> String {
     let mut out = String::new();
     let trials = crate::robot_arg::plural(args.trials, "trial");
     let _ = writeln!(out, "intention reading, paper arm, {trials} per generator, seed {}", args.seed);
-    let _ = writeln!(out, "generator  observed  PMP intent  baseline  true posterior  wrong@≥0.99  |ΔT|/T");
+    let _ = writeln!(
+        out,
+        "generator  observed  PMP intent  baseline  true posterior  wrong@≥0.9  wrong@≥0.99     ECE  |ΔT|/T"
+    );
     for c in &report.cells {
         let _ = writeln!(
             out,
-            "{:<9}  {:>7.0} %  {:>8.1} %  {:>6.1} %  {:>14.3}  {:>11}  {:>6.3}",
+            "{:<9}  {:>7.0} %  {:>8.1} %  {:>6.1} %  {:>14.3}  {:>10}  {:>11}  {:>4.1} %  {:>6.3}",
             c.generator.name(),
             100.0 * c.fraction,
             100.0 * c.pmp_accuracy(),
             100.0 * c.baseline_accuracy(),
             c.mean_true_posterior,
+            c.wrong_at_90,
             c.confident_wrong,
+            100.0 * c.calibration_error,
             c.median_duration_error
         );
     }
@@ -104,7 +117,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     if args.trials == 0 {
         return Err(CliError::Message("--trials must be at least 1".to_owned()));
     }
-    let options = IntentOptions { parallel: !args.sequential, ..IntentOptions::default() };
+    let options =
+        IntentOptions { parallel: !args.sequential, straight_paths: !args.own_gesture_only, ..IntentOptions::default() };
     let evaluation = Evaluation {
         trials: args.trials,
         seed: args.seed,
@@ -131,6 +145,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
                     baseline_accuracy: c.baseline_accuracy(),
                     mean_true_posterior: c.mean_true_posterior,
                     confident_wrong: c.confident_wrong,
+                    wrong_at_90: c.wrong_at_90,
+                    calibration_error: c.calibration_error,
                     median_duration_error: c.median_duration_error,
                     median_samples: c.median_samples,
                 })
