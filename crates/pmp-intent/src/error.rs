@@ -52,7 +52,7 @@ pub enum IntentError {
     /// The observer's covert reach to where the observation starts failed.
     #[error("start posture: {0}")]
     StartReach(#[from] ReachError),
-    /// The observer's hand cannot reach where the observation starts (within 1 cm).
+    /// The observer's hand cannot reach where the observation starts (within [`START_REACH`](crate::START_REACH)).
     #[error(
         "start posture: the observer's hand cannot reach the first observed position [{}, {}, {}] (closest {closest_m:.3} m)",
         .position[0], .position[1], .position[2]

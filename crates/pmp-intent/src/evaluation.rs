@@ -5,7 +5,9 @@
 //! A trial draws a start posture (uniform in the middle 80 % of every joint range) and
 //! [`CANDIDATES`] reachable goals (the hand at postures uniform within the limits, rejection
 //! sampled: 15–45 cm from the start hand, ≥ 10 cm apart), one of them the true goal. Each
-//! [`Generator`] then makes one reach from the trial's true start toward the true goal,
+//! [`Generator`] (the PMP model with other gains, another arm's proportions, straight
+//! minimum-jerk paths, bowed ones, skewed bells: each its own small function) then makes one
+//! reach from the trial's true start toward the true goal,
 //! sampled at 100 Hz with 0–100 ms of stillness before the onset and Gaussian noise σ per
 //! coordinate; the observer sees its first 20, 30, 50 and 70 % (the samples up to
 //! onset + fraction·T) and is not told the start posture: it infers its own from the first
@@ -14,7 +16,7 @@
 use std::sync::Arc;
 
 use nalgebra::Vector3;
-use pmp_chain::{Data, FrameId, Model};
+use pmp_chain::{Data, FrameId, Model, PAPER_L1, PAPER_L2, PAPER_L3, PaperArmDimensions};
 use pmp_field::{Gains, Gating, PositionField, RangeOfMotion};
 use pmp_synergy::{Gate, Integrator, RunOptions, Scene, Simulation, min_jerk};
 use rand_chacha::ChaCha8Rng;
@@ -38,6 +40,13 @@ pub const DURATION: (f64, f64) = (0.7, 1.5);
 pub const ONSET: (f64, f64) = (0.0, 0.1);
 /// The PMP generator's K₁ and K₂ are the paper's, each scaled by a factor drawn in this range.
 pub const GAIN_SCALE: (f64, f64) = (0.6, 1.4);
+/// The [`Generator::Proportions`] arm's segment lengths are the paper's, each scaled by a factor
+/// drawn in this range.
+pub const PROPORTIONS: (f64, f64) = (0.85, 1.15);
+/// The sideways bow of a [`Generator::Curved`] path at mid-reach (m).
+pub const BOW: (f64, f64) = (0.02, 0.06);
+/// The exponent a of a [`Generator::Skewed`] reach's time warp τᵃ.
+pub const SKEW: (f64, f64) = (0.75, 1.33);
 /// Samples of the baseline's velocity fit.
 pub const BASELINE_SAMPLES: usize = 5;
 
@@ -50,17 +59,31 @@ pub enum Generator {
     /// A straight minimum-jerk hand path x(t) = x₀ + (g − x₀)·ξ((t − t₀)/T), the classic model
     /// of human reaching (Flash & Hogan).
     MinJerk,
+    /// The PMP model of another arm: the paper arm's three segments each scaled by a factor in
+    /// [`PROPORTIONS`], its gains as [`Generator::Pmp`]'s, from the trial's start posture (so its
+    /// hand starts elsewhere).
+    Proportions,
+    /// A minimum-jerk reach whose path bows sideways: x₀ + (g − x₀)ξ + b·n·4ξ(1 − ξ), b in
+    /// [`BOW`], n a random direction across the reach.
+    Curved,
+    /// A straight reach with a skewed bell: ξ(τᵃ), a in [`SKEW`] (the speed peaks early for
+    /// a < 1, late for a > 1).
+    Skewed,
 }
 
 impl Generator {
-    /// Both, in report order.
-    pub const ALL: [Generator; 2] = [Generator::Pmp, Generator::MinJerk];
+    /// Every generator, in report order.
+    pub const ALL: [Generator; 5] =
+        [Generator::Pmp, Generator::MinJerk, Generator::Proportions, Generator::Curved, Generator::Skewed];
 
     /// A short name.
     pub fn name(self) -> &'static str {
         match self {
             Self::Pmp => "pmp",
             Self::MinJerk => "min-jerk",
+            Self::Proportions => "other-arm",
+            Self::Curved => "curved",
+            Self::Skewed => "skewed",
         }
     }
 }
@@ -194,49 +217,98 @@ pub fn reach(
     let end = onset + (FRACTIONS[FRACTIONS.len() - 1] + 0.05) * duration;
     let n = (end / SAMPLE_INTERVAL).floor() as usize + 1;
     let times: Vec<f64> = (0..n).map(|i| i as f64 * SAMPLE_INTERVAL).collect();
+    let tau = |t: f64| (t - onset) / duration;
     let clean: Vec<Vector3<f64>> = match generator {
-        Generator::MinJerk => {
-            let d = goal - trial.start_hand;
-            times.iter().map(|t| trial.start_hand + d * min_jerk((t - onset) / duration)).collect()
+        Generator::MinJerk => straight(trial.start_hand, goal, &times, |t| min_jerk(tau(t))),
+        Generator::Curved => curved(trial.start_hand, goal, &times, tau, rng),
+        Generator::Skewed => {
+            let a = rng.between(SKEW);
+            straight(trial.start_hand, goal, &times, |t| min_jerk(tau(t).clamp(0.0, 1.0).powf(a)))
         }
-        Generator::Pmp => {
-            let k1 = Gains::PAPER.k1 * rng.between(GAIN_SCALE);
-            let k2 = Gains::PAPER.k2 * rng.between(GAIN_SCALE);
-            let failed = |source| IntentError::Gesture { candidate: trial.truth, source };
-            let field_failed = |source| {
-                failed(pmp_synergy::SynergyError::Field { body: "partner".into(), field: "setup".into(), source })
+        Generator::Pmp => pmp_partner(model, tip, trial, &times, (onset, duration), rng)?,
+        Generator::Proportions => {
+            let scale = |rng: &mut Random| rng.between(PROPORTIONS);
+            let dims = PaperArmDimensions {
+                l1: PAPER_L1 * scale(rng),
+                l2: PAPER_L2 * scale(rng),
+                l3: PAPER_L3 * scale(rng),
+                elbow_offset: 0.0,
             };
-            let mut scene = Scene::new();
-            let body = scene.add_body("partner", model.clone(), trial.start.clone()).map_err(failed)?;
-            let gate = scene.add_gate(Gate::terminal(onset, duration).map_err(|e| failed(e.into()))?);
-            let position = PositionField::reach(tip, goal, gate, k1, k2).map_err(field_failed)?;
-            scene.add_field(body, gate, position).map_err(failed)?;
-            let rom = RangeOfMotion::new(Gains::PAPER.k_rom, Gains::PAPER.gamma).map_err(field_failed)?;
-            // The generated partner of earlier evaluations: Eq. 11's shared gate.
-            let rom = scene.add_field(body, gate, rom).map_err(failed)?;
-            scene.set_gating(rom, Gating::Shared).map_err(failed)?;
-            // A real-time run of the partner's gesture with its own onset and duration,
-            // recorded at the sampling rate: it does not use the observer's time-scale trick.
-            let options = RunOptions {
-                until: Some(times[n - 1]),
-                record_interval: Some(SAMPLE_INTERVAL),
-                ..RunOptions::default()
-            };
-            let record =
-                Simulation::new(scene, Integrator::default()).and_then(|mut s| s.run(&options)).map_err(failed)?.record;
-            let (rt, rx) = (record.times(), record.task_values(0));
-            times
-                .iter()
-                .map(|t| {
-                    // The record's times are the sampling times (to rounding).
-                    let k = rt.iter().position(|r| (r - t).abs() < 1e-9).unwrap_or(rt.len() - 1);
-                    rx.get(k).copied().unwrap_or(trial.start_hand)
-                })
-                .collect()
+            let other = Arc::new(Model::paper_arm_with(&dims).map_err(IntentError::Tip)?);
+            pmp_partner(&other, tip, trial, &times, (onset, duration), rng)?
         }
     };
     let noisy = clean.iter().map(|x| x + Vector3::new(rng.normal(), rng.normal(), rng.normal()) * noise).collect();
     Ok(Reach { observation: Observation::new(times, noisy)?, onset, duration })
+}
+
+/// A straight reach from `start` to `goal` along the profile `xi(t)` ∈ [0, 1].
+fn straight(start: Vector3<f64>, goal: Vector3<f64>, times: &[f64], xi: impl Fn(f64) -> f64) -> Vec<Vector3<f64>> {
+    times.iter().map(|&t| start + (goal - start) * xi(t)).collect()
+}
+
+/// A minimum-jerk reach bowed sideways ([`Generator::Curved`]).
+fn curved(
+    start: Vector3<f64>,
+    goal: Vector3<f64>,
+    times: &[f64],
+    tau: impl Fn(f64) -> f64,
+    rng: &mut Random,
+) -> Vec<Vector3<f64>> {
+    let d = goal - start;
+    // A random direction across the reach: a random vector, its component along d removed.
+    let r = Vector3::new(rng.normal(), rng.normal(), rng.normal());
+    let across = (r - d * (r.dot(&d) / d.norm_squared())).normalize() * rng.between(BOW);
+    times
+        .iter()
+        .map(|&t| {
+            let xi = min_jerk(tau(t));
+            start + d * xi + across * (4.0 * xi * (1.0 - xi))
+        })
+        .collect()
+}
+
+/// A PMP partner of body `model` from the trial's start posture: gains K₁, K₂ scaled by
+/// [`GAIN_SCALE`], a real-time run under Γ(onset, T) sampled at `times`.
+fn pmp_partner(
+    model: &Arc<Model>,
+    tip: FrameId,
+    trial: &Trial,
+    times: &[f64],
+    (onset, duration): (f64, f64),
+    rng: &mut Random,
+) -> Result<Vec<Vector3<f64>>, IntentError> {
+    let goal = trial.candidates[trial.truth];
+    let n = times.len();
+    let k1 = Gains::PAPER.k1 * rng.between(GAIN_SCALE);
+    let k2 = Gains::PAPER.k2 * rng.between(GAIN_SCALE);
+    let failed = |source| IntentError::Gesture { candidate: trial.truth, source };
+    let field_failed =
+        |source| failed(pmp_synergy::SynergyError::Field { body: "partner".into(), field: "setup".into(), source });
+    let mut scene = Scene::new();
+    let body = scene.add_body("partner", model.clone(), trial.start.clone()).map_err(failed)?;
+    let gate = scene.add_gate(Gate::terminal(onset, duration).map_err(|e| failed(e.into()))?);
+    let position = PositionField::reach(tip, goal, gate, k1, k2).map_err(field_failed)?;
+    scene.add_field(body, gate, position).map_err(failed)?;
+    let rom = RangeOfMotion::new(Gains::PAPER.k_rom, Gains::PAPER.gamma).map_err(field_failed)?;
+    // The generated partner of earlier evaluations: Eq. 11's shared gate.
+    let rom = scene.add_field(body, gate, rom).map_err(failed)?;
+    scene.set_gating(rom, Gating::Shared).map_err(failed)?;
+    // A real-time run of the partner's gesture with its own onset and duration, recorded at
+    // the sampling rate: it does not use the observer's time-scale trick.
+    let options =
+        RunOptions { until: Some(times[n - 1]), record_interval: Some(SAMPLE_INTERVAL), ..RunOptions::default() };
+    let record =
+        Simulation::new(scene, Integrator::default()).and_then(|mut s| s.run(&options)).map_err(failed)?.record;
+    let (rt, rx) = (record.times(), record.task_values(0));
+    Ok(times
+        .iter()
+        .map(|t| {
+            // The record's times are the sampling times (to rounding).
+            let k = rt.iter().position(|r| (r - t).abs() < 1e-9).unwrap_or(rt.len() - 1);
+            rx.get(k).copied().unwrap_or(trial.start_hand)
+        })
+        .collect())
 }
 
 /// The velocity-direction baseline: the candidate with the smallest angle between the hand
@@ -276,11 +348,21 @@ pub struct Evaluation {
     /// Tell the observer the partner's true start posture instead of letting it infer its own
     /// (what the observer cannot know: this measures what not knowing it costs).
     pub known_start: bool,
+    /// The generators run (each trial's reach of every one is drawn all the same, so a subset
+    /// sees the same trials and reaches as the whole).
+    pub generators: Vec<Generator>,
 }
 
 impl Default for Evaluation {
     fn default() -> Self {
-        Self { trials: 200, seed: 1, noise: 0.002, options: IntentOptions::default(), known_start: false }
+        Self {
+            trials: 200,
+            seed: 1,
+            noise: 0.002,
+            options: IntentOptions::default(),
+            known_start: false,
+            generators: Generator::ALL.to_vec(),
+        }
     }
 }
 
@@ -339,7 +421,7 @@ impl Cell {
 /// The evaluation's results.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Report {
-    /// Generator × fraction, generators in [`Generator::ALL`] order, fractions in
+    /// Generator × fraction, the evaluation's generators in [`Generator::ALL`] order, fractions in
     /// [`FRACTIONS`] order.
     pub cells: Vec<Cell>,
     /// Wall time of every ranking (µs), in run order.
@@ -419,7 +501,11 @@ impl Evaluation {
         for _ in 0..self.trials {
             let trial = trial(&model, tip, &mut rng);
             for (g, generator) in Generator::ALL.iter().enumerate() {
+                // Every generator's stream is drawn, run or not: a subset sees the same trials.
                 let mut stream = Random::new(rng.next_seed());
+                if !self.generators.contains(generator) {
+                    continue;
+                }
                 let reach = reach(&model, tip, &trial, *generator, self.noise, &mut stream)?;
                 for (f, fraction) in FRACTIONS.iter().enumerate() {
                     let observed = reach.observed(*fraction);
@@ -448,7 +534,7 @@ impl Evaluation {
             }
         }
         let mut cells = Vec::new();
-        for (g, generator) in Generator::ALL.iter().enumerate() {
+        for (g, generator) in Generator::ALL.iter().enumerate().filter(|(_, g)| self.generators.contains(g)) {
             for (f, fraction) in FRACTIONS.iter().enumerate() {
                 let t = &tally[g][f];
                 cells.push(Cell {

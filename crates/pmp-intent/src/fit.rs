@@ -239,6 +239,50 @@ mod tests {
         assert!(v > -1e-11);
     }
 
+    /// The likelihood against the explicit Gaussian log-density of the stacked residuals: per
+    /// coordinate, r ~ N(0, diag(vᵢ) + σ² w wᵀ) (the start error δ integrated out by hand, as
+    /// covariance), on a small case with a curved path and a start offset.
+    #[test]
+    fn the_likelihood_is_the_gaussian_density_of_the_stacked_residuals() {
+        use nalgebra::{DMatrix, DVector};
+        let points: Vec<Vector3<f64>> = (0..=100)
+            .map(|i| {
+                let s = i as f64 / 100.0;
+                Vector3::new(0.3 * s, 0.1 * s * s, -0.05 * s)
+            })
+            .collect();
+        let path = HandPath::from_points(points).unwrap();
+        let t: Vec<f64> = (0..9).map(|i| 0.1 * i as f64).collect();
+        let x: Vec<Vector3<f64>> = t
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| path.at((t - 0.05) / 1.2) + Vector3::new(0.002 * (i as f64).sin(), 0.003, -0.001 * i as f64))
+            .collect();
+        let offset = Vector3::new(0.004, -0.002, 0.001);
+        let (noise2, model_error2) = (4e-6, 0.05f64.powi(2));
+        let like = Likelihood { t: &t, x: &x, path: &path, offset, noise2, model_error2 };
+        let (onset, duration) = (0.05, 1.2);
+        let n = t.len() - 1;
+        let mut explicit = 0.0;
+        for c in 0..3 {
+            let mut cov = DMatrix::<f64>::zeros(n, n);
+            let (mut r, mut w) = (DVector::<f64>::zeros(n), DVector::<f64>::zeros(n));
+            for i in 0..n {
+                let tau = (t[i + 1] - onset) / duration;
+                let p = path.at(tau);
+                w[i] = min_jerk(1.0 - tau);
+                r[i] = (x[i + 1] - p - offset * w[i])[c];
+                cov[(i, i)] = noise2 + model_error2 * (p - path.start()).norm_squared();
+            }
+            cov += &w * w.transpose() * noise2;
+            let chol = cov.cholesky().unwrap();
+            let ln_det: f64 = chol.l().diagonal().iter().map(|d| 2.0 * d.ln()).sum();
+            explicit += -0.5 * r.dot(&chol.solve(&r)) - 0.5 * ln_det - 0.5 * n as f64 * LN_TAU;
+        }
+        let computed = like.eval(onset, duration);
+        assert!((computed - explicit).abs() < 1e-9 * explicit.abs(), "{computed} vs {explicit}");
+    }
+
     #[test]
     fn eigen_sym2_diagonalises() {
         let (a, b, d) = (2.0, -0.7, 0.5);

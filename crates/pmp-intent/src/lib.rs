@@ -12,6 +12,16 @@
 //! log-likelihoods, fitted duration and onset per candidate, the best, the start posture and
 //! the wall time. [`evaluation`] is the seeded benchmark behind `pmp intent-bench`.
 //!
+//! ## Partners who are not the observer
+//! Each candidate is explained by two families of movement, with equal prior weight: the
+//! observer's own covert gesture (its body, its gains) and a straight minimum-jerk hand path
+//! ([`HandPath::straight`], Flash & Hogan's model of a human reach). A person's hand path is
+//! nearly straight where the observer's arm curves by centimetres; with its own gesture alone,
+//! a wrong candidate whose curved path happened to fit a straight reach won, confidently
+//! (`pmp intent-bench`: straight reaches at 30 % observed, 92–94 % top-1 and 10–15 confident
+//! errors in 200; with both families 100 % and none). [`Ranking::straight_share`] says how much
+//! of each candidate's likelihood the straight family carries.
+//!
 //! ## What is unknown, and what is done about it
 //! * **Start posture**: inferred (a covert reach of the observer's hand to the first observed
 //!   position) or given. Not marginalised: a 7-DoF arm has a 4-D family of postures for one
@@ -55,5 +65,5 @@ mod path;
 
 pub use error::IntentError;
 pub use observation::{HEADER, Observation, parse_candidates};
-pub use observer::{IntentOptions, MIN_SAMPLES, Observer, Prepared, Ranking};
+pub use observer::{IntentOptions, MIN_SAMPLES, Observer, Prepared, Ranking, START_REACH};
 pub use path::{HandPath, PATH_INTERVALS, RECORD_INTERVAL, covert_path};

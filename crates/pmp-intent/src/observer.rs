@@ -13,6 +13,11 @@ use crate::fit::{self, Likelihood};
 use crate::observation::check_candidates;
 use crate::{HandPath, IntentError, Observation, covert_path};
 
+/// How far beyond the observer's reach a partner's first position may be (m) for the observer's
+/// closest posture to stand in for its start ([`Observer::infer_start`]): a partner whose arm
+/// is up to ~20 % longer than the paper arm's 1.24 m.
+pub const START_REACH: f64 = 0.25;
+
 /// A ranking needs at least this many samples: the first fixes the start, the others
 /// constrain t₀, T and the direction.
 pub const MIN_SAMPLES: usize = 5;
@@ -190,13 +195,15 @@ impl Observer {
         &self.options
     }
 
-    /// The observer's own posture with its hand at `position`: a covert reach from mid-range.
-    /// An error if no attempt comes within 1 cm (the position is outside the observer's reach).
+    /// The observer's own posture with its hand at `position`, or as close to it as its arm
+    /// comes: a covert reach from mid-range. A partner whose arm is longer may start where the
+    /// observer's hand cannot be; within [`START_REACH`] of it, the closest posture stands in
+    /// (the likelihood's start offset c absorbs the gap, and the straight family does not use
+    /// the posture at all). Farther, an error: the observer cannot model that partner.
     pub fn infer_start(&self, position: Vector3<f64>) -> Result<Vec<f64>, IntentError> {
         let target = Target::position(position).map_err(ReachError::from)?;
         let reached = self.reacher.reach(&target)?;
-        // Within 1 cm, the rest is absorbed by the start offset c of the likelihood.
-        if reached.position_error_m > 0.01 {
+        if reached.position_error_m > START_REACH {
             return Err(IntentError::StartUnreachable {
                 position: position.into(),
                 closest_m: reached.position_error_m,

@@ -117,8 +117,11 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     if args.trials == 0 {
         return Err(CliError::Message("--trials must be at least 1".to_owned()));
     }
-    let options =
-        IntentOptions { parallel: !args.sequential, straight_paths: !args.own_gesture_only, ..IntentOptions::default() };
+    let options = IntentOptions {
+        parallel: !args.sequential,
+        straight_paths: !args.own_gesture_only,
+        ..IntentOptions::default()
+    };
     let evaluation = Evaluation {
         trials: args.trials,
         seed: args.seed,
