@@ -1,11 +1,12 @@
 //! Intention reading (pmp-intent): one ranking of 6 candidate goals from 50 observed samples of
 //! a reach by the evaluation's PMP generator (other gains; the observer infers its own start
-//! posture), on all cores and on one thread; and its parts: the 6 covert gestures, the fits.
+//! posture), on all cores and on one thread; and its parts: the 6 covert gestures, the fits;
+//! and one streaming update at the 100th sample (a refit of both families of every candidate).
 
 use std::hint::black_box;
 use std::sync::Arc;
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use pmp::chain::Model;
 use pmp_intent::evaluation::{Generator, Random, reach, trial};
 use pmp_intent::{IntentOptions, Observer};
@@ -30,6 +31,28 @@ fn bench(c: &mut Criterion) {
         let prepared = observer.prepare(first, &trial.candidates, None).unwrap();
         c.bench_function(&format!("intent/fits/6x50/{name}"), |b| {
             b.iter(|| black_box(observer.rank_prepared(&prepared, black_box(&observed)).unwrap()))
+        });
+        // A stream with 99 samples of a long reach; each iteration pushes the 100th.
+        let long = (2..)
+            .map(|seed| {
+                let mut rng = Random::new(seed);
+                let long_trial = pmp_intent::evaluation::trial(&model, tip, &mut rng);
+                let r = reach(&model, tip, &long_trial, Generator::Pmp, 0.002, &mut rng).unwrap().observation;
+                (long_trial, r)
+            })
+            .find(|(_, r)| r.len() >= 100)
+            .unwrap();
+        let (t, x) = (long.1.times(), long.1.positions());
+        let mut stream = observer.stream(&long.0.candidates, None).unwrap();
+        for i in 0..99 {
+            stream.push(t[i], x[i]).unwrap();
+        }
+        c.bench_function(&format!("intent/stream/push@100/{name}"), |b| {
+            b.iter_batched(
+                || stream.clone(),
+                |mut s| black_box(s.push(t[99], x[99]).unwrap().map(|r| r.best)),
+                BatchSize::SmallInput,
+            )
         });
     }
 }

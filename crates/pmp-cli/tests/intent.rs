@@ -84,3 +84,35 @@ fn intent_bench_json_reports_every_cell() {
     }
     assert!(json["median_micros"].as_f64().unwrap() > 0.0);
 }
+
+#[test]
+fn intent_stream_prints_the_posterior_at_every_sample_and_plots_it() {
+    let dir = scratch("intent-stream");
+    let (obs, cands, truth) = files(&dir);
+    let samples = std::fs::read_to_string(&obs).unwrap().lines().count() - 1;
+    let args = ["intent", "builtin:paper-arm", "--tip", "hand_tip", "--observed", &obs, "--candidates", &cands];
+    let png = dir.join("posterior.png");
+    let out = stdout(&pmp(&[&args[..], &["--stream", "--json", "--plot", png.to_str().unwrap()]].concat()));
+    let lines: Vec<Value> = out.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    // One line per sample from the 5th on, in time order, each posterior summing to 1.
+    assert_eq!(lines.len(), samples - 4, "{out}");
+    let times: Vec<f64> = lines.iter().map(|l| l["t_s"].as_f64().unwrap()).collect();
+    assert!(times.windows(2).all(|w| w[1] > w[0]));
+    for l in &lines {
+        let p: f64 = l["posterior"].as_array().unwrap().iter().map(|p| p.as_f64().unwrap()).sum();
+        assert!((p - 1.0).abs() < 1e-9, "{l}");
+    }
+    // The last line is the ranking of the whole observation: the true goal, as without --stream.
+    let last = lines.last().unwrap();
+    assert_eq!(last["best"].as_u64().unwrap() as usize, truth);
+    let whole: Value = serde_json::from_str(&stdout(&pmp(&[&args[..], &["--json"]].concat()))).unwrap();
+    let (a, b) = (last["posterior"].as_array().unwrap(), whole["posterior"].as_array().unwrap());
+    for (x, y) in a.iter().zip(b) {
+        assert!((x.as_f64().unwrap() - y.as_f64().unwrap()).abs() < 0.01, "{a:?} vs {b:?}");
+    }
+    common::assert_real_plot(&png);
+    // The text form: a header and one row per ranked sample.
+    let text = stdout(&pmp(&[&args[..], &["--stream"]].concat()));
+    assert!(text.starts_with("     t_s       p0"), "{text}");
+    assert_eq!(text.lines().count(), samples - 4 + 1);
+}

@@ -40,6 +40,12 @@ pub enum IntentError {
     /// No candidate goal.
     #[error("no candidate goals")]
     NoCandidates,
+    /// A single candidate: nothing to choose between.
+    #[error("a single candidate goal: intention reading chooses between at least two")]
+    OneCandidate,
+    /// Two candidates within [`SAME_GOAL`](crate::SAME_GOAL) of each other.
+    #[error("candidates {first} and {second} are {distance_m:.1e} m apart: the same goal twice (give each goal once)")]
+    DuplicateCandidates { first: usize, second: usize, distance_m: f64 },
     /// A candidate goal has a NaN or infinite coordinate.
     #[error("candidate {index}: [{}, {}, {}] is not finite", .position[0], .position[1], .position[2])]
     NonFiniteCandidate { index: usize, position: [f64; 3] },

@@ -130,12 +130,30 @@ pub(crate) fn fit(like: &Likelihood, model: &Model) -> Fit {
             }
         }
     }
-    let mut evaluations = n0 * n1;
+    refine(like, model, best.0, [0.5 * h0, 0.5 * h1], n0 * n1)
+}
+
+/// Refits from an earlier fit `from` (the same candidate, a few samples ago): Nelder–Mead from
+/// its (t₀, ln T) with small steps, no grid, then the Laplace evidence. What a stream does at
+/// every sample: the optimum moves little from one sample to the next.
+pub(crate) fn refit(like: &Likelihood, model: &Model, from: &Fit) -> Fit {
+    let (lo0, hi0) = model.onset;
+    let (lo1, hi1) = model.ln_duration;
+    let start = [from.onset.clamp(lo0, hi0), from.duration.ln().clamp(lo1, hi1)];
+    refine(like, model, start, [0.01, 0.02], 0)
+}
+
+/// Nelder–Mead from `start` with initial steps `step`, then the Laplace evidence at the optimum
+/// (`spent`: evaluations already spent, for the count).
+fn refine(like: &Likelihood, model: &Model, start: [f64; 2], step: [f64; 2], spent: usize) -> Fit {
+    let (lo0, hi0) = model.onset;
+    let (lo1, hi1) = model.ln_duration;
+    let mut evaluations = spent;
     let mut f = |p: [f64; 2]| {
         evaluations += 1;
         like.eval(p[0].clamp(lo0, hi0), p[1].clamp(lo1, hi1).exp())
     };
-    let (p, peak) = nelder_mead(&mut f, best.0, [0.5 * h0, 0.5 * h1], [1e-5, 1e-4], 200);
+    let (p, peak) = nelder_mead(&mut f, start, step, [1e-5, 1e-4], 200);
     let p = [p[0].clamp(lo0, hi0), p[1].clamp(lo1, hi1)];
     // Negative Hessian by central differences, at steps small against the peak's width
     // (a few ms, 1 % in T) yet far above the table's interpolation noise.

@@ -10,7 +10,9 @@
 //! [`Observation`] (CSV `t_s,x,y,z`, the first part of a reach, noisy) and candidate goals
 //! (JSON `[[x, y, z], …]`, see [`parse_candidates`]) and returns a [`Ranking`]: posterior,
 //! log-likelihoods, fitted duration and onset per candidate, the best, the start posture and
-//! the wall time. [`evaluation`] is the seeded benchmark behind `pmp intent-bench`.
+//! the wall time. [`Observer::stream`] gives a [`Stream`] that updates the ranking sample by
+//! sample, for a control loop (the covert gestures once, then a refit per sample).
+//! [`evaluation`] is the seeded benchmark behind `pmp intent-bench`.
 //!
 //! ## Partners who are not the observer
 //! Each candidate is explained by two families of movement, with equal prior weight: the
@@ -64,6 +66,6 @@ mod observer;
 mod path;
 
 pub use error::IntentError;
-pub use observation::{HEADER, Observation, parse_candidates};
-pub use observer::{IntentOptions, MIN_SAMPLES, Observer, Prepared, Ranking, START_REACH};
+pub use observation::{HEADER, Observation, SAME_GOAL, parse_candidates};
+pub use observer::{IntentOptions, MIN_SAMPLES, Observer, Prepared, Ranking, START_REACH, Stream};
 pub use path::{HandPath, PATH_INTERVALS, RECORD_INTERVAL, covert_path};

@@ -109,6 +109,25 @@ impl Observation {
         self.t.is_empty()
     }
 
+    /// Appends a sample (a stream's next): finite, later than the last. Errors name it as
+    /// [`new`](Self::new) does (`line` = index + 2).
+    pub fn push(&mut self, t: f64, x: Vector3<f64>) -> Result<(), IntentError> {
+        let line = self.t.len() + 2;
+        for (column, value) in [("t_s", t), ("x", x.x), ("y", x.y), ("z", x.z)] {
+            if !value.is_finite() {
+                return Err(IntentError::NonFinite { line, column, value });
+            }
+        }
+        if let Some(&previous) = self.t.last()
+            && t <= previous
+        {
+            return Err(IntentError::TimeNotIncreasing { line, t, previous });
+        }
+        self.t.push(t);
+        self.x.push(x);
+        Ok(())
+    }
+
     /// The first `n` samples (all if `n` ≥ len; at least 1).
     pub fn prefix(&self, n: usize) -> Self {
         let n = n.clamp(1, self.len());
@@ -140,14 +159,25 @@ pub fn parse_candidates(text: &str) -> Result<Vec<Vector3<f64>>, IntentError> {
     Ok(goals)
 }
 
-/// At least one candidate, all finite.
+/// Two candidates closer than this (m) are the same goal to any observer: σ is millimetres.
+pub const SAME_GOAL: f64 = 1e-3;
+
+/// At least two candidates (with one there is nothing to read), all finite, no two within
+/// [`SAME_GOAL`] of each other (their posteriors would split one goal's evidence).
 pub(crate) fn check_candidates(goals: &[Vector3<f64>]) -> Result<(), IntentError> {
-    if goals.is_empty() {
-        return Err(IntentError::NoCandidates);
+    match goals.len() {
+        0 => return Err(IntentError::NoCandidates),
+        1 => return Err(IntentError::OneCandidate),
+        _ => {}
     }
     if let Some(index) = goals.iter().position(|g| g.iter().any(|c| !c.is_finite())) {
         let g = goals[index];
         return Err(IntentError::NonFiniteCandidate { index, position: [g.x, g.y, g.z] });
+    }
+    for (j, b) in goals.iter().enumerate() {
+        if let Some(i) = goals[..j].iter().position(|a| (a - b).norm() < SAME_GOAL) {
+            return Err(IntentError::DuplicateCandidates { first: i, second: j, distance_m: (goals[i] - b).norm() });
+        }
     }
     Ok(())
 }

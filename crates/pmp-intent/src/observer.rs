@@ -274,6 +274,19 @@ impl Observer {
     pub fn rank_prepared(&self, prepared: &Prepared, observed: &Observation) -> Result<Ranking, IntentError> {
         let clock = Instant::now();
         check_samples(observed)?;
+        let fits = self.fit_families(prepared, observed, None);
+        Ok(ranking(&fits, prepared, clock.elapsed().as_secs_f64() * 1e6))
+    }
+
+    /// Both families of every candidate fitted to `observed`, in one parallel pass: (own
+    /// gesture, straight). With `previous` (the same candidates' fits a few samples ago), a
+    /// refit from them ([`fit::refit`]) instead of the grid search.
+    fn fit_families(
+        &self,
+        prepared: &Prepared,
+        observed: &Observation,
+        previous: Option<&[FamilyFits]>,
+    ) -> Vec<FamilyFits> {
         let o = &self.options;
         let (t, x) = (observed.times(), observed.positions());
         let model = fit::Model {
@@ -283,7 +296,7 @@ impl Observer {
             ln_duration: (o.durations.0.ln(), o.durations.1.ln()),
             grid: o.grid,
         };
-        let one = |path: &HandPath| {
+        let one = |path: &HandPath, from: Option<&fit::Fit>| {
             let like = Likelihood {
                 t,
                 x,
@@ -292,51 +305,40 @@ impl Observer {
                 noise2: model.noise2,
                 model_error2: model.model_error2,
             };
-            fit::fit(&like, &model)
+            match from {
+                Some(f) => fit::refit(&like, &model, f),
+                None => fit::fit(&like, &model),
+            }
         };
-        // Both families of every candidate, in one parallel pass: (own gesture, straight).
-        let both = |k: usize| (one(&prepared.paths[k]), prepared.straight.get(k).map(one));
-        let fits: Vec<(fit::Fit, Option<fit::Fit>)> = if o.parallel {
+        let both = |k: usize| {
+            let from = previous.and_then(|p| p.get(k));
+            let own = one(&prepared.paths[k], from.map(|f| &f.0));
+            let straight = prepared.straight.get(k).map(|path| one(path, from.and_then(|f| f.1.as_ref())));
+            (own, straight)
+        };
+        if o.parallel {
             (0..prepared.paths.len()).into_par_iter().map(both).collect()
         } else {
             (0..prepared.paths.len()).map(both).collect()
-        };
-        // p(x | goal) = ½ p(x | goal, own) + ½ p(x | goal, straight), in logs.
-        let mixed: Vec<(f64, f64)> = fits
-            .iter()
-            .map(|(own, straight)| match straight {
-                Some(s) => {
-                    let top = own.evidence.max(s.evidence);
-                    let (a, b) = ((own.evidence - top).exp(), (s.evidence - top).exp());
-                    (top + (0.5 * (a + b)).ln(), b / (a + b))
-                }
-                None => (own.evidence, 0.0),
-            })
-            .collect();
-        // The fit reported is the family that explains the candidate better.
-        let fits: Vec<fit::Fit> = fits
-            .iter()
-            .map(|(own, straight)| match straight {
-                Some(s) if s.evidence > own.evidence => *s,
-                _ => *own,
-            })
-            .collect();
-        let log_likelihood: Vec<f64> = mixed.iter().map(|m| m.0).collect();
-        let max = log_likelihood.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let weights: Vec<f64> = log_likelihood.iter().map(|l| (l - max).exp()).collect();
-        let total: f64 = weights.iter().sum();
-        let posterior: Vec<f64> = weights.iter().map(|w| w / total).collect();
-        let best = (0..posterior.len()).max_by(|&i, &j| posterior[i].total_cmp(&posterior[j])).unwrap_or(0);
-        Ok(Ranking {
-            posterior,
-            log_likelihood,
-            peak_log_likelihood: fits.iter().map(|f| f.peak).collect(),
-            duration_s: fits.iter().map(|f| f.duration).collect(),
-            onset_s: fits.iter().map(|f| f.onset).collect(),
-            straight_share: mixed.iter().map(|m| m.1).collect(),
-            best,
-            start: prepared.start.clone(),
-            micros: clock.elapsed().as_secs_f64() * 1e6,
+        }
+    }
+
+    /// A ranking that follows an observation sample by sample ([`Stream::push`]), toward
+    /// `candidates`, from the partner's `start` posture if known (else inferred at the first
+    /// ranking from the first sample).
+    pub fn stream(&self, candidates: &[Vector3<f64>], start: Option<&[f64]>) -> Result<Stream<'_>, IntentError> {
+        check_candidates(candidates)?;
+        if let Some(q) = start {
+            self.check_start(q)?;
+        }
+        Ok(Stream {
+            observer: self,
+            candidates: candidates.to_vec(),
+            start: start.map(<[f64]>::to_vec),
+            observation: None,
+            prepared: None,
+            fits: Vec::new(),
+            ranking: None,
         })
     }
 
@@ -345,6 +347,111 @@ impl Observer {
         let mut data = Data::new(&self.model);
         data.update(&self.model, q).map_err(IntentError::Tip)?;
         Ok(data.frame_position(self.tip).coords)
+    }
+}
+
+/// One candidate's fits: the observer's own gesture and (with the option) the straight path.
+type FamilyFits = (fit::Fit, Option<fit::Fit>);
+
+/// The ranking from every candidate's family fits: p(x | goal) = ½ p(x | goal, own) +
+/// ½ p(x | goal, straight), the posterior its softmax (uniform prior over the candidates).
+fn ranking(fits: &[FamilyFits], prepared: &Prepared, micros: f64) -> Ranking {
+    let mixed: Vec<(f64, f64)> = fits
+        .iter()
+        .map(|(own, straight)| match straight {
+            Some(s) => {
+                let top = own.evidence.max(s.evidence);
+                let (a, b) = ((own.evidence - top).exp(), (s.evidence - top).exp());
+                (top + (0.5 * (a + b)).ln(), b / (a + b))
+            }
+            None => (own.evidence, 0.0),
+        })
+        .collect();
+    // The fit reported is the family that explains the candidate better.
+    let best_fits: Vec<fit::Fit> = fits
+        .iter()
+        .map(|(own, straight)| match straight {
+            Some(s) if s.evidence > own.evidence => *s,
+            _ => *own,
+        })
+        .collect();
+    let log_likelihood: Vec<f64> = mixed.iter().map(|m| m.0).collect();
+    let max = log_likelihood.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let weights: Vec<f64> = log_likelihood.iter().map(|l| (l - max).exp()).collect();
+    let total: f64 = weights.iter().sum();
+    let posterior: Vec<f64> = weights.iter().map(|w| w / total).collect();
+    let best = (0..posterior.len()).max_by(|&i, &j| posterior[i].total_cmp(&posterior[j])).unwrap_or(0);
+    Ranking {
+        posterior,
+        log_likelihood,
+        peak_log_likelihood: best_fits.iter().map(|f| f.peak).collect(),
+        duration_s: best_fits.iter().map(|f| f.duration).collect(),
+        onset_s: best_fits.iter().map(|f| f.onset).collect(),
+        straight_share: mixed.iter().map(|m| m.1).collect(),
+        best,
+        start: prepared.start.clone(),
+        micros,
+    }
+}
+
+/// A stream searches the whole (t₀, T) window at every sample until it has this many: early
+/// on, T is barely constrained and the optimum jumps (a refit from the last one would stay in
+/// a local optimum the grid leaves), and a fit of few samples costs little.
+const FULL_SEARCH_UNTIL: usize = 32;
+
+/// A ranking kept up to date sample by sample, for a control loop ([`Observer::stream`]).
+///
+/// The first [`MIN_SAMPLES`] − 1 samples only gather; at the [`MIN_SAMPLES`]th the start posture
+/// is inferred (unless given) and the covert gestures run, once. Up to 32 samples every
+/// ranking searches the whole window; after, each sample refits every
+/// candidate's onset and duration from where they were a sample ago (Nelder–Mead, no grid),
+/// with a full search again whenever the count of samples doubles.
+#[derive(Debug, Clone)]
+pub struct Stream<'a> {
+    observer: &'a Observer,
+    candidates: Vec<Vector3<f64>>,
+    start: Option<Vec<f64>>,
+    observation: Option<Observation>,
+    prepared: Option<Prepared>,
+    fits: Vec<FamilyFits>,
+    ranking: Option<Ranking>,
+}
+
+impl Stream<'_> {
+    /// Adds the sample (t, x) and returns the updated ranking, or `None` while there are fewer
+    /// than [`MIN_SAMPLES`]. A sample that is not finite, or not later than the last, is an
+    /// error and leaves the stream as it was.
+    pub fn push(&mut self, t: f64, x: Vector3<f64>) -> Result<Option<&Ranking>, IntentError> {
+        let clock = Instant::now();
+        match &mut self.observation {
+            Some(o) => o.push(t, x)?,
+            None => self.observation = Some(Observation::new(vec![t], vec![x])?),
+        }
+        let observed = self.observation.as_ref().expect("set above");
+        let n = observed.len();
+        if n < MIN_SAMPLES {
+            return Ok(None);
+        }
+        if self.prepared.is_none() {
+            let start = self.start.as_deref();
+            self.prepared = Some(self.observer.prepare(observed.positions()[0], &self.candidates, start)?);
+        }
+        let prepared = self.prepared.as_ref().expect("set above");
+        let warm = n >= FULL_SEARCH_UNTIL && !n.is_power_of_two();
+        let fits = self.observer.fit_families(prepared, observed, warm.then_some(self.fits.as_slice()));
+        self.ranking = Some(ranking(&fits, prepared, clock.elapsed().as_secs_f64() * 1e6));
+        self.fits = fits;
+        Ok(self.ranking.as_ref())
+    }
+
+    /// The ranking after the last sample (`None` before [`MIN_SAMPLES`]).
+    pub fn ranking(&self) -> Option<&Ranking> {
+        self.ranking.as_ref()
+    }
+
+    /// The samples so far.
+    pub fn observation(&self) -> Option<&Observation> {
+        self.observation.as_ref()
     }
 }
 

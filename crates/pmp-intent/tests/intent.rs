@@ -344,3 +344,65 @@ fn the_calibration_error_is_the_weighted_gap_between_accuracy_and_confidence() {
     assert!((calibration_error(&[(1.0, false); 5]) - 1.0).abs() < 1e-12);
     assert_eq!(calibration_error(&[]), 0.0);
 }
+
+#[test]
+fn a_stream_follows_the_ranking_from_scratch_sample_by_sample() {
+    let o = observer(IntentOptions { parallel: false, ..IntentOptions::default() });
+    let goals = goals(&o);
+    let observed = own_reach(goals[2], 0.05, 1.0, 0.6, 0.002, 31);
+    let mut stream = o.stream(&goals, Some(&START)).unwrap();
+    let (t, x) = (observed.times(), observed.positions());
+    let mut worst: f64 = 0.0;
+    for i in 0..t.len() {
+        let got = stream.push(t[i], x[i]).unwrap().cloned();
+        let n = i + 1;
+        if n < MIN_SAMPLES {
+            assert!(got.is_none(), "{n} samples: no ranking yet");
+            continue;
+        }
+        let got = got.unwrap();
+        // The same samples ranked from scratch (grid search and all).
+        let scratch = o.rank(&observed.prefix(n), &goals, Some(&START)).unwrap();
+        let mut sorted = scratch.posterior.clone();
+        sorted.sort_by(|a, b| b.total_cmp(a));
+        // Where the ranking is decided (a margin of 0.1), the stream decides the same.
+        if sorted[0] - sorted[1] > 0.1 {
+            assert_eq!(got.best, scratch.best, "{n} samples: {got:?} vs {scratch:?}");
+        }
+        let diff = got.posterior.iter().zip(&scratch.posterior).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        worst = worst.max(diff);
+    }
+    // The warm refits (from 32 samples on) land on the grid search's optima: the posteriors
+    // agree within Nelder–Mead's stopping tolerance (1e-5 s in t₀, 1e-4 in ln T), far under
+    // 0.01. (Refitting from the start, at 13 samples, they differed by 0.07 and ranked another
+    // candidate first: T is barely constrained then, and a refit stays in a local optimum.)
+    assert!(worst < 0.01, "largest posterior difference {worst}");
+    assert_eq!(stream.ranking().unwrap().best, 2);
+    assert_eq!(stream.observation().unwrap().len(), t.len());
+}
+
+#[test]
+fn a_stream_refuses_bad_samples_and_keeps_what_it_had() {
+    let o = observer(IntentOptions::default());
+    let goals = goals(&o);
+    let mut stream = o.stream(&goals, Some(&START)).unwrap();
+    let h = o.hand(&START).unwrap();
+    for i in 0..MIN_SAMPLES {
+        stream.push(0.01 * i as f64, h).unwrap();
+    }
+    let before = stream.clone().ranking().cloned();
+    let nan = stream.push(1.0, Vector3::new(f64::NAN, 0.0, 0.0)).unwrap_err();
+    assert!(matches!(nan, IntentError::NonFinite { column: "x", .. }), "{nan}");
+    let late = stream.push(0.0, h).unwrap_err();
+    assert!(matches!(late, IntentError::TimeNotIncreasing { .. }), "{late}");
+    assert_eq!(stream.observation().unwrap().len(), MIN_SAMPLES);
+    assert_eq!(stream.ranking().cloned(), before);
+    // Candidates: one is nothing to choose between, two at the same place are one goal.
+    assert_eq!(o.stream(&goals[..1], None).unwrap_err(), IntentError::OneCandidate);
+    let twice = [goals[0], goals[1], goals[0] + Vector3::new(1e-4, 0.0, 0.0)];
+    assert!(matches!(
+        o.stream(&twice, None).unwrap_err(),
+        IntentError::DuplicateCandidates { first: 0, second: 2, .. }
+    ));
+    assert_eq!(parse_candidates("[[0, 0, 0]]"), Err(IntentError::OneCandidate));
+}

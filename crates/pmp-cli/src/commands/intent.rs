@@ -1,6 +1,6 @@
 //! `pmp intent ROBOT [--base B] --tip T --observed OBS.csv --candidates C.json
 //! [--start q…|mid|zero | --start-deg d…]
-//! [--noise SIGMA] [--json]`.
+//! [--noise SIGMA] [--stream] [--plot FILE.png] [--json]`.
 //!
 //! Intention reading (pmp-intent): the observer's own covert gesture toward each candidate goal,
 //! scored against the observed part of a partner's reach; posterior, log-likelihoods, fitted
@@ -9,12 +9,14 @@
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
+use nalgebra::Vector3;
 use pmp_chain::{Model, Variable};
 use pmp_intent::{IntentOptions, Observation, Observer, Ranking, parse_candidates};
 use pmp_reach::Start;
 use serde::Serialize;
 
 use pmp_urdf::RobotChain;
+use pmp_viz::{Color, Figure, GREY, PALETTE, Panel, Series};
 
 use crate::CliError;
 use crate::lists::{FINITE, POSTURE};
@@ -36,7 +38,13 @@ noise is marginalised too. Prior: uniform over the candidates.
 
 Observed file: CSV with the header t_s,x,y,z and one sample per line (seconds; metres in the
 base frame); times strictly increasing; the clock's origin is free (it need not be the
-onset). At least 5 samples. Candidates file: a JSON list of [x, y, z] (metres, base frame).";
+onset). At least 5 samples. Candidates file: a JSON list of [x, y, z] (metres, base frame), at
+least two, distinct.
+
+--stream feeds the samples one at a time, as a control loop would (pmp_intent::Stream: the
+covert gestures once, then a refit per sample), and prints the posterior after every sample
+from the 5th on. --plot FILE.png draws the posterior of each candidate over time beside the
+observed path and the candidates.";
 
 #[derive(clap::Args)]
 #[command(mut_args(robot_arg::help(
@@ -64,10 +72,95 @@ pub struct Args {
     /// σ of the observation noise per coordinate (m).
     #[arg(long, default_value_t = 0.002, value_name = "SIGMA", allow_hyphen_values = true)]
     noise: f64,
+    /// Feed the samples one at a time and print the posterior after each (from the 5th on):
+    /// `t_s p0 p1 … best µs`; with --json one object per line {"t_s", "posterior", "best",
+    /// "micros"}.
+    #[arg(long)]
+    stream: bool,
+    /// Also draw the posterior of each candidate over time, the observed path and the
+    /// candidates, to FILE.png.
+    #[arg(long, value_name = "FILE.png")]
+    plot: Option<PathBuf>,
     /// Print one JSON object: {"posterior", "best", "log_likelihood", "duration_s", "micros",
-    /// "onset_s", "peak_log_likelihood", "start"}.
+    /// "onset_s", "peak_log_likelihood", "straight_share", "start"}.
     #[arg(long)]
     json: bool,
+}
+
+/// The posterior after each sample of a stream (from the 5th on): (t, ranking).
+type Trace = Vec<(f64, Ranking)>;
+
+/// Feeds `observed` to a stream sample by sample.
+fn trace(
+    observer: &Observer,
+    observed: &Observation,
+    candidates: &[Vector3<f64>],
+    start: Option<&[f64]>,
+) -> Result<Trace, CliError> {
+    let mut stream = observer.stream(candidates, start).map_err(CliError::from)?;
+    let mut out = Vec::new();
+    for (t, x) in observed.times().iter().zip(observed.positions()) {
+        if let Some(r) = stream.push(*t, *x).map_err(CliError::from)? {
+            out.push((*t, r.clone()));
+        }
+    }
+    Ok(out)
+}
+
+fn stream_text(trace: &Trace, json: bool) -> Result<String, CliError> {
+    let mut out = String::new();
+    if json {
+        for (t, r) in trace {
+            let line = serde_json::json!({"t_s": t, "posterior": r.posterior, "best": r.best, "micros": r.micros});
+            let _ = writeln!(out, "{line}");
+        }
+        return Ok(out);
+    }
+    let k = trace.first().map_or(0, |(_, r)| r.posterior.len());
+    let heads: Vec<String> = (0..k).map(|i| format!("{:>7}", format!("p{i}"))).collect();
+    let _ = writeln!(out, "{:>8}  {}  best      µs", "t_s", heads.join(" "));
+    for (t, r) in trace {
+        let p: Vec<String> = r.posterior.iter().map(|p| format!("{p:>7.4}")).collect();
+        let _ = writeln!(out, "{t:>8.3}  {}  {:>4}  {:>6.0}", p.join(" "), r.best, r.micros);
+    }
+    Ok(out)
+}
+
+/// Candidate `k`'s colour, the same in both panels.
+fn colour(k: usize) -> Color {
+    PALETTE[k % PALETTE.len()]
+}
+
+/// The picture: each candidate's posterior over time, and the observed path with the candidates
+/// in the plane of the two largest spreads of path and candidates together.
+fn plot(path: &Path, trace: &Trace, observed: &Observation, candidates: &[Vector3<f64>]) -> Result<(), CliError> {
+    let mut posterior = Panel::new("posterior of each candidate as the samples arrive")
+        .x_label("t (s)")
+        .y_label("posterior")
+        .y_range(0.0, 1.0);
+    for k in 0..candidates.len() {
+        let points = trace.iter().map(|(t, r)| (*t, r.posterior[k])).collect();
+        posterior = posterior.with(Series::line(&format!("candidate {k}"), points).color(colour(k)));
+    }
+    // The plane: the two world axes along which the points spread most.
+    let points: Vec<Vector3<f64>> = observed.positions().iter().chain(candidates).copied().collect();
+    let spread = |a: usize| {
+        let (lo, hi) = points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| (l.min(p[a]), h.max(p[a])));
+        hi - lo
+    };
+    let mut axes = [0usize, 1, 2];
+    axes.sort_by(|&a, &b| spread(b).total_cmp(&spread(a)));
+    let (u, v) = (axes[0].min(axes[1]), axes[0].max(axes[1]));
+    let name = ["x (m)", "y (m)", "z (m)"];
+    let mut scene = Panel::new("observed path and candidates").x_label(name[u]).y_label(name[v]).equal_aspect();
+    let track = observed.positions().iter().map(|p| (p[u], p[v])).collect();
+    scene = scene.with(Series::line("observed", track).color(GREY));
+    for (k, c) in candidates.iter().enumerate() {
+        scene = scene.with(Series::markers(&format!("candidate {k}"), vec![(c[u], c[v])]).color(colour(k)));
+    }
+    let png = Figure::new(2).title("intention reading").with(posterior).with(scene).png()?;
+    pmp_io::write(path, png)?;
+    Ok(())
 }
 
 #[derive(Serialize)]
@@ -79,6 +172,7 @@ struct JsonOutput<'a> {
     micros: f64,
     onset_s: &'a [f64],
     peak_log_likelihood: &'a [f64],
+    straight_share: &'a [f64],
     start: &'a [f64],
 }
 
@@ -138,6 +232,15 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let start = start(args, &model)?;
     let options = IntentOptions { noise: args.noise, ..IntentOptions::default() };
     let observer = Observer::new(model, &args.chain.tip, options).map_err(CliError::from)?;
+    if args.stream || args.plot.is_some() {
+        let trace = trace(&observer, &observed, &candidates, start.as_deref())?;
+        if let Some(path) = &args.plot {
+            plot(path, &trace, &observed, &candidates)?;
+        }
+        if args.stream {
+            return emit(&stream_text(&trace, args.json)?);
+        }
+    }
     let ranking = observer.rank(&observed, &candidates, start.as_deref()).map_err(CliError::from)?;
     if args.json {
         let out = JsonOutput {
@@ -148,6 +251,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             micros: ranking.micros,
             onset_s: &ranking.onset_s,
             peak_log_likelihood: &ranking.peak_log_likelihood,
+            straight_share: &ranking.straight_share,
             start: &ranking.start,
         };
         let text = serde_json::to_string(&out).map_err(|e| CliError::Message(format!("JSON output: {e}")))?;
