@@ -200,7 +200,8 @@ fn observation_corpus() {
 fn candidates_corpus() {
     let (tally, seeds) = campaign(Target::Candidates);
     check(Target::Candidates, &tally);
-    assert_eq!(unexpected(&seeds, |_| true), Vec::<&str>::new());
+    // A single candidate is refused (intention reading chooses between at least two).
+    assert_eq!(unexpected(&seeds, |name| !name.ends_with("one.json")), Vec::<&str>::new());
 }
 
 #[test]

@@ -326,13 +326,13 @@ impl Observer {
     /// A ranking that follows an observation sample by sample ([`Stream::push`]), toward
     /// `candidates`, from the partner's `start` posture if known (else inferred at the first
     /// ranking from the first sample).
-    pub fn stream(&self, candidates: &[Vector3<f64>], start: Option<&[f64]>) -> Result<Stream<'_>, IntentError> {
+    pub fn stream(&self, candidates: &[Vector3<f64>], start: Option<&[f64]>) -> Result<Stream, IntentError> {
         check_candidates(candidates)?;
         if let Some(q) = start {
             self.check_start(q)?;
         }
         Ok(Stream {
-            observer: self,
+            observer: self.clone(),
             candidates: candidates.to_vec(),
             start: start.map(<[f64]>::to_vec),
             observation: None,
@@ -406,9 +406,11 @@ const FULL_SEARCH_UNTIL: usize = 32;
 /// ranking searches the whole window; after, each sample refits every
 /// candidate's onset and duration from where they were a sample ago (Nelder–Mead, no grid),
 /// with a full search again whenever the count of samples doubles.
+/// It holds a copy of its observer (a model behind an `Arc`, options), so that it can live on
+/// its own: in a control loop's state, or behind Python's `pmp.Observer`.
 #[derive(Debug, Clone)]
-pub struct Stream<'a> {
-    observer: &'a Observer,
+pub struct Stream {
+    observer: Observer,
     candidates: Vec<Vector3<f64>>,
     start: Option<Vec<f64>>,
     observation: Option<Observation>,
@@ -417,7 +419,7 @@ pub struct Stream<'a> {
     ranking: Option<Ranking>,
 }
 
-impl Stream<'_> {
+impl Stream {
     /// Adds the sample (t, x) and returns the updated ranking, or `None` while there are fewer
     /// than [`MIN_SAMPLES`]. A sample that is not finite, or not later than the last, is an
     /// error and leaves the stream as it was.

@@ -7,6 +7,7 @@
 //! in and out), `robot.rs` (`Robot`, `Chain`: kinematics and pickling), `reach.rs`
 //! (`pmp.reach`, the rayon batch without the GIL), `scenario.rs` (`run_scenario`, the scene
 //! builder's run), `controller.rs` (`pmp.Controller`, a scenario as a control loop),
+//! `intent.rs` (`pmp.Observer`, intention reading sample by sample),
 //! `trajectory.rs` (a run's joint trajectories, `trajectory_rate=`) and `field.rs` (a field
 //! defined by a Python callable, mapped through Jᵀ) and `interrupt.rs` (Ctrl-C during the long
 //! calls that release the GIL).
@@ -18,6 +19,7 @@ mod arrays;
 mod controller;
 mod errors;
 mod field;
+mod intent;
 mod interrupt;
 mod reach;
 mod robot;
@@ -34,6 +36,7 @@ fn _pmp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("GestureError", py.get_type::<errors::GestureError>())?;
     m.add_class::<robot::Robot>()?;
     m.add_class::<controller::PyController>()?;
+    m.add_class::<intent::PyObserver>()?;
     m.add_class::<robot::Chain>()?;
     m.add_function(wrap_pyfunction!(robot::restore_robot, m)?)?;
     m.add_function(wrap_pyfunction!(robot::restore_chain, m)?)?;

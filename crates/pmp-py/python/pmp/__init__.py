@@ -9,7 +9,8 @@ optimisation. This package calls pmp's Rust crates:
   kinematics and Jacobians, one posture or a batch;
 - :func:`reach`: covert PMP reaches to a batch of targets, on all cores, without the GIL;
 - :func:`run_scenario` / :func:`run_scenario_str`: scenario files (see ``scenarios/README.md``);
-- :class:`Scene`: a gesture composed in Python, fields defined in Python included.
+- :class:`Scene`: a gesture composed in Python, fields defined in Python included;
+- :class:`Observer`: which candidate goal a partner reaches for, updated sample by sample.
 
 Errors are :class:`InputError` (a ``ValueError``) for bad input, :class:`GestureError` (a
 ``RuntimeError``) for a gesture that failed while running, ``OSError`` for unreadable files.
@@ -20,6 +21,7 @@ from ._pmp import (
     Controller,
     GestureError,
     InputError,
+    Observer,
     Robot,
     __version__,
     reach,
@@ -33,6 +35,7 @@ __all__ = [
     "Controller",
     "GestureError",
     "InputError",
+    "Observer",
     "Robot",
     "Scene",
     "__version__",

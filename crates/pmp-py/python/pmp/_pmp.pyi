@@ -80,6 +80,26 @@ class Controller:
     @property
     def pulled(self) -> int: ...
 
+class Observer:
+    """Intention reading sample by sample: the chain's own body as the model of a partner's,
+    its tip the observed hand. ``candidates`` is an (N, 3) array of goals (m, in the chain's
+    base frame, at least two, distinct); ``start`` the partner's posture if known (else the
+    observer infers its own at the 5th sample); ``noise`` the observation's σ per coordinate (m).
+    Each ``push(t, x)`` adds a hand position observed at time ``t`` (s, later than the last) and
+    returns the posterior over the candidates, or None before 5 samples. Raises InputError for
+    bad candidates or samples."""
+
+    def __init__(
+        self, chain: "Chain", candidates: ArrayLike, start: Optional[ArrayLike] = None, noise: float = 0.002
+    ) -> None: ...
+    def push(self, t: float, x: ArrayLike) -> Optional[FloatArray]: ...
+    @property
+    def posterior(self) -> Optional[FloatArray]: ...
+    @property
+    def best(self) -> Optional[int]: ...
+    @property
+    def samples(self) -> int: ...
+
 class Chain:
     """A base-to-tip chain of a robot: forward kinematics and Jacobians. Pickles as its robot,
     base and tip."""
