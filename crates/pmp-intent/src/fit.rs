@@ -301,6 +301,68 @@ mod tests {
         assert!((computed - explicit).abs() < 1e-9 * explicit.abs(), "{computed} vs {explicit}");
     }
 
+    /// The Laplace evidence against brute-force quadrature of the likelihood over the prior
+    /// (t₀ uniform in its window, ln T uniform in its window) on a small case: a straight
+    /// minimum-jerk path observed for 40 % of a 1 s reach, 2 mm of noise. The likelihood is
+    /// peaked in both directions there, where the Laplace approximation holds: to 0.02 nats.
+    #[test]
+    fn the_laplace_evidence_matches_quadrature() {
+        let (a, b) = (Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.3, 0.1, -0.05));
+        let path = HandPath::straight(a, b);
+        let (onset, duration) = (0.05, 1.0);
+        let t: Vec<f64> = (0..46).map(|i| 0.01 * i as f64).collect();
+        let mut seed = 7u64;
+        let mut noise = || {
+            // A sum of 12 uniforms − 6: a near-Gaussian N(0, 1), reproducible.
+            (0..12)
+                .map(|_| {
+                    seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    (seed >> 11) as f64 / (1u64 << 53) as f64
+                })
+                .sum::<f64>()
+                - 6.0
+        };
+        let x: Vec<Vector3<f64>> = t
+            .iter()
+            .map(|&ti| path.at((ti - onset) / duration) + Vector3::new(noise(), noise(), noise()) * 0.002)
+            .collect();
+        let like = Likelihood { t: &t, x: &x, path: &path, offset: x[0] - a, noise2: 4e-6, model_error2: 0.0025 };
+        let model = Model {
+            noise2: 4e-6,
+            model_error2: 0.0025,
+            onset: (-0.1, 0.45),
+            ln_duration: (0.3f64.ln(), 3f64.ln()),
+            grid: (24, 16),
+        };
+        let fitted = fit(&like, &model);
+        // ∫∫ L(t₀, T) p(t₀) p(ln T) dt₀ d ln T on a fine grid around the peak (the rest of the
+        // window holds nothing: L falls by e^-50 within a few widths), midpoint rule.
+        let (r0, r1) = (model.onset.1 - model.onset.0, model.ln_duration.1 - model.ln_duration.0);
+        let (n, half0, half1) = (400, 0.06, 0.3);
+        let (h0, h1) = (2.0 * half0 / n as f64, 2.0 * half1 / n as f64);
+        let (c0, c1) = (fitted.onset, fitted.duration.ln());
+        let (mut sum, mut edge) = (0.0, 0.0f64);
+        for i in 0..n {
+            for j in 0..n {
+                let p0 = c0 - half0 + (i as f64 + 0.5) * h0;
+                let p1 = c1 - half1 + (j as f64 + 0.5) * h1;
+                if (model.onset.0..=model.onset.1).contains(&p0)
+                    && (model.ln_duration.0..=model.ln_duration.1).contains(&p1)
+                {
+                    let l = (like.eval(p0, p1.exp()) - fitted.peak).exp();
+                    sum += l * h0 * h1;
+                    if i == 0 || j == 0 || i == n - 1 || j == n - 1 {
+                        edge = edge.max(l);
+                    }
+                }
+            }
+        }
+        // The box holds the mass: at its edges the likelihood is below 1e-6 of its peak.
+        assert!(edge < 1e-6, "the quadrature box is too small: {edge:e} of the peak at its edge");
+        let quadrature = fitted.peak + (sum / (r0 * r1)).ln();
+        assert!((fitted.evidence - quadrature).abs() < 0.02, "Laplace {} vs quadrature {quadrature}", fitted.evidence);
+    }
+
     #[test]
     fn eigen_sym2_diagonalises() {
         let (a, b, d) = (2.0, -0.7, 0.5);

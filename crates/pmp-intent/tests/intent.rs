@@ -406,3 +406,19 @@ fn a_stream_refuses_bad_samples_and_keeps_what_it_had() {
     ));
     assert_eq!(parse_candidates("[[0, 0, 0]]"), Err(IntentError::OneCandidate));
 }
+
+#[test]
+fn the_velocity_baseline_picks_the_candidate_a_straight_line_heads_for() {
+    let o = observer(IntentOptions::default());
+    let goals = goals(&o);
+    for (k, goal) in goals.iter().enumerate() {
+        // A straight minimum-jerk reach toward each candidate, 2 mm of noise, 30 % observed: the
+        // velocity at the last samples points at it.
+        let observed = straight_reach(&o, *goal, 0.3, 40 + k as u64);
+        assert_eq!(pmp_intent::evaluation::velocity_baseline(&observed, &goals), k);
+    }
+    // A hand at rest has no direction: the baseline still answers, with a valid index.
+    let h = o.hand(&START).unwrap();
+    let still = Observation::new((0..6).map(|i| i as f64 * 0.01).collect(), vec![h; 6]).unwrap();
+    assert!(pmp_intent::evaluation::velocity_baseline(&still, &goals) < goals.len());
+}
