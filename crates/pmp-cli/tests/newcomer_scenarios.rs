@@ -76,6 +76,15 @@ influence = {influence}
     )
 }
 
+/// The UR5 (robots/ur5.urdf) with the body keys `body`, reaching its tool0 5 cm up in 1 s.
+fn ur5(body: &str) -> String {
+    format!(
+        "[[bodies]]\nname = \"arm\"\nrobot = \"{}\"\n{body}\n\n[[gates]]\nname = \"reach\"\nduration = 1.0\n\n\
+         [[tasks]]\nbody = \"arm\"\nkind = \"position\"\nframe = \"tool0\"\ngate = \"reach\"\ngoal_offset = [0, 0, 0.05]\n",
+        robot("ur5.urdf")
+    )
+}
+
 /// Runs `pmp run` on `text` (written as NAME.toml) with `extra` options.
 fn run(name: &str, text: &str, extra: &[&str]) -> (Output, PathBuf) {
     let dir = scratch(name);
@@ -237,12 +246,7 @@ fn slips_that_run_are_warned_about_with_their_key_and_line() {
     has(&outputs(&o).1, &["tasks[1] (line", "an `obstacles` task, but the scenario has no `[[obstacles]]`"]);
     assert_eq!(report(&out)["warnings"][0]["kind"], "no_obstacles");
     // A task frame past the chain's tip: the UR5 cut at wrist_2_link, its task on tool0.
-    let ur5 = format!(
-        "[[bodies]]\nname = \"arm\"\nrobot = \"{}\"\ntip = \"wrist_2_link\"\n\n[[gates]]\nname = \"reach\"\nduration = 1.0\n\n\
-         [[tasks]]\nbody = \"arm\"\nkind = \"position\"\nframe = \"tool0\"\ngate = \"reach\"\ngoal_offset = [0, 0, 0.05]\n",
-        robot("ur5.urdf")
-    );
-    let (o, out) = run("past_tip", &ur5, &[]);
+    let (o, out) = run("past_tip", &ur5("tip = \"wrist_2_link\""), &[]);
     has(
         &outputs(&o).1,
         &[
@@ -296,13 +300,6 @@ fn half_turns_name_the_rotation_at_fault() {
 
 #[test]
 fn misspelt_names_and_keys_get_did_you_mean() {
-    let ur5 = |body: &str| {
-        format!(
-            "[[bodies]]\nname = \"arm\"\nrobot = \"{}\"\n{body}\n\n[[gates]]\nname = \"reach\"\nduration = 1.0\n\n\
-             [[tasks]]\nbody = \"arm\"\nkind = \"position\"\nframe = \"tool0\"\ngate = \"reach\"\ngoal_offset = [0, 0, 0.05]\n",
-            robot("ur5.urdf")
-        )
-    };
     has(
         &refused("tip", &ur5("tip = \"tool_0\"")),
         &["bodies[0].tip (line 4)", "no link named `tool_0`; did you mean `tool0`?"],

@@ -243,7 +243,7 @@ fn report<'a>(scenario: &'a str, run: &'a ScenarioRun) -> ReportJson<'a> {
             .map(|b| BodyJson {
                 name: &b.name,
                 joint_names: &b.joint_names,
-                record_columns: (1..=b.joint_names.len()).map(|j| format!("{}.q{j}_rad", b.name)).collect(),
+                record_columns: (0..b.joint_names.len()).map(|j| joint_column(&b.name, j)).collect(),
                 q_rad: &b.q,
                 limit_margins_rad: &b.limit_margins,
                 min_limit_margin_rad: b.min_limit_margin,
@@ -300,6 +300,11 @@ pub fn report_value(scenario: &str, run: &ScenarioRun) -> serde_json::Value {
     serde_json::to_value(report(scenario, run)).expect("plain data serialises")
 }
 
+/// record.csv's column of joint `j` (0-based) of body `body`: `BODY.q1_rad`, …
+fn joint_column(body: &str, j: usize) -> String {
+    format!("{body}.q{}_rad", j + 1)
+}
+
 /// The record as a table: the column names of record.csv and its columns, `None` for an empty
 /// cell (a task's trace missing from a sample, a clearance not measured there).
 fn table(record: &Record, gates: &[String], clearance: &[BodyClearance]) -> (Vec<String>, Vec<Vec<Option<f64>>>) {
@@ -307,7 +312,7 @@ fn table(record: &Record, gates: &[String], clearance: &[BodyClearance]) -> (Vec
     head.extend(gates.iter().map(|g| format!("gamma.{g}_1/s")));
     let Some(first) = record.samples.first() else { return (head, Vec::new()) };
     for (b, name) in record.bodies.iter().enumerate() {
-        head.extend((0..first.bodies[b].q.len()).map(|j| format!("{name}.q{}_rad", j + 1)));
+        head.extend((0..first.bodies[b].q.len()).map(|j| joint_column(name, j)));
     }
     for (f, info) in record.fields.iter().enumerate() {
         let id = format!("{}.{}", info.body, info.name);

@@ -176,7 +176,7 @@ fn load_body(b: &BodySpec, dir: &Path, path: &str, warnings: &mut Vec<Warning>) 
                 }
                 (Some(_), Some(_)) => return Err(err(&format!("{path}.tips"), "give `tip` or `tips`, not both")),
                 _ => {
-                    let leaves = robot.tips().iter().map(|t| format!("`{t}`")).collect::<Vec<_>>().join(", ");
+                    let leaves = quoted(&robot.tips());
                     return Err(err(
                         &format!("{path}.tip"),
                         format!("a URDF body needs `tip` (a link) or `tips` (the URDF's outermost links: {leaves})"),
@@ -192,13 +192,13 @@ fn load_body(b: &BodySpec, dir: &Path, path: &str, warnings: &mut Vec<Warning>) 
                 _ => err(path, e),
             })?;
             if chain.model().dof() == 0 {
-                let leaves = robot.tips().iter().map(|t| format!("`{t}`")).collect::<Vec<_>>().join(", ");
                 return Err(err(
                     &tips_key,
                     format!(
                         "the chain from `{base}` to {} moves no joint (only fixed joints between them): a tip is a \
-                         link the arm carries, such as the URDF's outermost links {leaves}",
-                        tips.iter().map(|t| format!("`{t}`")).collect::<Vec<_>>().join(", ")
+                         link the arm carries, such as the URDF's outermost links {}",
+                        quoted(&tips),
+                        quoted(&robot.tips())
                     ),
                 ));
             }
@@ -212,6 +212,11 @@ fn load_body(b: &BodySpec, dir: &Path, path: &str, warnings: &mut Vec<Warning>) 
             })
         }
     }
+}
+
+/// Names as a message lists them: `a`, `b`, `c`.
+fn quoted(names: &[&str]) -> String {
+    names.iter().map(|n| format!("`{n}`")).collect::<Vec<_>>().join(", ")
 }
 
 /// What a robot path that names no file probably meant: a file of a close name in its folder,
@@ -245,7 +250,8 @@ fn missing_robot_hint(robot: &str, dir: &Path) -> String {
 /// For each link below `base`, the moving joints of `robot` on its way up to `base` that the
 /// selected `model` does not move.
 fn frozen_joints(robot: &Robot, model: &Model, base: &str) -> Vec<(String, Vec<String>)> {
-    let parent_joint = |link: &str| robot.joints().iter().find(|j| j.child == link);
+    let parent_joint: std::collections::HashMap<&str, &pmp_urdf::Joint> =
+        robot.joints().iter().map(|j| (j.child.as_str(), j)).collect();
     let moves = |j: &pmp_urdf::Joint| {
         let master = j.mimic.as_ref().map_or(j.name.as_str(), |m| m.joint.as_str());
         model.variable_index(master).is_ok()
@@ -254,7 +260,7 @@ fn frozen_joints(robot: &Robot, model: &Model, base: &str) -> Vec<(String, Vec<S
     for link in robot.links() {
         let (mut at, mut frozen) = (link, Vec::new());
         let mut below_base = false;
-        while let Some(j) = parent_joint(at) {
+        while let Some(j) = parent_joint.get(at) {
             if at == base {
                 break;
             }
