@@ -72,9 +72,9 @@ fn intent_bench_json_reports_every_cell() {
     let out = stdout(&pmp(&["intent-bench", "--trials", "2", "--seed", "9", "--json"]));
     let json: Value = serde_json::from_str(&out).unwrap_or_else(|e| panic!("not JSON ({e}): {out}"));
     let cells = json["cells"].as_array().unwrap();
-    assert_eq!(cells.len(), 20, "5 generators × 4 fractions");
+    assert_eq!(cells.len(), 24, "6 generators × 4 fractions");
     let names: std::collections::BTreeSet<&str> = cells.iter().map(|c| c["generator"].as_str().unwrap()).collect();
-    assert_eq!(names.into_iter().collect::<Vec<_>>(), ["curved", "min-jerk", "other-arm", "pmp", "skewed"]);
+    assert_eq!(names.into_iter().collect::<Vec<_>>(), ["curved", "joint", "min-jerk", "other-arm", "pmp", "skewed"]);
     for c in cells {
         for key in ["pmp_accuracy", "baseline_accuracy", "calibration_error"] {
             assert!((0.0..=1.0).contains(&c[key].as_f64().unwrap()), "{c}");
@@ -83,6 +83,7 @@ fn intent_bench_json_reports_every_cell() {
         assert!(c["confident_wrong"].as_u64().unwrap() <= c["wrong_at_90"].as_u64().unwrap(), "{c}");
     }
     assert!(json["median_micros"].as_f64().unwrap() > 0.0);
+    fails(&["intent-bench", "--trials", "1", "--deviation=-1"], "deviation");
 }
 
 #[test]

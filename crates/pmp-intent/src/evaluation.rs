@@ -6,7 +6,7 @@
 //! [`CANDIDATES`] reachable goals (the hand at postures uniform within the limits, rejection
 //! sampled: 15–45 cm from the start hand, ≥ 10 cm apart), one of them the true goal. Each
 //! [`Generator`] (the PMP model with other gains, another arm's proportions, straight
-//! minimum-jerk paths, bowed ones, skewed bells: each its own small function) then makes one
+//! minimum-jerk paths, bowed ones, skewed bells, joint-space reaches: each its own small function) then makes one
 //! reach from the trial's true start toward the true goal,
 //! sampled at 100 Hz with 0–100 ms of stillness before the onset and Gaussian noise σ per
 //! coordinate; the observer sees its first 20, 30, 50 and 70 % (the samples up to
@@ -69,12 +69,23 @@ pub enum Generator {
     /// A straight reach with a skewed bell: ξ(τᵃ), a in [`SKEW`] (the speed peaks early for
     /// a < 1, late for a > 1).
     Skewed,
+    /// Joint-space minimum jerk: every joint from the start posture to the posture the goal was
+    /// drawn from, q(t) = q₀ + (q_g − q₀)·ξ(τ) (joint interpolation, a posture-based model of
+    /// reaching, Rosenbaum et al. 1995): the hand path curves, often by many centimetres, and
+    /// its end posture is not the observer's.
+    Joint,
 }
 
 impl Generator {
     /// Every generator, in report order.
-    pub const ALL: [Generator; 5] =
-        [Generator::Pmp, Generator::MinJerk, Generator::Proportions, Generator::Curved, Generator::Skewed];
+    pub const ALL: [Generator; 6] = [
+        Generator::Pmp,
+        Generator::MinJerk,
+        Generator::Proportions,
+        Generator::Curved,
+        Generator::Skewed,
+        Generator::Joint,
+    ];
 
     /// A short name.
     pub fn name(self) -> &'static str {
@@ -84,6 +95,7 @@ impl Generator {
             Self::Proportions => "other-arm",
             Self::Curved => "curved",
             Self::Skewed => "skewed",
+            Self::Joint => "joint",
         }
     }
 }
@@ -134,6 +146,8 @@ pub struct Trial {
     pub start_hand: Vector3<f64>,
     /// The candidate goals.
     pub candidates: Vec<Vector3<f64>>,
+    /// The postures whose hands are the candidates (as drawn).
+    pub goal_postures: Vec<Vec<f64>>,
     /// Index of the true goal.
     pub truth: usize,
 }
@@ -183,17 +197,20 @@ pub fn trial(model: &Model, tip: FrameId, rng: &mut Random) -> Trial {
         let start = uniform(rng, 0.8);
         let start_hand = hand(model, &mut data, tip, &start);
         let mut candidates: Vec<Vector3<f64>> = Vec::with_capacity(CANDIDATES);
+        let mut goal_postures = Vec::with_capacity(CANDIDATES);
         // Rejection sampling; a start whose neighbourhood is too cramped is redrawn.
         for _ in 0..20_000 {
-            let g = hand(model, &mut data, tip, &uniform(rng, 1.0));
+            let q = uniform(rng, 1.0);
+            let g = hand(model, &mut data, tip, &q);
             let d = (g - start_hand).norm();
             if (GOAL_DISTANCE.0..=GOAL_DISTANCE.1).contains(&d)
                 && candidates.iter().all(|c| (c - g).norm() >= GOAL_SPACING)
             {
                 candidates.push(g);
+                goal_postures.push(q);
                 if candidates.len() == CANDIDATES {
                     let truth = rng.below(CANDIDATES);
-                    return Trial { start, start_hand, candidates, truth };
+                    return Trial { start, start_hand, candidates, goal_postures, truth };
                 }
             }
         }
@@ -225,6 +242,7 @@ pub fn reach(
             let a = rng.between(SKEW);
             straight(trial.start_hand, goal, &times, |t| min_jerk(tau(t).clamp(0.0, 1.0).powf(a)))
         }
+        Generator::Joint => joint_space(model, tip, trial, &times, tau),
         Generator::Pmp => pmp_partner(model, tip, trial, &times, (onset, duration), rng)?,
         Generator::Proportions => {
             let scale = |rng: &mut Random| rng.between(PROPORTIONS);
@@ -264,6 +282,29 @@ fn curved(
         .map(|&t| {
             let xi = min_jerk(tau(t));
             start + d * xi + across * (4.0 * xi * (1.0 - xi))
+        })
+        .collect()
+}
+
+/// Joint-space minimum jerk from the trial's start posture to the true goal's ([`Generator::Joint`]).
+fn joint_space(
+    model: &Model,
+    tip: FrameId,
+    trial: &Trial,
+    times: &[f64],
+    tau: impl Fn(f64) -> f64,
+) -> Vec<Vector3<f64>> {
+    let mut data = Data::new(model);
+    let (q0, q1) = (&trial.start, &trial.goal_postures[trial.truth]);
+    let mut q = q0.clone();
+    times
+        .iter()
+        .map(|&t| {
+            let xi = min_jerk(tau(t));
+            for ((q, a), b) in q.iter_mut().zip(q0).zip(q1) {
+                *q = a + (b - a) * xi;
+            }
+            hand(model, &mut data, tip, &q)
         })
         .collect()
 }

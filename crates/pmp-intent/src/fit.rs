@@ -7,7 +7,7 @@ use pmp_synergy::min_jerk;
 use crate::HandPath;
 
 /// ln(2π).
-const LN_TAU: f64 = 1.837_877_066_409_345_5;
+pub(crate) const LN_TAU: f64 = 1.837_877_066_409_345_5;
 
 /// The search box and the shape of the likelihood.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,11 +31,20 @@ pub(crate) struct Fit {
     pub duration: f64,
     /// ln p(observation | candidate, t₀*, T*).
     pub peak: f64,
-    /// ln p(observation | candidate), t₀ and ln T marginalised (Laplace).
+    /// ln p(observation | candidate), t₀, ln T (Laplace) and κ marginalised.
     pub evidence: f64,
+    /// The Laplace width: ln(evidence/peak) at the fitted κ.
+    pub occam: f64,
     /// Likelihood evaluations spent.
     pub evaluations: usize,
 }
+
+/// The factors on κ over which the evidence is marginalised (a log-uniform prior, κ/4 to 8κ):
+/// partners deviate by different amounts (a straight reach by nearly none, a joint-space one by
+/// many centimetres), and the fit is done at κ itself. Measured on the tuning seed: marginalised
+/// this way every generator is at or above the velocity baseline; κ fixed, or one scale chosen
+/// for all candidates by the total evidence, fell below it on the bowed and joint-space reaches.
+pub(crate) const DEVIATION_SCALES: [f64; 6] = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0];
 
 /// The log-likelihood of the samples after the first, given one candidate's path.
 ///
@@ -58,12 +67,15 @@ pub(crate) struct Likelihood<'a> {
     pub offset: Vector3<f64>,
     pub noise2: f64,
     pub model_error2: f64,
+    /// κ² of the deviation process, relative to the squared distance the path moves (0: none;
+    /// see [`Likelihood::eval_deviating`]).
+    pub deviation2: f64,
 }
 
 impl Likelihood<'_> {
     /// ln p(samples 1.. | t₀, T), δ marginalised. Allocation-free.
     pub fn eval(&self, onset: f64, duration: f64) -> f64 {
-        self.eval_every(onset, duration, 1)
+        if self.deviation2 > 0.0 { self.eval_deviating(onset, duration) } else { self.eval_every(onset, duration, 1) }
     }
 
     /// The same over every `stride`-th sample (1, 1 + stride, …): the coarse search's cheaper
@@ -130,22 +142,25 @@ pub(crate) fn fit(like: &Likelihood, model: &Model) -> Fit {
             }
         }
     }
-    refine(like, model, best.0, [0.5 * h0, 0.5 * h1], n0 * n1)
+    refine(like, model, best.0, [0.5 * h0, 0.5 * h1], n0 * n1, None)
 }
 
 /// Refits from an earlier fit `from` (the same candidate, a few samples ago): Nelder–Mead from
-/// its (t₀, ln T) with small steps, no grid, then the Laplace evidence. What a stream does at
-/// every sample: the optimum moves little from one sample to the next.
+/// its (t₀, ln T) with small steps, no grid, and the evidence with `from`'s Laplace width. What
+/// a stream does at every sample: the optimum moves little from one sample to the next, and
+/// the width, which narrows as samples accumulate, alike for every candidate (a stream
+/// recomputes it at every full search, when the count of samples doubles).
 pub(crate) fn refit(like: &Likelihood, model: &Model, from: &Fit) -> Fit {
     let (lo0, hi0) = model.onset;
     let (lo1, hi1) = model.ln_duration;
     let start = [from.onset.clamp(lo0, hi0), from.duration.ln().clamp(lo1, hi1)];
-    refine(like, model, start, [0.01, 0.02], 0)
+    refine(like, model, start, [0.01, 0.02], 0, Some(from.occam))
 }
 
-/// Nelder–Mead from `start` with initial steps `step`, then the Laplace evidence at the optimum
-/// (`spent`: evaluations already spent, for the count).
-fn refine(like: &Likelihood, model: &Model, start: [f64; 2], step: [f64; 2], spent: usize) -> Fit {
+/// Nelder–Mead from `start` with initial steps `step`, then the Laplace evidence at the optimum,
+/// its width (the Occam factor ln(evidence/peak)) computed or, with `occam`, given (`spent`:
+/// evaluations already spent, for the count).
+fn refine(like: &Likelihood, model: &Model, start: [f64; 2], step: [f64; 2], spent: usize, occam: Option<f64>) -> Fit {
     let (lo0, hi0) = model.onset;
     let (lo1, hi1) = model.ln_duration;
     let mut evaluations = spent;
@@ -155,15 +170,38 @@ fn refine(like: &Likelihood, model: &Model, start: [f64; 2], step: [f64; 2], spe
     };
     let (p, peak) = nelder_mead(&mut f, start, step, [1e-5, 1e-4], 200);
     let p = [p[0].clamp(lo0, hi0), p[1].clamp(lo1, hi1)];
+    let occam = match occam {
+        Some(width) => width,
+        None => laplace_width(&mut f, model, p, peak),
+    };
+    let mut evidence = peak + occam;
+    if like.deviation2 > 0.0 {
+        // κ marginalised over DEVIATION_SCALES (log-uniform prior), each at the fitted (t₀, T)
+        // with the same Laplace width: ln Σ p(κ) p(x | κ).
+        let values = DEVIATION_SCALES.map(|scale| {
+            if scale == 1.0 {
+                return evidence;
+            }
+            evaluations += 1;
+            let scaled = Likelihood { deviation2: like.deviation2 * scale * scale, ..*like };
+            scaled.eval(p[0], p[1].exp()) + occam
+        });
+        let top = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        evidence = top + (values.iter().map(|v| (v - top).exp()).sum::<f64>() / values.len() as f64).ln();
+    }
+    Fit { onset: p[0], duration: p[1].exp(), peak, evidence, occam, evaluations }
+}
+
+/// ln(evidence/peak) of the Laplace approximation at the optimum `p` of `f` (value `peak`).
+fn laplace_width(f: &mut impl FnMut([f64; 2]) -> f64, model: &Model, p: [f64; 2], peak: f64) -> f64 {
     // Negative Hessian by central differences, at steps small against the peak's width
     // (a few ms, 1 % in T) yet far above the table's interpolation noise.
     let (d0, d1) = (2e-3, 1e-2);
-    let fpp = |f: &mut dyn FnMut([f64; 2]) -> f64, a: f64, b: f64| f([p[0] + a, p[1] + b]);
-    let h00 = -(fpp(&mut f, d0, 0.0) - 2.0 * peak + fpp(&mut f, -d0, 0.0)) / (d0 * d0);
-    let h11 = -(fpp(&mut f, 0.0, d1) - 2.0 * peak + fpp(&mut f, 0.0, -d1)) / (d1 * d1);
-    let h01 =
-        -(fpp(&mut f, d0, d1) - fpp(&mut f, d0, -d1) - fpp(&mut f, -d0, d1) + fpp(&mut f, -d0, -d1)) / (4.0 * d0 * d1);
-    let (r0, r1) = (hi0 - lo0, hi1 - lo1);
+    let mut at = |a: f64, b: f64| f([p[0] + a, p[1] + b]);
+    let h00 = -(at(d0, 0.0) - 2.0 * peak + at(-d0, 0.0)) / (d0 * d0);
+    let h11 = -(at(0.0, d1) - 2.0 * peak + at(0.0, -d1)) / (d1 * d1);
+    let h01 = -(at(d0, d1) - at(d0, -d1) - at(-d0, d1) + at(-d0, -d1)) / (4.0 * d0 * d1);
+    let (r0, r1) = (model.onset.1 - model.onset.0, model.ln_duration.1 - model.ln_duration.0);
     let [e0, e1, c, s] = eigen_sym2(h00, h01, h11);
     let (e0, e1) = (e0.max(0.0), e1.max(0.0));
     // H⁺ = V diag(e) Vᵀ with V = [[c, −s], [s, c]], plus the prior's curvature.
@@ -172,8 +210,7 @@ fn refine(like: &Likelihood, model: &Model, start: [f64; 2], step: [f64; 2], spe
     let a11 = e0 * s * s + e1 * c * c + p1;
     let a01 = (e0 - e1) * c * s;
     let det = a00 * a11 - a01 * a01;
-    let evidence = peak - (r0 * r1).ln() + LN_TAU - 0.5 * det.ln();
-    Fit { onset: p[0], duration: p[1].exp(), peak, evidence, evaluations }
+    -(r0 * r1).ln() + LN_TAU - 0.5 * det.ln()
 }
 
 /// Eigen-decomposition of [[a, b], [b, d]]: [λ₀, λ₁, cos θ, sin θ], the first eigenvector
@@ -278,7 +315,7 @@ mod tests {
             .collect();
         let offset = Vector3::new(0.004, -0.002, 0.001);
         let (noise2, model_error2) = (4e-6, 0.05f64.powi(2));
-        let like = Likelihood { t: &t, x: &x, path: &path, offset, noise2, model_error2 };
+        let like = Likelihood { t: &t, x: &x, path: &path, offset, noise2, model_error2, deviation2: 0.0 };
         let (onset, duration) = (0.05, 1.2);
         let n = t.len() - 1;
         let mut explicit = 0.0;
@@ -326,7 +363,15 @@ mod tests {
             .iter()
             .map(|&ti| path.at((ti - onset) / duration) + Vector3::new(noise(), noise(), noise()) * 0.002)
             .collect();
-        let like = Likelihood { t: &t, x: &x, path: &path, offset: x[0] - a, noise2: 4e-6, model_error2: 0.0025 };
+        let like = Likelihood {
+            t: &t,
+            x: &x,
+            path: &path,
+            offset: x[0] - a,
+            noise2: 4e-6,
+            model_error2: 0.0025,
+            deviation2: 0.0,
+        };
         let model = Model {
             noise2: 4e-6,
             model_error2: 0.0025,

@@ -24,6 +24,22 @@
 //! errors in 200; with both families 100 % and none). [`Ranking::straight_share`] says how much
 //! of each candidate's likelihood the straight family carries.
 //!
+//! **Deviations, corrected by the deadline.** No family is the partner's exact path: a partner
+//! bows, moves its joints rather than its hand in straight lines, has its own gains. The
+//! likelihood lets the hand deviate from each family's path by a smooth deviation that is
+//! corrected toward the path by the deadline, as a terminal attractor corrects it: minimum-jerk
+//! feedback to rest at τ = 1 (Hoff & Arbib 1993) driven by white jerk of intensity κ²|d|²
+//! ([`IntentOptions::deviation`], d the path's displacement, so the deviation grows with the
+//! movement), a Kalman filter per (t₀, T). A deviation now must shrink as the deadline nears:
+//! where a bowed or joint-space reach bends back toward its goal, the true candidate's deviation
+//! shrinks and a wrong one's keeps growing, which costs it. κ is marginalised over κ/4 … 8κ
+//! (partners deviate by different amounts). What it adds (`pmp intent-bench`, 200 trials, seeds
+//! 1 and 2, BENCHMARKS.md): bowed reaches at 50 % observed 79.5 → 99–100 % top-1, joint-space
+//! ones from below the velocity baseline to at or above it in every cell; the straight and PMP
+//! partners keep their accuracy, with fewer confident errors (8 → 1–2 in 200 on the PMP
+//! partner at 30 %). Still over-confident early in a reach that no family models (a bowed or
+//! joint-space one at 20–30 % observed): see BENCHMARKS.md.
+//!
 //! ## What is unknown, and what is done about it
 //! * **Start posture**: inferred (a covert reach of the observer's hand to the first observed
 //!   position) or given. Not marginalised: a 7-DoF arm has a 4-D family of postures for one
@@ -32,6 +48,7 @@
 //!   marginalised in closed form.
 //! * **Onset t₀ and duration T**: the best fit is reported; the likelihood is marginalised
 //!   over both (uniform priors on t₀ and ln T, Laplace approximation at the best fit).
+//! * **The deviation scale κ**: marginalised over a log-uniform grid (see above), at the fit.
 //!
 //! ## Why one covert gesture per candidate suffices
 //! q̇ = Γ(t) C Jᵀ K₂ (p_T(σ) − x(q)) with σ = ∫Γ dt gives dq/dσ independent of T (Eqs. 7, 11,
@@ -58,6 +75,7 @@
 
 #![warn(missing_docs)]
 
+mod deviation;
 mod error;
 pub mod evaluation;
 mod fit;

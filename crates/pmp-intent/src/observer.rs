@@ -22,17 +22,18 @@ pub const START_REACH: f64 = 0.25;
 /// constrain t₀, T and the direction.
 pub const MIN_SAMPLES: usize = 5;
 
-/// Options of an [`Observer`]. `Default`: σ = 2 mm, ε = 0.05, the paper's gains, T in
+/// Options of an [`Observer`]. `Default`: σ = 2 mm, κ = 4, ε = 0, the paper's gains, T in
 /// 0.3–3 s, the onset from 0.1 s before the first sample to the last one, a 24 × 16 grid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct IntentOptions {
     /// σ of the measurement noise per coordinate (m).
     pub noise: f64,
-    /// ε, the model error relative to the distance the hand has moved: the likelihood's
-    /// variance per coordinate is σ² + (ε·|x̂(τ) − x̂(0)|)². Why: the partner is not the
-    /// observer (other gains, another posture for the same hand position, another speed
-    /// profile), and that error grows with the distance moved. Without it, the last samples'
-    /// systematic misfit outweighs everything and the posterior is over-confident.
+    /// ε, a model error relative to the distance the hand has moved, as measurement noise: the
+    /// likelihood's variance per coordinate is σ² + (ε·|x̂(τ) − x̂(0)|)². Off by default: the
+    /// [`deviation`](Self::deviation) process models the same misfit as what it is, smooth and
+    /// corrected by the deadline. With both, white noise of a few centimetres let a generic
+    /// smooth deviation explain every candidate as well as the true one (tuning seed: top-1 at
+    /// 70 % observed fell to 70–93 %).
     pub model_error: f64,
     /// The observer's own gains: K₁, K₂ of the position field and K_RoM, γ of the
     /// range-of-motion barrier (K₃, K₄ are not used).
@@ -56,13 +57,20 @@ pub struct IntentOptions {
     /// arm curves by centimetres, and a wrong candidate whose curved path happens to fit would
     /// otherwise win, confidently.
     pub straight_paths: bool,
+    /// κ, the partner's deviation from each family's path, relative to the displacement d of
+    /// the path: a smooth deviation driven by white jerk of intensity κ²|d|² (per unit of the
+    /// gesture's elapsed fraction τ) and corrected toward the path by the deadline (min-jerk
+    /// feedback), marginalised over κ/4 … 8κ (see the crate docs). 0 turns it off. Chosen on
+    /// the tuning seed 7 among 1, 2, 4, 8, 16: 4 is the largest that keeps the straight
+    /// partners' confidence calibrated at 20 % observed (ECE 3 %; 9.5 % at 8).
+    pub deviation: f64,
 }
 
 impl Default for IntentOptions {
     fn default() -> Self {
         Self {
             noise: 0.002,
-            model_error: 0.05,
+            model_error: 0.0,
             gains: Gains::PAPER,
             durations: (0.3, 3.0),
             onset_lead: 0.1,
@@ -70,6 +78,7 @@ impl Default for IntentOptions {
             tolerance: 1e-5,
             parallel: true,
             straight_paths: true,
+            deviation: 4.0,
         }
     }
 }
@@ -85,6 +94,7 @@ impl IntentOptions {
         OptionError::positive("longest duration", longest)?;
         OptionError::require("longest duration", longest, longest > shortest, "must exceed the shortest")?;
         OptionError::non_negative("model_error", self.model_error)?;
+        OptionError::non_negative("deviation", self.deviation)?;
         OptionError::non_negative("onset_lead", self.onset_lead)?;
         let fewest = self.grid.0.min(self.grid.1);
         OptionError::require("grid", fewest as f64, fewest >= 2, "needs at least 2 points per axis")?;
@@ -304,6 +314,7 @@ impl Observer {
                 offset: x[0] - path.start(),
                 noise2: model.noise2,
                 model_error2: model.model_error2,
+                deviation2: o.deviation * o.deviation,
             };
             match from {
                 Some(f) => fit::refit(&like, &model, f),

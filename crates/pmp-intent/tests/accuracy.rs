@@ -12,16 +12,15 @@ fn two_se(p: f64, n: usize) -> f64 {
 }
 
 /// The generators the observer's families model: its own gesture (other gains, another arm's
-/// proportions) and the straight minimum-jerk path (with its bell skewed). The bowed reach
-/// ([`Generator::Curved`]) is not among them: at 30 % observed the observer is below the
-/// baseline there (77 % against 83.5 % at seed 1, 200 trials), with confident errors, the open
-/// part of issue 27.
+/// proportions) and the straight minimum-jerk path (with its bell skewed). The bowed and the
+/// joint-space reaches ([`Generator::Curved`], [`Generator::Joint`]) are modelled only as
+/// deviations from those paths: they are held to the baseline, not to the targets.
 const MODELLED: [Generator; 4] = [Generator::Pmp, Generator::MinJerk, Generator::Proportions, Generator::Skewed];
 
 #[test]
 fn accuracy_meets_the_targets_and_never_falls_below_the_baseline() {
     let trials = 100;
-    let report = Evaluation { trials, seed: 3, generators: MODELLED.to_vec(), ..Evaluation::default() }.run().unwrap();
+    let report = Evaluation { trials, seed: 3, ..Evaluation::default() }.run().unwrap();
     for generator in MODELLED {
         // Targets: ≥ 95 % at 50 % observed, ≥ 90 % at 30 %. At n = 100 a true 95 % shows as
         // ≥ 90.6 % (two standard errors) in all but ~2 % of draws, a true 90 % as ≥ 84 %.
@@ -30,13 +29,18 @@ fn accuracy_meets_the_targets_and_never_falls_below_the_baseline() {
             let floor = target - two_se(target, trials);
             assert!(cell.pmp_accuracy() >= floor, "{cell:?}: below {floor:.3}");
         }
-        // Never below the baseline: PMP's accuracy minus the baseline's, on the same trials, may
-        // fall short of 0 by at most two standard errors of a paired difference (the trials
-        // only one of them got right carry all of it).
+        // Confident errors (a wrong goal at a posterior ≥ 0.9): the target is ≤ 2 %; at n = 100
+        // a true 2 % shows as at most 2 + 2·1.4 = 4.8 % in all but ~2 % of draws.
         for cell in report.cells.iter().filter(|c| c.generator == generator) {
-            let (d, se) = cell.paired_difference();
-            assert!(d >= -2.0 * se, "{cell:?}: PMP below the baseline by {:.3} (2 SE = {:.3})", -d, 2.0 * se);
+            assert!(cell.wrong_at_90 <= 4, "{cell:?}: {} confident errors in {trials}", cell.wrong_at_90);
         }
+    }
+    // Never below the baseline, on every generator: PMP's accuracy minus the baseline's, on the
+    // same trials, may fall short of 0 by at most two standard errors of a paired difference
+    // (the trials only one of them got right carry all of it).
+    for cell in &report.cells {
+        let (d, se) = cell.paired_difference();
+        assert!(d >= -2.0 * se, "{cell:?}: PMP below the baseline by {:.3} (2 SE = {:.3})", -d, 2.0 * se);
     }
     // Where the PMP generator's paths curve (20 % and 30 % observed, pooled: 200 paired
     // rankings), the covert model must be clearly above the baseline: by more than two
@@ -51,5 +55,5 @@ fn accuracy_meets_the_targets_and_never_falls_below_the_baseline() {
     let d = (only_pmp - only_baseline) / n;
     let se = (only_pmp + only_baseline - (only_pmp - only_baseline).powi(2) / n).sqrt() / n;
     assert!(d > 2.0 * se, "PMP generator, 20–30 %: PMP ahead of the baseline by {d:.3}, 2 SE = {:.3}", 2.0 * se);
-    assert_eq!(report.micros.len(), MODELLED.len() * 4 * trials);
+    assert_eq!(report.micros.len(), Generator::ALL.len() * 4 * trials);
 }

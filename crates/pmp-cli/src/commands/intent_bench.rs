@@ -21,16 +21,21 @@ Evaluate intention reading on the paper arm (tip hand_tip), seeded and determini
 
 Each trial draws a start posture (uniform in the middle 80 % of every joint range) and 6
 reachable candidate goals (the hand at random postures, 15-45 cm from the start hand, at
-least 10 cm apart); one is the true goal. Two generators make the observed reach from the
-trial's true start, each reported separately:
-  pmp       the PMP model with other gains (K1, K2 each scaled by 0.6-1.4), T in 0.7-1.5 s
-  min-jerk  a straight minimum-jerk hand path x0 + (g - x0)·ξ(t/T), T in 0.7-1.5 s
+least 10 cm apart); one is the true goal. Six generators make the observed reach from the
+trial's true start, T in 0.7-1.5 s, each reported separately:
+  pmp        the PMP model with other gains (K1, K2 each scaled by 0.6-1.4)
+  min-jerk   a straight minimum-jerk hand path x0 + (g - x0)·ξ(t/T)
+  other-arm  the PMP model of an arm whose segments are each 0.85-1.15 of the paper's
+  curved     a minimum-jerk path bowed sideways by 2-6 cm at mid-reach
+  skewed     a straight path with a skewed bell, ξ((t/T)^a), a in 0.75-1.33
+  joint      joint-space minimum jerk to the posture the goal was drawn from
 sampled at 100 Hz after 0-100 ms of stillness, Gaussian noise σ = 2 mm per coordinate. The
 observer sees the first 20, 30, 50 and 70 % of the movement and is not told the start
 posture (it infers its own from the first sample; --known-start tells it). Baseline: the
 candidate best aligned with the velocity (least-squares slope of the last 5 samples).
 Reported per generator and fraction: top-1 accuracy of both, the mean posterior of the
-true goal, rankings wrong with posterior ≥ 0.99, the median fitted-duration error; and the
+true goal, the rankings wrong at a top posterior ≥ 0.9 and ≥ 0.99, the expected
+calibration error of the top posterior (10 bins), the median fitted-duration error; and the
 median µs of one ranking (start posture, 6 covert gestures, fits).";
 
 #[derive(clap::Args)]
@@ -51,6 +56,12 @@ pub struct Args {
     /// straight minimum-jerk family (to measure what that family adds).
     #[arg(long)]
     own_gesture_only: bool,
+    /// κ of the partner's deviation from each family's path (0 turns the deviation process off).
+    #[arg(long, value_name = "KAPPA", default_value_t = IntentOptions::default().deviation)]
+    deviation: f64,
+    /// ε, a model error relative to the distance moved, added to the measurement variance.
+    #[arg(long, value_name = "EPSILON", default_value_t = IntentOptions::default().model_error)]
+    model_error: f64,
     /// Print one JSON object: {"trials", "seed", "cells": [{"generator", "fraction",
     /// "pmp_accuracy", "baseline_accuracy", "mean_true_posterior", "confident_wrong" (wrong at a
     /// top posterior ≥ 0.99), "wrong_at_90" (≥ 0.9), "calibration_error" (the top-1 posterior's
@@ -120,6 +131,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let options = IntentOptions {
         parallel: !args.sequential,
         straight_paths: !args.own_gesture_only,
+        deviation: args.deviation,
+        model_error: args.model_error,
         ..IntentOptions::default()
     };
     let evaluation = Evaluation {
