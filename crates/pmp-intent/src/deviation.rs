@@ -1,6 +1,8 @@
 //! The partner's deviation from a family's path, corrected by the deadline: the likelihood as a
 //! Kalman filter over a minimum-jerk feedback process (see [`Likelihood::eval_deviating`]).
 
+use nalgebra::Vector3;
+
 use crate::fit::{LN_TAU, Likelihood};
 
 /// The least remaining fraction of the gesture the deviation's correction is computed with:
@@ -27,54 +29,104 @@ impl Likelihood<'_> {
     ///
     /// [`eval_every`]: Self::eval_every
     pub fn eval_deviating(&self, onset: f64, duration: f64) -> f64 {
-        let inv_t = 1.0 / duration;
-        let start = self.path.start();
-        let q = self.deviation2 * (self.path.end() - start).norm_squared();
-        let mut cov = [[self.noise2, 0.0, 0.0], [0.0; 3], [0.0; 3]];
-        let mut mean = [[self.offset.x, 0.0, 0.0], [self.offset.y, 0.0, 0.0], [self.offset.z, 0.0, 0.0]];
-        let (mut ll, mut done) = (0.0, 0.0f64);
-        // Σ ln sᵢ as n ln σ² + ln Π (sᵢ/σ²), one logarithm per 8 samples: each ratio is ≥ 1 and,
-        // with deviations of metres at the largest κ, below ~10⁸, so 8 of them stay finite.
-        let (mut ln_ratio, mut product, mut n) = (0.0, 1.0, 0usize);
-        let inv_noise2 = 1.0 / self.noise2;
+        let mut filter = Filter::new(self, onset, duration);
         for (t, x) in self.t.iter().zip(self.x).skip(1) {
-            let tau = (t - onset) * inv_t;
-            // Before the onset the hand rests (the deviation holds); after the deadline it is over.
-            let (a, b) = (done.max(0.0), tau.min(1.0));
-            if b > a {
-                let f = transition(a, b);
-                cov = add(&congruent(&f, &cov), &jerk_noise(q, b - a));
-                for m in &mut mean {
-                    *m = apply(&f, m);
-                }
-            }
-            done = done.max(tau);
-            let p = self.path.at(tau);
-            let r2 = self.noise2 + self.model_error2 * (p - start).norm_squared();
-            let s = cov[0][0] + r2;
-            let gain = [cov[0][0] / s, cov[1][0] / s, cov[2][0] / s];
-            for (c, m) in mean.iter_mut().enumerate() {
-                let r = x[c] - p[c] - m[0];
-                ll -= 0.5 * r * r / s;
-                for k in 0..3 {
-                    m[k] += gain[k] * r;
-                }
-            }
-            product *= s * inv_noise2;
-            n += 1;
-            if n % 8 == 0 {
-                ln_ratio += product.ln();
-                product = 1.0;
-            }
-            let row = cov[0];
-            for (i, g) in gain.iter().enumerate() {
-                for j in 0..3 {
-                    cov[i][j] -= g * row[j];
-                }
+            filter.step(self, *t, x);
+        }
+        filter.value(self.noise2)
+    }
+}
+
+/// The deviation filter after some samples, at one onset, duration and κ: what
+/// [`Likelihood::eval_deviating`] runs over every sample, and what a stream keeps and advances
+/// by one sample per push.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Filter {
+    onset: f64,
+    inv_t: f64,
+    /// Intensity of the white jerk (τ units).
+    q: f64,
+    cov: Mat3,
+    /// Per coordinate: the deviation's position, velocity, acceleration.
+    mean: Mat3,
+    /// −½ Σ r²/s so far.
+    chi: f64,
+    /// The last τ the state was propagated to.
+    done: f64,
+    /// Σ ln(sᵢ/σ²) as ln_ratio + ln product, one logarithm per 8 samples: each ratio is ≥ 1
+    /// and, with deviations of metres at the largest κ, below ~10⁸, so 8 of them stay finite.
+    ln_ratio: f64,
+    product: f64,
+    n: usize,
+    inv_noise2: f64,
+}
+
+impl Filter {
+    /// Before the first sample after x₀: the deviation at τ = 0 is the start error (c + δ, 0, 0),
+    /// δ ~ N(0, σ²).
+    pub fn new(like: &Likelihood, onset: f64, duration: f64) -> Self {
+        let (c, start) = (like.offset, like.path.start());
+        Self {
+            onset,
+            inv_t: 1.0 / duration,
+            q: like.deviation2 * (like.path.end() - start).norm_squared(),
+            cov: [[like.noise2, 0.0, 0.0], [0.0; 3], [0.0; 3]],
+            mean: [[c.x, 0.0, 0.0], [c.y, 0.0, 0.0], [c.z, 0.0, 0.0]],
+            chi: 0.0,
+            done: 0.0,
+            ln_ratio: 0.0,
+            product: 1.0,
+            n: 0,
+            inv_noise2: 1.0 / like.noise2,
+        }
+    }
+
+    /// Takes in the sample (t, x), later than the last one taken.
+    pub fn step(&mut self, like: &Likelihood, t: f64, x: &Vector3<f64>) {
+        let tau = (t - self.onset) * self.inv_t;
+        // Before the onset the hand rests (the deviation holds); after the deadline it is over.
+        let (a, b) = (self.done.max(0.0), tau.min(1.0));
+        if b > a {
+            let f = transition(a, b);
+            self.cov = add(&congruent(&f, &self.cov), &jerk_noise(self.q, b - a));
+            for m in &mut self.mean {
+                *m = apply(&f, m);
             }
         }
-        let n = n as f64;
-        ll - 1.5 * (n * (LN_TAU + self.noise2.ln()) + ln_ratio + product.ln())
+        self.done = self.done.max(tau);
+        let p = like.path.at(tau);
+        let r2 = like.noise2 + like.model_error2 * (p - like.path.start()).norm_squared();
+        let cov = &mut self.cov;
+        let s = cov[0][0] + r2;
+        let inv_s = 1.0 / s;
+        let gain = [cov[0][0] * inv_s, cov[1][0] * inv_s, cov[2][0] * inv_s];
+        let mut r2_sum = 0.0;
+        for (c, m) in self.mean.iter_mut().enumerate() {
+            let r = x[c] - p[c] - m[0];
+            r2_sum += r * r;
+            for k in 0..3 {
+                m[k] += gain[k] * r;
+            }
+        }
+        self.chi -= 0.5 * r2_sum * inv_s;
+        self.product *= s * self.inv_noise2;
+        self.n += 1;
+        if self.n.is_multiple_of(8) {
+            self.ln_ratio += self.product.ln();
+            self.product = 1.0;
+        }
+        let row = cov[0];
+        for (i, g) in gain.iter().enumerate() {
+            for j in 0..3 {
+                cov[i][j] -= g * row[j];
+            }
+        }
+    }
+
+    /// ln p(the samples taken).
+    pub fn value(&self, noise2: f64) -> f64 {
+        let n = self.n as f64;
+        self.chi - 1.5 * (n * (LN_TAU + noise2.ln()) + self.ln_ratio + self.product.ln())
     }
 }
 
@@ -86,7 +138,8 @@ type Mat3 = [[f64; 3]; 3];
 /// h₀ = 1 − 10s³ + 15s⁴ − 6s⁵, h₁ = s − 6s³ + 8s⁴ − 3s⁵, h₂ = ½(s² − 3s³ + 3s⁴ − s⁵).
 fn transition(a: f64, b: f64) -> Mat3 {
     let d = (1.0 - a).max(LEAST_REMAINING);
-    let s = ((b - a) / d).min(1.0);
+    let inv_d = 1.0 / d;
+    let s = ((b - a) * inv_d).min(1.0);
     let (s2, s3) = (s * s, s * s * s);
     let (s4, s5) = (s3 * s, s3 * s2);
     let h = [
@@ -124,10 +177,23 @@ fn apply(f: &Mat3, m: &[f64; 3]) -> [f64; 3] {
     std::array::from_fn(|i| f[i][0] * m[0] + f[i][1] * m[1] + f[i][2] * m[2])
 }
 
-/// F P Fᵀ.
+/// F P Fᵀ for a symmetric P (the result is symmetric: its upper triangle is computed).
 fn congruent(f: &Mat3, p: &Mat3) -> Mat3 {
-    let fp: Mat3 = std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| f[i][k] * p[k][j]).sum()));
-    std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| fp[i][k] * f[j][k]).sum()))
+    let mut fp = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            fp[i][j] = f[i][0] * p[0][j] + f[i][1] * p[1][j] + f[i][2] * p[2][j];
+        }
+    }
+    let mut out = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in i..3 {
+            let v = fp[i][0] * f[j][0] + fp[i][1] * f[j][1] + fp[i][2] * f[j][2];
+            out[i][j] = v;
+            out[j][i] = v;
+        }
+    }
+    out
 }
 
 fn add(a: &Mat3, b: &Mat3) -> Mat3 {
@@ -136,7 +202,7 @@ fn add(a: &Mat3, b: &Mat3) -> Mat3 {
 
 #[cfg(test)]
 mod tests {
-    use nalgebra::{DMatrix, DVector, Vector3};
+    use nalgebra::{DMatrix, DVector};
     use pmp_synergy::min_jerk;
 
     use super::*;

@@ -5,6 +5,7 @@ use nalgebra::Vector3;
 use pmp_synergy::min_jerk;
 
 use crate::HandPath;
+use crate::deviation::Filter;
 
 /// ln(2π).
 pub(crate) const LN_TAU: f64 = 1.837_877_066_409_345_5;
@@ -35,6 +36,9 @@ pub(crate) struct Fit {
     pub evidence: f64,
     /// The Laplace width: ln(evidence/peak) at the fitted κ.
     pub occam: f64,
+    /// The deviation filters at (t₀*, T*), one per scale of [`DEVIATION_SCALES`], after the
+    /// last sample.
+    pub filters: [Filter; DEVIATION_SCALES.len()],
     /// Likelihood evaluations spent.
     pub evaluations: usize,
 }
@@ -45,6 +49,8 @@ pub(crate) struct Fit {
 /// this way every generator is at or above the velocity baseline; κ fixed, or one scale chosen
 /// for all candidates by the total evidence, fell below it on the bowed and joint-space reaches.
 pub(crate) const DEVIATION_SCALES: [f64; 6] = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0];
+/// The index of κ itself (factor 1) in [`DEVIATION_SCALES`].
+const BASE_SCALE: usize = 2;
 
 /// The log-likelihood of the samples after the first, given one candidate's path.
 ///
@@ -142,25 +148,65 @@ pub(crate) fn fit(like: &Likelihood, model: &Model) -> Fit {
             }
         }
     }
-    refine(like, model, best.0, [0.5 * h0, 0.5 * h1], n0 * n1, None)
+    let search = Search { step: [0.5 * h0, 0.5 * h1], tolerance: [1e-5, 1e-4], spent: n0 * n1 };
+    refine(like, model, best.0, &search)
 }
 
-/// Refits from an earlier fit `from` (the same candidate, a few samples ago): Nelder–Mead from
-/// its (t₀, ln T) with small steps, no grid, and the evidence with `from`'s Laplace width. What
-/// a stream does at every sample: the optimum moves little from one sample to the next, and
-/// the width, which narrows as samples accumulate, alike for every candidate (a stream
-/// recomputes it at every full search, when the count of samples doubles).
+/// Refits from an earlier fit `from` (the same candidate, a sample or a few ago), without the
+/// grid: one Newton step from its (t₀, ln T) on the gradient and Hessian of central differences
+/// (7 evaluations), the Laplace width from that Hessian. What a stream does per sample: the
+/// optimum moves little from one sample to the next, and Nelder–Mead spent 30–50 evaluations
+/// to find it again. Where the Hessian is not negative definite there (the likelihood still
+/// flat or the optimum moved far), Nelder–Mead as [`fit`] does.
 pub(crate) fn refit(like: &Likelihood, model: &Model, from: &Fit) -> Fit {
     let (lo0, hi0) = model.onset;
     let (lo1, hi1) = model.ln_duration;
-    let start = [from.onset.clamp(lo0, hi0), from.duration.ln().clamp(lo1, hi1)];
-    refine(like, model, start, [0.01, 0.02], 0, Some(from.occam))
+    let clamp = |p: [f64; 2]| [p[0].clamp(lo0, hi0), p[1].clamp(lo1, hi1)];
+    let start = clamp([from.onset, from.duration.ln()]);
+    let mut evaluations = 0;
+    let mut f = |p: [f64; 2]| {
+        evaluations += 1;
+        let p = clamp(p);
+        like.eval(p[0], p[1].exp())
+    };
+    let [s0, s1] = start;
+    let (d0, d1) = LAPLACE_STEPS;
+    let centre = f(start);
+    let (plus0, minus0) = (f([s0 + d0, s1]), f([s0 - d0, s1]));
+    let (plus1, minus1) = (f([s0, s1 + d1]), f([s0, s1 - d1]));
+    let (g0, g1) = ((plus0 - minus0) / (2.0 * d0), (plus1 - minus1) / (2.0 * d1));
+    // The negative Hessian; its cross term from one more corner (first order in the steps).
+    let h00 = -(plus0 - 2.0 * centre + minus0) / (d0 * d0);
+    let h11 = -(plus1 - 2.0 * centre + minus1) / (d1 * d1);
+    let h01 = -(f([s0 + d0, s1 + d1]) - plus0 - plus1 + centre) / (d0 * d1);
+    let det = h00 * h11 - h01 * h01;
+    if !(h00 > 0.0 && det > 0.0) {
+        let search = Search { step: [4.0 * d0, 2.0 * d1], tolerance: [1e-5, 1e-4], spent: evaluations };
+        return refine(like, model, start, &search);
+    }
+    // The step of the quadratic model, kept within a few steps of the start (a trust region).
+    let step = [(h11 * g0 - h01 * g1) / det, (h00 * g1 - h01 * g0) / det];
+    let step = [step[0].clamp(-4.0 * d0, 4.0 * d0), step[1].clamp(-4.0 * d1, 4.0 * d1)];
+    let moved = clamp([s0 + step[0], s1 + step[1]]);
+    let value = f(moved);
+    let (p, peak) = if value > centre { (moved, value) } else { (start, centre) };
+    let occam = laplace_from(model, h00, h01, h11);
+    finish(like, p, peak, occam, evaluations)
 }
 
-/// Nelder–Mead from `start` with initial steps `step`, then the Laplace evidence at the optimum,
-/// its width (the Occam factor ln(evidence/peak)) computed or, with `occam`, given (`spent`:
-/// evaluations already spent, for the count).
-fn refine(like: &Likelihood, model: &Model, start: [f64; 2], step: [f64; 2], spent: usize, occam: Option<f64>) -> Fit {
+/// How [`refine`] searches.
+struct Search {
+    /// Nelder–Mead's initial steps in (t₀, ln T).
+    step: [f64; 2],
+    /// Its stopping size of the simplex in (t₀, ln T).
+    tolerance: [f64; 2],
+    /// Evaluations already spent, for the count.
+    spent: usize,
+}
+
+/// Nelder–Mead from `start`, then the Laplace evidence at the optimum.
+fn refine(like: &Likelihood, model: &Model, start: [f64; 2], search: &Search) -> Fit {
+    let Search { step, tolerance, spent } = *search;
     let (lo0, hi0) = model.onset;
     let (lo1, hi1) = model.ln_duration;
     let mut evaluations = spent;
@@ -168,39 +214,69 @@ fn refine(like: &Likelihood, model: &Model, start: [f64; 2], step: [f64; 2], spe
         evaluations += 1;
         like.eval(p[0].clamp(lo0, hi0), p[1].clamp(lo1, hi1).exp())
     };
-    let (p, peak) = nelder_mead(&mut f, start, step, [1e-5, 1e-4], 200);
+    let (p, peak) = nelder_mead(&mut f, start, step, tolerance, 200);
     let p = [p[0].clamp(lo0, hi0), p[1].clamp(lo1, hi1)];
-    let occam = match occam {
-        Some(width) => width,
-        None => laplace_width(&mut f, model, p, peak),
-    };
-    let mut evidence = peak + occam;
-    if like.deviation2 > 0.0 {
-        // κ marginalised over DEVIATION_SCALES (log-uniform prior), each at the fitted (t₀, T)
-        // with the same Laplace width: ln Σ p(κ) p(x | κ).
-        let values = DEVIATION_SCALES.map(|scale| {
-            if scale == 1.0 {
-                return evidence;
-            }
-            evaluations += 1;
-            let scaled = Likelihood { deviation2: like.deviation2 * scale * scale, ..*like };
-            scaled.eval(p[0], p[1].exp()) + occam
-        });
-        let top = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        evidence = top + (values.iter().map(|v| (v - top).exp()).sum::<f64>() / values.len() as f64).ln();
-    }
-    Fit { onset: p[0], duration: p[1].exp(), peak, evidence, occam, evaluations }
+    let occam = laplace_width(&mut f, model, p, peak);
+    finish(like, p, peak, occam, evaluations)
 }
 
-/// ln(evidence/peak) of the Laplace approximation at the optimum `p` of `f` (value `peak`).
+/// The fit at (t₀, ln T) = `p` with its peak and Laplace width: κ marginalised over
+/// [`DEVIATION_SCALES`] (log-uniform prior), each at `p` with the same width:
+/// ln Σ p(κ) p(x | κ). The filters are kept: a stream advances them.
+fn finish(like: &Likelihood, p: [f64; 2], peak: f64, occam: f64, mut evaluations: usize) -> Fit {
+    let pass = |deviation2: f64| {
+        let scaled = Likelihood { deviation2, ..*like };
+        let mut filter = Filter::new(&scaled, p[0], p[1].exp());
+        for (t, x) in like.t.iter().zip(like.x).skip(1) {
+            filter.step(&scaled, *t, x);
+        }
+        filter
+    };
+    let filters = match like.deviation2 > 0.0 {
+        true => DEVIATION_SCALES.map(|scale| pass(like.deviation2 * scale * scale)),
+        false => [pass(0.0); DEVIATION_SCALES.len()],
+    };
+    evaluations += DEVIATION_SCALES.len();
+    let evidence = marginal(&filters, like.noise2) + occam;
+    Fit { onset: p[0], duration: p[1].exp(), peak, evidence, occam, filters, evaluations }
+}
+
+/// ln of the mean over the scales of p(x | κ).
+fn marginal(filters: &[Filter; DEVIATION_SCALES.len()], noise2: f64) -> f64 {
+    let values = filters.map(|f| f.value(noise2));
+    let top = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    top + (values.iter().map(|v| (v - top).exp()).sum::<f64>() / values.len() as f64).ln()
+}
+
+/// `fit` with the last sample of `like` taken in, at the same (t₀, T) and Laplace width: what a
+/// stream does between refits (a few µs: one filter step per scale).
+pub(crate) fn advance(like: &Likelihood, fit: &Fit) -> Fit {
+    let (Some(t), Some(x)) = (like.t.last(), like.x.last()) else { return *fit };
+    let mut filters = fit.filters;
+    for (filter, scale) in filters.iter_mut().zip(DEVIATION_SCALES) {
+        filter.step(&Likelihood { deviation2: like.deviation2 * scale * scale, ..*like }, *t, x);
+    }
+    let peak = filters[BASE_SCALE].value(like.noise2);
+    Fit { peak, evidence: marginal(&filters, like.noise2) + fit.occam, filters, evaluations: 0, ..*fit }
+}
+
+/// Steps of the finite differences of the Hessian in (t₀, ln T): small against the peak's width
+/// (a few ms, 1 % in T) yet far above the table's interpolation noise.
+const LAPLACE_STEPS: (f64, f64) = (2e-3, 1e-2);
+
+/// ln(evidence/peak) of the Laplace approximation at the optimum `p` of `f` (value `peak`):
+/// the negative Hessian by central differences.
 fn laplace_width(f: &mut impl FnMut([f64; 2]) -> f64, model: &Model, p: [f64; 2], peak: f64) -> f64 {
-    // Negative Hessian by central differences, at steps small against the peak's width
-    // (a few ms, 1 % in T) yet far above the table's interpolation noise.
-    let (d0, d1) = (2e-3, 1e-2);
+    let (d0, d1) = LAPLACE_STEPS;
     let mut at = |a: f64, b: f64| f([p[0] + a, p[1] + b]);
     let h00 = -(at(d0, 0.0) - 2.0 * peak + at(-d0, 0.0)) / (d0 * d0);
     let h11 = -(at(0.0, d1) - 2.0 * peak + at(0.0, -d1)) / (d1 * d1);
     let h01 = -(at(d0, d1) - at(d0, -d1) - at(-d0, d1) + at(-d0, -d1)) / (4.0 * d0 * d1);
+    laplace_from(model, h00, h01, h11)
+}
+
+/// ln(evidence/peak) for the negative Hessian [[h00, h01], [h01, h11]] of ln L in (t₀, ln T).
+fn laplace_from(model: &Model, h00: f64, h01: f64, h11: f64) -> f64 {
     let (r0, r1) = (model.onset.1 - model.onset.0, model.ln_duration.1 - model.ln_duration.0);
     let [e0, e1, c, s] = eigen_sym2(h00, h01, h11);
     let (e0, e1) = (e0.max(0.0), e1.max(0.0));
@@ -338,6 +414,49 @@ mod tests {
         assert!((computed - explicit).abs() < 1e-9 * explicit.abs(), "{computed} vs {explicit}");
     }
 
+    /// The closed-form marginalisation of the start error δ against brute-force quadrature: per
+    /// coordinate, ∫ N(δ; 0, σ²) Πᵢ N(rᵢ − wᵢ δ; 0, vᵢ) dδ by the midpoint rule over ±25σ
+    /// (the integrand is Gaussian, 0.1 µm steps against a width of ≥ 0.5 mm), on a small case
+    /// with a curved path, a start offset and the model error.
+    #[test]
+    fn the_start_error_marginal_matches_quadrature() {
+        let points: Vec<Vector3<f64>> =
+            (0..=100).map(|i| i as f64 / 100.0).map(|s| Vector3::new(0.25 * s, 0.08 * s * s, 0.03 * s)).collect();
+        let path = HandPath::from_points(points).unwrap();
+        let t: Vec<f64> = (0..10).map(|i| 0.08 * i as f64).collect();
+        let x: Vec<Vector3<f64>> = t
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| path.at((t - 0.04) / 0.9) + Vector3::new(0.003, -0.001 * i as f64, 0.002 * (i as f64).cos()))
+            .collect();
+        let offset = Vector3::new(0.002, 0.001, -0.003);
+        let (noise2, model_error2) = (4e-6, 0.03f64.powi(2));
+        let like = Likelihood { t: &t, x: &x, path: &path, offset, noise2, model_error2, deviation2: 0.0 };
+        let (onset, duration) = (0.04, 0.9);
+        let (half, steps) = (25.0 * noise2.sqrt(), 500_000);
+        let h = 2.0 * half / steps as f64;
+        let mut quadrature = 0.0;
+        for c in 0..3 {
+            let log_integrand = |delta: f64| {
+                let mut l = -0.5 * delta * delta / noise2 - 0.5 * (LN_TAU + noise2.ln());
+                for (ti, xi) in t.iter().zip(&x).skip(1) {
+                    let tau = (ti - onset) / duration;
+                    let p = path.at(tau);
+                    let w = min_jerk(1.0 - tau);
+                    let v = noise2 + model_error2 * (p - path.start()).norm_squared();
+                    let r = xi[c] - p[c] - (offset[c] + delta) * w;
+                    l -= 0.5 * r * r / v + 0.5 * (LN_TAU + v.ln());
+                }
+                l
+            };
+            let values: Vec<f64> = (0..steps).map(|k| log_integrand(-half + (k as f64 + 0.5) * h)).collect();
+            let top = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            quadrature += top + (values.iter().map(|v| (v - top).exp()).sum::<f64>() * h).ln();
+        }
+        let closed = like.eval(onset, duration);
+        assert!((closed - quadrature).abs() < 1e-6, "closed form {closed} vs quadrature {quadrature}");
+    }
+
     /// The Laplace evidence against brute-force quadrature of the likelihood over the prior
     /// (t₀ uniform in its window, ln T uniform in its window) on a small case: a straight
     /// minimum-jerk path observed for 40 % of a 1 s reach, 2 mm of noise. The likelihood is
@@ -406,6 +525,11 @@ mod tests {
         assert!(edge < 1e-6, "the quadrature box is too small: {edge:e} of the peak at its edge");
         let quadrature = fitted.peak + (sum / (r0 * r1)).ln();
         assert!((fitted.evidence - quadrature).abs() < 0.02, "Laplace {} vs quadrature {quadrature}", fitted.evidence);
+    }
+
+    #[test]
+    fn the_base_scale_is_kappa_itself() {
+        assert_eq!(DEVIATION_SCALES[BASE_SCALE], 1.0);
     }
 
     #[test]

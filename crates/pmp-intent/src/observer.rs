@@ -289,13 +289,15 @@ impl Observer {
     }
 
     /// Both families of every candidate fitted to `observed`, in one parallel pass: (own
-    /// gesture, straight). With `previous` (the same candidates' fits a few samples ago), a
-    /// refit from them ([`fit::refit`]) instead of the grid search.
+    /// gesture, straight). With `previous` (the same candidates' fits one sample ago) and a
+    /// candidate `k`: that candidate refitted from its last fit ([`fit::refit`]), every other
+    /// one advanced by the new sample at its last (t₀, T) ([`fit::advance`]), instead of the
+    /// grid search.
     fn fit_families(
         &self,
         prepared: &Prepared,
         observed: &Observation,
-        previous: Option<&[FamilyFits]>,
+        previous: Option<(&[FamilyFits], [usize; 2])>,
     ) -> Vec<FamilyFits> {
         let o = &self.options;
         let (t, x) = (observed.times(), observed.positions());
@@ -306,7 +308,7 @@ impl Observer {
             ln_duration: (o.durations.0.ln(), o.durations.1.ln()),
             grid: o.grid,
         };
-        let one = |path: &HandPath, from: Option<&fit::Fit>| {
+        let one = |path: &HandPath, from: Option<(&fit::Fit, bool)>| {
             let like = Likelihood {
                 t,
                 x,
@@ -317,17 +319,20 @@ impl Observer {
                 deviation2: o.deviation * o.deviation,
             };
             match from {
-                Some(f) => fit::refit(&like, &model, f),
+                Some((f, true)) => fit::refit(&like, &model, f),
+                Some((f, false)) => fit::advance(&like, f),
                 None => fit::fit(&like, &model),
             }
         };
         let both = |k: usize| {
-            let from = previous.and_then(|p| p.get(k));
-            let own = one(&prepared.paths[k], from.map(|f| &f.0));
-            let straight = prepared.straight.get(k).map(|path| one(path, from.and_then(|f| f.1.as_ref())));
+            let from = previous.and_then(|(p, refit)| p.get(k).map(|f| (f, refit.contains(&k))));
+            let own = one(&prepared.paths[k], from.map(|(f, r)| (&f.0, r)));
+            let straight =
+                prepared.straight.get(k).map(|path| one(path, from.and_then(|(f, r)| f.1.as_ref().map(|s| (s, r)))));
             (own, straight)
         };
-        if o.parallel {
+        // Advancing costs a few µs: only a full search is worth spreading over threads.
+        if o.parallel && previous.is_none() {
             (0..prepared.paths.len()).into_par_iter().map(both).collect()
         } else {
             (0..prepared.paths.len()).map(both).collect()
@@ -414,9 +419,11 @@ const FULL_SEARCH_UNTIL: usize = 32;
 ///
 /// The first [`MIN_SAMPLES`] − 1 samples only gather; at the [`MIN_SAMPLES`]th the start posture
 /// is inferred (unless given) and the covert gestures run, once. Up to 32 samples every
-/// ranking searches the whole window; after, each sample refits every
-/// candidate's onset and duration from where they were a sample ago (Nelder–Mead, no grid),
-/// with a full search again whenever the count of samples doubles.
+/// ranking searches the whole window; after, each sample refits the leading candidate's onset
+/// and duration and one other's, in turn, from where they were (a Newton step, no grid), and
+/// takes the sample into every other candidate's likelihood at its last fit (one
+/// deviation-filter step per scale), with a full search again whenever the count of samples
+/// doubles. 0.30 ms a push at the 100th sample on one thread (criterion, 6 candidates).
 /// It holds a copy of its observer (a model behind an `Arc`, options), so that it can live on
 /// its own: in a control loop's state, or behind Python's `pmp.Observer`.
 #[derive(Debug, Clone)]
@@ -450,8 +457,15 @@ impl Stream {
             self.prepared = Some(self.observer.prepare(observed.positions()[0], &self.candidates, start)?);
         }
         let prepared = self.prepared.as_ref().expect("set above");
-        let warm = n >= FULL_SEARCH_UNTIL && !n.is_power_of_two();
-        let fits = self.observer.fit_families(prepared, observed, warm.then_some(self.fits.as_slice()));
+        let warm = n >= FULL_SEARCH_UNTIL && !n.is_power_of_two() && self.fits.len() == self.candidates.len();
+        // Between full searches, a push refits the leader (whose fit decides the ranking) and one
+        // other candidate in turn, by a Newton step each; the others take the sample in at
+        // their last (t₀, T). Candidates are at least 2 (checked).
+        let k = self.candidates.len();
+        let leader = self.ranking.as_ref().map_or(0, |r| r.best);
+        let turn = (leader + 1 + n % (k - 1)) % k;
+        let fits =
+            self.observer.fit_families(prepared, observed, warm.then_some((self.fits.as_slice(), [leader, turn])));
         self.ranking = Some(ranking(&fits, prepared, clock.elapsed().as_secs_f64() * 1e6));
         self.fits = fits;
         Ok(self.ranking.as_ref())

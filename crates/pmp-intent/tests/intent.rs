@@ -372,10 +372,12 @@ fn a_stream_follows_the_ranking_from_scratch_sample_by_sample() {
         let diff = got.posterior.iter().zip(&scratch.posterior).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
         worst = worst.max(diff);
     }
-    // The warm refits (from 32 samples on) land on the grid search's optima: the posteriors
-    // agree within Nelder–Mead's stopping tolerance (1e-5 s in t₀, 1e-4 in ln T), far under
-    // 0.01. (Refitting from the start, at 13 samples, they differed by 0.07 and ranked another
-    // candidate first: T is barely constrained then, and a refit stays in a local optimum.)
+    // From 32 samples on, a push refits the leader and one other candidate by a Newton step
+    // from their last optima and advances the rest at theirs: the posteriors stay within 0.01
+    // of the grid search's (0.005 measured). (Refitting from the start, at 13 samples, they
+    // differed by 0.07 and ranked another candidate first: T is barely constrained then, and a
+    // refit stays in a local optimum; refitting one candidate per push in turn, the leader's
+    // optimum five samples old, 0.078.)
     assert!(worst < 0.01, "largest posterior difference {worst}");
     assert_eq!(stream.ranking().unwrap().best, 2);
     assert_eq!(stream.observation().unwrap().len(), t.len());
