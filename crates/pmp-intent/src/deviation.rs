@@ -3,7 +3,7 @@
 
 use nalgebra::Vector3;
 
-use crate::fit::{LN_TAU, Likelihood};
+use crate::likelihood::{LN_TAU, Likelihood};
 
 /// The least remaining fraction of the gesture the deviation's correction is computed with:
 /// the min-jerk feedback gains grow as 1/(1 − τ)³, and a deviation left so close to the

@@ -79,6 +79,7 @@ mod deviation;
 mod error;
 pub mod evaluation;
 mod fit;
+mod likelihood;
 mod observation;
 mod observer;
 mod path;

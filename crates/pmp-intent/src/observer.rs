@@ -9,7 +9,8 @@ use pmp_field::Gains;
 use pmp_reach::{Mode, ReachError, ReachOptions, Reacher, Start, Target};
 use rayon::prelude::*;
 
-use crate::fit::{self, Likelihood};
+use crate::fit;
+use crate::likelihood::Likelihood;
 use crate::observation::check_candidates;
 use crate::{HandPath, IntentError, Observation, covert_path};
 
