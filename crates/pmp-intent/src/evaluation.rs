@@ -432,6 +432,8 @@ pub struct Cell {
     pub wrong_at_90: usize,
     /// Expected calibration error of the top-1 posterior ([`calibration_error`]).
     pub calibration_error: f64,
+    /// Mean top-1 posterior: above the accuracy, over-confident; below, under-confident.
+    pub mean_confidence: f64,
     /// Trials PMP ranked right and the baseline wrong (for a paired comparison).
     pub only_pmp_correct: usize,
     /// Trials the baseline got right and PMP wrong.
@@ -590,6 +592,7 @@ impl Evaluation {
                     confident_wrong: t.confident_wrong,
                     wrong_at_90: t.wrong_at_90,
                     calibration_error: calibration_error(&t.top),
+                    mean_confidence: t.top.iter().map(|p| p.0).sum::<f64>() / t.top.len().max(1) as f64,
                     only_pmp_correct: t.only_pmp,
                     only_baseline_correct: t.only_baseline,
                 });

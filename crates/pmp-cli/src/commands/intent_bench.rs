@@ -65,7 +65,8 @@ pub struct Args {
     /// Print one JSON object: {"trials", "seed", "cells": [{"generator", "fraction",
     /// "pmp_accuracy", "baseline_accuracy", "mean_true_posterior", "confident_wrong" (wrong at a
     /// top posterior ≥ 0.99), "wrong_at_90" (≥ 0.9), "calibration_error" (the top-1 posterior's
-    /// expected calibration error, 10 bins), "median_duration_error", "median_samples"}…],
+    /// expected calibration error, 10 bins), "mean_confidence" (the mean top-1 posterior),
+    /// "median_duration_error", "median_samples"}…],
     /// "median_micros", "wall_s"}.
     #[arg(long)]
     json: bool,
@@ -81,6 +82,7 @@ struct JsonCell {
     confident_wrong: usize,
     wrong_at_90: usize,
     calibration_error: f64,
+    mean_confidence: f64,
     median_duration_error: f64,
     median_samples: f64,
 }
@@ -102,12 +104,12 @@ fn table(args: &Args, report: &Report, wall_s: f64) -> String {
     let _ = writeln!(out, "intention reading, paper arm, {trials} per generator, seed {}", args.seed);
     let _ = writeln!(
         out,
-        "generator  observed  PMP intent  baseline  true posterior  wrong@≥0.9  wrong@≥0.99     ECE  |ΔT|/T"
+        "generator  observed  PMP intent  baseline  true posterior  wrong@≥0.9  wrong@≥0.99     ECE  confidence  |ΔT|/T"
     );
     for c in &report.cells {
         let _ = writeln!(
             out,
-            "{:<9}  {:>7.0} %  {:>8.1} %  {:>6.1} %  {:>14.3}  {:>10}  {:>11}  {:>4.1} %  {:>6.3}",
+            "{:<9}  {:>7.0} %  {:>8.1} %  {:>6.1} %  {:>14.3}  {:>10}  {:>11}  {:>4.1} %  {:>8.1} %  {:>6.3}",
             c.generator.name(),
             100.0 * c.fraction,
             100.0 * c.pmp_accuracy(),
@@ -116,6 +118,7 @@ fn table(args: &Args, report: &Report, wall_s: f64) -> String {
             c.wrong_at_90,
             c.confident_wrong,
             100.0 * c.calibration_error,
+            100.0 * c.mean_confidence,
             c.median_duration_error
         );
     }
@@ -163,6 +166,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
                     confident_wrong: c.confident_wrong,
                     wrong_at_90: c.wrong_at_90,
                     calibration_error: c.calibration_error,
+                    mean_confidence: c.mean_confidence,
                     median_duration_error: c.median_duration_error,
                     median_samples: c.median_samples,
                 })
