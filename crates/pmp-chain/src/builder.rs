@@ -256,13 +256,17 @@ impl ModelBuilder {
     /// into their bodies and returns the model.
     pub fn build(self) -> Result<Model, ChainError> {
         let Self { name, frames, joint_names, mut nodes, .. } = self;
+        let mut base_body: Option<Inertial> = None;
         for f in &frames {
-            // A link's frame is its body's frame times `offset`: re-express, then add up.
-            if let (Some(j), Some(inertial)) = (f.node, f.inertial) {
-                let here = inertial.transformed(&f.offset);
-                let body = &mut nodes[j].node.body;
-                *body = Some(body.map_or(here, |b| b.combined(&here)));
-            }
+            // A link's frame is its body's frame times `offset`: re-express, then add up. Links
+            // fixed to the base never move, but they weigh: the centre of mass counts them.
+            let Some(inertial) = f.inertial else { continue };
+            let here = inertial.transformed(&f.offset);
+            let body = match f.node {
+                Some(j) => &mut nodes[j].node.body,
+                None => &mut base_body,
+            };
+            *body = Some(body.map_or(here, |b| b.combined(&here)));
         }
         let mut variables = Vec::new();
         for p in nodes.iter_mut().filter(|p| p.mimic.is_none()) {
@@ -311,6 +315,6 @@ impl ModelBuilder {
         for i in 0..nodes.len() {
             nodes[i].run_start = if i > 0 && nodes[i].parent == Some(i - 1) { nodes[i - 1].run_start } else { i };
         }
-        Ok(Model { name, nodes, frames, variables })
+        Ok(Model { name, nodes, frames, variables, base_body })
     }
 }

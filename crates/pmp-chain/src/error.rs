@@ -39,6 +39,9 @@ pub enum ChainError {
     NoMidpoint { angle_deg: f64 },
     #[error("{what}: {reason}")]
     BadInertial { what: String, reason: String },
+    /// A centre of mass asked of a model without mass (no `<inertial>`, or all of mass 0).
+    #[error("model `{model}` has no mass (no link has an <inertial> with a mass > 0): it has no centre of mass")]
+    NoMass { model: String },
     /// A joint's velocity or effort limit that is not a finite positive number.
     #[error("joint `{joint}`: {what} limit {value} must be finite and positive (leave it unset for no limit)")]
     BadRateLimit { joint: String, what: &'static str, value: f64 },

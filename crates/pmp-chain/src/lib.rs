@@ -11,7 +11,11 @@
 //!
 //! none of which forms J. With mass properties ([`Inertial`], one per moving body, links on
 //! fixed joints lumped in), [`rnea`] gives the inverse dynamics τ = M(q) q̈ + C(q, q̇) q̇ + g(q)
-//! on the same `Data`, also allocation-free ([`gravity_torques`] at rest). Each configuration
+//! on the same `Data`, also allocation-free ([`gravity_torques`] at rest), and the whole model's
+//! centre of mass with J_comᵀ F and J_com q̇ ([`Data::update_center_of_mass`],
+//! [`Data::add_com_force_torques`], [`Data::com_velocity`]; the links fixed to the base count,
+//! [`Model::base_inertial`]; Pinocchio's `centerOfMass` and `jacobianCenterOfMass` to 1e-16 on
+//! Talos, G1, Solo12 and ANYmal, `crates/pmp-py/tests/test_com.py`). Each configuration
 //! variable carries optional velocity and effort limits ([`Variable`], [`Model::velocity_limits`],
 //! [`Model::effort_limits`]); a URDF's 0 reads as "not given".
 //!
@@ -32,6 +36,7 @@
 //! ```
 
 mod builder;
+mod com;
 mod data;
 mod dynamics;
 mod error;

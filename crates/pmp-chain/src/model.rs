@@ -151,6 +151,9 @@ pub struct Model {
     pub(crate) nodes: Vec<JointNode>,
     pub(crate) frames: Vec<FrameNode>,
     pub(crate) variables: Vec<Variable>,
+    /// The links fixed to the base, lumped, in the base frame: they never move, but they count
+    /// in the centre of mass.
+    pub(crate) base_body: Option<Inertial>,
 }
 
 impl Model {
@@ -202,6 +205,18 @@ impl Model {
     /// The total mass of the moving bodies (kg).
     pub fn moving_mass(&self) -> f64 {
         self.nodes.iter().filter_map(|n| n.body.map(|b| b.mass)).sum()
+    }
+
+    /// The links fixed to the base, lumped into one body in the base frame (`None` without
+    /// mass there): they never move, so inverse dynamics ignores them, but the centre of mass
+    /// counts them.
+    pub fn base_inertial(&self) -> Option<&Inertial> {
+        self.base_body.as_ref()
+    }
+
+    /// The whole model's mass: the moving bodies and the links fixed to the base (kg).
+    pub fn total_mass(&self) -> f64 {
+        self.moving_mass() + self.base_body.map_or(0.0, |b| b.mass)
     }
 
     /// Number of moving joints, mimic joints included (≥ [`dof`](Self::dof)).

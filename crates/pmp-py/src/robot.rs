@@ -334,6 +334,56 @@ impl Chain {
         self.dynamics(py, &q, None, gravity, batch)
     }
 
+    /// The mass of everything the chain's model carries (kg): its moving bodies and the links
+    /// fixed to its base (for a chain from the robot's root, the whole robot; the chain's other
+    /// joints locked at 0).
+    #[getter]
+    fn total_mass(&self) -> f64 {
+        self.model.total_mass()
+    }
+
+    /// The centre of mass (3,) at q in the base's frame: every body of the model, the links on
+    /// fixed or locked joints and those fixed to the base included (Pinocchio's `centerOfMass`
+    /// on the robot with the chain's other joints locked at 0); (N, 3) for a batch. A model
+    /// without mass raises ValueError.
+    fn center_of_mass<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (q, batch) = self.configurations(&q)?;
+        let n = self.model.dof().max(1);
+        let mut data = Data::new(&self.model);
+        let mut out: Vec<f64> = Vec::with_capacity(3 * batch.unwrap_or(1));
+        for (i, row) in q.chunks_exact(n).enumerate().take(batch.unwrap_or(1)) {
+            self.update(&mut data, row, i)?;
+            out.extend(data.update_center_of_mass(&self.model).map_err(input)?.coords.iter());
+        }
+        match batch {
+            Some(c) => shaped(py, out, &[c, 3]),
+            None => shaped(py, out, &[3]),
+        }
+    }
+
+    /// The Jacobian of the centre of mass (3, dof) at one configuration q: ċ = J q̇.
+    fn com_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        q: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (q, batch) = self.configurations(&q)?;
+        if batch.is_some() {
+            return Err(input("com_jacobian takes one configuration (dof,), not a batch"));
+        }
+        let mut data = Data::new(&self.model);
+        self.update(&mut data, &q, 0)?;
+        data.update_center_of_mass(&self.model).map_err(input)?;
+        let mut j = nalgebra::Matrix3xX::zeros(self.model.dof());
+        data.com_jacobian_into(&self.model, &mut j);
+        let rows: Vec<f64> = (0..3).flat_map(|r| j.row(r).iter().copied().collect::<Vec<_>>()).collect();
+        shaped(py, rows, &[3, self.model.dof()])
+    }
+
     /// The middle of every joint range (0 for a continuous joint): the default start.
     #[getter]
     fn mid(&self) -> Vec<f64> {
