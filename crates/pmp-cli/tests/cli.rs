@@ -135,7 +135,9 @@ fn errors_are_messages_not_panics() {
     fails(&["fk", &panda, "--tip", "panda_link8", "--q", "0,1,oops"], "`oops` is not a finite number");
     fails(&["fk", &panda, "--tip", "panda_link8", "--q", "0,nan,0,0,0,0,0"], "`nan`");
     fails(&["fk", &panda, "--tip", "panda_link8", "--q", "0,1"], "has 2 values but the chain has 7 joints");
-    fails(&["fk", &panda, "--base", "panda_link8", "--tip", "panda_link2", "--q", "0"], "not below the base");
+    // A chain rooted below its tip runs the joints between them in reverse: link8 → link2 climbs
+    // joints 7 to 3.
+    fails(&["fk", &panda, "--base", "panda_link8", "--tip", "panda_link2", "--q", "0"], "the chain has 5 joints");
     fails(&["fk", &panda, "--tip", "ghost", "--q", "0"], "no link named `ghost`");
     fails(&["fk", "builtin:paper-arm", "--base", "forearm", "--tip", "hand_tip", "--q", "0"], "built-in model");
     fails(&["fk", &panda, "--tip", "panda_link8", "--q-file", "/nonexistent.json"], "cannot read");

@@ -69,7 +69,7 @@ pub enum UrdfError {
     #[error("joint `{joint}` cannot be locked: {reason}")]
     BadLock { joint: String, reason: String },
     #[error(
-        "joint `{joint}` moves a selected tip but lies between the base and the root: re-rooting it is not supported"
+        "joint `{joint}` moves a selected tip but lies above the base, off every base → tip path (a mimic master there is not supported)"
     )]
     MovingJointAboveBase { joint: String },
     /// `builtin:NAME` names no built-in model.

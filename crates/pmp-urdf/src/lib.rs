@@ -20,7 +20,9 @@
 //!   that carries the link ([`pmp_chain::Model::body_inertial`]): links on fixed joints, and in a
 //!   [`Robot::select`] links on locked joints too (e.g. a Panda's fingers), so that
 //!   [`pmp_chain::rnea`] on a chain gives what Pinocchio gives on the full robot with the other
-//!   joints locked (`buildReducedModel`). Links above the selection's base carry nothing.
+//!   joints locked (`buildReducedModel`). Links fixed to the selection's base (those above it
+//!   too, through the frozen joints) are its [`pmp_chain::Model::base_inertial`]: inverse dynamics
+//!   ignores them, the centre of mass counts them.
 //! * **Rate limits:** `<limit velocity effort>` of revolute, continuous and prismatic joints
 //!   become [`pmp_chain::Variable::velocity_limit`] and [`pmp_chain::Variable::effort_limit`]. As in
 //!   urdfdom, **a value of 0 (or an absent attribute) means "not given"** (`None`), not "cannot

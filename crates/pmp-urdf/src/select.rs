@@ -29,7 +29,7 @@ impl Selection {
         Self { base: base.to_owned(), tips: Vec::new(), locked: Vec::new() }
     }
 
-    /// Adds a tip link, which must lie below the base. The model's variables come in tip order:
+    /// Adds a tip link (anywhere in the tree; see [`Robot::select`]). The model's variables come in tip order:
     /// the joints to the first tip (base to tip), then the remaining ones to the second, …
     pub fn tip(mut self, tip: &str) -> Self {
         self.tips.push(tip.to_owned());
@@ -52,6 +52,35 @@ fn motion(j: &Joint, q: f64) -> Pose {
         JointType::Prismatic => Translation3::from(j.axis.into_inner() * q).into(),
         JointType::Fixed => Pose::identity(),
     }
+}
+
+/// A moving joint run in reverse, from its child link C to its parent P: the pose of P in C is
+/// (O M(q))⁻¹ = M(q)⁻¹ O⁻¹ = R(−a, q) O⁻¹ (or a translation along −a). So: the same joint turning
+/// about −a, from C to a link of its own, `JOINT.reversed`, at the joint itself; then a fixed
+/// joint from there to P at O⁻¹. The variable keeps its meaning (the URDF joint's angle), its
+/// limits, rate limits and mimic.
+fn reverse(j: &Joint) -> (Joint, Joint) {
+    let turning_link = format!("{}.reversed", j.name);
+    let turning = Joint {
+        parent: j.child.clone(),
+        child: turning_link.clone(),
+        origin: Pose::identity(),
+        axis: -j.axis,
+        ..j.clone()
+    };
+    let hanging = Joint {
+        name: format!("{}.reversed_origin", j.name),
+        kind: JointType::Fixed,
+        parent: turning_link,
+        child: j.parent.clone(),
+        origin: j.origin.inverse(),
+        axis: j.axis,
+        limits: None,
+        velocity_limit: None,
+        effort_limit: None,
+        mimic: None,
+    };
+    (turning, hanging)
 }
 
 fn frozen(j: &Joint, origin: Pose, reversed: bool) -> Joint {
@@ -80,6 +109,13 @@ impl Robot {
     /// selected joints move; locked joints become fixed joints at their locked value. Every link
     /// and collision shape is kept: links above the base hang from it through the inverted
     /// (locked) joints between the base and the old root.
+    ///
+    /// The base may be any link, a tip need not lie below it: a chain from a sole to a hand
+    /// climbs from the sole to the lowest link the two share (the pelvis) through the leg's
+    /// joints run in reverse ([`Joint`]s from child to parent turning about −axis, each with a
+    /// link `JOINT.reversed` of its own), then descends to the hand. A reversed joint keeps its
+    /// variable (the URDF joint's angle), limits, rate limits and mimic; forward kinematics and
+    /// Jacobians are Pinocchio's seen from the new root (`crates/pmp-py/tests/test_reroot.py`).
     pub fn select(&self, selection: &Selection) -> Result<Robot, UrdfError> {
         let joints = &self.joints;
         let n = joints.len();
@@ -98,19 +134,38 @@ impl Robot {
         if selection.tips.is_empty() {
             return Err(UrdfError::NoTips);
         }
-        // Rank of each joint on a base → tip path: the first tip whose path holds it.
+        // The joints from the base up to the old root, and each link's place on that path.
+        let mut above = vec![false; n];
+        let mut up_path: HashMap<&str, usize> = HashMap::from([(base, 0)]);
+        let mut link = base;
+        while let Some(&j) = parent_joint.get(link) {
+            above[j] = true;
+            link = &joints[j].parent;
+            up_path.insert(link, up_path.len());
+        }
+        // Rank of each joint on a base → tip path: the first tip whose path holds it. A path
+        // climbs from the base to the tip's lowest ancestor on the base's own path to the root
+        // (through joints run in reverse), then descends to the tip.
         let mut rank: Vec<Option<usize>> = vec![None; n];
+        let mut reversed = vec![false; n];
         for (t, tip) in selection.tips.iter().enumerate() {
             if !link_exists(tip) {
                 return Err(unknown_link(tip));
             }
             let mut link = tip.as_str();
-            while link != base {
+            while !up_path.contains_key(link) {
                 let &j = parent_joint
                     .get(link)
                     .ok_or_else(|| UrdfError::TipNotBelowBase { base: base.to_owned(), tip: tip.clone() })?;
                 rank[j].get_or_insert(t);
                 link = &joints[j].parent;
+            }
+            let mut climb = base;
+            while climb != link {
+                let j = parent_joint[climb];
+                rank[j].get_or_insert(t);
+                reversed[j] = true;
+                climb = &joints[j].parent;
             }
         }
         let master = |j: &Joint| j.mimic.as_ref().map(|m| index[m.joint.as_str()]);
@@ -160,20 +215,22 @@ impl Robot {
             }
             value[i] = *v;
         }
-        // Joints on the path from the old root down to the base are traversed upwards.
-        let mut above = vec![false; n];
-        let mut link = base;
-        while let Some(&j) = parent_joint.get(link) {
-            above[j] = true;
-            link = &joints[j].parent;
-        }
         let mut cut = Vec::with_capacity(n);
+        // A moving joint on the climb runs in reverse: its child link now carries its parent.
+        // Each adds a link of its own (see `reverse`), and its edge to the old parent.
+        let mut extra: Vec<(Joint, usize)> = Vec::new();
         for (i, j) in joints.iter().enumerate() {
             cut.push(if moving[i] {
-                if above[i] {
+                if above[i] && !reversed[i] {
                     return Err(UrdfError::MovingJointAboveBase { joint: j.name.clone() });
                 }
-                j.clone()
+                if reversed[i] {
+                    let (turning, hanging) = reverse(j);
+                    extra.push((hanging, i));
+                    turning
+                } else {
+                    j.clone()
+                }
             } else {
                 let q = match (&j.mimic, master(j)) {
                     (Some(m), Some(k)) => m.multiplier * value[k] + m.offset,
@@ -183,11 +240,17 @@ impl Robot {
                 if above[i] { frozen(j, origin.inverse(), true) } else { frozen(j, origin, false) }
             });
         }
-        let links: HashMap<&str, usize> = self.model.frames().enumerate().map(|(i, l)| (l, i)).collect();
+        let mut names: Vec<String> = self.model.frames().map(str::to_owned).collect();
+        for (hanging, i) in extra {
+            names.push(hanging.parent.clone());
+            rank.push(rank[i]);
+            cut.push(hanging);
+        }
+        let links: HashMap<&str, usize> = names.iter().enumerate().map(|(i, l)| (l.as_str(), i)).collect();
         let edges: Vec<(usize, usize)> =
             cut.iter().map(|j| (links[j.parent.as_str()], links[j.child.as_str()])).collect();
         let order = tree::topological(links[base], &edges, |i| (rank[i].unwrap_or(usize::MAX), i));
-        debug_assert_eq!(order.len(), n, "a re-rooted tree reaches every joint");
+        debug_assert_eq!(order.len(), cut.len(), "a re-rooted tree reaches every joint");
         let mut slots: Vec<Option<Joint>> = cut.into_iter().map(Some).collect();
         let ordered = order.iter().filter_map(|&i| slots[i].take()).collect();
         let shapes: Vec<Shape> =

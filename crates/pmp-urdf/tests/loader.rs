@@ -241,7 +241,6 @@ fn selection_errors_are_typed() {
     let e = |s: Selection| robot.select(&s).unwrap_err();
     assert!(matches!(e(Selection::new("ghost").tip("chest")), UrdfError::UnknownLink { name, .. } if name == "ghost"));
     assert!(matches!(e(Selection::new("pelvis")), UrdfError::NoTips));
-    assert!(matches!(e(Selection::new("right_arm_base").tip("left_hand_tip")), UrdfError::TipNotBelowBase { .. }));
     let base = || Selection::new("pelvis").tip("right_hand_tip");
     assert!(matches!(e(base().lock("ghost", 0.0)), UrdfError::UnknownJoint { .. }));
     assert!(matches!(e(base().lock("torso_yaw", 0.0)), UrdfError::BadLock { reason, .. } if reason.contains("moves")));
@@ -269,4 +268,61 @@ fn a_mimic_on_the_chain_brings_its_master() {
     assert_eq!(names, ["m"]);
     let e = robot.select(&Selection::new("a").tip("c").lock("m", 0.1)).unwrap_err();
     assert!(matches!(e, UrdfError::BadLock { .. }), "{e}");
+}
+
+/// A chain rooted at a leaf: from the right hand, up the right arm (its seven joints run in
+/// reverse), across the chest and down the left arm. Its forward kinematics is the whole tree's,
+/// seen from the new root: T(right hand → left hand) = T(pelvis → right hand)⁻¹ T(pelvis → left
+/// hand) at the same joint values; its Jacobian is the finite differences of that pose (the
+/// reversed axes and their signs right); its variables keep the URDF joints' limits.
+#[test]
+fn a_chain_rooted_at_a_hand_reaches_the_other_hand() {
+    let robot = load("humanoid.urdf");
+    let chain = robot.chain("right_hand_tip", "left_hand_tip").unwrap();
+    let (model, whole) = (chain.model(), robot.model());
+    let names: Vec<&str> = model.variables().iter().map(|v| v.name.as_str()).collect();
+    // 7 + 7: the arms meet on the chest, above the torso joints.
+    assert_eq!(names.len(), 14, "{names:?}");
+    assert_eq!(names[0], "right_wrist_roll", "the climb comes first, from the new root: {names:?}");
+    for v in model.variables() {
+        let original = whole.variables().iter().find(|w| w.name == v.name).unwrap();
+        assert_eq!(v.limits, original.limits, "{}", v.name);
+    }
+    let q: Vec<f64> = (0..names.len()).map(|i| 0.3 * (i as f64 * 1.7).sin()).collect();
+    let mut full_q = vec![0.0; whole.dof()];
+    for (name, value) in names.iter().zip(&q) {
+        full_q[whole.variables().iter().position(|w| w.name == *name).unwrap()] = *value;
+    }
+    let (tip, right, left) = (
+        model.frame_id("left_hand_tip").unwrap(),
+        whole.frame_id("right_hand_tip").unwrap(),
+        whole.frame_id("left_hand_tip").unwrap(),
+    );
+    let pose = |q: &[f64]| {
+        let mut data = Data::new(model);
+        data.update(model, q).unwrap();
+        *data.frame_pose(tip)
+    };
+    let mut data = Data::new(whole);
+    data.update(whole, &full_q).unwrap();
+    let expected = data.frame_pose(right).inverse() * data.frame_pose(left);
+    let got = pose(&q);
+    assert!((got.translation.vector - expected.translation.vector).norm() < 1e-12, "{got} vs {expected}");
+    assert!((got.rotation.matrix() - expected.rotation.matrix()).norm() < 1e-12);
+    let mut chain_data = Data::new(model);
+    chain_data.update(model, &q).unwrap();
+    let j = chain_data.jacobian(model, tip, &chain_data.frame_position(tip));
+    let h = 1e-6;
+    for k in 0..q.len() {
+        let (mut plus, mut minus) = (q.clone(), q.clone());
+        plus[k] += h;
+        minus[k] -= h;
+        let (a, b) = (pose(&plus), pose(&minus));
+        let linear = (a.translation.vector - b.translation.vector) / (2.0 * h);
+        // ω from the rotation's derivative: (Ṙ Rᵀ)ˇ.
+        let w = (a.rotation.matrix() - b.rotation.matrix()) / (2.0 * h) * got.rotation.matrix().transpose();
+        let angular = Vector3::new(w[(2, 1)], w[(0, 2)], w[(1, 0)]);
+        assert!((linear - j.fixed_view::<3, 1>(0, k)).norm() < 1e-8, "column {k} ({})", names[k]);
+        assert!((angular - j.fixed_view::<3, 1>(3, k)).norm() < 1e-8, "column {k} ({})", names[k]);
+    }
 }
