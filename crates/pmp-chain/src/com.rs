@@ -1,28 +1,55 @@
-//! The whole model's centre of mass and its Jacobian products, on [`Data`].
-//!
-//! One backward pass over the joints ([`Data::update_center_of_mass`], after
-//! [`Data::update`]) sums each joint's subtree: its mass mⱼ and first moment sⱼ = Σ m_b c_b (the
-//! world centres of mass of the bodies it carries). The centre of mass is then
-//! c = (s_base + Σ_roots sⱼ)/M, and the column of its Jacobian for joint j is
-//! zⱼ × (sⱼ − mⱼ oⱼ)/M (revolute; the subtree turns about the axis through oⱼ) or zⱼ mⱼ/M
-//! (prismatic), without forming J: J_comᵀ F and J_com q̇ read the sums, O(n), allocation-free.
+//! The whole model's centre of mass and its Jacobian products ([`CenterOfMass`]).
 
 use nalgebra::{Matrix3xX, Point3, Vector3};
 
 use crate::{ChainError, Data, JointKind, Model};
 
-impl Data {
-    /// Computes the whole model's centre of mass at the posture of the last
-    /// [`update`](Self::update): every moving body and the links fixed to the base
-    /// ([`Model::base_inertial`]). Returns it (world, m); [`center_of_mass`](Self::center_of_mass),
-    /// [`add_com_force_torques`](Self::add_com_force_torques) and
-    /// [`com_velocity`](Self::com_velocity) read this pass. Allocation-free. A model without
-    /// mass has no centre of mass: [`ChainError::NoMass`].
-    pub fn update_center_of_mass(&mut self, model: &Model) -> Result<Point3<f64>, ChainError> {
-        let work = &mut self.com_work;
+/// The whole model's centre of mass at one posture, and its Jacobian products: a workspace of
+/// its own beside [`Data`], made once per model (a field that sees `Data` read-only keeps one).
+///
+/// [`update`](Self::update), after [`Data::update`], makes one backward pass over the joints that
+/// sums each joint's subtree: its mass mⱼ and first moment sⱼ = Σ m_b c_b (the world centres of
+/// mass of the bodies it carries). The centre of mass is then c = (s_base + Σ_roots sⱼ)/M, and
+/// the column of its Jacobian for joint j is zⱼ × (sⱼ − mⱼ oⱼ)/M (revolute: the subtree turns
+/// about the axis through oⱼ) or zⱼ mⱼ/M (prismatic). J_comᵀ F and J_com q̇ read the sums
+/// without forming J: O(n), allocation-free. Every body counts, the links fixed to the base
+/// too ([`Model::base_inertial`]).
+///
+/// ```
+/// use nalgebra::Vector3;
+/// use pmp_chain::{CenterOfMass, Data, Inertial, JointSpec, ModelBuilder};
+/// // A 2 kg point mass 0.5 m out on an arm turning about z: c = 0.5 (cos q, sin q, 0).
+/// let mut b = ModelBuilder::new("arm", "base");
+/// b.add_joint(JointSpec::continuous("turn", "base", "rod").axis(Vector3::z())).unwrap();
+/// b.set_inertial("rod", Inertial::point_mass(2.0, Vector3::new(0.5, 0.0, 0.0)).unwrap()).unwrap();
+/// let model = b.build().unwrap();
+/// let (mut data, mut com) = (Data::new(&model), CenterOfMass::new(&model));
+/// data.update(&model, &[0.3]).unwrap();
+/// let c = com.update(&model, &data).unwrap();
+/// assert!((c.x - 0.5 * 0.3f64.cos()).abs() < 1e-15 && (c.y - 0.5 * 0.3f64.sin()).abs() < 1e-15);
+/// ```
+#[derive(Debug, Clone)]
+pub struct CenterOfMass {
+    /// Per joint: the mass of its subtree, and its first moment Σ m_b c_b (world).
+    subtree: Vec<(f64, Vector3<f64>)>,
+    /// Total mass M and the centre of mass, after the last pass.
+    mass: f64,
+    com: Point3<f64>,
+}
+
+impl CenterOfMass {
+    /// A workspace sized for `model`. Call [`update`](Self::update) before reading it.
+    pub fn new(model: &Model) -> Self {
+        Self { subtree: vec![(0.0, Vector3::zeros()); model.nodes.len()], mass: 0.0, com: Point3::origin() }
+    }
+
+    /// The centre of mass (world, m) at the posture of `data`'s last [`Data::update`]. The
+    /// products below read this pass. A model without mass has no centre of mass:
+    /// [`ChainError::NoMass`].
+    pub fn update(&mut self, model: &Model, data: &Data) -> Result<Point3<f64>, ChainError> {
         for (i, n) in model.nodes.iter().enumerate() {
-            work.subtree[i] = match n.body {
-                Some(b) => (b.mass, (self.node_pose[i] * Point3::from(b.com)).coords * b.mass),
+            self.subtree[i] = match n.body {
+                Some(b) => (b.mass, (data.node_pose[i] * Point3::from(b.com)).coords * b.mass),
                 None => (0.0, Vector3::zeros()),
             };
         }
@@ -32,11 +59,11 @@ impl Data {
         };
         // Children come after their parents: a backward pass adds each subtree into its parent.
         for i in (0..model.nodes.len()).rev() {
-            let (m, s) = work.subtree[i];
+            let (m, s) = self.subtree[i];
             match model.nodes[i].parent {
                 Some(p) => {
-                    work.subtree[p].0 += m;
-                    work.subtree[p].1 += s;
+                    self.subtree[p].0 += m;
+                    self.subtree[p].1 += s;
                 }
                 None => {
                     mass += m;
@@ -48,56 +75,60 @@ impl Data {
         if mass <= 0.0 {
             return Err(ChainError::NoMass { model: model.name.clone() });
         }
-        work.mass = mass;
-        work.com = Point3::from(moment / mass);
-        Ok(work.com)
+        self.mass = mass;
+        self.com = Point3::from(moment / mass);
+        Ok(self.com)
     }
 
-    /// The centre of mass of the last [`update_center_of_mass`](Self::update_center_of_mass).
-    pub fn center_of_mass(&self) -> Point3<f64> {
-        self.com_work.com
+    /// The centre of mass of the last [`update`](Self::update) (world, m).
+    pub fn position(&self) -> Point3<f64> {
+        self.com
+    }
+
+    /// The total mass of the last [`update`](Self::update) (kg).
+    pub fn mass(&self) -> f64 {
+        self.mass
     }
 
     /// The column of J_com for joint `i` (before its mimic multiplier).
-    fn com_column(&self, model: &Model, i: usize) -> Vector3<f64> {
-        let (m, s) = self.com_work.subtree[i];
-        let z = self.node_axis[i];
+    fn column(&self, model: &Model, data: &Data, i: usize) -> Vector3<f64> {
+        let (m, s) = self.subtree[i];
+        let z = data.node_axis[i];
         let column = match model.nodes[i].kind {
-            JointKind::Revolute => z.cross(&(s - self.node_pose[i].translation.vector * m)),
+            JointKind::Revolute => z.cross(&(s - data.node_pose[i].translation.vector * m)),
             JointKind::Prismatic => z * m,
         };
-        column / self.com_work.mass
+        column / self.mass
     }
 
     /// τ += J_comᵀ F: the torques of a force `force` (world) pulling on the centre of mass, as
     /// if applied to every body in proportion to its mass (Eq. 5 summed over the bodies, m_b/M
-    /// each). Reads the last [`update_center_of_mass`](Self::update_center_of_mass).
-    pub fn add_com_force_torques(&self, model: &Model, force: &Vector3<f64>, tau: &mut [f64]) {
+    /// each).
+    pub fn add_force_torques(&self, model: &Model, data: &Data, force: &Vector3<f64>, tau: &mut [f64]) {
         assert_eq!(tau.len(), model.dof(), "tau has the wrong length");
         for (i, n) in model.nodes.iter().enumerate() {
-            tau[n.variable] += n.multiplier * self.com_column(model, i).dot(force);
+            tau[n.variable] += n.multiplier * self.column(model, data, i).dot(force);
         }
     }
 
-    /// ċ = J_com q̇: the velocity of the centre of mass (world). Reads the last
-    /// [`update_center_of_mass`](Self::update_center_of_mass).
-    pub fn com_velocity(&self, model: &Model, qdot: &[f64]) -> Vector3<f64> {
+    /// ċ = J_com q̇: the velocity of the centre of mass (world).
+    pub fn velocity(&self, model: &Model, data: &Data, qdot: &[f64]) -> Vector3<f64> {
         assert_eq!(qdot.len(), model.dof(), "qdot has the wrong length");
         let mut v = Vector3::zeros();
         for (i, n) in model.nodes.iter().enumerate() {
-            v += self.com_column(model, i) * (n.multiplier * qdot[n.variable]);
+            v += self.column(model, data, i) * (n.multiplier * qdot[n.variable]);
         }
         v
     }
 
     /// Writes the 3×n Jacobian of the centre of mass into `out` (one column per configuration
-    /// variable). Reads the last [`update_center_of_mass`](Self::update_center_of_mass).
-    pub fn com_jacobian_into(&self, model: &Model, out: &mut Matrix3xX<f64>) {
+    /// variable).
+    pub fn jacobian_into(&self, model: &Model, data: &Data, out: &mut Matrix3xX<f64>) {
         assert_eq!(out.ncols(), model.dof(), "the Jacobian must have one column per DoF");
         out.fill(0.0);
         for (i, n) in model.nodes.iter().enumerate() {
             let mut col = out.column_mut(n.variable);
-            col += self.com_column(model, i) * n.multiplier;
+            col += self.column(model, data, i) * n.multiplier;
         }
     }
 }
@@ -149,7 +180,7 @@ mod tests {
     fn centre(model: &Model, q: &[f64]) -> Point3<f64> {
         let mut data = Data::new(model);
         data.update(model, q).unwrap();
-        data.update_center_of_mass(model).unwrap()
+        CenterOfMass::new(model).update(model, &data).unwrap()
     }
 
     /// Against the definition, link by link: Σ m_l (pose_l · c_l) / Σ m_l over every link's own
@@ -167,7 +198,7 @@ mod tests {
                 moment += (data.frame_pose(FrameId(k)) * Point3::from(i.com)).coords * i.mass;
             }
         }
-        let c = data.update_center_of_mass(&model).unwrap();
+        let c = CenterOfMass::new(&model).update(&model, &data).unwrap();
         assert!((mass - model.total_mass()).abs() < 1e-12 && (mass - 17.5).abs() < 1e-12);
         assert!((c.coords - moment / mass).norm() < 1e-12, "{c} vs {}", moment / mass);
     }
@@ -181,9 +212,10 @@ mod tests {
         let q = [0.4, -0.7, 0.12, 0.9];
         let mut data = Data::new(&model);
         data.update(&model, &q).unwrap();
-        data.update_center_of_mass(&model).unwrap();
+        let mut com = CenterOfMass::new(&model);
+        com.update(&model, &data).unwrap();
         let mut j = Matrix3xX::zeros(model.dof());
-        data.com_jacobian_into(&model, &mut j);
+        com.jacobian_into(&model, &data, &mut j);
         let h = 1e-6;
         for k in 0..model.dof() {
             let (mut plus, mut minus) = (q, q);
@@ -194,8 +226,8 @@ mod tests {
         }
         let (force, qdot) = (Vector3::new(1.5, -2.0, 0.7), [0.3, -1.1, 0.6, 0.25]);
         let mut tau = [0.0; 4];
-        data.add_com_force_torques(&model, &force, &mut tau);
-        let v = data.com_velocity(&model, &qdot);
+        com.add_force_torques(&model, &data, &force, &mut tau);
+        let v = com.velocity(&model, &data, &qdot);
         let lhs: f64 = tau.iter().zip(&qdot).map(|(a, b)| a * b).sum();
         assert!((lhs - force.dot(&v)).abs() < 1e-12);
         assert!((j * nalgebra::DVector::from_column_slice(&qdot) - v).norm() < 1e-12);
@@ -221,6 +253,6 @@ mod tests {
         let model = Model::paper_arm();
         let mut data = Data::new(&model);
         data.update(&model, &[0.0; 7]).unwrap();
-        assert!(matches!(data.update_center_of_mass(&model), Err(ChainError::NoMass { .. })));
+        assert!(matches!(CenterOfMass::new(&model).update(&model, &data), Err(ChainError::NoMass { .. })));
     }
 }

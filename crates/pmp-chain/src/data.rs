@@ -30,8 +30,6 @@ pub struct Data {
     own_frame: Vec<usize>,
     /// The inverse-dynamics pass's per-body velocities, accelerations and wrenches.
     pub(crate) dynamics: DynamicsWork,
-    /// The centre-of-mass pass's per-joint subtree sums.
-    pub(crate) com_work: ComWork,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -50,7 +48,6 @@ impl Data {
             own_pose: Vec::new(),
             own_frame: Vec::new(),
             dynamics: DynamicsWork::new(model.nodes.len()),
-            com_work: ComWork::new(model.nodes.len()),
         }
         .with_frames(model)
     }
@@ -77,7 +74,6 @@ impl Data {
         self.node_pose.copy_from_slice(&other.node_pose);
         self.node_axis.copy_from_slice(&other.node_axis);
         self.own_pose.copy_from_slice(&other.own_pose);
-        self.com_work.copy_from(&other.com_work);
     }
 
     /// Forward kinematics at configuration `q`: one pass over the joints in topological order,
@@ -340,26 +336,5 @@ impl DynamicsWork {
     pub fn new(joints: usize) -> Self {
         let zeros = || vec![Vector3::zeros(); joints];
         Self { omega: zeros(), alpha: zeros(), accel: zeros(), force: zeros(), moment: zeros() }
-    }
-}
-
-/// The per-joint subtree sums of the centre-of-mass pass.
-#[derive(Debug, Clone)]
-pub(crate) struct ComWork {
-    /// Per joint: the mass of its subtree, and its first moment Σ m_b c_b (world).
-    pub(crate) subtree: Vec<(f64, Vector3<f64>)>,
-    /// Total mass M and the centre of mass, after the last pass.
-    pub(crate) mass: f64,
-    pub(crate) com: Point3<f64>,
-}
-
-impl ComWork {
-    pub(crate) fn new(joints: usize) -> Self {
-        Self { subtree: vec![(0.0, Vector3::zeros()); joints], mass: 0.0, com: Point3::origin() }
-    }
-
-    pub(crate) fn copy_from(&mut self, other: &Self) {
-        self.subtree.copy_from_slice(&other.subtree);
-        (self.mass, self.com) = (other.mass, other.com);
     }
 }

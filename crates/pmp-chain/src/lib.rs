@@ -12,8 +12,8 @@
 //! none of which forms J. With mass properties ([`Inertial`], one per moving body, links on
 //! fixed joints lumped in), [`rnea`] gives the inverse dynamics τ = M(q) q̈ + C(q, q̇) q̇ + g(q)
 //! on the same `Data`, also allocation-free ([`gravity_torques`] at rest), and the whole model's
-//! centre of mass with J_comᵀ F and J_com q̇ ([`Data::update_center_of_mass`],
-//! [`Data::add_com_force_torques`], [`Data::com_velocity`]; the links fixed to the base count,
+//! centre of mass with J_comᵀ F and J_com q̇ ([`CenterOfMass`], a workspace beside `Data`; the
+//! links fixed to the base count,
 //! [`Model::base_inertial`]; Pinocchio's `centerOfMass` and `jacobianCenterOfMass` to 1e-16 on
 //! Talos, G1, Solo12 and ANYmal, `crates/pmp-py/tests/test_com.py`). Each configuration
 //! variable carries optional velocity and effort limits ([`Variable`], [`Model::velocity_limits`],
@@ -49,6 +49,7 @@ pub mod rotation;
 pub mod synthetic;
 
 pub use builder::{JointSpec, ModelBuilder};
+pub use com::CenterOfMass;
 pub use data::Data;
 pub use dynamics::{gravity_torques, rnea};
 pub use error::ChainError;

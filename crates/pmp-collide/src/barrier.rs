@@ -17,9 +17,6 @@ pub struct Barrier {
     gain: f64,
 }
 
-/// The barrier law holds below this fraction of d₀ (see [`Barrier`]).
-const FLOOR: f64 = 1e-4;
-
 impl Barrier {
     /// d₀ = `influence` (m) and k = `gain`, both finite and positive.
     pub fn new(influence: f64, gain: f64) -> Result<Self, CollideError> {
@@ -43,15 +40,10 @@ impl Barrier {
         self.gain
     }
 
-    /// (f(d), −f′(d)): the repulsion at clearance `d` and its stiffness, both ≥ 0.
+    /// (f(d), −f′(d)): the repulsion at clearance `d` and its stiffness, both ≥ 0
+    /// ([`pmp_field::barrier_force`]).
     pub fn force(&self, d: f64) -> (f64, f64) {
-        let d0 = self.influence;
-        if d >= d0 {
-            return (0.0, 0.0);
-        }
-        let d = d.max(FLOOR * d0);
-        let x = d0 / d - 1.0;
-        (self.gain * x * x, 2.0 * self.gain * x * d0 / (d * d))
+        pmp_field::barrier_force(d, self.influence, self.gain)
     }
 
     /// How near the barrier is to being broken at clearance `d` (a paced field's hold, see
@@ -59,17 +51,12 @@ impl Barrier {
     /// that presses a link onto an obstacle yields its Γ in the last millimetres, so that the
     /// paced barrier holds the link clear.
     pub fn hold(&self, d: f64) -> f64 {
-        let x = (1.0 - d / (0.05 * self.influence)).clamp(0.0, 1.0);
-        x * x * (3.0 - 2.0 * x)
+        pmp_field::barrier_hold(d, self.influence)
     }
 
     /// U(d), the potential of [`force`](Self::force) above the floor (f = −U′): 0 beyond d₀.
     pub fn potential(&self, d: f64) -> f64 {
-        let d0 = self.influence;
-        if d >= d0 {
-            return 0.0;
-        }
-        self.gain * (d0 * d0 * (1.0 / d - 1.0 / d0) - 2.0 * d0 * (d0 / d).ln() + d0 - d)
+        pmp_field::barrier_potential(d, self.influence, self.gain)
     }
 }
 

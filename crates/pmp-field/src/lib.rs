@@ -22,9 +22,13 @@
 //! What lives where: `context` (gate ids, the [`Clock`], a body's [`State`], [`FieldError`]:
 //! what fields and targets are evaluated with), `field` (the [`Field`] trait, its
 //! [`StiffnessForms`] and [`FieldWork`]), `coupling` (the two-body trait), `target` (block A),
-//! `builtin` (the paper's fields), `factors` (the factored stiffness D + Lᵀ S L), `gains` (the
+//! `builtin` (the paper's fields), `balance` ([`BalanceField`]: the centre of mass's ground
+//! projection kept inside the support polygon, §6), `barrier` (the barrier law the constraint
+//! fields share, [`barrier_force`]), `factors` (the factored stiffness D + Lᵀ S L), `gains` (the
 //! six gains of a reach and their one check), `reference` (where a pose task measures ρ from).
 
+mod balance;
+mod barrier;
 mod builtin;
 mod context;
 mod coupling;
@@ -34,6 +38,8 @@ mod gains;
 mod reference;
 mod target;
 
+pub use balance::BalanceField;
+pub use barrier::{barrier_force, barrier_hold, barrier_potential};
 pub use builtin::{PoseField, PositionField, PostureField, RangeOfMotion};
 pub use context::{Clock, FieldError, GateId, Gating, State};
 pub use coupling::{CouplingField, Pair, Side};

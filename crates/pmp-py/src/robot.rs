@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use numpy::{AllowTypeChange, PyArrayLikeDyn};
-use pmp_chain::{Data, FrameId, Model};
+use pmp_chain::{CenterOfMass, Data, FrameId, Model};
 use pmp_urdf::RobotSource;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
@@ -353,11 +353,11 @@ impl Chain {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (q, batch) = self.configurations(&q)?;
         let n = self.model.dof().max(1);
-        let mut data = Data::new(&self.model);
+        let (mut data, mut com) = (Data::new(&self.model), CenterOfMass::new(&self.model));
         let mut out: Vec<f64> = Vec::with_capacity(3 * batch.unwrap_or(1));
         for (i, row) in q.chunks_exact(n).enumerate().take(batch.unwrap_or(1)) {
             self.update(&mut data, row, i)?;
-            out.extend(data.update_center_of_mass(&self.model).map_err(input)?.coords.iter());
+            out.extend(com.update(&self.model, &data).map_err(input)?.coords.iter());
         }
         match batch {
             Some(c) => shaped(py, out, &[c, 3]),
@@ -375,11 +375,11 @@ impl Chain {
         if batch.is_some() {
             return Err(input("com_jacobian takes one configuration (dof,), not a batch"));
         }
-        let mut data = Data::new(&self.model);
+        let (mut data, mut com) = (Data::new(&self.model), CenterOfMass::new(&self.model));
         self.update(&mut data, &q, 0)?;
-        data.update_center_of_mass(&self.model).map_err(input)?;
+        com.update(&self.model, &data).map_err(input)?;
         let mut j = nalgebra::Matrix3xX::zeros(self.model.dof());
-        data.com_jacobian_into(&self.model, &mut j);
+        com.jacobian_into(&self.model, &data, &mut j);
         let rows: Vec<f64> = (0..3).flat_map(|r| j.row(r).iter().copied().collect::<Vec<_>>()).collect();
         shaped(py, rows, &[3, self.model.dof()])
     }
