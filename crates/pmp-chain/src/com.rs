@@ -101,24 +101,26 @@ impl CenterOfMass {
         column / self.mass
     }
 
+    /// Every joint's J_com column, its mimic multiplier applied, with the variable it adds to
+    /// (mimic joints add to their master's).
+    fn columns<'a>(&'a self, model: &'a Model, data: &'a Data) -> impl Iterator<Item = (usize, Vector3<f64>)> + 'a {
+        model.nodes.iter().enumerate().map(move |(i, n)| (n.variable, self.column(model, data, i) * n.multiplier))
+    }
+
     /// τ += J_comᵀ F: the torques of a force `force` (world) pulling on the centre of mass, as
     /// if applied to every body in proportion to its mass (Eq. 5 summed over the bodies, m_b/M
     /// each).
     pub fn add_force_torques(&self, model: &Model, data: &Data, force: &Vector3<f64>, tau: &mut [f64]) {
         assert_eq!(tau.len(), model.dof(), "tau has the wrong length");
-        for (i, n) in model.nodes.iter().enumerate() {
-            tau[n.variable] += n.multiplier * self.column(model, data, i).dot(force);
+        for (variable, column) in self.columns(model, data) {
+            tau[variable] += column.dot(force);
         }
     }
 
     /// ċ = J_com q̇: the velocity of the centre of mass (world).
     pub fn velocity(&self, model: &Model, data: &Data, qdot: &[f64]) -> Vector3<f64> {
         assert_eq!(qdot.len(), model.dof(), "qdot has the wrong length");
-        let mut v = Vector3::zeros();
-        for (i, n) in model.nodes.iter().enumerate() {
-            v += self.column(model, data, i) * (n.multiplier * qdot[n.variable]);
-        }
-        v
+        self.columns(model, data).map(|(variable, column)| column * qdot[variable]).sum()
     }
 
     /// Writes the 3×n Jacobian of the centre of mass into `out` (one column per configuration
@@ -126,9 +128,9 @@ impl CenterOfMass {
     pub fn jacobian_into(&self, model: &Model, data: &Data, out: &mut Matrix3xX<f64>) {
         assert_eq!(out.ncols(), model.dof(), "the Jacobian must have one column per DoF");
         out.fill(0.0);
-        for (i, n) in model.nodes.iter().enumerate() {
-            let mut col = out.column_mut(n.variable);
-            col += self.column(model, data, i) * n.multiplier;
+        for (variable, column) in self.columns(model, data) {
+            let mut col = out.column_mut(variable);
+            col += column;
         }
     }
 }

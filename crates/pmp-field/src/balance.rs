@@ -96,15 +96,20 @@ impl BalanceField {
     /// How far the ground point `p` is inside the polygon shrunk by the margin (m; negative
     /// outside): minᵢ hᵢ, exact inside a convex polygon, a lower bound on the distance outside.
     pub fn clearance(&self, p: &Vector2<f64>) -> f64 {
-        self.normals.iter().zip(&self.offsets).map(|(n, o)| n.dot(p) - o).fold(f64::INFINITY, f64::min) - self.margin
+        self.edges(p).map(|(_, h)| h).fold(f64::INFINITY, f64::min)
+    }
+
+    /// Each edge's inward normal nᵢ and the clearance hᵢ = nᵢ·p − offsetᵢ − margin of the
+    /// ground point `p`.
+    fn edges<'a>(&'a self, p: &'a Vector2<f64>) -> impl Iterator<Item = (&'a Vector2<f64>, f64)> + 'a {
+        self.normals.iter().zip(&self.offsets).map(move |(n, o)| (n, n.dot(p) - o - self.margin))
     }
 
     /// The pull F on the centre of mass at ground point `p`, and K = −∂F/∂c̄ (both in the
     /// ground plane, as 3-vectors and 3 × 3 with zero z), and the smallest edge clearance.
     fn pull(&self, p: &Vector2<f64>) -> (Vector3<f64>, Matrix3<f64>, f64) {
         let (mut force, mut stiffness, mut nearest) = (Vector3::zeros(), Matrix3::zeros(), f64::INFINITY);
-        for (n, o) in self.normals.iter().zip(&self.offsets) {
-            let h = n.dot(p) - o - self.margin;
+        for (n, h) in self.edges(p) {
             nearest = nearest.min(h);
             let (f, k) = barrier_force(h, self.influence, self.gain);
             let n3 = Vector3::new(n.x, n.y, 0.0);
@@ -257,12 +262,7 @@ mod tests {
         data.update(model, q).unwrap();
         let c = CenterOfMass::new(model).update(model, &data).unwrap();
         let p = Vector2::new(c.x, c.y);
-        field
-            .normals
-            .iter()
-            .zip(&field.offsets)
-            .map(|(n, o)| barrier_potential(n.dot(&p) - o - field.margin, field.influence, field.gain))
-            .sum()
+        field.edges(&p).map(|(_, h)| barrier_potential(h, field.influence, field.gain)).sum()
     }
 
     #[test]

@@ -157,11 +157,11 @@ fn finish(like: &Likelihood, p: [f64; 2], peak: f64, occam: f64, mut evaluations
         }
         filter
     };
-    let filters = match like.deviation2 > 0.0 {
-        true => DEVIATION_SCALES.map(|scale| pass(like.deviation2 * scale * scale)),
-        false => [pass(0.0); DEVIATION_SCALES.len()],
+    let (filters, passes) = match like.deviation2 > 0.0 {
+        true => (DEVIATION_SCALES.map(|scale| pass(like.deviation2 * scale * scale)), DEVIATION_SCALES.len()),
+        false => ([pass(0.0); DEVIATION_SCALES.len()], 1),
     };
-    evaluations += DEVIATION_SCALES.len();
+    evaluations += passes;
     let evidence = marginal(&filters, like.noise2) + occam;
     Fit { onset: p[0], duration: p[1].exp(), peak, evidence, occam, filters, evaluations }
 }
@@ -177,9 +177,10 @@ fn marginal(filters: &[Filter; DEVIATION_SCALES.len()], noise2: f64) -> f64 {
 /// stream does between refits (a few µs: one filter step per scale).
 pub(crate) fn advance(like: &Likelihood, fit: &Fit) -> Fit {
     let (Some(t), Some(x)) = (like.t.last(), like.x.last()) else { return *fit };
+    // Each filter holds its own scale's jerk intensity: the step reads only the path and noise.
     let mut filters = fit.filters;
-    for (filter, scale) in filters.iter_mut().zip(DEVIATION_SCALES) {
-        filter.step(&Likelihood { deviation2: like.deviation2 * scale * scale, ..*like }, *t, x);
+    for filter in &mut filters {
+        filter.step(like, *t, x);
     }
     let peak = filters[BASE_SCALE].value(like.noise2);
     Fit { peak, evidence: marginal(&filters, like.noise2) + fit.occam, filters, evaluations: 0, ..*fit }

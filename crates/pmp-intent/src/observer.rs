@@ -290,10 +290,10 @@ impl Observer {
     }
 
     /// Both families of every candidate fitted to `observed`, in one parallel pass: (own
-    /// gesture, straight). With `previous` (the same candidates' fits one sample ago) and a
-    /// candidate `k`: that candidate refitted from its last fit ([`fit::refit`]), every other
-    /// one advanced by the new sample at its last (t₀, T) ([`fit::advance`]), instead of the
-    /// grid search.
+    /// gesture, straight). With `previous` (the same candidates' fits one sample ago) and two
+    /// candidates: those refitted from their last fits ([`fit::refit`]), every other one
+    /// advanced by the new sample at its last (t₀, T) ([`fit::advance`]), instead of the grid
+    /// search.
     fn fit_families(
         &self,
         prepared: &Prepared,

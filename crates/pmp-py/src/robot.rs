@@ -380,8 +380,9 @@ impl Chain {
         com.update(&self.model, &data).map_err(input)?;
         let mut j = nalgebra::Matrix3xX::zeros(self.model.dof());
         com.jacobian_into(&self.model, &data, &mut j);
-        let rows: Vec<f64> = (0..3).flat_map(|r| j.row(r).iter().copied().collect::<Vec<_>>()).collect();
-        shaped(py, rows, &[3, self.model.dof()])
+        let n = self.model.dof();
+        let rows = (0..3).flat_map(|row| (0..n).map(move |col| (row, col))).map(|rc| j[rc]).collect();
+        shaped(py, rows, &[3, n])
     }
 
     /// The middle of every joint range (0 for a continuous joint): the default start.

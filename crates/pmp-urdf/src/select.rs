@@ -1,6 +1,6 @@
 //! Cutting a robot into the part that moves: a chain from a base link to one or several tips.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use nalgebra::{Rotation3, Translation3};
 use pmp_chain::Pose;
@@ -68,17 +68,11 @@ fn reverse(j: &Joint) -> (Joint, Joint) {
         axis: -j.axis,
         ..j.clone()
     };
+    // The frozen reverse of the joint at motion 0, hung from the new link instead of C.
     let hanging = Joint {
         name: format!("{}.reversed_origin", j.name),
-        kind: JointType::Fixed,
         parent: turning_link,
-        child: j.parent.clone(),
-        origin: j.origin.inverse(),
-        axis: j.axis,
-        limits: None,
-        velocity_limit: None,
-        effort_limit: None,
-        mimic: None,
+        ..frozen(j, j.origin.inverse(), true)
     };
     (turning, hanging)
 }
@@ -134,14 +128,14 @@ impl Robot {
         if selection.tips.is_empty() {
             return Err(UrdfError::NoTips);
         }
-        // The joints from the base up to the old root, and each link's place on that path.
+        // The joints from the base up to the old root, and the links on that path.
         let mut above = vec![false; n];
-        let mut up_path: HashMap<&str, usize> = HashMap::from([(base, 0)]);
+        let mut up_path: HashSet<&str> = HashSet::from([base]);
         let mut link = base;
         while let Some(&j) = parent_joint.get(link) {
             above[j] = true;
             link = &joints[j].parent;
-            up_path.insert(link, up_path.len());
+            up_path.insert(link);
         }
         // Rank of each joint on a base → tip path: the first tip whose path holds it. A path
         // climbs from the base to the tip's lowest ancestor on the base's own path to the root
@@ -153,7 +147,7 @@ impl Robot {
                 return Err(unknown_link(tip));
             }
             let mut link = tip.as_str();
-            while !up_path.contains_key(link) {
+            while !up_path.contains(link) {
                 let &j = parent_joint
                     .get(link)
                     .ok_or_else(|| UrdfError::TipNotBelowBase { base: base.to_owned(), tip: tip.clone() })?;
