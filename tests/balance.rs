@@ -2,8 +2,9 @@
 //! enough that leaning the trunk alone would carry its centre of mass past the toes. The reach
 //! and the balance are two fields under one gate (Eq. 11): the position field on the hand and
 //! the balance barrier on the centre of mass's ground projection ([`BalanceField`]). With it,
-//! the projection stays inside the foot by the margin at every recorded sample; without it,
-//! the same reach leaves the foot by 16 cm.
+//! the projection stays inside the foot by the margin at every recorded sample (2.3 cm inside
+//! it at the nearest, measured) while the knees and hips fold and the hand still arrives;
+//! without it, the same reach leaves the foot by 16 cm.
 
 use nalgebra::{Vector2, Vector3};
 use pmp::chain::{CenterOfMass, Data, Inertial, JointSpec, Model, ModelBuilder};
@@ -45,8 +46,9 @@ const MARGIN: f64 = 0.01;
 /// The balance barrier's influence d₀ (m).
 const INFLUENCE: f64 = 0.04;
 /// The integrator's error tolerance per step (rad). The barrier cannot be crossed by the flow
-/// (its potential is unbounded); a recorded crossing is integration error, 37 µm at the default
-/// 1e-5 and 0.24 µm at 1e-6 (measured), so the test runs at 1e-6.
+/// (its potential is unbounded); a recorded crossing would be integration error (37 µm at the
+/// default 1e-5 with a reach pressed onto the margin, 0.24 µm at 1e-6, measured), so the test
+/// runs at 1e-6.
 const TOLERANCE: f64 = 1e-6;
 /// The centre of mass is within this distance of every joint of the stander (m): a step's error
 /// of `TOLERANCE` rad moves it by at most `LEVER · TOLERANCE`.
@@ -65,7 +67,21 @@ fn least_clearance(model: &Model, postures: impl Iterator<Item = Vec<f64>>, fiel
         .fold(f64::INFINITY, f64::min)
 }
 
-fn reach(balance: bool) -> (f64, f64, bool) {
+/// What a reach did: the least clearance of the projection, the hand's final error, whether
+/// the joint limits held, and the peak joint speed (rad/s).
+struct Reach {
+    clearance: f64,
+    error: f64,
+    within_limits: bool,
+    /// The fastest joint speed over the gesture, and over its last 5 % (rad/s).
+    peak_speed: f64,
+    late_speed: f64,
+}
+
+/// The reach's deadline (s).
+const DEADLINE: f64 = 1.5;
+
+fn reach(balance: bool) -> Reach {
     let model = stander();
     let field = BalanceField::new(&FOOT, MARGIN, INFLUENCE, 200.0).unwrap();
     // Standing, arm down; the goal 0.5 m forward, 0.8 m up (at the hip).
@@ -73,9 +89,9 @@ fn reach(balance: bool) -> (f64, f64, bool) {
     let goal = Vector3::new(0.5, 0.0, 0.8);
     let hand = model.frame_id("hand").unwrap();
     let mut scene = Scene::new();
-    let gate = scene.add_gate(Gate::terminal(0.0, 1.5).unwrap());
+    let gate = scene.add_gate(Gate::terminal(0.0, DEADLINE).unwrap());
     let body = scene.add_body("stander", model.clone(), q0).unwrap();
-    scene.add_field(body, gate, PositionField::reach(hand, goal, gate, 1.0, 10.0).unwrap()).unwrap();
+    scene.add_field(body, gate, PositionField::reach(hand, goal, gate, 1.0, 50.0).unwrap()).unwrap();
     scene.add_field(body, gate, RangeOfMotion::new(1.0, 50.0).unwrap()).unwrap();
     if balance {
         scene.add_field(body, gate, field.clone()).unwrap();
@@ -84,21 +100,46 @@ fn reach(balance: bool) -> (f64, f64, bool) {
         .unwrap()
         .run(&RunOptions { record_interval: Some(0.005), ..Default::default() })
         .unwrap();
-    let clearance = least_clearance(&model, o.record.samples.iter().map(|s| s.bodies[0].q.clone()), &field);
-    (clearance, o.report.tasks[0].error, o.report.within_limits)
+    let samples = &o.record.samples;
+    let speed = |s: &pmp::synergy::Sample| s.bodies[0].qdot.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let late = 0.95 * DEADLINE;
+    Reach {
+        clearance: least_clearance(&model, samples.iter().map(|s| s.bodies[0].q.clone()), &field),
+        error: o.report.tasks[0].error,
+        within_limits: o.report.within_limits,
+        peak_speed: samples.iter().map(speed).fold(0.0, f64::max),
+        late_speed: samples.iter().filter(|s| s.t >= late).map(speed).fold(0.0, f64::max),
+    }
 }
 
 #[test]
 fn the_balance_field_keeps_the_centre_of_mass_over_the_foot() {
-    let (without, reached_without, _) = reach(false);
-    assert!(without < -0.02, "the reach alone must leave the foot (by > 2 cm past the margin): {without} m");
-    assert!(reached_without < 1e-3, "unbalanced, the hand arrives: {reached_without} m");
-    let (with, _, within) = reach(true);
+    let free = reach(false);
+    assert!(
+        free.clearance < -0.02,
+        "the reach alone must leave the foot (by > 2 cm past the margin): {} m",
+        free.clearance
+    );
+    assert!(free.error < 1e-3, "unbalanced, the hand arrives: {} m", free.error);
+    let held = reach(true);
     // Two steps' integration error at most past the margin line.
-    assert!(with > -2.0 * LEVER * TOLERANCE, "the projection left the foot less the margin by {} m", -with);
-    assert!(within);
-    // Not asserted: the hand. Held by the balance barrier (its hold yields the reach's Γ at the
-    // margin), it stops 0.099 m short; whether the crouch that reaches it balanced exists for
-    // this body, and how the reach should slide along the balance boundary, is issue 28's open
-    // part.
+    assert!(
+        held.clearance > -2.0 * LEVER * TOLERANCE,
+        "the projection left the foot less the margin by {} m",
+        -held.clearance
+    );
+    assert!(held.within_limits);
+    // The reach slides along the balance boundary (the knees and hips fold, the trunk leans):
+    // the hand arrives within the report's tolerance.
+    assert!(held.error < 1e-3, "balanced, the hand still arrives: {} m short", held.error);
+    // And the body comes to rest by the deadline, with nothing squeezed into its last instant:
+    // a minimum-jerk profile's speed over its last 5 % is at most 3.6 % of its peak
+    // (30 s²(1 − s)² at s = 0.95 against 1.875); the folding starts late, when the projection
+    // nears the margin, so allow 10 %.
+    assert!(
+        held.late_speed <= 0.1 * held.peak_speed,
+        "joint speed {} rad/s in the last 5 % against a peak of {} rad/s",
+        held.late_speed,
+        held.peak_speed
+    );
 }

@@ -47,9 +47,9 @@ impl Barrier {
     }
 
     /// How near the barrier is to being broken at clearance `d` (a paced field's hold, see
-    /// `pmp_field::Field::hold`): 0 beyond d₀/20, 1 at contact, a smoothstep between. A goal
-    /// that presses a link onto an obstacle yields its Γ in the last millimetres, so that the
-    /// paced barrier holds the link clear.
+    /// `pmp_field::Field::hold`): 0 beyond d₀/20, 1 at contact, a smoothstep between. A goal's
+    /// push that presses a link onto an obstacle yields its Γ in the last millimetres, so that
+    /// the paced barrier holds the link clear.
     pub fn hold(&self, d: f64) -> f64 {
         pmp_field::barrier_hold(d, self.influence)
     }

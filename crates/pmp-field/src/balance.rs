@@ -17,8 +17,10 @@ use crate::{Clock, Field, FieldError, FieldWork, Gating, State, StiffnessForms, 
 /// projection is more than d₀ inside every edge, unbounded at the margin. For a convex polygon
 /// the projection is inside (by the margin) exactly when every hᵢ > 0, so summing the edges'
 /// barriers keeps it in. τ = J_comᵀ F (Eq. 5 applied to every body in proportion to its mass).
-/// Paced, like every constraint field: its [`hold`](Field::hold) yields the goals' Γ as the
-/// projection nears the margin, so that a reach does not push the balance through.
+/// Paced, like every constraint field: as the projection nears the margin
+/// ([`hold`](Field::hold)), the goals' push toward the edge yields its Γ
+/// ([`yield_push`](Field::yield_push), along the field's own torque J_comᵀ F), so that a reach
+/// does not push the balance through, and slides along it instead.
 #[derive(Debug, Clone)]
 pub struct BalanceField {
     /// Hull vertices, counter-clockwise, and each edge's inward unit normal and offset

@@ -6,7 +6,7 @@ use pmp_chain::{FrameId, rotation};
 
 use crate::target::{check_gain, invalid};
 use crate::{
-    Clock, Field, FieldError, FieldWork, GateId, Gating, Goal, MovingTarget, PoseFrame, State, Stiffness,
+    Clock, Field, FieldError, FieldWork, GateId, Gating, Goal, MovingTarget, PoseFrame, Push, State, Stiffness,
     StiffnessFactors, StiffnessForms, TaskKind, TaskSample,
 };
 
@@ -411,6 +411,20 @@ impl RangeOfMotion {
     }
 }
 
+impl RangeOfMotion {
+    /// (variable, whether its nearer limit is the lower one, hold) for each limited variable
+    /// within three decay lengths Δq of a limit: the hold a smoothstep of its margin, 1 at the
+    /// limit.
+    fn joint_holds<'a>(&'a self, state: &'a State) -> impl Iterator<Item = (usize, bool, f64)> + 'a {
+        state.model.variables().iter().zip(state.q).enumerate().filter_map(move |(i, (v, q))| {
+            let l = v.limits?;
+            let reach = 3.0 * (l.upper - l.lower) / self.gamma;
+            let x = (1.0 - l.margin(*q) / reach).clamp(0.0, 1.0);
+            (reach > 0.0 && x > 0.0).then(|| (i, q - l.lower < l.upper - q, x * x * (3.0 - 2.0 * x)))
+        })
+    }
+}
+
 impl Field for RangeOfMotion {
     fn name(&self) -> &str {
         "range_of_motion"
@@ -420,20 +434,18 @@ impl Field for RangeOfMotion {
     }
     /// 1 at or past a limit, 0 more than three decay lengths Δq inside every limit, smooth between
     /// (a smoothstep of the nearest joint's margin): a goal that pushes a joint against its limit
-    /// then yields its Γ, and Eq. 10's barrier holds the joint at a bounded depth (against a goal
-    /// under the full Γ, a paced barrier would give way by Δq·ln(1/(1 − ξ)), without bound at
-    /// the deadline).
+    /// then yields its Γ there ([`yield_push`](Field::yield_push)), and Eq. 10's barrier holds
+    /// the joint at a bounded depth (against a goal under the full Γ, a paced barrier would
+    /// give way by Δq·ln(1/(1 − ξ)), without bound at the deadline).
     fn hold(&self, state: &State, _work: &FieldWork) -> f64 {
-        let mut hold = 0.0_f64;
-        for (v, q) in state.model.variables().iter().zip(state.q) {
-            let Some(l) = v.limits else { continue };
-            let reach = 3.0 * (l.upper - l.lower) / self.gamma;
-            if reach > 0.0 {
-                let x = (1.0 - l.margin(*q) / reach).clamp(0.0, 1.0);
-                hold = hold.max(x * x * (3.0 - 2.0 * x));
-            }
+        self.joint_holds(state).fold(0.0, |hold, (_, _, h)| hold.max(h))
+    }
+    /// Each joint near a limit yields on its own (the joints' limits are independent faces):
+    /// a goal keeps its full Γ on every other joint, and on this one away from the limit.
+    fn yield_push(&self, state: &State, _work: &FieldWork, _torques: &[f64], _hold: f64, push: &mut Push) {
+        for (i, lower, hold) in self.joint_holds(state) {
+            push.yield_joint(i, lower, hold);
         }
-        hold
     }
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Factors

@@ -5,7 +5,7 @@ use std::any::Any;
 use nalgebra::{DMatrix, Matrix6xX, Vector3};
 use pmp_chain::Model;
 
-use crate::{Clock, FieldError, GateId, Gating, Goal, State, StiffnessFactors};
+use crate::{Clock, FieldError, GateId, Gating, Goal, Push, State, StiffnessFactors};
 
 /// The kind of task a field serves, for records and reports.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -119,15 +119,29 @@ pub trait Field: Send + Sync + std::fmt::Debug {
 
     /// How near a paced constraint is to being broken at `state`, in [0, 1], asked right after
     /// [`add_torques`](Self::add_torques) at that state (so that it may read what that left in
-    /// `work`). The goals on the same body keep Γ·(1 − hold) + ξ̇·hold of their gate's weight
-    /// (the largest hold of the body's constraints counts): the full Γ while every constraint
-    /// is clear, and the constraints' own ξ̇ where one is at its limit. A goal that a
-    /// constraint forbids then cannot push through it as Γ diverges (Eq. 11's balance, both
-    /// fading together, so nothing is squeezed into the deadline's last instant), and the
-    /// report says "not reached". The default, 0, never holds a goal back.
+    /// `work`): 0 while it is clear, 1 at its limit. With a hold above 0 the constraint takes
+    /// its share out of the goals' [`Push`] ([`yield_push`](Self::yield_push)). The default, 0,
+    /// never yields anything.
     fn hold(&self, state: &State, work: &FieldWork) -> f64 {
         let _ = (state, work);
         0.0
+    }
+
+    /// Takes out of the goals' `push` on this body (what their Γ adds beyond the pace ξ̇) the
+    /// part that would close this constraint's clearance, in proportion to `hold` (its
+    /// [`hold`](Self::hold), above 0), at `state`, right after `hold`. `torques` are the
+    /// field's own torques at that state, unweighted: the direction in which its clearance
+    /// grows. A goal that a constraint forbids then cannot push through it as Γ diverges (its
+    /// push into it is paced like the constraint, Eq. 11's balance between the two holding,
+    /// and nothing is squeezed into the deadline's last instant; the report says "not
+    /// reached"), while it keeps its full Γ along the constraint and away from it.
+    ///
+    /// The default yields along `torques` ([`Push::yield_along`]): exact for a constraint
+    /// with one active face. A field with several independent ones (the range of motion's
+    /// joints) yields to each.
+    fn yield_push(&self, state: &State, work: &FieldWork, torques: &[f64], hold: f64, push: &mut Push) {
+        let _ = (state, work);
+        push.yield_along(torques, hold);
     }
 
     /// Which forms of its stiffness the field gives, asked once per simulation. The default,
@@ -247,6 +261,9 @@ impl<F: Field + ?Sized> Field for Box<F> {
     }
     fn hold(&self, state: &State, work: &FieldWork) -> f64 {
         (**self).hold(state, work)
+    }
+    fn yield_push(&self, state: &State, work: &FieldWork, torques: &[f64], hold: f64, push: &mut Push) {
+        (**self).yield_push(state, work, torques, hold, push)
     }
     fn stiffness_forms(&self) -> StiffnessForms {
         (**self).stiffness_forms()

@@ -25,7 +25,8 @@
 //! `builtin` (the paper's fields), `balance` ([`BalanceField`]: the centre of mass's ground
 //! projection kept inside the support polygon, §6), `barrier` (the barrier law the constraint
 //! fields share, [`barrier_force`]), `factors` (the factored stiffness D + Lᵀ S L), `gains` (the
-//! six gains of a reach and their one check), `reference` (where a pose task measures ρ from).
+//! six gains of a reach and their one check), `push` (the goals' [`Push`] that a constraint near
+//! its limit yields to), `reference` (where a pose task measures ρ from).
 
 mod balance;
 mod barrier;
@@ -35,6 +36,7 @@ mod coupling;
 mod factors;
 mod field;
 mod gains;
+mod push;
 mod reference;
 mod target;
 
@@ -46,5 +48,6 @@ pub use coupling::{CouplingField, Pair, Side};
 pub use factors::StiffnessFactors;
 pub use field::{Field, FieldWork, StiffnessForms, TaskKind, TaskSample};
 pub use gains::Gains;
+pub use push::Push;
 pub use reference::PoseFrame;
 pub use target::{Goal, GoalPath, Interpolation, MovingTarget, Stiffness, Stroke, Waypoints};

@@ -1,7 +1,6 @@
 //! A scene: bodies, gates, and fields bound to gates.
 
 use std::sync::Arc;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use nalgebra::DMatrix;
 use pmp_chain::Model;
@@ -83,9 +82,6 @@ pub(crate) struct Binding {
     pub gate: usize,
     pub gating: Gating,
     pub field: Box<dyn Field>,
-    /// A goal's: the hold of its body's nearest constraint at the last evaluation (f64 bits), set
-    /// where the torques are evaluated and read by the stiffness at the same state.
-    pub held: AtomicU64,
 }
 
 /// A field between two bodies, bound to a gate.
@@ -99,7 +95,7 @@ pub(crate) struct Coupling {
 
 /// A field's weight among a simulation's gate weights, which hold Γ of every gate, then every
 /// gate's rate ξ̇ ([`Gating`]).
-fn weight_of(gate: usize, gating: Gating, weights: &[f64]) -> f64 {
+pub(crate) fn weight_of(gate: usize, gating: Gating, weights: &[f64]) -> f64 {
     match gating {
         Gating::Shared => weights[gate],
         Gating::Paced => weights[weights.len() / 2 + gate],
@@ -107,27 +103,11 @@ fn weight_of(gate: usize, gating: Gating, weights: &[f64]) -> f64 {
 }
 
 impl Binding {
-    /// This field's gate weight among `weights`: ξ̇ for a paced constraint; for a goal,
-    /// ξ̇ + (Γ − ξ̇)·(1 − held), `held` the hold of its body's nearest constraint at the last
-    /// evaluation: Γ (Eq. 11) while every constraint is clear, and the constraints' own ξ̇ where
-    /// one is at its limit, so that a goal it forbids cannot push through it as Γ diverges, and
-    /// nothing is squeezed into the deadline's last instant (both fade together).
+    /// This field's gate weight (Γ or ξ̇) among `weights`. A goal's stiffness keeps its full
+    /// Γ: where a constraint takes a share of its push ([`Field::yield_push`]) the stiffness
+    /// overstates the flow's, which a W-method tolerates.
     pub fn weight(&self, weights: &[f64]) -> f64 {
-        let paced = weight_of(self.gate, Gating::Paced, weights);
-        match self.gating {
-            Gating::Paced => paced,
-            Gating::Shared => {
-                let (gamma, held) = (weights[self.gate], f64::from_bits(self.held.load(Ordering::Relaxed)));
-                if held == 0.0 { gamma } else { gamma + (paced - gamma) * held }
-            }
-        }
-    }
-
-    /// Records the hold of the body's nearest constraint (see [`Field::hold`]) for a goal's
-    /// weight, where the torques are evaluated (the stiffness at the same state reads it).
-    pub fn set_held(&self, held: f64) {
-        let held = if held.is_finite() { held.clamp(0.0, 1.0) } else { 1.0 };
-        self.held.store(held.to_bits(), Ordering::Relaxed);
+        weight_of(self.gate, self.gating, weights)
     }
 }
 
@@ -218,13 +198,7 @@ impl Scene {
             }
         }
         let gating = field.gating();
-        self.bindings.push(Binding {
-            body: body.0,
-            gate: gate.0,
-            gating,
-            field: Box::new(field),
-            held: AtomicU64::new(0),
-        });
+        self.bindings.push(Binding { body: body.0, gate: gate.0, gating, field: Box::new(field) });
         Ok(FieldId(self.bindings.len() - 1))
     }
 

@@ -245,11 +245,13 @@ fn a_paced_barrier_never_makes_the_posture_jump_at_the_deadline() {
 fn a_joint_pushed_against_its_limit_is_held_and_the_landing_slowed_to_its_rates() {
     // Fig. 8's goal, which pushes joints against their ranges: the barrier must hold against
     // the attractor to the deadline. Against a goal under the full Γ a paced barrier would give
-    // way by Δq·ln(1/(1 − ξ)) (39 Δq at the integrator's deadline horizon); its `hold` makes the
-    // goal yield near the limit, so the joint stops at the balance of equal weights, where the
-    // exponential barrier, e^(depth/Δq), meets a pull K₂|e||J| ≈ 10: depth ≤ Δq·ln 10 ≈ 2.3 Δq.
-    // Bound: 3 Δq of the joint with the smallest Δq (Eq. 11's shared gate stays inside: its
-    // barrier is as strong as the goal from the start).
+    // way by Δq·ln(1/(1 − ξ)) (39 Δq at the integrator's deadline horizon); near its limit each
+    // joint takes out of the goal's push the part that presses it there (`Field::yield_push`),
+    // so the joint stops where the exponential barrier, e^(depth/Δq), meets the goal's pull at
+    // equal weights, K₂|e||J| ≈ 10: depth ≤ Δq·ln 10 ≈ 2.3 Δq. Bound: 3 Δq of the joint with the
+    // smallest Δq (Eq. 11's shared gate stays inside: its barrier is as strong as the goal from
+    // the start). Measured: 0.000° (1.88° when the whole goal yielded its Γ to the nearest
+    // limit, pressing on the others).
     let goal = Vector3::new(-0.1, -0.2, -0.1);
     let shared = reach_with_rom(goal, Gating::Shared, RateLimits::default());
     let paced = reach_with_rom(goal, Gating::Paced, RateLimits::default());
@@ -261,7 +263,7 @@ fn a_joint_pushed_against_its_limit_is_held_and_the_landing_slowed_to_its_rates(
         .filter_map(|v| v.limits.map(|l| (l.upper - l.lower) / 50.0))
         .fold(f64::INFINITY, f64::min);
     assert!(vp <= 3.0 * dq, "paced {vp} vs shared {vs}, Δq {dq}");
-    // The balance's slow mode still lands in the last instant (20 rad/s). With a velocity limit
+    // The balance's slow mode still lands fast (7.8 rad/s at the elbow, measured). With a velocity limit
     // the clock is slowed there: the landing keeps it.
     let limited =
         reach_with_rom(goal, Gating::Paced, RateLimits { velocity: Some(vec![2.0; 7]), ..Default::default() });

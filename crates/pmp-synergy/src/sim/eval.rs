@@ -5,12 +5,12 @@
 
 use nalgebra::{DMatrix, Matrix6xX};
 use pmp_chain::Data;
-use pmp_field::{Clock, FieldWork, Gating, Pair, Side, State, StiffnessForms};
+use pmp_field::{Clock, FieldWork, Gating, Pair, Push, Side, State, StiffnessForms};
 
 use super::timeline::Mode;
 use super::warp::{Clocked, Warp};
 use crate::report::Stats;
-use crate::scene::{Binding, Body, Coupling};
+use crate::scene::{Binding, Body, Coupling, weight_of};
 use crate::{Compliance, Scene, StepError, SynergyError};
 
 /// The scene and everything an evaluation reads or writes: the clock (t, σ, gate weights), the
@@ -49,6 +49,10 @@ pub(super) struct BodyWork {
     pub dof: usize,
     pub tau: Vec<f64>,
     pub tmp: Vec<f64>,
+    /// The goals' push (what Γ adds beyond the pace, [`Push`]) and its scratch.
+    pub push: Vec<f64>,
+    pub cg: Vec<f64>,
+    pub unit: Vec<f64>,
     pub jac: Matrix6xX<f64>,
     /// The dense stiffness, for bodies that form it (`None`: applied as products only).
     pub dense: Option<DenseStiffness>,
@@ -204,10 +208,9 @@ impl Flow {
             let q = w.of(y);
             w.data.update(&body.model, q).map_err(kinematics_failed(clock.t))?;
             w.tau.fill(0.0);
-            // Constraints first: how near the nearest is to being broken (`Field::hold`, after
-            // its torques) sets how much of Γ the goals keep (`Binding::weight`).
-            let mut held = 0.0_f64;
-            for pass in [Gating::Paced, Gating::Shared] {
+            w.push.fill(0.0);
+            let mut pushing = false;
+            for pass in [Gating::Shared, Gating::Paced] {
                 let bindings = self.scene.bindings.iter().zip(self.work.iter_mut());
                 for (binding, work) in bindings.filter(|(b, _)| b.body == bi && b.gating == pass) {
                     let state = State { model: &body.model, data: &w.data, q };
@@ -216,27 +219,32 @@ impl Flow {
                         field: binding.field.name().to_owned(),
                         source: e,
                     };
-                    if pass == Gating::Shared {
-                        binding.set_held(held);
-                    }
-                    let weight = binding.weight(&self.weights);
-                    if weight == 0.0 {
-                        continue;
-                    }
-                    // At unit weight (the lead gate in σ-time) a goal adds into τ directly.
-                    if weight == 1.0 && pass == Gating::Shared {
-                        binding.field.add_torques(&state, &clock, work, &mut w.tau).map_err(field_error)?;
+                    let paced = weight_of(binding.gate, Gating::Paced, &self.weights);
+                    let gamma = binding.weight(&self.weights);
+                    // A constraint is asked even at zero pace while the goals push (its hold).
+                    if gamma == 0.0 && !(pass == Gating::Paced && pushing) {
                         continue;
                     }
                     w.tmp.fill(0.0);
                     binding.field.add_torques(&state, &clock, work, &mut w.tmp).map_err(field_error)?;
-                    if pass == Gating::Paced {
-                        // `set_held` clamps it to [0, 1] (a NaN hold is ignored by `max`).
-                        held = held.max(binding.field.hold(&state, work));
+                    w.tau.iter_mut().zip(&w.tmp).for_each(|(t, x)| *t += paced * x);
+                    if pass == Gating::Shared {
+                        // A goal: its pace into τ, what Γ adds beyond it into the push (Eq. 11).
+                        pushing |= gamma != paced;
+                        w.push.iter_mut().zip(&w.tmp).for_each(|(p, x)| *p += (gamma - paced) * x);
+                        continue;
                     }
-                    w.tau.iter_mut().zip(&w.tmp).for_each(|(t, x)| *t += weight * x);
+                    // A constraint near its limit takes out of the push what would close it.
+                    let hold = binding.field.hold(&state, work);
+                    let hold = if hold.is_nan() { 1.0 } else { hold.clamp(0.0, 1.0) };
+                    if pushing && hold > 0.0 {
+                        let compliance = |v: &[f64], out: &mut [f64]| body.compliance.apply(v, out);
+                        let mut push = Push::new(&mut w.push, &compliance, &mut w.cg, &mut w.unit);
+                        binding.field.yield_push(&state, work, &w.tmp, hold, &mut push);
+                    }
                 }
             }
+            w.tau.iter_mut().zip(&w.push).for_each(|(t, p)| *t += p);
         }
         add_coupling_torques(&self.scene, &mut self.bodies, &mut self.coupling_work, &self.weights, &clock, y)?;
         for (body, w) in self.scene.bodies.iter().zip(self.bodies.iter_mut()) {
