@@ -51,6 +51,15 @@ pub enum CollideError {
         /// Which size is degenerate.
         reason: String,
     },
+    /// A foot named for the ground contacts ([`ground_contacts`](crate::ground_contacts)) that
+    /// is not a link of the chain, or has no collision shapes.
+    #[error("foot `{link}`: {reason}")]
+    BadFoot {
+        /// The name given.
+        link: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// An obstacle that cannot be built: a size, pose or motion that is not finite, a name
     /// used twice.
     #[error("obstacle `{name}`: {reason}")]

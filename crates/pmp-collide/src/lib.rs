@@ -31,7 +31,8 @@
 //! see it. `query.rs`: the narrow phase, one entry point per question (`contact`,
 //! `plane_contacts`), documented on one screen. `field.rs` (obstacles), `link_pairs.rs` and
 //! `pairs.rs` (self and body–body): which pairs are watched, and the fields that turn the
-//! answers into torques through `barrier.rs`'s law.
+//! answers into torques through `barrier.rs`'s law. `ground.rs`: where the feet touch the
+//! ground ([`ground_contacts`]), the corners of a support polygon.
 //!
 //! The model is immutable, as Pinocchio's `GeometryModel`; world poses come from
 //! [`pmp_chain::Data`] (`frame_pose · placement`), and [`convert`] turns them into parry poses.
@@ -71,6 +72,7 @@ mod capsule;
 pub mod convert;
 mod error;
 mod field;
+mod ground;
 mod link_pairs;
 mod mesh;
 mod model;
@@ -87,6 +89,7 @@ pub use barrier::Barrier;
 pub use capsule::{BoundingCapsule, CYLINDER_RIM_POINTS, Sphere, bounding_capsule, cover_spheres};
 pub use error::{CollideError, MeshError};
 pub use field::{ObstacleField, ObstaclePairs, Proximity};
+pub use ground::ground_contacts;
 pub use link_pairs::{BodyPairs, ExcludedPair, Exclusion, PairProximity, SelfPairs};
 pub use mesh::{MeshHull, MeshInfo, MeshVertices, load_mesh_vertices, mesh_hull};
 pub use model::{CollisionModel, LinkGeometry, LinkShape};

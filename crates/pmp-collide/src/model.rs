@@ -148,6 +148,17 @@ impl CollisionModel {
     /// found or unreadable, a mesh without volume, a zero or non-finite size or scale. Loading
     /// the robot itself never reads meshes; only this does.
     pub fn from_robot(robot: &Robot) -> Result<Self, CollideError> {
+        Self::of_links(robot, |_| true)
+    }
+
+    /// [`from_robot`](Self::from_robot) for the shapes of the links named in `links` only (the
+    /// other links are kept, without shapes): a foot's geometry for its ground contacts reads
+    /// no other link's mesh.
+    pub fn from_robot_links(robot: &Robot, links: &[&str]) -> Result<Self, CollideError> {
+        Self::of_links(robot, |link| links.contains(&link))
+    }
+
+    fn of_links(robot: &Robot, keep: impl Fn(&str) -> bool) -> Result<Self, CollideError> {
         let model = robot.model();
         let mut links = Vec::new();
         for name in model.frames() {
@@ -165,7 +176,7 @@ impl CollisionModel {
         }
         links.sort_by_key(|l| l.frame);
         let mut hulls = HashMap::new();
-        for collision in robot.collisions() {
+        for collision in robot.collisions().iter().filter(|c| keep(&c.link)) {
             let shape = link_shape(collision, &mut hulls)?;
             let link = links
                 .binary_search_by_key(&collision.frame, |l| l.frame)

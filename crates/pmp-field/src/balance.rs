@@ -23,6 +23,7 @@ use crate::{Clock, Field, FieldError, FieldWork, Gating, State, StiffnessForms, 
 /// does not push the balance through, and slides along it instead.
 #[derive(Debug, Clone)]
 pub struct BalanceField {
+    name: String,
     /// Hull vertices, counter-clockwise, and each edge's inward unit normal and offset
     /// (hᵢ = nᵢ·p − offsetᵢ − margin).
     vertices: Vec<Vector2<f64>>,
@@ -77,12 +78,18 @@ impl BalanceField {
             normals.push(n);
             offsets.push(n.dot(a));
         }
-        let field = Self { vertices, normals, offsets, margin, influence, gain };
+        let field = Self { name: "balance".into(), vertices, normals, offsets, margin, influence, gain };
         let centre = field.vertices.iter().sum::<Vector2<f64>>() / field.vertices.len() as f64;
         if field.clearance(&centre) <= 0.0 {
             return Err(bad(format!("a margin of {margin} m leaves no room inside the support polygon")));
         }
         Ok(field)
+    }
+
+    /// The same field under another name (for records and messages; default `balance`).
+    pub fn named(mut self, name: &str) -> Self {
+        name.clone_into(&mut self.name);
+        self
     }
 
     /// The hull's vertices, counter-clockwise (base frame x, y).
@@ -133,7 +140,7 @@ impl BalanceField {
 
 impl Field for BalanceField {
     fn name(&self) -> &str {
-        "balance"
+        &self.name
     }
 
     fn gating(&self) -> Gating {

@@ -134,12 +134,15 @@ pub trait Field: Send + Sync + std::fmt::Debug {
     /// grows. A goal that a constraint forbids then cannot push through it as Γ diverges (its
     /// push into it is paced like the constraint, Eq. 11's balance between the two holding,
     /// and nothing is squeezed into the deadline's last instant; the report says "not
-    /// reached"), while it keeps its full Γ along the constraint and away from it.
+    /// reached"), while it keeps its Γ along the constraint and away from it: all of it where
+    /// the constraints took little of its push, less where they took most (the scheduler keeps
+    /// 1 − hold·(taken/push)² of what is left, so that the remainder of a goal pressing into
+    /// curved constraints, tangent to them, is not squeezed into the deadline's last instant).
     ///
     /// The default yields along `torques` ([`Push::yield_along`]): exact for a constraint
     /// with one active face. A field with several independent ones (the range of motion's
     /// joints) yields to each.
-    fn yield_push(&self, state: &State, work: &FieldWork, torques: &[f64], hold: f64, push: &mut Push) {
+    fn yield_push(&self, state: &State, work: &mut FieldWork, torques: &[f64], hold: f64, push: &mut Push) {
         let _ = (state, work);
         push.yield_along(torques, hold);
     }
@@ -262,7 +265,7 @@ impl<F: Field + ?Sized> Field for Box<F> {
     fn hold(&self, state: &State, work: &FieldWork) -> f64 {
         (**self).hold(state, work)
     }
-    fn yield_push(&self, state: &State, work: &FieldWork, torques: &[f64], hold: f64, push: &mut Push) {
+    fn yield_push(&self, state: &State, work: &mut FieldWork, torques: &[f64], hold: f64, push: &mut Push) {
         (**self).yield_push(state, work, torques, hold, push)
     }
     fn stiffness_forms(&self) -> StiffnessForms {

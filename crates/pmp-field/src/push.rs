@@ -16,6 +16,7 @@ pub struct Push<'a> {
     /// C·g for the direction being yielded along, and a unit vector for a joint's.
     cg: &'a mut [f64],
     unit: &'a mut [f64],
+    taken: f64,
 }
 
 impl<'a> Push<'a> {
@@ -28,7 +29,12 @@ impl<'a> Push<'a> {
         cg: &'a mut [f64],
         unit: &'a mut [f64],
     ) -> Self {
-        Self { torque, compliance, cg, unit }
+        Self { torque, compliance, cg, unit, taken: 0.0 }
+    }
+
+    /// The squared size of what the yields took out of this push: Σ |removed|².
+    pub fn taken(&self) -> f64 {
+        self.taken
     }
 
     /// The push's torques as they stand.
@@ -49,6 +55,7 @@ impl<'a> Push<'a> {
         let norm: f64 = self.cg.iter().zip(g).map(|(c, g)| c * g).sum();
         if rate < 0.0 && norm > 0.0 && norm.is_finite() {
             let a = hold.min(1.0) * rate / norm;
+            self.taken += a * a * g.iter().map(|g| g * g).sum::<f64>();
             self.torque.iter_mut().zip(g).for_each(|(p, g)| *p -= a * g);
         }
     }

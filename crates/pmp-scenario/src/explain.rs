@@ -221,6 +221,12 @@ fn why(
             });
         }
     }
+    // The centre of mass held at the support polygon's edge by a balance task.
+    for b in notes.barriers.iter().filter(|b| b.body == t.body) {
+        if let Some(why) = balance_why(b, report, sim) {
+            out.push(why);
+        }
+    }
     if out.is_empty() {
         let (error, unit) = match t.kind {
             pmp_field::TaskKind::Pose => (t.error.to_degrees(), "°"),
@@ -245,6 +251,28 @@ fn why(
 /// reaches the last sample's closest pair of its kind (its push grows with Γ, as the goal's
 /// does), or a paced one within the last twentieth of its influence, where it stops the goals
 /// from pushing the link in ([`Barrier::hold`](pmp_collide::Barrier::hold)).
+/// A balance task holding the centre of mass within d₀/20 of its margin at the end (where the
+/// goals' push toward the edge yields).
+fn balance_why(b: &BarrierNote, report: &Report, sim: &Simulation) -> Option<Why> {
+    let field = b.balance.as_ref()?;
+    let q = &report.bodies.iter().find(|r| r.name == b.body)?.q;
+    let model = &sim.scene().bodies().iter().find(|r| r.name == b.body)?.model;
+    let mut data = pmp_chain::Data::new(model);
+    data.update(model, q).ok()?;
+    let c = pmp_chain::CenterOfMass::new(model).update(model, &data).ok()?;
+    let clearance = field.clearance(&nalgebra::Vector2::new(c.x, c.y));
+    (clearance < 0.05 * b.reach).then(|| Why {
+        kind: "balance",
+        message: format!(
+            "the balance task `{}` holds the centre of mass {:.1} mm from the support polygon's edge less its {} m \
+             margin: the goal needs the body to lean past its feet; a nearer goal, a wider stance, or a smaller margin",
+            b.task,
+            clearance * 1e3,
+            field.margin()
+        ),
+    })
+}
+
 fn barrier_why(b: &BarrierNote, clearance: Option<&BodyClearance>) -> Option<Why> {
     let d0 = b.reach;
     let last = clearance?.last.iter().find(|c| c.kind == b.kind && c.distance < d0)?;

@@ -118,10 +118,13 @@ class Scene:
         q0: Optional[ArrayLike] = None,
         translation: Optional[ArrayLike] = None,
         compliance: Optional[ArrayLike] = None,
+        limits: Optional[Dict[str, Any]] = None,
     ) -> str:
         """A body: a robot (a :class:`Robot`, a URDF path or ``builtin:paper-arm``) cut from
         ``base`` to ``tip`` (or ``tips``, for a tree), at ``q0`` (rad; default mid-range),
-        placed at ``translation`` (m), with a diagonal ``compliance``. Returns its name."""
+        placed at ``translation`` (m), with a diagonal ``compliance`` and the rate ``limits``
+        of ``[bodies.limits]`` (``{"urdf": False, "velocity": [...], "acceleration": 20}``).
+        Returns its name."""
         if isinstance(robot, _pmp.Robot):
             source = robot.source
             if source is None:
@@ -140,6 +143,7 @@ class Scene:
                 "q0_deg": _degrees(q0),
                 "translation": translation,
                 "compliance": compliance,
+                "limits": limits,
             }
         )
         return name
@@ -262,6 +266,26 @@ class Scene:
     def posture(self, body: str, gate: str, *, rest: Optional[ArrayLike] = None, k: Optional[float] = None) -> str:
         """A pull toward a ``rest`` posture (rad; default the start)."""
         return self.task("posture", body, gate, rest_deg=_degrees(rest), k=k)
+
+    def balance(
+        self,
+        body: str,
+        gate: str,
+        *,
+        feet: Optional[Sequence[str]] = None,
+        support: Optional[ArrayLike] = None,
+        margin: Optional[float] = None,
+        influence: Optional[float] = None,
+        k: Optional[float] = None,
+        name: Optional[str] = None,
+    ) -> str:
+        """Keeps the whole body's centre of mass over its feet (the paper's §6): its ground
+        projection inside the convex hull of the ``feet``'s ground contacts (links whose
+        collision shapes stand on the ground at the start) or of ``support`` points ([x, y] in
+        the base frame, m), by ``margin`` (m, default 0.01). Root the body at a sole, z up."""
+        points = None if support is None else [[float(v) for v in p] for p in support]
+        keys = {"feet": None if feet is None else list(feet), "support": points, "margin": margin}
+        return self.task("balance", body, gate, influence=influence, k=k, name=name, **keys)
 
     @_renamed_model("geometry", '"shapes" or "capsules"')
     def obstacles(

@@ -24,6 +24,7 @@ mod events;
 mod gates;
 mod goals;
 mod network;
+mod standing;
 mod tasks;
 mod world;
 
@@ -134,13 +135,15 @@ pub struct BarrierNote {
     pub task: String,
     /// Its key, `tasks[i]`.
     pub key: String,
-    /// `obstacle`, `self`, `body` (the clearance kinds) or `range_of_motion`.
+    /// `obstacle`, `self`, `body` (the clearance kinds), `range_of_motion` or `balance`.
     pub kind: &'static str,
     /// Where it starts to act: a barrier's influence d₀ (m); for the range of motion, the zone
     /// near each limit where it holds goals back, as a fraction of the joint's range (3/γ).
     pub reach: f64,
     /// Gated `shared` (Γ, like a goal) rather than paced: its push then grows to the deadline.
     pub shared: bool,
+    /// A balance task's field, to measure the centre of mass's clearance at the end.
+    pub balance: Option<pmp_field::BalanceField>,
 }
 
 /// A ready scenario: the simulation and how to run it.

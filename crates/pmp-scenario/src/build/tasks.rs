@@ -53,11 +53,12 @@ impl TaskScene<'_> {
             TaskSpec::Obstacles(t) => self.obstacles(t, path),
             TaskSpec::SelfCollision(t) => self.self_collision(t, path),
             TaskSpec::BodyCollision(t) => self.body_collision(t, path),
+            TaskSpec::Balance(t) => self.balance(t, path),
         }
     }
 
     /// The task's body and gate.
-    fn bind(&self, body: &str, gate: &str, path: &str) -> Result<(usize, GateId), ScenarioError> {
+    pub(super) fn bind(&self, body: &str, gate: &str, path: &str) -> Result<(usize, GateId), ScenarioError> {
         let bi = body_index(&self.bodies, body, &format!("{path}.body"))?;
         Ok((bi, self.gates.single(gate, &format!("{path}.gate"))?))
     }
@@ -316,6 +317,7 @@ impl TaskScene<'_> {
             kind: "range_of_motion",
             reach: 3.0 / gamma,
             shared: t.gating == Some(GatingSpec::Shared),
+            balance: None,
         });
         let id = self.scene.add_field(BodyId(bi), gate, field).map_err(|e| err(path, e))?;
         gate_by(&mut self.scene, id, t.gating, path)?;
@@ -363,6 +365,7 @@ impl TaskScene<'_> {
             kind: "obstacle",
             reach: barrier.influence(),
             shared: t.gating == Some(GatingSpec::Shared),
+            balance: None,
         });
         let field = match t.geometry {
             GeometrySpec::Shapes => ObstacleField::new(collision, self.world.clone(), barrier),
@@ -395,6 +398,7 @@ impl TaskScene<'_> {
             kind: "self",
             reach: barrier.influence(),
             shared: t.gating == Some(GatingSpec::Shared),
+            balance: None,
         });
         let make = match t.geometry {
             GeometrySpec::Shapes => SelfCollisionField::new,
@@ -433,6 +437,7 @@ impl TaskScene<'_> {
                 kind: "body",
                 reach: barrier.influence(),
                 shared: t.gating == Some(GatingSpec::Shared),
+                balance: None,
             });
         }
         let field = match t.geometry {
@@ -480,7 +485,12 @@ fn posture_outside_limits(body: &BuiltBody, q_deg: Option<&[f64]>, key: &str) ->
 const NEAR_HALF_TURN_DEG: f64 = 170.0;
 
 /// A task's `gating`, if given, over its field's own.
-fn gate_by(scene: &mut Scene, field: FieldId, gating: Option<GatingSpec>, path: &str) -> Result<(), ScenarioError> {
+pub(super) fn gate_by(
+    scene: &mut Scene,
+    field: FieldId,
+    gating: Option<GatingSpec>,
+    path: &str,
+) -> Result<(), ScenarioError> {
     match gating {
         Some(g) => scene.set_gating(field, g.into()).map_err(|e| err(&format!("{path}.gating"), e)),
         None => Ok(()),

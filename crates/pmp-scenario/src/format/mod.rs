@@ -19,8 +19,8 @@ mod task;
 pub use event::{EventSpec, PolicySpec};
 pub use obstacle::{ObstacleSpec, ShapeSpec};
 pub use task::{
-    BodyCollisionTask, GatingSpec, GeometrySpec, ObstaclesTask, PoseTask, PositionTask, PostureTask, RangeOfMotionTask,
-    ReferenceSpec, SelfCollisionTask, TaskKindSpec, TaskSpec,
+    BalanceTask, BodyCollisionTask, GatingSpec, GeometrySpec, ObstaclesTask, PoseTask, PositionTask, PostureTask,
+    RangeOfMotionTask, ReferenceSpec, SelfCollisionTask, TaskKindSpec, TaskSpec,
 };
 
 /// A scenario file as written.

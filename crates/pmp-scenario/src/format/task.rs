@@ -23,6 +23,8 @@ pub enum TaskSpec {
     SelfCollision(SelfCollisionTask),
     /// Two bodies kept apart.
     BodyCollision(BodyCollisionTask),
+    /// The centre of mass's ground projection kept inside the support polygon (§6).
+    Balance(BalanceTask),
 }
 
 /// `kind = "position"`.
@@ -207,6 +209,33 @@ pub struct BodyCollisionTask {
     pub geometry: GeometrySpec,
 }
 
+/// `kind = "balance"`: whole-body reaching while standing (the paper's §6). The body's base
+/// frame is the ground's (root it at a sole, z up); the whole robot's centre of mass counts,
+/// the links outside the body's chains at their frozen posture.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BalanceTask {
+    /// Name in records and reports (default `balance`).
+    pub name: Option<String>,
+    /// The body.
+    pub body: String,
+    /// The gate whose Γ gates this field.
+    pub gate: String,
+    /// How the gate drives it: `shared` (Γ, Eq. 11) or `paced` (ξ̇, the default).
+    pub gating: Option<GatingSpec>,
+    /// The support polygon's points, [x, y] in the base frame (m): their convex hull…
+    pub support: Option<Vec<[f64; 2]>>,
+    /// …or the links whose collision shapes stand on the ground: their lowest points at the
+    /// start posture (within 5 mm of the lowest).
+    pub feet: Option<Vec<String>>,
+    /// How far inside the polygon's edges the projection stays (m, default 0.01).
+    pub margin: Option<f64>,
+    /// Influence distance d₀ inside the margin (m), default 0.05.
+    pub influence: Option<f64>,
+    /// Gain (default 1).
+    pub k: Option<f64>,
+}
+
 /// `gating`: how a task's gate drives its field ([`pmp_field::Gating`]).
 #[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
@@ -268,6 +297,8 @@ pub enum TaskKindSpec {
     SelfCollision,
     /// `body_collision`.
     BodyCollision,
+    /// `balance`.
+    Balance,
 }
 
 impl TaskKindSpec {
@@ -281,6 +312,7 @@ impl TaskKindSpec {
             Self::Obstacles => "obstacles",
             Self::SelfCollision => "self_collision",
             Self::BodyCollision => "body_collision",
+            Self::Balance => "balance",
         }
     }
 }
@@ -296,6 +328,7 @@ impl TaskSpec {
             Self::Obstacles(_) => TaskKindSpec::Obstacles,
             Self::SelfCollision(_) => TaskKindSpec::SelfCollision,
             Self::BodyCollision(_) => TaskKindSpec::BodyCollision,
+            Self::Balance(_) => TaskKindSpec::Balance,
         }
     }
 
@@ -308,6 +341,7 @@ impl TaskSpec {
             Self::Posture(t) => Some(&t.body),
             Self::Obstacles(t) => Some(&t.body),
             Self::SelfCollision(t) => Some(&t.body),
+            Self::Balance(t) => Some(&t.body),
             Self::BodyCollision(_) => None,
         }
     }

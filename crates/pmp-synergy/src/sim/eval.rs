@@ -210,6 +210,9 @@ impl Flow {
             w.tau.fill(0.0);
             w.push.fill(0.0);
             let mut pushing = false;
+            // The push's squared size before the first constraint yields, what the limits took
+            // out of it, the largest hold.
+            let (mut before, mut taken, mut held) = (0.0, 0.0, 0.0_f64);
             for pass in [Gating::Shared, Gating::Paced] {
                 let bindings = self.scene.bindings.iter().zip(self.work.iter_mut());
                 for (binding, work) in bindings.filter(|(b, _)| b.body == bi && b.gating == pass) {
@@ -238,11 +241,25 @@ impl Flow {
                     let hold = binding.field.hold(&state, work);
                     let hold = if hold.is_nan() { 1.0 } else { hold.clamp(0.0, 1.0) };
                     if pushing && hold > 0.0 {
+                        if held == 0.0 {
+                            before = w.push.iter().map(|p| p * p).sum::<f64>();
+                        }
+                        held = held.max(hold);
                         let compliance = |v: &[f64], out: &mut [f64]| body.compliance.apply(v, out);
                         let mut push = Push::new(&mut w.push, &compliance, &mut w.cg, &mut w.unit);
                         binding.field.yield_push(&state, work, &w.tmp, hold, &mut push);
+                        taken += push.taken();
                     }
                 }
+            }
+            // A goal that presses mostly into its limits is mostly blocked by them: what is left
+            // of its push (along them) keeps Γ only in proportion to how little of it the limits
+            // took, times the hold. Else, with Γ → ∞, the small remainder of a
+            // blocked goal's push, tangent to a curved constraint, would be squeezed into the
+            // deadline's last instant. A goal that slides along them keeps nearly all of it.
+            if held > 0.0 && before > 0.0 {
+                let keep = 1.0 - held * (taken / before).clamp(0.0, 1.0);
+                w.push.iter_mut().for_each(|p| *p *= keep);
             }
             w.tau.iter_mut().zip(&w.push).for_each(|(t, p)| *t += p);
         }

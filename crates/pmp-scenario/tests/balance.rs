@@ -1,0 +1,112 @@
+//! `kind = "balance"`: the support polygon from the feet's collision geometry, and its bad
+//! input as typed errors naming the key.
+
+use std::path::{Path, PathBuf};
+
+use pmp_scenario::run_str;
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// Talos (robots/talos) standing on both feet, the right hand held still, with a balance
+/// task whose keys are `balance`.
+fn talos(balance: &str) -> String {
+    format!(
+        r#"
+[[bodies]]
+name = "talos"
+robot = "robots/talos/talos.urdf"
+base = "left_sole_link"
+tips = ["gripper_right_base_link", "right_sole_link"]
+q0_deg = [-0.0979, -25.671, 49.239, -23.569, 0, 0,   0, 0.3874,   -14.809, -9.915, 0.01146, -30.101, 0, 0, 5.7296,   0, 0, -23.569, 49.239, -25.671, -0.0979]
+[bodies.limits]
+urdf = false
+[[gates]]
+name = "reach"
+duration = 0.2
+[[tasks]]
+body = "talos"
+kind = "position"
+frame = "gripper_right_base_link"
+goal_offset = [0, 0, 0]
+gate = "reach"
+[[tasks]]
+body = "talos"
+kind = "balance"
+gate = "reach"
+{balance}
+"#
+    )
+}
+
+fn error(balance: &str) -> String {
+    run_str(&talos(balance), &repo()).map(|_| ()).unwrap_err().to_string()
+}
+
+#[test]
+fn a_standing_body_with_its_feet_for_support_runs() {
+    // Standing upright, the centre of mass is over the middle of the feet's polygon, far
+    // inside: the gesture holds (the polygon itself is pmp-collide's tests/ground.rs).
+    let run = run_str(&talos(r#"feet = ["leg_left_6_link", "leg_right_6_link"]"#), &repo()).unwrap();
+    assert!(run.outcome.report.reached, "{:#?}", run.outcome.report.tasks);
+}
+
+#[test]
+fn a_goal_the_balance_forbids_is_not_reached_and_says_why() {
+    // 1.5 m ahead of the feet at knee height: no posture keeps the centre of mass over them.
+    let text = talos(r#"feet = ["leg_left_6_link", "leg_right_6_link"]"#)
+        .replace("goal_offset = [0, 0, 0]", "goal = [1.5, -0.2, 0.4]")
+        .replace("duration = 0.2", "duration = 2.0");
+    let run = run_str(&text, &repo()).unwrap();
+    let verdict = &run.verdict;
+    assert!(!verdict.reached);
+    let why = &verdict.tasks[0];
+    assert!(why.iter().any(|w| w.kind == "balance" && w.message.contains("centre of mass")), "{why:?}");
+}
+
+#[test]
+fn bad_balance_tasks_name_their_key() {
+    let cases = [
+        (r#"feet = ["left_sole_link"]"#, "tasks[1].feet", "no collision shapes"),
+        (r#"feet = ["left_shoe"]"#, "tasks[1].feet", "not a link"),
+        (r#"feet = []"#, "tasks[1].feet", "no feet"),
+        ("", "tasks[1]", "exactly one of `support`"),
+        (r#"support = [[0, 0], [0.1, 0], [0.2, 0]]"#, "tasks[1].support", "degenerate"),
+        (
+            r#"support = [[0, 0], [0.1, 0], [0, 0.1]]
+margin = 0.1"#,
+            "tasks[1].support",
+            "no room",
+        ),
+        (
+            r#"feet = ["leg_left_6_link"]
+margin = -0.01"#,
+            "tasks[1].margin",
+            "",
+        ),
+    ];
+    for (keys, key, words) in cases {
+        let e = error(keys);
+        assert!(e.contains(key) && e.contains(words), "{keys}: {e}");
+    }
+}
+
+#[test]
+fn a_body_without_masses_has_no_balance() {
+    let text = r#"
+[[bodies]]
+name = "arm"
+robot = "builtin:paper-arm"
+[[gates]]
+name = "reach"
+duration = 1.0
+[[tasks]]
+body = "arm"
+kind = "balance"
+gate = "reach"
+support = [[0, 0], [0.1, 0], [0, 0.1]]
+"#;
+    let e = run_str(text, &repo()).map(|_| ()).unwrap_err().to_string();
+    assert!(e.contains("tasks[0].body") && e.contains("no masses"), "{e}");
+}
