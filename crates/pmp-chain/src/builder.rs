@@ -4,7 +4,7 @@ use std::collections::HashMap;
 
 use nalgebra::{Rotation3, Unit, Vector3};
 
-use crate::model::{AxisKind, FrameNode, JointNode};
+use crate::model::{AxisKind, FrameNode, JointNode, check_pose};
 use crate::{ChainError, Inertial, JointKind, Limits, Model, Pose, Variable};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -123,12 +123,6 @@ pub struct ModelBuilder {
     links: HashMap<String, LinkEntry>,
     joint_names: HashMap<String, Option<usize>>,
     nodes: Vec<PendingNode>,
-}
-
-fn check_pose(pose: &Pose, what: impl FnOnce() -> String) -> Result<(), ChainError> {
-    let finite =
-        pose.translation.vector.iter().all(|x| x.is_finite()) && pose.rotation.matrix().iter().all(|x| x.is_finite());
-    if finite { Ok(()) } else { Err(ChainError::NonFinite { what: what() }) }
 }
 
 impl ModelBuilder {

@@ -279,6 +279,29 @@ impl Model {
         self.frames[frame.0].is_link
     }
 
+    /// The model with one more frame, `name`, rigidly attached to the frame `parent` at
+    /// `offset` (a tool's tip on a flange): what [`ModelBuilder::add_frame`](crate::ModelBuilder::add_frame)
+    /// does, on a model already built (from a URDF). The new frame comes last, so every
+    /// existing [`FrameId`] keeps its meaning; make [`Data`](crate::Data) after.
+    pub fn with_frame(mut self, name: &str, parent: FrameId, offset: Pose) -> Result<Self, ChainError> {
+        if self.frames.iter().any(|f| f.name == name) {
+            return Err(ChainError::DuplicateFrame(name.to_owned()));
+        }
+        let p = self.frames.get(parent.0).ok_or_else(|| ChainError::UnknownFrame(format!("#{}", parent.0)))?;
+        check_pose(&offset, || format!("frame `{name}` offset"))?;
+        let offset = p.offset * offset;
+        let node = p.node;
+        self.frames.push(FrameNode {
+            name: name.to_owned(),
+            node,
+            offset_is_identity: is_identity(&offset),
+            offset,
+            is_link: false,
+            inertial: None,
+        });
+        Ok(self)
+    }
+
     /// The frame named `name`.
     pub fn frame_id(&self, name: &str) -> Result<FrameId, ChainError> {
         self.frames
@@ -367,4 +390,11 @@ impl Model {
 
 pub(crate) fn is_identity(pose: &Pose) -> bool {
     *pose == Pose::identity()
+}
+
+/// An offset or placement with no NaN or infinity, or an error naming `what`.
+pub(crate) fn check_pose(pose: &Pose, what: impl FnOnce() -> String) -> Result<(), ChainError> {
+    let finite =
+        pose.translation.vector.iter().all(|x| x.is_finite()) && pose.rotation.matrix().iter().all(|x| x.is_finite());
+    if finite { Ok(()) } else { Err(ChainError::NonFinite { what: what() }) }
 }

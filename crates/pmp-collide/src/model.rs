@@ -186,6 +186,27 @@ impl CollisionModel {
         Ok(Self { links })
     }
 
+    /// The model with a shape on a frame that is not a link (a tool's, added to the chain's
+    /// model after the robot was loaded: [`pmp_chain::Model::with_frame`]): `collision` names
+    /// the frame and its pose in it. The frame becomes a link of this collision model, named as
+    /// `collision.link` says, after every link of the robot.
+    pub fn with_frame_shape(mut self, collision: &Collision) -> Result<Self, CollideError> {
+        let shape = link_shape(collision, &mut HashMap::new())?;
+        match self.links.binary_search_by_key(&collision.frame, |l| l.frame) {
+            Ok(i) => self.links[i].shapes.push(shape),
+            Err(i) => self.links.insert(
+                i,
+                LinkGeometry {
+                    name: collision.link.clone(),
+                    frame: collision.frame,
+                    shapes: vec![shape],
+                    child_joint_origins: Vec::new(),
+                },
+            ),
+        }
+        Ok(self)
+    }
+
     /// Every link, in model frame order (links without shapes included).
     pub fn links(&self) -> &[LinkGeometry] {
         &self.links

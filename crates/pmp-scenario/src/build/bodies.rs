@@ -8,7 +8,7 @@ use pmp_synergy::{Compliance, LimitKind, RateLimits, Scene};
 use pmp_urdf::{JointType, Robot, RobotSource, Selection, UrdfError};
 
 use crate::check::{GAIN, POSITION, RATE_LIMIT, degrees, err, vec3, within};
-use crate::format::{BodySpec, LimitsSpec, PerJoint};
+use crate::format::{BodySpec, LimitsSpec, PerJoint, ToolSpec};
 use crate::{ScenarioError, Warning};
 
 /// A body of the scene, as the tasks need it.
@@ -22,6 +22,8 @@ pub(super) struct BuiltBody {
     pub robot: Option<Robot>,
     /// Its collision shapes, loaded when the scenario has obstacles or collision tasks.
     pub collision: Option<CollisionModel>,
+    /// Its tools' shapes (`[[tools]]`), added to `collision` when it is loaded.
+    pub tool_shapes: Vec<pmp_urdf::Collision>,
     /// The selection's tips (URDF bodies), for messages.
     pub tips: Vec<String>,
     /// Per link below the base, the URDF's moving joints above it that the selection froze
@@ -34,10 +36,12 @@ pub(super) struct BuiltBody {
 /// URDFs' load warnings are appended to `warnings`.
 pub(super) fn add_bodies(
     specs: &[BodySpec],
+    tools: &[ToolSpec],
     dir: &Path,
     scene: &mut Scene,
     warnings: &mut Vec<Warning>,
 ) -> Result<Vec<BuiltBody>, ScenarioError> {
+    super::tools::check_bodies(tools, &specs.iter().map(|b| b.name.as_str()).collect::<Vec<_>>())?;
     let mut bodies: Vec<BuiltBody> = Vec::new();
     for (i, b) in specs.iter().enumerate() {
         let path = format!("bodies[{i}]");
@@ -52,6 +56,7 @@ pub(super) fn add_bodies(
             }
             None => model,
         };
+        let (model, tool_shapes) = super::tools::attach(model, &b.name, tools)?;
         let q0 = match &b.q0_deg {
             Some(q) => degrees(&format!("{path}.q0_deg"), q)?,
             None => model.mid_configuration(),
@@ -89,7 +94,17 @@ pub(super) fn add_bodies(
         let limits = rate_limits(&b.limits, &model, &format!("{path}.limits"))?;
         scene.set_limits(id, limits).map_err(|e| err(&format!("{path}.limits"), e))?;
         let placed = b.translation.is_some_and(|v| v != [0.0; 3]);
-        bodies.push(BuiltBody { name: b.name.clone(), model, q0, placed, robot, collision: None, tips, frozen });
+        bodies.push(BuiltBody {
+            name: b.name.clone(),
+            model,
+            q0,
+            placed,
+            robot,
+            collision: None,
+            tool_shapes,
+            tips,
+            frozen,
+        });
     }
     Ok(bodies)
 }
@@ -133,8 +148,19 @@ fn rate_limits(spec: &LimitsSpec, model: &Model, path: &str) -> Result<RateLimit
 pub(super) fn load_collisions(bodies: &mut [BuiltBody]) -> Result<(), ScenarioError> {
     for (i, b) in bodies.iter_mut().enumerate() {
         if let Some(robot) = &b.robot {
-            let collision = CollisionModel::from_robot(robot).map_err(|e| err(&format!("bodies[{i}].robot"), e))?;
+            let mut collision = CollisionModel::from_robot(robot).map_err(|e| err(&format!("bodies[{i}].robot"), e))?;
+            for shape in &b.tool_shapes {
+                collision = collision.with_frame_shape(shape).map_err(|e| err("tools", e))?;
+            }
             b.collision = Some(collision);
+        } else if !b.tool_shapes.is_empty() {
+            return Err(err(
+                "tools",
+                format!(
+                    "body `{}` is a built-in model without a collision model: its tools' shapes need a URDF",
+                    b.name
+                ),
+            ));
         }
     }
     Ok(())

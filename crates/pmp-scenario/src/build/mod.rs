@@ -26,6 +26,7 @@ mod goals;
 mod network;
 mod standing;
 mod tasks;
+mod tools;
 mod world;
 
 pub use world::build_world;
@@ -199,7 +200,7 @@ impl Scenario {
         let gates = gates::Gates::add(&self.gates, &mut scene)?;
         budget(&integrator, &options, gates.last_end)?;
         let mut warnings = Vec::new();
-        let mut bodies = bodies::add_bodies(&self.bodies, dir, &mut scene, &mut warnings)?;
+        let mut bodies = bodies::add_bodies(&self.bodies, &self.tools, dir, &mut scene, &mut warnings)?;
         let world = Arc::new(build_world(&self.obstacles, dir)?);
         let collides = self.tasks.iter().any(|t| {
             matches!(t.kind(), TaskKindSpec::Obstacles | TaskKindSpec::SelfCollision | TaskKindSpec::BodyCollision)

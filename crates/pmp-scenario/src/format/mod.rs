@@ -15,6 +15,7 @@ use crate::ScenarioError;
 mod event;
 mod obstacle;
 mod task;
+mod tool;
 
 pub use event::{EventSpec, PolicySpec};
 pub use obstacle::{ObstacleSpec, ShapeSpec};
@@ -22,6 +23,7 @@ pub use task::{
     BalanceTask, BodyCollisionTask, GatingSpec, GeometrySpec, ObstaclesTask, PoseTask, PositionTask, PostureTask,
     RangeOfMotionTask, ReferenceSpec, SelfCollisionTask, TaskKindSpec, TaskSpec,
 };
+pub use tool::{ToolShapeSpec, ToolSpec};
 
 /// A scenario file as written.
 #[derive(Debug, Deserialize)]
@@ -57,6 +59,9 @@ pub struct Scenario {
     /// `[[obstacles]]`, shared by every body.
     #[serde(default)]
     pub obstacles: Vec<ObstacleSpec>,
+    /// `[[tools]]`: frames attached to the bodies' links.
+    #[serde(default)]
+    pub tools: Vec<ToolSpec>,
     /// Changes of goal in mid-gesture.
     #[serde(default)]
     pub events: Vec<EventSpec>,

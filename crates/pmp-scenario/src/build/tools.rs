@@ -1,0 +1,100 @@
+//! `[[tools]]`: frames attached to a body's links, before the body joins the scene.
+
+use nalgebra::Translation3;
+use pmp_chain::{Model, Pose};
+use pmp_urdf::{Collision, Geometry};
+
+use crate::ScenarioError;
+use crate::check::{LENGTH, POSITION, SIZE, axis_angle, err, vec3, within};
+use crate::format::{ToolShapeSpec, ToolSpec};
+
+/// The frame name of tool `name`: what tasks write as `frame`.
+pub(super) fn frame_name(name: &str) -> String {
+    format!("tool:{name}")
+}
+
+/// Body `body`'s tools (`tools[i]` of the file) added to its model as frames `tool:NAME`; and
+/// their shapes, for its collision model.
+pub(super) fn attach(
+    mut model: Model,
+    body: &str,
+    tools: &[ToolSpec],
+) -> Result<(Model, Vec<Collision>), ScenarioError> {
+    let mut shapes = Vec::new();
+    for (i, t) in tools.iter().enumerate().filter(|(_, t)| t.body == body) {
+        let path = format!("tools[{i}]");
+        let link = model.frame_id(&t.link).map_err(|_| {
+            err(&format!("{path}.link"), format!("body `{body}` has no link `{}` to hold tool `{}`", t.link, t.name))
+        })?;
+        let at = vec3(&format!("{path}.translation"), t.translation.unwrap_or([0.0; 3]), POSITION)?;
+        let rotation = match (t.axis, t.angle_deg) {
+            (Some(axis), Some(angle)) => axis_angle(&path, axis, angle)?,
+            (None, None) => nalgebra::Rotation3::identity(),
+            _ => return Err(err(&path, "give `axis` and `angle_deg` together")),
+        };
+        let offset = Pose::from_parts(Translation3::from(at), rotation);
+        let name = frame_name(&t.name);
+        model = model.with_frame(&name, link, offset).map_err(|e| err(&format!("{path}.name"), e))?;
+        if let Some(shape) = t.shape {
+            let frame = model.frame_id(&name).expect("the tool's frame was just added");
+            let (geometry, centre) = geometry(t, shape, &path)?;
+            let centre = vec3(&format!("{path}.shape_translation"), t.shape_translation.unwrap_or(centre), POSITION)?;
+            let origin = Pose::from_parts(Translation3::from(centre), nalgebra::Rotation3::identity());
+            shapes.push(Collision { link: name, frame, name: Some(t.name.clone()), origin, geometry });
+        } else if t.radius.is_some() || t.length.is_some() || t.size.is_some() || t.shape_translation.is_some() {
+            return Err(err(&path, "`radius`, `length`, `size` and `shape_translation` need a `shape`"));
+        }
+    }
+    Ok((model, shapes))
+}
+
+/// A tool's shape and its default centre in the tool's frame: a capsule or cylinder back from
+/// the tip along −z, a box or a sphere on the tip.
+fn geometry(t: &ToolSpec, shape: ToolShapeSpec, path: &str) -> Result<(Geometry, [f64; 3]), ScenarioError> {
+    let need = |v: Option<f64>, key: &str, range| {
+        let v = v.ok_or_else(|| err(path, format!("a `{}` tool needs `{key}`", name(shape))))?;
+        within(&format!("{path}.{key}"), v, range)
+    };
+    Ok(match shape {
+        ToolShapeSpec::Capsule | ToolShapeSpec::Cylinder => {
+            let (radius, length) = (need(t.radius, "radius", SIZE)?, need(t.length, "length", LENGTH)?);
+            let back = if shape == ToolShapeSpec::Capsule { length / 2.0 + radius } else { length / 2.0 };
+            let g = if shape == ToolShapeSpec::Capsule {
+                Geometry::Capsule { radius, length }
+            } else {
+                Geometry::Cylinder { radius, length }
+            };
+            (g, [0.0, 0.0, -back])
+        }
+        ToolShapeSpec::Sphere => (Geometry::Sphere { radius: need(t.radius, "radius", SIZE)? }, [0.0; 3]),
+        ToolShapeSpec::Box => {
+            let size = t.size.ok_or_else(|| err(path, "a `box` tool needs `size`"))?;
+            (Geometry::Box { size: vec3(&format!("{path}.size"), size, SIZE)? }, [0.0; 3])
+        }
+    })
+}
+
+fn name(shape: ToolShapeSpec) -> &'static str {
+    match shape {
+        ToolShapeSpec::Capsule => "capsule",
+        ToolShapeSpec::Cylinder => "cylinder",
+        ToolShapeSpec::Box => "box",
+        ToolShapeSpec::Sphere => "sphere",
+    }
+}
+
+/// Every tool names a body of the scenario.
+pub(super) fn check_bodies(tools: &[ToolSpec], bodies: &[&str]) -> Result<(), ScenarioError> {
+    for (i, t) in tools.iter().enumerate() {
+        if !bodies.contains(&t.body.as_str()) {
+            return Err(err(
+                &format!("tools[{i}].body"),
+                format!("unknown body `{}` (bodies: {})", t.body, bodies.join(", ")),
+            ));
+        }
+        if tools[..i].iter().any(|o| o.body == t.body && o.name == t.name) {
+            return Err(err(&format!("tools[{i}].name"), format!("body `{}` has two tools `{}`", t.body, t.name)));
+        }
+    }
+    Ok(())
+}

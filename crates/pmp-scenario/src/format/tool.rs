@@ -1,0 +1,51 @@
+//! `[[tools]]`: frames attached to a body's links (the paper's "tool space").
+
+use serde::Deserialize;
+
+/// `[[tools]]`: a tool held by a body, a frame rigidly attached to one of its links (a stick in
+/// the hand, a pen's tip), which tasks name `frame = "tool:NAME"`. With a `shape`, the tool's
+/// shape joins the body's collision shapes (an `obstacles` task keeps it clear; its link name
+/// there is `tool:NAME`).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ToolSpec {
+    /// The tool's name (unique per body): its frame is `tool:NAME`.
+    pub name: String,
+    /// The body that holds it.
+    pub body: String,
+    /// The link it is attached to.
+    pub link: String,
+    /// The tool's tip in the link's frame (m), default the link's origin.
+    pub translation: Option<[f64; 3]>,
+    /// Its orientation in the link's frame: an axis (any length)…
+    pub axis: Option<[f64; 3]>,
+    /// …and an angle (deg).
+    pub angle_deg: Option<f64>,
+    /// Its shape: `capsule`, `cylinder` (`radius`, `length`), `box` (`size`) or `sphere`
+    /// (`radius`), in the tool's frame. A capsule or cylinder runs back from the tip along the
+    /// tool's −z, a box and a sphere are centred on the tip, unless `shape_translation` says
+    /// where their centre is.
+    pub shape: Option<ToolShapeSpec>,
+    /// capsule, cylinder, sphere: radius (m).
+    pub radius: Option<f64>,
+    /// capsule, cylinder: length along the tool's z (m; a capsule's caps excluded).
+    pub length: Option<f64>,
+    /// box: full side lengths (m).
+    pub size: Option<[f64; 3]>,
+    /// The shape's centre in the tool's frame (m).
+    pub shape_translation: Option<[f64; 3]>,
+}
+
+/// The shapes a tool may take.
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ToolShapeSpec {
+    /// A capsule along the tool's z.
+    Capsule,
+    /// A cylinder along the tool's z.
+    Cylinder,
+    /// A box.
+    Box,
+    /// A ball.
+    Sphere,
+}
