@@ -108,9 +108,9 @@ impl BalanceField {
         self.edges(p).map(|(_, h)| h).fold(f64::INFINITY, f64::min)
     }
 
-    /// Each edge's inward normal nᵢ and the clearance hᵢ = nᵢ·p − offsetᵢ − margin of the
-    /// ground point `p`.
-    fn edges<'a>(&'a self, p: &'a Vector2<f64>) -> impl Iterator<Item = (&'a Vector2<f64>, f64)> + 'a {
+    /// Each edge's inward unit normal nᵢ and the clearance hᵢ = nᵢ·p − offsetᵢ − margin of the
+    /// ground point `p` (the polygon shrunk by the margin: add the margin for the polygon's own).
+    pub fn edges<'a>(&'a self, p: &'a Vector2<f64>) -> impl Iterator<Item = (&'a Vector2<f64>, f64)> + 'a {
         self.normals.iter().zip(&self.offsets).map(move |(n, o)| (n, n.dot(p) - o - self.margin))
     }
 

@@ -63,6 +63,7 @@
 
 #![warn(missing_docs)]
 
+mod balance;
 mod build;
 mod check;
 mod clearance;
@@ -74,6 +75,7 @@ pub mod report;
 mod run;
 pub mod trajectory;
 
+pub use balance::BalanceMeasure;
 pub use build::{Annotations, BarrierNote, Built, ExtraField, MakeField, ReachNote, TaskNote, build_world};
 pub use clearance::{BodyClearance, Closest, Watch, WatchedBody};
 pub use error::ScenarioError;
@@ -92,7 +94,7 @@ pub use run::{ScenarioRun, run, run_file, run_str};
 pub struct Warning {
     /// What kind of slip, as report.json spells it (scenarios/README.md lists them): `urdf`,
     /// `joint_outside_limits`, `goal_beyond_reach`, `duration_before_deadline`, `no_obstacles`,
-    /// `frame_past_tip`, `near_half_turn`.
+    /// `frame_past_tip`, `near_half_turn`; after the run, `zmp_outside`.
     pub kind: &'static str,
     /// The key it is about, such as `bodies[0].q0_deg` or `tasks[1].goal`.
     pub key: String,

@@ -191,7 +191,24 @@ struct ReportJson<'a> {
     /// Only when a body has rate limits.
     #[serde(skip_serializing_if = "Option::is_none")]
     timing: Option<TimingJson<'a>>,
+    /// Each balance task's centre of mass and zero-moment point (only with balance tasks).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    balance: Vec<BalanceJson<'a>>,
     stats: StatsJson,
+}
+
+/// A balance task over the record (crate::BalanceMeasure).
+#[derive(Serialize)]
+struct BalanceJson<'a> {
+    body: &'a str,
+    task: &'a str,
+    /// The least clearance inside the support polygon of the centre of mass's projection, and
+    /// of the zero-moment point (m; negative: outside), and when the latter was least.
+    com_clearance_m: f64,
+    zmp_clearance_m: f64,
+    zmp_at_s: f64,
+    /// How much longer the gates must be for the zero-moment point to stay inside.
+    slower_by: f64,
 }
 
 fn whys(w: &[crate::Why]) -> Vec<WhyJson<'_>> {
@@ -277,6 +294,18 @@ fn report<'a>(scenario: &'a str, run: &'a ScenarioRun) -> ReportJson<'a> {
             }),
             attempts: t.attempts,
         }),
+        balance: run
+            .balance
+            .iter()
+            .map(|b| BalanceJson {
+                body: &b.body,
+                task: &b.task,
+                com_clearance_m: b.com_clearance,
+                zmp_clearance_m: b.zmp_clearance,
+                zmp_at_s: b.zmp_at,
+                slower_by: b.slower_by,
+            })
+            .collect(),
         stats: StatsJson {
             evaluations: r.stats.evaluations,
             stiffness_evaluations: r.stats.stiffness_evaluations,

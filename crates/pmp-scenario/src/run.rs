@@ -7,7 +7,7 @@ use std::time::Instant;
 use pmp_synergy::{Outcome, Simulation};
 
 use crate::clearance::BodyClearance;
-use crate::{Annotations, Built, Scenario, ScenarioError, Verdict, load};
+use crate::{Annotations, BalanceMeasure, Built, Scenario, ScenarioError, Verdict, Warning, load};
 
 /// A scenario that ran: plain data for the report, the record and the pictures.
 pub struct ScenarioRun {
@@ -24,18 +24,36 @@ pub struct ScenarioRun {
     pub elapsed_s: f64,
     /// Whether the gesture reached its goals cleanly, and why each unmet goal fell short.
     pub verdict: Verdict,
+    /// Each balance task's centre of mass and zero-moment point over the record.
+    pub balance: Vec<BalanceMeasure>,
 }
 
 impl Built {
     /// Runs the gesture and measures the clearances on its record.
     pub fn run(self) -> Result<ScenarioRun, ScenarioError> {
-        let Built { mut simulation, options, watch, annotations } = self;
+        let Built { mut simulation, options, watch, mut annotations } = self;
         let started = Instant::now();
         let outcome = simulation.run(&options)?;
         let elapsed_s = started.elapsed().as_secs_f64();
         let clearance = watch.as_ref().map(|w| w.measure(&outcome.record)).unwrap_or_default();
         let verdict = crate::explain::judge(&outcome.report, &clearance, &annotations, &simulation);
-        Ok(ScenarioRun { outcome, clearance, simulation, annotations, elapsed_s, verdict })
+        let balance = crate::balance::measure(&outcome, &annotations, &simulation);
+        for b in balance.iter().filter(|b| b.zmp_clearance < 0.0) {
+            annotations.warnings.push(Warning::new(
+                "zmp_outside",
+                b.key.clone(),
+                format!(
+                    "the gesture is too fast for its balance: the zero-moment point (cart–table model) leaves the \
+                     support polygon by {:.1} cm at t = {:.2} s, and a real robot's feet would roll over their edge \
+                     (its centre of mass stays {:.1} cm inside); {:.2}× longer gates keep it inside",
+                    -b.zmp_clearance * 100.0,
+                    b.zmp_at,
+                    b.com_clearance * 100.0,
+                    b.slower_by
+                ),
+            ));
+        }
+        Ok(ScenarioRun { outcome, clearance, simulation, annotations, elapsed_s, verdict, balance })
     }
 }
 

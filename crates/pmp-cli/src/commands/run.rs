@@ -126,6 +126,25 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         emit(&ran.report_json(&name))?;
     } else if !args.quiet {
         let mut text = summary(&name, &ran.outcome.report, &ran.verdict, ran.elapsed_s, &ran.clearance);
+        for b in &ran.balance {
+            let zmp = if b.zmp_clearance >= 0.0 {
+                format!("zero-moment point ≥ {:.1} cm inside", b.zmp_clearance * 100.0)
+            } else {
+                format!(
+                    "ZERO-MOMENT POINT OUTSIDE by {:.1} cm at {:.2} s (too fast: {:.2}× longer gates keep it inside)",
+                    -b.zmp_clearance * 100.0,
+                    b.zmp_at,
+                    b.slower_by
+                )
+            };
+            let _ = writeln!(
+                text,
+                "  {}/{}: centre of mass ≥ {:.1} cm inside the support polygon, {zmp}",
+                b.body,
+                b.task,
+                b.com_clearance * 100.0
+            );
+        }
         let _ = writeln!(text, "wrote {}", files.join(", "));
         emit(&text)?;
     }

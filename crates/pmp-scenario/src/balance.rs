@@ -1,0 +1,101 @@
+//! What a balance task's body did on the record: its centre of mass and its zero-moment point
+//! against the support polygon.
+//!
+//! The balance field keeps the centre of mass's ground projection inside the polygon: balance
+//! at rest. A gesture moves the mass, and the ground must also push it sideways: the point where
+//! the ground's push has no moment (the zero-moment point, ZMP) moves away from the projection,
+//! against the acceleration. In the cart–table model (Kajita et al. 2003: the body's mass at its
+//! centre, no rate of angular momentum) p = c̄ − c_z/(g + c̈_z) · c̈̄. If p leaves the polygon the
+//! feet roll over their edge. Slowing the whole gesture by α scales c̈ by 1/α² (the gated flow
+//! keeps its path), so the factor that brings p back is closed-form, edge by edge.
+
+use nalgebra::Vector2;
+use pmp_chain::{CenterOfMass, Data};
+use pmp_synergy::{Outcome, Simulation};
+
+use crate::Annotations;
+
+/// Gravity (m/s²) along the base frame's −z.
+const G: f64 = 9.81;
+
+/// One balance task's measures over the record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BalanceMeasure {
+    /// The body.
+    pub body: String,
+    /// The task's name.
+    pub task: String,
+    /// The task's key, `tasks[i]`.
+    pub key: String,
+    /// The least clearance of the centre of mass's ground projection inside the polygon (m; the
+    /// polygon's own edges, the margin not taken off).
+    pub com_clearance: f64,
+    /// The least clearance of the zero-moment point inside the polygon (m; negative: outside).
+    pub zmp_clearance: f64,
+    /// When it was least (s).
+    pub zmp_at: f64,
+    /// How much slower the whole gesture must be for the zero-moment point to stay inside
+    /// (1 when it does; ∞ when the centre of mass itself leaves).
+    pub slower_by: f64,
+}
+
+/// Every balance task's measures on the outcome's record (centre of mass per sample, its
+/// acceleration by central differences, the record padded at both ends with its first and last
+/// postures: at rest before and after).
+pub(crate) fn measure(outcome: &Outcome, annotations: &Annotations, simulation: &Simulation) -> Vec<BalanceMeasure> {
+    let samples = &outcome.record.samples;
+    let mut out = Vec::new();
+    for b in &annotations.barriers {
+        let (Some(field), true) = (&b.balance, samples.len() >= 3) else { continue };
+        let Some(bi) = simulation.scene().bodies().iter().position(|x| x.name == b.body) else { continue };
+        let model = &simulation.scene().bodies()[bi].model;
+        let (mut data, mut com) = (Data::new(model), CenterOfMass::new(model));
+        let centres: Vec<nalgebra::Vector3<f64>> = samples
+            .iter()
+            .filter_map(|s| {
+                data.update(model, &s.bodies[bi].q).ok()?;
+                com.update(model, &data).ok().map(|c| c.coords)
+            })
+            .collect();
+        if centres.len() != samples.len() {
+            continue;
+        }
+        let margin = field.margin();
+        let inside = |p: &Vector2<f64>| field.clearance(p) + margin;
+        let (mut com_clearance, mut zmp_clearance, mut zmp_at, mut need) = (f64::INFINITY, f64::INFINITY, 0.0, 1.0_f64);
+        let last = centres.len() - 1;
+        let h0 = samples[1].t - samples[0].t;
+        for k in 0..centres.len() {
+            let c = centres[k];
+            // Second differences on the record's (possibly uneven) times, at rest beyond its ends.
+            let (before, after) = (k.saturating_sub(1), (k + 1).min(last));
+            let dt_b = if k == 0 { h0 } else { samples[k].t - samples[before].t };
+            let dt_a = if k == last { h0 } else { samples[after].t - samples[k].t };
+            let acc = 2.0 * ((centres[after] - c) / dt_a - (c - centres[before]) / dt_b) / (dt_a + dt_b);
+            let ground = Vector2::new(c.x, c.y);
+            com_clearance = com_clearance.min(inside(&ground));
+            let zmp = ground - Vector2::new(acc.x, acc.y) * (c.z / (G + acc.z));
+            let z = inside(&zmp);
+            if z < zmp_clearance {
+                (zmp_clearance, zmp_at) = (z, samples[k].t);
+            }
+            // Edge by edge: the ZMP's clearance is the projection's, less c_z/g · n·c̈ / α².
+            for (n, hi) in field.edges(&ground) {
+                let (rest, shift) = (hi + margin, c.z / G * n.dot(&Vector2::new(acc.x, acc.y)));
+                if shift > 0.0 {
+                    need = need.max(if rest > 0.0 { (shift / rest).sqrt() } else { f64::INFINITY });
+                }
+            }
+        }
+        out.push(BalanceMeasure {
+            body: b.body.clone(),
+            task: b.task.clone(),
+            key: b.key.clone(),
+            com_clearance,
+            zmp_clearance,
+            zmp_at,
+            slower_by: need,
+        });
+    }
+    out
+}
