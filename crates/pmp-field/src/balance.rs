@@ -21,7 +21,7 @@ use crate::{Clock, Field, FieldError, FieldWork, Gating, State, StiffnessForms, 
 /// ([`hold`](Field::hold)), the goals' push toward the edge yields its Γ
 /// ([`yield_push`](Field::yield_push), along the field's own torque J_comᵀ F), so that a reach
 /// does not push the balance through, and slides along it instead.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct BalanceField {
     name: String,
     /// Hull vertices, counter-clockwise, and each edge's inward unit normal and offset

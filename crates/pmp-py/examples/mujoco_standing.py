@@ -115,8 +115,8 @@ class Stood:
     pmp_reached: bool
 
     def fell(self) -> bool:
-        """A foot left the floor or slid on it by more than a centimetre (the body may lean and
-        crouch: that is the gesture)."""
+        """A foot left the floor or slid on it by more than a centimetre: a step or a fall (the
+        body may lean and crouch: that is the gesture; the feet may rock by millimetres)."""
         return self.foot_lift > 0.01 or self.foot_slip > 0.01
 
 

@@ -248,7 +248,7 @@ def test_talos_reaches_fifty_targets_on_both_feet(talos_robot):
 
 
 def test_g1_keeps_its_balance_and_its_feet_on_fifty_targets():
-    # Not asserted: how many are reached (29 of these 50). G1 (1.3 m tall, 0.45 m arms, feet
+    # Not asserted: how many are reached (28 of these 50). G1 (1.3 m tall, 0.45 m arms, feet
     # 17 × 6 cm) stops short of many targets of the box with its centre of mass at the margin and
     # joints at their limits, and says why (`balance`, `joint_limit`); whether a balanced posture
     # reaches them is open (issue 28's closing note).

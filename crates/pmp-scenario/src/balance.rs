@@ -34,8 +34,9 @@ pub struct BalanceMeasure {
     pub zmp_clearance: f64,
     /// When it was least (s).
     pub zmp_at: f64,
-    /// How much slower the whole gesture must be for the zero-moment point to stay inside
-    /// (1 when it does; ∞ when the centre of mass itself leaves).
+    /// How much slower the whole gesture must be for the zero-moment point to stay inside by the
+    /// task's margin, as the centre of mass does (1 when it does; ∞ when the centre of mass
+    /// itself comes within the margin).
     pub slower_by: f64,
 }
 
@@ -81,7 +82,7 @@ pub(crate) fn measure(outcome: &Outcome, annotations: &Annotations, simulation: 
             }
             // Edge by edge: the ZMP's clearance is the projection's, less c_z/g · n·c̈ / α².
             for (n, hi) in field.edges(&ground) {
-                let (rest, shift) = (hi + margin, c.z / G * n.dot(&Vector2::new(acc.x, acc.y)));
+                let (rest, shift) = (hi, c.z / G * n.dot(&Vector2::new(acc.x, acc.y)));
                 if shift > 0.0 {
                     need = need.max(if rest > 0.0 { (shift / rest).sqrt() } else { f64::INFINITY });
                 }

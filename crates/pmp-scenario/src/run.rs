@@ -38,15 +38,16 @@ impl Built {
         let clearance = watch.as_ref().map(|w| w.measure(&outcome.record)).unwrap_or_default();
         let verdict = crate::explain::judge(&outcome.report, &clearance, &annotations, &simulation);
         let balance = crate::balance::measure(&outcome, &annotations, &simulation);
-        for b in balance.iter().filter(|b| b.zmp_clearance < 0.0) {
+        for b in balance.iter().filter(|b| b.slower_by > 1.0 + 1e-3) {
             annotations.warnings.push(Warning::new(
                 "zmp_outside",
                 b.key.clone(),
                 format!(
-                    "the gesture is too fast for its balance: the zero-moment point (cart–table model) leaves the \
-                     support polygon by {:.1} cm at t = {:.2} s, and a real robot's feet would roll over their edge \
-                     (its centre of mass stays {:.1} cm inside); {:.2}× longer gates keep it inside",
-                    -b.zmp_clearance * 100.0,
+                    "the gesture is too fast for its balance: the zero-moment point (cart–table model) comes \
+                     {:.1} cm from the support polygon's edge at t = {:.2} s (negative: outside), where a real \
+                     robot's feet roll over it (its centre of mass stays {:.1} cm inside); {:.2}× longer gates keep \
+                     it inside by the task's margin",
+                    b.zmp_clearance * 100.0,
                     b.zmp_at,
                     b.com_clearance * 100.0,
                     b.slower_by

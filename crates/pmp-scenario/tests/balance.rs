@@ -111,27 +111,35 @@ support = [[0, 0], [0.1, 0], [0, 0.1]]
     assert!(e.contains("tasks[0].body") && e.contains("no masses"), "{e}");
 }
 
-/// The zero-moment point's report (cart–table model) on scenarios/reach_while_standing.toml:
-/// in 2 s it leaves the feet while the centre of mass stays over them, with the factor that
-/// brings it back; slowed by that factor, the same path puts it on the edge. The gated flow keeps
-/// its path when every gate is slowed by α and its accelerations scale by 1/α² exactly, so what
-/// is left is the differences' error on 5 ms samples: a millimetre.
+/// The zero-moment point (cart–table model) on scenarios/reach_while_standing.toml. Measured
+/// only (`timing = "as_built"`), its 2 s leave the feet while the centre of mass stays over
+/// them, and the report gives the factor that brings the point back; slowed by that factor, the
+/// same path puts it on the polygon less the task's margin. (The gated flow keeps its path when every gate is slowed by α
+/// and its accelerations scale by 1/α² exactly: what is left is the differences' error on 5 ms
+/// samples, a millimetre.) As a rate limit (the default timing) the gesture is slowed only
+/// where it must be, ends sooner than uniformly slowed, and keeps the point inside.
 #[test]
-fn slowed_by_what_the_report_asks_the_zero_moment_point_stays_on_the_feet() {
+fn the_zero_moment_point_is_kept_on_the_feet_by_the_timing() {
     let file = repo().join("scenarios/reach_while_standing.toml");
     let text = std::fs::read_to_string(&file).unwrap();
-    let at = |duration: f64| {
-        let timed = text.replace("duration = 6.0", &format!("duration = {duration}"));
-        assert_ne!(timed, text);
-        run_str(&timed, file.parent().unwrap()).unwrap()
+    let dir = file.parent().unwrap();
+    let as_built = |duration: f64| {
+        let timed = text.replace("duration = 2.0", &format!("duration = {duration}"));
+        run_str(&format!("timing = \"as_built\"\n{timed}"), dir).unwrap()
     };
-    let fast = at(2.0);
+    let fast = as_built(2.0);
     let b = &fast.balance[0];
     assert!(b.com_clearance >= 0.01 && b.zmp_clearance < -0.05 && b.slower_by > 1.5, "{b:?}");
     assert!(fast.annotations.warnings.iter().any(|w| w.kind == "zmp_outside" && w.key == "tasks[3]"));
-    let slowed = at(2.0 * b.slower_by);
+    let slowed = as_built(2.0 * b.slower_by);
     let s = &slowed.balance[0];
-    assert!(s.zmp_clearance.abs() < 1e-3 && (s.slower_by - 1.0).abs() < 1e-2, "{s:?}");
-    let file_run = run_str(&text, file.parent().unwrap()).unwrap();
-    assert!(file_run.balance[0].zmp_clearance > 0.0 && file_run.annotations.warnings.is_empty());
+    // On the polygon less the margin (0.01 m), where the timing keeps it.
+    assert!((s.zmp_clearance - 0.01).abs() < 1e-3 && (s.slower_by - 1.0).abs() < 1e-2, "{s:?}");
+    // Kept by the timing: late, but sooner than slowed throughout, the point inside.
+    let kept = run_str(&text, dir).unwrap();
+    let timing = kept.outcome.report.timing.clone().unwrap();
+    let k = &kept.balance[0];
+    assert!(k.zmp_clearance >= 0.01 - 1e-3 && kept.annotations.warnings.is_empty(), "{k:?}");
+    assert!(timing.duration_s > 2.0 && timing.duration_s < 2.0 * b.slower_by, "{timing:?}");
+    assert_eq!(timing.bound_by.unwrap().kind, pmp_synergy::LimitKind::Balance);
 }

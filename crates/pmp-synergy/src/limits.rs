@@ -20,10 +20,13 @@ pub enum LimitKind {
     Jerk,
     /// |τ| of inverse dynamics, gravity included (N·m; N).
     Effort,
+    /// The whole body's zero-moment point inside its support polygon ([`RateLimits::support`]):
+    /// not a joint's limit, the body's.
+    Balance,
 }
 
 impl LimitKind {
-    /// Every kind, in report order.
+    /// Every joint's kind, in report order ([`Balance`](Self::Balance) is the body's).
     pub const ALL: [LimitKind; 4] = [Self::Velocity, Self::Acceleration, Self::Jerk, Self::Effort];
 
     /// The kind as reports and scenarios spell it.
@@ -33,6 +36,7 @@ impl LimitKind {
             Self::Acceleration => "acceleration",
             Self::Jerk => "jerk",
             Self::Effort => "effort",
+            Self::Balance => "zero_moment_point",
         }
     }
 }
@@ -70,6 +74,11 @@ pub struct RateLimits {
     pub jerk: Option<Vec<f64>>,
     /// Needs the model's inertias ([`Model::has_inertia`]).
     pub effort: Option<Vec<f64>>,
+    /// The support polygon the whole body's zero-moment point stays inside by its margin (a
+    /// balance task's;
+    /// cart–table model: p = c̄ − c_z/(g + c̈_z) c̈̄, the base frame's x–y plane the ground): a
+    /// gesture too fast for its balance is slowed there, as for a joint's acceleration.
+    pub support: Option<pmp_field::BalanceField>,
 }
 
 impl RateLimits {
@@ -94,7 +103,7 @@ impl RateLimits {
 
     /// No limit of any kind.
     pub fn is_empty(&self) -> bool {
-        LimitKind::ALL.iter().all(|k| self.get(*k).is_none())
+        LimitKind::ALL.iter().all(|k| self.get(*k).is_none()) && self.support.is_none()
     }
 
     /// The limits of `kind`, if given.
@@ -104,6 +113,7 @@ impl RateLimits {
             LimitKind::Acceleration => self.acceleration.as_deref(),
             LimitKind::Jerk => self.jerk.as_deref(),
             LimitKind::Effort => self.effort.as_deref(),
+            LimitKind::Balance => None,
         }
     }
 

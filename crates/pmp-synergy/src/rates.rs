@@ -45,6 +45,50 @@ pub fn limit_use(
     measure(record, body, model, limits, None)
 }
 
+/// Gravity (m/s²) along the base frame's −z, the ground's normal.
+const G: f64 = 9.81;
+
+/// The stretch the zero-moment point asks for at each sample of body `body` of `record` (into
+/// `need`, kept if larger), and the largest, to keep the point inside `support` by its margin
+/// (the margin the centre of mass keeps: a real robot's servos sag): edge by edge, the point's
+/// clearance is the centre of mass's, h, less c_z/g · n·c̈, and slowing by α divides c̈ by α², so
+/// α² = c_z n·c̈ / (g h) where that is positive (∞ where the centre of mass itself is out).
+/// The centre of mass's acceleration by central differences, at rest beyond the record's ends.
+pub(crate) fn balance_need(
+    record: &Record,
+    body: usize,
+    model: &Model,
+    support: &pmp_field::BalanceField,
+    mut need: Option<&mut [f64]>,
+) -> Result<f64, SynergyError> {
+    let failed = |e| SynergyError::Body { body: record.bodies[body].clone(), source: e };
+    let (mut data, mut com) = (Data::new(model), pmp_chain::CenterOfMass::new(model));
+    let mut centres = Vec::with_capacity(record.samples.len());
+    for s in &record.samples {
+        data.update(model, &s.bodies[body].q).map_err(failed)?;
+        centres.push(com.update(model, &data).map_err(failed)?.coords);
+    }
+    let (n, h) = (centres.len(), record.samples[1].t - record.samples[0].t);
+    let mut worst = 0.0_f64;
+    for k in 0..n {
+        let c = centres[k];
+        let acc = (centres[(k + 1).min(n - 1)] - 2.0 * c + centres[k.saturating_sub(1)]) / (h * h);
+        let ground = nalgebra::Vector2::new(c.x, c.y);
+        let mut at = 0.0_f64;
+        for (normal, clearance) in support.edges(&ground) {
+            let (rest, shift) = (clearance, c.z / G * normal.dot(&nalgebra::Vector2::new(acc.x, acc.y)));
+            if shift > 0.0 {
+                at = at.max(if rest > 0.0 { (shift / rest).sqrt() } else { f64::INFINITY });
+            }
+        }
+        worst = worst.max(at);
+        if let Some(need) = need.as_deref_mut() {
+            need[k] = need[k].max(at);
+        }
+    }
+    Ok(worst)
+}
+
 /// [`limit_use`], and into `need` (one entry per sample, if given) the largest stretch any joint
 /// and limit asks for at each sample, kept if larger than what is there.
 pub(crate) fn measure(
@@ -89,6 +133,7 @@ pub(crate) fn measure(
                 LimitKind::Velocity => &v,
                 LimitKind::Acceleration => &a,
                 LimitKind::Jerk => &jerk,
+                LimitKind::Balance => continue,
                 LimitKind::Effort => {
                     let (data, tau, tau_g, zero) = dynamics.as_mut().expect("effort limits");
                     pmp_chain::rnea(model, data, series[k], &v, &a, &gravity, tau)

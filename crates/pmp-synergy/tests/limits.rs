@@ -71,8 +71,13 @@ fn limit_use_of_a_minimum_jerk_joint_matches_its_closed_form() {
     let mut model = pmp_chain::ModelBuilder::new("one", "base");
     model.add_joint(pmp_chain::JointSpec::continuous("j", "base", "link")).unwrap();
     let model = model.build().unwrap();
-    let limits =
-        RateLimits { velocity: Some(vec![1.0]), acceleration: Some(vec![2.0]), jerk: Some(vec![30.0]), effort: None };
+    let limits = RateLimits {
+        velocity: Some(vec![1.0]),
+        acceleration: Some(vec![2.0]),
+        jerk: Some(vec![30.0]),
+        effort: None,
+        support: None,
+    };
     let uses = limit_use(&record, 0, &model, &limits).unwrap();
     let (v, a, j) = (15.0 * delta / 8.0, 10.0 * delta / 3f64.sqrt(), 60.0 * delta);
     assert_eq!(
@@ -98,6 +103,7 @@ fn a_gesture_too_fast_for_its_limits_ends_late_keeping_them_at_every_sample() {
         acceleration: Some(vec![6.0; 7]),
         jerk: Some(vec![100.0; 7]),
         effort: None,
+        support: None,
     };
     let as_built = reach(limits()).run(&RunOptions { timing: Timing::AsBuilt, ..options() }).unwrap();
     let before = peaks(&as_built.record);

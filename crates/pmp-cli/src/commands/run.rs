@@ -127,12 +127,12 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     } else if !args.quiet {
         let mut text = summary(&name, &ran.outcome.report, &ran.verdict, ran.elapsed_s, &ran.clearance);
         for b in &ran.balance {
-            let zmp = if b.zmp_clearance >= 0.0 {
+            let zmp = if b.slower_by <= 1.0 + 1e-3 {
                 format!("zero-moment point ≥ {:.1} cm inside", b.zmp_clearance * 100.0)
             } else {
                 format!(
-                    "ZERO-MOMENT POINT OUTSIDE by {:.1} cm at {:.2} s (too fast: {:.2}× longer gates keep it inside)",
-                    -b.zmp_clearance * 100.0,
+                    "ZERO-MOMENT POINT {:.1} cm from the edge at {:.2} s (too fast: {:.2}× longer gates keep it inside)",
+                    b.zmp_clearance * 100.0,
                     b.zmp_at,
                     b.slower_by
                 )

@@ -138,6 +138,7 @@ fn rate_limits(spec: &LimitsSpec, model: &Model, path: &str) -> Result<RateLimit
             LimitKind::Acceleration => &mut limits.acceleration,
             LimitKind::Jerk => &mut limits.jerk,
             LimitKind::Effort => &mut limits.effort,
+            LimitKind::Balance => continue,
         };
         *slot = Some(values);
     }

@@ -52,6 +52,11 @@ impl TaskScene<'_> {
             shared: t.gating == Some(GatingSpec::Shared),
             balance: Some(field.clone()),
         });
+        // The zero-moment point joins the body's rate limits: a gesture too fast for its
+        // balance is slowed where it must be, as for a joint's acceleration.
+        let mut limits = self.scene.bodies()[bi].limits.clone();
+        limits.support = Some(field.clone());
+        self.scene.set_limits(BodyId(bi), limits).map_err(|e| err(path, e))?;
         let id = self.scene.add_field(BodyId(bi), gate, field).map_err(|e| err(path, e))?;
         gate_by(&mut self.scene, id, t.gating, path)?;
         self.via.push((self.bodies[bi].name.clone(), name, Vec::new()));

@@ -17,7 +17,8 @@ use super::options::Timing;
 use super::timeline::gate_events;
 use super::warp::Warp;
 use super::{Method, Outcome, RunOptions, Scheduled, Simulation};
-use crate::rates::measure;
+use crate::LimitKind;
+use crate::rates::{balance_need, measure};
 use crate::report::{LimitBound, TimingReport};
 use crate::{Gate, Retiming, Sample, SynergyError};
 
@@ -200,6 +201,14 @@ impl Simulation {
                 continue;
             }
             let uses = measure(&outcome.record, bi, &body.model, &body.limits, local.as_deref_mut())?;
+            if let Some(support) = &body.limits.support {
+                let s = balance_need(&outcome.record, bi, &body.model, support, local.as_deref_mut())?;
+                if s > need || bound.is_none() {
+                    need = need.max(s);
+                    let joint = "centre of mass".to_owned();
+                    bound = Some(LimitBound { body: body.name.clone(), joint, kind: LimitKind::Balance, stretch: s });
+                }
+            }
             for u in &uses {
                 if let Some((j, s)) = u.worst()
                     && (s > need || bound.is_none())
