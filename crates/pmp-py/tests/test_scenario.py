@@ -85,6 +85,27 @@ def test_scene_with_obstacle_and_events(root):
     assert report["tasks"][0]["error"] < 1e-3 and record["arm.clearance_m"].min() > 0
 
 
+def test_scene_tool_builds_the_gesture_of_its_file(root):
+    # scenarios/panda_stick.toml through the builder: the stick's tip is a frame tasks name.
+    _, from_file = pmp.run_scenario(root / "scenarios" / "panda_stick.toml")
+    scene = pmp.Scene("Panda reaches with the tip of a 20 cm stick past a ball")
+    scene.body("panda", root / "robots" / "panda.urdf", base="panda_link0", tip="panda_link8",
+               q0=np.radians([0, -45, 0, -135, 0, 90, 45]))
+    tip = scene.tool("stick", "panda", "panda_link8", translation=[0, 0, 0.2], shape="capsule", radius=0.01,
+                     length=0.18)
+    assert tip == "tool:stick"
+    scene.obstacle("ball", "sphere", radius=0.03, translation=[0.375, 0.105, 0.412])
+    scene.gate("reach", 1.5)
+    scene.position("panda", tip, "reach", goal_offset=[0.15, 0.25, -0.2], name="stick_tip")
+    scene.obstacles("panda", "reach", influence=0.05)
+    scene.range_of_motion("panda", "reach")
+    report, from_scene = scene.run()
+    assert report["reached"] and report["tasks"][0]["error"] < 1e-4, report["tasks"]
+    # q0 passes through degrees: one ulp at the start, carried along (as for fig6 above).
+    for name in ["panda.stick_tip.value_x_m", "panda.q4_rad"]:
+        np.testing.assert_allclose(from_scene[name], from_file[name], rtol=0, atol=1e-9, err_msg=name)
+
+
 def test_scenario_errors(root, tmp_path):
     with pytest.raises(FileNotFoundError, match="nothing.toml"):
         pmp.run_scenario(tmp_path / "nothing.toml")

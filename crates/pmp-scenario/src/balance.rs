@@ -10,13 +10,9 @@
 //! keeps its path), so the factor that brings p back is closed-form, edge by edge.
 
 use nalgebra::Vector2;
-use pmp_chain::{CenterOfMass, Data};
-use pmp_synergy::{Outcome, Simulation};
+use pmp_synergy::{Outcome, Simulation, centre_of_mass_path, zero_moment_point, zmp_stretch};
 
 use crate::Annotations;
-
-/// Gravity (m/s²) along the base frame's −z.
-const G: f64 = 9.81;
 
 /// One balance task's measures over the record.
 #[derive(Debug, Clone, PartialEq)]
@@ -50,43 +46,16 @@ pub(crate) fn measure(outcome: &Outcome, annotations: &Annotations, simulation: 
         let (Some(field), true) = (&b.balance, samples.len() >= 3) else { continue };
         let Some(bi) = simulation.scene().bodies().iter().position(|x| x.name == b.body) else { continue };
         let model = &simulation.scene().bodies()[bi].model;
-        let (mut data, mut com) = (Data::new(model), CenterOfMass::new(model));
-        let centres: Vec<nalgebra::Vector3<f64>> = samples
-            .iter()
-            .filter_map(|s| {
-                data.update(model, &s.bodies[bi].q).ok()?;
-                com.update(model, &data).ok().map(|c| c.coords)
-            })
-            .collect();
-        if centres.len() != samples.len() {
-            continue;
-        }
-        let margin = field.margin();
-        let inside = |p: &Vector2<f64>| field.clearance(p) + margin;
+        let Ok(path) = centre_of_mass_path(&outcome.record, bi, model) else { continue };
+        let inside = |p: &Vector2<f64>| field.clearance(p) + field.margin();
         let (mut com_clearance, mut zmp_clearance, mut zmp_at, mut need) = (f64::INFINITY, f64::INFINITY, 0.0, 1.0_f64);
-        let last = centres.len() - 1;
-        let h0 = samples[1].t - samples[0].t;
-        for k in 0..centres.len() {
-            let c = centres[k];
-            // Second differences on the record's (possibly uneven) times, at rest beyond its ends.
-            let (before, after) = (k.saturating_sub(1), (k + 1).min(last));
-            let dt_b = if k == 0 { h0 } else { samples[k].t - samples[before].t };
-            let dt_a = if k == last { h0 } else { samples[after].t - samples[k].t };
-            let acc = 2.0 * ((centres[after] - c) / dt_a - (c - centres[before]) / dt_b) / (dt_a + dt_b);
-            let ground = Vector2::new(c.x, c.y);
-            com_clearance = com_clearance.min(inside(&ground));
-            let zmp = ground - Vector2::new(acc.x, acc.y) * (c.z / (G + acc.z));
-            let z = inside(&zmp);
+        for ((c, acc), sample) in path.iter().zip(samples) {
+            com_clearance = com_clearance.min(inside(&Vector2::new(c.x, c.y)));
+            let z = inside(&zero_moment_point(c, acc));
             if z < zmp_clearance {
-                (zmp_clearance, zmp_at) = (z, samples[k].t);
+                (zmp_clearance, zmp_at) = (z, sample.t);
             }
-            // Edge by edge: the ZMP's clearance is the projection's, less c_z/g · n·c̈ / α².
-            for (n, hi) in field.edges(&ground) {
-                let (rest, shift) = (hi, c.z / G * n.dot(&Vector2::new(acc.x, acc.y)));
-                if shift > 0.0 {
-                    need = need.max(if rest > 0.0 { (shift / rest).sqrt() } else { f64::INFINITY });
-                }
-            }
+            need = need.max(zmp_stretch(field, c, acc));
         }
         out.push(BalanceMeasure {
             body: b.body.clone(),

@@ -38,7 +38,7 @@ pub use controller::{Command, Controller, ControllerOptions};
 pub use error::{StepError, SynergyError};
 pub use gate::{Gate, GateError, MAX_GATE_TIME, MAX_STROKES, min_jerk};
 pub use limits::{DEFAULT_SPEED_CEILING, LimitKind, LimitUse, RateLimits, SPEED_CEILING_FACTOR};
-pub use rates::limit_use;
+pub use rates::{CentreOfMass, centre_of_mass_path, limit_use, zero_moment_point, zmp_stretch};
 pub use record::{BodySample, FieldInfo, Record, Sample, TaskTrace};
 pub use report::{BodyReport, LimitBound, Report, Stats, TaskReport, TimingReport};
 pub use scene::{Body, BodyId, Compliance, FieldId, Scene};

@@ -1,6 +1,7 @@
 //! Measuring how much of its rate limits a record used: central differences of its postures
 //! (what a user checks a record with) and inverse dynamics for the torques.
 
+use nalgebra::{Vector2, Vector3};
 use pmp_chain::{Data, Model};
 
 use crate::limits::{LimitKind, LimitUse, RateLimits};
@@ -48,12 +49,47 @@ pub fn limit_use(
 /// Gravity (m/s²) along the base frame's −z, the ground's normal.
 const G: f64 = 9.81;
 
+/// The whole body's centre of mass at one sample and its acceleration (m, m/s²; base frame).
+pub type CentreOfMass = (Vector3<f64>, Vector3<f64>);
+
+/// The whole body's centre of mass c at every sample of body `body` of `record`, with its
+/// acceleration c̈ by second differences on the record's times (at rest beyond its ends, as
+/// the rate limits take it): what its zero-moment point is made of ([`zero_moment_point`]).
+pub fn centre_of_mass_path(record: &Record, body: usize, model: &Model) -> Result<Vec<CentreOfMass>, SynergyError> {
+    let failed = |e| SynergyError::Body { body: record.bodies[body].clone(), source: e };
+    let samples = &record.samples;
+    if samples.len() < 2 {
+        return Err(SynergyError::TooFewSamples { samples: samples.len(), needed: 2 });
+    }
+    let (mut data, mut com) = (Data::new(model), pmp_chain::CenterOfMass::new(model));
+    let mut centres = Vec::with_capacity(samples.len());
+    for s in samples {
+        data.update(model, &s.bodies[body].q).map_err(failed)?;
+        centres.push(com.update(model, &data).map_err(failed)?.coords);
+    }
+    let (last, h0) = (centres.len() - 1, samples[1].t - samples[0].t);
+    Ok((0..centres.len())
+        .map(|k| {
+            let (before, after) = (k.saturating_sub(1), (k + 1).min(last));
+            let dt_b = if k == 0 { h0 } else { samples[k].t - samples[before].t };
+            let dt_a = if k == last { h0 } else { samples[after].t - samples[k].t };
+            let c = centres[k];
+            (c, 2.0 * ((centres[after] - c) / dt_a - (c - centres[before]) / dt_b) / (dt_a + dt_b))
+        })
+        .collect())
+}
+
+/// The zero-moment point of the cart–table model (Kajita et al. 2003: the mass at its centre
+/// c, no rate of angular momentum) on the base frame's x–y plane, the ground, gravity along −z:
+/// p = c̄ − c_z/(g + c̈_z) · c̈̄. Where the ground's push on the feet has no moment: if it leaves
+/// the support polygon, the feet roll over its edge.
+pub fn zero_moment_point(c: &Vector3<f64>, acc: &Vector3<f64>) -> Vector2<f64> {
+    Vector2::new(c.x, c.y) - Vector2::new(acc.x, acc.y) * (c.z / (G + acc.z))
+}
+
 /// The stretch the zero-moment point asks for at each sample of body `body` of `record` (into
 /// `need`, kept if larger), and the largest, to keep the point inside `support` by its margin
-/// (the margin the centre of mass keeps: a real robot's servos sag): edge by edge, the point's
-/// clearance is the centre of mass's, h, less c_z/g · n·c̈, and slowing by α divides c̈ by α², so
-/// α² = c_z n·c̈ / (g h) where that is positive (∞ where the centre of mass itself is out).
-/// The centre of mass's acceleration by central differences, at rest beyond the record's ends.
+/// (the margin the centre of mass keeps: a real robot's servos sag), by [`zmp_stretch`].
 pub(crate) fn balance_need(
     record: &Record,
     body: usize,
@@ -61,32 +97,32 @@ pub(crate) fn balance_need(
     support: &pmp_field::BalanceField,
     mut need: Option<&mut [f64]>,
 ) -> Result<f64, SynergyError> {
-    let failed = |e| SynergyError::Body { body: record.bodies[body].clone(), source: e };
-    let (mut data, mut com) = (Data::new(model), pmp_chain::CenterOfMass::new(model));
-    let mut centres = Vec::with_capacity(record.samples.len());
-    for s in &record.samples {
-        data.update(model, &s.bodies[body].q).map_err(failed)?;
-        centres.push(com.update(model, &data).map_err(failed)?.coords);
-    }
-    let (n, h) = (centres.len(), record.samples[1].t - record.samples[0].t);
     let mut worst = 0.0_f64;
-    for k in 0..n {
-        let c = centres[k];
-        let acc = (centres[(k + 1).min(n - 1)] - 2.0 * c + centres[k.saturating_sub(1)]) / (h * h);
-        let ground = nalgebra::Vector2::new(c.x, c.y);
-        let mut at = 0.0_f64;
-        for (normal, clearance) in support.edges(&ground) {
-            let (rest, shift) = (clearance, c.z / G * normal.dot(&nalgebra::Vector2::new(acc.x, acc.y)));
-            if shift > 0.0 {
-                at = at.max(if rest > 0.0 { (shift / rest).sqrt() } else { f64::INFINITY });
-            }
-        }
+    for (k, (c, acc)) in centre_of_mass_path(record, body, model)?.into_iter().enumerate() {
+        let at = zmp_stretch(support, &c, &acc);
         worst = worst.max(at);
         if let Some(need) = need.as_deref_mut() {
             need[k] = need[k].max(at);
         }
     }
     Ok(worst)
+}
+
+/// The stretch α that keeps the zero-moment point of (c, c̈) inside `support` less its margin,
+/// the gesture slowed by α throughout: edge by edge, the point's clearance is the centre of
+/// mass's, h, less c_z/g · n·c̈, and slowing by α divides c̈ by α², so α² = c_z n·c̈ / (g h) where
+/// that is positive (∞ where the centre of mass itself is within the margin). At most 1 when the
+/// point is inside.
+pub fn zmp_stretch(support: &pmp_field::BalanceField, c: &Vector3<f64>, acc: &Vector3<f64>) -> f64 {
+    let ground = Vector2::new(c.x, c.y);
+    let mut at = 0.0_f64;
+    for (normal, clearance) in support.edges(&ground) {
+        let shift = c.z / G * normal.dot(&Vector2::new(acc.x, acc.y));
+        if shift > 0.0 {
+            at = at.max(if clearance > 0.0 { (shift / clearance).sqrt() } else { f64::INFINITY });
+        }
+    }
+    at
 }
 
 /// [`limit_use`], and into `need` (one entry per sample, if given) the largest stretch any joint

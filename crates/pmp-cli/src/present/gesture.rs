@@ -2,7 +2,8 @@
 //! lines (reached or not, each task's final error); then the hand path in the plane of largest
 //! motion and seen across it (with obstacles, via points, goals and the closest approach), the
 //! bodies as stick figures among the obstacles, clearances, speeds, distances, pose errors,
-//! gates Γ, joint angles per body (by the joints' names) and torque norms.
+//! gates Γ, joint angles per body (by the joints' names), rates, the balance seen from above
+//! for a body with a balance task, and torque norms.
 
 use nalgebra::{Matrix3, Vector3};
 use pmp_chain::{Data, Model};
@@ -10,6 +11,7 @@ use pmp_field::TaskKind;
 use pmp_synergy::{Outcome, RateLimits, Record};
 use pmp_viz::{Color, Figure, GREY, PALETTE, Panel, Series, direction_label};
 
+use super::balance::balance_panel;
 use super::scenery::{CLOSEST, Surroundings, clearance_panel, closest_approach, draw_obstacles};
 use super::series::{GAMMA_CLIP, clipped, speeds_without_deadlines, xy};
 
@@ -294,6 +296,12 @@ impl GestureView<'_> {
             if let Some(limits) = limits.get(b) {
                 let dof = record.samples.first().map_or(0, |s| s.bodies[b].q.len());
                 rate_panels(&mut fig, record, b, name, limits, &joint_names(self, b, dof));
+            }
+            let support = limits.get(b).and_then(|l| l.support.as_ref());
+            if let (Some(support), Some(model)) = (support, self.models.get(b))
+                && let Some(panel) = balance_panel(record, b, name, model, support)
+            {
+                fig.push(panel);
             }
         }
 

@@ -102,6 +102,7 @@ class Scene:
         self._gates: List[Dict[str, Any]] = []
         self._tasks: List[Dict[str, Any]] = []
         self._obstacles: List[Dict[str, Any]] = []
+        self._tools: List[Dict[str, Any]] = []
         self._events: List[Dict[str, Any]] = []
         self._fields: List[Tuple[Any, ...]] = []
 
@@ -348,6 +349,15 @@ class Scene:
         self._obstacles.append({"name": name, "shape": shape, **keys})
         return name
 
+    def tool(self, name: str, body: str, link: str, **keys: Any) -> str:
+        """A tool held by ``body``: a frame on ``link`` at ``translation`` (m; ``axis`` +
+        ``angle_deg`` turn it), with an optional ``shape`` (capsule or cylinder: ``radius``,
+        ``length``, back from the tip along its −z; box: ``size``; sphere: ``radius``) that joins
+        the body's collision shapes. Returns its frame's name, ``tool:NAME``, which tasks take
+        as ``frame``."""
+        self._tools.append({"name": name, "body": body, "link": link, **keys})
+        return f"tool:{name}"
+
     def event(self, t: float, task: str, *, body: Optional[str] = None, **keys: Any) -> None:
         """Changes ``task``'s goal at time ``t`` (s): the goal keys of its kind (``goal``,
         ``goal_offset``, ``goal_waypoints``, ``axis`` + ``angle_deg``, ``matrix``…), and
@@ -394,6 +404,7 @@ class Scene:
                 "gates": self._gates,
                 "tasks": self._tasks,
                 "obstacles": self._obstacles,
+                "tools": self._tools,
                 "events": self._events,
             }
         )
