@@ -442,7 +442,7 @@ impl Field for RangeOfMotion {
     }
     /// Each joint near a limit yields on its own (the joints' limits are independent faces):
     /// a goal keeps its full Γ on every other joint, and on this one away from the limit.
-    fn yield_push(&self, state: &State, _work: &mut FieldWork, _torques: &[f64], _hold: f64, push: &mut Push) {
+    fn yield_push(&self, state: &State, _work: &FieldWork, _torques: &[f64], _hold: f64, push: &mut Push) {
         for (i, lower, hold) in self.joint_holds(state) {
             push.yield_joint(i, lower, hold);
         }

@@ -142,7 +142,7 @@ pub trait Field: Send + Sync + std::fmt::Debug {
     /// The default yields along `torques` ([`Push::yield_along`]): exact for a constraint
     /// with one active face. A field with several independent ones (the range of motion's
     /// joints) yields to each.
-    fn yield_push(&self, state: &State, work: &mut FieldWork, torques: &[f64], hold: f64, push: &mut Push) {
+    fn yield_push(&self, state: &State, work: &FieldWork, torques: &[f64], hold: f64, push: &mut Push) {
         let _ = (state, work);
         push.yield_along(torques, hold);
     }
@@ -265,7 +265,7 @@ impl<F: Field + ?Sized> Field for Box<F> {
     fn hold(&self, state: &State, work: &FieldWork) -> f64 {
         (**self).hold(state, work)
     }
-    fn yield_push(&self, state: &State, work: &mut FieldWork, torques: &[f64], hold: f64, push: &mut Push) {
+    fn yield_push(&self, state: &State, work: &FieldWork, torques: &[f64], hold: f64, push: &mut Push) {
         (**self).yield_push(state, work, torques, hold, push)
     }
     fn stiffness_forms(&self) -> StiffnessForms {

@@ -37,11 +37,6 @@ impl<'a> Push<'a> {
         self.taken
     }
 
-    /// The push's torques as they stand.
-    pub fn torque(&self) -> &[f64] {
-        self.torque
-    }
-
     /// Yields to a constraint whose clearance grows along the joint-space gradient `g` (the
     /// direction its own torques push): where the push's flow C·p closes the clearance
     /// (gᵀ C p < 0), p −= hold · (gᵀ C p / gᵀ C g) · g, which at `hold` = 1 leaves the flow

@@ -36,6 +36,14 @@ pub struct BalanceMeasure {
     pub slower_by: f64,
 }
 
+impl BalanceMeasure {
+    /// Whether the gesture was too fast for this balance: its zero-moment point asked for
+    /// longer gates (by more than a thousandth, the differences' error).
+    pub fn too_fast(&self) -> bool {
+        self.slower_by > 1.0 + 1e-3
+    }
+}
+
 /// Every balance task's measures on the outcome's record (centre of mass per sample, its
 /// acceleration by central differences, the record padded at both ends with its first and last
 /// postures: at rest before and after).

@@ -38,7 +38,7 @@ impl Built {
         let clearance = watch.as_ref().map(|w| w.measure(&outcome.record)).unwrap_or_default();
         let verdict = crate::explain::judge(&outcome.report, &clearance, &annotations, &simulation);
         let balance = crate::balance::measure(&outcome, &annotations, &simulation);
-        for b in balance.iter().filter(|b| b.slower_by > 1.0 + 1e-3) {
+        for b in balance.iter().filter(|b| b.too_fast()) {
             annotations.warnings.push(Warning::new(
                 "zmp_outside",
                 b.key.clone(),

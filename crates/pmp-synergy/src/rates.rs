@@ -154,7 +154,7 @@ pub(crate) fn measure(
             stretch: vec![0.0; dof],
         })
         .collect();
-    let gravity = nalgebra::Vector3::new(0.0, 0.0, -9.81);
+    let gravity = Vector3::new(0.0, 0.0, -G);
     let mut dynamics =
         limits.effort.as_ref().map(|_| (Data::new(model), vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]));
     let (mut v, mut a, mut jerk) = (vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]);

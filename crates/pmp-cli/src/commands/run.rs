@@ -127,7 +127,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     } else if !args.quiet {
         let mut text = summary(&name, &ran.outcome.report, &ran.verdict, ran.elapsed_s, &ran.clearance);
         for b in &ran.balance {
-            let zmp = if b.slower_by <= 1.0 + 1e-3 {
+            let zmp = if !b.too_fast() {
                 format!("zero-moment point ≥ {:.1} cm inside", b.zmp_clearance * 100.0)
             } else {
                 format!(

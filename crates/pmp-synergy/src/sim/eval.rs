@@ -254,9 +254,9 @@ impl Flow {
             }
             // A goal that presses mostly into its limits is mostly blocked by them: what is left
             // of its push (along them) keeps Γ only in proportion to how little of it the limits
-            // took, times the hold. Else, with Γ → ∞, the small remainder of a
-            // blocked goal's push, tangent to a curved constraint, would be squeezed into the
-            // deadline's last instant. A goal that slides along them keeps nearly all of it.
+            // took, times the hold. Else, with Γ → ∞, the small remainder of a blocked goal's
+            // push, tangent to a curved constraint, would be squeezed into the deadline's last
+            // instant. A goal that slides along them keeps nearly all of it.
             if held > 0.0 && before > 0.0 {
                 let keep = 1.0 - held * (taken / before).clamp(0.0, 1.0);
                 w.push.iter_mut().for_each(|p| *p *= keep);
