@@ -302,8 +302,8 @@ impl Reach {
                 Some(rate) => scene.add_gate(Gate::constant(0.0, rate)?),
                 None => gate,
             };
-            let rom = scene.add_field(body, limits, RangeOfMotion::new(g.k_rom, g.gamma).map_err(field_err)?)?;
-            // The paper's Eq. 11: the barrier shares Γ (Fig. 9); on Fig. 8's constant gate
+            let rom = scene.add_field(body, limits, RangeOfMotion::new(g.k_rom, g.gamma).map_err(field_err)?.soft())?;
+            // Eq. 10 as the paper has it (a soft barrier). The paper's Eq. 11: the barrier shares Γ (Fig. 9); on Fig. 8's constant gate
             // shared and paced are the same.
             scene.set_gating(rom, Gating::Shared)?;
         }

@@ -369,6 +369,8 @@ pub struct RangeOfMotion {
     gamma: f64,
     /// e^(−γ), the product of the two barrier terms.
     exp_neg_gamma: f64,
+    /// Whether the limits bound the body's whole flow ([`Field::bounds_flow`]).
+    hard: bool,
 }
 
 /// Exponents are clamped here so that a joint far outside its range gets a huge but finite
@@ -376,11 +378,19 @@ pub struct RangeOfMotion {
 const MAX_EXPONENT: f64 = 300.0;
 
 impl RangeOfMotion {
-    /// K_RoM = `k`, γ = `gamma` (the paper: 1 and 50).
+    /// K_RoM = `k`, γ = `gamma` (the paper: 1 and 50). The limits are hard: near one, no
+    /// other field presses the joint through it ([`Field::bounds_flow`]).
     pub fn new(k: f64, gamma: f64) -> Result<Self, FieldError> {
         check_gain("range of motion", k)?;
         check_gain("range of motion", gamma)?;
-        Ok(Self { k, gamma, exp_neg_gamma: (-gamma).exp() })
+        Ok(Self { k, gamma, exp_neg_gamma: (-gamma).exp(), hard: true })
+    }
+
+    /// Eq. (10) alone, as in the paper: a soft barrier, which a pull stronger than it (a goal,
+    /// another constraint's barrier) pushes slightly past the limit. The paper's figures use it.
+    pub fn soft(mut self) -> Self {
+        self.hard = false;
+        self
     }
 
     /// (e⁺, e⁻) = (exp((q − q_max)/Δq), exp(−(q − q_min)/Δq)) and 1/Δq, per limited variable.
@@ -446,6 +456,11 @@ impl Field for RangeOfMotion {
         for (i, lower, hold) in self.joint_holds(state) {
             push.yield_joint(i, lower, hold);
         }
+    }
+    /// The joints' limits are the robot's: no other field presses a joint through them (unless
+    /// [`soft`](RangeOfMotion::soft)).
+    fn bounds_flow(&self) -> bool {
+        self.hard
     }
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Factors

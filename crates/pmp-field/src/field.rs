@@ -147,6 +147,17 @@ pub trait Field: Send + Sync + std::fmt::Debug {
         push.yield_along(torques, hold);
     }
 
+    /// Whether this constraint bounds the body's whole flow, not only the goals' push: once
+    /// every field and coupling has added its torques, a field that says so and holds (its
+    /// [`hold`](Self::hold) above 0) yields the body's summed torque too
+    /// ([`yield_push`](Self::yield_push) on it), so that no other field, a constraint's paced
+    /// barrier included, presses through it. The range of motion does: a robot's joint limits
+    /// are hard, and two paced barriers pressed against each other (a balance leaning a waist
+    /// into its limit) would otherwise settle where both give way. The default: false.
+    fn bounds_flow(&self) -> bool {
+        false
+    }
+
     /// Which forms of its stiffness the field gives, asked once per simulation. The default,
     /// [`StiffnessForms::Dense`], suits a field that overrides only
     /// [`add_stiffness`](Self::add_stiffness) (or nothing).
@@ -267,6 +278,9 @@ impl<F: Field + ?Sized> Field for Box<F> {
     }
     fn yield_push(&self, state: &State, work: &FieldWork, torques: &[f64], hold: f64, push: &mut Push) {
         (**self).yield_push(state, work, torques, hold, push)
+    }
+    fn bounds_flow(&self) -> bool {
+        (**self).bounds_flow()
     }
     fn stiffness_forms(&self) -> StiffnessForms {
         (**self).stiffness_forms()

@@ -11,7 +11,9 @@ Checked independently, on every recorded sample:
   head, arm and grippers too) is inside the feet's polygon (built here from the URDF's own foot
   geometry) by at least the task's 1 cm margin;
 - the right foot's pose relative to the left sole moves by ≤ 0.1 mm and ≤ 1 mrad;
-and the same targets without the balance task carry the centre of mass outside the polygon on at
+- every joint is inside the URDF's range (as Pinocchio reads it);
+a target counts as reached only if the gesture kept its rate limits too (`timing.limits_kept`, the
+executable-gesture rule: a late finish is fine, a broken limit is not); and the same targets without the balance task carry the centre of mass outside the polygon on at
 least 30 % of them (the field is what keeps it in)."""
 
 import re
@@ -31,6 +33,9 @@ MARGIN = 0.01  # m: the balance task's margin, which the projection keeps at eve
 # within 1.6 m of the centre of mass: two steps' worth, 3.2e-5 m.
 STEP_ERROR = 3.2e-5
 FOOT_DRIFT = (1e-4, 1e-3)  # m, rad
+# rad: the range of motion bounds the whole flow at a joint's limit (no field presses it through),
+# so a joint passes it only by a step's error, 1e-5 rad at the default tolerance.
+RANGE_ERROR = 1e-5
 TARGETS = 50
 
 
@@ -77,6 +82,9 @@ class Robot:
         tree.position("robot", hand, "still", goal_offset=[0, 0, 0])
         self.names = tree.run()[0]["bodies"][0]["joint_names"]
         self.q0 = np.array([posture.get(n, 0.0) for n in self.names])
+        joints = [self.model.joints[self.model.getJointId(n)].idx_q for n in self.names]
+        self.lower = self.model.lowerPositionLimit[joints]
+        self.upper = self.model.upperPositionLimit[joints]
         # The robot's own joints (a <transmission> names joints too).
         limits = {j.get("name"): j.find("limit") for j in ET.parse(urdf).getroot().findall("joint")}
         # The URDF's velocity limits, with accelerations and jerks chosen here. Not its efforts:
@@ -116,6 +124,10 @@ class Robot:
         body = report["bodies"][0]
         assert body["joint_names"] == self.names
         return report, np.stack([record[c] for c in body["record_columns"]], axis=1)
+
+    def past_limits(self, postures):
+        """How far the recorded postures go past the URDF's joint ranges (rad; 0 inside)."""
+        return max(0.0, float(np.max(postures - self.upper)), float(np.max(self.lower - postures)))
 
     def check(self, postures):
         """(least clearance of the centre of mass inside the feet's polygon, the right foot's
@@ -211,6 +223,7 @@ def test_the_scenario_keeps_the_centre_of_mass_over_both_feet(root, talos_robot)
     least, moved, turned = talos_robot.check(q)
     assert least >= MARGIN - STEP_ERROR, f"the centre of mass came {least * 100:.2f} cm from the feet's polygon"
     assert moved <= FOOT_DRIFT[0] and turned <= FOOT_DRIFT[1], (moved, turned)
+    assert talos_robot.past_limits(q) <= RANGE_ERROR and report["timing"]["limits_kept"], report["timing"]
     # scenarios/reach_while_standing.toml is this scene as a file (its posture in degrees to
     # 4 decimals): it keeps the same checks.
     file_report, record = pmp.run_scenario(root / "scenarios" / "reach_while_standing.toml")
@@ -229,7 +242,8 @@ def reach_while_standing(robot, seed, *, all_reached=True):
         report, q = robot.run(goal)
         least, moved, turned = robot.check(q)
         worst.append((least, moved, turned))
-        reached += report["reached"]
+        reached += report["reached"] and report["timing"]["limits_kept"]
+        assert robot.past_limits(q) <= RANGE_ERROR and report["within_limits"], (goal, robot.past_limits(q))
         assert least >= MARGIN - STEP_ERROR, f"{goal}: the centre of mass came {least * 100:.2f} cm from the polygon"
         assert moved <= FOOT_DRIFT[0] and turned <= FOOT_DRIFT[1], (goal, moved, turned)
         left_without += robot.check(robot.run(goal, balance=False)[1])[0] < 0
@@ -248,9 +262,12 @@ def test_talos_reaches_fifty_targets_on_both_feet(talos_robot):
 
 
 def test_g1_keeps_its_balance_and_its_feet_on_fifty_targets():
-    # Not asserted: how many are reached (28 of these 50). G1 (1.3 m tall, 0.45 m arms, feet
-    # 17 × 6 cm) stops short of many targets of the box with its centre of mass at the margin and
-    # joints at their limits, and says why (`balance`, `joint_limit`); whether a balanced posture
-    # reaches them is open (issue 28's closing note).
+    # Not asserted: how many are reached (25 of these 50 within the executable-gesture rule). G1
+    # (1.3 m tall, 0.45 m arms, feet 17 × 6 cm) stops short of the others with its centre of
+    # mass at the margin and joints at their limits, and says why (`balance`, `joint_limit`).
+    # Of the 50, 11 no balanced posture reaches (examples/standing_feasibility.py: SLSQP on
+    # Pinocchio, same constraints, 6 starts); pmp reaches 25 of the other 39 within its limits.
+    # Most misses are reachable in the flow's own σ-time, but only by sliding along the balance
+    # in the deadline's last milliseconds, which the rate limits refuse (issue 28's note).
     reached = reach_while_standing(g1(), 29, all_reached=False)
     assert reached > 0

@@ -85,6 +85,19 @@ margin = -0.01"#,
             "tasks[1].margin",
             "",
         ),
+        (
+            // A second balance task on the same body (each foot on its own) would replace the
+            // first's polygon in the body's rate limits: refused.
+            r#"feet = ["leg_left_6_link"]
+[[tasks]]
+body = "talos"
+kind = "balance"
+gate = "reach"
+name = "right"
+feet = ["leg_right_6_link"]"#,
+            "tasks[2].body",
+            "already has a balance task (`tasks[1]`)",
+        ),
     ];
     for (keys, key, words) in cases {
         let e = error(keys);

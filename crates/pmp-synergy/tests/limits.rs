@@ -303,3 +303,45 @@ fn limits_beyond_the_largest_stretch_end_at_it_and_say_they_were_not_kept() {
     assert!(timing.earliest_s > timing.duration_s, "{} vs {}", timing.earliest_s, timing.duration_s);
     assert!(outcome.record.samples.len() <= 200_002);
 }
+
+/// The paper arm still (no goal), a posture field pulling joint `J` 0.3 rad past its upper
+/// limit with stiffness `k`, against the range of motion (K_RoM = 1, γ = 50), both paced on one
+/// 1 s gate: the largest excess over the limit (rad) and the range's Δq.
+fn posture_against_the_range(hard: bool, k: f64) -> (f64, f64) {
+    const J: usize = 3;
+    let arm = Model::paper_arm();
+    let limits = arm.variables()[J].limits.unwrap();
+    let q0: Vec<f64> = Q0_DEG.iter().map(|d| d.to_radians()).collect();
+    let mut rest = q0.clone();
+    rest[J] = limits.upper + 0.3;
+    let mut scene = Scene::new();
+    let body = scene.add_body("arm", arm, q0).unwrap();
+    let gate = scene.add_gate(Gate::terminal(0.0, 1.0).unwrap());
+    scene.add_field(body, gate, pmp_field::PostureField::new(rest, k).unwrap()).unwrap();
+    let rom = RangeOfMotion::new(1.0, 50.0).unwrap();
+    scene.add_field(body, gate, if hard { rom } else { rom.soft() }).unwrap();
+    let out = Simulation::new(scene, Default::default()).unwrap().run(&options()).unwrap();
+    let excess = out.record.samples.iter().map(|s| s.bodies[0].q[J] - limits.upper).fold(f64::MIN, f64::max);
+    (excess, (limits.upper - limits.lower) / 50.0)
+}
+
+#[test]
+fn a_hard_range_of_motion_holds_a_joint_that_another_constraint_presses_past_its_limit() {
+    let k = 50.0;
+    // Eq. 10 alone: the two paced fields settle where they balance, k (r − q) = K_RoM e^(δ/Δq)
+    // with δ the excess and r − q = 0.3 − δ: past the limit by δ ≈ Δq ln(k · 0.3) (solved here).
+    let (soft, dq) = posture_against_the_range(false, k);
+    let mut delta = 0.0;
+    for _ in 0..50 {
+        delta = dq * (k * (0.3 - delta)).ln();
+    }
+    println!("soft: {soft:.5} rad past (balance {delta:.5}, Δq {dq:.4}); k = {k}");
+    // The paced flow relaxes at a rate ≳ k per unit of ξ, so it is at the balance by the end
+    // (e^(−50) of the start left); 2 % covers Eq. 10's other exponential and the step error.
+    assert!((soft - delta).abs() <= 0.02 * delta, "soft {soft} against the balance {delta}");
+    // Hard (the default): the posture field yields at the limit like any goal would, and the
+    // joint passes it by no more than a step's error (1e-5 rad at the default tolerance).
+    let (hard, _) = posture_against_the_range(true, k);
+    println!("hard: {hard:.2e} rad past");
+    assert!(hard <= 1e-5, "hard: {hard} rad past the limit");
+}

@@ -260,9 +260,13 @@ class Scene:
             name=name,
         )
 
-    def range_of_motion(self, body: str, gate: str, *, k: Optional[float] = None, gamma: Optional[float] = None) -> str:
-        """The range-of-motion barrier (Eq. 10), gain ``k`` (1) and ``gamma`` (50)."""
-        return self.task("range_of_motion", body, gate, k=k, gamma=gamma)
+    def range_of_motion(
+        self, body: str, gate: str, *, k: Optional[float] = None, gamma: Optional[float] = None,
+        hard: Optional[bool] = None,
+    ) -> str:
+        """The range-of-motion barrier (Eq. 10), gain ``k`` (1) and ``gamma`` (50). The limits
+        are hard unless ``hard=False`` (Eq. 10 alone, the paper's soft barrier)."""
+        return self.task("range_of_motion", body, gate, k=k, gamma=gamma, hard=hard)
 
     def posture(self, body: str, gate: str, *, rest: Optional[ArrayLike] = None, k: Optional[float] = None) -> str:
         """A pull toward a ``rest`` posture (rad; default the start)."""

@@ -25,6 +25,16 @@ impl TaskScene<'_> {
         let (bi, gate) = self.bind(&t.body, &t.gate, path)?;
         let name = t.name.clone().unwrap_or_else(|| TaskKindSpec::Balance.name().to_owned());
         let body = &self.bodies[bi];
+        // One support polygon per body: the zero-moment point's rate limit keeps one.
+        if let Some(first) = self.barriers.iter().find(|b| b.body == body.name && b.kind == "balance") {
+            return Err(err(
+                &format!("{path}.body"),
+                format!(
+                    "body `{}` already has a balance task (`{}`): one support polygon per body (list every foot in it)",
+                    body.name, first.key
+                ),
+            ));
+        }
         if body.model.total_mass() <= 0.0 {
             return Err(err(
                 &format!("{path}.body"),

@@ -310,6 +310,7 @@ impl TaskScene<'_> {
         let k = within(&format!("{path}.k"), t.k.unwrap_or(1.0), GAIN)?;
         let gamma = within(&format!("{path}.gamma"), t.gamma.unwrap_or(50.0), GAIN)?;
         let field = RangeOfMotion::new(k, gamma).map_err(|e| err(path, e))?;
+        let field = if t.hard.unwrap_or(true) { field } else { field.soft() };
         self.barriers.push(BarrierNote {
             body: self.bodies[bi].name.clone(),
             task: TaskKindSpec::RangeOfMotion.name().to_owned(),

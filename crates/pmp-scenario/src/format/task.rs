@@ -118,6 +118,10 @@ pub struct RangeOfMotionTask {
     pub k: Option<f64>,
     /// γ (default 50).
     pub gamma: Option<f64>,
+    /// Whether the limits are hard (default true): near a limit no other field, goal or
+    /// constraint, presses the joint through it. `false`: Eq. 10 alone, the paper's soft
+    /// barrier, which a stronger pull pushes slightly past (the paper's figures).
+    pub hard: Option<bool>,
 }
 
 /// `kind = "posture"`.

@@ -264,6 +264,7 @@ impl Flow {
             w.tau.iter_mut().zip(&w.push).for_each(|(t, p)| *t += p);
         }
         add_coupling_torques(&self.scene, &mut self.bodies, &mut self.coupling_work, &self.weights, &clock, y)?;
+        bound_flows(&self.scene, &mut self.bodies, &mut self.work, &self.weights, &clock, y)?;
         for (body, w) in self.scene.bodies.iter().zip(self.bodies.iter_mut()) {
             let out = &mut out[w.offset..w.offset + w.dof];
             body.compliance.apply(&w.tau, out);
@@ -395,6 +396,44 @@ pub(super) fn coupling_pair<'a>(
 ) -> Pair<'a> {
     let (ba, bb) = (&scene.bodies[coupling.a], &scene.bodies[coupling.b]);
     Pair { a: State { model: &ba.model, data: wa, q: qa }, b: State { model: &bb.model, data: wb, q: qb } }
+}
+
+/// The fields that bound the whole flow ([`Field::bounds_flow`](pmp_field::Field::bounds_flow),
+/// the joints' limits) yield each body's summed torque where they hold: the goals', the other
+/// constraints' and the couplings' (FK current at `y`; every field already evaluated there, so
+/// that its hold reads this state; `tmp` is scratch). Their own torques are asked again only
+/// where they hold.
+fn bound_flows(
+    scene: &Scene,
+    works: &mut [BodyWork],
+    field_work: &mut [FieldWork],
+    weights: &[f64],
+    clock: &Clock,
+    y: &[f64],
+) -> Result<(), SynergyError> {
+    let bounding = scene.bindings.iter().zip(field_work.iter_mut()).filter(|(b, _)| b.field.bounds_flow());
+    for (binding, work) in bounding {
+        if binding.weight(weights) == 0.0 {
+            continue;
+        }
+        let (body, w) = (&scene.bodies[binding.body], &mut works[binding.body]);
+        let state = State { model: &body.model, data: &w.data, q: w.of(y) };
+        let hold = binding.field.hold(&state, work);
+        let hold = if hold.is_nan() { 1.0 } else { hold.clamp(0.0, 1.0) };
+        if hold == 0.0 {
+            continue;
+        }
+        w.tmp.fill(0.0);
+        binding.field.add_torques(&state, clock, work, &mut w.tmp).map_err(|e| SynergyError::Field {
+            body: body.name.clone(),
+            field: binding.field.name().to_owned(),
+            source: e,
+        })?;
+        let compliance = |v: &[f64], out: &mut [f64]| body.compliance.apply(v, out);
+        let mut flow = Push::new(&mut w.tau, &compliance, &mut w.cg, &mut w.unit);
+        binding.field.yield_push(&state, work, &w.tmp, hold, &mut flow);
+    }
+    Ok(())
 }
 
 /// τ += w_g × every coupling's torques, for both of its bodies (FK current at `y`; each body's
