@@ -302,6 +302,21 @@ impl Model {
         Ok(self)
     }
 
+    /// The model carrying one more rigid body, `payload` (described in `frame`'s coordinates),
+    /// fixed to `frame`: a held tool's mass, lumped into the body that carries the frame (the
+    /// base's, for a frame fixed to it), so that the centre of mass and inverse dynamics count
+    /// it. Make [`Data`](crate::Data) and any centre-of-mass pass after.
+    pub fn with_payload(mut self, frame: FrameId, payload: &Inertial) -> Result<Self, ChainError> {
+        let f = self.frames.get(frame.0).ok_or_else(|| ChainError::UnknownFrame(format!("#{}", frame.0)))?;
+        let here = payload.checked(&format!("the payload on `{}`", f.name))?.transformed(&f.offset);
+        let body = match f.node {
+            Some(j) => &mut self.nodes[j].body,
+            None => &mut self.base_body,
+        };
+        *body = Some(body.map_or(here, |b| b.combined(&here)));
+        Ok(self)
+    }
+
     /// The frame named `name`.
     pub fn frame_id(&self, name: &str) -> Result<FrameId, ChainError> {
         self.frames

@@ -29,3 +29,46 @@ fn a_frame_added_after_the_build_moves_with_its_parent() {
     let again = tooled.with_frame("hand_tip", hand, offset).unwrap_err();
     assert!(matches!(again, ChainError::DuplicateFrame(ref n) if n == "hand_tip"), "{again}");
 }
+
+/// A payload on a moving link joins that link's body (the centre of mass moves by
+/// m (p − c) / (M + m), p the payload's centre in the world) and one on a frame fixed to the
+/// base joins the base's; a payload with a negative mass is refused.
+#[test]
+fn a_payload_joins_the_body_that_carries_its_frame() {
+    // A two-link arm with masses, on a base that weighs too.
+    let mut b = pmp_chain::ModelBuilder::new("arm", "base");
+    b.add_joint(pmp_chain::JointSpec::revolute("shoulder", "base", "upper").at(0.0, 0.0, 0.3).axis(Vector3::y()))
+        .unwrap();
+    b.add_joint(pmp_chain::JointSpec::revolute("elbow", "upper", "fore").at(0.0, 0.0, 0.3).axis(Vector3::x())).unwrap();
+    for (link, m) in [("base", 3.0), ("upper", 2.0), ("fore", 1.0)] {
+        b.set_inertial(link, pmp_chain::Inertial::point_mass(m, Vector3::new(0.01, 0.0, 0.15)).unwrap()).unwrap();
+    }
+    let arm = b.build().unwrap();
+    let q = [0.4, -0.7];
+    let payload = pmp_chain::Inertial::point_mass(0.5, Vector3::new(0.0, 0.0, 0.05)).unwrap();
+    let hand = arm.frame_id("fore").unwrap();
+    let centre = |model: &Model| {
+        let mut data = Data::new(model);
+        data.update(model, &q).unwrap();
+        (pmp_chain::CenterOfMass::new(model).update(model, &data).unwrap(), data)
+    };
+    let (before, data) = centre(&arm);
+    let held = arm.clone().with_payload(hand, &payload).unwrap();
+    let (after, _) = centre(&held);
+    let p = data.frame_pose(hand) * nalgebra::Point3::new(0.0, 0.0, 0.05);
+    let (m, total) = (arm.total_mass(), held.total_mass());
+    assert!((total - m - 0.5).abs() < 1e-12);
+    let expected = (before.coords * m + p.coords * 0.5) / total;
+    assert!((after.coords - expected).norm() < 1e-12, "{after} vs {expected}");
+    // On the base: the base body weighs 0.5 kg more, the moving bodies as before.
+    let base = arm.frame_id("base").unwrap();
+    let based = arm.clone().with_payload(base, &payload).unwrap();
+    assert!((based.moving_mass() - arm.moving_mass()).abs() < 1e-12 && (based.total_mass() - m - 0.5).abs() < 1e-12);
+    let negative = pmp_chain::Inertial::point_mass(0.5, Vector3::zeros()).map(|mut i| {
+        i.mass = -1.0;
+        i
+    });
+    if let Ok(negative) = negative {
+        assert!(arm.with_payload(hand, &negative).is_err());
+    }
+}

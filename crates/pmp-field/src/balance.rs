@@ -97,6 +97,43 @@ impl BalanceField {
         &self.vertices
     }
 
+    /// The polygon's area centroid (base frame x, y): the middle of the support, where a
+    /// [`CentreOfMassField`](crate::CentreOfMassField) may hold the weight.
+    pub fn centroid(&self) -> Vector2<f64> {
+        let v = &self.vertices;
+        let (mut sum, mut area) = (Vector2::zeros(), 0.0);
+        for i in 0..v.len() {
+            let (a, b) = (v[i], v[(i + 1) % v.len()]);
+            let cross = a.perp(&b);
+            sum += (a + b) * cross;
+            area += cross;
+        }
+        sum / (3.0 * area)
+    }
+
+    /// Where the projection may go: the polygon shrunk by the margin (its vertices,
+    /// counter-clockwise), every hᵢ ≥ 0. The hull clipped by each edge moved in by the margin
+    /// (an edge the margin swallows drops out).
+    pub fn kept_polygon(&self) -> Vec<Vector2<f64>> {
+        let mut kept = self.vertices.clone();
+        for (n, o) in self.normals.iter().zip(&self.offsets) {
+            let h = |p: &Vector2<f64>| n.dot(p) - o - self.margin;
+            let mut clipped = Vec::with_capacity(kept.len() + 1);
+            for (i, a) in kept.iter().enumerate() {
+                let b = &kept[(i + 1) % kept.len()];
+                let (ha, hb) = (h(a), h(b));
+                if ha >= 0.0 {
+                    clipped.push(*a);
+                }
+                if (ha >= 0.0) != (hb >= 0.0) {
+                    clipped.push(a + (b - a) * (ha / (ha - hb)));
+                }
+            }
+            kept = clipped;
+        }
+        kept
+    }
+
     /// The margin (m).
     pub fn margin(&self) -> f64 {
         self.margin
@@ -282,6 +319,19 @@ mod tests {
         // Inside by the margin: the centre is 6 cm from the long edges, less the 1 cm margin.
         assert!((f.clearance(&Vector2::new(0.04, 0.0)) - 0.05).abs() < 1e-15);
         assert!(f.clearance(&Vector2::new(0.2, 0.0)) < 0.0);
+        // The rectangle's centroid is its middle (the inner point and the edge point are not
+        // vertices, so they do not weigh).
+        assert!((f.centroid() - Vector2::new(0.04, 0.0)).norm() < 1e-15, "{}", f.centroid());
+        // Shrunk by the 1 cm margin: the 22 × 10 cm rectangle inside.
+        let kept = f.kept_polygon();
+        let corners = [[-0.07, -0.05], [0.15, -0.05], [0.15, 0.05], [-0.07, 0.05]];
+        assert_eq!(kept.len(), 4, "{kept:?}");
+        for c in corners {
+            assert!(kept.iter().any(|k| (k - Vector2::new(c[0], c[1])).norm() < 1e-15), "{c:?} not in {kept:?}");
+        }
+        // A triangle's is its vertices' mean.
+        let t = BalanceField::new(&[[0.0, 0.0], [0.3, 0.0], [0.0, 0.15]], 0.0, 0.05, 1.0).unwrap();
+        assert!((t.centroid() - Vector2::new(0.1, 0.05)).norm() < 1e-15, "{}", t.centroid());
     }
 
     /// The torques are −∂U/∂q of the potential U = Σᵢ U(hᵢ) of the centre of mass's ground

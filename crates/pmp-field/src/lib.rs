@@ -31,6 +31,7 @@
 mod balance;
 mod barrier;
 mod builtin;
+mod centre;
 mod context;
 mod coupling;
 mod factors;
@@ -43,6 +44,7 @@ mod target;
 pub use balance::BalanceField;
 pub use barrier::{barrier_force, barrier_hold, barrier_potential};
 pub use builtin::{PoseField, PositionField, PostureField, RangeOfMotion};
+pub use centre::CentreOfMassField;
 pub use context::{Clock, FieldError, GateId, Gating, State};
 pub use coupling::{CouplingField, Pair, Side};
 pub use factors::StiffnessFactors;

@@ -106,6 +106,19 @@ def test_scene_tool_builds_the_gesture_of_its_file(root):
         np.testing.assert_allclose(from_scene[name], from_file[name], rtol=0, atol=1e-9, err_msg=name)
 
 
+def test_scene_tool_from_its_own_urdf(root):
+    # The same stick as a URDF of its own (robots/tools/stick.urdf), its tip link the frame.
+    scene = pmp.Scene("Panda with a stick of its own URDF")
+    scene.body("panda", root / "robots" / "panda.urdf", base="panda_link0", tip="panda_link8",
+               q0=np.radians([0, -45, 0, -135, 0, 90, 45]))
+    tip = scene.tool("stick", "panda", "panda_link8", urdf=root / "robots" / "tools" / "stick.urdf", tip="stick_tip")
+    scene.gate("reach", 1.5)
+    scene.position("panda", tip, "reach", goal_offset=[0.15, 0.25, -0.2], name="stick_tip")
+    scene.range_of_motion("panda", "reach")
+    report, record = scene.run()
+    assert report["reached"] and report["tasks"][0]["error"] < 1e-4, report["tasks"]
+
+
 def test_scenario_errors(root, tmp_path):
     with pytest.raises(FileNotFoundError, match="nothing.toml"):
         pmp.run_scenario(tmp_path / "nothing.toml")

@@ -233,6 +233,23 @@ def test_the_scenario_keeps_the_centre_of_mass_over_both_feet(root, talos_robot)
     assert least >= MARGIN - STEP_ERROR and moved <= FOOT_DRIFT[0] and turned <= FOOT_DRIFT[1], (least, moved, turned)
 
 
+def test_a_posture_of_balance_needs_less_slowing(talos_robot):
+    # `attract`: the centre of mass also pulled toward the feet's centroid. The body leans less
+    # early, so the zero-moment point strays less and the timing slows the gesture less for it
+    # (crates/pmp-scenario/tests/balance.rs measures the same on the scenario file, as built).
+    goal = [0.6, -0.2, 0.45]
+    plain, _ = talos_robot.run(goal)
+    scene = talos_robot.scene(goal, balance=False)
+    scene.balance("robot", "reach", feet=talos_robot.feet, margin=MARGIN, attract=50.0)
+    assert "attract = 50.0" in scene.to_toml()
+    centred, record = scene.run()
+    assert centred["reached"] and centred["timing"]["limits_kept"], centred["timing"]
+    assert centred["timing"]["duration_s"] < plain["timing"]["duration_s"], (centred["timing"], plain["timing"])
+    body = centred["bodies"][0]
+    least, _, _ = talos_robot.check(np.stack([record[c] for c in body["record_columns"]], axis=1))
+    assert least >= MARGIN - STEP_ERROR
+
+
 def reach_while_standing(robot, seed, *, all_reached=True):
     """The acceptance on `TARGETS` random targets. Whatever is reached, the balance and the
     stance must hold at every sample; with `all_reached`, 95 % must be reached."""

@@ -86,6 +86,12 @@ margin = -0.01"#,
             "",
         ),
         (
+            r#"feet = ["leg_left_6_link", "leg_right_6_link"]
+attract = -5"#,
+            "tasks[1].attract",
+            "",
+        ),
+        (
             // A second balance task on the same body (each foot on its own) would replace the
             // first's polygon in the body's rate limits: refused.
             r#"feet = ["leg_left_6_link"]
@@ -155,4 +161,23 @@ fn the_zero_moment_point_is_kept_on_the_feet_by_the_timing() {
     assert!(k.zmp_clearance >= 0.01 - 1e-3 && kept.annotations.warnings.is_empty(), "{k:?}");
     assert!(timing.duration_s > 2.0 && timing.duration_s < 2.0 * b.slower_by, "{timing:?}");
     assert_eq!(timing.bound_by.unwrap().kind, pmp_synergy::LimitKind::Balance);
+}
+
+/// A posture of balance (`attract`): the same reach with the centre of mass also pulled toward
+/// the feet's centroid (paced, so the goal still has the last word) still reaches, with the
+/// centre of mass no nearer the edge, and leans less early: the hips go back sooner, so the
+/// zero-moment point strays less and the gesture needs less slowing for its balance. Measured
+/// (as built, 2 s): slower_by 3.17 with the barrier alone, 1.70 attracted (k = 50 N/m); the least
+/// clearance of the centre of mass 1.91 and 2.01 cm.
+#[test]
+fn a_balance_that_attracts_leans_less() {
+    let file = repo().join("scenarios/reach_while_standing.toml");
+    let text = format!("timing = \"as_built\"\n{}", std::fs::read_to_string(&file).unwrap());
+    let dir = file.parent().unwrap();
+    let barrier = run_str(&text, dir).unwrap();
+    let attracted = run_str(&text.replace("margin = 0.01\n", "margin = 0.01\nattract = 50.0\n"), dir).unwrap();
+    let (b, a) = (&barrier.balance[0], &attracted.balance[0]);
+    assert!(attracted.outcome.report.reached, "{:?}", attracted.outcome.report.tasks);
+    assert!(a.com_clearance >= b.com_clearance, "{a:?} against {b:?}");
+    assert!(a.slower_by < 0.75 * b.slower_by, "{a:?} against {b:?}");
 }

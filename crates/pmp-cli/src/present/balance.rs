@@ -1,7 +1,7 @@
 //! The balance panel of `gesture.png`, for a body with a balance task: the ground seen from
 //! above, with the support polygon, the path of the whole body's centre of mass projected on it
 //! and the path of its zero-moment point (cart–table model). The centre of mass stays inside by
-//! the task's margin; a zero-moment point that leaves the polygon is a robot rolling over its
+//! the task's margin (the dashed outline); a zero-moment point that leaves the polygon is a robot rolling over its
 //! feet.
 
 use pmp_chain::Model;
@@ -26,12 +26,15 @@ pub fn balance_panel(record: &Record, b: usize, name: &str, model: &Model, suppo
             (p.x, p.y)
         })
         .collect();
+    let mut kept: Vec<(f64, f64)> = support.kept_polygon().iter().map(|v| (v.x, v.y)).collect();
+    kept.extend(kept.first().copied());
     let ends = vec![*com.first()?, *com.last()?];
     let title = format!("balance of {name}, seen from above");
     let panel = Panel::new(&title)
         .x_label("x (m, base frame)")
         .y_label("y (m)")
         .with(Series::line("support polygon", polygon).color(GREY))
+        .with(Series::dashed("less the margin", kept).color(GREY))
         .with(Series::line("zero-moment point", zmp).color(ZMP).style(Style::Line(1)))
         .with(Series::line("centre of mass", com).color(COM))
         .with(Series::markers("", ends).color(COM));

@@ -282,15 +282,17 @@ class Scene:
         margin: Optional[float] = None,
         influence: Optional[float] = None,
         k: Optional[float] = None,
+        attract: Optional[float] = None,
         name: Optional[str] = None,
     ) -> str:
         """Keeps the whole body's centre of mass over its feet (the paper's §6): its ground
         projection inside the convex hull of the ``feet``'s ground contacts (links whose
         collision shapes stand on the ground at the start) or of ``support`` points ([x, y] in
-        the base frame, m), by ``margin`` (m, default 0.01). Root the body at a sole, z up."""
+        the base frame, m), by ``margin`` (m, default 0.01). Root the body at a sole, z up.
+        ``attract`` (N/m) also pulls it toward the polygon's centroid (a posture of balance)."""
         points = None if support is None else [[float(v) for v in p] for p in support]
         keys = {"feet": None if feet is None else list(feet), "support": points, "margin": margin}
-        return self.task("balance", body, gate, influence=influence, k=k, name=name, **keys)
+        return self.task("balance", body, gate, influence=influence, k=k, attract=attract, name=name, **keys)
 
     @_renamed_model("geometry", '"shapes" or "capsules"')
     def obstacles(
@@ -357,8 +359,10 @@ class Scene:
         """A tool held by ``body``: a frame on ``link`` at ``translation`` (m; ``axis`` +
         ``angle_deg`` turn it), with an optional ``shape`` (capsule or cylinder: ``radius``,
         ``length``, back from the tip along its −z; box: ``size``; sphere: ``radius``) that joins
-        the body's collision shapes. Returns its frame's name, ``tool:NAME``, which tasks take
-        as ``frame``."""
+        the body's collision shapes. Or ``urdf`` (a path, relative ones from ``run``'s
+        ``base_dir``): a rigid tool of its own URDF mounted
+        with its root at ``translation``, its ``tip`` link the frame, its shapes and masses the
+        body's. Returns its frame's name, ``tool:NAME``, which tasks take as ``frame``."""
         self._tools.append({"name": name, "body": body, "link": link, **keys})
         return f"tool:{name}"
 

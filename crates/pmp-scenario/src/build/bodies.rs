@@ -56,7 +56,7 @@ pub(super) fn add_bodies(
             }
             None => model,
         };
-        let (model, tool_shapes) = super::tools::attach(model, &b.name, tools)?;
+        let (model, tool_shapes) = super::tools::attach(model, &b.name, tools, dir)?;
         let q0 = match &b.q0_deg {
             Some(q) => degrees(&format!("{path}.q0_deg"), q)?,
             None => model.mid_configuration(),

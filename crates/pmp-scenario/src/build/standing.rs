@@ -3,7 +3,7 @@
 
 use pmp_chain::Data;
 use pmp_collide::{CollisionModel, ground_contacts};
-use pmp_field::BalanceField;
+use pmp_field::{BalanceField, CentreOfMassField};
 use pmp_synergy::BodyId;
 
 use super::BarrierNote;
@@ -67,9 +67,19 @@ impl TaskScene<'_> {
         let mut limits = self.scene.bodies()[bi].limits.clone();
         limits.support = Some(field.clone());
         self.scene.set_limits(BodyId(bi), limits).map_err(|e| err(path, e))?;
+        let centroid = field.centroid();
         let id = self.scene.add_field(BodyId(bi), gate, field).map_err(|e| err(path, e))?;
         gate_by(&mut self.scene, id, t.gating, path)?;
-        self.via.push((self.bodies[bi].name.clone(), name, Vec::new()));
+        self.via.push((self.bodies[bi].name.clone(), name.clone(), Vec::new()));
+        if let Some(k) = t.attract {
+            let key = format!("{path}.attract");
+            let k = within(&key, k, GAIN)?;
+            let centre = format!("{name}_centre");
+            let pull = CentreOfMassField::new([centroid.x, centroid.y], k).map_err(|e| err(&key, e))?.named(&centre);
+            let id = self.scene.add_field(BodyId(bi), gate, pull).map_err(|e| err(&key, e))?;
+            gate_by(&mut self.scene, id, t.gating, path)?;
+            self.via.push((self.bodies[bi].name.clone(), centre, Vec::new()));
+        }
         Ok(())
     }
 }

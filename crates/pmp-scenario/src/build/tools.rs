@@ -1,8 +1,10 @@
 //! `[[tools]]`: frames attached to a body's links, before the body joins the scene.
 
+use std::path::Path;
+
 use nalgebra::Translation3;
-use pmp_chain::{Model, Pose};
-use pmp_urdf::{Collision, Geometry};
+use pmp_chain::{Data, FrameId, Inertial, Model, Pose};
+use pmp_urdf::{Collision, Geometry, Robot};
 
 use crate::ScenarioError;
 use crate::check::{LENGTH, POSITION, SIZE, axis_angle, err, vec3, within};
@@ -13,12 +15,13 @@ pub(super) fn frame_name(name: &str) -> String {
     format!("tool:{name}")
 }
 
-/// Body `body`'s tools (`tools[i]` of the file) added to its model as frames `tool:NAME`; and
-/// their shapes, for its collision model.
+/// Body `body`'s tools (`tools[i]` of the file; URDFs relative to `dir`) added to its model as
+/// frames `tool:NAME` (and their masses); and their shapes, for its collision model.
 pub(super) fn attach(
     mut model: Model,
     body: &str,
     tools: &[ToolSpec],
+    dir: &Path,
 ) -> Result<(Model, Vec<Collision>), ScenarioError> {
     let mut shapes = Vec::new();
     for (i, t) in tools.iter().enumerate().filter(|(_, t)| t.body == body) {
@@ -34,6 +37,18 @@ pub(super) fn attach(
         };
         let offset = Pose::from_parts(Translation3::from(at), rotation);
         let name = frame_name(&t.name);
+        if let Some(urdf) = &t.urdf {
+            if t.shape.is_some() {
+                return Err(err(&path, "a tool is a `urdf` or a `shape`, not both (the URDF has its shapes)"));
+            }
+            let (m, mut tool_shapes) = mount(model, link, offset, t, &dir.join(urdf), &path)?;
+            model = m;
+            shapes.append(&mut tool_shapes);
+            continue;
+        }
+        if t.tip.is_some() {
+            return Err(err(&format!("{path}.tip"), "`tip` names a link of the tool's `urdf`: give one"));
+        }
         model = model.with_frame(&name, link, offset).map_err(|e| err(&format!("{path}.name"), e))?;
         if let Some(shape) = t.shape {
             let frame = model.frame_id(&name).expect("the tool's frame was just added");
@@ -45,6 +60,64 @@ pub(super) fn attach(
             return Err(err(&path, "`radius`, `length`, `size` and `shape_translation` need a `shape`"));
         }
     }
+    Ok((model, shapes))
+}
+
+/// Tool `t`, the rigid URDF at `file`, mounted on `link` of `model` with its root at `mount`:
+/// the frame `tool:NAME` at its tip link, its masses lumped into the link's body, and its
+/// collision shapes, expressed in the tool's frame.
+fn mount(
+    model: Model,
+    link: FrameId,
+    mount: Pose,
+    t: &ToolSpec,
+    file: &Path,
+    path: &str,
+) -> Result<(Model, Vec<Collision>), ScenarioError> {
+    let key = format!("{path}.urdf");
+    let tool = Robot::from_file(file).map_err(|e| err(&key, e))?;
+    let parts = tool.model();
+    if parts.dof() > 0 {
+        let moving: Vec<&str> = parts.variables().iter().map(|v| v.name.as_str()).collect();
+        return Err(err(&key, format!("a tool is rigid, and this URDF has moving joints: {}", moving.join(", "))));
+    }
+    // Every link's pose in the tool's root frame (no joint moves).
+    let mut data = Data::new(parts);
+    data.update(parts, &[]).map_err(|e| err(&key, e))?;
+    let tip = match &t.tip {
+        Some(tip) => parts.frame_id(tip).map_err(|_| {
+            let links: Vec<&str> = tool.links().collect();
+            err(&format!("{path}.tip"), format!("the tool's URDF has no link `{tip}` (links: {})", links.join(", ")))
+        })?,
+        None => parts.frame_id(tool.root()).map_err(|e| err(&key, e))?,
+    };
+    let root_to_tip = *data.frame_pose(tip);
+    let name = frame_name(&t.name);
+    let mut model = model.with_frame(&name, link, mount * root_to_tip).map_err(|e| err(&format!("{path}.name"), e))?;
+    let frame = model.frame_id(&name).expect("the tool's frame was just added");
+    // Its masses, in the holding link's frame.
+    let mut mass: Option<Inertial> = None;
+    for f in tool.links().filter_map(|l| parts.frame_id(l).ok()) {
+        if let Some(part) = parts.link_inertial(f) {
+            let here = part.transformed(&(mount * data.frame_pose(f)));
+            mass = Some(mass.map_or(here, |m| m.combined(&here)));
+        }
+    }
+    if let Some(mass) = mass {
+        model = model.with_payload(link, &mass).map_err(|e| err(&key, e))?;
+    }
+    let tip_inverse = root_to_tip.inverse();
+    let shapes = tool
+        .collisions()
+        .iter()
+        .map(|c| Collision {
+            link: name.clone(),
+            frame,
+            name: Some(c.name.clone().unwrap_or_else(|| format!("{}/{}", t.name, c.link))),
+            origin: tip_inverse * data.frame_pose(c.frame) * c.origin,
+            geometry: c.geometry.clone(),
+        })
+        .collect();
     Ok((model, shapes))
 }
 

@@ -238,6 +238,10 @@ pub struct BalanceTask {
     pub influence: Option<f64>,
     /// Gain (default 1).
     pub k: Option<f64>,
+    /// A posture of balance (N/m, none by default): also pull the centre of mass's ground
+    /// projection toward the polygon's centroid with this stiffness (a field named
+    /// `NAME_centre`, paced on the same gate).
+    pub attract: Option<f64>,
 }
 
 /// `gating`: how a task's gate drives its field ([`pmp_field::Gating`]).

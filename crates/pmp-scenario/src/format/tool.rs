@@ -5,7 +5,9 @@ use serde::Deserialize;
 /// `[[tools]]`: a tool held by a body, a frame rigidly attached to one of its links (a stick in
 /// the hand, a pen's tip), which tasks name `frame = "tool:NAME"`. With a `shape`, the tool's
 /// shape joins the body's collision shapes (an `obstacles` task keeps it clear; its link name
-/// there is `tool:NAME`).
+/// there is `tool:NAME`). Or the tool is another URDF (`urdf`, rigid: fixed joints only) whose
+/// root is mounted at `translation`/`axis`/`angle_deg` on the link: its `tip` link is the frame,
+/// its collision shapes join the body's, its masses the body's centre of mass and dynamics.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ToolSpec {
@@ -15,7 +17,12 @@ pub struct ToolSpec {
     pub body: String,
     /// The link it is attached to.
     pub link: String,
-    /// The tool's tip in the link's frame (m), default the link's origin.
+    /// A URDF of the tool (a path from the scenario's folder): its root link is mounted where
+    /// `translation`, `axis` and `angle_deg` say.
+    pub urdf: Option<String>,
+    /// The tool URDF's link that is the tool's frame (default its root).
+    pub tip: Option<String>,
+    /// The tool's tip (its URDF's root) in the link's frame (m), default the link's origin.
     pub translation: Option<[f64; 3]>,
     /// Its orientation in the link's frame: an axis (any length)…
     pub axis: Option<[f64; 3]>,
