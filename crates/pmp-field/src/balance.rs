@@ -34,12 +34,34 @@ pub struct BalanceField {
     gain: f64,
 }
 
-/// The balance field's workspace: the centre-of-mass pass, its Jacobian, the last clearance.
+/// The workspace of a field on the centre of mass (balance, [`CentreOfMassField`](crate::CentreOfMassField)):
+/// the centre-of-mass pass, its Jacobian, the balance's last clearance.
 #[derive(Debug)]
-struct Work {
-    com: CenterOfMass,
-    jacobian: Matrix3xX<f64>,
+pub(crate) struct Work {
+    pub com: CenterOfMass,
+    pub jacobian: Matrix3xX<f64>,
     nearest: f64,
+}
+
+impl Work {
+    /// A fresh workspace for a field on a body of `model`.
+    pub(crate) fn made(model: &Model) -> FieldWork {
+        FieldWork::new(Work {
+            com: CenterOfMass::new(model),
+            jacobian: Matrix3xX::zeros(model.dof()),
+            nearest: f64::INFINITY,
+        })
+    }
+
+    /// Field `field`'s workspace, its centre of mass brought to `state`.
+    pub(crate) fn at<'w>(field: &str, state: &State, work: &'w mut FieldWork) -> Result<&'w mut Work, FieldError> {
+        let w = work.get_mut::<Work>().ok_or_else(|| FieldError::Invalid {
+            field: field.to_owned(),
+            reason: "its workspace was not made for this model".into(),
+        })?;
+        w.com.update(state.model, state.data)?;
+        Ok(w)
+    }
 }
 
 /// Polygons thinner than this area (m²) are degenerate: a line of contact holds no balance.
@@ -166,12 +188,7 @@ impl BalanceField {
     }
 
     fn work<'w>(&self, state: &State, work: &'w mut FieldWork) -> Result<&'w mut Work, FieldError> {
-        let w = work.get_mut::<Work>().ok_or_else(|| FieldError::Invalid {
-            field: "balance".into(),
-            reason: "its workspace was not made for this model".into(),
-        })?;
-        w.com.update(state.model, state.data)?;
-        Ok(w)
+        Work::at(&self.name, state, work)
     }
 }
 
@@ -193,11 +210,7 @@ impl Field for BalanceField {
     }
 
     fn make_work(&self, model: &Model) -> FieldWork {
-        FieldWork::new(Work {
-            com: CenterOfMass::new(model),
-            jacobian: Matrix3xX::zeros(model.dof()),
-            nearest: f64::INFINITY,
-        })
+        Work::made(model)
     }
 
     fn add_torques(&self, state: &State, _: &Clock, work: &mut FieldWork, tau: &mut [f64]) -> Result<(), FieldError> {
@@ -266,7 +279,7 @@ fn polygon_area(v: &[Vector2<f64>]) -> f64 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use nalgebra::Vector3;
     use pmp_chain::{Data, Inertial, JointSpec, ModelBuilder};
 
@@ -275,7 +288,7 @@ mod tests {
 
     /// A standing body on a foot fixed to the ground: ankle pitch and roll, a leg, a hip, a
     /// trunk with an arm; masses everywhere (the foot's too).
-    fn stander() -> Model {
+    pub(crate) fn stander() -> Model {
         let mut b = ModelBuilder::new("stander", "foot");
         b.add_joint(JointSpec::revolute("ankle_pitch", "foot", "ankle").at(0.0, 0.0, 0.08).axis(Vector3::y())).unwrap();
         b.add_joint(JointSpec::revolute("ankle_roll", "ankle", "leg").axis(Vector3::x())).unwrap();

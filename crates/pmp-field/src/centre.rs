@@ -1,9 +1,10 @@
 //! [`CentreOfMassField`]: the whole body's centre of mass pulled over a point of the ground, a
 //! posture of balance (the paper's §6, ref. [45]).
 
-use nalgebra::{DMatrix, Matrix3xX, Matrix6xX, Vector2, Vector3};
-use pmp_chain::{CenterOfMass, Model};
+use nalgebra::{DMatrix, Matrix6xX, Vector2, Vector3};
+use pmp_chain::Model;
 
+use crate::balance::Work;
 use crate::{Clock, Field, FieldError, FieldWork, Gating, State, StiffnessForms};
 
 /// A spring on the ground projection of the whole model's centre of mass c̄ = (c_x, c_y) toward
@@ -19,13 +20,6 @@ pub struct CentreOfMassField {
     name: String,
     point: Vector2<f64>,
     k: f64,
-}
-
-/// The field's workspace: the centre-of-mass pass.
-#[derive(Debug)]
-struct Work {
-    com: CenterOfMass,
-    jacobian: Matrix3xX<f64>,
 }
 
 impl CentreOfMassField {
@@ -52,12 +46,7 @@ impl CentreOfMassField {
     }
 
     fn work<'w>(&self, state: &State, work: &'w mut FieldWork) -> Result<&'w mut Work, FieldError> {
-        let w = work.get_mut::<Work>().ok_or_else(|| FieldError::Invalid {
-            field: self.name.clone(),
-            reason: "its workspace was not made for this model".into(),
-        })?;
-        w.com.update(state.model, state.data)?;
-        Ok(w)
+        Work::at(&self.name, state, work)
     }
 }
 
@@ -75,7 +64,7 @@ impl Field for CentreOfMassField {
     }
 
     fn make_work(&self, model: &Model) -> FieldWork {
-        FieldWork::new(Work { com: CenterOfMass::new(model), jacobian: Matrix3xX::zeros(model.dof()) })
+        Work::made(model)
     }
 
     fn add_torques(&self, state: &State, _: &Clock, work: &mut FieldWork, tau: &mut [f64]) -> Result<(), FieldError> {
@@ -110,23 +99,10 @@ impl Field for CentreOfMassField {
 
 #[cfg(test)]
 mod tests {
-    use nalgebra::Vector3;
-    use pmp_chain::{Data, Inertial, JointSpec, ModelBuilder};
+    use pmp_chain::{CenterOfMass, Data};
 
     use super::*;
-
-    /// A standing body on a foot: ankle pitch and roll, a leg, a hip, a trunk with an arm.
-    fn stander() -> Model {
-        let mut b = ModelBuilder::new("stander", "foot");
-        b.add_joint(JointSpec::revolute("ankle_pitch", "foot", "ankle").at(0.0, 0.0, 0.08).axis(Vector3::y())).unwrap();
-        b.add_joint(JointSpec::revolute("ankle_roll", "ankle", "leg").axis(Vector3::x())).unwrap();
-        b.add_joint(JointSpec::revolute("hip", "leg", "trunk").at(0.0, 0.0, 0.9).axis(Vector3::y())).unwrap();
-        b.add_joint(JointSpec::revolute("shoulder", "trunk", "arm").at(0.0, 0.2, 0.5).axis(Vector3::y())).unwrap();
-        for (link, m, z) in [("foot", 1.5, 0.03), ("leg", 20.0, 0.45), ("trunk", 35.0, 0.3), ("arm", 4.0, -0.3)] {
-            b.set_inertial(link, Inertial::point_mass(m, Vector3::new(0.02, 0.0, z)).unwrap()).unwrap();
-        }
-        b.build().unwrap()
-    }
+    use crate::balance::tests::stander;
 
     fn at<'a>(model: &'a Model, data: &'a mut Data, q: &'a [f64]) -> State<'a> {
         data.update(model, q).unwrap();

@@ -13,6 +13,13 @@ fn text() -> String {
     std::fs::read_to_string(scenario()).unwrap()
 }
 
+/// The stick's lines in scenarios/panda_stick.toml: where a tool URDF goes instead.
+const STICK: &str = "translation = [0, 0, 0.2]     # the tip, 20 cm out
+shape = \"capsule\"             # back from the tip along the tool's −z: the shaft
+radius = 0.01
+length = 0.18
+";
+
 fn dir() -> PathBuf {
     scenario().parent().unwrap().to_owned()
 }
@@ -75,11 +82,7 @@ link"#,
 /// the body's, at the rod's middle (the Panda's centre of mass moves by m (p − c) / (M + m)).
 #[test]
 fn a_tool_from_its_own_urdf_is_mounted_with_its_shapes_and_mass() {
-    let spec = "translation = [0, 0, 0.2]     # the tip, 20 cm out
-shape = \"capsule\"             # back from the tip along the tool's −z: the shaft
-radius = 0.01
-length = 0.18
-";
+    let spec = STICK;
     let text = text();
     assert!(text.contains(spec));
     let mounted = text.replacen(spec, "urdf = \"../robots/tools/stick.urdf\"\ntip = \"stick_tip\"\n", 1);
@@ -112,11 +115,7 @@ length = 0.18
 
 #[test]
 fn bad_tool_urdfs_name_their_key() {
-    let spec = "translation = [0, 0, 0.2]     # the tip, 20 cm out
-shape = \"capsule\"             # back from the tip along the tool's −z: the shaft
-radius = 0.01
-length = 0.18
-";
+    let spec = STICK;
     let moving = std::env::temp_dir().join("pmp-tool-moving.urdf");
     std::fs::write(
         &moving,
