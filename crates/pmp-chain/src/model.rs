@@ -287,7 +287,7 @@ impl Model {
         if self.frames.iter().any(|f| f.name == name) {
             return Err(ChainError::DuplicateFrame(name.to_owned()));
         }
-        let p = self.frames.get(parent.0).ok_or_else(|| ChainError::UnknownFrame(format!("#{}", parent.0)))?;
+        let p = self.frame_node(parent)?;
         check_pose(&offset, || format!("frame `{name}` offset"))?;
         let offset = p.offset * offset;
         let node = p.node;
@@ -307,7 +307,7 @@ impl Model {
     /// base's, for a frame fixed to it), so that the centre of mass and inverse dynamics count
     /// it. Make [`Data`](crate::Data) and any centre-of-mass pass after.
     pub fn with_payload(mut self, frame: FrameId, payload: &Inertial) -> Result<Self, ChainError> {
-        let f = self.frames.get(frame.0).ok_or_else(|| ChainError::UnknownFrame(format!("#{}", frame.0)))?;
+        let f = self.frame_node(frame)?;
         let here = payload.checked(&format!("the payload on `{}`", f.name))?.transformed(&f.offset);
         let body = match f.node {
             Some(j) => &mut self.nodes[j].body,
@@ -315,6 +315,11 @@ impl Model {
         };
         *body = Some(body.map_or(here, |b| b.combined(&here)));
         Ok(self)
+    }
+
+    /// Frame `frame`'s node, or an error for an id from another model.
+    fn frame_node(&self, frame: FrameId) -> Result<&FrameNode, ChainError> {
+        self.frames.get(frame.0).ok_or_else(|| ChainError::UnknownFrame(format!("#{}", frame.0)))
     }
 
     /// The frame named `name`.

@@ -4,6 +4,7 @@
 use nalgebra::{DMatrix, Matrix3, Matrix3xX, Matrix6xX, Vector2, Vector3};
 use pmp_chain::{CenterOfMass, Model};
 
+use crate::builtin::add_quadratic;
 use crate::{Clock, Field, FieldError, FieldWork, Gating, State, StiffnessForms, barrier_force, barrier_hold};
 
 /// Quasi-static balance: a barrier that keeps the ground projection of the whole model's centre
@@ -61,6 +62,20 @@ impl Work {
         })?;
         w.com.update(state.model, state.data)?;
         Ok(w)
+    }
+
+    /// H += J_comᵀ K J_com, the Gauss–Newton stiffness of a pull on the centre of mass with
+    /// K = −∂F/∂c (centre of mass current), without allocating.
+    pub(crate) fn add_stiffness(&mut self, state: &State, k: &Matrix3<f64>, h: &mut DMatrix<f64>) {
+        self.com.jacobian_into(state.model, state.data, &mut self.jacobian);
+        let j = &self.jacobian;
+        add_quadratic(j.ncols(), |c| j.column(c).into_owned(), k, h);
+    }
+
+    /// out += J_comᵀ K J_com v, in two O(n) passes (J_com never formed).
+    pub(crate) fn add_stiffness_product(&self, state: &State, k: &Matrix3<f64>, v: &[f64], out: &mut [f64]) {
+        let jv = self.com.velocity(state.model, state.data, v);
+        self.com.add_force_torques(state.model, state.data, &(k * jv), out);
     }
 }
 
@@ -234,17 +249,14 @@ impl Field for BalanceField {
         let c = w.com.position();
         let (_, k, _) = self.pull(&Vector2::new(c.x, c.y));
         // Gauss–Newton: J_comᵀ K J_com, K = Σ −f′(hᵢ) nᵢ nᵢᵀ ⪰ 0.
-        w.com.jacobian_into(state.model, state.data, &mut w.jacobian);
-        let kj = k * &w.jacobian;
-        *h += w.jacobian.transpose() * kj;
+        w.add_stiffness(state, &k, h);
     }
 
     fn add_stiffness_product(&self, state: &State, _: &Clock, work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
         let Ok(w) = self.work(state, work) else { return };
         let c = w.com.position();
         let (_, k, _) = self.pull(&Vector2::new(c.x, c.y));
-        let jv = w.com.velocity(state.model, state.data, v);
-        w.com.add_force_torques(state.model, state.data, &(k * jv), out);
+        w.add_stiffness_product(state, &k, v, out);
     }
 }
 

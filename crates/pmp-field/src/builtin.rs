@@ -11,7 +11,7 @@ use crate::{
 };
 
 /// H += Aᵀ S A for a 3×n matrix A given column by column (no allocation).
-fn add_quadratic(n: usize, column: impl Fn(usize) -> Vector3<f64>, s: &Matrix3<f64>, h: &mut DMatrix<f64>) {
+pub(crate) fn add_quadratic(n: usize, column: impl Fn(usize) -> Vector3<f64>, s: &Matrix3<f64>, h: &mut DMatrix<f64>) {
     for j in 0..n {
         let cj = column(j);
         if cj == Vector3::zeros() {

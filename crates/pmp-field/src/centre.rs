@@ -1,7 +1,7 @@
 //! [`CentreOfMassField`]: the whole body's centre of mass pulled over a point of the ground, a
 //! posture of balance (the paper's §6, ref. [45]).
 
-use nalgebra::{DMatrix, Matrix6xX, Vector2, Vector3};
+use nalgebra::{DMatrix, Matrix3, Matrix6xX, Vector2, Vector3};
 use pmp_chain::Model;
 
 use crate::balance::Work;
@@ -45,6 +45,11 @@ impl CentreOfMassField {
         self.point
     }
 
+    /// K = −∂F/∂c: k on the ground plane's two axes, nothing along z.
+    fn ground_stiffness(&self) -> Matrix3<f64> {
+        Matrix3::from_diagonal(&Vector3::new(self.k, self.k, 0.0))
+    }
+
     fn work<'w>(&self, state: &State, work: &'w mut FieldWork) -> Result<&'w mut Work, FieldError> {
         Work::at(&self.name, state, work)
     }
@@ -85,15 +90,12 @@ impl Field for CentreOfMassField {
         h: &mut DMatrix<f64>,
     ) {
         let Ok(w) = self.work(state, work) else { return };
-        w.com.jacobian_into(state.model, state.data, &mut w.jacobian);
-        let plane = w.jacobian.rows(0, 2);
-        *h += plane.transpose() * plane * self.k;
+        w.add_stiffness(state, &self.ground_stiffness(), h);
     }
 
     fn add_stiffness_product(&self, state: &State, _: &Clock, work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
         let Ok(w) = self.work(state, work) else { return };
-        let jv = w.com.velocity(state.model, state.data, v);
-        w.com.add_force_torques(state.model, state.data, &(Vector3::new(jv.x, jv.y, 0.0) * self.k), out);
+        w.add_stiffness_product(state, &self.ground_stiffness(), v, out);
     }
 }
 

@@ -238,8 +238,7 @@ impl Flow {
                         continue;
                     }
                     // A constraint near its limit takes out of the push what would close it.
-                    let hold = binding.field.hold(&state, work);
-                    let hold = if hold.is_nan() { 1.0 } else { hold.clamp(0.0, 1.0) };
+                    let hold = hold_of(binding, &state, work);
                     if pushing && hold > 0.0 {
                         if held == 0.0 {
                             before = w.push.iter().map(|p| p * p).sum::<f64>();
@@ -398,6 +397,13 @@ pub(super) fn coupling_pair<'a>(
     Pair { a: State { model: &ba.model, data: wa, q: qa }, b: State { model: &bb.model, data: wb, q: qb } }
 }
 
+/// `binding`'s hold at `state`, in [0, 1]; a NaN hold holds fully (a constraint that cannot
+/// say how near it is must not be pushed through).
+fn hold_of(binding: &Binding, state: &State, work: &FieldWork) -> f64 {
+    let hold = binding.field.hold(state, work);
+    if hold.is_nan() { 1.0 } else { hold.clamp(0.0, 1.0) }
+}
+
 /// The fields that bound the whole flow ([`Field::bounds_flow`](pmp_field::Field::bounds_flow),
 /// the joints' limits) yield each body's summed torque where they hold: the goals', the other
 /// constraints' and the couplings' (FK current at `y`; every field already evaluated there, so
@@ -418,8 +424,7 @@ fn bound_flows(
         }
         let (body, w) = (&scene.bodies[binding.body], &mut works[binding.body]);
         let state = State { model: &body.model, data: &w.data, q: w.of(y) };
-        let hold = binding.field.hold(&state, work);
-        let hold = if hold.is_nan() { 1.0 } else { hold.clamp(0.0, 1.0) };
+        let hold = hold_of(binding, &state, work);
         if hold == 0.0 {
             continue;
         }
