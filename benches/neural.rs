@@ -1,6 +1,7 @@
 //! The learned forward model (appendix A3): one forward pass + Jᵀ F of a 7 → 64 → 64 → 3
-//! network (Eqs. A18, A23), the same with J v (Eq. A21), and a covert Fig. 6 gesture through
-//! the learned field against the analytic one.
+//! network (Eqs. A18, A23) in f64 and in the fields' f32 kernel, the same with J v (Eq. A21),
+//! and a covert Fig. 6 gesture through the learned field (f32, and f64) against the analytic
+//! one.
 
 use std::hint::black_box;
 use std::sync::Arc;
@@ -10,7 +11,7 @@ use nalgebra::Vector3;
 use pmp::chain::Model;
 use pmp::field::{Field, GateId, PositionField};
 use pmp::synergy::{Gate, Integrator, RunOptions, Scene, Simulation};
-use pmp_neural::{Babbling, LearnedPositionField, ModelSource, Network, Output, Training};
+use pmp_neural::{Babbling, LearnedPositionField, ModelSource, Network, Output, Precision, Training};
 
 /// A 7-64-64-3 network with generic (briefly trained) weights: the products' cost does not
 /// depend on how well it is trained.
@@ -42,6 +43,14 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             net.forward(black_box(&Q), &mut ws);
             net.add_transpose_product(&mut ws, black_box(&force), &mut tau);
+            black_box(&tau);
+        })
+    });
+    let mut ws32 = net.workspace_f32();
+    c.bench_function("neural/7-64-64-3/forward+JtF/f32", |b| {
+        b.iter(|| {
+            net.forward(black_box(&Q), &mut ws32);
+            net.add_transpose_product(&mut ws32, black_box(&force), &mut tau);
             black_box(&tau);
         })
     });
@@ -78,6 +87,12 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             let field = LearnedPositionField::reach(net.clone(), learned_goal, GateId(0), 1.0, 50.0).unwrap();
             black_box(fig6(field).run(&options).unwrap())
+        })
+    });
+    group.bench_function("learned-f64", |b| {
+        b.iter(|| {
+            let field = LearnedPositionField::reach(net.clone(), learned_goal, GateId(0), 1.0, 50.0).unwrap();
+            black_box(fig6(field.with_precision(Precision::Double)).run(&options).unwrap())
         })
     });
     group.finish();

@@ -4,7 +4,9 @@
 //!
 //! True arm: upper arm +4 %, forearm −3 %, elbow 2° off. Both the learned and the nominal
 //! analytic field reach 50 targets from the same posture; both final postures go through the
-//! TRUE arm. The learned model's RMS error must be at most a third of the nominal one's.
+//! TRUE arm. The learned model's RMS error must be at most a third of the nominal one's. And
+//! the learned field's f32 kernel (its default) must not move any reach by more than the
+//! network's own error: the same reach in f64 lands within its held-out RMS.
 
 use std::sync::Arc;
 
@@ -12,7 +14,7 @@ use nalgebra::Vector3;
 use pmp::chain::{Data, Model, PaperArmDimensions};
 use pmp::field::{Field, GateId, PositionField, RangeOfMotion};
 use pmp::synergy::{Gate, Integrator, RunOptions, Scene, Simulation};
-use pmp_neural::{Babbling, LearnedPositionField, ModelSource, Output, Training, uniform_postures};
+use pmp_neural::{Babbling, LearnedPositionField, ModelSource, Output, Precision, Training, uniform_postures};
 
 const CENTRE_DEG: [f64; 7] = [0.0, 30.0, 45.0, 60.0, 0.0, 5.0, 0.0];
 const HALF_DEG: [f64; 7] = [40.0, 30.0, 40.0, 40.0, 20.0, 15.0, 20.0];
@@ -58,14 +60,21 @@ fn a_network_learnt_on_the_true_arm_reaches_three_times_closer_than_the_nominal_
         d.update(&truth, q).unwrap();
         d.frame_position(hand).coords
     };
-    let (mut learned, mut nominal) = (Vec::new(), Vec::new());
+    let (mut learned, mut nominal, mut precision) = (Vec::new(), Vec::new(), Vec::new());
     for q in uniform_postures(&region(0.6), 50, 11) {
         let goal = true_hand(&q);
-        let q_l = reach(LearnedPositionField::reach(network.clone(), goal, GateId(0), 1.0, 50.0).unwrap());
+        let field = LearnedPositionField::reach(network.clone(), goal, GateId(0), 1.0, 50.0).unwrap();
+        let q_l = reach(field.clone());
+        let q_d = reach(field.with_precision(Precision::Double));
         let q_n = reach(PositionField::reach(nominal_hand, goal, GateId(0), 1.0, 50.0).unwrap());
         learned.push((true_hand(&q_l) - goal).norm());
         nominal.push((true_hand(&q_n) - goal).norm());
+        precision.push((true_hand(&q_l) - true_hand(&q_d)).norm());
     }
+    let own = network.report().expect("trained").validation_rms;
+    let moved = precision.iter().copied().fold(0.0, f64::max);
+    eprintln!("f32 against f64: the reach moves by at most {:.3} µm; held-out RMS {:.3} mm", moved * 1e6, own * 1e3);
+    assert!(moved <= own, "f32 moved a reach by {:.2e} m, the network's own error is {own:.2e} m", moved);
     let (l, n) = (rms(&learned), rms(&nominal));
     // The nominal model's error is the miscalibration itself (≈ 1 cm here: +2 cm, −1.5 cm and
     // 2° at the elbow partly cancel in front of the body); the learned one is the network's

@@ -5,26 +5,55 @@
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use nalgebra::{DMatrix, Matrix3, Matrix6xX, Rotation3, Vector3};
-use pmp_chain::rotation;
+use pmp_chain::{Model, rotation};
 use pmp_field::{
     Clock, Field, FieldError, FieldWork, GateId, Gating, Goal, MovingTarget, PoseFrame, State, Stiffness,
     StiffnessForms, TaskKind, TaskSample,
 };
 
+use crate::network::Real;
 use crate::{Network, NeuralError, Output, Workspace};
 
-/// The network and its scratch space. Fields are evaluated through `&self` (and shared between
-/// threads), so the workspace sits behind a mutex: never contended (a scene evaluates its
-/// fields in turn), it costs one atomic operation per evaluation.
+/// The precision a learned field runs its network in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Precision {
+    /// Hidden layers in f32, inputs, outputs and products in f64: 1.9× faster
+    /// (`cargo bench --bench neural`), and the reach through the network moves by micrometres,
+    /// a thousandth of the network's own millimetres of error (BENCHMARKS.md).
+    #[default]
+    Single,
+    /// Everything in f64: the network's products to the last bits (the field then equals
+    /// [`Network::jacobian`]'s Jᵀ F to 1e-12).
+    Double,
+}
+
+/// The network, the precision it runs in, and a scratch for the calls that get no
+/// [`FieldWork`] (`begin`, `task`, `task_velocity`, cold paths). The evaluations' scratch is
+/// the simulation's [`FieldWork`] ([`Field::make_work`]): no lock on the hot path.
 #[derive(Debug)]
 struct Learned {
     network: Arc<Network>,
-    scratch: Mutex<Scratch>,
+    precision: Precision,
+    cold: Mutex<Box<dyn Pass>>,
+}
+
+/// One forward pass and the products on its gains, in one precision: the workspace of a
+/// learned field.
+trait Pass: Send + Sync + std::fmt::Debug {
+    /// Eq. (A18) at q, or the pass already in the workspace if it was at q.
+    fn forward(&mut self, network: &Network, q: &[f64]) -> &[f64];
+    /// τ += Jᵀ F (Eq. A23) on the last pass's gains.
+    fn add_transpose_product(&mut self, network: &Network, force: &[f64], tau: &mut [f64]);
+    /// out = J v (Eq. A21) on the last pass's gains.
+    fn jacobian_product(&mut self, network: &Network, v: &[f64], out: &mut [f64]);
+    /// A dof × outputs scratch whose column k is Jᵀ `forces[k]` (Eq. A23) on the last pass's
+    /// gains (the other columns as they were): with the unit forces, Jᵀ itself.
+    fn transpose_products(&mut self, network: &Network, forces: &[[f64; 9]]) -> &DMatrix<f64>;
 }
 
 #[derive(Debug)]
-struct Scratch {
-    ws: Workspace,
+struct Scratch<S: Real> {
+    ws: Workspace<S>,
     /// Jᵀ (dof × outputs) for dense stiffness.
     jt: DMatrix<f64>,
     /// The posture of the last forward pass in `ws`: an integrator asks for torques and
@@ -32,8 +61,7 @@ struct Scratch {
     at: Vec<f64>,
 }
 
-impl Scratch {
-    /// Eq. (A18) at q, or the pass already in the workspace if it was at q.
+impl<S: Real> Pass for Scratch<S> {
     fn forward(&mut self, network: &Network, q: &[f64]) -> &[f64] {
         if self.at.as_slice() != q {
             network.forward(q, &mut self.ws);
@@ -41,6 +69,33 @@ impl Scratch {
             self.at.extend_from_slice(q);
         }
         self.ws.output()
+    }
+    fn add_transpose_product(&mut self, network: &Network, force: &[f64], tau: &mut [f64]) {
+        network.add_transpose_product(&mut self.ws, force, tau);
+    }
+    fn jacobian_product(&mut self, network: &Network, v: &[f64], out: &mut [f64]) {
+        network.jacobian_product(&mut self.ws, v, out);
+    }
+    fn transpose_products(&mut self, network: &Network, forces: &[[f64; 9]]) -> &DMatrix<f64> {
+        let m = network.outputs();
+        for (k, f) in forces.iter().enumerate() {
+            let mut column = self.jt.column_mut(k);
+            column.fill(0.0);
+            network.add_transpose_product(&mut self.ws, &f[..m], column.as_mut_slice());
+        }
+        &self.jt
+    }
+}
+
+/// A fresh workspace for `network` in `precision`.
+fn pass(network: &Network, precision: Precision) -> Box<dyn Pass> {
+    fn made<S: Real>(network: &Network, ws: Workspace<S>) -> Box<dyn Pass> {
+        let jt = DMatrix::zeros(network.inputs(), network.outputs());
+        Box::new(Scratch { ws, jt, at: Vec::with_capacity(network.inputs()) })
+    }
+    match precision {
+        Precision::Single => made(network, network.workspace_f32()),
+        Precision::Double => made(network, network.workspace()),
     }
 }
 
@@ -51,17 +106,30 @@ impl Learned {
             let name = |o: Output| if o == Output::Position { "position" } else { "rotation" };
             return Err(NeuralError::OutputMismatch { expected: name(expected), got: name(got) });
         }
-        let scratch = Scratch {
-            ws: network.workspace(),
-            jt: DMatrix::zeros(network.inputs(), network.outputs()),
-            at: Vec::with_capacity(network.inputs()),
-        };
-        Ok(Self { network, scratch: Mutex::new(scratch) })
+        Ok(Self::in_precision(network, Precision::default()))
     }
 
-    fn lock(&self) -> MutexGuard<'_, Scratch> {
+    fn in_precision(network: Arc<Network>, precision: Precision) -> Self {
+        let cold = Mutex::new(pass(&network, precision));
+        Self { network, precision, cold }
+    }
+
+    fn lock(&self) -> MutexGuard<'_, Box<dyn Pass>> {
         // The scratch holds no invariant across calls: a panic elsewhere cannot corrupt it.
-        self.scratch.lock().unwrap_or_else(|e| e.into_inner())
+        self.cold.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn make_work(&self) -> FieldWork {
+        FieldWork::new(pass(&self.network, self.precision))
+    }
+
+    /// Runs `f` on the simulation's workspace, or on the cold one if `work` was made for
+    /// another field (a caller that did not use [`Field::make_work`]).
+    fn with<R>(&self, work: &mut FieldWork, f: impl FnOnce(&mut dyn Pass) -> R) -> R {
+        match work.get_mut::<Box<dyn Pass>>() {
+            Some(p) => f(p.as_mut()),
+            None => f(self.lock().as_mut()),
+        }
     }
 
     /// The body must be the one the network learnt: same DoF, same joints in the same order.
@@ -81,7 +149,7 @@ impl Learned {
 
 impl Clone for Learned {
     fn clone(&self) -> Self {
-        Self::new(self.network.clone(), self.network.architecture().output).expect("the output was checked")
+        Self::in_precision(self.network.clone(), self.precision)
     }
 }
 
@@ -141,12 +209,18 @@ impl LearnedPositionField {
         self
     }
 
+    /// Runs the network in `precision` (default [`Precision::Single`]).
+    pub fn with_precision(mut self, precision: Precision) -> Self {
+        self.learned = Learned::in_precision(self.learned.network.clone(), precision);
+        self
+    }
+
     /// The network.
     pub fn network(&self) -> &Arc<Network> {
         &self.learned.network
     }
 
-    fn position(&self, s: &mut Scratch, q: &[f64]) -> Vector3<f64> {
+    fn position(&self, s: &mut dyn Pass, q: &[f64]) -> Vector3<f64> {
         Vector3::from_column_slice(s.forward(&self.learned.network, q))
     }
 }
@@ -161,9 +235,12 @@ impl Field for LearnedPositionField {
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Products
     }
+    fn make_work(&self, _model: &Model) -> FieldWork {
+        self.learned.make_work()
+    }
     fn begin(&mut self, state: &State) -> Result<(), FieldError> {
         self.learned.check_body(&self.name, state)?;
-        let x = self.position(&mut self.learned.lock(), state.q);
+        let x = self.position(self.learned.lock().as_mut(), state.q);
         self.target.begin(x);
         Ok(())
     }
@@ -171,41 +248,47 @@ impl Field for LearnedPositionField {
         &self,
         state: &State,
         clock: &Clock,
-        _work: &mut FieldWork,
+        work: &mut FieldWork,
         tau: &mut [f64],
     ) -> Result<(), FieldError> {
-        let s = &mut *self.learned.lock();
-        // One forward pass; Jᵀ F reuses its hidden gains (Eqs. A18, A23).
-        let x = self.position(s, state.q);
-        let force = self.stiffness.apply(&(self.target.value(clock) - x));
-        self.learned.network.add_transpose_product(&mut s.ws, force.as_slice(), tau);
+        let net = &self.learned.network;
+        self.learned.with(work, |s| {
+            // One forward pass; Jᵀ F reuses its hidden gains (Eqs. A18, A23).
+            let x = self.position(s, state.q);
+            let force = self.stiffness.apply(&(self.target.value(clock) - x));
+            s.add_transpose_product(net, force.as_slice(), tau);
+        });
         Ok(())
     }
     fn add_stiffness(
         &self,
         state: &State,
         _: &Clock,
-        _work: &mut FieldWork,
+        work: &mut FieldWork,
         _: &mut Matrix6xX<f64>,
         h: &mut DMatrix<f64>,
     ) {
         // Gauss–Newton: H += Jᵀ K J with the network's own J.
-        let s = &mut *self.learned.lock();
-        self.position(s, state.q);
-        self.learned.network.jacobian_transpose_from_gains(&mut s.ws, &mut s.jt);
-        add_quadratic(&s.jt, &self.stiffness.matrix(), h);
+        self.learned.with(work, |s| {
+            self.position(s, state.q);
+            let unit = |k: usize| std::array::from_fn(|i| if i == k { 1.0 } else { 0.0 });
+            let jt = s.transpose_products(&self.learned.network, &[unit(0), unit(1), unit(2)]);
+            add_quadratic(jt, &self.stiffness.matrix(), h);
+        });
     }
-    fn add_stiffness_product(&self, state: &State, _: &Clock, _work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
+    fn add_stiffness_product(&self, state: &State, _: &Clock, work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
         // Jᵀ K (J v): one forward pass, Eq. (A21) then Eq. (A23) on the same gains.
-        let s = &mut *self.learned.lock();
-        self.position(s, state.q);
-        let mut jv = [0.0; 3];
-        self.learned.network.jacobian_product(&mut s.ws, v, &mut jv);
-        let f = self.stiffness.apply(&Vector3::from(jv));
-        self.learned.network.add_transpose_product(&mut s.ws, f.as_slice(), out);
+        let net = &self.learned.network;
+        self.learned.with(work, |s| {
+            self.position(s, state.q);
+            let mut jv = [0.0; 3];
+            s.jacobian_product(net, v, &mut jv);
+            let f = self.stiffness.apply(&Vector3::from(jv));
+            s.add_transpose_product(net, f.as_slice(), out);
+        });
     }
     fn task(&self, state: &State, clock: &Clock) -> Option<TaskSample> {
-        let x = self.position(&mut self.learned.lock(), state.q);
+        let x = self.position(self.learned.lock().as_mut(), state.q);
         let goal = self.target.goal(clock.t);
         Some(TaskSample {
             kind: TaskKind::Position,
@@ -216,10 +299,10 @@ impl Field for LearnedPositionField {
         })
     }
     fn task_velocity(&self, state: &State, qdot: &[f64]) -> Option<Vector3<f64>> {
-        let s = &mut *self.learned.lock();
+        let s = &mut **self.learned.lock();
         self.position(s, state.q);
         let mut v = [0.0; 3];
-        self.learned.network.jacobian_product(&mut s.ws, qdot, &mut v);
+        s.jacobian_product(&self.learned.network, qdot, &mut v);
         Some(Vector3::from(v))
     }
     fn gates(&self) -> Vec<GateId> {
@@ -307,8 +390,14 @@ impl LearnedPoseField {
         self
     }
 
+    /// Runs the network in `precision` (default [`Precision::Single`]).
+    pub fn with_precision(mut self, precision: Precision) -> Self {
+        self.learned = Learned::in_precision(self.learned.network.clone(), precision);
+        self
+    }
+
     /// M = R_refᵀ Y and ρ(M) (Eq. A29), after a forward pass into `s`.
-    fn rho(&self, s: &mut Scratch, q: &[f64]) -> (Matrix3<f64>, Vector3<f64>) {
+    fn rho(&self, s: &mut dyn Pass, q: &[f64]) -> (Matrix3<f64>, Vector3<f64>) {
         let y = s.forward(&self.learned.network, q);
         let m = self.reference_matrix().transpose() * Matrix3::from_row_slice(y);
         let d = 1.0 + m.trace();
@@ -330,9 +419,9 @@ impl LearnedPoseField {
     }
 
     /// J_ρ v: ρ̇ = (∂ρ/∂M) R_refᵀ Ẏ with Ẏ = J_Y v (Eq. A21).
-    fn rho_rate(&self, s: &mut Scratch, m: &Matrix3<f64>, rho: &Vector3<f64>, v: &[f64]) -> Vector3<f64> {
+    fn rho_rate(&self, s: &mut dyn Pass, m: &Matrix3<f64>, rho: &Vector3<f64>, v: &[f64]) -> Vector3<f64> {
         let mut ydot = [0.0; 9];
-        self.learned.network.jacobian_product(&mut s.ws, v, &mut ydot);
+        s.jacobian_product(&self.learned.network, v, &mut ydot);
         let mdot = self.reference_matrix().transpose() * Matrix3::from_row_slice(&ydot);
         let d = 1.0 + m.trace();
         let n = Vector3::new(mdot[(2, 1)] - mdot[(1, 2)], mdot[(0, 2)] - mdot[(2, 0)], mdot[(1, 0)] - mdot[(0, 1)]);
@@ -350,6 +439,9 @@ impl Field for LearnedPoseField {
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Products
     }
+    fn make_work(&self, _model: &Model) -> FieldWork {
+        self.learned.make_work()
+    }
     fn begin(&mut self, state: &State) -> Result<(), FieldError> {
         self.learned.check_body(&self.name, state)?;
         if self.reference.is_midpoint() {
@@ -358,7 +450,7 @@ impl Field for LearnedPoseField {
             let start = Rotation3::from_matrix(&y);
             self.reference.begin(&self.name, &start, &mut self.target)?;
         }
-        let (_, rho) = self.rho(&mut self.learned.lock(), state.q);
+        let (_, rho) = self.rho(self.learned.lock().as_mut(), state.q);
         self.target.begin(rho);
         Ok(())
     }
@@ -366,49 +458,48 @@ impl Field for LearnedPoseField {
         &self,
         state: &State,
         clock: &Clock,
-        _work: &mut FieldWork,
+        work: &mut FieldWork,
         tau: &mut [f64],
     ) -> Result<(), FieldError> {
-        let s = &mut *self.learned.lock();
-        let (m, rho) = self.rho(s, state.q);
-        let phi = self.stiffness.apply(&(self.target.value(clock) - rho));
-        let mut f = [0.0; 9];
-        self.output_force(&m, &rho, &phi, &mut f);
-        self.learned.network.add_transpose_product(&mut s.ws, &f, tau);
+        self.learned.with(work, |s| {
+            let (m, rho) = self.rho(s, state.q);
+            let phi = self.stiffness.apply(&(self.target.value(clock) - rho));
+            let mut f = [0.0; 9];
+            self.output_force(&m, &rho, &phi, &mut f);
+            s.add_transpose_product(&self.learned.network, &f, tau);
+        });
         Ok(())
     }
-    fn add_stiffness_product(&self, state: &State, _: &Clock, _work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
+    fn add_stiffness_product(&self, state: &State, _: &Clock, work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
         // J_ρᵀ K (J_ρ v) through the net, on one forward pass.
-        let s = &mut *self.learned.lock();
-        let (m, rho) = self.rho(s, state.q);
-        let rate = self.rho_rate(s, &m, &rho, v);
-        let mut f = [0.0; 9];
-        self.output_force(&m, &rho, &self.stiffness.apply(&rate), &mut f);
-        self.learned.network.add_transpose_product(&mut s.ws, &f, out);
+        self.learned.with(work, |s| {
+            let (m, rho) = self.rho(s, state.q);
+            let rate = self.rho_rate(s, &m, &rho, v);
+            let mut f = [0.0; 9];
+            self.output_force(&m, &rho, &self.stiffness.apply(&rate), &mut f);
+            s.add_transpose_product(&self.learned.network, &f, out);
+        });
     }
     fn add_stiffness(
         &self,
         state: &State,
         _: &Clock,
-        _work: &mut FieldWork,
+        work: &mut FieldWork,
         _: &mut Matrix6xX<f64>,
         h: &mut DMatrix<f64>,
     ) {
         // Gauss–Newton H = J_ρᵀ K J_ρ, J_ρ's rows from three products J_ρᵀ e_k.
-        let s = &mut *self.learned.lock();
-        let (m, rho) = self.rho(s, state.q);
-        let Scratch { ws, jt, .. } = s;
-        for a in 0..3 {
-            let mut f = [0.0; 9];
-            self.output_force(&m, &rho, &Vector3::ith(a, 1.0), &mut f);
-            let mut col = jt.column_mut(a);
-            col.fill(0.0);
-            self.learned.network.add_transpose_product(ws, &f, col.as_mut_slice());
-        }
-        add_quadratic(jt, &self.stiffness.matrix(), h);
+        self.learned.with(work, |s| {
+            let (m, rho) = self.rho(s, state.q);
+            let mut forces = [[0.0; 9]; 3];
+            for (a, f) in forces.iter_mut().enumerate() {
+                self.output_force(&m, &rho, &Vector3::ith(a, 1.0), f);
+            }
+            add_quadratic(s.transpose_products(&self.learned.network, &forces), &self.stiffness.matrix(), h);
+        });
     }
     fn task(&self, state: &State, clock: &Clock) -> Option<TaskSample> {
-        let (_, rho) = self.rho(&mut self.learned.lock(), state.q);
+        let (_, rho) = self.rho(self.learned.lock().as_mut(), state.q);
         let goal = self.target.goal(clock.t);
         Some(TaskSample {
             kind: TaskKind::Pose,
@@ -419,7 +510,7 @@ impl Field for LearnedPoseField {
         })
     }
     fn task_velocity(&self, state: &State, qdot: &[f64]) -> Option<Vector3<f64>> {
-        let s = &mut *self.learned.lock();
+        let s = &mut **self.learned.lock();
         let (m, rho) = self.rho(s, state.q);
         Some(self.rho_rate(s, &m, &rho, qdot))
     }

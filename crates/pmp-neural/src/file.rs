@@ -22,8 +22,9 @@ impl Network {
     pub fn to_bytes(&self) -> Vec<u8> {
         let mut tensors: Vec<(String, Vec<usize>, Vec<u8>)> = Vec::new();
         for (l, layer) in self.layers.iter().enumerate() {
-            tensors.push((format!("layer{l}.weight"), vec![layer.rows, layer.cols], bytes(&layer.by_row)));
-            tensors.push((format!("layer{l}.bias"), vec![layer.rows], bytes(&layer.bias)));
+            let (weight, bias) = layer.trained();
+            tensors.push((format!("layer{l}.weight"), vec![layer.rows, layer.cols], bytes(weight)));
+            tensors.push((format!("layer{l}.bias"), vec![layer.rows], bytes(bias)));
         }
         for (name, s) in [("input", &self.input), ("output", &self.output)] {
             tensors.push((format!("{name}.offset"), vec![s.offset.len()], bytes(&s.offset)));

@@ -14,6 +14,10 @@
 //! wrong kinematic model: `examples/learned_model.rs` reaches with a network trained on a
 //! miscalibrated arm.
 //!
+//! The fields run the network's hidden layers in f32 by default ([`Precision`]): 1.9× faster,
+//! and the reach through it moves by micrometres where the network's own error is millimetres
+//! (BENCHMARKS.md); [`Workspace`] is generic over the precision ([`Real`]: f64 or f32).
+//!
 //! What lives where: `babble` (sources, babbling, datasets), `network` (the MLP, run both ways,
 //! and the report of how it was trained), `train` (Adam then L-BFGS, with its one `validate`),
 //! `file` (safetensors), `field` (the learned fields), `error`.
@@ -38,6 +42,6 @@ mod train;
 
 pub use babble::{Babbling, Dataset, ModelSource, Source, uniform_postures};
 pub use error::{FileProblem, NeuralError};
-pub use field::{LearnedPoseField, LearnedPositionField};
-pub use network::{Activation, Architecture, Network, Output, Scaling, TrainingReport, Workspace};
+pub use field::{LearnedPoseField, LearnedPositionField, Precision};
+pub use network::{Activation, Architecture, Network, Output, Real, Scaling, TrainingReport, Workspace};
 pub use train::{Training, evaluate};

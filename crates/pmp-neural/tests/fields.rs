@@ -7,7 +7,7 @@ use std::sync::Arc;
 use nalgebra::{DMatrix, Matrix3, Matrix6xX, Rotation3, Vector3};
 use pmp_chain::{Data, JointSpec, Model, ModelBuilder};
 use pmp_field::{Clock, Field, FieldWork, GateId, State};
-use pmp_neural::{Babbling, LearnedPoseField, LearnedPositionField, ModelSource, Network, Output, Training};
+use pmp_neural::{Babbling, LearnedPoseField, LearnedPositionField, ModelSource, Network, Output, Precision, Training};
 
 fn learn(output: Output) -> Arc<Network> {
     let mut arm = ModelSource::new(Model::paper_arm(), "hand_tip", output).unwrap();
@@ -30,13 +30,16 @@ fn learned_position_field_is_the_transpose_jacobian_of_the_network() {
     let mut data = Data::new(&model);
     data.update(&model, &Q).unwrap();
     let goal = Vector3::new(0.3, -0.4, 0.5);
-    let mut field = LearnedPositionField::reach(net.clone(), goal, GateId(0), 1.0, 50.0).unwrap();
+    // In f64, the field's products are the network's own to round-off.
+    let mut field =
+        LearnedPositionField::reach(net.clone(), goal, GateId(0), 1.0, 50.0).unwrap().with_precision(Precision::Double);
     let state = State { model: &model, data: &data, q: &Q };
     field.begin(&state).unwrap();
+    let work = &mut field.make_work(&model);
     // σ = ∞: the moving target is at the goal, F = K₂ (goal − x).
     let clock = Clock { t: 1.0, sigma: &[f64::INFINITY] };
     let mut tau = vec![0.0; 7];
-    field.add_torques(&state, &clock, &mut FieldWork::default(), &mut tau).unwrap();
+    field.add_torques(&state, &clock, work, &mut tau).unwrap();
     let x = Vector3::from_column_slice(&net.predict(&Q));
     let j = net.jacobian(&Q);
     let expected = j.transpose() * DMatrix::from_column_slice(3, 1, (50.0 * (goal - x)).as_slice());
@@ -45,13 +48,13 @@ fn learned_position_field_is_the_transpose_jacobian_of_the_network() {
     }
     // Dense Gauss–Newton stiffness Jᵀ K J, and the product agrees with it.
     let mut h = DMatrix::zeros(7, 7);
-    field.add_stiffness(&state, &clock, &mut FieldWork::default(), &mut Matrix6xX::zeros(7), &mut h);
+    field.add_stiffness(&state, &clock, work, &mut Matrix6xX::zeros(7), &mut h);
     let dense = j.transpose() * &j * 50.0;
     assert!((&h - &dense).norm() <= 1e-12 * dense.norm());
     let v = [0.3, -0.1, 0.2, 0.5, -0.4, 0.1, 0.7];
     let mut hv = vec![0.0; 7];
     assert!(field.stiffness_forms().products());
-    field.add_stiffness_product(&state, &clock, &mut FieldWork::default(), &v, &mut hv);
+    field.add_stiffness_product(&state, &clock, work, &v, &mut hv);
     let expected = &dense * DMatrix::from_column_slice(7, 1, &v);
     for i in 0..7 {
         assert!((hv[i] - expected[i]).abs() <= 1e-12 * expected.norm());
@@ -59,6 +62,10 @@ fn learned_position_field_is_the_transpose_jacobian_of_the_network() {
     let task = field.task(&state, &clock).unwrap();
     assert_eq!(task.value, x);
     assert!((task.error - (goal - x).norm()).abs() < 1e-15);
+    // A workspace made for another field: the field falls back to its own, same torques.
+    let mut fallback = vec![0.0; 7];
+    field.add_torques(&state, &clock, &mut FieldWork::default(), &mut fallback).unwrap();
+    assert_eq!(fallback, tau);
 }
 
 #[test]
@@ -68,9 +75,11 @@ fn learned_pose_field_is_the_transpose_of_the_rodrigues_jacobian_through_the_net
     let mut data = Data::new(&model);
     data.update(&model, &Q).unwrap();
     let goal = Rotation3::from_euler_angles(0.3, -0.2, 0.4);
-    let mut field = LearnedPoseField::reach(net.clone(), &goal, GateId(0), 1.0, 15.0).unwrap();
+    let mut field =
+        LearnedPoseField::reach(net.clone(), &goal, GateId(0), 1.0, 15.0).unwrap().with_precision(Precision::Double);
     let state = State { model: &model, data: &data, q: &Q };
     field.begin(&state).unwrap();
+    let work = &mut field.make_work(&model);
     let clock = Clock { t: 1.0, sigma: &[f64::INFINITY] };
     // J_ρ by central differences of Eq. (A29) through the network. Truncation O(h²) ≈ 1e-10
     // and round-off ≈ 1e-11 at h = 1e-5: 1e-7 relative is the bound of the products.
@@ -87,7 +96,7 @@ fn learned_pose_field_is_the_transpose_of_the_rodrigues_jacobian_through_the_net
     let pi = pmp_chain::rotation::rodrigues_from_rotation(&goal).unwrap();
     let phi = (pi - rho) * 15.0;
     let mut tau = vec![0.0; 7];
-    field.add_torques(&state, &clock, &mut FieldWork::default(), &mut tau).unwrap();
+    field.add_torques(&state, &clock, work, &mut tau).unwrap();
     let expected = j_rho.transpose() * DMatrix::from_column_slice(3, 1, phi.as_slice());
     for i in 0..7 {
         assert!((tau[i] - expected[i]).abs() <= 1e-7 * expected.norm(), "τ[{i}] {} vs {}", tau[i], expected[i]);
@@ -97,7 +106,7 @@ fn learned_pose_field_is_the_transpose_of_the_rodrigues_jacobian_through_the_net
     let fd = &j_rho * DMatrix::from_column_slice(7, 1, &v);
     assert!((rate - Vector3::new(fd[0], fd[1], fd[2])).norm() <= 1e-7 * fd.norm());
     let mut hd = DMatrix::zeros(7, 7);
-    field.add_stiffness(&state, &clock, &mut FieldWork::default(), &mut Matrix6xX::zeros(7), &mut hd);
+    field.add_stiffness(&state, &clock, work, &mut Matrix6xX::zeros(7), &mut hd);
     // The dense stiffness is Gauss–Newton, J_ρᵀ K J_ρ with K = 15 I, against the same J_ρ from
     // finite differences. J_fd = J_ρ + E with ‖E‖_F ≤ δ‖J_ρ‖_F, δ = 1e-7 (the bound above), so
     // ‖J_fdᵀ K J_fd − J_ρᵀ K J_ρ‖_F ≤ 15 (2δ + δ²) ‖J_ρ‖_F² (‖Aᵀ B‖_F ≤ ‖A‖_F ‖B‖_F), and
@@ -108,7 +117,7 @@ fn learned_pose_field_is_the_transpose_of_the_rodrigues_jacobian_through_the_net
     assert!((&hd - &from_fd).norm() <= bound, "pose stiffness {} from J_ρ (bound {bound})", (&hd - &from_fd).norm());
     let mut hv = vec![0.0; 7];
     assert!(field.stiffness_forms().products());
-    field.add_stiffness_product(&state, &clock, &mut FieldWork::default(), &v, &mut hv);
+    field.add_stiffness_product(&state, &clock, work, &v, &mut hv);
     let dense = &hd * DMatrix::from_column_slice(7, 1, &v);
     for i in 0..7 {
         assert!((hv[i] - dense[i]).abs() <= 1e-12 * dense.norm());
