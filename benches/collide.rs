@@ -16,7 +16,8 @@
 //! `self_collision/humanoid`: one evaluation of the self-collision field on the humanoid
 //! (robots/humanoid.urdf, 8 shapes, both arms) at a posture with several pairs within d₀;
 //! `body_collision/two-pandas`: the body–body coupling between two Pandas (robots/panda.urdf,
-//! 52 primitives each) 0.9 m apart at postures with several pairs within d₀;
+//! 52 primitives each) 0.9 m apart at postures with several pairs within d₀ (`two-pandas`: the
+//! arms cross, dozens of primitives penetrate; `two-pandas-apart`: none does);
 //! `gesture/reach-around-pole`: the whole covert gesture of scenarios/reach_around_pole.toml
 //! (the Panda round a pole: position, obstacles, range of motion; 2 s, adaptive, no record).
 
@@ -193,14 +194,18 @@ fn bench_pairs(c: &mut Criterion) {
     let a = panda.model().clone();
     let b = panda.model().placed_at(&Pose::translation(0.9, 0.0, 0.0));
     let field = BodyCollisionField::new(&shapes, &shapes, barrier);
+    // (pairs apart within d₀, pairs that penetrate)
     let count = |qa: &[f64], qb: &[f64]| {
         let (mut da, mut db) = (Data::new(&a), Data::new(&b));
         da.update(&a, qa).unwrap();
         db.update(&b, qb).unwrap();
-        let mut n = 0;
+        let (mut near, mut into) = (0, 0);
         let (sa, sb) = (State { model: &a, data: &da, q: qa }, State { model: &b, data: &db, q: qb });
-        field.for_each_proximity(&sa, &sb, 0.1, |p| n += usize::from(p.distance > 0.0));
-        n
+        field.for_each_proximity(&sa, &sb, 0.1, |p| match p.distance > 0.0 {
+            true => near += 1,
+            false => into += 1,
+        });
+        (near, into)
     };
     // Arm a leans toward b (+x), b toward a: a posture pair with several close shapes.
     let qa = find_posture(&a, 11, |q| {
@@ -208,24 +213,30 @@ fn bench_pairs(c: &mut Criterion) {
         d.update(&a, q).unwrap();
         d.frame_position(a.frame_id("panda_link8").unwrap()).x > 0.4
     });
-    let qb = find_posture(&b, 13, |q| count(&qa, q) >= 4);
-    let (mut da, mut db) = (Data::new(&a), Data::new(&b));
-    da.update(&a, &qa).unwrap();
-    db.update(&b, &qb).unwrap();
-    println!(
-        "body_collision/two-pandas: {} shapes each, {} shape pairs within d₀",
-        shapes.shape_count(),
-        count(&qa, &qb)
-    );
-    let (sa, sb) = (State { model: &a, data: &da, q: &qa }, State { model: &b, data: &db, q: &qb });
-    let (mut ta, mut tb) = (vec![0.0; 7], vec![0.0; 7]);
-    c.bench_function("body_collision/two-pandas", |bch| {
-        bch.iter(|| {
-            field
-                .add_torques(black_box(&Pair { a: sa, b: sb }), &clock, &mut FieldWork::default(), &mut ta, &mut tb)
-                .unwrap()
-        })
-    });
+    // `two-pandas`: the arms cross (many of their primitives penetrate, which a body–body
+    // field exists to prevent); `two-pandas-apart`: close, but nothing penetrates, the state a
+    // gesture under the field is in.
+    let crossing = find_posture(&b, 13, |q| count(&qa, q).0 >= 4);
+    let apart = find_posture(&b, 17, |q| matches!(count(&qa, q), (near, 0) if near >= 4));
+    for (name, qb) in [("two-pandas", crossing), ("two-pandas-apart", apart)] {
+        let (mut da, mut db) = (Data::new(&a), Data::new(&b));
+        da.update(&a, &qa).unwrap();
+        db.update(&b, &qb).unwrap();
+        let (near, into) = count(&qa, &qb);
+        println!(
+            "body_collision/{name}: {} shapes each, {near} shape pairs apart within d₀, {into} penetrating",
+            shapes.shape_count()
+        );
+        let (sa, sb) = (State { model: &a, data: &da, q: &qa }, State { model: &b, data: &db, q: &qb });
+        let (mut ta, mut tb) = (vec![0.0; 7], vec![0.0; 7]);
+        c.bench_function(&format!("body_collision/{name}"), |bch| {
+            bch.iter(|| {
+                field
+                    .add_torques(black_box(&Pair { a: sa, b: sb }), &clock, &mut FieldWork::default(), &mut ta, &mut tb)
+                    .unwrap()
+            })
+        });
+    }
 }
 
 /// scenarios/reach_around_pole.toml, built in code: what a gesture needs, loaded once.

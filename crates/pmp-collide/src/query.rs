@@ -14,7 +14,8 @@
 //! 1. **Rejection** by bounding volumes: the bounding balls, then the part's bounding capsule
 //!    against the other's (a part) or its bounding ball (an obstacle);
 //! 2. **closed forms** for exact capsules (balls are capsules of length 0): segment–segment
-//!    between two parts, segment–point against a ball obstacle;
+//!    between two parts, segment–point against a ball obstacle, segment–box against a box
+//!    obstacle ([`contact_capsule_box`]);
 //! 3. **GJK on cores** (EPA when penetrating): balls are met by their centres and capsules by
 //!    their axes, a radius further, and large hulls by a hill-climbing support map;
 //! 4. parry's general `query::contact` for any other shape.
@@ -97,6 +98,8 @@ pub(crate) struct PlacedObstacle<'a> {
     bound: Option<(Point3<f64>, f64)>,
     /// For a ball: its centre (world) and radius.
     ball: Option<(Point3<f64>, f64)>,
+    /// For a box: its half extents (its pose is `pose`).
+    cuboid: Option<Vector3<f64>>,
     /// Its support map for GJK and how much to inflate it: a ball's centre and its radius, or
     /// the shape's own map.
     core: Option<(&'a dyn SupportMap, f64)>,
@@ -116,11 +119,12 @@ impl<'a> PlacedObstacle<'a> {
         });
         let bound = obstacle.bound().map(|(c, r)| (pose * c, r));
         let ball = shape.as_ball().map(|b| (Point3::from(pose.translation.vector), b.radius));
+        let cuboid = shape.as_cuboid().map(|c| Vector3::new(c.half_extents.x, c.half_extents.y, c.half_extents.z));
         let core = shape.as_support_map().map(|map| match ball {
             Some((_, radius)) => (&CENTRE as &dyn SupportMap, radius),
             None => (map, 0.0),
         });
-        Self { shape, plane, bound, ball, core, pose, parry_pose: OnceCell::new() }
+        Self { shape, plane, bound, ball, cuboid, core, pose, parry_pose: OnceCell::new() }
     }
 }
 
@@ -204,13 +208,20 @@ fn contact_part_obstacle(a: &Part, pose_a: &Pose, b: &PlacedObstacle, horizon: f
     narrow_part_obstacle(a, pose_a, b, horizon)
 }
 
-/// [`contact_part_obstacle`] past the bounding volumes: the closed form for a ball, else GJK.
+/// [`contact_part_obstacle`] past the bounding volumes: the closed form for a ball or a box,
+/// else GJK.
 #[inline(never)]
 fn narrow_part_obstacle(a: &Part, pose_a: &Pose, b: &PlacedObstacle, horizon: f64) -> Option<Contact> {
-    if let (true, Some((center, radius))) = (a.exact, b.ball)
-        && let Some(c) = contact_capsule_ball(&a.capsule.transformed(pose_a), &center, radius)
-    {
-        return (c.distance < horizon).then_some(c);
+    if a.exact {
+        let capsule = a.capsule.transformed(pose_a);
+        let closed = match (b.ball, b.cuboid) {
+            (Some((center, radius)), _) => contact_capsule_ball(&capsule, &center, radius),
+            (_, Some(half)) => contact_capsule_box(&capsule, &b.pose, &half),
+            _ => None,
+        };
+        if let Some(c) = closed {
+            return (c.distance < horizon).then_some(c);
+        }
     }
     let wb = *b.parry_pose.get_or_init(|| pose_to_parry(&b.pose));
     let wa = pose_to_parry(&(pose_a * a.placement));
@@ -305,4 +316,143 @@ fn contact_capsule_ball(a: &BoundingCapsule, center: &Point3<f64>, radius: f64) 
     let gap = offset.norm();
     let normal = (gap > 1e-12 * (1.0 + a.radius)).then(|| offset / gap)?;
     Some(Contact { point_a: axis + a.radius * normal, point_b: *center, normal, distance: gap - a.radius - radius })
+}
+
+/// A capsule `a` (world) and a box of half extents `half` at `pose`, in closed form: `None`
+/// when the axis touches the box (penetration: GJK and EPA take it). The box's witness is on
+/// its surface. A capsule whose axis stays outside the box but whose radius reaches in is
+/// measured exactly too: its signed distance is the axis's distance less the radius.
+///
+/// In the box's frame the axis is p(t) = p₀ + t·d, t ∈ [0, 1], and its squared distance to the
+/// box is f(t) = Σᵢ max(|pᵢ(t)| − hᵢ, 0)²: convex, and quadratic between the (at most six)
+/// values of t where a coordinate crosses a face's plane. On each piece the coordinates
+/// outside their slab are fixed, so f = Σ (p₀ᵢ + t dᵢ − sᵢ hᵢ)² and its minimiser is exact;
+/// the smallest over the pieces is the distance. GJK converges to it only to its tolerance
+/// (parry: ~1e-9 m, 2.4 µs a pair here).
+fn contact_capsule_box(a: &BoundingCapsule, pose: &Pose, half: &Vector3<f64>) -> Option<Contact> {
+    let p0 = pose.inverse_transform_point(&a.a).coords;
+    let d = pose.inverse_transform_point(&a.b).coords - p0;
+    // The piece boundaries: 0, 1 and every crossing of a face's plane inside (0, 1).
+    let mut cuts = [0.0f64; 8];
+    let mut n = 0;
+    let mut push = |t: f64| {
+        if t > 0.0 && t < 1.0 {
+            cuts[n] = t;
+            n += 1;
+        }
+    };
+    for i in 0..3 {
+        if d[i] != 0.0 {
+            push((half[i] - p0[i]) / d[i]);
+            push((-half[i] - p0[i]) / d[i]);
+        }
+    }
+    let cuts = &mut cuts[..n];
+    cuts.sort_unstable_by(f64::total_cmp);
+    let outside = |p: &Vector3<f64>| -> Vector3<f64> { Vector3::from_fn(|i, _| p[i] - p[i].clamp(-half[i], half[i])) };
+    let mut best = (f64::INFINITY, 0.0);
+    let mut lo = 0.0;
+    for k in 0..=n {
+        let hi = if k < n { cuts[k] } else { 1.0 };
+        // The coordinates outside their slab on (lo, hi), from its middle: sᵢ hᵢ is the face.
+        let mid = p0 + d * (0.5 * (lo + hi));
+        let (mut qa, mut qb) = (0.0, 0.0);
+        for i in 0..3 {
+            if mid[i].abs() > half[i] {
+                let face = half[i].copysign(mid[i]);
+                qa += d[i] * d[i];
+                qb += d[i] * (p0[i] - face);
+            }
+        }
+        let t = if qa > 0.0 { (-qb / qa).clamp(lo, hi) } else { lo };
+        let f = outside(&(p0 + d * t)).norm_squared();
+        if f < best.0 {
+            best = (f, t);
+        }
+        lo = hi;
+    }
+    let axis = p0 + d * best.1;
+    let on_box = axis - outside(&axis);
+    let gap = best.0.sqrt();
+    let normal_box = (gap > 1e-12 * (1.0 + a.radius)).then(|| (on_box - axis) / gap)?;
+    let normal = pose.rotation * normal_box;
+    let axis = pose * Point3::from(axis);
+    Some(Contact {
+        point_a: axis + a.radius * normal,
+        point_b: pose * Point3::from(on_box),
+        normal,
+        distance: gap - a.radius,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Translation3;
+    use parry3d_f64::shape::{Capsule, Cuboid};
+
+    /// The closed form over random capsules and boxes (up to 30 cm apart, some penetrating by
+    /// less than the radius) against two
+    /// independent computations: a ternary search of the axis's distance to the box (convex in
+    /// t; each value the exact point–box distance |p − clamp(p)|), to 1e-12 m; and parry's
+    /// GJK, which stops at its tolerance (a few µm on rounded shapes here) and so may only be
+    /// farther. The witnesses are checked on their shapes and the distance apart (they need
+    /// not be unique where the axis is parallel to a face).
+    #[test]
+    fn a_capsule_against_a_box_matches_parry() {
+        let mut state = 7u64;
+        let mut uniform = move |lo: f64, hi: f64| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
+        };
+        let mut tested = 0;
+        for _ in 0..2000 {
+            let half = Vector3::new(uniform(0.02, 0.1), uniform(0.02, 0.1), uniform(0.02, 0.1));
+            let axis = Vector3::new(uniform(-1.0, 1.0), uniform(-1.0, 1.0), uniform(-1.0, 1.0));
+            let pose = Pose::from_parts(
+                Translation3::new(uniform(-0.2, 0.2), uniform(-0.2, 0.2), uniform(-0.2, 0.2)),
+                nalgebra::Rotation3::from_scaled_axis(axis),
+            );
+            let centre = Point3::new(uniform(-0.4, 0.4), uniform(-0.4, 0.4), uniform(-0.4, 0.4));
+            let along = Vector3::new(uniform(-1.0, 1.0), uniform(-1.0, 1.0), uniform(-1.0, 1.0)) * uniform(0.0, 0.15);
+            let capsule = BoundingCapsule { a: centre - along, b: centre + along, radius: uniform(0.01, 0.05) };
+            let ours = contact_capsule_box(&capsule, &pose, &half);
+            let shape_a = Capsule::new(point_to_parry(&capsule.a), point_to_parry(&capsule.b), capsule.radius);
+            let shape_b = Cuboid::new(Vector::new(half.x, half.y, half.z));
+            let theirs =
+                parry::contact(&ParryPose::IDENTITY, &shape_a, &pose_to_parry(&pose), &shape_b, 1.0).unwrap().unwrap();
+            let Some(c) = ours else {
+                // The axis touches the box: the capsule is in by its radius or more (EPA's).
+                assert!(theirs.dist <= -capsule.radius + 1e-6, "no closed form at {}", theirs.dist);
+                continue;
+            };
+            // A capsule whose axis stays outside the box penetrates by its radius less the
+            // axis's distance: the closed form's signed distance is exact there too.
+            tested += 1;
+            let (p0, p1) = (pose.inverse_transform_point(&capsule.a), pose.inverse_transform_point(&capsule.b));
+            let f = |t: f64| {
+                let p = p0 + (p1 - p0) * t;
+                (p.coords - Vector3::from_fn(|i, _| p[i].clamp(-half[i], half[i]))).norm()
+            };
+            let (mut lo, mut hi) = (0.0, 1.0);
+            for _ in 0..200 {
+                let (m1, m2) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
+                if f(m1) <= f(m2) { hi = m2 } else { lo = m1 }
+            }
+            let reference = f(0.5 * (lo + hi)) - capsule.radius;
+            assert!((c.distance - reference).abs() <= 1e-12, "distance {} vs search {reference}", c.distance);
+            assert!(c.distance <= theirs.dist + 1e-9, "distance {} vs parry {}", c.distance, theirs.dist);
+            assert!(((c.point_b - c.point_a).norm() - c.distance.abs()).abs() <= 1e-12, "witnesses the distance apart");
+            assert!((c.normal.norm() - 1.0).abs() <= 1e-12);
+            // The box's witness is on its surface, the capsule's on its own.
+            let local = pose.inverse_transform_point(&c.point_b).coords;
+            let on_face = (0..3).any(|i| (local[i].abs() - half[i]).abs() <= 1e-12);
+            assert!(on_face && (0..3).all(|i| local[i].abs() <= half[i] + 1e-12), "box witness {local:?}");
+            let ab = capsule.b - capsule.a;
+            let t = ((c.point_a - capsule.a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
+            let from_axis = (c.point_a - (capsule.a + t * ab)).norm();
+            assert!((from_axis - capsule.radius).abs() <= 1e-9, "capsule witness {from_axis}");
+        }
+        assert!(tested > 1000, "only {tested} cases with a closed form");
+    }
 }
