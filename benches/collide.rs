@@ -19,7 +19,9 @@
 //! 52 primitives each) 0.9 m apart at postures with several pairs within d₀ (`two-pandas`: the
 //! arms cross, dozens of primitives penetrate; `two-pandas-apart`: none does);
 //! `gesture/reach-around-pole`: the whole covert gesture of scenarios/reach_around_pole.toml
-//! (the Panda round a pole: position, obstacles, range of motion; 2 s, adaptive, no record).
+//! (the Panda round a pole: position, obstacles, range of motion; 2 s, adaptive, no record),
+//! timed to the URDF's velocity limits (checked every millisecond); `-unlimited`: without
+//! rate limits, the flow alone.
 
 use std::hint::black_box;
 use std::sync::Arc;
@@ -264,13 +266,18 @@ impl PoleGesture {
         Self { model: Arc::new(model), shapes, world: Arc::new(world), q0, goal }
     }
 
-    /// A fresh simulation of the gesture (fields built from the loaded parts).
-    fn simulation(&self) -> pmp_synergy::Simulation {
+    /// A fresh simulation of the gesture (fields built from the loaded parts), timed to the
+    /// URDF's velocity limits (`limited`: a run measured every millisecond, re-timed if need be)
+    /// or not.
+    fn simulation(&self, limited: bool) -> pmp_synergy::Simulation {
         use pmp_field::{PositionField, RangeOfMotion};
-        use pmp_synergy::{Gate, Integrator, Scene, Simulation};
+        use pmp_synergy::{Gate, Integrator, RateLimits, Scene, Simulation};
         let flange = self.model.frame_id("panda_link8").unwrap();
         let mut scene = Scene::new();
         let body = scene.add_body("panda", self.model.clone(), self.q0.clone()).unwrap();
+        if !limited {
+            scene.set_limits(body, RateLimits::default()).unwrap();
+        }
         let gate = scene.add_gate(Gate::terminal(0.0, 2.0).unwrap());
         scene.add_field(body, gate, PositionField::reach(flange, self.goal, gate, 1.0, 50.0).unwrap()).unwrap();
         let avoid = ObstacleField::new(&self.shapes, self.world.clone(), Barrier::new(0.1, 1.0).unwrap());
@@ -283,15 +290,17 @@ impl PoleGesture {
 fn bench_gesture(c: &mut Criterion) {
     let options = pmp_synergy::RunOptions { record_interval: None, ..Default::default() };
     let gesture = PoleGesture::load();
-    let outcome = gesture.simulation().run(&options).unwrap();
-    let r = &outcome.report;
-    println!(
-        "gesture/reach-around-pole: reached {}, error {:.2e} m, {} evaluations, {} stiffness evaluations, {} steps",
-        r.reached, r.tasks[0].error, r.stats.evaluations, r.stats.stiffness_evaluations, r.stats.steps
-    );
     let mut group = c.benchmark_group("gesture");
     group.sample_size(20);
-    group.bench_function("reach-around-pole", |b| b.iter(|| gesture.simulation().run(black_box(&options)).unwrap()));
+    for (name, limited) in [("reach-around-pole", true), ("reach-around-pole-unlimited", false)] {
+        let outcome = gesture.simulation(limited).run(&options).unwrap();
+        let r = &outcome.report;
+        println!(
+            "gesture/{name}: reached {}, error {:.2e} m, {} evaluations, {} stiffness evaluations, {} steps",
+            r.reached, r.tasks[0].error, r.stats.evaluations, r.stats.stiffness_evaluations, r.stats.steps
+        );
+        group.bench_function(name, |b| b.iter(|| gesture.simulation(limited).run(black_box(&options)).unwrap()));
+    }
     group.finish();
 }
 
