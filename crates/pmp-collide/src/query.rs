@@ -352,8 +352,7 @@ fn contact_capsule_box(a: &BoundingCapsule, pose: &Pose, half: &Vector3<f64>) ->
     let outside = |p: &Vector3<f64>| -> Vector3<f64> { Vector3::from_fn(|i, _| p[i] - p[i].clamp(-half[i], half[i])) };
     let mut best = (f64::INFINITY, 0.0);
     let mut lo = 0.0;
-    for k in 0..=n {
-        let hi = if k < n { cuts[k] } else { 1.0 };
+    for hi in cuts.iter().copied().chain(std::iter::once(1.0)) {
         // The coordinates outside their slab on (lo, hi), from its middle: sᵢ hᵢ is the face.
         let mid = p0 + d * (0.5 * (lo + hi));
         let (mut qa, mut qb) = (0.0, 0.0);
