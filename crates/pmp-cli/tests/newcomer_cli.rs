@@ -208,10 +208,10 @@ fn reach_help_shows_the_real_defaults() {
     let help = stdout(&pmp(&["reach", "-h"]));
     assert!(!help.contains("see above"), "{help}");
     let d = ReachOptions::default();
-    let Integrator::Adaptive { tolerance } = d.integrator else { panic!("the reach integrates adaptively") };
+    assert_eq!(d.integrator, Integrator::Settle, "the reach settles to its end posture");
     let g = d.gains;
     for want in [
-        format!("[default: {tolerance:e}]"),
+        "[default: none, the settling integrator]".to_owned(),
         format!("[default: {}]", d.attempts),
         format!("[default: {}]", d.evaluation_budget.unwrap()),
         format!("[default: {},{},{},{},{},{}]", g.k1, g.k2, g.k3, g.k4, g.k_rom, g.gamma),
@@ -220,7 +220,7 @@ fn reach_help_shows_the_real_defaults() {
     ] {
         assert!(help.contains(&want), "no {want} in {help}");
     }
-    assert!(help.contains("[default: 3e-2]") && help.contains("[default: 35]") && help.contains("[default: 300]"));
+    assert!(help.contains("[default: 35]") && help.contains("[default: 300]"));
 }
 
 #[test]

@@ -52,13 +52,15 @@ pub enum Start {
 pub const TUNED_GAINS: Gains = Gains { k1: 100.0, k2: 500.0, k3: 100.0, k4: 500.0, k_rom: 1.0, gamma: 500.0 };
 
 /// Options of a [`Reacher`](crate::Reacher). `Default` gives the tuned defaults:
-/// [`TUNED_GAINS`], T = 1 s, `Integrator::Adaptive { tolerance: 3e-2 }`, 35 attempts of at most
-/// 300 evaluations each.
+/// [`TUNED_GAINS`], T = 1 s, `Integrator::Settle`, 35 attempts of at most 300 evaluations each.
 ///
-/// Why a tolerance of 3e-2: only the end posture of a covert gesture matters, and it is an
-/// equilibrium that the L-stable steps converge to whatever the path's accuracy; 1e-2 costs
-/// 15 % more evaluations and 3e-3 45 % more for the same success; 1e-1 saves 4 % but
-/// reaches fewer paper-arm targets.
+/// Why [`Integrator::Settle`]: only the end posture of a covert gesture matters, an equilibrium
+/// of the flow, and its growing linearly implicit steps reach it in a few evaluations where
+/// the error-controlled `Integrator::Adaptive { tolerance: 3e-2 }` (the earlier default)
+/// follows the path: median 16 evaluations against 66 on Panda pose targets, 9 against 78 on
+/// 1 m snakes of 1024 joints, with the same success on the twelve arms of BENCHMARKS.md. (A
+/// tighter adaptive tolerance costs more; a looser one, 1e-1, took 266 evaluations on the
+/// 1024-joint snakes: its overshoots fail the first gesture.)
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReachOptions {
     /// Position and orientation, or position only.
@@ -94,7 +96,7 @@ impl Default for ReachOptions {
             start: Start::Mid,
             gains: TUNED_GAINS,
             duration: 1.0,
-            integrator: Integrator::Adaptive { tolerance: 3e-2 },
+            integrator: Integrator::Settle,
             position_tolerance: 1e-4,
             orientation_tolerance: 1e-3,
             // 1 + NEAREST_RESTARTS + the 31 fresh starts of earlier releases.
@@ -145,6 +147,7 @@ impl ReachOptions {
         match self.integrator {
             Integrator::Adaptive { tolerance } => OptionError::positive("integrator tolerance", tolerance)?,
             Integrator::Euler { dt } => OptionError::positive("Euler step", dt)?,
+            Integrator::Settle => 0.0,
         };
         OptionError::non_negative("position_tolerance", self.position_tolerance)?;
         OptionError::non_negative("orientation_tolerance", self.orientation_tolerance)?;

@@ -104,7 +104,7 @@ fn hand_gap(sim: &Simulation, hr: FrameId, hl: FrameId) -> f64 {
 
 #[test]
 fn a_spring_between_two_hands_closes_by_the_deadline() {
-    for integrator in [Integrator::default(), Integrator::Euler { dt: 1e-4 }] {
+    for integrator in [Integrator::default(), Integrator::Euler { dt: 1e-4 }, Integrator::Settle] {
         let (mut scene, hr, hl) = two_arms();
         let gate = scene.add_gate(Gate::terminal(0.0, 1.0).unwrap());
         let (a, b) = (pmp_synergy::BodyId(0), pmp_synergy::BodyId(1));
@@ -124,8 +124,9 @@ fn a_spring_between_two_hands_closes_by_the_deadline() {
         // which factors the two arms together (with block-diagonal stages the gap closed to
         // 1e-16 and then drifted back to 7e-5 over the last 50 ms). The paper's saturated Euler
         // stops short at σ_eff ≈ 8: only most of the way.
+        // Settle steps to the same equilibrium (σ → ∞) without following the path.
         let bound = match integrator {
-            Integrator::Adaptive { .. } => 1e-6,
+            Integrator::Adaptive { .. } | Integrator::Settle => 1e-6,
             Integrator::Euler { .. } => 0.1,
         };
         assert!(end < bound * start, "{integrator:?}: gap {start} → {end}");

@@ -47,7 +47,8 @@ Targets file: a JSON list of {\"position\": [x, y, z], \"rotation\": [[r00, r01,
 accepts targets without \"rotation\" and ignores it).
 
 Defaults, tuned on 1000 random reachable targets of each robot in robots/ (success first,
-then evaluations; Panda pose: 99.9 % reached, median 67 evaluations):
+then evaluations; Panda pose, example-robot-data's URDF: 100 % reached, median 16
+evaluations):
   K1 = K3 = 100    the targets arrive by σ ≈ 0.05: an almost pure gradient flow that settles
                    early (K1 = K3 = 1 takes 2x the evaluations for the same success)
   K2 = K4 = 500    the cheapest at full success: 2000 and 5000 cost 20 % and 40 % more for
@@ -56,17 +57,19 @@ then evaluations; Panda pose: 99.9 % reached, median 67 evaluations):
                    limit are met to 1e-4 m (γ = 50: 40 % more evaluations, fewer reached)
   T = 1 s          a covert gesture integrates in the gate's progress σ, where the flow
                    dq/dσ = C·τ does not depend on T: T only labels time
-  integrator tolerance 3e-2 (--integrator-tolerance, not the reach's tolerances above)
-                   only the final posture matters, an equilibrium the L-stable steps
-                   reach whatever the path's accuracy: 1e-2 costs 15 % more, 3e-3 45 %
+  integrator settle  only the final posture matters, an equilibrium of the flow: growing
+                   linearly implicit steps reach it in a few evaluations (Panda pose: 16
+                   against 66 for the path-following adaptive integrator, which
+                   --integrator-tolerance chooses, with its error tolerance)
   attempts 35      one gesture from mid reaches 80 % of Panda pose targets (the misses are
                    caught at joint limits or slow near the stretched elbow); the next three
                    start from the library postures whose tips lie nearest the target, the
                    rest from fresh postures: 99.9-100 % of the targets of 14 real arms. They
                    cost only on hard targets (and on unreachable ones, which try them all)
-  budget 300       evaluations per gesture: one that reaches its target needs 95-440 at the
-                   99th percentile, one caught at a limit can spend 10^4-10^6 on rejected
-                   steps: past 300, a start near the target is the cheaper bet";
+  budget 300       evaluations per gesture (set with the adaptive integrator, where one that
+                   reaches its target needed 95-440 at the 99th percentile and one caught
+                   at a limit 10^4-10^6 on rejected steps): past 300, a start near the
+                   target is the cheaper bet";
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 enum ModeArg {
@@ -155,12 +158,13 @@ fn defaults() -> ReachOptions {
 fn integrator_tolerance_help() -> String {
     let default = match defaults().integrator {
         Integrator::Adaptive { tolerance } => format!(" [default: {tolerance:e}]"),
+        Integrator::Settle => " [default: none, the settling integrator]".to_owned(),
         Integrator::Euler { .. } => String::new(),
     };
     format!(
-        "Error tolerance of the adaptive integrator that runs each gesture (rad, mixed absolute and \
-         relative): how accurately the path is followed, not how close the tip must come, which \
-         --position-tolerance and --orientation-tolerance set{default}"
+        "Run each gesture with the adaptive integrator at this error tolerance (rad, mixed \
+         absolute and relative): how accurately the path is followed, not how close the tip must \
+         come, which --position-tolerance and --orientation-tolerance set{default}"
     )
 }
 

@@ -80,7 +80,8 @@ impl Method {
     fn new(flow: &mut Flow, integrator: Integrator) -> Self {
         match integrator {
             Integrator::Euler { dt } => Method::Euler(EulerWork::new(flow, dt)),
-            Integrator::Adaptive { tolerance } => Method::Adaptive(RosenbrockWork::new(flow, tolerance)),
+            Integrator::Adaptive { tolerance } => Method::Adaptive(RosenbrockWork::new(flow, tolerance, false)),
+            Integrator::Settle => Method::Adaptive(RosenbrockWork::new(flow, 1.0, true)),
         }
     }
 }

@@ -10,6 +10,11 @@ pub enum Integrator {
     /// Gate-aware linearly implicit extrapolation with error tolerance `tolerance` (rad,
     /// mixed absolute/relative).
     Adaptive { tolerance: f64 },
+    /// For a covert gesture whose end posture alone counts: the same gate-aware segments,
+    /// each crossed by linearly implicit Euler steps that grow toward the flow's equilibrium
+    /// (a few, one evaluation each) instead of following its path. The recorded path is not
+    /// the flow's; the final posture is an equilibrium of the same fields.
+    Settle,
 }
 
 impl Default for Integrator {
@@ -22,8 +27,9 @@ impl Integrator {
     /// Checks the step (`dt`) or the tolerance: finite and positive.
     pub fn validate(&self) -> Result<(), OptionError> {
         match *self {
-            Integrator::Euler { dt } => OptionError::positive("dt", dt)?,
-            Integrator::Adaptive { tolerance } => OptionError::positive("tolerance", tolerance)?,
+            Integrator::Euler { dt } => _ = OptionError::positive("dt", dt)?,
+            Integrator::Adaptive { tolerance } => _ = OptionError::positive("tolerance", tolerance)?,
+            Integrator::Settle => {}
         };
         Ok(())
     }

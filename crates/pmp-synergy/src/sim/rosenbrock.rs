@@ -87,6 +87,9 @@ pub(super) struct RosenbrockWork {
     step_guess: Option<(Mode, f64)>,
     /// Every deadline segment so far ended with the posture settled.
     pub(super) converged: bool,
+    /// [`Integrator::Settle`](crate::Integrator::Settle): linearly implicit Euler steps that
+    /// grow toward the equilibrium instead of ROS34PW2's error-controlled ones.
+    settle: bool,
 }
 
 /// How one body solves its stages.
@@ -115,7 +118,7 @@ pub(super) struct KrylovBody {
 impl RosenbrockWork {
     /// Sizes the workspace for `flow`'s bodies: matrix-free stage solves for long chains whose
     /// fields all offer products, dense buffers (in `flow`) for the others.
-    pub(super) fn new(flow: &mut Flow, tolerance: f64) -> Self {
+    pub(super) fn new(flow: &mut Flow, tolerance: f64, settle: bool) -> Self {
         let mut bodies = Vec::with_capacity(flow.bodies.len());
         for (w, b) in flow.bodies.iter_mut().zip(&flow.scene.bodies) {
             let n = w.dof;
@@ -163,6 +166,7 @@ impl RosenbrockWork {
             t0: flow.t,
             step_guess: None,
             converged: true,
+            settle,
         }
     }
 
@@ -279,6 +283,79 @@ impl RosenbrockWork {
         true
     }
 
+    /// Solves one stage for every body: (I + gh·C·H) k = h (f − C·H·g), with `fsub` = f and
+    /// `ysub` = g (ROS34PW2: Σⱼ gᵢⱼ kⱼ), gh = γh, the factors of I + gh·C·H current (see
+    /// [`factor`](Self::factor)). False when a matrix-free solve does not converge.
+    fn solve_stage(
+        &mut self,
+        flow: &mut Flow,
+        (h, gh): (f64, f64),
+        (fsub, ysub): (&[f64], &[f64]),
+        k: &mut [f64],
+    ) -> bool {
+        let clock0 = Clock { t: self.t0, sigma: &self.sigma0 };
+        for (bi, (body, w)) in flow.scene.bodies.iter().zip(flow.bodies.iter_mut()).enumerate() {
+            let rb = &mut self.bodies[bi];
+            let (o, n) = (w.offset, w.dof);
+            if rb.cluster.is_some() {
+                continue; // solved with its cluster below
+            }
+            let Some(kb) = &mut rb.krylov else {
+                let ch = &w.dense.as_ref().expect("a body without a matrix-free solver is dense").ch;
+                for r in 0..n {
+                    let chg: f64 = (0..n).map(|c| ch[r + c * n] * ysub[o + c]).sum();
+                    k[o + r] = h * (fsub[o + r] - chg);
+                }
+                lu::solve(&rb.lu, n, &rb.piv, &mut k[o..o + n]);
+                continue;
+            };
+            let KrylovBody { woodbury, gmres, data0, q0, rhs, product } = &mut **kb;
+            if let Some(wb) = woodbury.as_mut().filter(|wb| wb.complete) {
+                wb.product(&ysub[o..o + n], product);
+                let k = &mut k[o..o + n];
+                for r in 0..n {
+                    k[r] = h * (fsub[o + r] - product[r]);
+                }
+                wb.solve(k);
+                continue;
+            }
+            let (bindings, work, tmp) = (&flow.scene.bindings, &mut flow.work, &mut w.tmp);
+            let (weights0, state0) = (&self.weights0, State { model: &body.model, data: data0, q: q0 });
+            let mut apply = |v: &[f64], out: &mut [f64]| {
+                stiffness_product(body, bi, (bindings, work), (weights0, &clock0), &state0, v, (tmp, out));
+            };
+            apply(&ysub[o..o + n], product);
+            for r in 0..n {
+                rhs[r] = h * (fsub[o + r] - product[r]);
+            }
+            let solved = gmres.solve(rhs, &mut k[o..o + n], KRYLOV_RTOL, KRYLOV_RESTARTS, |v, out| {
+                apply(v, out);
+                out.iter_mut().zip(v).for_each(|(o, v)| *o = v + gh * *o);
+            });
+            if solved.is_none() {
+                return false;
+            }
+        }
+        for cl in &mut self.clusters {
+            let n = cl.n;
+            for m in &cl.members {
+                cl.g[m.at..m.at + m.dof].copy_from_slice(&ysub[m.offset..m.offset + m.dof]);
+            }
+            for m in &cl.members {
+                for r in 0..m.dof {
+                    let row = m.at + r;
+                    let chg: f64 = (0..n).map(|c| cl.ch[row + c * n] * cl.g[c]).sum();
+                    cl.rhs[row] = h * (fsub[m.offset + r] - chg);
+                }
+            }
+            lu::solve(&cl.lu, n, &cl.piv, &mut cl.rhs);
+            for m in &cl.members {
+                k[m.offset..m.offset + m.dof].copy_from_slice(&cl.rhs[m.at..m.at + m.dof]);
+            }
+        }
+        true
+    }
+
     /// One ROS34PW2 step of size `h` from (x0, y); f0 = f(x0, y) and C·H at x0 are current.
     /// Leaves y₁ in `y_new` and returns the scaled error estimate.
     fn step(
@@ -327,68 +404,7 @@ impl RosenbrockWork {
                 }
             }
             let mut k = std::mem::take(&mut self.stages[i]);
-            let clock0 = Clock { t: self.t0, sigma: &self.sigma0 };
-            for (bi, (body, w)) in flow.scene.bodies.iter().zip(flow.bodies.iter_mut()).enumerate() {
-                let rb = &mut self.bodies[bi];
-                let (o, n) = (w.offset, w.dof);
-                if rb.cluster.is_some() {
-                    continue; // solved with its cluster below
-                }
-                let Some(kb) = &mut rb.krylov else {
-                    let ch = &w.dense.as_ref().expect("a body without a matrix-free solver is dense").ch;
-                    for r in 0..n {
-                        let chg: f64 = (0..n).map(|c| ch[r + c * n] * ysub[o + c]).sum();
-                        k[o + r] = h * (fsub[o + r] - chg);
-                    }
-                    lu::solve(&rb.lu, n, &rb.piv, &mut k[o..o + n]);
-                    continue;
-                };
-                let KrylovBody { woodbury, gmres, data0, q0, rhs, product } = &mut **kb;
-                if let Some(wb) = woodbury.as_mut().filter(|wb| wb.complete) {
-                    wb.product(&ysub[o..o + n], product);
-                    let k = &mut k[o..o + n];
-                    for r in 0..n {
-                        k[r] = h * (fsub[o + r] - product[r]);
-                    }
-                    wb.solve(k);
-                    continue;
-                }
-                let (bindings, work, tmp) = (&flow.scene.bindings, &mut flow.work, &mut w.tmp);
-                let (weights0, state0) = (&self.weights0, State { model: &body.model, data: data0, q: q0 });
-                let mut apply = |v: &[f64], out: &mut [f64]| {
-                    stiffness_product(body, bi, (bindings, work), (weights0, &clock0), &state0, v, (tmp, out));
-                };
-                apply(&ysub[o..o + n], product);
-                for r in 0..n {
-                    rhs[r] = h * (fsub[o + r] - product[r]);
-                }
-                let gh = GAMMA * h;
-                let solved = gmres.solve(rhs, &mut k[o..o + n], KRYLOV_RTOL, KRYLOV_RESTARTS, |v, out| {
-                    apply(v, out);
-                    out.iter_mut().zip(v).for_each(|(o, v)| *o = v + gh * *o);
-                });
-                if solved.is_none() {
-                    stages_solved = false;
-                    break;
-                }
-            }
-            for cl in &mut self.clusters {
-                let n = cl.n;
-                for m in &cl.members {
-                    cl.g[m.at..m.at + m.dof].copy_from_slice(&ysub[m.offset..m.offset + m.dof]);
-                }
-                for m in &cl.members {
-                    for r in 0..m.dof {
-                        let row = m.at + r;
-                        let chg: f64 = (0..n).map(|c| cl.ch[row + c * n] * cl.g[c]).sum();
-                        cl.rhs[row] = h * (fsub[m.offset + r] - chg);
-                    }
-                }
-                lu::solve(&cl.lu, n, &cl.piv, &mut cl.rhs);
-                for m in &cl.members {
-                    k[m.offset..m.offset + m.dof].copy_from_slice(&cl.rhs[m.at..m.at + m.dof]);
-                }
-            }
+            stages_solved = self.solve_stage(flow, (h, GAMMA * h), (&fsub, &ysub), &mut k);
             self.stages[i] = k;
             if !stages_solved {
                 break;
@@ -446,6 +462,9 @@ impl RosenbrockWork {
         run: &mut Run,
         segment: Segment,
     ) -> Result<(), SynergyError> {
+        if self.settle {
+            return self.settle_segment(flow, run, segment);
+        }
         let Segment { mode, x0, x1, deadline } = segment;
         let budget = run.budget;
         let mut x = x0;
@@ -516,7 +535,117 @@ impl RosenbrockWork {
         }
         Ok(())
     }
+
+    /// [`Integrator::Settle`](crate::Integrator::Settle) over `segment`: linearly implicit
+    /// Euler, (I + h·C·H) k = h f, y ← y + k, one evaluation per step (f and C·H at the new
+    /// posture). The step grows ×[`SETTLE_GROWTH`] while no joint turns by more than
+    /// [`SETTLE_TURN`] in one step, else it is retried ×1/[`SETTLE_GROWTH`]. As h → ∞ the step tends to the equilibrium of the
+    /// linearised flow: a Gauss–Newton step damped by the range of motion's stiffness and by
+    /// 1/h, so the posture settles in a few steps where an error-controlled path needs
+    /// dozens. The path between is not the flow's: only the end posture counts.
+    fn settle_segment(&mut self, flow: &mut Flow, run: &mut Run, segment: Segment) -> Result<(), SynergyError> {
+        let Segment { mode, x0, x1, deadline } = segment;
+        let budget = run.budget;
+        let mut x = x0;
+        self.refresh_at(flow, budget, mode, x)?;
+        let mut h = match self.step_guess {
+            Some((m, h)) if m == mode => h,
+            _ => match mode {
+                Mode::Time => 1e-3,
+                Mode::Gate(_) => 1e-2,
+            },
+        };
+        let settled = |f0: &[f64]| f0.iter().fold(0.0_f64, |m, v| m.max(v.abs())) < CONVERGED_RATE;
+        let (mut rejections, mut beyond) = (0, 0);
+        let mut k = std::mem::take(&mut self.stages[0]);
+        let mut zero = std::mem::take(&mut self.ysub);
+        zero.iter_mut().for_each(|v| *v = 0.0);
+        let result = loop {
+            // A deadline's σ-horizon is where the moving targets have arrived, not where the
+            // flow has: it goes on toward σ = ∞, which the gate reaches at the deadline. So at
+            // the horizon the steps go on, σ held there, for up to SETTLE_BEYOND more.
+            let horizon = x >= x1 && (!deadline || beyond >= SETTLE_BEYOND);
+            if horizon
+                || (deadline && x - x0 > 1.0 && (settled(&flow.f0) || tasks_settled(flow)))
+                || (deadline && run.stop_tolerances.is_some_and(|tolerances| tasks_reached(flow, tolerances)))
+            {
+                break Ok(());
+            }
+            beyond += usize::from(x >= x1);
+            let hh = if x1.is_finite() && x < x1 { h.min(x1 - x) } else { h };
+            if let Err(e) = run.poll(flow.t) {
+                break Err(e);
+            }
+            let f0 = std::mem::take(&mut flow.f0);
+            let solved = self.factor(flow, hh) && self.solve_stage(flow, (hh, hh), (&f0, &zero), &mut k);
+            flow.f0 = f0;
+            // A step is taken while it turns no joint by more than SETTLE_TURN: the
+            // linearisation it solves holds that far.
+            let stepped = solved && k.iter().all(|v| v.is_finite() && v.abs() <= SETTLE_TURN);
+            if stepped {
+                // No further than SETTLE_TO_LIMIT of the way to a joint's limit: the range of
+                // motion's barrier is too steep for its linearisation to stop a long step.
+                let scale = to_limits(flow, &k);
+                flow.y.iter_mut().zip(&k).for_each(|(y, k)| *y += scale * k);
+                x = (x + hh).min(x1);
+                if let Err(e) = self.refresh_at(flow, budget, mode, x) {
+                    break Err(e);
+                }
+                flow.stats.steps += 1;
+                flow.track_limits();
+                h = hh * SETTLE_GROWTH;
+                rejections = 0;
+                continue;
+            }
+            flow.stats.rejected += 1;
+            rejections += 1;
+            if rejections > 50 || hh < 1e-14 * (1.0 + x.abs()) {
+                break Err(SynergyError::StepFailed { t: flow.t, source: StepError::Underflow(f64::INFINITY) });
+            }
+            h = hh / SETTLE_GROWTH;
+        };
+        self.stages[0] = k;
+        self.ysub = zero;
+        result?;
+        self.step_guess = Some((mode, h));
+        if deadline {
+            self.converged &= settled(&flow.f0);
+        }
+        Ok(())
+    }
 }
+
+/// The largest fraction of `k` that keeps every joint within [`SETTLE_TO_LIMIT`] of the way
+/// from where it is to its limit (interior-point methods' fraction to the boundary).
+fn to_limits(flow: &Flow, k: &[f64]) -> f64 {
+    let mut scale = 1.0_f64;
+    for (body, w) in flow.scene.bodies.iter().zip(&flow.bodies) {
+        for (i, v) in body.model.variables().iter().enumerate() {
+            let (Some(l), step) = (v.limits, k[w.offset + i]) else { continue };
+            let q = flow.y[w.offset + i];
+            let room = if step > 0.0 { l.upper - q } else { q - l.lower };
+            if step != 0.0 && room > 0.0 && step.abs() > SETTLE_TO_LIMIT * room {
+                scale = scale.min(SETTLE_TO_LIMIT * room / step.abs());
+            }
+        }
+    }
+    scale
+}
+
+/// [`Integrator::Settle`](crate::Integrator::Settle): steps at most past a deadline's
+/// σ-horizon, while the posture has not settled.
+const SETTLE_BEYOND: usize = 20;
+
+/// [`Integrator::Settle`](crate::Integrator::Settle): how far toward a joint's limit one step
+/// may go, as a fraction of the room left.
+const SETTLE_TO_LIMIT: f64 = 0.9;
+
+/// [`Integrator::Settle`](crate::Integrator::Settle): a step's growth after an accepted one
+/// (and its shrinking after a rejected one).
+const SETTLE_GROWTH: f64 = 2.0;
+/// [`Integrator::Settle`](crate::Integrator::Settle): the largest turn of a joint in one step
+/// (rad), where the linearisation a step solves is still close.
+const SETTLE_TURN: f64 = 0.5;
 
 /// Whether every task's value has stopped moving: |dx/dx_clock| < TASK_SETTLED_RATE with
 /// the kinematics and f0 of the current state (no allocation). A scene whose fields serve
