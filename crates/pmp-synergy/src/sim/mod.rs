@@ -25,6 +25,15 @@
 //!   follow the saturated progress σ_eff = Σ dt·Γ_eff, so near the deadline Euler stops short
 //!   by e^{−(K₁/B)·σ_eff}: that is the paper's scheme, faithfully.
 //!
+//! * [`Integrator::Settle`] is for covert gestures, where only the end posture counts: the
+//!   same segments, each crossed by linearly implicit Euler steps (I + h·C·H) k = h·f whose size
+//!   doubles after every step (ROS34PW2's stage solve with γh = h), one evaluation each, limited
+//!   to 0.5 rad and to 0.9 of a joint's room to its limit, and continued past a deadline's
+//!   σ-horizon (σ held there) until the posture settles. As h grows a step tends to a
+//!   Gauss–Newton step damped by 1/h and the range of motion's stiffness: the flow's
+//!   equilibrium in a few steps (9 evaluations on 1024-joint snakes, 78 on the path), not its
+//!   path. `pmp-reach` runs it by default.
+//!
 //! What lives where: `eval` (the flow and the fields' stiffness, couplings), `rosenbrock` and
 //! `euler` (each integrator with its own workspace), `timeline` (gate events, the independent
 //! variable of each segment, changes of goal), `recorder` (samples, dense output, stencils),
