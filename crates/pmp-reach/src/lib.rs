@@ -19,20 +19,23 @@
 //!
 //! Tuned on 1000 random reachable targets per robot (postures uniform inside the limits,
 //! seed 1), start at mid-range, `pmp reach … --random 1000 --threads 1` on a 2-core machine
-//! (µs depend on the machine and the integrator's speed; evaluations do not):
+//! (µs depend on the machine; evaluations do not). With the settling integrator, the default
+//! (the evaluations in brackets: the adaptive integrator, the earlier default; the µs of one
+//! run on a slow day, when the adaptive Panda pose median read about 2× its idle 59 µs):
 //!
 //! | robot | mode | reached | median µs | p95 µs | median evaluations |
 //! | --- | --- | --- | --- | --- | --- |
-//! | Panda | pose | 99.9 % | 59 | 971 | 67 |
-//! | Panda | position | 100 % | 22 | 61 | 29 |
-//! | UR5 | pose | 100 % | 49 | 130 | 64 |
-//! | UR5 | position | 100 % | 25 | 39 | 40 |
-//! | iiwa 14 | pose | 100 % | 52 | 123 | 62 |
-//! | iiwa 14 | position | 100 % | 27 | 50 | 36 |
-//! | paper arm | pose | 99.8 % | 49 | 742 | 57 |
-//! | paper arm | position | 100 % | 24 | 108 | 32 |
+//! | Panda | pose | 100 % | 66 | 370 | 16 (67) |
+//! | Panda | position | 100 % | 32 | 54 | 10 (29) |
+//! | UR5 | pose | 100 % | 61 | 184 | 17 (64) |
+//! | UR5 | position | 100 % | 42 | 62 | 13 (40) |
+//! | iiwa 14 | pose | 99.9 % | 57 | 135 | 14 (62) |
+//! | iiwa 14 | position | 100 % | 24 | 51 | 11 (36) |
+//! | paper arm | pose | 99.8 % | 52 | 338 | 13 (57) |
+//! | paper arm | position | 100 % | 37 | 154 | 10 (32) |
 //!
-//! A single gesture from mid-range (`attempts: 1`) reaches 80 % of the Panda pose targets:
+//! A single gesture from mid-range (`attempts: 1`) reaches about 80 % of the Panda pose targets
+//! (example-robot-data's Panda: 77.5 % settling, 80.2 % adaptive):
 //! the misses are caught at joint limits (most) or converge slowly near the stretched-elbow
 //! singularity; see [`Reacher::reach`] for how later attempts recover them.
 //!
