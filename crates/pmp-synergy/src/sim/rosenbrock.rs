@@ -455,6 +455,18 @@ impl RosenbrockWork {
         result
     }
 
+    /// The first step of a segment in `mode`: the last accepted one in that mode, else 1 ms
+    /// (time) or 0.01 (σ).
+    fn first_step(&self, mode: Mode) -> f64 {
+        match self.step_guess {
+            Some((m, h)) if m == mode => h,
+            _ => match mode {
+                Mode::Time => 1e-3,
+                Mode::Gate(_) => 1e-2,
+            },
+        }
+    }
+
     /// Integrates `segment` from the current state.
     pub(super) fn integrate_segment(
         &mut self,
@@ -469,15 +481,8 @@ impl RosenbrockWork {
         let budget = run.budget;
         let mut x = x0;
         self.refresh_at(flow, budget, mode, x)?;
-        let mut h = match self.step_guess {
-            Some((m, h)) if m == mode => h,
-            _ => match mode {
-                Mode::Time => 1e-3,
-                Mode::Gate(_) => 1e-2,
-            },
-        };
+        let mut h = self.first_step(mode);
         let mut rejections = 0;
-        let settled = |f0: &[f64]| f0.iter().fold(0.0_f64, |m, v| m.max(v.abs())) < CONVERGED_RATE;
         loop {
             if x >= x1
                 || (deadline && x - x0 > 1.0 && (settled(&flow.f0) || tasks_settled(flow)))
@@ -539,8 +544,8 @@ impl RosenbrockWork {
     /// [`Integrator::Settle`](crate::Integrator::Settle) over `segment`: linearly implicit
     /// Euler, (I + h·C·H) k = h f, y ← y + k, one evaluation per step (f and C·H at the new
     /// posture). The step grows ×[`SETTLE_GROWTH`] while no joint turns by more than
-    /// [`SETTLE_TURN`] in one step, else it is retried ×1/[`SETTLE_GROWTH`]. As h → ∞ the step tends to the equilibrium of the
-    /// linearised flow: a Gauss–Newton step damped by the range of motion's stiffness and by
+    /// [`SETTLE_TURN`] in one step, else it is retried ×1/[`SETTLE_GROWTH`]. As h → ∞ the step
+    /// tends to the equilibrium of the linearised flow: a Gauss–Newton step damped by the range of motion's stiffness and by
     /// 1/h, so the posture settles in a few steps where an error-controlled path needs
     /// dozens. The path between is not the flow's: only the end posture counts.
     fn settle_segment(&mut self, flow: &mut Flow, run: &mut Run, segment: Segment) -> Result<(), SynergyError> {
@@ -548,14 +553,7 @@ impl RosenbrockWork {
         let budget = run.budget;
         let mut x = x0;
         self.refresh_at(flow, budget, mode, x)?;
-        let mut h = match self.step_guess {
-            Some((m, h)) if m == mode => h,
-            _ => match mode {
-                Mode::Time => 1e-3,
-                Mode::Gate(_) => 1e-2,
-            },
-        };
-        let settled = |f0: &[f64]| f0.iter().fold(0.0_f64, |m, v| m.max(v.abs())) < CONVERGED_RATE;
+        let mut h = self.first_step(mode);
         let (mut rejections, mut beyond) = (0, 0);
         let mut k = std::mem::take(&mut self.stages[0]);
         let mut zero = std::mem::take(&mut self.ysub);
@@ -646,6 +644,11 @@ const SETTLE_GROWTH: f64 = 2.0;
 /// [`Integrator::Settle`](crate::Integrator::Settle): the largest turn of a joint in one step
 /// (rad), where the linearisation a step solves is still close.
 const SETTLE_TURN: f64 = 0.5;
+
+/// The posture has settled: |dq/dσ|∞ below [`CONVERGED_RATE`].
+fn settled(f0: &[f64]) -> bool {
+    f0.iter().fold(0.0_f64, |m, v| m.max(v.abs())) < CONVERGED_RATE
+}
 
 /// Whether every task's value has stopped moving: |dx/dx_clock| < TASK_SETTLED_RATE with
 /// the kinematics and f0 of the current state (no allocation). A scene whose fields serve
