@@ -18,7 +18,7 @@ use pmp_neural::{Babbling, LearnedPositionField, ModelSource, Network, Output, P
 fn network() -> Network {
     let mut arm = ModelSource::new(Model::paper_arm(), "hand_tip", Output::Position).unwrap();
     let data = Babbling { samples: 2000, ..Babbling::default() }.run(&mut arm).unwrap();
-    Training { adam_epochs: 2, lbfgs_iterations: 10, ..Training::default() }.train(&data).unwrap()
+    Training { adam_epochs: 2, iterations: 10, ..Training::default() }.train(&data).unwrap()
 }
 
 const Q: [f64; 7] = [0.1, 0.3, 0.5, 0.9, 0.1, 0.05, -0.1];

@@ -50,7 +50,7 @@ fn a_network_learnt_on_the_true_arm_reaches_three_times_closer_than_the_nominal_
     let data =
         Babbling { samples: 10_000, ranges: Some(region(1.0)), ..Babbling::default() }.run(&mut sensors).unwrap();
     // An iteration budget, not a time budget: the result does not depend on the machine's load.
-    let training = Training { lbfgs_iterations: 600, max_seconds: 600.0, ..Training::default() };
+    let training = Training { iterations: 60, max_seconds: 600.0, ..Training::default() };
     let network = Arc::new(training.train(&data).unwrap());
 
     let hand = truth.frame_id("hand_tip").unwrap();
@@ -79,6 +79,7 @@ fn a_network_learnt_on_the_true_arm_reaches_three_times_closer_than_the_nominal_
     // The nominal model's error is the miscalibration itself (≈ 1 cm here: +2 cm, −1.5 cm and
     // 2° at the elbow partly cancel in front of the body); the learned one is the network's
     // fit error where the gesture ends. A3's claim is "several times smaller": a third.
+    eprintln!("true-arm reach error: learned RMS {:.2} mm, nominal {:.2} mm", l * 1e3, n * 1e3);
     assert!(n > 5e-3, "the miscalibration must matter: nominal RMS {n} m");
     assert!(l <= n / 3.0, "learned RMS {:.2} mm vs nominal {:.2} mm", l * 1e3, n * 1e3);
 }

@@ -304,7 +304,7 @@ fn learned_fields_do_not_allocate() {
     let learn = |output| {
         let mut arm = ModelSource::new(Model::paper_arm(), "hand_tip", output).unwrap();
         let data = Babbling { samples: 300, ..Babbling::default() }.run(&mut arm).unwrap();
-        let training = Training { hidden: vec![16, 16], adam_epochs: 2, lbfgs_iterations: 5, ..Training::default() };
+        let training = Training { hidden: vec![16, 16], adam_epochs: 2, iterations: 5, ..Training::default() };
         Arc::new(training.train(&data).unwrap())
     };
     let (position, rotation) = (learn(Output::Position), learn(Output::Rotation));

@@ -19,7 +19,7 @@
 //! (BENCHMARKS.md); [`Workspace`] is generic over the precision ([`Real`]: f64 or f32).
 //!
 //! What lives where: `babble` (sources, babbling, datasets), `network` (the MLP, run both ways,
-//! and the report of how it was trained), `train` (Adam then L-BFGS, with its one `validate`),
+//! and the report of how it was trained), `train` (Adam then Gauss–Newton, with its one `validate`),
 //! `file` (safetensors), `field` (the learned fields), `error`.
 //!
 //! ```no_run

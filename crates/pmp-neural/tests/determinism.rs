@@ -1,5 +1,6 @@
-//! Training is deterministic across thread counts: the full batch of L-BFGS is summed over a
-//! fixed number of parts in part order, whatever the number of threads (issue 25, item 6).
+//! Training is deterministic across thread counts: Gauss–Newton's full batch is summed over a
+//! fixed number of parts, and its curvature subsample over fixed chunks, in order, whatever the
+//! number of threads (issue 25, item 6).
 
 use std::time::Instant;
 
@@ -31,7 +32,7 @@ fn the_same_weights_on_one_two_and_three_threads() {
     let training = Training {
         hidden: vec![12, 10],
         adam_epochs: 2,
-        lbfgs_iterations: 25,
+        iterations: 25,
         max_seconds: f64::INFINITY,
         ..Training::default()
     };
@@ -52,8 +53,7 @@ fn the_same_weights_on_one_two_and_three_threads() {
 fn training_time() {
     let mut arm = ModelSource::new(Model::paper_arm(), "hand_tip", Output::Position).unwrap();
     let data = Babbling { samples: 20_000, ..Babbling::default() }.run(&mut arm).unwrap();
-    let training =
-        Training { adam_epochs: 3, lbfgs_iterations: 150, max_seconds: f64::INFINITY, ..Training::default() };
+    let training = Training { adam_epochs: 3, iterations: 30, max_seconds: f64::INFINITY, ..Training::default() };
     for run in 0..3 {
         let started = Instant::now();
         let net = training.train(&data).unwrap();

@@ -12,7 +12,7 @@ use pmp_neural::{Babbling, LearnedPoseField, LearnedPositionField, ModelSource, 
 fn learn(output: Output) -> Arc<Network> {
     let mut arm = ModelSource::new(Model::paper_arm(), "hand_tip", output).unwrap();
     let data = Babbling { samples: 500, ..Babbling::default() }.run(&mut arm).unwrap();
-    let training = Training { hidden: vec![16, 12], adam_epochs: 3, lbfgs_iterations: 20, ..Training::default() };
+    let training = Training { hidden: vec![16, 12], adam_epochs: 3, iterations: 20, ..Training::default() };
     Arc::new(training.train(&data).unwrap())
 }
 

@@ -58,7 +58,7 @@ fn network() -> Network {
         hidden: vec![5, 4],
         activation: Activation::Algebraic,
         adam_epochs: 2,
-        lbfgs_iterations: 5,
+        iterations: 5,
         ..Training::default()
     };
     training.train(&data).unwrap()

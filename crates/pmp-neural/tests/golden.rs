@@ -58,7 +58,7 @@ fn write_golden_files() {
             hidden: hidden.to_vec(),
             activation: Activation::Algebraic,
             adam_epochs: 5,
-            lbfgs_iterations: 40,
+            iterations: 40,
             max_seconds: f64::INFINITY,
             seed: 25,
             ..Training::default()

@@ -11,7 +11,7 @@ use pmp_neural::{
 fn network(output: Output, hidden: Vec<usize>, activation: Activation) -> (Network, ModelSource) {
     let mut arm = ModelSource::new(Model::paper_arm(), "hand_tip", output).unwrap();
     let data = Babbling { samples: 400, ..Babbling::default() }.run(&mut arm).unwrap();
-    let training = Training { hidden, activation, adam_epochs: 3, lbfgs_iterations: 20, ..Training::default() };
+    let training = Training { hidden, activation, adam_epochs: 3, iterations: 20, ..Training::default() };
     (training.train(&data).unwrap(), arm)
 }
 
@@ -120,7 +120,7 @@ fn bad_training_input_is_a_typed_error() {
 fn training_is_reproducible_and_learns() {
     let mut arm = ModelSource::new(Model::paper_arm(), "hand_tip", Output::Position).unwrap();
     let data = Babbling { samples: 2000, ..Babbling::default() }.run(&mut arm).unwrap();
-    let training = Training { hidden: vec![16, 16], adam_epochs: 5, lbfgs_iterations: 60, ..Training::default() };
+    let training = Training { hidden: vec![16, 16], adam_epochs: 5, iterations: 60, ..Training::default() };
     let a = training.train(&data).unwrap();
     let b = training.train(&data).unwrap();
     assert_eq!(a.predict(&[0.0; 7]), b.predict(&[0.0; 7]), "same seed, same weights");

@@ -31,7 +31,7 @@ Learn a chain's forward model by babbling (the paper's appendix A3) and save the
 The chain's tip is measured (its position, or its rotation matrix with --output rotation) at
 --samples postures of a smooth pseudo-random walk of every joint within its range (or within
 --ranges-deg), with optional Gaussian measurement noise; a feed-forward network with the
---hidden widths is trained on them (Adam, then L-BFGS, early stopping on a held-out 10 %)
+--hidden widths is trained on them (Adam, then Gauss–Newton, early stopping on a held-out 10 %)
 within --seconds. The network is then measured on --test-samples postures drawn uniformly within the
 FULL joint limits, not the babbling ranges: a network babbled on a region extrapolates outside
 it, so its test error is large while it is precise inside the region (see the validation
