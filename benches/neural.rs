@@ -13,12 +13,19 @@ use pmp::field::{Field, GateId, PositionField};
 use pmp::synergy::{Gate, Integrator, RunOptions, Scene, Simulation};
 use pmp_neural::{Babbling, LearnedPositionField, ModelSource, Network, Output, Precision, Training};
 
-/// A 7-64-64-3 network with generic (briefly trained) weights: the products' cost does not
+/// A 7-w-w-3 network with generic (briefly trained) weights: the products' cost does not
 /// depend on how well it is trained.
-fn network() -> Network {
+fn network(width: usize) -> Network {
     let mut arm = ModelSource::new(Model::paper_arm(), "hand_tip", Output::Position).unwrap();
     let data = Babbling { samples: 2000, ..Babbling::default() }.run(&mut arm).unwrap();
-    Training { adam_epochs: 2, iterations: 10, ..Training::default() }.train(&data).unwrap()
+    Training { hidden: vec![width, width], adam_epochs: 2, iterations: 10, ..Training::default() }.train(&data).unwrap()
+}
+
+/// The network `scenarios/fig6_learned.toml` reaches through (trained on Fig. 6's region): a
+/// gesture's step count depends on how smooth and accurate the network is, so the covert
+/// gesture is also timed on it.
+fn scenario_network() -> Network {
+    Network::load(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/models/paper_arm_hand.safetensors")).unwrap()
 }
 
 const Q: [f64; 7] = [0.1, 0.3, 0.5, 0.9, 0.1, 0.05, -0.1];
@@ -35,10 +42,18 @@ fn fig6(field: impl Field + 'static) -> Simulation {
 }
 
 fn bench(c: &mut Criterion) {
-    let net = network();
+    let small = network(32);
+    let mut ws_small = small.workspace_f32();
+    let (force, mut tau) = ([0.3, -0.2, 0.5], [0.0; 7]);
+    c.bench_function("neural/7-32-32-3/forward+JtF/f32", |b| {
+        b.iter(|| {
+            small.forward(black_box(&Q), &mut ws_small);
+            small.add_transpose_product(&mut ws_small, black_box(&force), &mut tau);
+            black_box(&tau);
+        })
+    });
+    let net = network(64);
     let mut ws = net.workspace();
-    let force = [0.3, -0.2, 0.5];
-    let mut tau = [0.0; 7];
     c.bench_function("neural/7-64-64-3/forward+JtF", |b| {
         b.iter(|| {
             net.forward(black_box(&Q), &mut ws);
@@ -86,6 +101,18 @@ fn bench(c: &mut Criterion) {
     group.bench_function("learned", |b| {
         b.iter(|| {
             let field = LearnedPositionField::reach(net.clone(), learned_goal, GateId(0), 1.0, 50.0).unwrap();
+            black_box(fig6(field).run(&options).unwrap())
+        })
+    });
+    let scenario = Arc::new(scenario_network());
+    let scenario_goal = Vector3::from_column_slice(&scenario.predict(&q0)) + Vector3::from(FIG6_OFFSET);
+    let label = format!(
+        "learned-scenario-{}",
+        scenario.architecture().hidden.iter().map(|w| w.to_string()).collect::<Vec<_>>().join("-")
+    );
+    group.bench_function(label, |b| {
+        b.iter(|| {
+            let field = LearnedPositionField::reach(scenario.clone(), scenario_goal, GateId(0), 1.0, 50.0).unwrap();
             black_box(fig6(field).run(&options).unwrap())
         })
     });
