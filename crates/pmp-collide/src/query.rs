@@ -15,7 +15,7 @@
 //!    against the other's (a part) or its bounding ball (an obstacle);
 //! 2. **closed forms** for exact capsules (balls are capsules of length 0): segment–segment
 //!    between two parts, segment–point against a ball obstacle, segment–box against a box
-//!    obstacle ([`contact_capsule_box`]);
+//!    obstacle ([`contact_capsule_box`], penetrating too);
 //! 3. **GJK on cores** (EPA when penetrating): balls are met by their centres and capsules by
 //!    their axes, a radius further, and large hulls by a hill-climbing support map;
 //! 4. parry's general `query::contact` for any other shape.
@@ -318,10 +318,10 @@ fn contact_capsule_ball(a: &BoundingCapsule, center: &Point3<f64>, radius: f64) 
     Some(Contact { point_a: axis + a.radius * normal, point_b: *center, normal, distance: gap - a.radius - radius })
 }
 
-/// A capsule `a` (world) and a box of half extents `half` at `pose`, in closed form: `None`
-/// when the axis touches the box (penetration: GJK and EPA take it). The box's witness is on
-/// its surface. A capsule whose axis stays outside the box but whose radius reaches in is
-/// measured exactly too: its signed distance is the axis's distance less the radius.
+/// A capsule `a` (world) and a box of half extents `half` at `pose`, in closed form. The box's
+/// witness is on its surface. A capsule whose axis stays outside the box but whose radius
+/// reaches in is measured exactly too: its signed distance is the axis's distance less the
+/// radius; one whose axis reaches into the box, by its deepest axis point ([`deepest_in_box`]).
 ///
 /// In the box's frame the axis is p(t) = p₀ + t·d, t ∈ [0, 1], and its squared distance to the
 /// box is f(t) = Σᵢ max(|pᵢ(t)| − hᵢ, 0)²: convex, and quadratic between the (at most six)
@@ -370,18 +370,71 @@ fn contact_capsule_box(a: &BoundingCapsule, pose: &Pose, half: &Vector3<f64>) ->
         }
         lo = hi;
     }
-    let axis = p0 + d * best.1;
-    let on_box = axis - outside(&axis);
     let gap = best.0.sqrt();
-    let normal_box = (gap > 1e-12 * (1.0 + a.radius)).then(|| (on_box - axis) / gap)?;
+    let (axis, on_box, normal_box, signed) = if gap > 1e-12 * (1.0 + a.radius) {
+        let axis = p0 + d * best.1;
+        let on_box = axis - outside(&axis);
+        (axis, on_box, (on_box - axis) / gap, gap)
+    } else {
+        deepest_in_box(&p0, &d, half)?
+    };
     let normal = pose.rotation * normal_box;
     let axis = pose * Point3::from(axis);
     Some(Contact {
         point_a: axis + a.radius * normal,
         point_b: pose * Point3::from(on_box),
         normal,
-        distance: gap - a.radius,
+        distance: signed - a.radius,
     })
+}
+
+/// In a box's frame: the axis point, the box's point, the unit normal from the first toward
+/// the second, and the signed distance of the axis (m).
+type AxisContact = (Vector3<f64>, Vector3<f64>, Vector3<f64>, f64);
+
+/// The axis p(t) = p₀ + t·d, t ∈ [0, 1], where it reaches into the box (half extents `half`,
+/// box frame): its deepest point by the box's signed distance, the face point nearest it, the
+/// normal out of the axis toward the box there (minus the face's outward normal: continuous
+/// with the separated case at contact) and the signed distance (≤ 0).
+///
+/// Inside the box the signed distance is g(t) = maxᵢ (|pᵢ(t)| − hᵢ): the maximum of six lines
+/// in t, convex and piecewise linear, so its minimum over [0, 1] is at an end or where two of
+/// the lines cross. Less the radius, this is the axis's signed distance to the box rounded by
+/// the radius (as when they are apart), not EPA's minimum translation (which moves the whole
+/// capsule out, and may only be deeper): both are 0 at contact, and a barrier needs a
+/// continuous depth and a direction out.
+fn deepest_in_box(p0: &Vector3<f64>, d: &Vector3<f64>, half: &Vector3<f64>) -> Option<AxisContact> {
+    let g = |t: f64| (0..3).map(|i| (p0[i] + t * d[i]).abs() - half[i]).fold(f64::NEG_INFINITY, f64::max);
+    // Line k = 2i + side: side·pᵢ(t) − hᵢ = (side·p₀ᵢ − hᵢ) + t·side·dᵢ.
+    let line = |k: usize| {
+        let (i, side) = (k / 2, if k.is_multiple_of(2) { 1.0 } else { -1.0 });
+        (side * p0[i] - half[i], side * d[i])
+    };
+    let mut best = (g(0.0), 0.0);
+    let mut offer = |t: f64| {
+        if (0.0..=1.0).contains(&t) {
+            let v = g(t);
+            if v < best.0 {
+                best = (v, t);
+            }
+        }
+    };
+    offer(1.0);
+    for k in 0..6 {
+        for l in k + 1..6 {
+            let ((ck, sk), (cl, sl)) = (line(k), line(l));
+            if sk != sl {
+                offer((cl - ck) / (sk - sl));
+            }
+        }
+    }
+    let (signed, t) = best;
+    let p = p0 + d * t;
+    let i = (0..3).max_by(|&i, &j| (p[i].abs() - half[i]).total_cmp(&(p[j].abs() - half[j])))?;
+    let outward = Vector3::ith(i, 1.0f64.copysign(p[i]));
+    let mut on_box = p;
+    on_box[i] = half[i].copysign(p[i]);
+    signed.is_finite().then_some((p, on_box, -outward, signed))
 }
 
 #[cfg(test)]
@@ -390,13 +443,15 @@ mod tests {
     use nalgebra::Translation3;
     use parry3d_f64::shape::{Capsule, Cuboid};
 
-    /// The closed form over random capsules and boxes (up to 30 cm apart, some penetrating by
-    /// less than the radius) against two
-    /// independent computations: a ternary search of the axis's distance to the box (convex in
-    /// t; each value the exact point–box distance |p − clamp(p)|), to 1e-12 m; and parry's
-    /// GJK, which stops at its tolerance (a few µm on rounded shapes here) and so may only be
-    /// farther. The witnesses are checked on their shapes and the distance apart (they need
-    /// not be unique where the axis is parallel to a face).
+    /// The closed form over random capsules and boxes (up to 30 cm apart, some penetrating,
+    /// some with the axis deep in the box) against two independent computations: a ternary
+    /// search of the box's signed distance along the axis (convex in t: the signed distance of
+    /// a convex set is convex; each value the exact point–box signed distance), to 1e-12 m; and
+    /// parry's GJK and EPA. Separated, GJK stops at its tolerance (a few µm on rounded shapes
+    /// here) and so may only be farther; with the axis inside, EPA's minimum translation moves
+    /// the whole capsule out, so it may only be deeper. The witnesses are checked on their
+    /// shapes and the distance apart (they need not be unique where the axis is parallel to a
+    /// face).
     #[test]
     fn a_capsule_against_a_box_matches_parry() {
         let mut state = 7u64;
@@ -404,54 +459,65 @@ mod tests {
             state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
         };
-        let mut tested = 0;
-        for _ in 0..2000 {
+        let (mut separated, mut inside) = (0, 0);
+        for case in 0..3000 {
             let half = Vector3::new(uniform(0.02, 0.1), uniform(0.02, 0.1), uniform(0.02, 0.1));
             let axis = Vector3::new(uniform(-1.0, 1.0), uniform(-1.0, 1.0), uniform(-1.0, 1.0));
             let pose = Pose::from_parts(
                 Translation3::new(uniform(-0.2, 0.2), uniform(-0.2, 0.2), uniform(-0.2, 0.2)),
                 nalgebra::Rotation3::from_scaled_axis(axis),
             );
-            let centre = Point3::new(uniform(-0.4, 0.4), uniform(-0.4, 0.4), uniform(-0.4, 0.4));
+            // One case in four centred in or near the box, the axis reaching into it.
+            let centre = if case % 4 == 0 {
+                pose * Point3::from(half.map(|h| h * uniform(-1.2, 1.2)))
+            } else {
+                Point3::new(uniform(-0.4, 0.4), uniform(-0.4, 0.4), uniform(-0.4, 0.4))
+            };
             let along = Vector3::new(uniform(-1.0, 1.0), uniform(-1.0, 1.0), uniform(-1.0, 1.0)) * uniform(0.0, 0.15);
             let capsule = BoundingCapsule { a: centre - along, b: centre + along, radius: uniform(0.01, 0.05) };
-            let ours = contact_capsule_box(&capsule, &pose, &half);
+            let c = contact_capsule_box(&capsule, &pose, &half).expect("a closed form for every pair");
             let shape_a = Capsule::new(point_to_parry(&capsule.a), point_to_parry(&capsule.b), capsule.radius);
             let shape_b = Cuboid::new(Vector::new(half.x, half.y, half.z));
             let theirs =
                 parry::contact(&ParryPose::IDENTITY, &shape_a, &pose_to_parry(&pose), &shape_b, 1.0).unwrap().unwrap();
-            let Some(c) = ours else {
-                // The axis touches the box: the capsule is in by its radius or more (EPA's).
-                assert!(theirs.dist <= -capsule.radius + 1e-6, "no closed form at {}", theirs.dist);
-                continue;
-            };
-            // A capsule whose axis stays outside the box penetrates by its radius less the
-            // axis's distance: the closed form's signed distance is exact there too.
-            tested += 1;
             let (p0, p1) = (pose.inverse_transform_point(&capsule.a), pose.inverse_transform_point(&capsule.b));
-            let f = |t: f64| {
+            let signed = |t: f64| {
                 let p = p0 + (p1 - p0) * t;
-                (p.coords - Vector3::from_fn(|i, _| p[i].clamp(-half[i], half[i]))).norm()
+                let q = Vector3::from_fn(|i, _| p[i].abs() - half[i]);
+                q.map(|v| v.max(0.0)).norm() + q.max().min(0.0)
             };
             let (mut lo, mut hi) = (0.0, 1.0);
             for _ in 0..200 {
                 let (m1, m2) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
-                if f(m1) <= f(m2) { hi = m2 } else { lo = m1 }
+                if signed(m1) <= signed(m2) { hi = m2 } else { lo = m1 }
             }
-            let reference = f(0.5 * (lo + hi)) - capsule.radius;
+            let reference = signed(0.5 * (lo + hi)) - capsule.radius;
             assert!((c.distance - reference).abs() <= 1e-12, "distance {} vs search {reference}", c.distance);
-            assert!(c.distance <= theirs.dist + 1e-9, "distance {} vs parry {}", c.distance, theirs.dist);
+            if reference + capsule.radius > 0.0 {
+                separated += 1;
+                assert!(c.distance <= theirs.dist + 1e-9, "distance {} vs parry {}", c.distance, theirs.dist);
+            } else {
+                inside += 1;
+                assert!(c.distance >= theirs.dist - 1e-9, "depth {} vs EPA {}", c.distance, theirs.dist);
+            }
             assert!(((c.point_b - c.point_a).norm() - c.distance.abs()).abs() <= 1e-12, "witnesses the distance apart");
             assert!((c.normal.norm() - 1.0).abs() <= 1e-12);
-            // The box's witness is on its surface, the capsule's on its own.
+            // The box's witness is on its surface; the capsule's on its own when they are
+            // apart, and in it (the radius along the normal from the deepest axis point) when
+            // the axis is in the box.
             let local = pose.inverse_transform_point(&c.point_b).coords;
             let on_face = (0..3).any(|i| (local[i].abs() - half[i]).abs() <= 1e-12);
             assert!(on_face && (0..3).all(|i| local[i].abs() <= half[i] + 1e-12), "box witness {local:?}");
             let ab = capsule.b - capsule.a;
             let t = ((c.point_a - capsule.a).dot(&ab) / ab.norm_squared()).clamp(0.0, 1.0);
             let from_axis = (c.point_a - (capsule.a + t * ab)).norm();
-            assert!((from_axis - capsule.radius).abs() <= 1e-9, "capsule witness {from_axis}");
+            let on_capsule = (from_axis - capsule.radius).abs() <= 1e-9;
+            let in_capsule = from_axis <= capsule.radius + 1e-9;
+            assert!(
+                if reference + capsule.radius > 0.0 { on_capsule } else { in_capsule },
+                "capsule witness {from_axis}"
+            );
         }
-        assert!(tested > 1000, "only {tested} cases with a closed form");
+        assert!(separated > 1000 && inside > 300, "{separated} separated and {inside} inside cases");
     }
 }
