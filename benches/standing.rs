@@ -67,10 +67,18 @@ fn bench(c: &mut Criterion) {
     let mut probe = vec![0.0; model.dof()];
     balance.add_torques(&check, &Clock { t: 0.5, sigma: &[0.5] }, &mut works[3], &mut probe).unwrap();
     assert!(probe.iter().any(|t| t.abs() > 0.0), "the bench posture must be inside the balance barrier's influence");
+    // Two postures in turn: a field may cache what it computed at one posture (the balance's
+    // centre-of-mass pass), and an evaluation as the integrators call it is at a new one.
+    let mut other = q.clone();
+    other[0] += 1e-6;
+    let postures = [q, other];
+    let mut which = 0;
     c.bench_function("standing/talos/scene_evaluation", |b| {
         b.iter(|| {
-            data.update(&model, black_box(&q)).unwrap();
-            let state = State { model: &model, data: &data, q: &q };
+            which ^= 1;
+            let q = &postures[which];
+            data.update(&model, black_box(q)).unwrap();
+            let state = State { model: &model, data: &data, q };
             let clock = Clock { t: 0.5, sigma: &[0.5] };
             tau.fill(0.0);
             let fields: [&dyn Field; 5] = [&reach, &stay, &turn, &balance, &rom];

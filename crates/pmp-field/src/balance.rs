@@ -36,10 +36,13 @@ pub struct BalanceField {
 }
 
 /// The workspace of a field on the centre of mass (balance, [`CentreOfMassField`](crate::CentreOfMassField)):
-/// the centre-of-mass pass, its Jacobian, the balance's last clearance.
+/// the centre-of-mass pass and the posture it was made at, its Jacobian, the balance's last
+/// clearance.
 #[derive(Debug)]
 pub(crate) struct Work {
     pub com: CenterOfMass,
+    /// The posture of the last centre-of-mass pass (NaN before the first: equal to none).
+    com_at: Vec<f64>,
     pub jacobian: Matrix3xX<f64>,
     nearest: f64,
 }
@@ -49,18 +52,25 @@ impl Work {
     pub(crate) fn made(model: &Model) -> FieldWork {
         FieldWork::new(Work {
             com: CenterOfMass::new(model),
+            com_at: vec![f64::NAN; model.dof()],
             jacobian: Matrix3xX::zeros(model.dof()),
             nearest: f64::INFINITY,
         })
     }
 
-    /// Field `field`'s workspace, its centre of mass brought to `state`.
+    /// Field `field`'s workspace, its centre of mass brought to `state`. The pass runs once per
+    /// posture: the stiffness products a step asks for at one state reuse it.
     pub(crate) fn at<'w>(field: &str, state: &State, work: &'w mut FieldWork) -> Result<&'w mut Work, FieldError> {
         let w = work.get_mut::<Work>().ok_or_else(|| FieldError::Invalid {
             field: field.to_owned(),
             reason: "its workspace was not made for this model".into(),
         })?;
-        w.com.update(state.model, state.data)?;
+        if w.com_at.as_slice() != state.q {
+            w.com.update(state.model, state.data)?;
+            // Sized by `made` for the model: no allocation once the lengths agree.
+            w.com_at.clear();
+            w.com_at.extend_from_slice(state.q);
+        }
         Ok(w)
     }
 
@@ -98,7 +108,7 @@ impl BalanceField {
         if !(influence.is_finite() && influence > 0.0 && gain.is_finite() && gain > 0.0) {
             return Err(bad(format!("the influence {influence} and gain {gain} must be finite and > 0")));
         }
-        let vertices = convex_hull(contacts.iter().map(|p| Vector2::new(p[0], p[1])).collect());
+        let vertices = convex_hull_2d(contacts.iter().map(|p| Vector2::new(p[0], p[1])).collect());
         let area = polygon_area(&vertices);
         if vertices.len() < 3 || area < LEAST_AREA {
             return Err(bad(format!(
@@ -260,8 +270,11 @@ impl Field for BalanceField {
     }
 }
 
-/// The convex hull, counter-clockwise (Andrew's monotone chain); collinear points dropped.
-fn convex_hull(mut points: Vec<Vector2<f64>>) -> Vec<Vector2<f64>> {
+/// The convex hull of points in a plane, counter-clockwise from the lowest-x point (Andrew's
+/// monotone chain), collinear and repeated points dropped; fewer than three points come back
+/// as they are (deduplicated). The support polygon of [`BalanceField`], and the outlines the
+/// command line draws.
+pub fn convex_hull_2d(mut points: Vec<Vector2<f64>>) -> Vec<Vector2<f64>> {
     points.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
     points.dedup();
     if points.len() < 3 {

@@ -41,7 +41,7 @@ mod push;
 mod reference;
 mod target;
 
-pub use balance::BalanceField;
+pub use balance::{BalanceField, convex_hull_2d};
 pub use barrier::{barrier_force, barrier_hold, barrier_potential};
 pub use builtin::{PoseField, PositionField, PostureField, RangeOfMotion};
 pub use centre::CentreOfMassField;

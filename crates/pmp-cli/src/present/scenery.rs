@@ -2,8 +2,9 @@
 //! ([`Surroundings`]), drawn as outlines in the hand-path panel and as a clearance-over-time
 //! panel.
 
-use nalgebra::Vector3;
+use nalgebra::{Vector2, Vector3};
 use pmp_collide::{Obstacle, Sphere, World, cover_spheres};
+use pmp_field::convex_hull_2d;
 use pmp_scenario::BodyClearance;
 use pmp_viz::{Color, GREY, PALETTE, Panel, Series, Style};
 
@@ -24,33 +25,6 @@ fn circle(c: (f64, f64), radius: f64) -> impl Iterator<Item = (f64, f64)> {
     })
 }
 
-/// The convex hull of 2-D points (monotone chain), closed (first point repeated).
-fn hull_2d(mut points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
-    points.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
-    points.dedup();
-    if points.len() < 3 {
-        return points;
-    }
-    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0);
-    let mut hull: Vec<(f64, f64)> = Vec::new();
-    for pass in 0..2 {
-        let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &(f64, f64)>> =
-            if pass == 0 { Box::new(points.iter()) } else { Box::new(points.iter().rev()) };
-        for &p in iter {
-            while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0 {
-                hull.pop();
-            }
-            hull.push(p);
-        }
-        hull.pop();
-    }
-    if let Some(&first) = hull.first() {
-        hull.push(first);
-    }
-    hull
-}
-
 /// An obstacle's outline on the plot plane at time `t`: the hull of its covering balls'
 /// silhouettes (exact for a ball or a capsule, a box's or a mesh hull's corners, a cylinder's
 /// rims; any other shape's bounding box).
@@ -66,7 +40,15 @@ fn outline(o: &Obstacle, t: f64, project: &dyn Fn(&Vector3<f64>) -> (f64, f64)) 
             points.push(c);
         }
     }
-    hull_2d(points)
+    // Closed: the first point repeated.
+    let mut hull: Vec<(f64, f64)> = convex_hull_2d(points.into_iter().map(|(x, y)| Vector2::new(x, y)).collect())
+        .iter()
+        .map(|p| (p.x, p.y))
+        .collect();
+    if let Some(&first) = hull.first() {
+        hull.push(first);
+    }
+    hull
 }
 
 /// Adds each obstacle's outline (its silhouette projected on the plot plane, at the start of
