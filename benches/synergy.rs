@@ -9,7 +9,7 @@ use nalgebra::Vector3;
 use pmp::chain::{Data, Model};
 use pmp::field::{Clock, Field, FieldWork, GateId, PoseField, PositionField, RangeOfMotion, State};
 use pmp::figures::{fig7, fig9_reach};
-use pmp::synergy::{Gate, Integrator, RunOptions, Scene, Simulation};
+use pmp::synergy::{Gate, Integrator, RateLimits, RunOptions, Scene, Simulation};
 use pmp_urdf::{Robot, Selection};
 use std::hint::black_box;
 
@@ -37,13 +37,17 @@ fn humanoid_fields(model: &Model, gate: GateId) -> (PositionField, PositionField
     (field(0), field(1), RangeOfMotion::new(1.0, 50.0).unwrap())
 }
 
-/// The bimanual humanoid gesture (T = 1 s), ready to run.
-fn humanoid_simulation(integrator: Integrator) -> Simulation {
+/// The bimanual humanoid gesture (T = 1 s), ready to run: timed to the URDF's velocity limits
+/// (a body carries its model's), or, `limited` false, without them (the flow alone).
+fn humanoid_simulation(integrator: Integrator, limited: bool) -> Simulation {
     let (model, q0) = humanoid();
     let mut scene = Scene::new();
     let gate = scene.add_gate(Gate::terminal(0.0, 1.0).unwrap());
     let (right, left, rom) = humanoid_fields(&model, gate);
     let body = scene.add_body("humanoid", model, q0).unwrap();
+    if !limited {
+        scene.set_limits(body, RateLimits::default()).unwrap();
+    }
     scene.add_field(body, gate, right).unwrap();
     scene.add_field(body, gate, left).unwrap();
     scene.add_field(body, gate, rom).unwrap();
@@ -78,13 +82,15 @@ fn bench_bimanual(c: &mut Criterion) {
     let mut group = c.benchmark_group("synergy/bimanual/gesture");
     group.sample_size(20);
     // Whole covert gestures, scene setup included (as a caller would run them), no records.
-    group.bench_function("humanoid_default", |b| {
-        b.iter(|| {
-            let mut sim = humanoid_simulation(Integrator::default());
-            let options = RunOptions { record_interval: None, ..Default::default() };
-            black_box(sim.run(&options).unwrap().report.tasks[0].error)
-        })
-    });
+    for (name, limited) in [("humanoid_default", true), ("humanoid_default_unlimited", false)] {
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let mut sim = humanoid_simulation(Integrator::default(), limited);
+                let options = RunOptions { record_interval: None, ..Default::default() };
+                black_box(sim.run(&options).unwrap().report.tasks[0].error)
+            })
+        });
+    }
     // Fig. 7 exactly as the figure runs it (two paper-arm bodies, samples every 0.5 ms).
     group.bench_function("fig7_default_recorded", |b| {
         b.iter(|| black_box(fig7(Integrator::default()).unwrap().report.tasks[0].error))
