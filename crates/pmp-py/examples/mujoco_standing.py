@@ -20,6 +20,7 @@ import mujoco
 import numpy as np
 
 import pmp
+from pmp.support import clearance, convex_hull
 
 ROOT = Path(__file__).resolve().parents[3]
 TALOS = ROOT / "robots" / "talos" / "talos.urdf"
@@ -78,28 +79,6 @@ def foot_boxes(model, data):
         half, centre, rot = model.geom_size[geom], data.geom_xpos[geom], data.geom_xmat[geom].reshape(3, 3)
         out.append(np.array([centre + rot @ (half * [sx, sy, -1]) for sx in (-1, 1) for sy in (-1, 1)]))
     return out
-
-
-def polygon_clearance(corners, p):
-    """How far ground point p is inside the convex hull of the corners' ground points."""
-    pts = sorted({(float(c[0]), float(c[1])) for c in corners})
-    cross = lambda o, a, b: (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-    lower, upper = [], []
-    for q in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], q) <= 0:
-            lower.pop()
-        lower.append(q)
-    for q in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], q) <= 0:
-            upper.pop()
-        upper.append(q)
-    hull = lower[:-1] + upper[:-1]
-    best = np.inf
-    for a, b in zip(hull, hull[1:] + hull[:1]):
-        a, b = np.array(a), np.array(b)
-        e = (b - a) / np.linalg.norm(b - a)
-        best = min(best, np.array([-e[1], e[0]]) @ (p[:2] - a))
-    return best
 
 
 @dataclass
@@ -161,7 +140,7 @@ def stand(balance: bool = True) -> Stood:
         for f, f0 in zip(feet, feet0):
             slip = max(slip, float(np.linalg.norm((f - f0)[:, :2], axis=1).max()))
             lift = max(lift, float((f[:, 2] - f0[:, 2]).max()))
-        com = min(com, polygon_clearance(np.vstack(feet0), data.subtree_com[0]))
+        com = min(com, clearance(convex_hull(np.vstack(feet0)), data.subtree_com[0]))
     # Where pmp put the hand: the final posture with the left foot where it stood at the start.
     ref.qpos[:] = posture(q[-1], [0, 0, 0, 1, 0, 0, 0])
     mujoco.mj_kinematics(model, ref)

@@ -23,6 +23,7 @@ import numpy as np
 import pytest
 
 import pmp
+from pmp.support import clearance, convex_hull
 from test_dynamics import robots_dir
 
 pin = pytest.importorskip("pinocchio")
@@ -37,32 +38,6 @@ FOOT_DRIFT = (1e-4, 1e-3)  # m, rad
 # so a joint passes it only by a step's error, 1e-5 rad at the default tolerance.
 RANGE_ERROR = 1e-5
 TARGETS = 50
-
-
-def hull(points):
-    """The convex hull, counter-clockwise (Andrew's monotone chain)."""
-    p = sorted(set(points))
-    cross = lambda o, a, b: (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-    lower, upper = [], []
-    for q in p:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], q) <= 0:
-            lower.pop()
-        lower.append(q)
-    for q in reversed(p):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], q) <= 0:
-            upper.pop()
-        upper.append(q)
-    return lower[:-1] + upper[:-1]
-
-
-def clearance(polygon, p):
-    """How far ground point `p` is inside the convex `polygon` (negative outside)."""
-    out = np.inf
-    for a, b in zip(polygon, polygon[1:] + polygon[:1]):
-        a, b = np.array(a), np.array(b)
-        e = (b - a) / np.linalg.norm(b - a)
-        out = min(out, np.array([-e[1], e[0]]) @ (p - a))
-    return out
 
 
 class Robot:
@@ -138,7 +113,7 @@ class Robot:
         sole = d.oMf[fl].inverse()
         right0 = sole * d.oMf[fr]
         corners = [tuple(sole.act(d.oMf[m.getFrameId(f)].act(p))[:2]) for f in self.feet for p in self.foot_points]
-        polygon = hull(corners)
+        polygon = convex_hull(corners)
         least, moved, turned = np.inf, 0.0, 0.0
         for q in postures:
             qp = self.pin_q(q)

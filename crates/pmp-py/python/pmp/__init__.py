@@ -10,7 +10,9 @@ optimisation. This package calls pmp's Rust crates:
 - :func:`reach`: covert PMP reaches to a batch of targets, on all cores, without the GIL;
 - :func:`run_scenario` / :func:`run_scenario_str`: scenario files (see ``scenarios/README.md``);
 - :class:`Scene`: a gesture composed in Python, fields defined in Python included;
-- :class:`Observer`: which candidate goal a partner reaches for, updated sample by sample.
+- :class:`Observer`: which candidate goal a partner reaches for, updated sample by sample;
+- :mod:`pmp.support`: support polygons in plain Python (a hull, a clearance), for checks that
+  must not rest on pmp's own balance code.
 
 Errors are :class:`InputError` (a ``ValueError``) for bad input, :class:`GestureError` (a
 ``RuntimeError``) for a gesture that failed while running, ``OSError`` for unreadable files.
