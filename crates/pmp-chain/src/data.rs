@@ -186,6 +186,30 @@ impl Data {
         });
     }
 
+    /// τ += Jᵀ W: the torques of a world wrench on `frame`, the force `force` and its moment
+    /// `moment` about the world origin (Σ pₖ × Fₖ for forces Fₖ at points pₖ moving with
+    /// `frame`): one walk for many forces on one link, equal to their [`add_force_torques`]
+    /// summed. Revolute: τᵢ = zᵢ·(M − oᵢ × F); prismatic: τᵢ = zᵢ·F.
+    ///
+    /// [`add_force_torques`]: Self::add_force_torques
+    pub fn add_wrench_torques(
+        &self,
+        model: &Model,
+        frame: FrameId,
+        force: &Vector3<f64>,
+        moment: &Vector3<f64>,
+        tau: &mut [f64],
+    ) {
+        assert_eq!(tau.len(), model.dof(), "tau has the wrong length");
+        self.for_each_ancestor(model, frame, |n, o, z| {
+            let t = match n.kind {
+                JointKind::Revolute => z.dot(&(moment - o.cross(force))),
+                JointKind::Prismatic => z.dot(force),
+            };
+            tau[n.variable] += n.multiplier * t;
+        });
+    }
+
     /// τ += J_ωᵀ M: the torques of a world moment `moment` acting on `frame`
     /// (revolute: τᵢ = zᵢ·M; prismatic joints feel no moment).
     pub fn add_moment_torques(&self, model: &Model, frame: FrameId, moment: &Vector3<f64>, tau: &mut [f64]) {

@@ -9,7 +9,8 @@ use pmp_chain::{Data, FrameId, Model};
 use proptest::prelude::*;
 
 /// Checks J at one posture against finite differences, and every product against the matrix:
-/// add_force_torques = J_vᵀ F, add_moment_torques = J_ωᵀ M, point_velocity = J_v q̇,
+/// add_force_torques = J_vᵀ F, add_moment_torques = J_ωᵀ M, add_wrench_torques = the sum of
+/// add_force_torques over the wrench's forces, point_velocity = J_v q̇,
 /// angular_velocity = J_ω q̇ (exact identities: 1e-12 relative is round-off only).
 fn check(
     model: &Model,
@@ -35,7 +36,16 @@ fn check(
     tau.fill(0.0);
     data.add_moment_torques(model, frame, &m, &mut tau);
     let expect = j.fixed_rows::<3>(3).transpose() * m;
-    prop_assert!(rel_err(&DVector::from_vec(tau), &expect) <= 1e-12);
+    prop_assert!(rel_err(&DVector::from_vec(tau.clone()), &expect) <= 1e-12);
+    // A wrench: f at p and m (as a force) at a second point on the frame, summed into one
+    // force and its moment about the world origin, is the two add_force_torques.
+    let p2 = data.frame_point(frame, &(local + Vector3::new(0.3, -0.2, 0.1)));
+    let mut each = vec![0.0; n];
+    data.add_force_torques(model, frame, &p, &f, &mut each);
+    data.add_force_torques(model, frame, &p2, &m, &mut each);
+    tau.fill(0.0);
+    data.add_wrench_torques(model, frame, &(f + m), &(p.coords.cross(&f) + p2.coords.cross(&m)), &mut tau);
+    prop_assert!(rel_err(&DVector::from_vec(tau), &DVector::from_vec(each)) <= 1e-12);
 
     let qd = DVector::from_column_slice(qdot);
     let v = j.fixed_rows::<3>(0) * &qd;

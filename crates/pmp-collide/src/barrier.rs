@@ -1,5 +1,8 @@
 //! The barrier law of the collision fields ([`Barrier`]).
 
+use nalgebra::Vector3;
+use pmp_chain::FrameId;
+
 use crate::CollideError;
 
 /// The barrier of the collision fields, in the spirit of Eq. 10's range of motion: a
@@ -61,14 +64,26 @@ impl Barrier {
 }
 
 /// What a collision field's torques leave for its `hold`: the smallest clearance they saw
-/// within d₀ (∞ if none).
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Nearest(pub f64);
+/// within d₀ (∞ if none); and, for a field that sums its contacts per link before Jᵀ, one
+/// wrench per link frame (the force and its moment about the world origin).
+#[derive(Debug, Clone)]
+pub(crate) struct Nearest(pub f64, pub Vec<(FrameId, Vector3<f64>, Vector3<f64>)>);
 
 impl Nearest {
     /// A collision field's workspace: nothing seen yet.
     pub fn work() -> pmp_field::FieldWork {
-        pmp_field::FieldWork::new(Nearest(f64::INFINITY))
+        pmp_field::FieldWork::new(Nearest(f64::INFINITY, Vec::new()))
+    }
+
+    /// The same with a wrench per frame of `frames` (each once, in first-seen order).
+    pub fn work_for(frames: impl Iterator<Item = FrameId>) -> pmp_field::FieldWork {
+        let mut wrenches: Vec<(FrameId, Vector3<f64>, Vector3<f64>)> = Vec::new();
+        for f in frames {
+            if !wrenches.iter().any(|w| w.0 == f) {
+                wrenches.push((f, Vector3::zeros(), Vector3::zeros()));
+            }
+        }
+        pmp_field::FieldWork::new(Nearest(f64::INFINITY, wrenches))
     }
 
     /// Records the smallest clearance `d` the field's torques saw.

@@ -190,7 +190,7 @@ impl Field for ObstacleField {
         Gating::Paced
     }
     fn make_work(&self, _model: &pmp_chain::Model) -> FieldWork {
-        Nearest::work()
+        Nearest::work_for(self.pairs.parts.iter().map(|p| p.frame))
     }
     fn hold(&self, _state: &State, work: &FieldWork) -> f64 {
         Nearest::hold(work, &self.barrier)
@@ -207,12 +207,27 @@ impl Field for ObstacleField {
         tau: &mut [f64],
     ) -> Result<(), FieldError> {
         let mut nearest = f64::INFINITY;
+        // A link's contacts are summed into one wrench (force, moment about the world origin)
+        // and mapped by one Jᵀ walk per link, not one per contact.
+        let mut none = Vec::new();
+        let wrenches = work.get_mut::<Nearest>().map_or(&mut none, |n| &mut n.1);
+        wrenches.iter_mut().for_each(|(_, f, m)| (*f, *m) = (Vector3::zeros(), Vector3::zeros()));
         self.for_each_proximity(state, clock.t, self.barrier.influence, |p| {
             nearest = nearest.min(p.distance);
             let (f, _) = self.barrier.force(p.distance);
             // Away from the obstacle: −n, so that τ = Jᵀ F = f·∂d/∂q climbs the clearance.
-            state.data.add_force_torques(state.model, p.frame, &p.point, &(-f * p.normal), tau);
+            let force = -f * p.normal;
+            match wrenches.iter_mut().find(|w| w.0 == p.frame) {
+                Some((_, sum, moment)) => {
+                    *sum += force;
+                    *moment += p.point.coords.cross(&force);
+                }
+                None => state.data.add_force_torques(state.model, p.frame, &p.point, &force, tau),
+            }
         });
+        for (frame, force, moment) in wrenches.iter().filter(|w| w.1 != Vector3::zeros()) {
+            state.data.add_wrench_torques(state.model, *frame, force, moment, tau);
+        }
         Nearest::store(work, nearest);
         Ok(())
     }
