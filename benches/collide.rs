@@ -137,10 +137,10 @@ fn bench_field(c: &mut Criterion) {
         let mut pairs = 0;
         field.for_each_proximity(&state, 0.0, barrier.influence(), |_| pairs += 1);
         println!("obstacle_field/{name}: {} shapes × 10 obstacles, {pairs} pairs within d₀", field.part_count());
+        // The field's own workspace, as a simulation makes it (its per-link wrench sums).
+        let mut work = field.make_work(model);
         c.bench_function(&format!("obstacle_field/{name}"), |b| {
-            b.iter(|| {
-                field.add_torques(black_box(&state), &clock, &mut FieldWork::default(), black_box(&mut tau)).unwrap()
-            })
+            b.iter(|| field.add_torques(black_box(&state), &clock, &mut work, black_box(&mut tau)).unwrap())
         });
     }
 }
