@@ -67,12 +67,15 @@ impl Barrier {
 /// within d₀ (∞ if none); and, for a field that sums its contacts per link before Jᵀ, one
 /// wrench per link frame (the force and its moment about the world origin).
 #[derive(Debug, Clone)]
-pub(crate) struct Nearest(pub f64, pub Vec<(FrameId, Vector3<f64>, Vector3<f64>)>);
+pub(crate) struct Nearest {
+    pub clearance: f64,
+    pub wrenches: Vec<(FrameId, Vector3<f64>, Vector3<f64>)>,
+}
 
 impl Nearest {
     /// A collision field's workspace: nothing seen yet.
     pub fn work() -> pmp_field::FieldWork {
-        pmp_field::FieldWork::new(Nearest(f64::INFINITY, Vec::new()))
+        pmp_field::FieldWork::new(Nearest { clearance: f64::INFINITY, wrenches: Vec::new() })
     }
 
     /// The same with a wrench per frame of `frames` (each once, in first-seen order).
@@ -83,18 +86,18 @@ impl Nearest {
                 wrenches.push((f, Vector3::zeros(), Vector3::zeros()));
             }
         }
-        pmp_field::FieldWork::new(Nearest(f64::INFINITY, wrenches))
+        pmp_field::FieldWork::new(Nearest { clearance: f64::INFINITY, wrenches })
     }
 
     /// Records the smallest clearance `d` the field's torques saw.
     pub fn store(work: &mut pmp_field::FieldWork, d: f64) {
         if let Some(n) = work.get_mut::<Nearest>() {
-            n.0 = d;
+            n.clearance = d;
         }
     }
 
     /// The field's hold under `barrier` from what its torques recorded (0 without a record).
     pub fn hold(work: &pmp_field::FieldWork, barrier: &Barrier) -> f64 {
-        work.get::<Nearest>().map_or(0.0, |n| barrier.hold(n.0))
+        work.get::<Nearest>().map_or(0.0, |n| barrier.hold(n.clearance))
     }
 }

@@ -210,7 +210,7 @@ impl Field for ObstacleField {
         // A link's contacts are summed into one wrench (force, moment about the world origin)
         // and mapped by one Jᵀ walk per link, not one per contact.
         let mut none = Vec::new();
-        let wrenches = work.get_mut::<Nearest>().map_or(&mut none, |n| &mut n.1);
+        let wrenches = work.get_mut::<Nearest>().map_or(&mut none, |n| &mut n.wrenches);
         wrenches.iter_mut().for_each(|(_, f, m)| (*f, *m) = (Vector3::zeros(), Vector3::zeros()));
         self.for_each_proximity(state, clock.t, self.barrier.influence, |p| {
             nearest = nearest.min(p.distance);

@@ -125,6 +125,7 @@ def stand(balance: bool = True) -> Stood:
     mujoco.mj_kinematics(model, data)
     base0 = data.qpos[:7].copy()
     feet0 = foot_boxes(model, data)
+    support = convex_hull(np.vstack(feet0))  # the feet where they stood: one polygon for the run
     left = model.body(FEET[0]).id
     left0 = (data.xpos[left].copy(), data.xmat[left].reshape(3, 3).copy())
     hand = model.body("arm_right_7_link").id
@@ -140,7 +141,7 @@ def stand(balance: bool = True) -> Stood:
         for f, f0 in zip(feet, feet0):
             slip = max(slip, float(np.linalg.norm((f - f0)[:, :2], axis=1).max()))
             lift = max(lift, float((f[:, 2] - f0[:, 2]).max()))
-        com = min(com, clearance(convex_hull(np.vstack(feet0)), data.subtree_com[0]))
+        com = min(com, clearance(support, data.subtree_com[0]))
     # Where pmp put the hand: the final posture with the left foot where it stood at the start.
     ref.qpos[:] = posture(q[-1], [0, 0, 0, 1, 0, 0, 0])
     mujoco.mj_kinematics(model, ref)

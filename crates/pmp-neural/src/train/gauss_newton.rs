@@ -197,9 +197,8 @@ impl GaussNewton {
         let mut accepted = None;
         for _ in 0..8 {
             for i in 0..values.len() {
-                trial_grad[i] = values[i] + fraction * self.previous[i];
+                trial[i] = values[i] + fraction * self.previous[i];
             }
-            std::mem::swap(trial, trial_grad);
             let l = full_batch(layout, trial, g, full, set, train, trial_grad);
             if l.is_finite() && l < loss {
                 accepted = Some(l);
