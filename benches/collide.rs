@@ -5,10 +5,12 @@
 //! `parry/*` go through parry's query dispatcher (`query::distance`, `PointQuery`), as a field
 //! calling one entry point per pair would; `closed_form/*` are `BoundingCapsule`'s own.
 //!
-//! `obstacle_field/*`: one evaluation (`add_torques`, kinematics already updated) of the
+//! `obstacle_field/*`: one evaluation (the forward kinematics, then `add_torques`) of the
 //! obstacle field on the real Panda (example-robot-data's URDF with its 17 collision shapes:
-//! 9 mesh hulls and 8 finger boxes, shipped as test fixtures) at its mid posture against 10
-//! obstacles (5 balls, 5 boxes), with d₀ = 10 cm, with the hulls and with the bounding capsules:
+//! 9 mesh hulls and 8 finger boxes, shipped as test fixtures) against 10 obstacles (5 balls,
+//! 5 boxes), with d₀ = 10 cm, with the hulls and with the bounding capsules, at a posture that
+//! sways about the mid posture from one evaluation to the next as in a gesture (5 mrad a
+//! joint), so that warm starts are measured as a simulation meets them:
 //! `crowded`, every obstacle 10–22 cm from a link origin (dozens of pairs within d₀);
 //! `scattered`, centres uniform in the workspace box [−0.8, 0.8]² × [0, 1.2] m; `none-within`,
 //! every obstacle beyond d₀ (the broad phase alone).
@@ -119,7 +121,6 @@ fn bench_field(c: &mut Criterion) {
     let q = model.mid_configuration();
     let mut data = Data::new(model);
     data.update(model, &q).unwrap();
-    let state = State { model, data: &data, q: &q };
     let clock = Clock { t: 0.0, sigma: &[] };
     let barrier = Barrier::new(0.1, 1.0).unwrap();
     let near = Arc::new(crowded(&robot, &data, 0.0));
@@ -132,15 +133,35 @@ fn bench_field(c: &mut Criterion) {
         ("capsules-scattered", ObstacleField::capsules(&collision, spread, barrier)),
         ("hulls-none-within", ObstacleField::new(&collision, far, barrier)),
     ];
+    // The posture sways as in a gesture ([`sway`]), and the kinematics is updated at every
+    // evaluation (timed with the field). A warm-started query then starts where the same pair's last one ended, as in a
+    // simulation, not on the answer it gave at the same posture.
+    let sway = sway(&q);
+    let mut moving = Data::new(model);
     let mut tau = vec![0.0; model.dof()];
     for (name, field) in &subjects {
-        let mut pairs = 0;
-        field.for_each_proximity(&state, 0.0, barrier.influence(), |_| pairs += 1);
-        println!("obstacle_field/{name}: {} shapes × 10 obstacles, {pairs} pairs within d₀", field.part_count());
-        // The field's own workspace, as a simulation makes it (its per-link wrench sums).
+        let (mut fewest, mut most) = (usize::MAX, 0);
+        for q in &sway {
+            moving.update(model, q).unwrap();
+            let mut pairs = 0;
+            field.for_each_proximity(&State { model, data: &moving, q }, 0.0, barrier.influence(), |_| pairs += 1);
+            (fewest, most) = (fewest.min(pairs), most.max(pairs));
+        }
+        println!(
+            "obstacle_field/{name}: {} shapes × 10 obstacles, {fewest}–{most} pairs within d₀ along the sway",
+            field.part_count()
+        );
+        // The field's own workspace, as a simulation makes it (its per-link wrench sums and
+        // its pairs' warm starts).
         let mut work = field.make_work(model);
+        let mut k = 0;
         c.bench_function(&format!("obstacle_field/{name}"), |b| {
-            b.iter(|| field.add_torques(black_box(&state), &clock, &mut work, black_box(&mut tau)).unwrap())
+            b.iter(|| {
+                k = (k + 1) % sway.len();
+                moving.update(model, &sway[k]).unwrap();
+                let state = State { model, data: &moving, q: &sway[k] };
+                field.add_torques(black_box(&state), &clock, &mut work, black_box(&mut tau)).unwrap()
+            })
         });
     }
 }
@@ -229,16 +250,34 @@ fn bench_pairs(c: &mut Criterion) {
             "body_collision/{name}: {} shapes each, {near} shape pairs apart within d₀, {into} penetrating",
             shapes.shape_count()
         );
-        let (sa, sb) = (State { model: &a, data: &da, q: &qa }, State { model: &b, data: &db, q: &qb });
+        // Both arms sway as the obstacle field's Panda does (5 mrad a joint per evaluation),
+        // the kinematics updated at each, in the field's own workspace (warm starts).
+        let (sway_a, sway_b) = (sway(&qa), sway(&qb));
+        let mut work = field.make_work(&a, &b);
         let (mut ta, mut tb) = (vec![0.0; 7], vec![0.0; 7]);
+        let mut k = 0;
         c.bench_function(&format!("body_collision/{name}"), |bch| {
             bch.iter(|| {
-                field
-                    .add_torques(black_box(&Pair { a: sa, b: sb }), &clock, &mut FieldWork::default(), &mut ta, &mut tb)
-                    .unwrap()
+                k = (k + 1) % sway_a.len();
+                da.update(&a, &sway_a[k]).unwrap();
+                db.update(&b, &sway_b[k]).unwrap();
+                let sa = State { model: &a, data: &da, q: &sway_a[k] };
+                let sb = State { model: &b, data: &db, q: &sway_b[k] };
+                field.add_torques(black_box(&Pair { a: sa, b: sb }), &clock, &mut work, &mut ta, &mut tb).unwrap()
             })
         });
     }
+}
+
+/// 64 postures about `q`, one per evaluation: each joint moves 5 mrad per evaluation,
+/// alternate joints in opposite senses, out and back (±0.08 rad), as in a gesture.
+fn sway(q: &[f64]) -> Vec<Vec<f64>> {
+    (0..64)
+        .map(|k: i32| {
+            let s = f64::from(if k < 32 { k } else { 64 - k } - 16);
+            q.iter().enumerate().map(|(j, v)| v + 0.005 * s * if j % 2 == 0 { 1.0 } else { -1.0 }).collect()
+        })
+        .collect()
 }
 
 /// scenarios/reach_around_pole.toml, built in code: what a gesture needs, loaded once.

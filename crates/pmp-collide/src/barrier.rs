@@ -2,8 +2,10 @@
 
 use nalgebra::Vector3;
 use pmp_chain::FrameId;
+use pmp_field::FieldWork;
 
 use crate::CollideError;
+use crate::query::Narrow;
 
 /// The barrier of the collision fields, in the spirit of Eq. 10's range of motion: a
 /// repulsion f(d) = k (d₀/d − 1)² at clearance 0 < d < d₀, zero beyond the influence distance
@@ -63,41 +65,46 @@ impl Barrier {
     }
 }
 
-/// What a collision field's torques leave for its `hold`: the smallest clearance they saw
-/// within d₀ (∞ if none); and, for a field that sums its contacts per link before Jᵀ, one
-/// wrench per link frame (the force and its moment about the world origin).
-#[derive(Debug, Clone)]
+/// A collision field's workspace: what its torques leave for its `hold` (the smallest
+/// clearance they saw within d₀, ∞ if none); for a field that sums its contacts per link
+/// before Jᵀ, one wrench per link frame (the force and its moment about the world origin);
+/// and its pairs' narrow-phase scratch ([`Narrow`]).
+#[derive(Debug)]
 pub(crate) struct Nearest {
     pub clearance: f64,
     pub wrenches: Vec<(FrameId, Vector3<f64>, Vector3<f64>)>,
+    pub narrow: Narrow,
 }
 
 impl Nearest {
-    /// A collision field's workspace: nothing seen yet.
-    pub fn work() -> pmp_field::FieldWork {
-        pmp_field::FieldWork::new(Nearest { clearance: f64::INFINITY, wrenches: Vec::new() })
-    }
-
-    /// The same with a wrench per frame of `frames` (each once, in first-seen order).
-    pub fn work_for(frames: impl Iterator<Item = FrameId>) -> pmp_field::FieldWork {
+    /// Nothing seen yet, for `pairs` pairs, with a wrench per frame of `frames` (each once, in
+    /// first-seen order).
+    pub fn new(frames: impl Iterator<Item = FrameId>, pairs: usize) -> Self {
         let mut wrenches: Vec<(FrameId, Vector3<f64>, Vector3<f64>)> = Vec::new();
         for f in frames {
             if !wrenches.iter().any(|w| w.0 == f) {
                 wrenches.push((f, Vector3::zeros(), Vector3::zeros()));
             }
         }
-        pmp_field::FieldWork::new(Nearest { clearance: f64::INFINITY, wrenches })
+        Nearest { clearance: f64::INFINITY, wrenches, narrow: Narrow::new(pairs) }
     }
 
-    /// Records the smallest clearance `d` the field's torques saw.
-    pub fn store(work: &mut pmp_field::FieldWork, d: f64) {
-        if let Some(n) = work.get_mut::<Nearest>() {
-            n.clearance = d;
+    /// [`new`](Self::new) as a field's workspace.
+    pub fn work(frames: impl Iterator<Item = FrameId>, pairs: usize) -> FieldWork {
+        FieldWork::new(Self::new(frames, pairs))
+    }
+
+    /// The workspace in `work`, or (a workspace made elsewhere) a cold one put in `cold`:
+    /// without wrenches, every query cold.
+    pub fn of<'a>(work: &'a mut FieldWork, cold: &'a mut Option<Nearest>) -> &'a mut Nearest {
+        match work.get_mut::<Nearest>() {
+            Some(n) => n,
+            None => cold.insert(Self::new(std::iter::empty(), 0)),
         }
     }
 
     /// The field's hold under `barrier` from what its torques recorded (0 without a record).
-    pub fn hold(work: &pmp_field::FieldWork, barrier: &Barrier) -> f64 {
+    pub fn hold(work: &FieldWork, barrier: &Barrier) -> f64 {
         work.get::<Nearest>().map_or(0.0, |n| barrier.hold(n.clearance))
     }
 }

@@ -89,10 +89,15 @@ impl BoundingCapsule {
 
     /// Signed distance from `p` to the surface: negative inside.
     pub fn signed_distance(&self, p: &Point3<f64>) -> f64 {
+        self.axis_distance_squared(p).sqrt() - self.radius
+    }
+
+    /// Squared distance from `p` to the axis segment.
+    pub fn axis_distance_squared(&self, p: &Point3<f64>) -> f64 {
         let ab = self.b - self.a;
         let len2 = ab.norm_squared();
         let t = if len2 > 0.0 { ((p - self.a).dot(&ab) / len2).clamp(0.0, 1.0) } else { 0.0 };
-        (p - (self.a + t * ab)).norm() - self.radius
+        (p - (self.a + t * ab)).norm_squared()
     }
 }
 

@@ -10,7 +10,7 @@ use pmp_field::{Clock, Field, FieldError, FieldWork, Gating, State, StiffnessFor
 use crate::barrier::{Barrier, Nearest};
 use crate::pairs::add_point_stiffness;
 use crate::part::Part;
-use crate::query::{Clearance, PlacedObstacle, Target, closest, contact, plane_contacts};
+use crate::query::{Clearance, Narrow, PlacedObstacle, PlacedPart, closest, contact_obstacle, plane_contacts};
 use crate::{CollideError, CollisionModel, World};
 
 /// The closest points of a link shape and an obstacle, within the influence distance.
@@ -40,9 +40,9 @@ pub struct Proximity {
 ///
 /// **Broad phase.** Each shape and obstacle has a bounding ball, and each shape a bounding
 /// capsule: a pair whose balls, then whose capsule and ball, are more than d₀ apart costs a
-/// distance or two. Balls and capsules against ball obstacles are then measured in closed
-/// form; every other pair goes to parry's query (GJK, or EPA for penetrating shapes: the one
-/// case that allocates).
+/// distance or two. Balls and capsules against balls and boxes are then measured in closed
+/// form; every other pair goes to GJK (EPA for penetrating shapes), warm-started in the
+/// field's workspace from the same pair's last query, or to parry's general query.
 ///
 /// **Gating.** Bound to the reach's gate, the field is pure PMP superposition: Γ scales the
 /// attraction and the repulsion alike, so their balance, and the path around the obstacle,
@@ -152,17 +152,38 @@ impl ObstaclePairs {
     /// Calls `f` for every (shape, obstacle) pair closer than `horizon` at this state and time
     /// `t`: the closest points of each pair (closed forms, GJK or parry's query, after the
     /// bounding-volume rejections), and one contact per cover ball against a half-space.
-    pub fn for_each_proximity(&self, state: &State, t: f64, horizon: f64, mut f: impl FnMut(Proximity)) {
+    pub fn for_each_proximity(&self, state: &State, t: f64, horizon: f64, f: impl FnMut(Proximity)) {
+        self.proximities(state, t, horizon, &mut Narrow::new(0), f);
+    }
+
+    /// Its number of (shape, obstacle) pairs.
+    pub(crate) fn pair_count(&self) -> usize {
+        self.parts.len() * self.world.obstacles().len()
+    }
+
+    /// [`for_each_proximity`](Self::for_each_proximity), the queries warm-started from and
+    /// into `narrow` (pair k = obstacle × shapes + shape).
+    pub(crate) fn proximities(
+        &self,
+        state: &State,
+        t: f64,
+        horizon: f64,
+        narrow: &mut Narrow,
+        mut f: impl FnMut(Proximity),
+    ) {
+        let parts = self.parts.len();
         for (index, obstacle) in self.world.obstacles().iter().enumerate() {
             let placed = PlacedObstacle::new(obstacle, t);
-            for part in &self.parts {
-                let frame_pose = state.data.frame_pose(part.frame);
+            for (i, part) in self.parts.iter().enumerate() {
+                let pose = state.data.frame_pose(part.frame);
                 if let Some(plane) = &placed.plane {
                     let normal = -plane.0;
-                    plane_contacts(part, frame_pose, plane, horizon, |point, distance| {
+                    plane_contacts(part, pose, plane, horizon, |point, distance| {
                         f(Proximity { frame: part.frame, obstacle: index, point, normal, distance });
                     });
-                } else if let Some(c) = contact(part, frame_pose, Target::Obstacle(&placed), horizon) {
+                } else if let Some(c) =
+                    contact_obstacle(&PlacedPart::new(part, pose), &placed, horizon, narrow.pair(index * parts + i))
+                {
                     let (point, normal, distance) = (c.point_a, c.normal, c.distance);
                     f(Proximity { frame: part.frame, obstacle: index, point, normal, distance });
                 }
@@ -190,7 +211,7 @@ impl Field for ObstacleField {
         Gating::Paced
     }
     fn make_work(&self, _model: &pmp_chain::Model) -> FieldWork {
-        Nearest::work_for(self.pairs.parts.iter().map(|p| p.frame))
+        Nearest::work(self.pairs.parts.iter().map(|p| p.frame), self.pairs.pair_count())
     }
     fn hold(&self, _state: &State, work: &FieldWork) -> f64 {
         Nearest::hold(work, &self.barrier)
@@ -207,12 +228,12 @@ impl Field for ObstacleField {
         tau: &mut [f64],
     ) -> Result<(), FieldError> {
         let mut nearest = f64::INFINITY;
+        let mut cold = None;
+        let Nearest { clearance, wrenches, narrow } = Nearest::of(work, &mut cold);
         // A link's contacts are summed into one wrench (force, moment about the world origin)
         // and mapped by one Jᵀ walk per link, not one per contact.
-        let mut none = Vec::new();
-        let wrenches = work.get_mut::<Nearest>().map_or(&mut none, |n| &mut n.wrenches);
         wrenches.iter_mut().for_each(|(_, f, m)| (*f, *m) = (Vector3::zeros(), Vector3::zeros()));
-        self.for_each_proximity(state, clock.t, self.barrier.influence, |p| {
+        self.pairs.proximities(state, clock.t, self.barrier.influence, narrow, |p| {
             nearest = nearest.min(p.distance);
             let (f, _) = self.barrier.force(p.distance);
             // Away from the obstacle: −n, so that τ = Jᵀ F = f·∂d/∂q climbs the clearance.
@@ -228,7 +249,7 @@ impl Field for ObstacleField {
         for (frame, force, moment) in wrenches.iter().filter(|w| w.1 != Vector3::zeros()) {
             state.data.add_wrench_torques(state.model, *frame, force, moment, tau);
         }
-        Nearest::store(work, nearest);
+        *clearance = nearest;
         Ok(())
     }
 
@@ -236,20 +257,24 @@ impl Field for ObstacleField {
         &self,
         state: &State,
         clock: &Clock,
-        _work: &mut FieldWork,
+        work: &mut FieldWork,
         jacobian: &mut Matrix6xX<f64>,
         h: &mut DMatrix<f64>,
     ) {
+        let mut cold = None;
+        let narrow = &mut Nearest::of(work, &mut cold).narrow;
         // Gauss–Newton: H += κ g gᵀ with g = ∂d/∂q = −Jₚᵀ n and κ = −f′(d) ≥ 0 (symmetric PSD).
-        self.for_each_proximity(state, clock.t, self.barrier.influence, |p| {
+        self.pairs.proximities(state, clock.t, self.barrier.influence, narrow, |p| {
             let (_, kappa) = self.barrier.force(p.distance);
             add_point_stiffness(state, p.frame, &p.point, &p.normal, kappa, jacobian, h);
         });
     }
 
-    fn add_stiffness_product(&self, state: &State, clock: &Clock, _work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
+    fn add_stiffness_product(&self, state: &State, clock: &Clock, work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
+        let mut cold = None;
+        let narrow = &mut Nearest::of(work, &mut cold).narrow;
         // H v = κ g (g·v) = Jᵀ (κ (n·J v) n): two O(n) passes per close pair.
-        self.for_each_proximity(state, clock.t, self.barrier.influence, |p| {
+        self.pairs.proximities(state, clock.t, self.barrier.influence, narrow, |p| {
             let (_, kappa) = self.barrier.force(p.distance);
             let rate = p.normal.dot(&state.data.point_velocity(state.model, p.frame, &p.point, v));
             state.data.add_force_torques(state.model, p.frame, &p.point, &(kappa * rate * p.normal), out);

@@ -9,7 +9,7 @@ use pmp_chain::{Data, FrameId, Model};
 use pmp_field::State;
 
 use crate::part::Part;
-use crate::query::{Clearance, Contact, Target, closest, contact};
+use crate::query::{Clearance, Contact, Narrow, closest, contact};
 use crate::{CollideError, CollisionModel};
 
 /// Two link shapes closer than the horizon: the closest points and the normal between them.
@@ -104,7 +104,7 @@ impl SelfPairs {
                         of(fb).any(|ib| {
                             let (a, b) = (&parts[ia], &parts[ib]);
                             let (pa, pb) = (data.frame_pose(fa), data.frame_pose(fb));
-                            contact(a, pa, Target::Part(b, pb), CONTACT).is_some()
+                            contact(a, pa, b, pb, CONTACT, Narrow::new(0).pair(0)).is_some()
                         })
                     })
                 };
@@ -172,11 +172,28 @@ impl SelfPairs {
     }
 
     /// Calls `f` for every watched pair of shapes closer than `horizon` at this state.
-    pub fn for_each_proximity(&self, state: &State, horizon: f64, mut f: impl FnMut(PairProximity)) {
-        for &(i, j) in &self.pairs {
+    pub fn for_each_proximity(&self, state: &State, horizon: f64, f: impl FnMut(PairProximity)) {
+        self.proximities(state, horizon, &mut Narrow::new(0), f);
+    }
+
+    /// Its number of watched pairs of shapes.
+    pub(crate) fn pair_count(&self) -> usize {
+        self.pairs.len()
+    }
+
+    /// [`for_each_proximity`](Self::for_each_proximity), the queries warm-started from and
+    /// into `narrow` (pair k = the k-th watched pair).
+    pub(crate) fn proximities(
+        &self,
+        state: &State,
+        horizon: f64,
+        narrow: &mut Narrow,
+        mut f: impl FnMut(PairProximity),
+    ) {
+        for (k, &(i, j)) in self.pairs.iter().enumerate() {
             let (a, b) = (&self.parts[i], &self.parts[j]);
             let (pa, pb) = (state.data.frame_pose(a.frame), state.data.frame_pose(b.frame));
-            if let Some(c) = contact(a, pa, Target::Part(b, pb), horizon) {
+            if let Some(c) = contact(a, pa, b, pb, horizon, narrow.pair(k)) {
                 f(PairProximity::new(a.frame, b.frame, &c));
             }
         }
@@ -213,11 +230,30 @@ impl BodyPairs {
     }
 
     /// Calls `f` for every (shape of `a`, shape of `b`) pair closer than `horizon`.
-    pub fn for_each_proximity(&self, a: &State, b: &State, horizon: f64, mut f: impl FnMut(PairProximity)) {
-        for pa in &self.parts_a {
+    pub fn for_each_proximity(&self, a: &State, b: &State, horizon: f64, f: impl FnMut(PairProximity)) {
+        self.proximities(a, b, horizon, &mut Narrow::new(0), f);
+    }
+
+    /// Its number of (shape of `a`, shape of `b`) pairs.
+    pub(crate) fn pair_count(&self) -> usize {
+        self.parts_a.len() * self.parts_b.len()
+    }
+
+    /// [`for_each_proximity`](Self::for_each_proximity), the queries warm-started from and
+    /// into `narrow` (pair k = shape of `a` × shapes of `b` + shape of `b`).
+    pub(crate) fn proximities(
+        &self,
+        a: &State,
+        b: &State,
+        horizon: f64,
+        narrow: &mut Narrow,
+        mut f: impl FnMut(PairProximity),
+    ) {
+        for (i, pa) in self.parts_a.iter().enumerate() {
             let pose_a = a.data.frame_pose(pa.frame);
-            for pb in &self.parts_b {
-                if let Some(c) = contact(pa, pose_a, Target::Part(pb, b.data.frame_pose(pb.frame)), horizon) {
+            for (j, pb) in self.parts_b.iter().enumerate() {
+                let (pose_b, k) = (b.data.frame_pose(pb.frame), i * self.parts_b.len() + j);
+                if let Some(c) = contact(pa, pose_a, pb, pose_b, horizon, narrow.pair(k)) {
                     f(PairProximity::new(pa.frame, pb.frame, &c));
                 }
             }

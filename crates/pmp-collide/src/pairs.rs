@@ -105,7 +105,7 @@ impl Field for SelfCollisionField {
         Gating::Paced
     }
     fn make_work(&self, _model: &pmp_chain::Model) -> FieldWork {
-        Nearest::work()
+        Nearest::work(std::iter::empty(), self.pairs.pair_count())
     }
     fn hold(&self, _state: &State, work: &FieldWork) -> f64 {
         Nearest::hold(work, &self.barrier)
@@ -122,14 +122,16 @@ impl Field for SelfCollisionField {
         tau: &mut [f64],
     ) -> Result<(), FieldError> {
         let mut nearest = f64::INFINITY;
-        self.for_each_proximity(state, self.barrier.influence(), |p| {
+        let mut cold = None;
+        let Nearest { clearance, narrow, .. } = Nearest::of(work, &mut cold);
+        self.pairs.proximities(state, self.barrier.influence(), narrow, |p| {
             nearest = nearest.min(p.distance);
             let (f, _) = self.barrier.force(p.distance);
             let (m, d) = (state.model, state.data);
             d.add_force_torques(m, p.frame_a, &p.point_a, &(-f * p.normal), tau);
             d.add_force_torques(m, p.frame_b, &p.point_b, &(f * p.normal), tau);
         });
-        Nearest::store(work, nearest);
+        *clearance = nearest;
         Ok(())
     }
 
@@ -137,13 +139,15 @@ impl Field for SelfCollisionField {
         &self,
         state: &State,
         _clock: &Clock,
-        _work: &mut FieldWork,
+        work: &mut FieldWork,
         jacobian: &mut Matrix6xX<f64>,
         h: &mut DMatrix<f64>,
     ) {
+        let mut cold = None;
+        let narrow = &mut Nearest::of(work, &mut cold).narrow;
         // Gauss–Newton: H += κ g gᵀ, g = ∂d/∂q = J_bᵀ n − J_aᵀ n (two points, one body). g is
         // built in blocks of columns on the stack, so that no buffer of n is needed.
-        self.for_each_proximity(state, self.barrier.influence(), |p| {
+        self.pairs.proximities(state, self.barrier.influence(), narrow, |p| {
             let (_, kappa) = self.barrier.force(p.distance);
             add_outer(h, kappa, |start, out| {
                 let (m, d) = (state.model, state.data);
@@ -159,9 +163,11 @@ impl Field for SelfCollisionField {
         });
     }
 
-    fn add_stiffness_product(&self, state: &State, _clock: &Clock, _work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
+    fn add_stiffness_product(&self, state: &State, _clock: &Clock, work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
+        let mut cold = None;
+        let narrow = &mut Nearest::of(work, &mut cold).narrow;
         // H v = κ g (g·v), g·v = n·(v_b − v_a): the rate at which the clearance closes.
-        self.for_each_proximity(state, self.barrier.influence(), |p| {
+        self.pairs.proximities(state, self.barrier.influence(), narrow, |p| {
             let (_, kappa) = self.barrier.force(p.distance);
             let (m, d) = (state.model, state.data);
             let rate = p
@@ -284,6 +290,9 @@ impl CouplingField for BodyCollisionField {
     fn gating(&self) -> Gating {
         Gating::Paced
     }
+    fn make_work(&self, _a: &pmp_chain::Model, _b: &pmp_chain::Model) -> FieldWork {
+        Nearest::work(std::iter::empty(), self.pairs.pair_count())
+    }
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Products
     }
@@ -292,11 +301,13 @@ impl CouplingField for BodyCollisionField {
         &self,
         Pair { a, b }: &Pair,
         _clock: &Clock,
-        _work: &mut FieldWork,
+        work: &mut FieldWork,
         tau_a: &mut [f64],
         tau_b: &mut [f64],
     ) -> Result<(), FieldError> {
-        self.for_each_proximity(a, b, self.barrier.influence(), |p| {
+        let mut cold = None;
+        let narrow = &mut Nearest::of(work, &mut cold).narrow;
+        self.pairs.proximities(a, b, self.barrier.influence(), narrow, |p| {
             let (f, _) = self.barrier.force(p.distance);
             a.data.add_force_torques(a.model, p.frame_a, &p.point_a, &(-f * p.normal), tau_a);
             b.data.add_force_torques(b.model, p.frame_b, &p.point_b, &(f * p.normal), tau_b);
@@ -308,12 +319,14 @@ impl CouplingField for BodyCollisionField {
         &self,
         Pair { a, b }: &Pair,
         _clock: &Clock,
-        _work: &mut FieldWork,
+        work: &mut FieldWork,
         side: Side,
         jacobian: &mut Matrix6xX<f64>,
         h: &mut DMatrix<f64>,
     ) {
-        self.for_each_proximity(a, b, self.barrier.influence(), |p| {
+        let mut cold = None;
+        let narrow = &mut Nearest::of(work, &mut cold).narrow;
+        self.pairs.proximities(a, b, self.barrier.influence(), narrow, |p| {
             let (_, kappa) = self.barrier.force(p.distance);
             match side {
                 Side::A => add_point_stiffness(a, p.frame_a, &p.point_a, &p.normal, kappa, jacobian, h),
@@ -326,13 +339,15 @@ impl CouplingField for BodyCollisionField {
         &self,
         Pair { a, b }: &Pair,
         _clock: &Clock,
-        _work: &mut FieldWork,
+        work: &mut FieldWork,
         jac_a: &mut Matrix6xX<f64>,
         jac_b: &mut Matrix6xX<f64>,
         h_ab: &mut DMatrix<f64>,
     ) {
         // H_ab = κ g_a g_bᵀ with g_a = −J_aᵀ n, g_b = J_bᵀ n (the blocks of κ g gᵀ, g = ∂d/∂q).
-        self.for_each_proximity(a, b, self.barrier.influence(), |p| {
+        let mut cold = None;
+        let narrow = &mut Nearest::of(work, &mut cold).narrow;
+        self.pairs.proximities(a, b, self.barrier.influence(), narrow, |p| {
             let (_, kappa) = self.barrier.force(p.distance);
             a.data.jacobian_into(a.model, p.frame_a, &p.point_a, jac_a);
             b.data.jacobian_into(b.model, p.frame_b, &p.point_b, jac_b);
@@ -351,13 +366,15 @@ impl CouplingField for BodyCollisionField {
         &self,
         Pair { a, b }: &Pair,
         _clock: &Clock,
-        _work: &mut FieldWork,
+        work: &mut FieldWork,
         side: Side,
         v: &[f64],
         out: &mut [f64],
     ) {
         // Side a: H_a v = J_aᵀ (κ (n·J_a v) n); side b likewise.
-        self.for_each_proximity(a, b, self.barrier.influence(), |p| {
+        let mut cold = None;
+        let narrow = &mut Nearest::of(work, &mut cold).narrow;
+        self.pairs.proximities(a, b, self.barrier.influence(), narrow, |p| {
             let (_, kappa) = self.barrier.force(p.distance);
             let (state, frame, point) = match side {
                 Side::A => (a, p.frame_a, &p.point_a),

@@ -8,7 +8,7 @@ use parry3d_f64::shape::{Ball, Segment, SharedShape, SupportMap};
 use pmp_chain::{FrameId, Pose};
 
 use crate::convert::point_from_parry;
-use crate::support::ClimbingHull;
+use crate::support::{COLD, ClimbingHull, Hinted};
 use crate::{BoundingCapsule, CollisionModel, Sphere, bounding_capsule, cover_spheres};
 
 /// A ball's centre, as a support map: a ball is met by its centre, a radius further (its
@@ -38,6 +38,8 @@ pub(crate) struct Part {
     pub(crate) climber: Option<Arc<ClimbingHull>>,
     /// For a capsule: its axis, which GJK meets exactly (a polytope), a radius further.
     pub(crate) axis: Option<Segment>,
+    /// Whether its core for GJK is a polytope (see [`crate::query::polytope`]).
+    pub(crate) polytope: bool,
 }
 
 impl Part {
@@ -66,7 +68,9 @@ impl Part {
         let climber = shape.as_convex_polyhedron().and_then(ClimbingHull::new).map(Arc::new);
         let radius = ball.radius();
         let axis = shape.as_capsule().map(|c| c.segment);
-        Self { frame, link: link.to_owned(), placement, shape, center, radius, cover, capsule, exact, climber, axis }
+        let polytope = exact || crate::query::polytope(&*shape);
+        let link = link.to_owned();
+        Self { frame, link, placement, shape, center, radius, cover, capsule, exact, climber, axis, polytope }
     }
 
     /// Every collision shape of `model` (convex hulls for meshes).
@@ -84,19 +88,43 @@ impl Part {
             .collect()
     }
 
-    /// Its support map for GJK and how much to inflate it: a ball's centre or a capsule's axis
-    /// and its radius (GJK converges exactly on points and segments, slowly on rounded
-    /// shapes), a large hull's hill climber, or the shape's own map.
-    pub(crate) fn support_map(&self) -> Option<(&dyn SupportMap, f64)> {
+    /// Its core for GJK and how much to inflate it: a ball's centre or a capsule's axis and
+    /// its radius (GJK converges exactly on points and segments, slowly on rounded shapes), a
+    /// large hull's hill climber starting at vertex `from` ([`COLD`]: its best fixed start),
+    /// or the shape's own map.
+    pub(crate) fn core(&self, from: u32) -> Option<(Core<'_>, f64)> {
         if let Some(ball) = self.shape.as_ball() {
-            return Some((&CENTRE, ball.radius));
+            return Some((Core::Map(&CENTRE), ball.radius));
         }
         if let (Some(axis), Some(c)) = (&self.axis, self.shape.as_capsule()) {
-            return Some((axis, c.radius));
+            return Some((Core::Map(axis), c.radius));
         }
         match &self.climber {
-            Some(climber) => Some((&**climber, 0.0)),
-            None => self.shape.as_support_map().map(|m| (m, 0.0)),
+            Some(climber) => Some((Core::Climb(Hinted::new(climber, from)), 0.0)),
+            None => self.shape.as_support_map().map(|map| (Core::Map(map), 0.0)),
+        }
+    }
+}
+
+/// A part's core for GJK: a hull climbed from a remembered vertex, or another support map.
+pub(crate) enum Core<'a> {
+    Climb(Hinted<'a>),
+    Map(&'a dyn SupportMap),
+}
+
+impl Core<'_> {
+    pub(crate) fn map(&self) -> &dyn SupportMap {
+        match self {
+            Core::Climb(hinted) => hinted,
+            Core::Map(map) => *map,
+        }
+    }
+
+    /// The vertex the last climb ended on ([`COLD`] for other maps).
+    pub(crate) fn vertex(&self) -> u32 {
+        match self {
+            Core::Climb(hinted) => hinted.at.get(),
+            Core::Map(_) => COLD,
         }
     }
 }

@@ -1,12 +1,14 @@
 //! The narrow phase: how close is a body's shape to another shape, within a horizon?
 //!
-//! Two entry points, one per question, in the manner of parry's `query`:
+//! Entry points, one per question, in the manner of parry's `query`:
 //!
-//! - [`contact`]`(a, pose_a, b, horizon)`: the closest points of part `a` (a link's shape, at
-//!   its link pose) and `b` ([`Target`]: another part at its link pose, or an obstacle at an
-//!   instant), the unit normal out of `a` toward `b` and the signed distance, or `None` when
-//!   they are `horizon` or more apart. The obstacle field, the pair fields and the clearance
-//!   measurements all ask it.
+//! - [`contact`]`(a, pose_a, b, pose_b, horizon, scratch)`: the closest points of parts `a`
+//!   and `b` (links' shapes at their link poses), the unit normal out of `a` toward `b` and the
+//!   signed distance, or `None` when they are `horizon` or more apart. The pair fields and
+//!   their clearance measurements ask it;
+//! - [`contact_obstacle`]: the same for a part placed in the world once per evaluation
+//!   ([`PlacedPart`]) and an obstacle at an instant ([`PlacedObstacle`]), for the obstacle
+//!   field;
 //! - [`plane_contacts`]: a part against a half-space, one contact per cover ball.
 //!
 //! Underneath, in this order (each step only when the previous one leaves the pair in play):
@@ -28,20 +30,27 @@
 //! the wrong relative pose to its (half-space, support map) kernel, which puts a floor on the
 //! wrong side; this order is the one it gets right), its witness stays on its core (a ball's
 //! centre), and only the part's witness is moved to the surface. Two parts go to parry in
-//! their order, and both witnesses are moved along the first one's normal. Nothing here
-//! allocates, except parry's EPA on penetrating shapes.
+//! their order, and both witnesses are moved along the first one's normal.
+//!
+//! A field's queries run in its workspace ([`Narrow`]): GJK starts from the pair's last
+//! direction and a hull's climb from its last vertex, and EPA keeps its buffers, so that
+//! nothing allocates after a field's first penetrating pair. Cold queries (clearances for
+//! records, a workspace made elsewhere) start from scratch and allocate in EPA.
 
 use std::cell::OnceCell;
 
 use nalgebra::{Point3, Vector3};
 use parry3d_f64::math::{Pose as ParryPose, Vector};
-use parry3d_f64::query::details::{closest_points_segment_segment, contact_support_map_support_map};
+use parry3d_f64::query::details::closest_points_segment_segment;
+use parry3d_f64::query::epa::EPA;
+use parry3d_f64::query::gjk::{self, CsoPoint, GJKResult, VoronoiSimplex};
 use parry3d_f64::query::{self as parry, ClosestPoints};
 use parry3d_f64::shape::{Segment, Shape, SupportMap};
 use pmp_chain::Pose;
 
 use crate::convert::{point_from_parry, point_to_parry, pose_to_parry};
 use crate::part::{CENTRE, Part};
+use crate::support::COLD;
 use crate::{BoundingCapsule, Obstacle};
 
 /// The closest points of a part `a` and a [`Target`] `b`, within the horizon.
@@ -55,6 +64,71 @@ pub(crate) struct Contact {
     pub normal: Vector3<f64>,
     /// Signed distance (m), negative when they penetrate.
     pub distance: f64,
+}
+
+/// What a pair's last query leaves for its next one (see [`Narrow`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Warm {
+    /// GJK's last direction (out of the first shape toward the second, in the first's frame);
+    /// zero when there is none.
+    dir: Vector,
+    /// The vertex each part's hull climb ended on ([`COLD`]: none).
+    vertex: [u32; 2],
+}
+
+impl Default for Warm {
+    fn default() -> Self {
+        Self { dir: Vector::ZERO, vertex: [COLD; 2] }
+    }
+}
+
+/// A collision field's narrow-phase scratch: one [`Warm`] per pair and one EPA. With it no
+/// query allocates (EPA keeps its buffers), and each pair's GJK starts from its last
+/// direction, its hull climbs from their last vertices: the body moves little between the
+/// evaluations of a step, so a warm GJK needs a few iterations and a climb a few edges.
+/// The answers are the same as cold ones to GJK's tolerance.
+pub(crate) struct Narrow {
+    warm: Vec<Warm>,
+    spare: Warm,
+    epa: EPA,
+}
+
+impl Narrow {
+    /// Scratch for `pairs` pairs, numbered by the caller.
+    pub fn new(pairs: usize) -> Self {
+        Self { warm: vec![Warm::default(); pairs], spare: Warm::default(), epa: EPA::new() }
+    }
+
+    /// Pair `k`'s scratch, taken only when the pair passes the bounding volumes.
+    pub fn pair(&mut self, k: usize) -> Scratch<'_> {
+        Scratch { narrow: self, k }
+    }
+}
+
+impl std::fmt::Debug for Narrow {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Narrow({} pairs)", self.warm.len())
+    }
+}
+
+/// One pair's share of a [`Narrow`].
+pub(crate) struct Scratch<'a> {
+    narrow: &'a mut Narrow,
+    k: usize,
+}
+
+impl Scratch<'_> {
+    /// The pair's warm start (a cold one past the pairs the scratch was made for) and EPA.
+    fn take(&mut self) -> (&mut Warm, &mut EPA) {
+        let Narrow { warm, spare, epa } = &mut *self.narrow;
+        match warm.get_mut(self.k) {
+            Some(w) => (w, epa),
+            None => {
+                *spare = Warm::default();
+                (spare, epa)
+            }
+        }
+    }
 }
 
 /// The smallest clearance between a body and what it must keep away from (obstacles, its own
@@ -80,13 +154,21 @@ pub(crate) fn closest<P: Copy>(each: impl FnOnce(&mut dyn FnMut(P)), distance: i
     best
 }
 
-/// What a part is measured against.
-#[derive(Clone, Copy)]
-pub(crate) enum Target<'a> {
-    /// Another part, at its link pose.
-    Part(&'a Part, &'a Pose),
-    /// An obstacle at one instant.
-    Obstacle(&'a PlacedObstacle<'a>),
+/// A part at its link pose, with what the obstacle queries need of it in the world, computed
+/// once per evaluation for all obstacles.
+pub(crate) struct PlacedPart<'a> {
+    pub part: &'a Part,
+    pub pose: &'a Pose,
+    /// Its bounding ball's centre and its capsule, world.
+    center: Point3<f64>,
+    capsule: BoundingCapsule,
+}
+
+impl<'a> PlacedPart<'a> {
+    /// `part` at its link pose `pose`.
+    pub fn new(part: &'a Part, pose: &'a Pose) -> Self {
+        Self { part, pose, center: pose * part.center, capsule: part.capsule.transformed(pose) }
+    }
 }
 
 /// An obstacle at one instant, with what the queries need of it, computed once for all parts.
@@ -103,6 +185,8 @@ pub(crate) struct PlacedObstacle<'a> {
     /// Its support map for GJK and how much to inflate it: a ball's centre and its radius, or
     /// the shape's own map.
     core: Option<(&'a dyn SupportMap, f64)>,
+    /// Whether its core is a polytope ([`polytope`]).
+    polytope: bool,
     pose: Pose,
     /// Its pose for parry, converted on the first query that needs it.
     parry_pose: OnceCell<ParryPose>,
@@ -124,18 +208,20 @@ impl<'a> PlacedObstacle<'a> {
             Some((_, radius)) => (&CENTRE as &dyn SupportMap, radius),
             None => (map, 0.0),
         });
-        Self { shape, plane, bound, ball, cuboid, core, pose, parry_pose: OnceCell::new() }
+        let polytope = ball.is_some() || polytope(shape);
+        Self { shape, plane, bound, ball, cuboid, core, polytope, pose, parry_pose: OnceCell::new() }
     }
 }
 
-/// The closest points of part `a` at link pose `pose_a` and `b`, if closer than `horizon`
-/// (see the [module](self) for how).
-#[inline(always)]
-pub(crate) fn contact(a: &Part, pose_a: &Pose, b: Target, horizon: f64) -> Option<Contact> {
-    match b {
-        Target::Part(b, pose_b) => contact_part_part(a, pose_a, b, pose_b, horizon),
-        Target::Obstacle(b) => contact_part_obstacle(a, pose_a, b, horizon),
-    }
+/// Whether GJK meets `shape` as a polytope (its support points are vertices): a box, a hull,
+/// a segment or a triangle. (A ball's centre and a part's capsule axis are polytopes too; the
+/// callers say so.)
+pub(crate) fn polytope(shape: &dyn Shape) -> bool {
+    use parry3d_f64::shape::ShapeType;
+    matches!(
+        shape.shape_type(),
+        ShapeType::Cuboid | ShapeType::ConvexPolyhedron | ShapeType::Segment | ShapeType::Triangle
+    )
 }
 
 /// Part `a` at `pose_a` against the half-space {x : n·x ≤ n·o}: calls `f(point, distance)` for
@@ -161,8 +247,16 @@ pub(crate) fn plane_contacts(
     }
 }
 
-/// Two parts, of one body or of two.
-fn contact_part_part(a: &Part, pose_a: &Pose, b: &Part, pose_b: &Pose, horizon: f64) -> Option<Contact> {
+/// The closest points of parts `a` at link pose `pose_a` and `b` at `pose_b` (of one body or
+/// of two), if closer than `horizon` (see the [module](self) for how).
+pub(crate) fn contact(
+    a: &Part,
+    pose_a: &Pose,
+    b: &Part,
+    pose_b: &Pose,
+    horizon: f64,
+    mut scratch: Scratch,
+) -> Option<Contact> {
     if (pose_a * a.center - pose_b * b.center).norm() - a.radius - b.radius > horizon {
         return None;
     }
@@ -177,15 +271,21 @@ fn contact_part_part(a: &Part, pose_a: &Pose, b: &Part, pose_b: &Pose, horizon: 
         return (c.distance < horizon).then_some(c);
     }
     let (wa, wb) = (pose_to_parry(&(pose_a * a.placement)), pose_to_parry(&(pose_b * b.placement)));
-    let contact = match (a.support_map(), b.support_map()) {
-        (Some((ma, ia)), Some((mb, ib))) => contact_cores(&wa, ma, &wb, mb, horizon + ia + ib).map(|mut c| {
-            // Back from the cores to the surfaces.
-            let n1 = c.normal1;
-            c.point1 += n1 * ia;
-            c.point2 -= n1 * ib;
-            c.dist -= ia + ib;
-            c
-        }),
+    let (warm, epa) = scratch.take();
+    let contact = match (a.core(warm.vertex[0]), b.core(warm.vertex[1])) {
+        (Some((ma, ia)), Some((mb, ib))) => {
+            let dir = (a.polytope && b.polytope).then_some(&mut warm.dir);
+            let c = contact_cores(&wa, ma.map(), &wb, mb.map(), horizon + ia + ib, dir, epa);
+            warm.vertex = [ma.vertex(), mb.vertex()];
+            c.map(|mut c| {
+                // Back from the cores to the surfaces.
+                let n1 = c.normal1;
+                c.point1 += n1 * ia;
+                c.point2 -= n1 * ib;
+                c.dist -= ia + ib;
+                c
+            })
+        }
         _ => parry::contact(&wa, &*a.shape, &wb, &*b.shape, horizon).ok().flatten(),
     }?;
     let floor = 1e-6 * a.radius.min(b.radius);
@@ -196,27 +296,39 @@ fn contact_part_part(a: &Part, pose_a: &Pose, b: &Part, pose_b: &Pose, horizon: 
 // Inlined: most pairs end at the two bounding-volume rejections, which then cost no call (a
 // call per pair was a quarter of an obstacle field where nothing is near).
 #[inline(always)]
-fn contact_part_obstacle(a: &Part, pose_a: &Pose, b: &PlacedObstacle, horizon: f64) -> Option<Contact> {
+pub(crate) fn contact_obstacle(
+    placed: &PlacedPart,
+    b: &PlacedObstacle,
+    horizon: f64,
+    scratch: Scratch,
+) -> Option<Contact> {
     let (c, r) = b.bound?;
-    if (pose_a * a.center - c).norm() - r - a.radius > horizon {
+    // Squared distances against squared reaches: no square root on the pairs rejected here.
+    let reach = horizon + r + placed.part.radius;
+    if reach < 0.0 || (placed.center - c).norm_squared() > reach * reach {
         return None;
     }
-    let local = pose_a.inverse_transform_point(&c);
-    if a.capsule.signed_distance(&local) - r > horizon {
+    let reach = horizon + r + placed.capsule.radius;
+    if reach < 0.0 || placed.capsule.axis_distance_squared(&c) > reach * reach {
         return None;
     }
-    narrow_part_obstacle(a, pose_a, b, horizon)
+    narrow_part_obstacle(placed, b, horizon, scratch)
 }
 
-/// [`contact_part_obstacle`] past the bounding volumes: the closed form for a ball or a box,
-/// else GJK.
+/// [`contact_obstacle`] past the bounding volumes: the closed form for a ball or a box, else
+/// GJK.
 #[inline(never)]
-fn narrow_part_obstacle(a: &Part, pose_a: &Pose, b: &PlacedObstacle, horizon: f64) -> Option<Contact> {
+fn narrow_part_obstacle(
+    placed: &PlacedPart,
+    b: &PlacedObstacle,
+    horizon: f64,
+    mut scratch: Scratch,
+) -> Option<Contact> {
+    let (a, pose_a, capsule) = (placed.part, placed.pose, &placed.capsule);
     if a.exact {
-        let capsule = a.capsule.transformed(pose_a);
         let closed = match (b.ball, b.cuboid) {
-            (Some((center, radius)), _) => contact_capsule_ball(&capsule, &center, radius),
-            (_, Some(half)) => contact_capsule_box(&capsule, &b.pose, &half),
+            (Some((center, radius)), _) => contact_capsule_ball(capsule, &center, radius),
+            (_, Some(half)) => contact_capsule_box(capsule, &b.pose, &half),
             _ => None,
         };
         if let Some(c) = closed {
@@ -225,10 +337,14 @@ fn narrow_part_obstacle(a: &Part, pose_a: &Pose, b: &PlacedObstacle, horizon: f6
     }
     let wb = *b.parry_pose.get_or_init(|| pose_to_parry(&b.pose));
     let wa = pose_to_parry(&(pose_a * a.placement));
-    let contact = match (a.support_map(), b.core) {
+    let (warm, epa) = scratch.take();
+    let contact = match (a.core(warm.vertex[0]), b.core) {
         (Some((ma, ia)), Some((mb, ib))) => {
             let inflate = ia + ib;
-            let mut c = contact_cores(&wb, mb, &wa, ma, horizon + inflate)?;
+            let dir = (a.polytope && b.polytope).then_some(&mut warm.dir);
+            let c = contact_cores(&wb, mb, &wa, ma.map(), horizon + inflate, dir, epa);
+            warm.vertex[0] = ma.vertex();
+            let mut c = c?;
             // From the part's core to its surface (normal2 points out of it).
             c.point2 += c.normal2 * ia;
             c.dist -= inflate;
@@ -240,16 +356,45 @@ fn narrow_part_obstacle(a: &Part, pose_a: &Pose, b: &PlacedObstacle, horizon: f6
 }
 
 /// GJK (EPA when penetrating) on two support maps at world poses `pos1`, `pos2`: their
-/// contact within `prediction`, in the world.
+/// contact within `prediction`, in the world. GJK starts from `dir` (out of the first toward
+/// the second, in the first's frame; zero or `None`: along the line between the frames) and
+/// leaves its last direction there; EPA works in `epa`'s buffers. As parry's
+/// `contact_support_map_support_map`, warm-started and without allocating.
+///
+/// Only polytopes are warm-started ([`polytope`]): from the last direction GJK ends at once on
+/// the same vertices, while on a curved core (a cylinder) it starts on nearly coincident
+/// support points and converges slower than from the line between the frames (measured on
+/// two Pandas' cylinders: 12 % slower).
 fn contact_cores(
     pos1: &ParryPose,
     map1: &dyn SupportMap,
     pos2: &ParryPose,
     map2: &dyn SupportMap,
     prediction: f64,
+    mut dir: Option<&mut Vector>,
+    epa: &mut EPA,
 ) -> Option<parry::Contact> {
     let pos12 = pos1.inv_mul(pos2);
-    let mut c = contact_support_map_support_map(&pos12, map1, map2, prediction)?;
+    let start = match dir.as_deref() {
+        Some(d) if d.length_squared() > 0.0 => *d,
+        _ => pos12.translation.try_normalize().unwrap_or(Vector::X),
+    };
+    let mut simplex = VoronoiSimplex::new();
+    simplex.reset(CsoPoint::from_shapes(&pos12, map1, map2, start));
+    let result = match gjk::closest_points(&pos12, map1, map2, prediction, true, &mut simplex) {
+        GJKResult::Intersection => epa.closest_points(&pos12, map1, map2, &simplex),
+        GJKResult::ClosestPoints(p1, p2, n) => Some((p1, p2, n)),
+        GJKResult::NoIntersection(last) | GJKResult::Proximity(last) => {
+            dir.iter_mut().for_each(|d| **d = last);
+            None
+        }
+    };
+    let (point1, point2_1, normal1) = result?;
+    dir.iter_mut().for_each(|d| **d = normal1);
+    let dist = (point2_1 - point1).dot(normal1);
+    let point2 = pos12.inverse_transform_point(point2_1);
+    let normal2 = pos12.rotation.inverse() * -normal1;
+    let mut c = parry::Contact::new(point1, point2, normal1, normal2, dist);
     c.transform_by_mut(pos1, pos2);
     Some(c)
 }

@@ -4,6 +4,8 @@
 //! per iteration, so on a 150-vertex link hull the scan is most of a distance query. Climbing
 //! the hull's vertex graph visits a few neighbourhoods instead.
 
+use std::cell::Cell;
+
 use parry3d_f64::math::Vector;
 use parry3d_f64::shape::{ConvexPolyhedron, SupportMap};
 
@@ -71,7 +73,7 @@ impl ClimbingHull {
         Some(Self { points, offsets, neighbours, starts })
     }
 
-    /// Index of the support vertex along `dir`.
+    /// Index of the support vertex along `dir`, climbing from the best fixed start.
     pub fn support_index(&self, dir: Vector) -> usize {
         let dot = |i: u32| self.points[i as usize].dot(dir);
         let (mut best, mut best_dot) = (self.starts[0], dot(self.starts[0]));
@@ -81,6 +83,15 @@ impl ClimbingHull {
                 (best, best_dot) = (s, d);
             }
         }
+        self.climb(best, dir) as usize
+    }
+
+    /// Index of the support vertex along `dir`, climbing from vertex `from` (any vertex: a
+    /// climb ends on the support point wherever it starts, and near it after a few edges when
+    /// the direction has changed little since `from` was the answer).
+    pub fn climb(&self, from: u32, dir: Vector) -> u32 {
+        let dot = |i: u32| self.points[i as usize].dot(dir);
+        let (mut best, mut best_dot) = (from, dot(from));
         loop {
             let (from, to) = (self.offsets[best as usize] as usize, self.offsets[best as usize + 1] as usize);
             let mut improved = false;
@@ -91,9 +102,47 @@ impl ClimbingHull {
                 }
             }
             if !improved {
-                return best as usize;
+                return best;
             }
         }
+    }
+
+    /// Its number of vertices.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+}
+
+/// No vertex yet: a climb starts from the hull's best fixed start.
+pub(crate) const COLD: u32 = u32::MAX;
+
+/// A hull's support map that climbs from where its last climb ended: GJK's and EPA's
+/// successive directions are close, and so, warm-started, are a pair's queries from one
+/// evaluation to the next.
+pub(crate) struct Hinted<'a> {
+    hull: &'a ClimbingHull,
+    /// The vertex the last climb ended on.
+    pub at: Cell<u32>,
+}
+
+impl<'a> Hinted<'a> {
+    /// Climbs `hull` from vertex `from`, or first from its best fixed start when `from` is
+    /// not one of its vertices (a cold start: [`COLD`]).
+    pub fn new(hull: &'a ClimbingHull, from: u32) -> Self {
+        Self { hull, at: Cell::new(from) }
+    }
+}
+
+impl SupportMap for Hinted<'_> {
+    fn local_support_point(&self, dir: Vector) -> Vector {
+        let at = self.at.get();
+        let i = if (at as usize) < self.hull.len() {
+            self.hull.climb(at, dir)
+        } else {
+            self.hull.support_index(dir) as u32
+        };
+        self.at.set(i);
+        self.hull.points[i as usize]
     }
 }
 

@@ -355,3 +355,63 @@ fn capsule_and_ball_links_meet_balls_in_closed_form() {
         }
     }
 }
+
+#[test]
+fn warm_started_queries_give_the_cold_answers() {
+    // The Panda's hulls among balls and boxes placed 5–20 cm from its link origins (dozens of
+    // pairs within d₀, some penetrating), along a path that sways 5 mrad a joint per
+    // evaluation, as a gesture does: one workspace carried along the path (each pair's GJK
+    // and hull climbs start where they last ended, EPA reuses its buffers) against a fresh
+    // workspace at every posture (every query cold). Both are exact to GJK's tolerance, so
+    // they differ only there.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/panda/panda.urdf");
+    let robot = Robot::from_file(path).unwrap().chain("panda_link0", "panda_hand").unwrap();
+    let collision = CollisionModel::from_robot(&robot).unwrap();
+    let model = robot.model();
+    let q0 = model.mid_configuration();
+    let mut data = Data::new(model);
+    data.update(model, &q0).unwrap();
+    let mut rng = Rng::new(17);
+    let mut world = World::new();
+    for (i, link) in ["panda_link3", "panda_link4", "panda_link5", "panda_link6", "panda_link7", "panda_hand"]
+        .iter()
+        .cycle()
+        .take(12)
+        .enumerate()
+    {
+        let at =
+            data.frame_position(model.frame_id(link).unwrap()) + rng.vector(1.0).normalize() * rng.uniform(0.05, 0.2);
+        let obstacle = if i % 2 == 0 {
+            Obstacle::ball(&format!("ball{i}"), rng.uniform(0.02, 0.05), at)
+        } else {
+            let size = Vector3::new(rng.uniform(0.03, 0.1), rng.uniform(0.03, 0.1), rng.uniform(0.03, 0.1));
+            Obstacle::cuboid(&format!("box{i}"), size, {
+                let [r, p, y] = rng.rpy();
+                Pose::from_parts(Translation3::from(at.coords), nalgebra::Rotation3::from_euler_angles(r, p, y))
+            })
+        };
+        world.add(obstacle.unwrap()).unwrap();
+    }
+    let field = ObstacleField::new(&collision, Arc::new(world), Barrier::new(0.1, 1.0).unwrap());
+    let clock = Clock { t: 0.0, sigma: &[] };
+    let mut warm = field.make_work(model);
+    let (mut pairs, mut penetrating, mut worst) = (0, 0, 0.0f64);
+    for k in 0..40 {
+        let s = f64::from(if k < 20 { k } else { 40 - k } - 10);
+        let q: Vec<f64> =
+            q0.iter().enumerate().map(|(j, v)| v + 0.005 * s * if j % 2 == 0 { 1.0 } else { -1.0 }).collect();
+        let s = state(model, &mut data, &q);
+        field.for_each_proximity(&s, 0.0, 0.1, |p| {
+            pairs += 1;
+            penetrating += usize::from(p.distance < 0.0);
+        });
+        let (mut tau_warm, mut tau_cold) = (vec![0.0; 7], vec![0.0; 7]);
+        field.add_torques(&s, &clock, &mut warm, &mut tau_warm).unwrap();
+        field.add_torques(&s, &clock, &mut field.make_work(model), &mut tau_cold).unwrap();
+        let norm = tau_cold.iter().map(|t| t * t).sum::<f64>().sqrt();
+        let gap = tau_warm.iter().zip(&tau_cold).map(|(a, b)| (a - b).powi(2)).sum::<f64>().sqrt();
+        worst = worst.max(gap / norm);
+    }
+    assert!(pairs >= 40 * 20 && penetrating >= 40, "{pairs} pairs within d₀, {penetrating} penetrating");
+    assert!(worst <= 1e-6, "warm and cold torques differ by {worst:e} of their norm");
+}

@@ -438,3 +438,56 @@ fn hull_to_hull_witnesses_agree_with_brute_force() {
     }
     assert!(checked >= 20, "too few separated pairs checked ({checked})");
 }
+
+#[test]
+fn warm_started_body_queries_give_the_cold_answers() {
+    // Two Pandas with their mesh hulls (GJK between hulls, EPA where they cross), at postures
+    // with several close pairs, swaying 5 mrad a joint per evaluation: a workspace carried
+    // along the path (warm GJK and hull climbs) against a fresh one at every posture (cold).
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/panda/panda.urdf");
+    let robot = Robot::from_file(path).unwrap().chain("panda_link0", "panda_hand").unwrap();
+    let collision = CollisionModel::from_robot(&robot).unwrap();
+    let a = robot.model().clone();
+    let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI);
+    let b = robot.model().placed_at(&Pose::from_parts(Translation3::new(0.8, 0.0, 0.0), turn));
+    let field = BodyCollisionField::new(&collision, &collision, Barrier::new(0.1, 1.0).unwrap());
+    let (mut da, mut db) = (Data::new(&a), Data::new(&b));
+    let mut rng = Rng::new(3);
+    let random = |rng: &mut Rng, m: &Model| -> Vec<f64> {
+        m.variables().iter().map(|v| v.limits.map_or(0.0, |l| rng.uniform(l.lower, l.upper))).collect()
+    };
+    let close = |da: &mut Data, db: &mut Data, qa: &[f64], qb: &[f64]| {
+        let (mut n, mut into) = (0, 0);
+        field.for_each_proximity(&state(&a, da, qa), &state(&b, db, qb), 0.1, |p| {
+            n += 1;
+            into += usize::from(p.distance < 0.0);
+        });
+        (n, into)
+    };
+    let (qa, qb) = (0..20000)
+        .map(|_| (random(&mut rng, &a), random(&mut rng, &b)))
+        .find(|(qa, qb)| close(&mut da, &mut db, qa, qb).0 >= 6)
+        .expect("close postures");
+    let mut warm = field.make_work(&a, &b);
+    let (mut pairs, mut penetrating, mut worst) = (0, 0, 0.0f64);
+    for k in 0..40 {
+        let s = f64::from(if k < 20 { k } else { 40 - k } - 10);
+        let sway = |q: &[f64]| -> Vec<f64> {
+            q.iter().enumerate().map(|(j, v)| v + 0.005 * s * if j % 2 == 0 { 1.0 } else { -1.0 }).collect()
+        };
+        let (qa, qb) = (sway(&qa), sway(&qb));
+        let (n, into) = close(&mut da, &mut db, &qa, &qb);
+        (pairs, penetrating) = (pairs + n, penetrating + into);
+        let pair = Pair { a: state(&a, &mut da, &qa), b: state(&b, &mut db, &qb) };
+        let torques = |work: &mut FieldWork| {
+            let (mut ta, mut tb) = (vec![0.0; 7], vec![0.0; 7]);
+            field.add_torques(&pair, &CLOCK, work, &mut ta, &mut tb).unwrap();
+            [ta, tb].concat()
+        };
+        let (tw, tc) = (torques(&mut warm), torques(&mut field.make_work(&a, &b)));
+        let norm = tc.iter().map(|t| t * t).sum::<f64>().sqrt();
+        worst = worst.max(tw.iter().zip(&tc).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt() / norm);
+    }
+    assert!(pairs >= 40 * 4, "{pairs} pairs within d₀");
+    assert!(worst <= 1e-6, "warm and cold torques differ by {worst:e} of their norm");
+}
