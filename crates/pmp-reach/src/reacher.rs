@@ -259,6 +259,8 @@ impl Reacher {
         let options = RunOptions {
             until: None,
             record_interval: None,
+            // Only the report is read: no start and end samples.
+            record: false,
             position_tolerance: self.options.position_tolerance,
             orientation_tolerance: self.options.orientation_tolerance,
             // Only the final posture matters: the gesture ends once the tolerances are met.

@@ -298,6 +298,7 @@ impl Scenario {
                     .transpose()?
                     .unwrap_or(0.005),
             ),
+            record: true,
             position_tolerance: match self.tolerances.position {
                 Some(t) => within("tolerances.position", t, POSITION_TOLERANCE)?,
                 None => defaults.position_tolerance,

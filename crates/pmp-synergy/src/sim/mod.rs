@@ -324,9 +324,11 @@ impl Simulation {
             None => self.default_end()?,
         };
         let interval = options.record_interval.unwrap_or(f64::INFINITY);
-        let first = self.sample_now(None)?;
+        let keep = options.record || self.limited();
+        let first = if keep { Some(self.sample_now(None)?) } else { None };
+        let recorder = first.map(|first| Recorder::new(&self.flow.scene, first, self.flow.t, interval));
         let mut run = Run {
-            recorder: Some(Recorder::new(&self.flow.scene, first, self.flow.t, interval)),
+            recorder,
             stop_tolerances: options
                 .stop_when_reached
                 .then_some((options.position_tolerance, options.orientation_tolerance)),
@@ -334,8 +336,12 @@ impl Simulation {
             interrupt: self.interrupt.clone(),
         };
         let result = self.advance_to(&mut run, until);
-        let mut recorder = run.recorder.take().expect("recorder set above");
         result?;
+        let Some(mut recorder) = run.recorder.take() else {
+            let converged = !matches!(&self.method, Method::Adaptive(ros) if !ros.converged);
+            let report = self.flow.report(options, converged)?;
+            return Ok(Outcome { record: Record::new(&self.flow.scene), report });
+        };
         if recorder.record.samples.last().is_none_or(|s| s.t < self.flow.t) {
             let last = self.sample_now(None)?;
             recorder.record.samples.push(last);

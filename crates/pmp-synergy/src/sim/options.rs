@@ -57,6 +57,11 @@ pub struct RunOptions {
     pub until: Option<f64>,
     /// Record a sample every so many seconds (`None`: only the start and the end).
     pub record_interval: Option<f64>,
+    /// Keep a record (on by default). Off, the run takes no sample, not even the start and the
+    /// end (two kinematics passes and two field passes each), and the outcome's record has
+    /// none: for a covert search that reads only the report (its final posture and errors).
+    /// A body with rate limits is measured on a record, so it keeps one anyway.
+    pub record: bool,
     /// A position task is reached when its final error is at most this (m).
     pub position_tolerance: f64,
     /// An orientation (pose) task is reached when its final angle error is at most this (rad).
@@ -87,6 +92,7 @@ impl Default for RunOptions {
         Self {
             until: None,
             record_interval: Some(0.005),
+            record: true,
             position_tolerance: 1e-3,
             orientation_tolerance: 1e-3,
             stop_when_reached: false,

@@ -15,6 +15,11 @@ fn adaptive(sim: &mut Simulation) -> &mut RosenbrockWork {
 
 /// A 60-joint snake reaching with its tip, range of motion on every joint.
 fn snake(tolerance: f64) -> Simulation {
+    snake_on(Integrator::Adaptive { tolerance })
+}
+
+/// [`snake`] with another integrator.
+fn snake_on(integrator: Integrator) -> Simulation {
     let n = 60;
     let model = synthetic::spatial_snake(n, 2.0).unwrap();
     let tip = model.frame_id("tip").unwrap();
@@ -25,7 +30,7 @@ fn snake(tolerance: f64) -> Simulation {
     let goal = Vector3::new(0.6, -0.4, 1.2);
     scene.add_field(body, gate, PositionField::reach(tip, goal, gate, 1.0, 50.0).unwrap()).unwrap();
     scene.add_field(body, gate, RangeOfMotion::new(1.0, 50.0).unwrap()).unwrap();
-    Simulation::new(scene, Integrator::Adaptive { tolerance }).unwrap()
+    Simulation::new(scene, integrator).unwrap()
 }
 
 /// The matrix-free stage solves (GMRES on stiffness products) against the dense LU of the
@@ -87,4 +92,22 @@ fn ros34pw2_meets_its_order_conditions() {
     assert!(((0..4).map(|i| B[i] * alpha(i).powi(2)).sum::<f64>() - 1.0 / 3.0).abs() < eps);
     let tree: f64 = (0..4).map(|i| B[i] * (0..i).map(|j| beta(i, j) * beta_sum(j)).sum::<f64>()).sum();
     assert!((tree - (1.0 / 6.0 - g + g * g)).abs() < eps);
+}
+
+/// A run without a record takes no sample (no record evaluation, no sample's kinematics and
+/// field passes), and it ends on the same posture: the samples only read the flow, they never
+/// step it.
+#[test]
+fn a_run_without_a_record_ends_where_one_with_a_record_does() {
+    for integrator in [Integrator::Settle, Integrator::Adaptive { tolerance: 1e-6 }] {
+        let run = |record: bool| {
+            snake_on(integrator).run(&RunOptions { record_interval: None, record, ..Default::default() }).unwrap()
+        };
+        let (with, without) = (run(true), run(false));
+        assert_eq!(with.report.bodies[0].q, without.report.bodies[0].q, "{integrator:?}: the same end posture");
+        assert_eq!(with.record.samples.len(), 2, "the start and the end");
+        assert!(without.record.samples.is_empty(), "no sample");
+        // Each sample evaluates the flow once for its velocity.
+        assert_eq!((with.report.stats.record_evaluations, without.report.stats.record_evaluations), (2, 0));
+    }
 }
