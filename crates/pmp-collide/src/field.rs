@@ -10,7 +10,7 @@ use pmp_field::{Clock, Field, FieldError, FieldWork, Gating, State, StiffnessFor
 use crate::barrier::{Barrier, Nearest};
 use crate::pairs::add_point_stiffness;
 use crate::part::Part;
-use crate::query::{Clearance, Narrow, PlacedObstacle, PlacedPart, closest, contact_obstacle, plane_contacts};
+use crate::query::{Clearance, Narrow, PlacedObstacle, closest, contact_obstacle, plane_contacts};
 use crate::{CollideError, CollisionModel, World};
 
 /// The closest points of a link shape and an obstacle, within the influence distance.
@@ -181,9 +181,7 @@ impl ObstaclePairs {
                     plane_contacts(part, pose, plane, horizon, |point, distance| {
                         f(Proximity { frame: part.frame, obstacle: index, point, normal, distance });
                     });
-                } else if let Some(c) =
-                    contact_obstacle(&PlacedPart::new(part, pose), &placed, horizon, narrow.pair(index * parts + i))
-                {
+                } else if let Some(c) = contact_obstacle(part, pose, &placed, horizon, narrow.pair(index * parts + i)) {
                     let (point, normal, distance) = (c.point_a, c.normal, c.distance);
                     f(Proximity { frame: part.frame, obstacle: index, point, normal, distance });
                 }

@@ -6,9 +6,8 @@
 //!   and `b` (links' shapes at their link poses), the unit normal out of `a` toward `b` and the
 //!   signed distance, or `None` when they are `horizon` or more apart. The pair fields and
 //!   their clearance measurements ask it;
-//! - [`contact_obstacle`]: the same for a part placed in the world once per evaluation
-//!   ([`PlacedPart`]) and an obstacle at an instant ([`PlacedObstacle`]), for the obstacle
-//!   field;
+//! - [`contact_obstacle`]: the same for a part and an obstacle at an instant
+//!   ([`PlacedObstacle`]), for the obstacle field;
 //! - [`plane_contacts`]: a part against a half-space, one contact per cover ball.
 //!
 //! Underneath, in this order (each step only when the previous one leaves the pair in play):
@@ -154,23 +153,6 @@ pub(crate) fn closest<P: Copy>(each: impl FnOnce(&mut dyn FnMut(P)), distance: i
     best
 }
 
-/// A part at its link pose, with what the obstacle queries need of it in the world, computed
-/// once per evaluation for all obstacles.
-pub(crate) struct PlacedPart<'a> {
-    pub part: &'a Part,
-    pub pose: &'a Pose,
-    /// Its bounding ball's centre and its capsule, world.
-    center: Point3<f64>,
-    capsule: BoundingCapsule,
-}
-
-impl<'a> PlacedPart<'a> {
-    /// `part` at its link pose `pose`.
-    pub fn new(part: &'a Part, pose: &'a Pose) -> Self {
-        Self { part, pose, center: pose * part.center, capsule: part.capsule.transformed(pose) }
-    }
-}
-
 /// An obstacle at one instant, with what the queries need of it, computed once for all parts.
 pub(crate) struct PlacedObstacle<'a> {
     shape: &'a dyn Shape,
@@ -297,38 +279,40 @@ pub(crate) fn contact(
 // call per pair was a quarter of an obstacle field where nothing is near).
 #[inline(always)]
 pub(crate) fn contact_obstacle(
-    placed: &PlacedPart,
+    a: &Part,
+    pose_a: &Pose,
     b: &PlacedObstacle,
     horizon: f64,
     scratch: Scratch,
 ) -> Option<Contact> {
     let (c, r) = b.bound?;
     // Squared distances against squared reaches: no square root on the pairs rejected here.
-    let reach = horizon + r + placed.part.radius;
-    if reach < 0.0 || (placed.center - c).norm_squared() > reach * reach {
+    let reach = horizon + r + a.radius;
+    if reach < 0.0 || (pose_a * a.center - c).norm_squared() > reach * reach {
         return None;
     }
-    let reach = horizon + r + placed.capsule.radius;
-    if reach < 0.0 || placed.capsule.axis_distance_squared(&c) > reach * reach {
+    let reach = horizon + r + a.capsule.radius;
+    if reach < 0.0 || a.capsule.axis_distance_squared(&pose_a.inverse_transform_point(&c)) > reach * reach {
         return None;
     }
-    narrow_part_obstacle(placed, b, horizon, scratch)
+    narrow_part_obstacle(a, pose_a, b, horizon, scratch)
 }
 
 /// [`contact_obstacle`] past the bounding volumes: the closed form for a ball or a box, else
 /// GJK.
 #[inline(never)]
 fn narrow_part_obstacle(
-    placed: &PlacedPart,
+    a: &Part,
+    pose_a: &Pose,
     b: &PlacedObstacle,
     horizon: f64,
     mut scratch: Scratch,
 ) -> Option<Contact> {
-    let (a, pose_a, capsule) = (placed.part, placed.pose, &placed.capsule);
     if a.exact {
+        let capsule = a.capsule.transformed(pose_a);
         let closed = match (b.ball, b.cuboid) {
-            (Some((center, radius)), _) => contact_capsule_ball(capsule, &center, radius),
-            (_, Some(half)) => contact_capsule_box(capsule, &b.pose, &half),
+            (Some((center, radius)), _) => contact_capsule_ball(&capsule, &center, radius),
+            (_, Some(half)) => contact_capsule_box(&capsule, &b.pose, &half),
             _ => None,
         };
         if let Some(c) = closed {

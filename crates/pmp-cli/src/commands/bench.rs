@@ -51,7 +51,7 @@ has 7).
 default sizes 16, 64, 256, 1024). For each size, --targets random reachable tip positions \
 (seed 1, the same for both methods), each solved from the straight snake to 1e-4 m: PMP by one \
 covert reach (pmp-reach's defaults in position mode, as `pmp reach --mode position` runs it), \
-DLS by iterating its step (at most 10000). Reported per size: the median time of a solve, the \
+DLS by iterating its step (at most 10000), target by target one after the other. Reported per size: the median time of a solve, the \
 median derivative evaluations (PMP) or iterations (DLS), how many targets each reached; then \
 the log-log slope of each median time over the sizes.";
 
@@ -214,8 +214,13 @@ fn solve(dof: &[usize], targets: usize, json: bool) -> Result<(), CliError> {
     }
     for &n in dof {
         let mut task = SolveTask::new(n, targets).map_err(err)?;
-        let pmp = (0..targets).map(|i| task.pmp(i)).collect::<Result<Vec<_>, _>>().map_err(err)?;
-        let dls = (0..targets).map(|i| task.dls(i)).collect::<Result<Vec<_>, _>>().map_err(err)?;
+        // Target by target, one method then the other: a change in the machine's load then
+        // falls on both (this 2-core VM's drifts moved a PMP-then-DLS ratio by 1.6×).
+        let (mut pmp, mut dls) = (Vec::with_capacity(targets), Vec::with_capacity(targets));
+        for i in 0..targets {
+            pmp.push(task.pmp(i).map_err(err)?);
+            dls.push(task.dls(i).map_err(err)?);
+        }
         let reached = |s: &[Solve]| s.iter().filter(|s| s.reached).count();
         out.pmp_us.push(median_of(&pmp, |s| s.micros));
         out.pmp_evaluations.push(median_of(&pmp, |s| s.work as f64));
