@@ -16,10 +16,12 @@
 //! every obstacle beyond d₀ (the broad phase alone).
 //!
 //! `self_collision/humanoid`: one evaluation of the self-collision field on the humanoid
-//! (robots/humanoid.urdf, 8 shapes, both arms) at a posture with several pairs within d₀;
+//! (robots/humanoid.urdf, 8 shapes, both arms) at a posture with several pairs within d₀,
+//! cold (no workspace);
 //! `body_collision/two-pandas`: the body–body coupling between two Pandas (robots/panda.urdf,
-//! 52 primitives each) 0.9 m apart at postures with several pairs within d₀ (`two-pandas`: the
-//! arms cross, dozens of primitives penetrate; `two-pandas-apart`: none does);
+//! 52 primitives each) 0.9 m apart about postures with several pairs within d₀ (`two-pandas`:
+//! the arms cross, dozens of primitives penetrate; `two-pandas-apart`: none does), both arms
+//! swaying as the obstacle field's Panda does, the kinematics timed with the field;
 //! `gesture/reach-around-pole`: the whole covert gesture of scenarios/reach_around_pole.toml
 //! (the Panda round a pole: position, obstacles, range of motion; 2 s, adaptive, no record),
 //! timed to the URDF's velocity limits (checked every millisecond); `-unlimited`: without
