@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use nalgebra::Point3;
-use parry3d_f64::shape::{Ball, Segment, SharedShape, SupportMap};
+use parry3d_f64::shape::{Ball, Segment, Shape, SharedShape, SupportMap};
 use pmp_chain::{FrameId, Pose};
 
 use crate::convert::point_from_parry;
@@ -38,7 +38,7 @@ pub(crate) struct Part {
     pub(crate) climber: Option<Arc<ClimbingHull>>,
     /// For a capsule: its axis, which GJK meets exactly (a polytope), a radius further.
     pub(crate) axis: Option<Segment>,
-    /// Whether its core for GJK is a polytope (see [`crate::query::polytope`]).
+    /// Whether its core for GJK is a polytope (see [`polytope`]).
     pub(crate) polytope: bool,
 }
 
@@ -68,7 +68,7 @@ impl Part {
         let climber = shape.as_convex_polyhedron().and_then(ClimbingHull::new).map(Arc::new);
         let radius = ball.radius();
         let axis = shape.as_capsule().map(|c| c.segment);
-        let polytope = exact || crate::query::polytope(&*shape);
+        let polytope = exact || polytope(&*shape);
         let link = link.to_owned();
         Self { frame, link, placement, shape, center, radius, cover, capsule, exact, climber, axis, polytope }
     }
@@ -127,4 +127,15 @@ impl Core<'_> {
             Core::Map(_) => COLD,
         }
     }
+}
+
+/// Whether GJK meets `shape` as a polytope (its support points are vertices): a box, a hull,
+/// a segment or a triangle. (A ball's centre and a part's capsule axis are polytopes too; the
+/// callers say so.)
+pub(crate) fn polytope(shape: &dyn Shape) -> bool {
+    use parry3d_f64::shape::ShapeType;
+    matches!(
+        shape.shape_type(),
+        ShapeType::Cuboid | ShapeType::ConvexPolyhedron | ShapeType::Segment | ShapeType::Triangle
+    )
 }

@@ -48,7 +48,7 @@ use parry3d_f64::shape::{Segment, Shape, SupportMap};
 use pmp_chain::Pose;
 
 use crate::convert::{point_from_parry, point_to_parry, pose_to_parry};
-use crate::part::{CENTRE, Part};
+use crate::part::{CENTRE, Part, polytope};
 use crate::support::COLD;
 use crate::{BoundingCapsule, Obstacle};
 
@@ -193,17 +193,6 @@ impl<'a> PlacedObstacle<'a> {
         let polytope = ball.is_some() || polytope(shape);
         Self { shape, plane, bound, ball, cuboid, core, polytope, pose, parry_pose: OnceCell::new() }
     }
-}
-
-/// Whether GJK meets `shape` as a polytope (its support points are vertices): a box, a hull,
-/// a segment or a triangle. (A ball's centre and a part's capsule axis are polytopes too; the
-/// callers say so.)
-pub(crate) fn polytope(shape: &dyn Shape) -> bool {
-    use parry3d_f64::shape::ShapeType;
-    matches!(
-        shape.shape_type(),
-        ShapeType::Cuboid | ShapeType::ConvexPolyhedron | ShapeType::Segment | ShapeType::Triangle
-    )
 }
 
 /// Part `a` at `pose_a` against the half-space {x : n·x ≤ n·o}: calls `f(point, distance)` for
