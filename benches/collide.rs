@@ -135,10 +135,11 @@ fn bench_field(c: &mut Criterion) {
         ("capsules-scattered", ObstacleField::capsules(&collision, spread, barrier)),
         ("hulls-none-within", ObstacleField::new(&collision, far, barrier)),
     ];
-    // The posture sways as in a gesture ([`sway`]), and the kinematics is updated at every
+    // The posture sways as in a gesture (`pmp_testkit::sway`: 5 mrad a joint per evaluation,
+    // out and back over 64, ±0.08 rad), and the kinematics is updated at every
     // evaluation (timed with the field). A warm-started query then starts where the same pair's last one ended, as in a
     // simulation, not on the answer it gave at the same posture.
-    let sway = sway(&q);
+    let sway = pmp_testkit::sway(&q, 64, 0.005);
     let mut moving = Data::new(model);
     let mut tau = vec![0.0; model.dof()];
     for (name, field) in &subjects {
@@ -254,7 +255,7 @@ fn bench_pairs(c: &mut Criterion) {
         );
         // Both arms sway as the obstacle field's Panda does (5 mrad a joint per evaluation),
         // the kinematics updated at each, in the field's own workspace (warm starts).
-        let (sway_a, sway_b) = (sway(&qa), sway(&qb));
+        let (sway_a, sway_b) = (pmp_testkit::sway(&qa, 64, 0.005), pmp_testkit::sway(&qb, 64, 0.005));
         let mut work = field.make_work(&a, &b);
         let (mut ta, mut tb) = (vec![0.0; 7], vec![0.0; 7]);
         let mut k = 0;
@@ -269,17 +270,6 @@ fn bench_pairs(c: &mut Criterion) {
             })
         });
     }
-}
-
-/// 64 postures about `q`, one per evaluation: each joint moves 5 mrad per evaluation,
-/// alternate joints in opposite senses, out and back (±0.08 rad), as in a gesture.
-fn sway(q: &[f64]) -> Vec<Vec<f64>> {
-    (0..64)
-        .map(|k: i32| {
-            let s = f64::from(if k < 32 { k } else { 64 - k } - 16);
-            q.iter().enumerate().map(|(j, v)| v + 0.005 * s * if j % 2 == 0 { 1.0 } else { -1.0 }).collect()
-        })
-        .collect()
 }
 
 /// scenarios/reach_around_pole.toml, built in code: what a gesture needs, loaded once.

@@ -52,7 +52,8 @@ use crate::part::{CENTRE, Part, polytope};
 use crate::support::COLD;
 use crate::{BoundingCapsule, Obstacle};
 
-/// The closest points of a part `a` and a [`Target`] `b`, within the horizon.
+/// The closest points of a part `a` and what it is measured against, `b` (another part or
+/// an obstacle), within the horizon.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Contact {
     /// The witness point on `a` (world).
@@ -358,12 +359,16 @@ fn contact_cores(
         GJKResult::Intersection => epa.closest_points(&pos12, map1, map2, &simplex),
         GJKResult::ClosestPoints(p1, p2, n) => Some((p1, p2, n)),
         GJKResult::NoIntersection(last) | GJKResult::Proximity(last) => {
-            dir.iter_mut().for_each(|d| **d = last);
+            if let Some(d) = dir.as_deref_mut() {
+                *d = last;
+            }
             None
         }
     };
     let (point1, point2_1, normal1) = result?;
-    dir.iter_mut().for_each(|d| **d = normal1);
+    if let Some(d) = dir {
+        *d = normal1;
+    }
     let dist = (point2_1 - point1).dot(normal1);
     let point2 = pos12.inverse_transform_point(point2_1);
     let normal2 = pos12.rotation.inverse() * -normal1;

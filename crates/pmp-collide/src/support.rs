@@ -9,8 +9,9 @@ use std::cell::Cell;
 use parry3d_f64::math::Vector;
 use parry3d_f64::shape::{ConvexPolyhedron, SupportMap};
 
-/// The support map of a convex polyhedron by hill climbing on its edge graph: from the best of
-/// a few fixed starting vertices, move to a neighbour with a larger dot product with the
+/// A convex polyhedron's support points by hill climbing on its edge graph (GJK meets it
+/// through [`Hinted`]): from the best of a few fixed starting vertices, or from the last
+/// answer, move to a neighbour with a larger dot product with the
 /// direction until none has one. On a convex polytope a vertex that no edge-neighbour improves
 /// maximises the linear function over the whole polytope (the simplex method's argument), so
 /// the result is the support point exactly; extra edges (chords of merged coplanar faces) only
@@ -146,12 +147,6 @@ impl SupportMap for Hinted<'_> {
     }
 }
 
-impl SupportMap for ClimbingHull {
-    fn local_support_point(&self, dir: Vector) -> Vector {
-        self.points[self.support_index(dir)]
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -168,6 +163,8 @@ mod tests {
         }
         let hull = ConvexPolyhedron::from_convex_hull(&points).unwrap();
         let climber = ClimbingHull::new(&hull).expect("a large hull climbs");
+        // Cold (from the best fixed start) and warm (from the last answer, as GJK asks).
+        let warm = Hinted::new(&climber, COLD);
         let mut seed = 1u64;
         let mut next = || {
             seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -175,9 +172,9 @@ mod tests {
         };
         for _ in 0..2000 {
             let dir = Vector::new(next(), next(), next());
-            let climbed = climber.local_support_point(dir).dot(dir);
             let scanned = hull.points().iter().map(|p| p.dot(dir)).fold(f64::NEG_INFINITY, f64::max);
-            assert_eq!(climbed, scanned, "{dir:?}");
+            assert_eq!(climber.points[climber.support_index(dir)].dot(dir), scanned, "{dir:?}");
+            assert_eq!(warm.local_support_point(dir).dot(dir), scanned, "warm: {dir:?}");
         }
     }
 
@@ -187,12 +184,13 @@ mod tests {
             let path = format!("{}/tests/fixtures/panda/{name}.stl", env!("CARGO_MANIFEST_DIR"));
             let hull = crate::mesh_hull(path.as_ref(), &nalgebra::Vector3::repeat(1.0)).unwrap().hull;
             let climber = ClimbingHull::new(&hull).expect("Panda hulls have 100+ vertices");
+            let warm = Hinted::new(&climber, COLD);
             for k in 0..3000 {
                 let (a, b) = (k as f64 * 0.618_034, k as f64 * 0.137_5);
                 let dir = Vector::new(a.sin() * b.cos(), a.sin() * b.sin(), a.cos());
-                let climbed = climber.local_support_point(dir).dot(dir);
                 let scanned = hull.points().iter().map(|p| p.dot(dir)).fold(f64::NEG_INFINITY, f64::max);
-                assert_eq!(climbed, scanned, "{name}: {dir:?}");
+                assert_eq!(climber.points[climber.support_index(dir)].dot(dir), scanned, "{name}: {dir:?}");
+                assert_eq!(warm.local_support_point(dir).dot(dir), scanned, "{name}, warm: {dir:?}");
             }
         }
     }

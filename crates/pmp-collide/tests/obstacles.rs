@@ -396,10 +396,7 @@ fn warm_started_queries_give_the_cold_answers() {
     let clock = Clock { t: 0.0, sigma: &[] };
     let mut warm = field.make_work(model);
     let (mut pairs, mut penetrating, mut worst) = (0, 0, 0.0f64);
-    for k in 0..40 {
-        let s = f64::from(if k < 20 { k } else { 40 - k } - 10);
-        let q: Vec<f64> =
-            q0.iter().enumerate().map(|(j, v)| v + 0.005 * s * if j % 2 == 0 { 1.0 } else { -1.0 }).collect();
+    for q in pmp_testkit::sway(&q0, 40, 0.005) {
         let s = state(model, &mut data, &q);
         field.for_each_proximity(&s, 0.0, 0.1, |p| {
             pairs += 1;

@@ -470,12 +470,7 @@ fn warm_started_body_queries_give_the_cold_answers() {
         .expect("close postures");
     let mut warm = field.make_work(&a, &b);
     let (mut pairs, mut penetrating, mut worst) = (0, 0, 0.0f64);
-    for k in 0..40 {
-        let s = f64::from(if k < 20 { k } else { 40 - k } - 10);
-        let sway = |q: &[f64]| -> Vec<f64> {
-            q.iter().enumerate().map(|(j, v)| v + 0.005 * s * if j % 2 == 0 { 1.0 } else { -1.0 }).collect()
-        };
-        let (qa, qb) = (sway(&qa), sway(&qb));
+    for (qa, qb) in pmp_testkit::sway(&qa, 40, 0.005).into_iter().zip(pmp_testkit::sway(&qb, 40, 0.005)) {
         let (n, into) = close(&mut da, &mut db, &qa, &qb);
         (pairs, penetrating) = (pairs + n, penetrating + into);
         let pair = Pair { a: state(&a, &mut da, &qa), b: state(&b, &mut db, &qb) };

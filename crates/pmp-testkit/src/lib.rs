@@ -11,7 +11,8 @@
 //!
 //! and measure with [`allocations_in`] or [`bytes_in`].
 //!
-//! [`rng::SplitMix64`] is the seeded generator of the tests and benches.
+//! [`rng::SplitMix64`] is the seeded generator of the tests and benches; [`sway`] the
+//! postures the collision benches and tests move through.
 
 pub mod rng;
 
@@ -66,4 +67,18 @@ pub fn bytes_in<T>(f: impl FnOnce() -> T) -> (usize, T) {
     let before = bytes();
     let value = f();
     (bytes() - before, value)
+}
+
+/// `period` postures about `q` that sway as a gesture moves between evaluations: each joint
+/// moves `step` (rad) per posture, alternate joints in opposite senses, out and back (±`step`·
+/// `period`/4 about `q`). Collision benches and tests run warm-started queries along it, so
+/// that a warm start begins where the last posture left it, not on its own last answer.
+pub fn sway(q: &[f64], period: usize, step: f64) -> Vec<Vec<f64>> {
+    let half = period / 2;
+    (0..period)
+        .map(|k| {
+            let s = if k < half { k as f64 } else { (period - k) as f64 } - (half / 2) as f64;
+            q.iter().enumerate().map(|(j, v)| v + step * s * if j % 2 == 0 { 1.0 } else { -1.0 }).collect()
+        })
+        .collect()
 }

@@ -335,26 +335,24 @@ impl Simulation {
             budget: options.max_evaluations.map(|b| (self.flow.stats.evaluations.saturating_add(b), b)),
             interrupt: self.interrupt.clone(),
         };
-        let result = self.advance_to(&mut run, until);
-        result?;
-        let Some(mut recorder) = run.recorder.take() else {
-            let converged = !matches!(&self.method, Method::Adaptive(ros) if !ros.converged);
-            let report = self.flow.report(options, converged)?;
-            return Ok(Outcome { record: Record::new(&self.flow.scene), report });
+        self.advance_to(&mut run, until)?;
+        let mut record = match run.recorder.take() {
+            Some(recorder) => recorder.record,
+            None => Record::new(&self.flow.scene),
         };
-        if recorder.record.samples.last().is_none_or(|s| s.t < self.flow.t) {
+        if keep && record.samples.last().is_none_or(|s| s.t < self.flow.t) {
             let last = self.sample_now(None)?;
-            recorder.record.samples.push(last);
+            record.samples.push(last);
         }
         let converged = match &self.method {
             Method::Euler(_) => true,
             Method::Adaptive(ros) => {
-                self.flow.differentiate_path(&self.events, &mut recorder.record.samples, interval)?;
+                self.flow.differentiate_path(&self.events, &mut record.samples, interval)?;
                 ros.converged
             }
         };
         let report = self.flow.report(options, converged)?;
-        Ok(Outcome { record: recorder.record, report })
+        Ok(Outcome { record, report })
     }
 
     /// A sample of the current state, q̇ being the flow the integrator applies at this time

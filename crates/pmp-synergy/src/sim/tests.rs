@@ -100,10 +100,14 @@ fn ros34pw2_meets_its_order_conditions() {
 #[test]
 fn a_run_without_a_record_ends_where_one_with_a_record_does() {
     for integrator in [Integrator::Settle, Integrator::Adaptive { tolerance: 1e-6 }] {
-        let run = |record: bool| {
-            snake_on(integrator).run(&RunOptions { record_interval: None, record, ..Default::default() }).unwrap()
+        let run = |record_interval: Option<f64>, record: bool| {
+            snake_on(integrator).run(&RunOptions { record_interval, record, ..Default::default() }).unwrap()
         };
-        let (with, without) = (run(true), run(false));
+        let (with, without) = (run(None, true), run(None, false));
+        // Without a record an interval asks for nothing: no sample to land on.
+        let interval_unused = run(Some(0.01), false);
+        assert_eq!(interval_unused.report.bodies[0].q, without.report.bodies[0].q, "{integrator:?}");
+        assert!(interval_unused.record.samples.is_empty());
         assert_eq!(with.report.bodies[0].q, without.report.bodies[0].q, "{integrator:?}: the same end posture");
         assert_eq!(with.record.samples.len(), 2, "the start and the end");
         assert!(without.record.samples.is_empty(), "no sample");
