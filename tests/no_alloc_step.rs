@@ -2,6 +2,7 @@
 //! thread) sees zero allocations over many control ticks, for the default integrator and for
 //! the paper's Euler, on the Fig. 9 system (position + pose + range of motion), on two arms
 //! under one gate, and on a long chain. Euler's setup on a long chain stays O(n) in memory.
+//! Reaches that share a `ReachWork` renew its buffers instead of allocating their own.
 
 use nalgebra::Vector3;
 use pmp::chain::{Model, Pose, synthetic};
@@ -134,6 +135,30 @@ fn snake_simulation_with(
     scene.add_field(body, gate, wrap(PositionField::reach(tip, goal, gate, 1.0, 50.0).unwrap())).unwrap();
     scene.add_field(body, gate, RangeOfMotion::new(1.0, 50.0).unwrap()).unwrap();
     Simulation::new(scene, integrator).unwrap()
+}
+
+/// A covert reach on a 1024-joint snake in a fresh `ReachWork` against one in the buffers the
+/// last reach left: the kinematics workspaces (one per simulation, one to check the result, each
+/// ≈ 300 kB) and GMRES's basis (25 vectors, 205 kB) are kept, with the integrator's vectors.
+/// What a renewed reach still allocates is its scene and its report: the start posture, the
+/// speed ceilings, the report's posture, limit margins and joint names, the result's posture,
+/// each about n f64s (≈ 16 of them, measured). Bound: 24 such vectors (197 kB), below the
+/// smallest kept buffer, so that any one of them allocated again fails it.
+#[test]
+fn reaches_in_one_workspace_renew_its_buffers() {
+    let n = 1024;
+    let model = synthetic::spatial_snake(n, 1.0).unwrap();
+    let options = pmp_reach::ReachOptions { mode: pmp_reach::Mode::Position, ..Default::default() };
+    let reacher = pmp_reach::Reacher::new(model, "tip", options).unwrap();
+    let targets = reacher.random_targets(3, 1).unwrap();
+    let (fresh, first) = pmp_testkit::bytes_in(|| reacher.reach(&targets[0]).unwrap());
+    let mut work = pmp_reach::ReachWork::default();
+    reacher.reach_with(&targets[1], &mut work).unwrap();
+    let (renewed, again) = pmp_testkit::bytes_in(|| reacher.reach_with(&targets[0], &mut work).unwrap());
+    println!("fresh reach {fresh} B, renewed {renewed} B ({} per joint)", renewed / n);
+    assert!(first.reached, "the snake reaches its target");
+    assert_eq!((again.q, again.evaluations), (first.q, first.evaluations), "the same reach");
+    assert!(renewed <= 24 * 8 * n, "a renewed reach allocated {renewed} B (a fresh one {fresh} B)");
 }
 
 #[test]

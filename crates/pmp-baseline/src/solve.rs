@@ -11,7 +11,8 @@
 //!   joint, the tip position there), the same for both methods; position only.
 //! * **Start**: the reacher's default, mid-range, which for the snake's unlimited joints is
 //!   q = 0, the snake stretched straight along z. Both methods start there.
-//! * **PMP** ([`SolveTask::pmp`]): [`Reacher::reach`] with the default [`ReachOptions`] in
+//! * **PMP** ([`SolveTask::pmp`]): [`Reacher::reach_with`] (its buffers kept from solve to solve,
+//!   as DLS keeps its own) with the default [`ReachOptions`] in
 //!   [`Mode::Position`]: the tuned gains, the adaptive integrator, stop once within
 //!   [`SOLVE_TOLERANCE`]. Its cost: derivative evaluations.
 //! * **DLS** ([`SolveTask::dls`]): [`DlsSolver::solve`] on the position task (λ = 0.05, α = 1,
@@ -21,7 +22,7 @@
 use std::time::Instant;
 
 use pmp_chain::{Pose, synthetic};
-use pmp_reach::{Mode, ReachOptions, Reacher, Target};
+use pmp_reach::{Mode, ReachOptions, ReachWork, Reacher, Target};
 
 use crate::{BaselineError, DlsOptions, DlsSolver};
 
@@ -57,6 +58,8 @@ pub struct Solve {
 #[derive(Debug)]
 pub struct SolveTask {
     reacher: Reacher,
+    /// PMP's buffers, kept from solve to solve as DLS keeps its own.
+    work: ReachWork,
     dls: DlsSolver,
     targets: Vec<Target>,
     goals: Vec<Pose>,
@@ -79,12 +82,12 @@ impl SolveTask {
             .collect();
         let dls_options = DlsOptions { mode: Mode::Position, ..Default::default() };
         let dls = DlsSolver::new(model, reacher.tip(), dls_options)?;
-        Ok(Self { reacher, dls, targets, goals })
+        Ok(Self { reacher, work: ReachWork::default(), dls, targets, goals })
     }
 
     /// Reaches target `i` (modulo the count) with PMP.
-    pub fn pmp(&self, i: usize) -> Result<Solve, BaselineError> {
-        let r = self.reacher.reach(&self.targets[i % self.targets.len()])?;
+    pub fn pmp(&mut self, i: usize) -> Result<Solve, BaselineError> {
+        let r = self.reacher.reach_with(&self.targets[i % self.targets.len()], &mut self.work)?;
         Ok(Solve { micros: r.micros, work: r.evaluations, reached: r.reached, error_m: r.position_error_m })
     }
 

@@ -65,7 +65,7 @@ pub use options::{Mode, ReachOptions, ReachResult, Start, TUNED_GAINS};
 pub use pmp_field::Gains;
 pub use reacher::{
     NEAREST_RESTARTS, REFINE_ORIENTATION_RAD, REFINE_POSITION_M, REFINE_STIFFNESS, RESTART_LIBRARY, RESTART_SPREAD,
-    Reacher,
+    ReachWork, Reacher,
 };
 pub use summary::{Summary, median, percentile};
 pub use target::{ORTHONORMAL_TOLERANCE, SplitMix64, Target, random_reachable_targets};

@@ -48,6 +48,33 @@ pub struct Reacher {
     library: OnceLock<Library>,
 }
 
+/// The buffers that the reaches of one thread share: the last gesture's simulation, renewed
+/// for the next ([`Simulation::renew`]: its kinematics and integrator workspaces), and the
+/// kinematics a result is checked with. Any reacher may use any `ReachWork`: one sized for
+/// another model is sized again. [`reach`](Reacher::reach) makes its own; pass one to
+/// [`reach_with`](Reacher::reach_with) across reaches (the batch methods do, one per thread).
+#[derive(Default)]
+pub struct ReachWork {
+    simulation: Option<Simulation>,
+    check: Option<(Arc<Model>, Data)>,
+}
+
+impl std::fmt::Debug for ReachWork {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ReachWork").field("warm", &self.simulation.is_some()).finish_non_exhaustive()
+    }
+}
+
+impl ReachWork {
+    /// Kinematics for `model`, kept when they were made for it (the same `Arc`).
+    fn data_for(&mut self, model: &Arc<Model>) -> &mut Data {
+        if !self.check.as_ref().is_some_and(|(m, _)| Arc::ptr_eq(m, model)) {
+            self.check = Some((model.clone(), Data::new(model)));
+        }
+        &mut self.check.as_mut().expect("just set").1
+    }
+}
+
 /// [`RESTART_LIBRARY`] postures and their tip poses, from which each reach picks the
 /// [`NEAREST_RESTARTS`] nearest its target.
 #[derive(Debug, Clone)]
@@ -254,6 +281,7 @@ impl Reacher {
         q0: &[f64],
         gains: &Gains,
         budget: Option<usize>,
+        work: &mut ReachWork,
     ) -> Result<(Option<Vec<f64>>, usize), ReachError> {
         let scene = self.scene_with(target, q0, gains)?;
         let options = RunOptions {
@@ -270,7 +298,14 @@ impl Reacher {
             // Covert: nothing moves, and a capped flow only takes longer to the same posture.
             speed_ceiling: false,
         };
-        match Simulation::new(scene, self.options.integrator)?.run(&options) {
+        let integrator = self.options.integrator;
+        let mut simulation = match work.simulation.take() {
+            Some(last) => last.renew(scene, integrator)?,
+            None => Simulation::new(scene, integrator)?,
+        };
+        let ran = simulation.run(&options);
+        work.simulation = Some(simulation);
+        match ran {
             Ok(outcome) => {
                 let evaluations = outcome.report.stats.evaluations;
                 let q = outcome.report.bodies.into_iter().next().map(|b| b.q).unwrap_or_default();
@@ -309,6 +344,12 @@ impl Reacher {
     /// `evaluations`, `attempts` and `micros` count every gesture. A gesture that fails with an
     /// error counts as an attempt; the error is returned only if no attempt ran to its end.
     pub fn reach(&self, target: &Target) -> Result<ReachResult, ReachError> {
+        self.reach_with(target, &mut ReachWork::default())
+    }
+
+    /// [`reach`](Self::reach) in `work`'s buffers: the same result, with less allocation when
+    /// `work` is passed from reach to reach (at 1024 joints a fresh reach allocates ≈ 1.2 MB).
+    pub fn reach_with(&self, target: &Target, work: &mut ReachWork) -> Result<ReachResult, ReachError> {
         let clock = Instant::now();
         if self.options.mode == Mode::Pose && target.target_rotation().is_none() {
             return Err(ReachError::MissingRotation);
@@ -333,9 +374,9 @@ impl Reacher {
             // A single attempt has no restart to give its budget to: abandoned, it would only be
             // run again without a limit (below).
             let budget = if self.options.attempts == 1 { None } else { self.options.evaluation_budget };
-            let ended = self.gesture(target, &q0, gains, budget).and_then(|(q, e)| {
+            let ended = self.gesture(target, &q0, gains, budget, work).and_then(|(q, e)| {
                 evaluations += e;
-                q.map(|q| self.evaluate(target, q)).transpose()
+                q.map(|q| self.evaluate_in(target, q, work.data_for(&self.model))).transpose()
             });
             let result = match ended {
                 Ok(Some(r)) => r,
@@ -376,9 +417,9 @@ impl Reacher {
             // Every gesture spent its budget: the first one again, to its end, for an honest
             // residual.
             ran += 1;
-            let (q, e) = self.gesture(target, &self.q0, &base, None)?;
+            let (q, e) = self.gesture(target, &self.q0, &base, None, work)?;
             evaluations += e;
-            best = q.map(|q| self.evaluate(target, q)).transpose()?;
+            best = q.map(|q| self.evaluate_in(target, q, work.data_for(&self.model))).transpose()?;
         }
         let mut result = match (best, first_error) {
             (Some(b), _) => b,
@@ -441,7 +482,11 @@ impl Reacher {
     /// Checks posture `q` against `target` by forward kinematics: errors, limits, reached.
     /// (`micros`, `evaluations` and `attempts` are 0.)
     pub fn evaluate(&self, target: &Target, q: Vec<f64>) -> Result<ReachResult, ReachError> {
-        let mut data = Data::new(&self.model);
+        self.evaluate_in(target, q, &mut Data::new(&self.model))
+    }
+
+    /// [`evaluate`](Self::evaluate) with `data` as its kinematics workspace.
+    fn evaluate_in(&self, target: &Target, q: Vec<f64>, data: &mut Data) -> Result<ReachResult, ReachError> {
         data.update(&self.model, &q).map_err(ReachError::Tip)?;
         let pose = data.frame_pose(self.tip);
         let position_error_m = (pose.translation.vector - target.target_position()).norm();
@@ -472,12 +517,13 @@ impl Reacher {
     /// Reaches every target in parallel on the current rayon pool (all cores unless called
     /// inside [`with_threads`](crate::with_threads)). Results are in target order.
     pub fn reach_all(&self, targets: &[Target]) -> Vec<Result<ReachResult, ReachError>> {
-        targets.par_iter().map(|t| self.reach(t)).collect()
+        targets.par_iter().map_init(ReachWork::default, |work, t| self.reach_with(t, work)).collect()
     }
 
     /// Reaches every target one after the other on the calling thread.
     pub fn reach_sequential(&self, targets: &[Target]) -> Vec<Result<ReachResult, ReachError>> {
-        targets.iter().map(|t| self.reach(t)).collect()
+        let mut work = ReachWork::default();
+        targets.iter().map(|t| self.reach_with(t, &mut work)).collect()
     }
 
     /// Reaches every target on `threads` threads: [`reach_sequential`](Self::reach_sequential)
@@ -490,15 +536,16 @@ impl Reacher {
         threads: usize,
         done: &(dyn Fn() + Sync),
     ) -> Result<Vec<Result<ReachResult, ReachError>>, ReachError> {
-        let reach = |t: &Target| {
-            let r = self.reach(t);
+        let reach = |work: &mut ReachWork, t: &Target| {
+            let r = self.reach_with(t, work);
             done();
             r
         };
         if threads == 1 {
-            Ok(targets.iter().map(reach).collect())
+            let mut work = ReachWork::default();
+            Ok(targets.iter().map(|t| reach(&mut work, t)).collect())
         } else {
-            crate::with_threads(threads, || targets.par_iter().map(reach).collect())
+            crate::with_threads(threads, || targets.par_iter().map_init(ReachWork::default, reach).collect())
         }
     }
 }

@@ -50,6 +50,17 @@ impl Woodbury {
         }
     }
 
+    /// The same for a new gesture of a body of as many DoF, in these buffers: C's diagonal
+    /// `compliance` (`None`: C = I).
+    pub(crate) fn renew(&mut self, compliance: Option<&[f64]>) {
+        match compliance {
+            Some(c) => self.compliance.copy_from_slice(c),
+            None => self.compliance.fill(1.0),
+        }
+        self.complete = false;
+        self.gamma_h = 0.0;
+    }
+
     /// Factors I + γh·C·H for γh = `gamma_h`; false if it cannot (A or Z singular, or a
     /// non-finite entry): the step then uses GMRES.
     pub(crate) fn factor(&mut self, gamma_h: f64) -> bool {

@@ -31,8 +31,10 @@ impl EulerWork {
     pub(super) fn new(flow: &mut Flow, dt: f64) -> Self {
         let mut bodies = Vec::with_capacity(flow.bodies.len());
         for w in &mut flow.bodies {
-            if !w.matrix_free {
-                w.dense = Some(DenseStiffness::new(w.dof));
+            if w.matrix_free {
+                w.dense = None;
+            } else {
+                DenseStiffness::fit(&mut w.dense, w.dof);
             }
             bodies.push(EulerBody { rate: 0.0, power: vec![1.0; w.dof], power_tmp: vec![0.0; w.dof] });
         }

@@ -78,9 +78,55 @@ impl DenseStiffness {
     pub fn new(n: usize) -> Self {
         Self { h: DMatrix::zeros(n, n), hf: DMatrix::zeros(n, n), ch: vec![0.0; n * n] }
     }
+
+    /// Gives `slot` buffers for `n` joints, keeping those it has when they fit (every entry is
+    /// written before it is read).
+    pub fn fit(slot: &mut Option<Self>, n: usize) {
+        if slot.as_ref().is_none_or(|d| d.ch.len() != n * n) {
+            *slot = Some(Self::new(n));
+        }
+    }
 }
 
 impl BodyWork {
+    /// The workspace of `body` at `offset` in the state, its kinematics at q₀: `spare`'s
+    /// buffers when given (a workspace sized for the same model), else new ones.
+    pub fn new(body: &Body, offset: usize, spare: Option<BodyWork>) -> Result<Self, SynergyError> {
+        let n = body.model.dof();
+        let mut w = match spare {
+            Some(mut w) => {
+                for v in [&mut w.tau, &mut w.tmp, &mut w.push, &mut w.cg, &mut w.unit] {
+                    v.fill(0.0);
+                }
+                w.jac.fill(0.0);
+                w
+            }
+            None => BodyWork {
+                data: Data::new(&body.model),
+                offset,
+                dof: n,
+                tau: vec![0.0; n],
+                tmp: vec![0.0; n],
+                push: vec![0.0; n],
+                cg: vec![0.0; n],
+                unit: vec![0.0; n],
+                jac: Matrix6xX::zeros(n),
+                dense: None,
+                matrix_free: true,
+                worst_violation: 0.0,
+                ceiling: Vec::new(),
+                ceiling_hit: None,
+            },
+        };
+        w.data.update(&body.model, &body.q0).map_err(|e| SynergyError::Body { body: body.name.clone(), source: e })?;
+        w.offset = offset;
+        w.matrix_free = true;
+        w.worst_violation = 0.0;
+        w.ceiling = body.limits.speed_ceiling(n);
+        w.ceiling_hit = None;
+        Ok(w)
+    }
+
     /// Body `w`'s share of the state `y`.
     pub fn of<'y>(&self, y: &'y [f64]) -> &'y [f64] {
         &y[self.offset..self.offset + self.dof]

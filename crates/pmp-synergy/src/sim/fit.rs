@@ -229,8 +229,7 @@ impl Simulation {
 
     /// Back to the gesture's start as built, the gates' clock set to `warp`: gates as built,
     /// scheduled changes of goal at their re-timed instants, postures, progress, fields
-    /// (`Field::reset`, `begin`) and the integrator's workspace as new. Allocates (a new
-    /// gesture), unlike a step.
+    /// (`Field::reset`, `begin`) and the integrator's workspace as new (in its own buffers).
     pub(super) fn restart(&mut self, warp: Warp) -> Result<(), SynergyError> {
         let flow = &mut self.flow;
         flow.scene.gates.clear();
@@ -251,7 +250,9 @@ impl Simulation {
             w.ceiling_hit = None;
         }
         flow.start_fields()?;
-        self.method = Method::new(flow, self.integrator);
+        let kept = vec![true; flow.bodies.len()];
+        let method = Method::new(flow, self.integrator, Some(&mut self.method), &kept);
+        self.method = method;
         self.fitted = false;
         Ok(())
     }

@@ -53,7 +53,9 @@ mod tests;
 mod timeline;
 mod warp;
 
-use pmp_chain::{Data, OptionError};
+use std::sync::Arc;
+
+use pmp_chain::{Model, OptionError};
 
 pub use interrupt::Interrupt;
 pub use options::{Integrator, RunOptions, Timing};
@@ -86,11 +88,19 @@ enum Method {
 }
 
 impl Method {
-    fn new(flow: &mut Flow, integrator: Integrator) -> Self {
+    /// The workspace of `integrator` for `flow`, in `spare`'s buffers where they fit: body `i`'s
+    /// only if `kept[i]` (its kinematics workspace was sized for the same model).
+    fn new(flow: &mut Flow, integrator: Integrator, spare: Option<&mut Method>, kept: &[bool]) -> Self {
+        let spare = match spare {
+            Some(Method::Adaptive(ros)) => Some(ros),
+            _ => None,
+        };
         match integrator {
             Integrator::Euler { dt } => Method::Euler(EulerWork::new(flow, dt)),
-            Integrator::Adaptive { tolerance } => Method::Adaptive(RosenbrockWork::new(flow, tolerance, false)),
-            Integrator::Settle => Method::Adaptive(RosenbrockWork::new(flow, 1.0, true)),
+            Integrator::Adaptive { tolerance } => {
+                Method::Adaptive(RosenbrockWork::new(flow, tolerance, false, spare, kept))
+            }
+            Integrator::Settle => Method::Adaptive(RosenbrockWork::new(flow, 1.0, true, spare, kept)),
         }
     }
 }
@@ -154,30 +164,36 @@ impl Simulation {
     /// sizes every workspace, asks every field once for its stiffness forms and workspace, and
     /// lets it capture its initial task value (`Field::begin`).
     pub fn new(scene: Scene, integrator: Integrator) -> Result<Self, SynergyError> {
+        Self::build(scene, integrator, Vec::new(), None)
+    }
+
+    /// [`new`](Self::new) in this simulation's workspaces: a new gesture, the same as
+    /// `Simulation::new(scene, integrator)` bit for bit, that keeps the buffers of every body
+    /// whose model (the same `Arc`) sits at the same index as here. Many short gestures on one
+    /// robot (covert reaches, retries) then allocate little: at 1024 joints a new simulation
+    /// takes ≈ 0.8 MB (two kinematics workspaces, GMRES's basis), which the allocator hands back
+    /// to the system and faults in again at the next one.
+    pub fn renew(mut self, scene: Scene, integrator: Integrator) -> Result<Self, SynergyError> {
+        let spare = self.flow.scene.bodies.into_iter().map(|b| b.model).zip(self.flow.bodies).collect();
+        Self::build(scene, integrator, spare, Some(&mut self.method))
+    }
+
+    fn build(
+        scene: Scene,
+        integrator: Integrator,
+        spare: Vec<(Arc<Model>, BodyWork)>,
+        method: Option<&mut Method>,
+    ) -> Result<Self, SynergyError> {
         integrator.validate()?;
         let mut y = Vec::new();
-        let mut bodies = Vec::new();
+        let mut bodies = Vec::with_capacity(scene.bodies.len());
+        let mut kept = Vec::with_capacity(scene.bodies.len());
+        let mut spare = spare.into_iter();
         for b in &scene.bodies {
             b.limits.check(&b.model, &b.name)?;
-            let n = b.model.dof();
-            let mut data = Data::new(&b.model);
-            data.update(&b.model, &b.q0).map_err(|e| SynergyError::Body { body: b.name.clone(), source: e })?;
-            bodies.push(BodyWork {
-                data,
-                offset: y.len(),
-                dof: n,
-                tau: vec![0.0; n],
-                tmp: vec![0.0; n],
-                push: vec![0.0; n],
-                cg: vec![0.0; n],
-                unit: vec![0.0; n],
-                jac: nalgebra::Matrix6xX::zeros(n),
-                dense: None,
-                matrix_free: true,
-                worst_violation: 0.0,
-                ceiling: b.limits.speed_ceiling(n),
-                ceiling_hit: None,
-            });
+            let old = spare.next().filter(|(model, _)| Arc::ptr_eq(model, &b.model)).map(|(_, w)| w);
+            kept.push(old.is_some());
+            bodies.push(BodyWork::new(b, y.len(), old)?);
             y.extend_from_slice(&b.q0);
         }
         // Re-timing a gate replaces its two events: the capacity never grows.
@@ -203,7 +219,7 @@ impl Simulation {
             stats: Stats::default(),
         };
         flow.start_fields()?;
-        let method = Method::new(&mut flow, integrator);
+        let method = Method::new(&mut flow, integrator, method, &kept);
         Ok(Self {
             flow,
             method,

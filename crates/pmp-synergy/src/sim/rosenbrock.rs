@@ -68,6 +68,7 @@ const KRYLOV_RESTARTS: usize = 4;
 const KRYLOV_RTOL: f64 = 1e-10;
 
 /// The adaptive integrator's workspace.
+#[derive(Default)]
 pub(super) struct RosenbrockWork {
     /// The error tolerance (rad, mixed absolute/relative).
     tolerance: f64,
@@ -115,31 +116,69 @@ pub(super) struct KrylovBody {
     product: Vec<f64>,
 }
 
+impl KrylovBody {
+    fn new(model: &pmp_chain::Model, n: usize) -> Self {
+        Self {
+            woodbury: None,
+            gmres: Gmres::new(n, KRYLOV_DIM.min(n)),
+            data0: Data::new(model),
+            q0: vec![0.0; n],
+            rhs: vec![0.0; n],
+            product: vec![0.0; n],
+        }
+    }
+}
+
+/// `v` as `len` zeros, in its own allocation when that is large enough.
+fn zeroed<T: Default + Clone>(v: &mut Vec<T>, len: usize) {
+    v.clear();
+    v.resize(len, T::default());
+}
+
 impl RosenbrockWork {
     /// Sizes the workspace for `flow`'s bodies: matrix-free stage solves for long chains whose
-    /// fields all offer products, dense buffers (in `flow`) for the others.
-    pub(super) fn new(flow: &mut Flow, tolerance: f64, settle: bool) -> Self {
+    /// fields all offer products, dense buffers (in `flow`) for the others. `spare`'s buffers
+    /// are taken where they fit: body `i`'s only if `kept[i]` (the same model as before).
+    pub(super) fn new(
+        flow: &mut Flow,
+        tolerance: f64,
+        settle: bool,
+        spare: Option<&mut RosenbrockWork>,
+        kept: &[bool],
+    ) -> Self {
+        let (m, g) = (flow.y.len(), flow.sigma.len());
+        let mut old = spare.map(std::mem::take).unwrap_or_default();
+        let mut spare_bodies = std::mem::take(&mut old.bodies).into_iter();
         let mut bodies = Vec::with_capacity(flow.bodies.len());
-        for (w, b) in flow.bodies.iter_mut().zip(&flow.scene.bodies) {
+        for (bi, (w, b)) in flow.bodies.iter_mut().zip(&flow.scene.bodies).enumerate() {
             let n = w.dof;
-            let mut body = RosenbrockBody { lu: Vec::new(), piv: vec![0; n], krylov: None, cluster: None };
+            let spare = spare_bodies.next().filter(|_| kept.get(bi) == Some(&true));
+            let (mut lu, mut piv, krylov) = match spare {
+                Some(s) => (s.lu, s.piv, s.krylov),
+                None => (Vec::new(), Vec::new(), None),
+            };
+            zeroed(&mut piv, n);
+            let mut body = RosenbrockBody { lu: Vec::new(), piv, krylov: None, cluster: None };
             if w.matrix_free && n > DENSE_MAX_DOF {
-                let woodbury = match &b.compliance {
-                    Compliance::Identity => Some(Woodbury::new(vec![1.0; n])),
-                    Compliance::Diagonal(d) => Some(Woodbury::new(d.clone())),
+                w.dense = None;
+                let mut kb = krylov.unwrap_or_else(|| Box::new(KrylovBody::new(&b.model, n)));
+                let diagonal = match &b.compliance {
+                    Compliance::Identity => Some(None),
+                    Compliance::Diagonal(d) => Some(Some(d.as_slice())),
                     Compliance::Dense(_) => None,
                 };
-                body.krylov = Some(Box::new(KrylovBody {
-                    woodbury,
-                    gmres: Gmres::new(n, KRYLOV_DIM.min(n)),
-                    data0: Data::new(&b.model),
-                    q0: vec![0.0; n],
-                    rhs: vec![0.0; n],
-                    product: vec![0.0; n],
-                }));
+                kb.woodbury = diagonal.map(|d| match kb.woodbury.take() {
+                    Some(mut wb) => {
+                        wb.renew(d);
+                        wb
+                    }
+                    None => Woodbury::new(d.map_or_else(|| vec![1.0; n], <[f64]>::to_vec)),
+                });
+                body.krylov = Some(kb);
             } else {
-                w.dense = Some(DenseStiffness::new(n));
-                body.lu = vec![0.0; n * n];
+                DenseStiffness::fit(&mut w.dense, n);
+                zeroed(&mut lu, n * n);
+                body.lu = lu;
             }
             bodies.push(body);
         }
@@ -150,23 +189,23 @@ impl RosenbrockWork {
                 bodies[m.body].cluster = Some(ci);
             }
         }
-        let (m, g) = (flow.y.len(), flow.sigma.len());
+        for v in [&mut old.f_prev, &mut old.y_prev, &mut old.ysub, &mut old.fsub, &mut old.y_new] {
+            zeroed(v, m);
+        }
+        for v in &mut old.stages {
+            zeroed(v, m);
+        }
+        zeroed(&mut old.weights0, 2 * g);
+        zeroed(&mut old.sigma0, g);
         Self {
             tolerance,
             bodies,
             clusters,
-            f_prev: vec![0.0; m],
-            y_prev: vec![0.0; m],
-            ysub: vec![0.0; m],
-            fsub: vec![0.0; m],
-            stages: std::array::from_fn(|_| vec![0.0; m]),
-            y_new: vec![0.0; m],
-            weights0: vec![0.0; 2 * g],
-            sigma0: vec![0.0; g],
             t0: flow.t,
             step_guess: None,
             converged: true,
             settle,
+            ..old
         }
     }
 

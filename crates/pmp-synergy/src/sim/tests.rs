@@ -2,7 +2,9 @@
 
 use super::rosenbrock::ros34pw2::*;
 use super::*;
-use crate::Gate;
+use crate::{Compliance, Gate};
+use pmp_chain::Model;
+use std::sync::Arc;
 use nalgebra::Vector3;
 use pmp_chain::synthetic;
 use pmp_field::{PositionField, RangeOfMotion};
@@ -113,5 +115,59 @@ fn a_run_without_a_record_ends_where_one_with_a_record_does() {
         assert!(without.record.samples.is_empty(), "no sample");
         // Each sample evaluates the flow once for its velocity.
         assert_eq!((with.report.stats.record_evaluations, without.report.stats.record_evaluations), (2, 0));
+    }
+}
+
+/// A renewed simulation runs its gesture exactly as a new one: the same samples, end posture
+/// and counters, bit for bit. The sequence takes over every kind of workspace and drops it:
+/// the same 60-joint snake again (matrix-free, Woodbury) with another goal and another
+/// compliance, the 7-joint one (dense LU) in between, the integrator changed on the way.
+#[test]
+fn a_renewed_simulation_runs_as_a_new_one() {
+    let long = Arc::new(synthetic::spatial_snake(60, 2.0).unwrap());
+    let short = Arc::new(synthetic::spatial_snake(7, 1.0).unwrap());
+    let scene = |model: &Arc<Model>, goal: [f64; 3], stiff_base: bool| {
+        let n = model.dof();
+        let tip = model.frame_id("tip").unwrap();
+        let q0: Vec<f64> = (0..n).map(|i| 0.02 * ((i % 5) as f64 - 2.0)).collect();
+        let mut scene = Scene::new();
+        let body = scene.add_body("snake", model.clone(), q0).unwrap();
+        if stiff_base {
+            let c = (0..n).map(|i| if i < n / 4 { 0.3 } else { 1.0 }).collect();
+            scene.set_compliance(body, Compliance::Diagonal(c)).unwrap();
+        }
+        let gate = scene.add_gate(Gate::terminal(0.0, 1.0).unwrap());
+        let reach = PositionField::reach(tip, Vector3::from(goal), gate, 1.0, 50.0).unwrap();
+        scene.add_field(body, gate, reach).unwrap();
+        scene.add_field(body, gate, RangeOfMotion::new(1.0, 50.0).unwrap()).unwrap();
+        scene
+    };
+    let (near, far) = ([0.6, -0.4, 1.2], [-0.5, 0.7, 1.0]);
+    let euler = Integrator::Euler { dt: 2e-3 };
+    let adaptive = Integrator::Adaptive { tolerance: 1e-6 };
+    let gestures = [
+        (&long, near, false, Integrator::Settle),
+        (&long, far, true, Integrator::Settle),
+        (&short, [0.3, 0.2, 0.8], false, adaptive),
+        (&long, near, false, adaptive),
+        (&long, far, false, euler),
+        (&short, [0.2, -0.3, 0.7], true, euler),
+        (&long, far, true, Integrator::Settle),
+    ];
+    let options = RunOptions { record_interval: Some(0.1), ..Default::default() };
+    let mut sim: Option<Simulation> = None;
+    for (i, &(model, goal, stiff_base, integrator)) in gestures.iter().enumerate() {
+        let fresh = Simulation::new(scene(model, goal, stiff_base), integrator).unwrap().run(&options).unwrap();
+        let mut renewed = match sim.take() {
+            Some(s) => s.renew(scene(model, goal, stiff_base), integrator).unwrap(),
+            None => Simulation::new(scene(model, goal, stiff_base), integrator).unwrap(),
+        };
+        let again = renewed.run(&options).unwrap();
+        let moved = fresh.record.samples[0].bodies[0].q.iter().zip(&fresh.report.bodies[0].q).map(|(a, b)| (a - b).abs());
+        assert!(moved.fold(0.0, f64::max) > 0.05, "gesture {i} moves");
+        assert_eq!(again.report.bodies[0].q, fresh.report.bodies[0].q, "gesture {i}: end posture");
+        assert_eq!(again.report.stats, fresh.report.stats, "gesture {i}: counters");
+        assert_eq!(again.record.samples, fresh.record.samples, "gesture {i}: samples");
+        sim = Some(renewed);
     }
 }
