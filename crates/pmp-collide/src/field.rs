@@ -172,16 +172,17 @@ impl ObstaclePairs {
         mut f: impl FnMut(Proximity),
     ) {
         let parts = self.parts.len();
+        narrow.place(self.parts.iter().map(|p| state.data.frame_pose(p.frame) * p.center));
         for (index, obstacle) in self.world.obstacles().iter().enumerate() {
             let placed = PlacedObstacle::new(obstacle, t);
             for (i, part) in self.parts.iter().enumerate() {
-                let pose = state.data.frame_pose(part.frame);
+                let (pose, centre) = (state.data.frame_pose(part.frame), narrow.centre(i));
                 if let Some(plane) = &placed.plane {
                     let normal = -plane.0;
                     plane_contacts(part, pose, plane, horizon, |point, distance| {
                         f(Proximity { frame: part.frame, obstacle: index, point, normal, distance });
                     });
-                } else if let Some(c) = contact_obstacle(part, pose, &placed, horizon, narrow.pair(index * parts + i)) {
+                } else if let Some(c) = contact_obstacle(part, pose, &centre, &placed, horizon, narrow.pair(index * parts + i)) {
                     let (point, normal, distance) = (c.point_a, c.normal, c.distance);
                     f(Proximity { frame: part.frame, obstacle: index, point, normal, distance });
                 }

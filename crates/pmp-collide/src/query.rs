@@ -91,12 +91,26 @@ pub(crate) struct Narrow {
     warm: Vec<Warm>,
     spare: Warm,
     epa: EPA,
+    /// The world centres of the body's parts' bounding balls at this evaluation, placed once
+    /// for every obstacle they are culled against.
+    centres: Vec<Point3<f64>>,
 }
 
 impl Narrow {
     /// Scratch for `pairs` pairs, numbered by the caller.
     pub fn new(pairs: usize) -> Self {
-        Self { warm: vec![Warm::default(); pairs], spare: Warm::default(), epa: EPA::new() }
+        Self { warm: vec![Warm::default(); pairs], spare: Warm::default(), epa: EPA::new(), centres: Vec::new() }
+    }
+
+    /// Places every part's bounding-ball centre in the world (allocation-free once sized).
+    pub fn place(&mut self, centres: impl Iterator<Item = Point3<f64>>) {
+        self.centres.clear();
+        self.centres.extend(centres);
+    }
+
+    /// Part `i`'s bounding-ball centre, as [`place`](Self::place)d.
+    pub fn centre(&self, i: usize) -> Point3<f64> {
+        self.centres[i]
     }
 
     /// Pair `k`'s scratch, taken only when the pair passes the bounding volumes.
@@ -120,7 +134,7 @@ pub(crate) struct Scratch<'a> {
 impl Scratch<'_> {
     /// The pair's warm start (a cold one past the pairs the scratch was made for) and EPA.
     fn take(&mut self) -> (&mut Warm, &mut EPA) {
-        let Narrow { warm, spare, epa } = &mut *self.narrow;
+        let Narrow { warm, spare, epa, .. } = &mut *self.narrow;
         match warm.get_mut(self.k) {
             Some(w) => (w, epa),
             None => {
@@ -264,13 +278,15 @@ pub(crate) fn contact(
     within(contact.point1, contact.point2, contact.dist, floor, contact.normal1, horizon)
 }
 
-/// A part and an obstacle (not a half-space: see [`plane_contacts`]).
+/// A part, its bounding ball's centre in the world `centre_a`, and an obstacle (not a
+/// half-space: see [`plane_contacts`]).
 // Inlined: most pairs end at the two bounding-volume rejections, which then cost no call (a
 // call per pair was a quarter of an obstacle field where nothing is near).
 #[inline(always)]
 pub(crate) fn contact_obstacle(
     a: &Part,
     pose_a: &Pose,
+    centre_a: &Point3<f64>,
     b: &PlacedObstacle,
     horizon: f64,
     scratch: Scratch,
@@ -278,7 +294,7 @@ pub(crate) fn contact_obstacle(
     let (c, r) = b.bound?;
     // Squared distances against squared reaches: no square root on the pairs rejected here.
     let reach = horizon + r + a.radius;
-    if reach < 0.0 || (pose_a * a.center - c).norm_squared() > reach * reach {
+    if reach < 0.0 || (centre_a - c).norm_squared() > reach * reach {
         return None;
     }
     let reach = horizon + r + a.capsule.radius;
