@@ -182,7 +182,9 @@ impl ObstaclePairs {
                     plane_contacts(part, pose, plane, horizon, |point, distance| {
                         f(Proximity { frame: part.frame, obstacle: index, point, normal, distance });
                     });
-                } else if let Some(c) = contact_obstacle(part, pose, &centre, &placed, horizon, narrow.pair(index * parts + i)) {
+                } else if let Some(c) =
+                    contact_obstacle(part, pose, &centre, &placed, horizon, narrow.pair(index * parts + i))
+                {
                     let (point, normal, distance) = (c.point_a, c.normal, c.distance);
                     f(Proximity { frame: part.frame, obstacle: index, point, normal, distance });
                 }

@@ -9,7 +9,7 @@ use pmp_chain::{Data, FrameId, Model};
 use pmp_field::State;
 
 use crate::part::Part;
-use crate::query::{Clearance, Contact, Narrow, closest, contact};
+use crate::query::{Clearance, Contact, Narrow, balls_apart, closest, contact};
 use crate::{CollideError, CollisionModel};
 
 /// Two link shapes closer than the horizon: the closest points and the normal between them.
@@ -190,8 +190,12 @@ impl SelfPairs {
         narrow: &mut Narrow,
         mut f: impl FnMut(PairProximity),
     ) {
+        narrow.place(self.parts.iter().map(|p| state.data.frame_pose(p.frame) * p.center));
         for (k, &(i, j)) in self.pairs.iter().enumerate() {
             let (a, b) = (&self.parts[i], &self.parts[j]);
+            if balls_apart(&narrow.centre(i), a.radius, &narrow.centre(j), b.radius, horizon) {
+                continue;
+            }
             let (pa, pb) = (state.data.frame_pose(a.frame), state.data.frame_pose(b.frame));
             if let Some(c) = contact(a, pa, b, pb, horizon, narrow.pair(k)) {
                 f(PairProximity::new(a.frame, b.frame, &c));
@@ -249,9 +253,16 @@ impl BodyPairs {
         narrow: &mut Narrow,
         mut f: impl FnMut(PairProximity),
     ) {
+        // Both bodies' centres in one list: body b's after body a's.
+        let centres_a = self.parts_a.iter().map(|p| a.data.frame_pose(p.frame) * p.center);
+        narrow.place(centres_a.chain(self.parts_b.iter().map(|p| b.data.frame_pose(p.frame) * p.center)));
+        let first_b = self.parts_a.len();
         for (i, pa) in self.parts_a.iter().enumerate() {
-            let pose_a = a.data.frame_pose(pa.frame);
+            let (pose_a, centre_a) = (a.data.frame_pose(pa.frame), narrow.centre(i));
             for (j, pb) in self.parts_b.iter().enumerate() {
+                if balls_apart(&centre_a, pa.radius, &narrow.centre(first_b + j), pb.radius, horizon) {
+                    continue;
+                }
                 let (pose_b, k) = (b.data.frame_pose(pb.frame), i * self.parts_b.len() + j);
                 if let Some(c) = contact(pa, pose_a, pb, pose_b, horizon, narrow.pair(k)) {
                     f(PairProximity::new(pa.frame, pb.frame, &c));

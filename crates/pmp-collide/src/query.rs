@@ -233,8 +233,17 @@ pub(crate) fn plane_contacts(
     }
 }
 
+/// Whether two bounding balls (world centres, radii) are farther apart than `horizon`: the
+/// first cull of every pair, by squared distances (no square root on the pairs it rejects).
+#[inline(always)]
+pub(crate) fn balls_apart(ca: &Point3<f64>, ra: f64, cb: &Point3<f64>, rb: f64, horizon: f64) -> bool {
+    let reach = horizon + ra + rb;
+    reach < 0.0 || (ca - cb).norm_squared() > reach * reach
+}
+
 /// The closest points of parts `a` at link pose `pose_a` and `b` at `pose_b` (of one body or
-/// of two), if closer than `horizon` (see the [module](self) for how).
+/// of two), if closer than `horizon` (see the [module](self) for how). The callers cull by
+/// the bounding balls first ([`balls_apart`], on centres placed once per evaluation).
 pub(crate) fn contact(
     a: &Part,
     pose_a: &Pose,
@@ -243,18 +252,20 @@ pub(crate) fn contact(
     horizon: f64,
     mut scratch: Scratch,
 ) -> Option<Contact> {
-    if (pose_a * a.center - pose_b * b.center).norm() - a.radius - b.radius > horizon {
-        return None;
-    }
     let (ca, cb) = (a.capsule.transformed(pose_a), b.capsule.transformed(pose_b));
     if ca.distance_to(&cb) > horizon {
         return None;
     }
-    if a.exact
-        && b.exact
-        && let Some(c) = contact_capsule_capsule(&ca, &cb)
-    {
-        return (c.distance < horizon).then_some(c);
+    // Balls, capsules and cylinders' sides in closed form (a cylinder's barrel only where its
+    // surface is the cylinder's: `Part::on_side`).
+    if let (Some(sa), Some(sb)) = (a.closed_capsule(), b.closed_capsule()) {
+        let (sa, sb) = (sa.transformed(pose_a), sb.transformed(pose_b));
+        if let Some(c) = contact_capsule_capsule(&sa, &sb)
+            && a.on_side(&sa, &(c.point_a - sa.radius * c.normal), c.distance)
+            && b.on_side(&sb, &(c.point_b + sb.radius * c.normal), c.distance)
+        {
+            return (c.distance < horizon).then_some(c);
+        }
     }
     let (wa, wb) = (pose_to_parry(&(pose_a * a.placement)), pose_to_parry(&(pose_b * b.placement)));
     let (warm, epa) = scratch.take();
@@ -292,11 +303,10 @@ pub(crate) fn contact_obstacle(
     scratch: Scratch,
 ) -> Option<Contact> {
     let (c, r) = b.bound?;
-    // Squared distances against squared reaches: no square root on the pairs rejected here.
-    let reach = horizon + r + a.radius;
-    if reach < 0.0 || (centre_a - c).norm_squared() > reach * reach {
+    if balls_apart(centre_a, a.radius, &c, r, horizon) {
         return None;
     }
+    // Squared distances against squared reaches: no square root on the pairs rejected here.
     let reach = horizon + r + a.capsule.radius;
     if reach < 0.0 || a.capsule.axis_distance_squared(&pose_a.inverse_transform_point(&c)) > reach * reach {
         return None;
@@ -314,14 +324,16 @@ fn narrow_part_obstacle(
     horizon: f64,
     mut scratch: Scratch,
 ) -> Option<Contact> {
-    if a.exact {
-        let capsule = a.capsule.transformed(pose_a);
+    if let Some(capsule) = a.closed_capsule() {
+        let capsule = capsule.transformed(pose_a);
         let closed = match (b.ball, b.cuboid) {
             (Some((center, radius)), _) => contact_capsule_ball(&capsule, &center, radius),
             (_, Some(half)) => contact_capsule_box(&capsule, &b.pose, &half),
             _ => None,
         };
-        if let Some(c) = closed {
+        if let Some(c) = closed
+            && a.on_side(&capsule, &(c.point_a - capsule.radius * c.normal), c.distance)
+        {
             return (c.distance < horizon).then_some(c);
         }
     }
@@ -658,5 +670,155 @@ mod tests {
             );
         }
         assert!(separated > 1000 && inside > 300, "{separated} separated and {inside} inside cases");
+    }
+
+    /// A cylinder met on its side, in closed form: random pairs of a cylinder and a cylinder,
+    /// a capsule or a ball (parts), and of a cylinder and a box obstacle. Whenever `contact` /
+    /// `contact_obstacle` must take the barrel's closed form (apart, the axis witness strictly
+    /// between the ends), its answer is checked on its own: each witness lies on its shape's
+    /// surface (a cylinder's on its side), the distance apart. The barrel capsule contains the
+    /// cylinder, so its distance is a lower bound of theirs; witnesses on the shapes at that
+    /// distance make it exact. For a capsule or a ball it is also checked against an
+    /// independent distance (a ternary search along the axis of the exact point–cylinder
+    /// distance) to 1e-12 m, and for every shape it is never farther than parry's GJK on the
+    /// shapes. Every other pair (rims, caps, penetrations) must get the answer of the GJK path,
+    /// bit for bit.
+    #[test]
+    fn cylinders_met_on_their_side_in_closed_form() {
+        use parry3d_f64::shape::SharedShape;
+        let frame = pmp_chain::Model::paper_arm().frame_id("hand_tip").unwrap();
+        let mut state = 11u64;
+        let mut uniform = move |lo: f64, hi: f64| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            lo + (hi - lo) * ((state >> 11) as f64 / (1u64 << 53) as f64)
+        };
+        let pose = |uniform: &mut dyn FnMut(f64, f64) -> f64, spread: f64| {
+            let axis = Vector3::new(uniform(-3.0, 3.0), uniform(-3.0, 3.0), uniform(-3.0, 3.0));
+            let at = Translation3::new(uniform(-spread, spread), uniform(-spread, spread), uniform(-spread, spread));
+            Pose::from_parts(at, nalgebra::Rotation3::from_scaled_axis(axis))
+        };
+        // On a shape's surface: a cylinder's side (radius r, |y| ≤ h in its frame), a ball's
+        // or a capsule's surface, a box's faces.
+        let on_shape = |shape: &SharedShape, at: &Pose, w: &Point3<f64>| -> bool {
+            let l = at.inverse_transform_point(w);
+            if let Some(c) = shape.as_cylinder() {
+                ((l.x * l.x + l.z * l.z).sqrt() - c.radius).abs() <= 1e-12 && l.y.abs() <= c.half_height + 1e-12
+            } else if let Some(b) = shape.as_ball() {
+                (l.coords.norm() - b.radius).abs() <= 1e-12
+            } else if let Some(c) = shape.as_capsule() {
+                let (a, b) = (point_from_parry(c.segment.a), point_from_parry(c.segment.b));
+                let t = ((l - a).dot(&(b - a)) / (b - a).norm_squared()).clamp(0.0, 1.0);
+                ((l - (a + t * (b - a))).norm() - c.radius).abs() <= 1e-12
+            } else if let Some(q) = shape.as_cuboid() {
+                let h = q.half_extents;
+                let h = [h.x, h.y, h.z];
+                (0..3).any(|i| (l[i].abs() - h[i]).abs() <= 1e-12) && (0..3).all(|i| l[i].abs() <= h[i] + 1e-12)
+            } else {
+                unreachable!("the test's shapes")
+            }
+        };
+        let (mut closed, mut other) = (0, 0);
+        for case in 0..2000 {
+            let cylinder = SharedShape::cylinder(uniform(0.02, 0.2), uniform(0.01, 0.08));
+            let b_shape = match case % 5 {
+                0 | 1 => SharedShape::cylinder(uniform(0.02, 0.2), uniform(0.01, 0.08)),
+                2 => SharedShape::capsule_y(uniform(0.02, 0.2), uniform(0.01, 0.08)),
+                3 => SharedShape::ball(uniform(0.01, 0.08)),
+                _ => SharedShape::cuboid(uniform(0.02, 0.1), uniform(0.02, 0.1), uniform(0.02, 0.1)),
+            };
+            let a = Part::new(frame, "a", Pose::identity(), cylinder.clone());
+            let b = Part::new(frame, "b", Pose::identity(), b_shape.clone());
+            let (pose_a, pose_b) = (pose(&mut uniform, 0.0), pose(&mut uniform, 0.4));
+            let horizon = 10.0;
+            let barrel = a.barrel.as_ref().unwrap().transformed(&pose_a);
+            // What the closed form gives, and whether the queries must take it.
+            let (ours, closed_form, taken) = if case % 5 < 4 {
+                let sb = b.closed_capsule().unwrap().transformed(&pose_b);
+                let c = contact_capsule_capsule(&barrel, &sb);
+                let taken = c.as_ref().is_some_and(|c| {
+                    a.on_side(&barrel, &(c.point_a - barrel.radius * c.normal), c.distance)
+                        && b.on_side(&sb, &(c.point_b + sb.radius * c.normal), c.distance)
+                });
+                (contact(&a, &pose_a, &b, &pose_b, horizon, Narrow::new(0).pair(0)), c, taken)
+            } else {
+                let half = b_shape.as_cuboid().unwrap().half_extents;
+                let half = Vector3::new(half.x, half.y, half.z);
+                let mut world = crate::World::new();
+                world.add(crate::Obstacle::cuboid("box", 2.0 * half, pose_b).unwrap()).unwrap();
+                let placed = PlacedObstacle::new(&world.obstacles()[0], 0.0);
+                let centre = pose_a * a.center;
+                let c = contact_capsule_box(&barrel, &pose_b, &half);
+                let taken =
+                    c.as_ref().is_some_and(|c| a.on_side(&barrel, &(c.point_a - barrel.radius * c.normal), c.distance));
+                (contact_obstacle(&a, &pose_a, &centre, &placed, horizon, Narrow::new(0).pair(0)), c, taken)
+            };
+            let ours = ours.expect("every pair is within the horizon");
+            let (pa, pb) = (pose_to_parry(&pose_a), pose_to_parry(&pose_b));
+            let theirs = if case % 5 == 4 {
+                parry::contact(&pb, &*b_shape, &pa, &*cylinder, horizon).unwrap().unwrap().dist
+            } else {
+                parry::contact(&pa, &*cylinder, &pb, &*b_shape, horizon).unwrap().unwrap().dist
+            };
+            // Independent, for a capsule or a ball: its axis's distance to the cylinder (point
+            // to cylinder in closed form, convex along the axis: a ternary search), less its
+            // radius.
+            let round = b_shape.as_capsule().map(|c| (c.radius, c.segment)).or(b_shape
+                .as_ball()
+                .map(|b| (b.radius, parry3d_f64::shape::Segment::new(Vector::ZERO, Vector::ZERO))));
+            let reference = round.map(|(radius, axis)| {
+                let cyl = cylinder.as_cylinder().unwrap();
+                let (e0, e1) = (point_from_parry(axis.a), point_from_parry(axis.b));
+                let to_cylinder = |t: f64| {
+                    let l = pose_a.inverse_transform_point(&(pose_b * (e0 + (e1 - e0) * t)));
+                    let radial = (l.x * l.x + l.z * l.z).sqrt() - cyl.radius;
+                    let axial = l.y.abs() - cyl.half_height;
+                    Vector3::new(radial.max(0.0), axial.max(0.0), 0.0).norm() + radial.max(axial).min(0.0)
+                };
+                let (mut lo, mut hi) = (0.0, 1.0);
+                for _ in 0..200 {
+                    let (m1, m2) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
+                    if to_cylinder(m1) <= to_cylinder(m2) { hi = m2 } else { lo = m1 }
+                }
+                to_cylinder(0.5 * (lo + hi)) - radius
+            });
+            if taken {
+                closed += 1;
+                let c = closed_form.unwrap();
+                assert_eq!(
+                    (ours.point_a, ours.point_b, ours.distance),
+                    (c.point_a, c.point_b, c.distance),
+                    "case {case}"
+                );
+                assert!(on_shape(&cylinder, &pose_a, &ours.point_a), "case {case}: cylinder witness");
+                assert!(on_shape(&b_shape, &pose_b, &ours.point_b), "case {case}: the other witness");
+                assert!(((ours.point_b - ours.point_a).norm() - ours.distance).abs() <= 1e-12, "case {case}");
+                assert!(ours.distance <= theirs + 1e-12, "case {case}: {} farther than GJK's {theirs}", ours.distance);
+                if let Some(reference) = reference {
+                    assert!(
+                        (ours.distance - reference).abs() <= 1e-12,
+                        "case {case}: {} vs {reference}",
+                        ours.distance
+                    );
+                }
+            } else {
+                other += 1;
+                let mut gjk = a.clone();
+                gjk.barrel = None;
+                let path = if case % 5 < 4 {
+                    contact(&gjk, &pose_a, &b, &pose_b, horizon, Narrow::new(0).pair(0))
+                } else {
+                    let half = b_shape.as_cuboid().unwrap().half_extents;
+                    let mut world = crate::World::new();
+                    let size = 2.0 * Vector3::new(half.x, half.y, half.z);
+                    world.add(crate::Obstacle::cuboid("box", size, pose_b).unwrap()).unwrap();
+                    let placed = PlacedObstacle::new(&world.obstacles()[0], 0.0);
+                    let centre = pose_a * gjk.center;
+                    contact_obstacle(&gjk, &pose_a, &centre, &placed, horizon, Narrow::new(0).pair(0))
+                };
+                let path = path.unwrap();
+                assert_eq!((ours.point_a, ours.distance), (path.point_a, path.distance), "case {case}: GJK's answer");
+            }
+        }
+        assert!(closed > 250 && other > 250, "{closed} in closed form, {other} by GJK");
     }
 }

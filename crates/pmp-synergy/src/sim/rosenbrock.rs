@@ -197,16 +197,7 @@ impl RosenbrockWork {
         }
         zeroed(&mut old.weights0, 2 * g);
         zeroed(&mut old.sigma0, g);
-        Self {
-            tolerance,
-            bodies,
-            clusters,
-            t0: flow.t,
-            step_guess: None,
-            converged: true,
-            settle,
-            ..old
-        }
+        Self { tolerance, bodies, clusters, t0: flow.t, step_guess: None, converged: true, settle, ..old }
     }
 
     /// Every body's C·H with H = Σ_g w_g H_g at `y` (FK already at `y`, clock set): dense

@@ -3,11 +3,11 @@
 use super::rosenbrock::ros34pw2::*;
 use super::*;
 use crate::{Compliance, Gate};
-use pmp_chain::Model;
-use std::sync::Arc;
 use nalgebra::Vector3;
+use pmp_chain::Model;
 use pmp_chain::synthetic;
 use pmp_field::{PositionField, RangeOfMotion};
+use std::sync::Arc;
 
 /// The adaptive integrator's workspace of `sim`.
 fn adaptive(sim: &mut Simulation) -> &mut RosenbrockWork {
@@ -163,7 +163,8 @@ fn a_renewed_simulation_runs_as_a_new_one() {
             None => Simulation::new(scene(model, goal, stiff_base), integrator).unwrap(),
         };
         let again = renewed.run(&options).unwrap();
-        let moved = fresh.record.samples[0].bodies[0].q.iter().zip(&fresh.report.bodies[0].q).map(|(a, b)| (a - b).abs());
+        let moved =
+            fresh.record.samples[0].bodies[0].q.iter().zip(&fresh.report.bodies[0].q).map(|(a, b)| (a - b).abs());
         assert!(moved.fold(0.0, f64::max) > 0.05, "gesture {i} moves");
         assert_eq!(again.report.bodies[0].q, fresh.report.bodies[0].q, "gesture {i}: end posture");
         assert_eq!(again.report.stats, fresh.report.stats, "gesture {i}: counters");
