@@ -10,7 +10,7 @@ use pmp_field::{Clock, Field, FieldError, FieldWork, Gating, State, StiffnessFor
 use crate::barrier::{Barrier, Nearest};
 use crate::pairs::add_point_stiffness;
 use crate::part::Part;
-use crate::query::{Clearance, Narrow, PlacedObstacle, closest, contact_obstacle, plane_contacts};
+use crate::query::{Clearance, Narrow, PlacedObstacle, balls_apart, closest, contact_obstacle, plane_contacts};
 use crate::{CollideError, CollisionModel, World};
 
 /// The closest points of a link shape and an obstacle, within the influence distance.
@@ -175,16 +175,23 @@ impl ObstaclePairs {
         narrow.place(self.parts.iter().map(|p| state.data.frame_pose(p.frame) * p.center));
         for (index, obstacle) in self.world.obstacles().iter().enumerate() {
             let placed = PlacedObstacle::new(obstacle, t);
-            for (i, part) in self.parts.iter().enumerate() {
-                let (pose, centre) = (state.data.frame_pose(part.frame), narrow.centre(i));
-                if let Some(plane) = &placed.plane {
-                    let normal = -plane.0;
-                    plane_contacts(part, pose, plane, horizon, |point, distance| {
+            if let Some(plane) = &placed.plane {
+                let normal = -plane.0;
+                for part in &self.parts {
+                    plane_contacts(part, state.data.frame_pose(part.frame), plane, horizon, |point, distance| {
                         f(Proximity { frame: part.frame, obstacle: index, point, normal, distance });
                     });
-                } else if let Some(c) =
-                    contact_obstacle(part, pose, &centre, &placed, horizon, narrow.pair(index * parts + i))
-                {
+                }
+                continue;
+            }
+            let Some((c, r)) = placed.bound else { continue };
+            for (i, part) in self.parts.iter().enumerate() {
+                // The first cull on the centres placed above: most pairs end here.
+                if balls_apart(&narrow.centre(i), part.radius, &c, r, horizon) {
+                    continue;
+                }
+                let pose = state.data.frame_pose(part.frame);
+                if let Some(c) = contact_obstacle(part, pose, &placed, horizon, narrow.pair(index * parts + i)) {
                     let (point, normal, distance) = (c.point_a, c.normal, c.distance);
                     f(Proximity { frame: part.frame, obstacle: index, point, normal, distance });
                 }
