@@ -48,8 +48,9 @@ use parry3d_f64::shape::{Segment, Shape, SupportMap};
 use pmp_chain::Pose;
 
 use crate::convert::{point_from_parry, point_to_parry, pose_to_parry};
-use crate::part::{CENTRE, Part, polytope};
+use crate::part::{CENTRE, Part};
 use crate::support::COLD;
+use crate::world::ShapeKind;
 use crate::{BoundingCapsule, Obstacle};
 
 /// The closest points of a part `a` and what it is measured against, `b` (another part or
@@ -168,7 +169,7 @@ pub(crate) fn closest<P: Copy>(each: impl FnOnce(&mut dyn FnMut(P)), distance: i
     best
 }
 
-/// An obstacle at one instant, with what the queries need of it, computed once for all parts.
+/// An obstacle placed in the world at one instant, with what the queries need of it.
 pub(crate) struct PlacedObstacle<'a> {
     shape: &'a dyn Shape,
     /// For a half-space {x : n·x ≤ n·o}: (n, o), world.
@@ -179,10 +180,7 @@ pub(crate) struct PlacedObstacle<'a> {
     ball: Option<(Point3<f64>, f64)>,
     /// For a box: its half extents (its pose is `pose`).
     cuboid: Option<Vector3<f64>>,
-    /// Its support map for GJK and how much to inflate it: a ball's centre and its radius, or
-    /// the shape's own map.
-    core: Option<(&'a dyn SupportMap, f64)>,
-    /// Whether its core is a polytope ([`polytope`]).
+    /// Whether its core is a polytope ([`crate::part::polytope`]).
     polytope: bool,
     pose: Pose,
     /// Its pose for parry, converted on the first query that needs it.
@@ -193,20 +191,26 @@ impl<'a> PlacedObstacle<'a> {
     /// `obstacle` at time `t`.
     pub fn new(obstacle: &'a Obstacle, t: f64) -> Self {
         let pose = obstacle.pose_at(t);
-        let shape = &**obstacle.shape();
-        let plane = shape.as_halfspace().map(|h| {
-            let n = h.normal;
-            (pose.rotation * Vector3::new(n.x, n.y, n.z), Point3::from(pose.translation.vector))
-        });
+        let origin = Point3::from(pose.translation.vector);
+        let (mut plane, mut ball, mut cuboid, mut polytope) = (None, None, None, true);
+        match obstacle.kind() {
+            ShapeKind::HalfSpace(n) => plane = Some((pose.rotation * n, origin)),
+            ShapeKind::Ball(radius) => ball = Some((origin, radius)),
+            ShapeKind::Cuboid(half) => cuboid = Some(half),
+            ShapeKind::Other { polytope: p } => polytope = p,
+        }
         let bound = obstacle.bound().map(|(c, r)| (pose * c, r));
-        let ball = shape.as_ball().map(|b| (Point3::from(pose.translation.vector), b.radius));
-        let cuboid = shape.as_cuboid().map(|c| Vector3::new(c.half_extents.x, c.half_extents.y, c.half_extents.z));
-        let core = shape.as_support_map().map(|map| match ball {
-            Some((_, radius)) => (&CENTRE as &dyn SupportMap, radius),
-            None => (map, 0.0),
-        });
-        let polytope = ball.is_some() || polytope(shape);
-        Self { shape, plane, bound, ball, cuboid, core, polytope, pose, parry_pose: OnceCell::new() }
+        let shape = &**obstacle.shape();
+        Self { shape, plane, bound, ball, cuboid, polytope, pose, parry_pose: OnceCell::new() }
+    }
+
+    /// Its support map for GJK and how much to inflate it: a ball's centre and its radius, or
+    /// the shape's own map.
+    fn core(&self) -> Option<(&'a dyn SupportMap, f64)> {
+        match self.ball {
+            Some((_, radius)) => Some((&CENTRE as &dyn SupportMap, radius)),
+            None => self.shape.as_support_map().map(|map| (map, 0.0)),
+        }
     }
 }
 
@@ -335,7 +339,7 @@ fn narrow_part_obstacle(
     let wb = *b.parry_pose.get_or_init(|| pose_to_parry(&b.pose));
     let wa = pose_to_parry(&(pose_a * a.placement));
     let (warm, epa) = scratch.take();
-    let contact = match (a.core(warm.vertex[0]), b.core) {
+    let contact = match (a.core(warm.vertex[0]), b.core()) {
         (Some((ma, ia)), Some((mb, ib))) => {
             let inflate = ia + ib;
             let dir = (a.polytope && b.polytope).then_some(&mut warm.dir);
@@ -358,7 +362,7 @@ fn narrow_part_obstacle(
 /// leaves its last direction there; EPA works in `epa`'s buffers. As parry's
 /// `contact_support_map_support_map`, warm-started and without allocating.
 ///
-/// Only polytopes are warm-started ([`polytope`]): from the last direction GJK ends at once on
+/// Only polytopes are warm-started ([`crate::part::polytope`]): from the last direction GJK ends at once on
 /// the same vertices, while on a curved core (a cylinder) it starts on nearly coincident
 /// support points and converges slower than from the line between the frames (measured on
 /// two Pandas' cylinders: 12 % slower).
@@ -511,6 +515,10 @@ fn contact_capsule_box(a: &BoundingCapsule, pose: &Pose, half: &Vector3<f64>) ->
         }
         let t = if qa > 0.0 { (-qb / qa).clamp(lo, hi) } else { lo };
         let f = outside(&(p0 + d * t)).norm_squared();
+        if f > best.0 {
+            // f is convex: past its minimum it only grows, piece after piece.
+            break;
+        }
         if f < best.0 {
             best = (f, t);
         }

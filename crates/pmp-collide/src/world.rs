@@ -53,6 +53,22 @@ pub struct Obstacle {
     motion: Motion,
     /// The shape's bounding sphere in its own frame (centre, radius); `None` for a half-space.
     bound: Option<(Point3<f64>, f64)>,
+    /// What the queries need of the shape, asked once (placing it at every evaluation would
+    /// otherwise ask the shape through a virtual call per kind).
+    kind: ShapeKind,
+}
+
+/// An obstacle's shape as the queries meet it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum ShapeKind {
+    /// A half-space {x : n·x ≤ 0} in its own frame: its normal n.
+    HalfSpace(Vector3<f64>),
+    /// A ball of this radius (met by its centre).
+    Ball(f64),
+    /// A box of these half extents.
+    Cuboid(Vector3<f64>),
+    /// Another convex shape, through GJK; `polytope`: its support points are vertices.
+    Other { polytope: bool },
 }
 
 /// The smallest size of an obstacle (m): a micron, below any robot's tolerance. A smaller
@@ -100,7 +116,16 @@ impl Obstacle {
             let reason = format!("its bounding sphere (radius {r} m) must lie within {MAX_SHAPE_SIZE} m of its centre");
             return Err(CollideError::BadObstacle { name: name.to_owned(), reason });
         }
-        Ok(Self { name: name.to_owned(), shape, pose, motion: Motion::Fixed, bound })
+        let kind = if let Some(h) = shape.as_halfspace() {
+            ShapeKind::HalfSpace(Vector3::new(h.normal.x, h.normal.y, h.normal.z))
+        } else if let Some(b) = shape.as_ball() {
+            ShapeKind::Ball(b.radius)
+        } else if let Some(c) = shape.as_cuboid() {
+            ShapeKind::Cuboid(Vector3::new(c.half_extents.x, c.half_extents.y, c.half_extents.z))
+        } else {
+            ShapeKind::Other { polytope: crate::part::polytope(&*shape) }
+        };
+        Ok(Self { name: name.to_owned(), shape, pose, motion: Motion::Fixed, bound, kind })
     }
 
     /// A ball of `radius` (m) centred at `center`.
@@ -192,6 +217,10 @@ impl Obstacle {
     /// Its bounding sphere in its own frame (centre, radius); `None` for a half-space.
     pub(crate) fn bound(&self) -> Option<(Point3<f64>, f64)> {
         self.bound
+    }
+
+    pub(crate) fn kind(&self) -> ShapeKind {
+        self.kind
     }
 
     /// Its surface as triangles in its own frame, for pictures (the rerun recording): balls,
