@@ -153,7 +153,6 @@ fn cylinders_met_on_their_side_in_closed_form() {
             let mut world = crate::World::new();
             world.add(crate::Obstacle::cuboid("box", 2.0 * half, pose_b).unwrap()).unwrap();
             let placed = PlacedObstacle::new(&world.obstacles()[0], 0.0);
-            let centre = pose_a * a.center;
             let c = contact_capsule_box(&barrel, &pose_b, &half);
             let taken =
                 c.as_ref().is_some_and(|c| a.on_side(&barrel, &(c.point_a - barrel.radius * c.normal), c.distance));
