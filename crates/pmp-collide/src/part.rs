@@ -34,11 +34,6 @@ pub(crate) struct Part {
     /// are taken in closed form from it.
     pub(crate) capsule: BoundingCapsule,
     pub(crate) exact: bool,
-    /// For a cylinder: the capsule of its axis and radius. It contains the cylinder, and where
-    /// a point of its axis strictly between the ends is nearest to another shape, its surface
-    /// there is the cylinder's side: the distance to the capsule is then the cylinder's
-    /// ([`crate::query`]'s closed forms, checked by [`Part::on_side`]).
-    pub(crate) barrel: Option<BoundingCapsule>,
     /// For a large hull: its support map by hill climbing, shared by clones of the field.
     pub(crate) climber: Option<Arc<ClimbingHull>>,
     /// For a capsule: its axis, which GJK meets exactly (a polytope), a radius further.
@@ -68,11 +63,6 @@ impl Part {
             _ => None,
         };
         let exact = own.is_some();
-        let barrel = shape.as_cylinder().map(|c| BoundingCapsule {
-            a: placement * Point3::new(0.0, -c.half_height, 0.0),
-            b: placement * Point3::new(0.0, c.half_height, 0.0),
-            radius: c.radius,
-        });
         let fallback = BoundingCapsule { a: center, b: center, radius: ball.radius() };
         let capsule = own.or_else(|| bounding_capsule(&cover)).unwrap_or(fallback);
         let climber = shape.as_convex_polyhedron().and_then(ClimbingHull::new).map(Arc::new);
@@ -80,28 +70,7 @@ impl Part {
         let axis = shape.as_capsule().map(|c| c.segment);
         let polytope = exact || polytope(&*shape);
         let link = link.to_owned();
-        Self { frame, link, placement, shape, center, radius, cover, capsule, exact, barrel, climber, axis, polytope }
-    }
-
-    /// The capsule (link frame) whose closed-form distances are this part's: its own capsule
-    /// when it is a ball or a capsule, a cylinder's barrel, else `None`.
-    pub(crate) fn closed_capsule(&self) -> Option<&BoundingCapsule> {
-        if self.exact { Some(&self.capsule) } else { self.barrel.as_ref() }
-    }
-
-    /// Whether a closed-form contact with this part's [`closed_capsule`](Self::closed_capsule)
-    /// `capsule` (world), whose axis witness is `axis_point`, is this part's contact: always
-    /// for a ball or a capsule; for a cylinder, when the pair is apart and the axis point lies
-    /// strictly between the ends (a contact at a rim or a cap, or a penetration, goes to GJK
-    /// and EPA).
-    pub(crate) fn on_side(&self, capsule: &BoundingCapsule, axis_point: &Point3<f64>, distance: f64) -> bool {
-        if self.exact {
-            return true;
-        }
-        let ab = capsule.b - capsule.a;
-        let t = (axis_point - capsule.a).dot(&ab) / ab.norm_squared();
-        // A margin of 1e-9 of the length: at an end itself the nearest point may be on the rim.
-        distance > 0.0 && t > 1e-9 && t < 1.0 - 1e-9
+        Self { frame, link, placement, shape, center, radius, cover, capsule, exact, climber, axis, polytope }
     }
 
     /// Every collision shape of `model` (convex hulls for meshes).

@@ -260,16 +260,11 @@ pub(crate) fn contact(
     if ca.distance_to(&cb) > horizon {
         return None;
     }
-    // Balls, capsules and cylinders' sides in closed form (a cylinder's barrel only where its
-    // surface is the cylinder's: `Part::on_side`).
-    if let (Some(sa), Some(sb)) = (a.closed_capsule(), b.closed_capsule()) {
-        let (sa, sb) = (sa.transformed(pose_a), sb.transformed(pose_b));
-        if let Some(c) = contact_capsule_capsule(&sa, &sb)
-            && a.on_side(&sa, &(c.point_a - sa.radius * c.normal), c.distance)
-            && b.on_side(&sb, &(c.point_b + sb.radius * c.normal), c.distance)
-        {
-            return (c.distance < horizon).then_some(c);
-        }
+    if a.exact
+        && b.exact
+        && let Some(c) = contact_capsule_capsule(&ca, &cb)
+    {
+        return (c.distance < horizon).then_some(c);
     }
     let (wa, wb) = (pose_to_parry(&(pose_a * a.placement)), pose_to_parry(&(pose_b * b.placement)));
     let (warm, epa) = scratch.take();
@@ -323,16 +318,14 @@ fn narrow_part_obstacle(
     horizon: f64,
     mut scratch: Scratch,
 ) -> Option<Contact> {
-    if let Some(capsule) = a.closed_capsule() {
-        let capsule = capsule.transformed(pose_a);
+    if a.exact {
+        let capsule = a.capsule.transformed(pose_a);
         let closed = match (b.ball, b.cuboid) {
             (Some((center, radius)), _) => contact_capsule_ball(&capsule, &center, radius),
             (_, Some(half)) => contact_capsule_box(&capsule, &b.pose, &half),
             _ => None,
         };
-        if let Some(c) = closed
-            && a.on_side(&capsule, &(c.point_a - capsule.radius * c.normal), c.distance)
-        {
+        if let Some(c) = closed {
             return (c.distance < horizon).then_some(c);
         }
     }
