@@ -4,11 +4,11 @@
 use std::sync::Arc;
 
 use nalgebra::Point3;
-use parry3d_f64::shape::{Ball, Segment, Shape, SharedShape, SupportMap};
+use parry3d_f64::shape::{Ball, Segment, SharedShape, SupportMap};
 use pmp_chain::{FrameId, Pose};
 
 use crate::convert::point_from_parry;
-use crate::support::{COLD, ClimbingHull, Hinted};
+use crate::support::{COLD, ClimbingHull, Hinted, polytope};
 use crate::{BoundingCapsule, CollisionModel, Sphere, bounding_capsule, cover_spheres};
 
 /// A ball's centre, as a support map: a ball is met by its centre, a radius further (its
@@ -127,15 +127,4 @@ impl Core<'_> {
             Core::Map(_) => COLD,
         }
     }
-}
-
-/// Whether GJK meets `shape` as a polytope (its support points are vertices): a box, a hull,
-/// a segment or a triangle. (A ball's centre and a part's capsule axis are polytopes too; the
-/// callers say so.)
-pub(crate) fn polytope(shape: &dyn Shape) -> bool {
-    use parry3d_f64::shape::ShapeType;
-    matches!(
-        shape.shape_type(),
-        ShapeType::Cuboid | ShapeType::ConvexPolyhedron | ShapeType::Segment | ShapeType::Triangle
-    )
 }

@@ -180,7 +180,7 @@ pub(crate) struct PlacedObstacle<'a> {
     ball: Option<(Point3<f64>, f64)>,
     /// For a box: its half extents (its pose is `pose`).
     cuboid: Option<Vector3<f64>>,
-    /// Whether its core is a polytope ([`crate::part::polytope`]).
+    /// Whether its core is a polytope ([`crate::support::polytope`]).
     polytope: bool,
     pose: Pose,
     /// Its pose for parry, converted on the first query that needs it.
@@ -355,7 +355,7 @@ fn narrow_part_obstacle(
 /// leaves its last direction there; EPA works in `epa`'s buffers. As parry's
 /// `contact_support_map_support_map`, warm-started and without allocating.
 ///
-/// Only polytopes are warm-started ([`crate::part::polytope`]): from the last direction GJK ends at once on
+/// Only polytopes are warm-started ([`crate::support::polytope`]): from the last direction GJK ends at once on
 /// the same vertices, while on a curved core (a cylinder) it starts on nearly coincident
 /// support points and converges slower than from the line between the frames (measured on
 /// two Pandas' cylinders: 12 % slower).

@@ -1,4 +1,5 @@
-//! A convex hull's support map by hill climbing, for GJK on link hulls.
+//! Support maps for GJK: a convex hull's by hill climbing (on link hulls), and which shapes GJK
+//! meets as polytopes.
 //!
 //! parry's `ConvexPolyhedron` finds a support point by scanning every vertex; GJK asks for one
 //! per iteration, so on a 150-vertex link hull the scan is most of a distance query. Climbing
@@ -7,7 +8,7 @@
 use std::cell::Cell;
 
 use parry3d_f64::math::Vector;
-use parry3d_f64::shape::{ConvexPolyhedron, SupportMap};
+use parry3d_f64::shape::{ConvexPolyhedron, Shape, ShapeType, SupportMap};
 
 /// A convex polyhedron's support points by hill climbing on its edge graph (GJK meets it
 /// through [`Hinted`]): from the best of a few fixed starting vertices, or from the last
@@ -145,6 +146,16 @@ impl SupportMap for Hinted<'_> {
         self.at.set(i);
         self.hull.points[i as usize]
     }
+}
+
+/// Whether GJK meets `shape` as a polytope (its support points are vertices): a box, a hull,
+/// a segment or a triangle. (A ball's centre and a part's capsule axis are polytopes too; the
+/// callers say so.)
+pub(crate) fn polytope(shape: &dyn Shape) -> bool {
+    matches!(
+        shape.shape_type(),
+        ShapeType::Cuboid | ShapeType::ConvexPolyhedron | ShapeType::Segment | ShapeType::Triangle
+    )
 }
 
 #[cfg(test)]

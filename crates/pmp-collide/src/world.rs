@@ -123,7 +123,7 @@ impl Obstacle {
         } else if let Some(c) = shape.as_cuboid() {
             ShapeKind::Cuboid(Vector3::new(c.half_extents.x, c.half_extents.y, c.half_extents.z))
         } else {
-            ShapeKind::Other { polytope: crate::part::polytope(&*shape) }
+            ShapeKind::Other { polytope: crate::support::polytope(&*shape) }
         };
         Ok(Self { name: name.to_owned(), shape, pose, motion: Motion::Fixed, bound, kind })
     }
