@@ -122,6 +122,17 @@ impl ObstacleField {
     pub fn pairs(&self) -> &ObstaclePairs {
         &self.pairs
     }
+
+    /// Every proximity within d₀ at `state`, through `work`'s memo (the stiffness passes read
+    /// those of the torques at the same state).
+    fn each_proximity(&self, state: &State, clock: &Clock, work: &mut FieldWork, f: impl FnMut(Proximity)) {
+        let mut cold = None;
+        let Nearest { narrow, memo, .. } = Nearest::of(work, &mut cold);
+        let find = |found: &mut dyn FnMut(Proximity)| {
+            self.pairs.proximities(state, clock.t, self.barrier.influence, narrow, found)
+        };
+        memo.each(clock.t, &[state.q], find, f);
+    }
 }
 
 /// What an [`ObstacleField`] measures, without its barrier: a body's shapes (or their
@@ -159,6 +170,14 @@ impl ObstaclePairs {
     /// Its number of (shape, obstacle) pairs.
     pub(crate) fn pair_count(&self) -> usize {
         self.parts.len() * self.world.obstacles().len()
+    }
+
+    /// The most proximities one pass can report: one per pair, one per cover ball against a
+    /// half-space.
+    fn proximity_capacity(&self) -> usize {
+        let covers: usize = self.parts.iter().map(|p| p.cover.len()).sum();
+        let planes = self.world.obstacles().iter().filter(|o| o.bound().is_none()).count();
+        self.pair_count() + planes * covers
     }
 
     /// [`for_each_proximity`](Self::for_each_proximity), the queries warm-started from and
@@ -218,11 +237,12 @@ impl Field for ObstacleField {
     fn gating(&self) -> Gating {
         Gating::Paced
     }
-    fn make_work(&self, _model: &pmp_chain::Model) -> FieldWork {
-        Nearest::work(self.pairs.parts.iter().map(|p| p.frame), self.pairs.pair_count())
+    fn make_work(&self, model: &pmp_chain::Model) -> FieldWork {
+        let frames = self.pairs.parts.iter().map(|p| p.frame);
+        Nearest::<Proximity>::work(frames, self.pairs.pair_count(), self.pairs.proximity_capacity(), 1 + model.dof())
     }
     fn hold(&self, _state: &State, work: &FieldWork) -> f64 {
-        Nearest::hold(work, &self.barrier)
+        Nearest::<Proximity>::hold(work, &self.barrier)
     }
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Products
@@ -237,11 +257,14 @@ impl Field for ObstacleField {
     ) -> Result<(), FieldError> {
         let mut nearest = f64::INFINITY;
         let mut cold = None;
-        let Nearest { clearance, wrenches, narrow } = Nearest::of(work, &mut cold);
+        let Nearest { clearance, wrenches, narrow, memo } = Nearest::of(work, &mut cold);
         // A link's contacts are summed into one wrench (force, moment about the world origin)
         // and mapped by one Jᵀ walk per link, not one per contact.
         wrenches.iter_mut().for_each(|(_, f, m)| (*f, *m) = (Vector3::zeros(), Vector3::zeros()));
-        self.pairs.proximities(state, clock.t, self.barrier.influence, narrow, |p| {
+        let find = |found: &mut dyn FnMut(Proximity)| {
+            self.pairs.proximities(state, clock.t, self.barrier.influence, narrow, found)
+        };
+        memo.each(clock.t, &[state.q], find, |p| {
             nearest = nearest.min(p.distance);
             let (f, _) = self.barrier.force(p.distance);
             // Away from the obstacle: −n, so that τ = Jᵀ F = f·∂d/∂q climbs the clearance.
@@ -269,20 +292,16 @@ impl Field for ObstacleField {
         jacobian: &mut Matrix6xX<f64>,
         h: &mut DMatrix<f64>,
     ) {
-        let mut cold = None;
-        let narrow = &mut Nearest::of(work, &mut cold).narrow;
         // Gauss–Newton: H += κ g gᵀ with g = ∂d/∂q = −Jₚᵀ n and κ = −f′(d) ≥ 0 (symmetric PSD).
-        self.pairs.proximities(state, clock.t, self.barrier.influence, narrow, |p| {
+        self.each_proximity(state, clock, work, |p| {
             let (_, kappa) = self.barrier.force(p.distance);
             add_point_stiffness(state, p.frame, &p.point, &p.normal, kappa, jacobian, h);
         });
     }
 
     fn add_stiffness_product(&self, state: &State, clock: &Clock, work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
-        let mut cold = None;
-        let narrow = &mut Nearest::of(work, &mut cold).narrow;
         // H v = κ g (g·v) = Jᵀ (κ (n·J v) n): two O(n) passes per close pair.
-        self.pairs.proximities(state, clock.t, self.barrier.influence, narrow, |p| {
+        self.each_proximity(state, clock, work, |p| {
             let (_, kappa) = self.barrier.force(p.distance);
             let rate = p.normal.dot(&state.data.point_velocity(state.model, p.frame, &p.point, v));
             state.data.add_force_torques(state.model, p.frame, &p.point, &(kappa * rate * p.normal), out);

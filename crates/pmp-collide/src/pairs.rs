@@ -97,6 +97,19 @@ impl SelfCollisionField {
     }
 }
 
+impl SelfCollisionField {
+    /// Every proximity within d₀ at `state`, through `work`'s memo (the stiffness passes read
+    /// those of the torques at the same posture).
+    fn each_proximity(&self, state: &State, work: &mut FieldWork, f: impl FnMut(PairProximity)) {
+        let mut cold = None;
+        let Nearest { narrow, memo, .. } = Nearest::of(work, &mut cold);
+        let find = |found: &mut dyn FnMut(PairProximity)| {
+            self.pairs.proximities(state, self.barrier.influence(), narrow, found)
+        };
+        memo.each(0.0, &[state.q], find, f);
+    }
+}
+
 impl Field for SelfCollisionField {
     fn name(&self) -> &str {
         &self.name
@@ -104,11 +117,12 @@ impl Field for SelfCollisionField {
     fn gating(&self) -> Gating {
         Gating::Paced
     }
-    fn make_work(&self, _model: &pmp_chain::Model) -> FieldWork {
-        Nearest::work(std::iter::empty(), self.pairs.pair_count())
+    fn make_work(&self, model: &pmp_chain::Model) -> FieldWork {
+        let pairs = self.pairs.pair_count();
+        Nearest::<PairProximity>::work(std::iter::empty(), pairs, pairs, 1 + model.dof())
     }
     fn hold(&self, _state: &State, work: &FieldWork) -> f64 {
-        Nearest::hold(work, &self.barrier)
+        Nearest::<PairProximity>::hold(work, &self.barrier)
     }
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Products
@@ -123,8 +137,11 @@ impl Field for SelfCollisionField {
     ) -> Result<(), FieldError> {
         let mut nearest = f64::INFINITY;
         let mut cold = None;
-        let Nearest { clearance, narrow, .. } = Nearest::of(work, &mut cold);
-        self.pairs.proximities(state, self.barrier.influence(), narrow, |p| {
+        let Nearest { clearance, narrow, memo, .. } = Nearest::of(work, &mut cold);
+        let find = |found: &mut dyn FnMut(PairProximity)| {
+            self.pairs.proximities(state, self.barrier.influence(), narrow, found)
+        };
+        memo.each(0.0, &[state.q], find, |p| {
             nearest = nearest.min(p.distance);
             let (f, _) = self.barrier.force(p.distance);
             let (m, d) = (state.model, state.data);
@@ -143,11 +160,9 @@ impl Field for SelfCollisionField {
         jacobian: &mut Matrix6xX<f64>,
         h: &mut DMatrix<f64>,
     ) {
-        let mut cold = None;
-        let narrow = &mut Nearest::of(work, &mut cold).narrow;
         // Gauss–Newton: H += κ g gᵀ, g = ∂d/∂q = J_bᵀ n − J_aᵀ n (two points, one body). g is
         // built in blocks of columns on the stack, so that no buffer of n is needed.
-        self.pairs.proximities(state, self.barrier.influence(), narrow, |p| {
+        self.each_proximity(state, work, |p| {
             let (_, kappa) = self.barrier.force(p.distance);
             add_outer(h, kappa, |start, out| {
                 let (m, d) = (state.model, state.data);
@@ -164,10 +179,8 @@ impl Field for SelfCollisionField {
     }
 
     fn add_stiffness_product(&self, state: &State, _clock: &Clock, work: &mut FieldWork, v: &[f64], out: &mut [f64]) {
-        let mut cold = None;
-        let narrow = &mut Nearest::of(work, &mut cold).narrow;
         // H v = κ g (g·v), g·v = n·(v_b − v_a): the rate at which the clearance closes.
-        self.pairs.proximities(state, self.barrier.influence(), narrow, |p| {
+        self.each_proximity(state, work, |p| {
             let (_, kappa) = self.barrier.force(p.distance);
             let (m, d) = (state.model, state.data);
             let rate = p
@@ -283,6 +296,20 @@ impl BodyCollisionField {
     }
 }
 
+impl BodyCollisionField {
+    /// Every proximity within d₀ between the bodies at `a` and `b`, through `work`'s memo (the
+    /// stiffness passes, each side's and the cross blocks, read those of the torques at the
+    /// same postures).
+    fn each_proximity(&self, a: &State, b: &State, work: &mut FieldWork, f: impl FnMut(PairProximity)) {
+        let mut cold = None;
+        let Nearest { narrow, memo, .. } = Nearest::of(work, &mut cold);
+        let find = |found: &mut dyn FnMut(PairProximity)| {
+            self.pairs.proximities(a, b, self.barrier.influence(), narrow, found)
+        };
+        memo.each(0.0, &[a.q, b.q], find, f);
+    }
+}
+
 impl CouplingField for BodyCollisionField {
     fn name(&self) -> &str {
         &self.name
@@ -290,8 +317,9 @@ impl CouplingField for BodyCollisionField {
     fn gating(&self) -> Gating {
         Gating::Paced
     }
-    fn make_work(&self, _a: &pmp_chain::Model, _b: &pmp_chain::Model) -> FieldWork {
-        Nearest::work(std::iter::empty(), self.pairs.pair_count())
+    fn make_work(&self, a: &pmp_chain::Model, b: &pmp_chain::Model) -> FieldWork {
+        let pairs = self.pairs.pair_count();
+        Nearest::<PairProximity>::work(std::iter::empty(), pairs, pairs, 1 + a.dof() + b.dof())
     }
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Products
@@ -305,9 +333,7 @@ impl CouplingField for BodyCollisionField {
         tau_a: &mut [f64],
         tau_b: &mut [f64],
     ) -> Result<(), FieldError> {
-        let mut cold = None;
-        let narrow = &mut Nearest::of(work, &mut cold).narrow;
-        self.pairs.proximities(a, b, self.barrier.influence(), narrow, |p| {
+        self.each_proximity(a, b, work, |p| {
             let (f, _) = self.barrier.force(p.distance);
             a.data.add_force_torques(a.model, p.frame_a, &p.point_a, &(-f * p.normal), tau_a);
             b.data.add_force_torques(b.model, p.frame_b, &p.point_b, &(f * p.normal), tau_b);
@@ -324,9 +350,7 @@ impl CouplingField for BodyCollisionField {
         jacobian: &mut Matrix6xX<f64>,
         h: &mut DMatrix<f64>,
     ) {
-        let mut cold = None;
-        let narrow = &mut Nearest::of(work, &mut cold).narrow;
-        self.pairs.proximities(a, b, self.barrier.influence(), narrow, |p| {
+        self.each_proximity(a, b, work, |p| {
             let (_, kappa) = self.barrier.force(p.distance);
             match side {
                 Side::A => add_point_stiffness(a, p.frame_a, &p.point_a, &p.normal, kappa, jacobian, h),
@@ -345,9 +369,7 @@ impl CouplingField for BodyCollisionField {
         h_ab: &mut DMatrix<f64>,
     ) {
         // H_ab = κ g_a g_bᵀ with g_a = −J_aᵀ n, g_b = J_bᵀ n (the blocks of κ g gᵀ, g = ∂d/∂q).
-        let mut cold = None;
-        let narrow = &mut Nearest::of(work, &mut cold).narrow;
-        self.pairs.proximities(a, b, self.barrier.influence(), narrow, |p| {
+        self.each_proximity(a, b, work, |p| {
             let (_, kappa) = self.barrier.force(p.distance);
             a.data.jacobian_into(a.model, p.frame_a, &p.point_a, jac_a);
             b.data.jacobian_into(b.model, p.frame_b, &p.point_b, jac_b);
@@ -372,9 +394,7 @@ impl CouplingField for BodyCollisionField {
         out: &mut [f64],
     ) {
         // Side a: H_a v = J_aᵀ (κ (n·J_a v) n); side b likewise.
-        let mut cold = None;
-        let narrow = &mut Nearest::of(work, &mut cold).narrow;
-        self.pairs.proximities(a, b, self.barrier.influence(), narrow, |p| {
+        self.each_proximity(a, b, work, |p| {
             let (_, kappa) = self.barrier.force(p.distance);
             let (state, frame, point) = match side {
                 Side::A => (a, p.frame_a, &p.point_a),

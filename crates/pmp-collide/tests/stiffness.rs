@@ -346,3 +346,84 @@ fn the_body_collision_stiffness_is_gauss_newton_of_the_pair_distances_on_each_si
         }
     }
 }
+
+/// The stiffness passes read the proximities the torques found at the same posture (the memo
+/// in the field's workspace), and query afresh anywhere else. In one workspace: the torques at
+/// q₁, then the stiffness and a stiffness product at q₁, must equal those of a fresh workspace
+/// at q₁; then the stiffness at q₂ (every joint 0.02 rad away) must equal a fresh one at q₂,
+/// and differ from q₁'s (so that a stale memo would fail). The bound, 1e-9 of the block's
+/// largest entry: a warm and a cold query end on the same simplex features and agree to
+/// rounding (1e-13 measured, warm_started_queries_give_the_cold_answers), while moving the
+/// arm by 0.02 rad changes the block by ~1e-2 of it.
+#[test]
+fn stiffness_passes_reuse_the_torques_proximities_only_at_the_same_state() {
+    let (robot, field, q1) = obstacle_scene(false);
+    let model = robot.model();
+    let n = q1.len();
+    let q2: Vec<f64> = q1.iter().map(|x| x + 0.02).collect();
+    let stiffness = |q: &[f64], work: &mut FieldWork| {
+        let mut data = Data::new(model);
+        let s = state(model, &mut data, q);
+        let mut h = DMatrix::zeros(n, n);
+        field.add_stiffness(&s, &CLOCK, work, &mut Matrix6xX::zeros(n), &mut h);
+        h
+    };
+    let product = |q: &[f64], work: &mut FieldWork| {
+        let mut data = Data::new(model);
+        let s = state(model, &mut data, q);
+        let v: Vec<f64> = (0..n).map(|i| 1.0 - 0.1 * i as f64).collect();
+        let mut out = vec![0.0; n];
+        field.add_stiffness_product(&s, &CLOCK, work, &v, &mut out);
+        DMatrix::from_vec(n, 1, out)
+    };
+    let close = |what: &str, a: &DMatrix<f64>, b: &DMatrix<f64>| {
+        let scale = b.amax();
+        assert!(scale > 0.0, "{what}: pairs within d₀");
+        assert!((a - b).amax() <= 1e-9 * scale, "{what}: {:e} of {scale:e}", (a - b).amax());
+    };
+    let mut work = field.make_work(model);
+    {
+        let mut data = Data::new(model);
+        let s = state(model, &mut data, &q1);
+        field.add_torques(&s, &CLOCK, &mut work, &mut vec![0.0; n]).unwrap();
+    }
+    close("stiffness at q₁", &stiffness(&q1, &mut work), &stiffness(&q1, &mut field.make_work(model)));
+    close("product at q₁", &product(&q1, &mut work), &product(&q1, &mut field.make_work(model)));
+    let (at_q2, fresh_q2) = (stiffness(&q2, &mut work), stiffness(&q2, &mut field.make_work(model)));
+    close("stiffness at q₂", &at_q2, &fresh_q2);
+    let at_q1 = stiffness(&q1, &mut field.make_work(model));
+    assert!((&at_q2 - &at_q1).amax() > 1e-3 * at_q1.amax(), "q₂'s block is not q₁'s");
+
+    // Two bodies: each side's block and the cross block after the torques, then at a new pair.
+    let collision = CollisionModel::from_robot(&robot).unwrap();
+    let a = model.clone();
+    // Side by side, 30 cm apart: their upper arms within d₀ = 20 cm.
+    let b = model.placed_at(&Pose::translation(0.3, 0.0, 0.0));
+    let field = BodyCollisionField::new(&collision, &collision, Barrier::new(0.2, 0.5).unwrap());
+    let blocks = |qa: &[f64], qb: &[f64], work: &mut FieldWork| {
+        let (mut da, mut db) = (Data::new(&a), Data::new(&b));
+        let (sa, sb) = (state(&a, &mut da, qa), state(&b, &mut db, qb));
+        let pair = Pair { a: sa, b: sb };
+        let (mut ja, mut jb) = (Matrix6xX::zeros(n), Matrix6xX::zeros(n));
+        let (mut ha, mut hb, mut hab) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+        field.add_stiffness(&pair, &CLOCK, work, Side::A, &mut ja, &mut ha);
+        field.add_stiffness(&pair, &CLOCK, work, Side::B, &mut jb, &mut hb);
+        field.add_cross_stiffness(&pair, &CLOCK, work, &mut ja, &mut jb, &mut hab);
+        [ha, hb, hab]
+    };
+    let mut work = field.make_work(&a, &b);
+    {
+        let (mut da, mut db) = (Data::new(&a), Data::new(&b));
+        let pair = Pair { a: state(&a, &mut da, &q1), b: state(&b, &mut db, &q1) };
+        field.add_torques(&pair, &CLOCK, &mut work, &mut vec![0.0; n], &mut vec![0.0; n]).unwrap();
+    }
+    let (kept, fresh) = (blocks(&q1, &q1, &mut work), blocks(&q1, &q1, &mut field.make_work(&a, &b)));
+    for (what, k, f) in
+        [("side a", &kept[0], &fresh[0]), ("side b", &kept[1], &fresh[1]), ("cross", &kept[2], &fresh[2])]
+    {
+        close(what, k, f);
+    }
+    let (moved, fresh) = (blocks(&q1, &q2, &mut work), blocks(&q1, &q2, &mut field.make_work(&a, &b)));
+    close("side b at a new posture of b", &moved[1], &fresh[1]);
+    assert!((&moved[1] - &kept[1]).amax() > 1e-3 * kept[1].amax(), "b's block moved with b");
+}
