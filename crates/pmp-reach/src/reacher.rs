@@ -348,7 +348,8 @@ impl Reacher {
     }
 
     /// [`reach`](Self::reach) in `work`'s buffers: the same result, with less allocation when
-    /// `work` is passed from reach to reach (at 1024 joints a fresh reach allocates ≈ 1.2 MB).
+    /// `work` is passed from reach to reach (at 1024 joints a fresh reach allocates ≈ 1.5 MB, a
+    /// renewed one ≈ 0.13 MB: its scene and its report).
     pub fn reach_with(&self, target: &Target, work: &mut ReachWork) -> Result<ReachResult, ReachError> {
         let clock = Instant::now();
         if self.options.mode == Mode::Pose && target.target_rotation().is_none() {

@@ -197,7 +197,41 @@ impl RosenbrockWork {
         }
         zeroed(&mut old.weights0, 2 * g);
         zeroed(&mut old.sigma0, g);
-        Self { tolerance, bodies, clusters, t0: flow.t, step_guess: None, converged: true, settle, ..old }
+        // Every field named: a field added later must say whether a new gesture keeps it.
+        let RosenbrockWork {
+            f_prev,
+            y_prev,
+            ysub,
+            fsub,
+            stages,
+            y_new,
+            weights0,
+            sigma0,
+            tolerance: _,
+            bodies: _,
+            clusters: _,
+            t0: _,
+            step_guess: _,
+            converged: _,
+            settle: _,
+        } = old;
+        Self {
+            tolerance,
+            bodies,
+            clusters,
+            f_prev,
+            y_prev,
+            ysub,
+            fsub,
+            stages,
+            y_new,
+            weights0,
+            sigma0,
+            t0: flow.t,
+            step_guess: None,
+            converged: true,
+            settle,
+        }
     }
 
     /// Every body's C·H with H = Σ_g w_g H_g at `y` (FK already at `y`, clock set): dense
