@@ -197,36 +197,20 @@ impl RosenbrockWork {
         }
         zeroed(&mut old.weights0, 2 * g);
         zeroed(&mut old.sigma0, g);
-        // Every field named: a field added later must say whether a new gesture keeps it.
-        let RosenbrockWork {
-            f_prev,
-            y_prev,
-            ysub,
-            fsub,
-            stages,
-            y_new,
-            weights0,
-            sigma0,
-            tolerance: _,
-            bodies: _,
-            clusters: _,
-            t0: _,
-            step_guess: _,
-            converged: _,
-            settle: _,
-        } = old;
+        // Every field named (no `..old`): a field added later must say whether a new gesture
+        // keeps it.
         Self {
             tolerance,
             bodies,
             clusters,
-            f_prev,
-            y_prev,
-            ysub,
-            fsub,
-            stages,
-            y_new,
-            weights0,
-            sigma0,
+            f_prev: old.f_prev,
+            y_prev: old.y_prev,
+            ysub: old.ysub,
+            fsub: old.fsub,
+            stages: old.stages,
+            y_new: old.y_new,
+            weights0: old.weights0,
+            sigma0: old.sigma0,
             t0: flow.t,
             step_guess: None,
             converged: true,
