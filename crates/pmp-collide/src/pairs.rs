@@ -99,7 +99,8 @@ impl SelfCollisionField {
 
 impl SelfCollisionField {
     /// Every proximity within d₀ at `state`, through `work`'s memo (the stiffness passes read
-    /// those of the torques at the same posture).
+    /// those of the torques at the same posture; the memo's time is fixed at 0, since a body's
+    /// own pairs do not move with time).
     fn each_proximity(&self, state: &State, work: &mut FieldWork, f: impl FnMut(PairProximity)) {
         let mut cold = None;
         let Nearest { narrow, memo, .. } = Nearest::of(work, &mut cold);
@@ -136,19 +137,17 @@ impl Field for SelfCollisionField {
         tau: &mut [f64],
     ) -> Result<(), FieldError> {
         let mut nearest = f64::INFINITY;
-        let mut cold = None;
-        let Nearest { clearance, narrow, memo, .. } = Nearest::of(work, &mut cold);
-        let find = |found: &mut dyn FnMut(PairProximity)| {
-            self.pairs.proximities(state, self.barrier.influence(), narrow, found)
-        };
-        memo.each(0.0, &[state.q], find, |p| {
+        self.each_proximity(state, work, |p| {
             nearest = nearest.min(p.distance);
             let (f, _) = self.barrier.force(p.distance);
             let (m, d) = (state.model, state.data);
             d.add_force_torques(m, p.frame_a, &p.point_a, &(-f * p.normal), tau);
             d.add_force_torques(m, p.frame_b, &p.point_b, &(f * p.normal), tau);
         });
-        *clearance = nearest;
+        // For `hold` (a workspace made elsewhere keeps none).
+        if let Some(n) = work.get_mut::<Nearest<PairProximity>>() {
+            n.clearance = nearest;
+        }
         Ok(())
     }
 
@@ -299,7 +298,7 @@ impl BodyCollisionField {
 impl BodyCollisionField {
     /// Every proximity within d₀ between the bodies at `a` and `b`, through `work`'s memo (the
     /// stiffness passes, each side's and the cross blocks, read those of the torques at the
-    /// same postures).
+    /// same postures; no time in the memo's key, as for self-collision).
     fn each_proximity(&self, a: &State, b: &State, work: &mut FieldWork, f: impl FnMut(PairProximity)) {
         let mut cold = None;
         let Nearest { narrow, memo, .. } = Nearest::of(work, &mut cold);
