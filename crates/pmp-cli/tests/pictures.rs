@@ -74,6 +74,8 @@ fn task(field: &str, kind: TaskKind, error: f64, tolerance: f64) -> TaskReport {
         reached: error <= tolerance,
         value: Vector3::zeros(),
         goal: Vector3::zeros(),
+        // Judged at the end of `report`'s run.
+        at: 1.5,
     }
 }
 
@@ -146,6 +148,12 @@ fn status_lines_say_reached_or_not_per_task() {
         ]
     );
     assert_eq!(status::status_lines(&report(Vec::new())).len(), 1);
+    // A task whose gate closed before the end (a hand-over's meeting) says when it was judged.
+    let earlier = report(vec![TaskReport { at: 0.8, ..task("tip", TaskKind::Position, 3e-11, 1e-3) }]);
+    assert_eq!(
+        status::status_lines(&earlier)[1],
+        "arm/tip: error at t = 0.80 s 3.00e-11 m, tolerance 0.001 m: reached"
+    );
     assert_eq!(status::number(-0.000123456), "-1.23e-4");
     assert_eq!(status::number(12345.0), "1.23e4");
     assert_eq!(status::number(1.0), "1");

@@ -160,6 +160,12 @@ impl ObstaclePairs {
         &self.world
     }
 
+    /// Takes up (`carried`) or puts down the shapes on `frame` (see [`Field::carry`]); whether
+    /// any changed. A shape put down is skipped until taken up again.
+    pub fn carry(&mut self, frame: FrameId, carried: bool) -> bool {
+        crate::part::carry(&mut self.parts, frame, carried)
+    }
+
     /// Calls `f` for every (shape, obstacle) pair closer than `horizon` at this state and time
     /// `t`: the closest points of each pair (closed forms, GJK or parry's query, after the
     /// bounding-volume rejections), and one contact per cover ball against a half-space.
@@ -196,7 +202,7 @@ impl ObstaclePairs {
             let placed = PlacedObstacle::new(obstacle, t);
             if let Some(plane) = &placed.plane {
                 let normal = -plane.0;
-                for part in &self.parts {
+                for part in self.parts.iter().filter(|p| p.carried) {
                     plane_contacts(part, state.data.frame_pose(part.frame), plane, horizon, |point, distance| {
                         f(Proximity { frame: part.frame, obstacle: index, point, normal, distance });
                     });
@@ -206,7 +212,7 @@ impl ObstaclePairs {
             let Some((c, r)) = placed.bound else { continue };
             for (i, part) in self.parts.iter().enumerate() {
                 // The first cull on the centres placed above: most pairs end here.
-                if balls_apart(&narrow.centre(i), part.radius, &c, r, horizon) {
+                if !part.carried || balls_apart(&narrow.centre(i), part.radius, &c, r, horizon) {
                     continue;
                 }
                 let pose = state.data.frame_pose(part.frame);
@@ -246,6 +252,12 @@ impl Field for ObstacleField {
     }
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Products
+    }
+    fn carry(&mut self, frame: FrameId, carried: bool) -> bool {
+        self.pairs.carry(frame, carried)
+    }
+    fn reset(&mut self) {
+        self.pairs.parts.iter_mut().for_each(|p| p.carried = true);
     }
 
     fn add_torques(

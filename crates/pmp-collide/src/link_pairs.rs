@@ -6,7 +6,7 @@
 
 use nalgebra::{Point3, Vector3};
 use pmp_chain::{Data, FrameId, Model};
-use pmp_field::State;
+use pmp_field::{Side, State};
 
 use crate::part::Part;
 use crate::query::{Clearance, Contact, Narrow, balls_apart, closest, contact};
@@ -171,6 +171,17 @@ impl SelfPairs {
         &self.excluded
     }
 
+    /// Takes up (`carried`) or puts down the shapes on `frame` (a tool; see
+    /// [`Field::carry`](pmp_field::Field::carry)); whether any changed.
+    pub fn carry(&mut self, frame: FrameId, carried: bool) -> bool {
+        crate::part::carry(&mut self.parts, frame, carried)
+    }
+
+    /// Every shape carried again, as built.
+    pub(crate) fn carry_all(&mut self) {
+        self.parts.iter_mut().for_each(|p| p.carried = true);
+    }
+
     /// Calls `f` for every watched pair of shapes closer than `horizon` at this state.
     pub fn for_each_proximity(&self, state: &State, horizon: f64, f: impl FnMut(PairProximity)) {
         self.proximities(state, horizon, &mut Narrow::new(0), f);
@@ -193,7 +204,9 @@ impl SelfPairs {
         narrow.place(self.parts.iter().map(|p| state.data.frame_pose(p.frame) * p.center));
         for (k, &(i, j)) in self.pairs.iter().enumerate() {
             let (a, b) = (&self.parts[i], &self.parts[j]);
-            if balls_apart(&narrow.centre(i), a.radius, &narrow.centre(j), b.radius, horizon) {
+            if !(a.carried && b.carried)
+                || balls_apart(&narrow.centre(i), a.radius, &narrow.centre(j), b.radius, horizon)
+            {
                 continue;
             }
             let (pa, pb) = (state.data.frame_pose(a.frame), state.data.frame_pose(b.frame));
@@ -233,6 +246,21 @@ impl BodyPairs {
         Self { parts_a: Part::capsules(a), parts_b: Part::capsules(b) }
     }
 
+    /// Takes up (`carried`) or puts down the shapes body `side` has on `frame` (a tool handed
+    /// over; see [`Field::carry`](pmp_field::Field::carry)); whether any changed.
+    pub fn carry(&mut self, side: Side, frame: FrameId, carried: bool) -> bool {
+        let parts = match side {
+            Side::A => &mut self.parts_a,
+            Side::B => &mut self.parts_b,
+        };
+        crate::part::carry(parts, frame, carried)
+    }
+
+    /// Every shape carried again, as built.
+    pub(crate) fn carry_all(&mut self) {
+        self.parts_a.iter_mut().chain(&mut self.parts_b).for_each(|p| p.carried = true);
+    }
+
     /// Calls `f` for every (shape of `a`, shape of `b`) pair closer than `horizon`.
     pub fn for_each_proximity(&self, a: &State, b: &State, horizon: f64, f: impl FnMut(PairProximity)) {
         self.proximities(a, b, horizon, &mut Narrow::new(0), f);
@@ -257,10 +285,10 @@ impl BodyPairs {
         let centres_a = self.parts_a.iter().map(|p| a.data.frame_pose(p.frame) * p.center);
         narrow.place(centres_a.chain(self.parts_b.iter().map(|p| b.data.frame_pose(p.frame) * p.center)));
         let first_b = self.parts_a.len();
-        for (i, pa) in self.parts_a.iter().enumerate() {
+        for (i, pa) in self.parts_a.iter().enumerate().filter(|(_, p)| p.carried) {
             let (pose_a, centre_a) = (a.data.frame_pose(pa.frame), narrow.centre(i));
             for (j, pb) in self.parts_b.iter().enumerate() {
-                if balls_apart(&centre_a, pa.radius, &narrow.centre(first_b + j), pb.radius, horizon) {
+                if !pb.carried || balls_apart(&centre_a, pa.radius, &narrow.centre(first_b + j), pb.radius, horizon) {
                     continue;
                 }
                 let (pose_b, k) = (b.data.frame_pose(pb.frame), i * self.parts_b.len() + j);

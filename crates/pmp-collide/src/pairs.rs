@@ -122,6 +122,12 @@ impl Field for SelfCollisionField {
         let pairs = self.pairs.pair_count();
         Nearest::<PairProximity>::work(std::iter::empty(), pairs, pairs, 1 + model.dof())
     }
+    fn carry(&mut self, frame: FrameId, carried: bool) -> bool {
+        self.pairs.carry(frame, carried)
+    }
+    fn reset(&mut self) {
+        self.pairs.carry_all();
+    }
     fn hold(&self, _state: &State, work: &FieldWork) -> f64 {
         Nearest::<PairProximity>::hold(work, &self.barrier)
     }
@@ -319,6 +325,12 @@ impl CouplingField for BodyCollisionField {
     fn make_work(&self, a: &pmp_chain::Model, b: &pmp_chain::Model) -> FieldWork {
         let pairs = self.pairs.pair_count();
         Nearest::<PairProximity>::work(std::iter::empty(), pairs, pairs, 1 + a.dof() + b.dof())
+    }
+    fn carry(&mut self, side: Side, frame: FrameId, carried: bool) -> bool {
+        self.pairs.carry(side, frame, carried)
+    }
+    fn reset(&mut self) {
+        self.pairs.carry_all();
     }
     fn stiffness_forms(&self) -> StiffnessForms {
         StiffnessForms::Products

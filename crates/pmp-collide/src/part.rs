@@ -40,6 +40,9 @@ pub(crate) struct Part {
     pub(crate) axis: Option<Segment>,
     /// Whether its core for GJK is a polytope (see [`polytope`]).
     pub(crate) polytope: bool,
+    /// Whether the body holds it now: a tool's shape before it is taken up or after it is let
+    /// go is skipped by every query ([`carry`]).
+    pub(crate) carried: bool,
 }
 
 impl Part {
@@ -70,7 +73,21 @@ impl Part {
         let axis = shape.as_capsule().map(|c| c.segment);
         let polytope = exact || polytope(&*shape);
         let link = link.to_owned();
-        Self { frame, link, placement, shape, center, radius, cover, capsule, exact, climber, axis, polytope }
+        Self {
+            frame,
+            link,
+            placement,
+            shape,
+            center,
+            radius,
+            cover,
+            capsule,
+            exact,
+            climber,
+            axis,
+            polytope,
+            carried: true,
+        }
     }
 
     /// Every collision shape of `model` (convex hulls for meshes).
@@ -104,6 +121,16 @@ impl Part {
             None => self.shape.as_support_map().map(|map| (Core::Map(map), 0.0)),
         }
     }
+}
+
+/// Takes up (`carried`) or puts down every part on `frame`; whether any changed.
+pub(crate) fn carry(parts: &mut [Part], frame: FrameId, carried: bool) -> bool {
+    let mut changed = false;
+    for part in parts.iter_mut().filter(|p| p.frame == frame && p.carried != carried) {
+        part.carried = carried;
+        changed = true;
+    }
+    changed
 }
 
 /// A part's core for GJK: a hull climbed from a remembered vertex, or another support map.

@@ -412,3 +412,37 @@ fn warm_started_queries_give_the_cold_answers() {
     assert!(pairs >= 40 * 20 && penetrating >= 40, "{pairs} pairs within d₀, {penetrating} penetrating");
     assert!(worst <= 1e-6, "warm and cold torques differ by {worst:e} of their norm");
 }
+
+#[test]
+fn shapes_put_down_are_skipped_until_taken_up_and_reset_carries_them_all() {
+    // The forearm's shapes against the ball and the floor, put down (a tool let go of), taken up
+    // again, and carried again by `reset` (a gesture run again from its start).
+    let (robot, mut field, q) = scene(false);
+    let (model, mut data) = (robot.model(), Data::new(robot.model()));
+    let s = state(model, &mut data, &q);
+    let forearm = model.frame_id("forearm").unwrap();
+    let near = |field: &ObstacleField| {
+        let mut frames = Vec::new();
+        field.for_each_proximity(&s, 0.0, 0.1, |p| frames.push(p.frame));
+        frames
+    };
+    let all = near(&field);
+    assert!(all.contains(&forearm), "the scene's ball is within d₀ of the forearm: {all:?}");
+    let torques = |field: &ObstacleField| {
+        let mut work = field.make_work(model);
+        let mut tau = vec![0.0; model.dof()];
+        field.add_torques(&s, &Clock { t: 0.0, sigma: &[] }, &mut work, &mut tau).unwrap();
+        tau
+    };
+    let with = torques(&field);
+    assert!(Field::carry(&mut field, forearm, false), "the forearm has shapes: a change");
+    assert!(!Field::carry(&mut field, forearm, false), "already put down: no change");
+    let without: Vec<_> = all.iter().copied().filter(|f| *f != forearm).collect();
+    assert_eq!(near(&field), without);
+    assert_ne!(torques(&field), with, "the forearm's push is gone");
+    // A frame without shapes changes nothing.
+    assert!(!Field::carry(&mut field, model.frame_id("hand_tip").unwrap(), false));
+    field.reset();
+    assert_eq!(near(&field), all);
+    assert_eq!(torques(&field), with, "bit for bit as built");
+}

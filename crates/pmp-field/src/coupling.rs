@@ -1,7 +1,7 @@
 //! Fields between two bodies: they read both bodies' states and add torques to each.
 
 use nalgebra::{DMatrix, Matrix6xX};
-use pmp_chain::Model;
+use pmp_chain::{FrameId, Model};
 
 use crate::{Clock, FieldError, FieldWork, GateId, Gating, State, StiffnessForms};
 
@@ -142,4 +142,16 @@ pub trait CouplingField: Send + Sync + std::fmt::Debug {
     fn gates(&self) -> Vec<GateId> {
         Vec::new()
     }
+
+    /// Takes up or puts down the shapes body `side` has on `frame` (a tool handed over), as
+    /// [`Field::carry`](crate::Field::carry): returns whether any shape changed, and the caller
+    /// then makes the coupling a fresh workspace. The default has no shapes: `false`.
+    fn carry(&mut self, side: Side, frame: FrameId, carried: bool) -> bool {
+        let _ = (side, frame, carried);
+        false
+    }
+
+    /// The coupling as built, before a gesture is run again from its start: every shape
+    /// carried (as [`Field::reset`](crate::Field::reset)). The default does nothing.
+    fn reset(&mut self) {}
 }

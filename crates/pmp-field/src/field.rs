@@ -3,7 +3,7 @@
 use std::any::Any;
 
 use nalgebra::{DMatrix, Matrix6xX, Vector3};
-use pmp_chain::Model;
+use pmp_chain::{FrameId, Model};
 
 use crate::{Clock, FieldError, GateId, Gating, Goal, Push, State, StiffnessFactors};
 
@@ -262,6 +262,16 @@ pub trait Field: Send + Sync + std::fmt::Debug {
         let _ = (clock, gamma, gate, goal);
         Err(FieldError::Invalid { field: self.name().to_owned(), reason: "it has no goal to change".into() })
     }
+
+    /// Takes up (`carried`) or puts down the shapes this field keeps on `frame`: a tool held
+    /// from a time, or let go of (a hand-over). Returns whether any shape changed: the caller
+    /// then gives the field a fresh workspace, since what it remembered of the last state (a
+    /// memo of proximities, warm starts) no longer holds. Every shape is carried as built, and
+    /// [`reset`](Self::reset) carries them all again. The default has no shapes: `false`.
+    fn carry(&mut self, frame: FrameId, carried: bool) -> bool {
+        let _ = (frame, carried);
+        false
+    }
 }
 
 /// A boxed field is a field: code that chooses its fields at run time (a scenario's extra
@@ -293,6 +303,9 @@ impl<F: Field + ?Sized> Field for Box<F> {
     }
     fn reset(&mut self) {
         (**self).reset()
+    }
+    fn carry(&mut self, frame: FrameId, carried: bool) -> bool {
+        (**self).carry(frame, carried)
     }
     fn add_torques(
         &self,

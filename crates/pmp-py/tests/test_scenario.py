@@ -179,3 +179,21 @@ def test_controller_ticks_keep_the_rate_limits_and_land_on_the_goal(root):
     np.testing.assert_allclose(commands[-1], report["bodies"][0]["q_rad"], atol=1e-3)
     with pytest.raises(pmp.InputError):
         c.tick(np.zeros(6))
+
+
+def test_scene_tool_hand_over_is_the_file_s(root):
+    # scenarios/panda_pass_stick.toml's two tools through the builder: `from_` is the file's
+    # `from` (a Python keyword), and the scene writes the same hand-over.
+    scene = pmp.Scene("pass")
+    keys = dict(shape="capsule", radius=0.01, length=0.16)
+    scene.tool("stick", "giver", "panda_link8", translation=[0, 0, 0.2], until=1.2, **keys)
+    scene.tool("stick", "taker", "panda_link8", axis=[1, 0, 0], angle_deg=180, from_=1.2, **keys)
+    text = scene.to_toml()
+    assert "from = 1.2" in text and "until = 1.2" in text and "from_" not in text, text
+    report, _ = pmp.run_scenario(root / "scenarios" / "panda_pass_stick.toml")
+    [handover] = report["handovers"]
+    assert (handover["tool"], handover["from"], handover["to"]) == ("stick", "giver", "taker")
+    assert handover["gap_m"] < 2e-4 and handover["turn_deg"] < 0.1, handover
+    # The meeting's tasks are judged at the hand-over, the carrying at the end.
+    at = {(t["body"], t["field"]): t["at_s"] for t in report["tasks"]}
+    assert at[("taker", "tip")] == pytest.approx(handover["t_s"]) and at[("taker", "carry")] == report["final_time_s"]

@@ -11,10 +11,12 @@
 
 use std::sync::Arc;
 
-use pmp_chain::{Data, Model};
+use pmp_chain::{Data, FrameId, Model};
 use pmp_collide::{BodyPairs, CollisionModel, ObstaclePairs, SelfPairs, World};
-use pmp_field::State;
+use pmp_field::{Side, State};
 use pmp_synergy::Record;
+
+use crate::Holding;
 
 /// What one body is checked against.
 struct Watched {
@@ -148,8 +150,15 @@ impl Watch {
         deepest
     }
 
-    /// Every body's clearance at every sample of `record`.
-    pub fn measure(&self, record: &Record) -> Vec<BodyClearance> {
+    /// Every body's clearance at every sample of `record`; a tool's shape counts only while its
+    /// body holds it (`holdings`, whose times `as_run` maps onto the record's).
+    pub fn measure(
+        &mut self,
+        record: &Record,
+        holdings: &[Holding],
+        as_run: impl Fn(f64) -> f64,
+    ) -> Vec<BodyClearance> {
+        let held: Vec<(&Holding, f64, f64)> = holdings.iter().map(|h| (h, as_run(h.from), as_run(h.until))).collect();
         let mut out: Vec<BodyClearance> = self
             .names
             .iter()
@@ -165,6 +174,9 @@ impl Watch {
         let mut data: Vec<Data> = self.models.iter().map(Data::new).collect();
         let n = record.samples.len();
         for (k, s) in record.samples.iter().enumerate() {
+            for &(h, from, until) in &held {
+                self.carry(h.body, h.frame, from <= s.t && s.t < until);
+            }
             for ((d, m), b) in data.iter_mut().zip(&self.models).zip(&s.bodies) {
                 d.update(m, &b.q).expect("recorded postures fit their models");
             }
@@ -188,6 +200,32 @@ impl Watch {
             }
         }
         out
+    }
+
+    /// Every tool's shape counted as its body holds it at time `t` (as built).
+    pub(crate) fn hold_at(&mut self, holdings: &[Holding], t: f64) {
+        for h in holdings {
+            self.carry(h.body, h.frame, h.holds(t));
+        }
+    }
+
+    /// Takes up or puts down body `body`'s shapes on `frame`, in every check of it.
+    fn carry(&mut self, body: usize, frame: FrameId, carried: bool) {
+        let w = &mut self.bodies[body];
+        if let Some(o) = &mut w.obstacles {
+            o.carry(frame, carried);
+        }
+        if let Some(own) = &mut w.own {
+            own.carry(frame, carried);
+        }
+        for (i, j, between) in &mut self.pairs {
+            if *i == body {
+                between.carry(Side::A, frame, carried);
+            }
+            if *j == body {
+                between.carry(Side::B, frame, carried);
+            }
+        }
     }
 
     /// Per body, the closest pair of each kind at sample `s` (`data` updated to its postures).

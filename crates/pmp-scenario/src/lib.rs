@@ -22,7 +22,8 @@
 //! - `check`: the value checks every part shares (finite, positive, points, degrees, rotations);
 //! - `build/`: a checked scene, one file per part (gates, bodies, goals, networks, one function
 //!   per task kind, world, events);
-//! - `run`, `clearance`, [`report`]: running it, measuring clearances, writing the data files;
+//! - `run`, `clearance`, `holding`, `handover`, [`report`]: running it, measuring clearances
+//!   (a tool's shape counting while it is held) and hand-overs, writing the data files;
 //! - [`trajectory`](mod@trajectory): the gesture resampled for a robot's controller
 //!   ([`ScenarioRun::trajectory`]), written as CSV or as ROS 2 `JointTrajectory` JSON.
 //!
@@ -70,6 +71,8 @@ mod clearance;
 mod error;
 mod explain;
 pub mod format;
+mod handover;
+mod holding;
 mod lines;
 pub mod report;
 mod run;
@@ -84,6 +87,8 @@ pub use format::{
     BodySpec, EventSpec, GateSpec, GatingSpec, GeometrySpec, IntegratorSpec, InterpolationSpec, LimitsSpec,
     ObstacleSpec, PerJoint, PolicySpec, Scenario, ShapeSpec, TaskKindSpec, TaskSpec, TimingSpec, Tolerances, load,
 };
+pub use handover::HandOver;
+pub use holding::Holding;
 pub use run::{ScenarioRun, run, run_file, run_str};
 
 /// Something a scenario says that runs but is probably not what was meant (a start posture
@@ -94,7 +99,7 @@ pub use run::{ScenarioRun, run, run_file, run_str};
 pub struct Warning {
     /// What kind of slip, as report.json spells it (scenarios/README.md lists them): `urdf`,
     /// `joint_outside_limits`, `goal_beyond_reach`, `duration_before_deadline`, `no_obstacles`,
-    /// `frame_past_tip`, `near_half_turn`; after the run, `zmp_outside`.
+    /// `frame_past_tip`, `near_half_turn`; after the run, `zmp_outside` and `handover_gap`.
     pub kind: &'static str,
     /// The key it is about, such as `bodies[0].q0_deg` or `tasks[1].goal`.
     pub key: String,

@@ -43,6 +43,8 @@ struct TaskJson<'a> {
     why: Vec<WhyJson<'a>>,
     value: [f64; 3],
     goal: [f64; 3],
+    /// When it was judged: its gate's deadline, or the end of the run.
+    at_s: f64,
 }
 
 /// A reason, or a warning: its kind and its sentence.
@@ -194,7 +196,22 @@ struct ReportJson<'a> {
     /// Each balance task's centre of mass and zero-moment point (only with balance tasks).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     balance: Vec<BalanceJson<'a>>,
+    /// Each tool handed between bodies (only with hand-overs).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    handovers: Vec<HandOverJson<'a>>,
     stats: StatsJson,
+}
+
+/// A tool handed between bodies (crate::HandOver).
+#[derive(Serialize)]
+struct HandOverJson<'a> {
+    tool: &'a str,
+    from: &'a str,
+    to: &'a str,
+    t_s: f64,
+    /// How far apart the two bodies' copies of the tool's frame were then.
+    gap_m: f64,
+    turn_deg: f64,
 }
 
 /// A balance task over the record (crate::BalanceMeasure).
@@ -252,6 +269,7 @@ fn report<'a>(scenario: &'a str, run: &'a ScenarioRun) -> ReportJson<'a> {
                 why: whys(why),
                 value: t.value.into(),
                 goal: t.goal.into(),
+                at_s: t.at,
             })
             .collect(),
         bodies: r
@@ -304,6 +322,18 @@ fn report<'a>(scenario: &'a str, run: &'a ScenarioRun) -> ReportJson<'a> {
                 zmp_clearance_m: b.zmp_clearance,
                 zmp_at_s: b.zmp_at,
                 slower_by: b.slower_by,
+            })
+            .collect(),
+        handovers: run
+            .handovers
+            .iter()
+            .map(|h| HandOverJson {
+                tool: &h.tool,
+                from: &h.from,
+                to: &h.to,
+                t_s: h.t,
+                gap_m: h.gap,
+                turn_deg: h.turn.to_degrees(),
             })
             .collect(),
         stats: StatsJson {

@@ -7,6 +7,7 @@ use std::time::Instant;
 use pmp_synergy::{Outcome, Simulation};
 
 use crate::clearance::BodyClearance;
+use crate::handover::HandOver;
 use crate::{Annotations, BalanceMeasure, Built, Scenario, ScenarioError, Verdict, Warning, load};
 
 /// A scenario that ran: plain data for the report, the record and the pictures.
@@ -26,16 +27,21 @@ pub struct ScenarioRun {
     pub verdict: Verdict,
     /// Each balance task's centre of mass and zero-moment point over the record.
     pub balance: Vec<BalanceMeasure>,
+    /// Each tool handed from one body to another, and how far apart the two copies of its
+    /// frame were then.
+    pub handovers: Vec<HandOver>,
 }
 
 impl Built {
     /// Runs the gesture and measures the clearances on its record.
     pub fn run(self) -> Result<ScenarioRun, ScenarioError> {
-        let Built { mut simulation, options, watch, mut annotations } = self;
+        let Built { mut simulation, options, mut watch, mut annotations } = self;
         let started = Instant::now();
         let outcome = simulation.run(&options)?;
         let elapsed_s = started.elapsed().as_secs_f64();
-        let clearance = watch.as_ref().map(|w| w.measure(&outcome.record)).unwrap_or_default();
+        let holdings = &annotations.holdings;
+        let as_run = |t: f64| simulation.time_as_run(t);
+        let clearance = watch.as_mut().map(|w| w.measure(&outcome.record, holdings, as_run)).unwrap_or_default();
         let verdict = crate::explain::judge(&outcome.report, &clearance, &annotations, &simulation);
         let balance = crate::balance::measure(&outcome, &annotations, &simulation);
         for b in balance.iter().filter(|b| b.too_fast()) {
@@ -54,7 +60,27 @@ impl Built {
                 ),
             ));
         }
-        Ok(ScenarioRun { outcome, clearance, simulation, annotations, elapsed_s, verdict, balance })
+        let handovers = crate::handover::measure(&outcome, &annotations, &simulation);
+        let (position, rotation) = (options.position_tolerance, options.orientation_tolerance);
+        // Each copy within its tolerance of a shared goal: 2× apart at most (triangle inequality).
+        for h in handovers.iter().filter(|h| h.gap > 2.0 * position || h.turn > 2.0 * rotation) {
+            annotations.warnings.push(Warning::new(
+                "handover_gap",
+                h.key.clone(),
+                format!(
+                    "tool `{}` jumps between hands at t = {:.3} s: body `{}`'s copy of its frame is {:.2} mm and \
+                     {:.2}° from body `{}`'s; bring both to one pose by then (a pose task on each copy, the same \
+                     goal, on gates that close at the hand-over)",
+                    h.tool,
+                    h.t,
+                    h.from,
+                    h.gap * 1e3,
+                    h.turn.to_degrees(),
+                    h.to
+                ),
+            ));
+        }
+        Ok(ScenarioRun { outcome, clearance, simulation, annotations, elapsed_s, verdict, balance, handovers })
     }
 }
 

@@ -26,12 +26,15 @@ pub struct TaskReport {
     pub body: String,
     pub field: String,
     pub kind: TaskKind,
-    /// Final distance to the goal (m for positions, rad for poses).
+    /// Distance to the goal when judged (`at`; m for positions, rad for poses).
     pub error: f64,
     pub tolerance: f64,
     pub reached: bool,
     pub value: Vector3<f64>,
     pub goal: Vector3<f64>,
+    /// When it was judged (s): when its gate closed (the last of a stroke sequence's), or the
+    /// end of the run if that came first or a gate of it never closes.
+    pub at: f64,
 }
 
 /// One body at the end of the gesture.

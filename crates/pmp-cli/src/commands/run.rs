@@ -180,9 +180,11 @@ fn summary(name: &str, report: &Report, verdict: &Verdict, elapsed_s: f64, clear
             TaskKind::Pose => (t.error.to_degrees(), t.tolerance.to_degrees(), "deg"),
             k => (t.error, t.tolerance, error_unit(k)),
         };
+        // A task whose gate closed before the end is judged there.
+        let at = if t.at < report.final_time { format!(" at t = {:.3} s", t.at) } else { String::new() };
         let _ = writeln!(
             s,
-            "  {}/{} ({}): error {e:.3e} {u} (tolerance {tol:.1e} {u}){}",
+            "  {}/{} ({}): error {e:.3e} {u}{at} (tolerance {tol:.1e} {u}){}",
             t.body,
             t.field,
             kind_str(t.kind),

@@ -31,9 +31,11 @@ pub fn status_lines(report: &Report) -> Vec<String> {
             TaskKind::Other => (t.error, t.tolerance, ""),
         };
         lines.push(format!(
-            "{}/{}: final error {}{unit}, tolerance {}{unit}: {}",
+            "{}/{}: {} {}{unit}, tolerance {}{unit}: {}",
             t.body,
             t.field,
+            // A task whose gate closed before the end is judged at its deadline.
+            if t.at < report.final_time { format!("error at t = {:.2} s", t.at) } else { "final error".into() },
             number(error),
             number(tolerance),
             if t.reached { "reached" } else { "NOT REACHED" }

@@ -362,7 +362,12 @@ class Scene:
         the body's collision shapes. Or ``urdf`` (a path, relative ones from ``run``'s
         ``base_dir``): a rigid tool of its own URDF mounted
         with its root at ``translation``, its ``tip`` link the frame, its shapes and masses the
-        body's. Returns its frame's name, ``tool:NAME``, which tasks take as ``frame``."""
+        body's. Returns its frame's name, ``tool:NAME``, which tasks take as ``frame``.
+
+        ``from_`` and ``until`` (s) say when the body holds it (the file's ``from`` and ``until``):
+        the same tool name on two bodies, one's ``until`` the other's ``from_``, is a hand-over."""
+        if "from_" in keys:
+            keys["from"] = keys.pop("from_")
         self._tools.append({"name": name, "body": body, "link": link, **keys})
         return f"tool:{name}"
 

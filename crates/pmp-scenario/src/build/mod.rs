@@ -17,7 +17,7 @@ use crate::check::{
 };
 use crate::clearance::{Watch, WatchedBody};
 use crate::format::{IntegratorSpec, Scenario, TaskKindSpec, TimingSpec};
-use crate::{ScenarioError, Warning};
+use crate::{Holding, ScenarioError, Warning};
 
 mod bodies;
 mod events;
@@ -54,6 +54,8 @@ pub struct Annotations {
     pub barriers: Vec<BarrierNote>,
     /// The scenario's `duration` (s), if it gives one.
     pub duration: Option<f64>,
+    /// The tools taken up or let go of in mid-gesture, and when (as built).
+    pub holdings: Vec<Holding>,
 }
 
 /// A position or pose task as the explanations of an unmet goal see it.
@@ -234,7 +236,18 @@ impl Scenario {
             s.scene.add_field(BodyId(bi), gate, field).map_err(|e| err(&path, e))?;
             s.via.push((s.bodies[bi].name.clone(), name, Vec::new()));
         }
-        let watch = if needs_collision { Some(self.watch(&s)?) } else { None };
+        let mut watch = if needs_collision { Some(self.watch(&s)?) } else { None };
+        // Record fields are ordered by body, then by binding order: reorder `via` to match.
+        let bodies = &s.bodies;
+        s.via.sort_by_key(|(b, _, _)| bodies.iter().position(|x| &x.name == b));
+        let mut simulation = Simulation::new(s.scene, integrator)?;
+        let event_times = events::schedule(&self.events, &s.goal_tasks, &s.bodies, &mut simulation)?;
+        let names: Vec<&str> = s.bodies.iter().map(|b| b.name.as_str()).collect();
+        let models: Vec<&Model> = s.bodies.iter().map(|b| &b.model).collect();
+        let holdings = tools::schedule(&self.tools, &names, &models, &mut simulation)?;
+        if let Some(w) = &mut watch {
+            w.hold_at(&holdings, simulation.time());
+        }
         // A body with an obstacles task must not start inside an obstacle (Watch::overlap).
         let avoiding =
             |name: &str| self.tasks.iter().any(|t| t.kind() == TaskKindSpec::Obstacles && t.body() == Some(name));
@@ -247,11 +260,6 @@ impl Scenario {
             );
             return Err(err(&format!("obstacles[{i}]"), message));
         }
-        // Record fields are ordered by body, then by binding order: reorder `via` to match.
-        let bodies = &s.bodies;
-        s.via.sort_by_key(|(b, _, _)| bodies.iter().position(|x| &x.name == b));
-        let mut simulation = Simulation::new(s.scene, integrator)?;
-        let event_times = events::schedule(&self.events, &s.goal_tasks, &s.bodies, &mut simulation)?;
         warnings.append(&mut s.warnings);
         if let (Some(until), Some(end)) = (options.until, s.gates.last_end)
             && until < end
@@ -275,6 +283,7 @@ impl Scenario {
             tasks: s.notes,
             barriers: s.barriers,
             duration: options.until,
+            holdings,
         };
         Ok(Built { simulation, options, watch, annotations })
     }

@@ -4,11 +4,12 @@ use std::path::Path;
 
 use nalgebra::Translation3;
 use pmp_chain::{Data, FrameId, Inertial, Model, Pose};
+use pmp_synergy::{BodyId, Simulation};
 use pmp_urdf::{Collision, Geometry, Robot};
 
-use crate::ScenarioError;
-use crate::check::{LENGTH, POSITION, SIZE, axis_angle, err, vec3, within};
+use crate::check::{LENGTH, POSITION, SIZE, TIME, axis_angle, err, vec3, within};
 use crate::format::{ToolShapeSpec, ToolSpec};
+use crate::{Holding, ScenarioError};
 
 /// The frame name of tool `name`: what tasks write as `frame`.
 pub(super) fn frame_name(name: &str) -> String {
@@ -154,6 +155,79 @@ fn name(shape: ToolShapeSpec) -> &'static str {
         ToolShapeSpec::Box => "box",
         ToolShapeSpec::Sphere => "sphere",
     }
+}
+
+/// Every tool taken up or let go of in mid-gesture (`from`, `until`), checked and scheduled on
+/// the simulation as its body's shapes carried or put down (body `i` of `bodies` is the scene's
+/// body `i`). One tool name on two bodies is one tool in two hands: never at once.
+pub(super) fn schedule(
+    tools: &[ToolSpec],
+    bodies: &[&str],
+    models: &[&Model],
+    simulation: &mut Simulation,
+) -> Result<Vec<Holding>, ScenarioError> {
+    let start = simulation.time();
+    let mut held: Vec<(usize, Holding)> = Vec::new();
+    for (i, t) in tools.iter().enumerate().filter(|(_, t)| t.from.is_some() || t.until.is_some()) {
+        let path = format!("tools[{i}]");
+        let key = if t.from.is_some() { "from" } else { "until" };
+        if t.urdf.is_some() {
+            return Err(err(
+                &format!("{path}.{key}"),
+                "a tool given as a `urdf` has mass, which stays with the body that holds it: it is held \
+                 throughout (give the tool as a `shape` to take it up or let it go)",
+            ));
+        }
+        let from = t.from.map(|v| within(&format!("{path}.from"), v, TIME)).transpose()?;
+        let until = t.until.map(|v| within(&format!("{path}.until"), v, TIME)).transpose()?;
+        if let Some(from) = from.filter(|&f| f < start) {
+            return Err(err(&format!("{path}.from"), format!("{from} s is before the gesture starts ({start} s)")));
+        }
+        let (from, until) = (from.unwrap_or(start), until.unwrap_or(f64::INFINITY));
+        if until <= from {
+            return Err(err(&format!("{path}.until"), format!("{until} s is not after `from` ({from} s)")));
+        }
+        let body = bodies.iter().position(|b| *b == t.body).expect("tools name bodies (check_bodies)");
+        let frame = models[body].frame_id(&frame_name(&t.name)).expect("a tool's frame is in its body's model");
+        let holding = Holding { key: path.clone(), tool: t.name.clone(), body, frame, from, until };
+        if let Some((j, other)) = held.iter().find(|(_, h)| h.tool == t.name && h.from < until && from < h.until) {
+            return Err(err(
+                &format!("{path}.{key}"),
+                format!(
+                    "tool `{}` would be in two hands at once: body `{}` holds it over {}–{} s (tools[{j}])",
+                    t.name, bodies[other.body], other.from, other.until
+                ),
+            ));
+        }
+        held.push((i, holding));
+    }
+    for (i, t) in tools.iter().enumerate() {
+        let windowed = t.from.is_some() || t.until.is_some();
+        if !windowed && held.iter().any(|(_, h)| h.tool == t.name) {
+            return Err(err(
+                &format!("tools[{i}]"),
+                format!(
+                    "tool `{}` changes hands elsewhere in the file, and this body holds it throughout: give it \
+                     `from` or `until`",
+                    t.name
+                ),
+            ));
+        }
+    }
+    for (i, h) in &held {
+        let path = format!("tools[{i}]");
+        let carry = |simulation: &mut Simulation, t: f64, carried: bool| {
+            simulation.schedule_carry(t, BodyId(h.body), h.frame, carried).map_err(|e| err(&path, e))
+        };
+        if h.from > start {
+            carry(simulation, start, false)?;
+            carry(simulation, h.from, true)?;
+        }
+        if h.until.is_finite() {
+            carry(simulation, h.until, false)?;
+        }
+    }
+    Ok(held.into_iter().map(|(_, h)| h).collect())
 }
 
 /// Every tool names a body of the scenario.

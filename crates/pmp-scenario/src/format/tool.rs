@@ -8,6 +8,13 @@ use serde::Deserialize;
 /// there is `tool:NAME`). Or the tool is another URDF (`urdf`, rigid: fixed joints only) whose
 /// root is mounted at `translation`/`axis`/`angle_deg` on the link: its `tip` link is the frame,
 /// its collision shapes join the body's, its masses the body's centre of mass and dynamics.
+///
+/// **Taken up and let go.** `from` and `until` (s) say when the body holds the tool; its shape
+/// counts for the collision fields only then. A **hand-over** is one tool name on two bodies,
+/// the giver's `until` equal to the taker's `from`: each body has its own copy of the tool's
+/// frame (where its hand grips it), and tasks on both copies bring them together by that
+/// instant; the report gives how far apart they were then. A tool with a `urdf` is rigid
+/// mass as well as shape, and its mass cannot change bodies: it is held throughout.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ToolSpec {
@@ -41,6 +48,10 @@ pub struct ToolSpec {
     pub size: Option<[f64; 3]>,
     /// The shape's centre in the tool's frame (m).
     pub shape_translation: Option<[f64; 3]>,
+    /// When the body takes the tool up (s; default: holds it from the start).
+    pub from: Option<f64>,
+    /// When it lets the tool go (s; default: never).
+    pub until: Option<f64>,
 }
 
 /// The shapes a tool may take.

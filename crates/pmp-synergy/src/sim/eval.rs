@@ -5,7 +5,7 @@
 
 use nalgebra::{DMatrix, Matrix6xX};
 use pmp_chain::Data;
-use pmp_field::{Clock, FieldWork, Gating, Pair, Push, Side, State, StiffnessForms};
+use pmp_field::{Clock, FieldWork, Gating, Pair, Push, Side, State, StiffnessForms, TaskSample};
 
 use super::timeline::Mode;
 use super::warp::{Clocked, Warp};
@@ -39,6 +39,13 @@ pub(super) struct Flow {
     pub work: Vec<FieldWork>,
     /// Each coupling's workspace, in coupling order.
     pub coupling_work: Vec<FieldWork>,
+    /// Per binding, once its task's gates have closed: when, and its task then (`None`: no
+    /// task). A task is judged when its gates close, since a later gate may move its frame on
+    /// (a tool brought to a hand-over, then carried away).
+    pub closed: Vec<Option<(f64, Option<TaskSample>)>>,
+    /// Per binding, the gates whose closing ends its task: its own and those its targets
+    /// depend on (a stroke sequence's).
+    pub task_gates: Vec<Vec<usize>>,
     pub stats: Stats,
 }
 
@@ -152,6 +159,14 @@ impl Flow {
     /// change of goal (`Field::reset`) and captures its initial task value (`Field::begin`),
     /// is asked for its stiffness forms, and gets a fresh workspace.
     pub fn start_fields(&mut self) -> Result<(), SynergyError> {
+        self.closed.clear();
+        self.closed.resize(self.scene.bindings.len(), None);
+        self.task_gates.clear();
+        for b in &self.scene.bindings {
+            let mut gates: Vec<usize> = b.field.gates().iter().map(|g| g.0).collect();
+            gates.push(b.gate);
+            self.task_gates.push(gates);
+        }
         self.forms.clear();
         self.work.clear();
         self.coupling_work.clear();
@@ -180,6 +195,7 @@ impl Flow {
                 a: State { model: &ba.model, data: &wa.data, q: wa.of(y) },
                 b: State { model: &bb.model, data: &wb.data, q: wb.of(y) },
             };
+            c.field.reset();
             c.field.begin(&pair).map_err(|e| SynergyError::Field {
                 body: format!("{} + {}", ba.name, bb.name),
                 field: c.field.name().to_owned(),
@@ -189,6 +205,24 @@ impl Flow {
             self.bodies[c.a].matrix_free &= products;
             self.bodies[c.b].matrix_free &= products;
             self.coupling_work.push(c.field.make_work(&ba.model, &bb.model));
+        }
+        Ok(())
+    }
+
+    /// Notes the task of every field whose gates (`task_gates`) have all closed by now (t) and
+    /// was not noted yet (`closed`). Allocation-free; forward kinematics only for a body with such a field.
+    pub fn note_closed(&mut self) -> Result<(), SynergyError> {
+        let Self { scene, bodies, closed, task_gates, y, t, sigma, warp, .. } = self;
+        for ((binding, noted), gates) in scene.bindings.iter().zip(closed.iter_mut()).zip(task_gates.iter()) {
+            let open = |&g: &usize| Clocked { gate: &scene.gates[g], warp }.end().is_none_or(|end| end > *t);
+            if noted.is_some() || gates.iter().any(open) {
+                continue;
+            }
+            let (b, w) = (&scene.bodies[binding.body], &mut bodies[binding.body]);
+            let q = w.of(y);
+            w.data.update(&b.model, q).map_err(kinematics_failed(*t))?;
+            let state = State { model: &b.model, data: &w.data, q };
+            *noted = Some((*t, binding.field.task(&state, &Clock { t: *t, sigma })));
         }
         Ok(())
     }

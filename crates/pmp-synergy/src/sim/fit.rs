@@ -14,6 +14,7 @@
 //! the measurement of the next run takes it into account.
 
 use super::options::Timing;
+use super::timeline::Change;
 use super::timeline::gate_events;
 use super::warp::Warp;
 use super::{Method, Outcome, RunOptions, Scheduled, Simulation};
@@ -47,7 +48,7 @@ const MAX_RUN_SAMPLES: f64 = 2e5;
 /// The fastest the clock may run ([`Timing::Earliest`]): dt/ds ≥ this.
 const FASTEST: f64 = 0.05;
 
-/// The gesture as built: its start, gates and scheduled changes of goal, to run it again.
+/// The gesture as built: its start, gates and scheduled changes, to run it again.
 pub(super) struct Origin {
     pub t: f64,
     pub gates: Vec<Gate>,
@@ -228,7 +229,7 @@ impl Simulation {
     }
 
     /// Back to the gesture's start as built, the gates' clock set to `warp`: gates as built,
-    /// scheduled changes of goal at their re-timed instants, postures, progress, fields
+    /// scheduled changes at their re-timed instants, postures, progress, fields
     /// (`Field::reset`, `begin`) and the integrator's workspace as new (in its own buffers).
     pub(super) fn restart(&mut self, warp: Warp) -> Result<(), SynergyError> {
         let flow = &mut self.flow;
@@ -263,11 +264,15 @@ impl Scheduled {
     /// too).
     fn warped(&self, warp: &Warp) -> Self {
         let t = warp.t(self.t);
-        let timing = match self.timing {
-            Retiming::NewGate { duration } => Retiming::NewGate { duration: warp.t(self.t + duration) - t },
-            keep => keep,
+        let change = match &self.change {
+            Change::Goal { field, goal, timing: Retiming::NewGate { duration } } => Change::Goal {
+                field: *field,
+                goal: goal.clone(),
+                timing: Retiming::NewGate { duration: warp.t(self.t + duration) - t },
+            },
+            other => other.clone(),
         };
-        Self { t, timing, ..self.clone() }
+        Self { t, change }
     }
 }
 

@@ -36,7 +36,7 @@
 //!
 //! What lives where: `eval` (the flow and the fields' stiffness, couplings), `rosenbrock` and
 //! `euler` (each integrator with its own workspace), `timeline` (gate events, the independent
-//! variable of each segment, changes of goal), `recorder` (samples, dense output, stencils),
+//! variable of each segment, scheduled changes), `recorder` (samples, dense output, stencils),
 //! `report` (limit tracking, the end report), `options` (what a run is asked to do). State that
 //! only a `run` needs (its recorder, stop tolerances, budget) is a [`Run`] passed down.
 
@@ -216,6 +216,8 @@ impl Simulation {
             forms: Vec::new(),
             work: Vec::new(),
             coupling_work: Vec::new(),
+            closed: Vec::new(),
+            task_gates: Vec::new(),
             stats: Stats::default(),
         };
         flow.start_fields()?;

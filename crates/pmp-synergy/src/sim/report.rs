@@ -32,8 +32,14 @@ impl Flow {
             w.data.update(&body.model, q).map_err(kinematics_failed(self.t))?;
             let state = State { model: &body.model, data: &w.data, q };
             let clock = Clock { t: self.t, sigma: &clock_sigma };
-            for binding in self.scene.bindings.iter().filter(|b| b.body == bi) {
-                if let Some(TaskSample { kind, value, goal, error, .. }) = binding.field.task(&state, &clock) {
+            let bound = self.scene.bindings.iter().zip(&self.closed).filter(|(b, _)| b.body == bi);
+            for (binding, closed) in bound {
+                // Judged when its gate closed, if that was before now.
+                let (at, task) = match closed {
+                    Some((at, task)) if *at < self.t => (*at, *task),
+                    _ => (self.t, binding.field.task(&state, &clock)),
+                };
+                if let Some(TaskSample { kind, value, goal, error, .. }) = task {
                     let tolerance = match kind {
                         TaskKind::Position => options.position_tolerance,
                         TaskKind::Pose => options.orientation_tolerance,
@@ -48,6 +54,7 @@ impl Flow {
                         reached: error <= tolerance,
                         value,
                         goal,
+                        at,
                     });
                 }
             }

@@ -1,12 +1,12 @@
 //! The gesture's timeline: gate events, the independent variable of each stretch between them
-//! (t, or a gate's progress σ), and the changes of goal scheduled on the way.
+//! (t, or a gate's progress σ), and the changes scheduled on the way (goals, shapes carried).
 
-use pmp_chain::OptionError;
-use pmp_field::{Clock, GateId, Goal};
+use pmp_chain::{FrameId, OptionError};
+use pmp_field::{Clock, GateId, Goal, Side};
 
 use super::warp::{Clocked, Warp};
 use super::{Method, Run, Simulation};
-use crate::{FieldId, Gate, SynergyError};
+use crate::{BodyId, FieldId, Gate, SynergyError};
 
 /// A deadline segment ends at the latest this fraction of the gate's duration before the
 /// deadline (σ ≈ 39, every target within e^(−39·K₁/B) of its goal). A slow mode that keeps the
@@ -48,13 +48,20 @@ pub enum Retiming {
     NewGate { duration: f64 },
 }
 
-/// A change of goal waiting for its time.
+/// A change waiting for its time.
 #[derive(Clone)]
 pub(super) struct Scheduled {
     pub t: f64,
-    pub field: FieldId,
-    pub goal: Goal,
-    pub timing: Retiming,
+    pub change: Change,
+}
+
+/// What changes in mid-gesture.
+#[derive(Clone)]
+pub(super) enum Change {
+    /// A task's goal ([`Simulation::retarget`]).
+    Goal { field: FieldId, goal: Goal, timing: Retiming },
+    /// A body takes up or puts down its shapes on a frame ([`Simulation::carry`]).
+    Carry { body: BodyId, frame: FrameId, carried: bool },
 }
 
 /// Where a gate's deadline segment ends: `DEADLINE_HORIZON` of its course before the deadline
@@ -127,7 +134,68 @@ impl Simulation {
         if field.0 >= self.flow.scene.bindings.len() {
             return Err(SynergyError::UnknownField(field.0));
         }
-        let change = Scheduled { t, field, goal, timing };
+        self.schedule_change(t, Change::Goal { field, goal, timing });
+        Ok(())
+    }
+
+    /// Takes up (`carried`) or puts down now the shapes that `body`'s fields keep on `frame`:
+    /// a tool picked up, let go of, or handed over from one body to another (one puts its
+    /// copy of the tool's frame down, the other takes its own up, at the same instant). A
+    /// shape put down is skipped by its obstacle, self- and body–body collision fields until
+    /// taken up again; every shape is carried as built, and a gesture run again from its start
+    /// carries them all again ([`Field::carry`](pmp_field::Field::carry)). Returns how many
+    /// fields changed. Each one gets a fresh workspace, which is the only allocation.
+    ///
+    /// Errors: an unknown body, a frame not in its model.
+    pub fn carry(&mut self, body: BodyId, frame: FrameId, carried: bool) -> Result<usize, SynergyError> {
+        self.check_frame(body, frame)?;
+        let flow = &mut self.flow;
+        let mut changed = 0;
+        for (binding, work) in flow.scene.bindings.iter_mut().zip(flow.work.iter_mut()) {
+            if binding.body == body.0 && binding.field.carry(frame, carried) {
+                *work = binding.field.make_work(&flow.scene.bodies[body.0].model);
+                changed += 1;
+            }
+        }
+        for (c, work) in flow.scene.couplings.iter_mut().zip(flow.coupling_work.iter_mut()) {
+            let sides = [(c.a == body.0).then_some(Side::A), (c.b == body.0).then_some(Side::B)];
+            let mut any = false;
+            for side in sides.into_iter().flatten() {
+                any |= c.field.carry(side, frame, carried);
+            }
+            if any {
+                let (a, b) = (&flow.scene.bodies[c.a].model, &flow.scene.bodies[c.b].model);
+                *work = c.field.make_work(a, b);
+                changed += 1;
+            }
+        }
+        Ok(changed)
+    }
+
+    /// [`carry`](Self::carry) at time `t` (≥ now), during a later [`step`](Self::step) or
+    /// [`run`](Self::run), as [`schedule`](Self::schedule) does for a change of goal (a gesture
+    /// run again re-times it with the gates). The body and the frame are checked now.
+    pub fn schedule_carry(&mut self, t: f64, body: BodyId, frame: FrameId, carried: bool) -> Result<(), SynergyError> {
+        OptionError::require("t", t, t.is_finite() && t >= self.flow.t, "must be finite and not before now")?;
+        self.check_frame(body, frame)?;
+        self.schedule_change(t, Change::Carry { body, frame, carried });
+        Ok(())
+    }
+
+    /// `body` is in the scene and `frame` in its model.
+    fn check_frame(&self, body: BodyId, frame: FrameId) -> Result<(), SynergyError> {
+        let b = self.flow.scene.bodies.get(body.0).ok_or(SynergyError::UnknownBody(body.0))?;
+        if frame.index() >= b.model.frames().len() {
+            let source = pmp_chain::ChainError::UnknownFrame(format!("#{}", frame.index()));
+            return Err(SynergyError::Body { body: b.name.clone(), source });
+        }
+        Ok(())
+    }
+
+    /// Queues `change` at `t`, after any already queued at the same instant; a change queued
+    /// before the gesture starts is part of it as built, and is queued again when it runs again.
+    fn schedule_change(&mut self, t: f64, change: Change) {
+        let change = Scheduled { t, change };
         if self.at_origin() {
             // Part of the gesture as built: run again with it when re-timed.
             let at = self.origin.scheduled.partition_point(|s| s.t <= t);
@@ -135,17 +203,21 @@ impl Simulation {
         }
         let at = self.scheduled.partition_point(|s| s.t <= t);
         self.scheduled.insert(at, change);
-        Ok(())
     }
 
-    /// Advances to time `until`, applying the changes of goal scheduled on the way.
+    /// Advances to time `until`, applying the changes scheduled on the way.
     pub(super) fn advance_to(&mut self, run: &mut Run, until: f64) -> Result<(), SynergyError> {
         while self.scheduled.first().is_some_and(|s| s.t <= until) {
             let next = self.scheduled.remove(0);
             if next.t > self.flow.t {
                 self.advance_through_gates(run, next.t)?;
             }
-            self.retarget(next.field, next.goal, next.timing)?;
+            match next.change {
+                Change::Goal { field, goal, timing } => self.retarget(field, goal, timing)?,
+                Change::Carry { body, frame, carried } => {
+                    self.carry(body, frame, carried)?;
+                }
+            }
         }
         self.advance_through_gates(run, until)
     }
@@ -163,6 +235,7 @@ impl Simulation {
                     let h = (start + (k + 1) as f64 * dt).min(until) - flow.t;
                     run.poll(flow.t)?;
                     euler.step(flow, run, h)?;
+                    flow.note_closed()?;
                 }
                 Ok(())
             }
@@ -218,6 +291,7 @@ impl Simulation {
                             if deadline {
                                 flow.set_clock(Mode::Time, next);
                                 run.hold(flow, next)?;
+                                flow.note_closed()?;
                             } else {
                                 // t(σ(seg_end)) may round one ulp short of seg_end: pin it, or
                                 // the loop would restart an empty segment forever.
