@@ -233,17 +233,45 @@ impl SelfPairs {
 pub struct BodyPairs {
     parts_a: Vec<Part>,
     parts_b: Vec<Part>,
+    /// Pairs of frames (of `a`, of `b`) allowed to touch ([`allow`](Self::allow)).
+    allowed: Vec<(FrameId, FrameId)>,
 }
 
 impl BodyPairs {
     /// Every collision shape of body `a` against every one of body `b`.
     pub fn new(a: &CollisionModel, b: &CollisionModel) -> Self {
-        Self { parts_a: Part::shapes(a), parts_b: Part::shapes(b) }
+        Self { parts_a: Part::shapes(a), parts_b: Part::shapes(b), allowed: Vec::new() }
     }
 
     /// The same with each link's bounding capsule for its shapes.
     pub fn capsules(a: &CollisionModel, b: &CollisionModel) -> Self {
-        Self { parts_a: Part::capsules(a), parts_b: Part::capsules(b) }
+        Self { parts_a: Part::capsules(a), parts_b: Part::capsules(b), allowed: Vec::new() }
+    }
+
+    /// Leaves out the pairs (link of `a`, link of `b`) named in `allowed`: they may touch (a hand
+    /// gripping a tool the other body holds). A name that is not a link with shapes on its body
+    /// is an error.
+    pub fn allow(self, allowed: &[(&str, &str)]) -> Result<Self, CollideError> {
+        self.allow_for("body_collision", allowed)
+    }
+
+    /// [`allow`](Self::allow), with errors naming `field`.
+    pub(crate) fn allow_for(mut self, field: &str, allowed: &[(&str, &str)]) -> Result<Self, CollideError> {
+        for &(a, b) in allowed {
+            let frame = |parts: &[Part], link: &str, body: &str| {
+                parts.iter().find(|p| p.link == link).map(|p| p.frame).ok_or_else(|| CollideError::BadField {
+                    field: field.to_owned(),
+                    reason: format!(
+                        "allowed pair ({a}, {b}): no collision shape on a link of body {body} named `{link}`"
+                    ),
+                })
+            };
+            let pair = (frame(&self.parts_a, a, "a")?, frame(&self.parts_b, b, "b")?);
+            if !self.allowed.contains(&pair) {
+                self.allowed.push(pair);
+            }
+        }
+        Ok(self)
     }
 
     /// Takes up (`carried`) or puts down the shapes body `side` has on `frame` (a tool handed
@@ -289,6 +317,9 @@ impl BodyPairs {
             let (pose_a, centre_a) = (a.data.frame_pose(pa.frame), narrow.centre(i));
             for (j, pb) in self.parts_b.iter().enumerate() {
                 if !pb.carried || balls_apart(&centre_a, pa.radius, &narrow.centre(first_b + j), pb.radius, horizon) {
+                    continue;
+                }
+                if self.allowed.contains(&(pa.frame, pb.frame)) {
                     continue;
                 }
                 let (pose_b, k) = (b.data.frame_pose(pb.frame), i * self.parts_b.len() + j);

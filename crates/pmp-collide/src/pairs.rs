@@ -279,6 +279,13 @@ impl BodyCollisionField {
         Self { name: "body_collision".to_owned(), pairs, barrier }
     }
 
+    /// Leaves out the pairs (link of `a`, link of `b`) in `allowed`: they may touch (a hand
+    /// gripping a tool the other body holds). An unknown link is an error.
+    pub fn allow(mut self, allowed: &[(&str, &str)]) -> Result<Self, CollideError> {
+        self.pairs = self.pairs.allow_for(&self.name, allowed)?;
+        Ok(self)
+    }
+
     /// The same field under another name (for records and messages).
     pub fn named(mut self, name: &str) -> Self {
         name.clone_into(&mut self.name);

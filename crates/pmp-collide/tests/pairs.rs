@@ -486,3 +486,31 @@ fn warm_started_body_queries_give_the_cold_answers() {
     assert!(pairs >= 40 * 4, "{pairs} pairs within d₀");
     assert!(worst <= 1e-6, "warm and cold torques differ by {worst:e} of their norm");
 }
+
+#[test]
+fn allowed_body_pairs_are_left_out_and_put_down_shapes_skipped() {
+    // Two arms at close postures: allowing the closest pair of links (a hand gripping what the
+    // other holds) removes exactly that pair's proximities; putting a link's shapes down (a tool
+    // handed over) removes its; reset carries them again. Unknown links are errors.
+    let (a, b, field) = two_arms();
+    let (qa, qb) = close_postures(&a, &b, &field);
+    let (mut da, mut db) = (Data::new(&a), Data::new(&b));
+    let (sa, sb) = (state(&a, &mut da, &qa), state(&b, &mut db, &qb));
+    let pairs = |field: &BodyCollisionField| {
+        let mut found = Vec::new();
+        field.for_each_proximity(&sa, &sb, 0.15, |p| found.push((p.frame_a, p.frame_b)));
+        found
+    };
+    let all = pairs(&field);
+    let (fa, fb) = all[0];
+    let allowed = field.clone().allow(&[(a.frame_name(fa), b.frame_name(fb))]).unwrap();
+    let kept: Vec<_> = all.iter().copied().filter(|p| *p != (fa, fb)).collect();
+    assert_eq!(pairs(&allowed), kept);
+    let mut carried = field.clone();
+    assert!(CouplingField::carry(&mut carried, Side::B, fb, false));
+    assert_eq!(pairs(&carried), all.iter().copied().filter(|p| p.1 != fb).collect::<Vec<_>>());
+    CouplingField::reset(&mut carried);
+    assert_eq!(pairs(&carried), all);
+    let e = field.allow(&[("forearm", "no_such_link")]).unwrap_err().to_string();
+    assert!(e.contains("no_such_link"), "{e}");
+}

@@ -117,6 +117,26 @@ impl Watch {
         })
     }
 
+    /// Leaves out of the measure between bodies `a` and `b` the link pairs (of `a`, of `b`) in
+    /// `allowed`, as their body–body field does.
+    pub fn allow_between(
+        &mut self,
+        a: usize,
+        b: usize,
+        allowed: &[(&str, &str)],
+    ) -> Result<(), pmp_collide::CollideError> {
+        for (i, j, pairs) in &mut self.pairs {
+            let flipped: Vec<(&str, &str)> = allowed.iter().map(|&(x, y)| (y, x)).collect();
+            let these = match (*i, *j) {
+                (i, j) if (i, j) == (a, b) => allowed,
+                (i, j) if (i, j) == (b, a) => flipped.as_slice(),
+                _ => continue,
+            };
+            *pairs = pairs.clone().allow(these)?;
+        }
+        Ok(())
+    }
+
     /// The deepest overlap of a moving link with an obstacle at time `t`, each body at its
     /// posture in `q` (`None`: not checked): (body, link, obstacle, depth in m), or `None`. A barrier cannot push a
     /// link out of an obstacle it starts inside: its normal flips as the link moves, so the

@@ -73,8 +73,13 @@ fn two_pandas_pass_the_stick_and_the_taker_keeps_its_shaft_clear() {
     // know of the shaft, which goes through the ball.
     let text = text();
     let taker = text.find("body = \"taker\"\nlink").unwrap();
+    // (Nor can its wrist's grip on the giver's shaft be allowed.)
     let bare = text[..taker].to_owned()
-        + &text[taker..].replacen("shape = \"capsule\"\nradius = 0.01\nlength = 0.16\n", "", 1);
+        + &text[taker..].replacen("shape = \"capsule\"\nradius = 0.01\nlength = 0.16\n", "", 1).replacen(
+            r#", ["panda_link7", "tool:stick"]"#,
+            "",
+            1,
+        );
     assert_ne!(bare, text);
     let run = run_str(&bare, &dir()).unwrap();
     let after = shaft_clearances(&run, run.simulation.time_as_run(1.2));
@@ -105,6 +110,7 @@ fn bad_hand_overs_name_their_key() {
         ("from = 1.2 ", "from = -0.5 ", "tools[1].from", "before the gesture starts"),
         ("from = 1.2 ", "", "tools[1]", "give it `from` or `until`"),
         ("until = 1.2 ", "until = inf ", "tools[0].until", ""),
+        (r#"["tool:stick", "panda_link7"]"#, r#"["tool:brush", "panda_link7"]"#, ".allow", "tool:brush"),
     ];
     for (from, to, key, words) in cases {
         let text = text().replacen(from, to, 1);

@@ -145,6 +145,18 @@ pub fn run(args: &Args) -> Result<(), CliError> {
                 b.com_clearance * 100.0
             );
         }
+        for h in &ran.handovers {
+            let _ = writeln!(
+                text,
+                "  hand-over: `{}` from {} to {} at t = {:.3} s, the two copies of its frame {:.2e} m and {:.2e} deg apart",
+                h.tool,
+                h.from,
+                h.to,
+                h.t,
+                h.gap,
+                h.turn.to_degrees()
+            );
+        }
         let _ = writeln!(text, "wrote {}", files.join(", "));
         emit(&text)?;
     }

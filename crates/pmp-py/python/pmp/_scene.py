@@ -336,12 +336,14 @@ class Scene:
         *,
         influence: Optional[float] = None,
         k: Optional[float] = None,
+        allow: Optional[Sequence[Sequence[str]]] = None,
         geometry: Optional[str] = None,
         name: Optional[str] = None,
     ) -> str:
-        """Keeps two bodies apart (``geometry`` "shapes" or "capsules")."""
+        """Keeps two bodies apart (``allow``: pairs [link of ``a``, link of ``b``] that may touch,
+        such as a hand and the tool the other body holds; ``geometry`` "shapes" or "capsules")."""
         entry = {"kind": "body_collision", "bodies": [a, b], "gate": gate, "influence": influence, "k": k}
-        entry.update({"geometry": geometry, "name": name})
+        entry.update({"allow": allow, "geometry": geometry, "name": name})
         self._tasks.append(entry)
         return name or "body_collision"
 

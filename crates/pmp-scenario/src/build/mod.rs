@@ -215,6 +215,7 @@ impl Scenario {
             scene,
             gates,
             allowed: vec![Vec::new(); bodies.len()],
+            allowed_between: Vec::new(),
             bodies,
             world,
             networks: network::Networks::new(dir),
@@ -352,7 +353,12 @@ impl Scenario {
             })
             .collect();
         let pairs = self.measure_clearance || has(TaskKindSpec::BodyCollision, None);
-        Ok(Watch::new(&watched, s.world.clone(), pairs)?)
+        let mut watch = Watch::new(&watched, s.world.clone(), pairs)?;
+        for (a, b, allowed) in &s.allowed_between {
+            let allowed: Vec<(&str, &str)> = allowed.iter().map(|(x, y)| (x.as_str(), y.as_str())).collect();
+            watch.allow_between(*a, *b, &allowed)?;
+        }
+        Ok(watch)
     }
 }
 

@@ -34,6 +34,9 @@ pub(super) struct TaskScene<'a> {
     pub goal_tasks: Vec<GoalTask>,
     /// Per body, the link pairs its self-collision tasks allow to touch.
     pub allowed: Vec<Vec<(String, String)>>,
+    /// Per body–body task, its two bodies and the link pairs (of the first, of the second) it
+    /// allows to touch.
+    pub allowed_between: Vec<(usize, usize, Vec<(String, String)>)>,
     /// Position and pose tasks, for the explanations of an unmet goal.
     pub notes: Vec<TaskNote>,
     /// Constraints that can hold a goal back (barriers, range of motion).
@@ -446,6 +449,9 @@ impl TaskScene<'_> {
             GeometrySpec::Capsules => BodyCollisionField::capsules(ca, cb, barrier),
         };
         let field = field.named(t.name.as_deref().unwrap_or(TaskKindSpec::BodyCollision.name()));
+        let pairs: Vec<(&str, &str)> = t.allow.iter().flatten().map(|[a, b]| (a.as_str(), b.as_str())).collect();
+        let field = field.allow(&pairs).map_err(|e| err(&format!("{path}.allow"), e))?;
+        self.allowed_between.push((a, b, pairs.iter().map(|(x, y)| ((*x).to_owned(), (*y).to_owned())).collect()));
         let index = self.scene.add_coupling(BodyId(a), BodyId(b), gate, field).map_err(|e| err(path, e))?;
         if let Some(g) = t.gating {
             self.scene.set_coupling_gating(index, g.into()).map_err(|e| err(&format!("{path}.gating"), e))?;

@@ -211,6 +211,9 @@ pub struct BodyCollisionTask {
     /// `shapes` (default) or `capsules`.
     #[serde(default)]
     pub geometry: GeometrySpec,
+    /// Pairs [link of the first body, link of the second] allowed to touch (a hand gripping a
+    /// tool the other body holds, `tool:NAME`).
+    pub allow: Option<Vec<[String; 2]>>,
 }
 
 /// `kind = "balance"`: whole-body reaching while standing (the paper's §6). The body's base
