@@ -20,6 +20,9 @@ use crate::format::{
 };
 use crate::{ScenarioError, Warning};
 
+/// Pairs of link names allowed to touch.
+pub(super) type LinkPairs = Vec<(String, String)>;
+
 /// The scene as the tasks are added to it, with what the tasks leave for the run and the
 /// events.
 pub(super) struct TaskScene<'a> {
@@ -33,10 +36,10 @@ pub(super) struct TaskScene<'a> {
     /// Position and pose tasks, for the events that change their goals.
     pub goal_tasks: Vec<GoalTask>,
     /// Per body, the link pairs its self-collision tasks allow to touch.
-    pub allowed: Vec<Vec<(String, String)>>,
+    pub allowed: Vec<LinkPairs>,
     /// Per body–body task, its two bodies and the link pairs (of the first, of the second) it
     /// allows to touch.
-    pub allowed_between: Vec<(usize, usize, Vec<(String, String)>)>,
+    pub allowed_between: Vec<(usize, usize, LinkPairs)>,
     /// Position and pose tasks, for the explanations of an unmet goal.
     pub notes: Vec<TaskNote>,
     /// Constraints that can hold a goal back (barriers, range of motion).
