@@ -212,7 +212,8 @@ impl ObstaclePairs {
             let Some((c, r)) = placed.bound else { continue };
             for (i, part) in self.parts.iter().enumerate() {
                 // The first cull on the centres placed above: most pairs end here.
-                if !part.carried || balls_apart(&narrow.centre(i), part.radius, &c, r, horizon) {
+                // (A shape put down is skipped after the cull: most pairs never ask.)
+                if balls_apart(&narrow.centre(i), part.radius, &c, r, horizon) || !part.carried {
                     continue;
                 }
                 let pose = state.data.frame_pose(part.frame);

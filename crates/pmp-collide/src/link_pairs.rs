@@ -204,8 +204,9 @@ impl SelfPairs {
         narrow.place(self.parts.iter().map(|p| state.data.frame_pose(p.frame) * p.center));
         for (k, &(i, j)) in self.pairs.iter().enumerate() {
             let (a, b) = (&self.parts[i], &self.parts[j]);
-            if !(a.carried && b.carried)
-                || balls_apart(&narrow.centre(i), a.radius, &narrow.centre(j), b.radius, horizon)
+            // Shapes put down and allowed pairs are skipped after the cull: most pairs never ask.
+            if balls_apart(&narrow.centre(i), a.radius, &narrow.centre(j), b.radius, horizon)
+                || !(a.carried && b.carried)
             {
                 continue;
             }
@@ -313,13 +314,14 @@ impl BodyPairs {
         let centres_a = self.parts_a.iter().map(|p| a.data.frame_pose(p.frame) * p.center);
         narrow.place(centres_a.chain(self.parts_b.iter().map(|p| b.data.frame_pose(p.frame) * p.center)));
         let first_b = self.parts_a.len();
-        for (i, pa) in self.parts_a.iter().enumerate().filter(|(_, p)| p.carried) {
+        for (i, pa) in self.parts_a.iter().enumerate() {
             let (pose_a, centre_a) = (a.data.frame_pose(pa.frame), narrow.centre(i));
             for (j, pb) in self.parts_b.iter().enumerate() {
-                if !pb.carried || balls_apart(&centre_a, pa.radius, &narrow.centre(first_b + j), pb.radius, horizon) {
-                    continue;
-                }
-                if self.allowed.contains(&(pa.frame, pb.frame)) {
+                // Shapes put down and allowed pairs are skipped after the cull: most pairs never ask.
+                if balls_apart(&centre_a, pa.radius, &narrow.centre(first_b + j), pb.radius, horizon)
+                    || !(pa.carried && pb.carried)
+                    || self.allowed.contains(&(pa.frame, pb.frame))
+                {
                     continue;
                 }
                 let (pose_b, k) = (b.data.frame_pose(pb.frame), i * self.parts_b.len() + j);
