@@ -26,7 +26,7 @@ use crate::progress;
 /// The gesture figure of one of the paper's reaches: one gate closing at 1 s, no goal change,
 /// no via points, no obstacles.
 fn paper_gesture(title: &str, outcome: &Outcome, models: &[&Model], gate_names: &[String]) -> Figure {
-    let marks = Marks { deadlines: &[1.0], events: &[] };
+    let marks = Marks { deadlines: &[1.0], events: &[], handovers: &[] };
     GestureView { title, status: &[], outcome, models, gate_names, marks, via: &[], surroundings: None, limits: &[] }
         .figure()
 }

@@ -88,6 +88,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let name = args.scenario.display().to_string();
     let surroundings = Surroundings { world: &ran.annotations.world, clearance: &ran.clearance };
     let (deadlines, events) = (ran.deadlines(), ran.event_times());
+    let handovers: Vec<f64> = ran.handovers.iter().map(|h| h.t).collect();
     let title = if spec.description.is_empty() { name.clone() } else { spec.description.clone() };
     let models: Vec<&Model> = ran.simulation.scene().bodies().iter().map(|b| b.model.as_ref()).collect();
     let limits: Vec<RateLimits> = ran.simulation.scene().bodies().iter().map(|b| b.limits.clone()).collect();
@@ -98,7 +99,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         outcome: &ran.outcome,
         models: &models,
         gate_names: &ran.annotations.gate_names,
-        marks: Marks { deadlines: &deadlines, events: &events },
+        marks: Marks { deadlines: &deadlines, events: &events, handovers: &handovers },
         via: &ran.annotations.via,
         surroundings: Some(&surroundings),
         limits: &limits,

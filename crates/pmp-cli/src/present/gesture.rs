@@ -22,6 +22,8 @@ pub struct Marks<'a> {
     pub deadlines: &'a [f64],
     /// When a goal changed (drawn as dashed lines and as markers on the path).
     pub events: &'a [f64],
+    /// When a tool changed hands (drawn as dotted lines).
+    pub handovers: &'a [f64],
 }
 
 /// What the presenters show of one gesture: [`GestureView::figure`] draws it and, with the
@@ -229,7 +231,8 @@ impl GestureView<'_> {
                 fastest = fastest.max(v.iter().copied().filter(|x| x.is_finite()).fold(0.0, f64::max));
                 speed.push(Series::line(&label(f), xy(&t, &v)));
             }
-            push_event_lines(&mut speed, marks.events, fastest);
+            push_event_lines(&mut speed, marks.events, fastest, "goal changes", GREY);
+            push_event_lines(&mut speed, marks.handovers, fastest, "hand-overs", HANDOVER);
             fig.push(speed);
 
             let mut dist =
@@ -247,7 +250,8 @@ impl GestureView<'_> {
                 }
             }
             push_scaled_gamma(&mut dist, record, &t, top);
-            push_event_lines(&mut dist, marks.events, top);
+            push_event_lines(&mut dist, marks.events, top, "goal changes", GREY);
+            push_event_lines(&mut dist, marks.handovers, top, "hand-overs", HANDOVER);
             fig.push(dist);
         } else if let Some(panel) = collisions.and_then(|c| clearance_panel(&t, c.clearance, record.bodies.len() > 1)) {
             fig.push(panel);
@@ -542,11 +546,15 @@ impl GestureView<'_> {
     }
 }
 
-/// Dashed vertical lines from 0 to `top` at the goal changes.
-fn push_event_lines(panel: &mut Panel, events: &[f64], top: f64) {
+/// The colour of the hand-overs' lines (the goal changes' are grey).
+const HANDOVER: Color = Color(148, 103, 189);
+
+/// Dashed vertical lines from 0 to `top` at `events` (goal changes, hand-overs), the first
+/// labelled.
+fn push_event_lines(panel: &mut Panel, events: &[f64], top: f64, label: &str, color: Color) {
     for (i, &e) in events.iter().enumerate() {
-        let label = if i == 0 { "goal changes" } else { "" };
-        panel.push(Series::dashed(label, vec![(e, 0.0), (e, top)]).color(GREY).style(pmp_viz::Style::Dashed(1)));
+        let label = if i == 0 { label } else { "" };
+        panel.push(Series::dashed(label, vec![(e, 0.0), (e, top)]).color(color).style(pmp_viz::Style::Dashed(1)));
     }
 }
 
@@ -602,7 +610,7 @@ mod tests {
     fn the_gesture_figure_draws_the_arm_at_six_instants() {
         let arm = Model::paper_arm();
         let outcome = pmp::figures::fig6_reach(pmp::synergy::Integrator::default()).run().unwrap();
-        let marks = super::Marks { deadlines: &[1.0], events: &[] };
+        let marks = super::Marks { deadlines: &[1.0], events: &[], handovers: &[] };
         let gates = ["Γ".into()];
         let view = super::GestureView {
             title: "fig6",
@@ -629,6 +637,33 @@ mod tests {
         assert!(bare.panels().iter().all(|p| !p.name().starts_with("posture")));
     }
 
+    /// Goal changes and hand-overs are vertical lines in the speed and distance panels, each
+    /// kind labelled once.
+    #[test]
+    fn goal_changes_and_hand_overs_are_marked_in_time() {
+        let arm = Model::paper_arm();
+        let outcome = pmp::figures::fig6_reach(pmp::synergy::Integrator::default()).run().unwrap();
+        let view = super::GestureView {
+            title: "fig6",
+            status: &[],
+            outcome: &outcome,
+            models: &[&arm],
+            gate_names: &[],
+            marks: super::Marks { deadlines: &[1.0], events: &[0.3], handovers: &[0.5, 0.7] },
+            via: &[],
+            surroundings: None,
+            limits: &[],
+        };
+        let figure = view.figure();
+        for name in ["hand speed", "distance to the goal (dashed: moving target)"] {
+            let panel = figure.panels().iter().find(|p| p.name() == name).expect(name);
+            // The second hand-over's line is kept out of the legend.
+            let at =
+                |label: Option<&str>, t: f64| panel.series().iter().any(|s| s.label() == label && s.points()[0].0 == t);
+            assert!(at(Some("goal changes"), 0.3) && at(Some("hand-overs"), 0.5) && at(None, 0.7), "{name}");
+        }
+    }
+
     /// The joint panels' legends are the URDF's joint names, in the record's order: from the
     /// model, and from the report when the view has no models; the status lines are the notes,
     /// red where they say NO or NOT.
@@ -645,7 +680,7 @@ mod tests {
             outcome: &outcome,
             models: &[&arm],
             gate_names: &[],
-            marks: super::Marks { deadlines: &[1.0], events: &[] },
+            marks: super::Marks { deadlines: &[1.0], events: &[], handovers: &[] },
             via: &[],
             surroundings: None,
             limits: &[],
@@ -685,7 +720,7 @@ mod tests {
             outcome: &outcome,
             models: &[&arm],
             gate_names: &[],
-            marks: super::Marks { deadlines: &[1.0], events: &[] },
+            marks: super::Marks { deadlines: &[1.0], events: &[], handovers: &[] },
             via: &[],
             surroundings: None,
             limits: &[],
