@@ -99,7 +99,8 @@ pub use run::{ScenarioRun, run, run_file, run_str};
 pub struct Warning {
     /// What kind of slip, as report.json spells it (scenarios/README.md lists them): `urdf`,
     /// `joint_outside_limits`, `goal_beyond_reach`, `duration_before_deadline`, `no_obstacles`,
-    /// `frame_past_tip`, `near_half_turn`; after the run, `zmp_outside` and `handover_gap`.
+    /// `frame_past_tip`, `near_half_turn`, `grip_kept_apart`; after the run, `zmp_outside` and
+    /// `handover_gap`.
     pub kind: &'static str,
     /// The key it is about, such as `bodies[0].q0_deg` or `tasks[1].goal`.
     pub key: String,

@@ -103,6 +103,25 @@ fn a_hand_over_far_apart_is_a_warning() {
 }
 
 #[test]
+fn a_hand_over_between_bodies_kept_apart_without_allowed_grips_is_a_warning() {
+    // Without the body–body task's `allow`, its barrier would hold the wrists off the stick (run
+    // by hand: the copies meet 2.8 mm apart after 43 s). Said when the scenario is built.
+    let text = text();
+    let line = "allow = [[\"tool:stick\", \"panda_link7\"], [\"panda_link7\", \"tool:stick\"]]\n";
+    assert!(text.contains(line));
+    let scenario = pmp_scenario::Scenario::from_toml_str(&text.replacen(line, "", 1)).unwrap();
+    let built = scenario.build(&dir()).unwrap();
+    let w = built.annotations.warnings.iter().find(|w| w.kind == "grip_kept_apart").expect("a warning");
+    assert!(
+        w.key.starts_with("tasks[") && w.message.contains("tool:stick") && w.message.contains("LINK OF taker"),
+        "{w:?}"
+    );
+    // The file itself, which allows the grips, builds without it.
+    let built = pmp_scenario::Scenario::from_toml_str(&text).unwrap().build(&dir()).unwrap();
+    assert!(built.annotations.warnings.is_empty(), "{:?}", built.annotations.warnings);
+}
+
+#[test]
 fn bad_hand_overs_name_their_key() {
     let cases = [
         ("from = 1.2 ", "from = 1.0 ", "tools[1].from", "two hands at once"),

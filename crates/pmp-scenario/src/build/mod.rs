@@ -31,6 +31,19 @@ mod world;
 
 pub use world::build_world;
 
+/// Pairs of link names allowed to touch.
+pub(super) type LinkPairs = Vec<(String, String)>;
+
+/// A body–body task as the clearance checks and the hand-overs see it.
+pub(super) struct BetweenBodies {
+    /// Its key, `tasks[i]`.
+    pub key: String,
+    pub a: usize,
+    pub b: usize,
+    /// The link pairs (of `a`, of `b`) it allows to touch.
+    pub allowed: LinkPairs,
+}
+
 /// What a scenario says about its gesture besides the scene: for the report, the record and
 /// the pictures. [`Built`] and [`ScenarioRun`](crate::ScenarioRun) hold it.
 pub struct Annotations {
@@ -246,6 +259,7 @@ impl Scenario {
         let names: Vec<&str> = s.bodies.iter().map(|b| b.name.as_str()).collect();
         let models: Vec<&Model> = s.bodies.iter().map(|b| &b.model).collect();
         let holdings = tools::schedule(&self.tools, &names, &models, &mut simulation)?;
+        warnings.extend(tools::blocked_grips(&holdings, &s.allowed_between, &names));
         if let Some(w) = &mut watch {
             w.hold_at(&holdings, simulation.time());
         }
@@ -354,9 +368,9 @@ impl Scenario {
             .collect();
         let pairs = self.measure_clearance || has(TaskKindSpec::BodyCollision, None);
         let mut watch = Watch::new(&watched, s.world.clone(), pairs)?;
-        for (a, b, allowed) in &s.allowed_between {
-            let allowed: Vec<(&str, &str)> = allowed.iter().map(|(x, y)| (x.as_str(), y.as_str())).collect();
-            watch.allow_between(*a, *b, &allowed)?;
+        for between in &s.allowed_between {
+            let allowed: Vec<(&str, &str)> = between.allowed.iter().map(|(x, y)| (x.as_str(), y.as_str())).collect();
+            watch.allow_between(between.a, between.b, &allowed)?;
         }
         Ok(watch)
     }

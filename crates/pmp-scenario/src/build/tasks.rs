@@ -13,15 +13,13 @@ use super::gates::Gates;
 use super::goals::{GoalKeys, GoalTask, TaskModel, point_goal, position_of, rotation_goal};
 use super::network::{Networks, TaskOn};
 use super::{BarrierNote, ReachNote, TaskNote};
+use super::{BetweenBodies, LinkPairs};
 use crate::check::{ANGLE, GAIN, POSITION, SIZE, err, vec3, within};
 use crate::format::{
     BodyCollisionTask, GatingSpec, GeometrySpec, ObstaclesTask, PoseTask, PositionTask, PostureTask, RangeOfMotionTask,
     ReferenceSpec, SelfCollisionTask, TaskKindSpec, TaskSpec,
 };
 use crate::{ScenarioError, Warning};
-
-/// Pairs of link names allowed to touch.
-pub(super) type LinkPairs = Vec<(String, String)>;
 
 /// The scene as the tasks are added to it, with what the tasks leave for the run and the
 /// events.
@@ -37,9 +35,9 @@ pub(super) struct TaskScene<'a> {
     pub goal_tasks: Vec<GoalTask>,
     /// Per body, the link pairs its self-collision tasks allow to touch.
     pub allowed: Vec<LinkPairs>,
-    /// Per body–body task, its two bodies and the link pairs (of the first, of the second) it
-    /// allows to touch.
-    pub allowed_between: Vec<(usize, usize, LinkPairs)>,
+    /// Per body–body task, its key, its two bodies and the link pairs (of the first, of the
+    /// second) it allows to touch.
+    pub allowed_between: Vec<BetweenBodies>,
     /// Position and pose tasks, for the explanations of an unmet goal.
     pub notes: Vec<TaskNote>,
     /// Constraints that can hold a goal back (barriers, range of motion).
@@ -454,7 +452,8 @@ impl TaskScene<'_> {
         let field = field.named(t.name.as_deref().unwrap_or(TaskKindSpec::BodyCollision.name()));
         let pairs: Vec<(&str, &str)> = t.allow.iter().flatten().map(|[a, b]| (a.as_str(), b.as_str())).collect();
         let field = field.allow(&pairs).map_err(|e| err(&format!("{path}.allow"), e))?;
-        self.allowed_between.push((a, b, pairs.iter().map(|(x, y)| ((*x).to_owned(), (*y).to_owned())).collect()));
+        let allowed = pairs.iter().map(|(x, y)| ((*x).to_owned(), (*y).to_owned())).collect();
+        self.allowed_between.push(BetweenBodies { key: path.to_owned(), a, b, allowed });
         let index = self.scene.add_coupling(BodyId(a), BodyId(b), gate, field).map_err(|e| err(path, e))?;
         if let Some(g) = t.gating {
             self.scene.set_coupling_gating(index, g.into()).map_err(|e| err(&format!("{path}.gating"), e))?;
