@@ -166,6 +166,11 @@ impl ObstaclePairs {
         crate::part::carry(&mut self.parts, frame, carried)
     }
 
+    /// Every shape carried again, as built.
+    pub(crate) fn carry_all(&mut self) {
+        self.parts.iter_mut().for_each(|p| p.carried = true);
+    }
+
     /// Calls `f` for every (shape, obstacle) pair closer than `horizon` at this state and time
     /// `t`: the closest points of each pair (closed forms, GJK or parry's query, after the
     /// bounding-volume rejections), and one contact per cover ball against a half-space.
@@ -258,7 +263,7 @@ impl Field for ObstacleField {
         self.pairs.carry(frame, carried)
     }
     fn reset(&mut self) {
-        self.pairs.parts.iter_mut().for_each(|p| p.carried = true);
+        self.pairs.carry_all();
     }
 
     fn add_torques(

@@ -125,8 +125,8 @@ impl Watch {
         b: usize,
         allowed: &[(&str, &str)],
     ) -> Result<(), pmp_collide::CollideError> {
+        let flipped: Vec<(&str, &str)> = allowed.iter().map(|&(x, y)| (y, x)).collect();
         for (i, j, pairs) in &mut self.pairs {
-            let flipped: Vec<(&str, &str)> = allowed.iter().map(|&(x, y)| (y, x)).collect();
             let these = match (*i, *j) {
                 (i, j) if (i, j) == (a, b) => allowed,
                 (i, j) if (i, j) == (b, a) => flipped.as_slice(),

@@ -10,6 +10,7 @@
 use pmp_chain::Data;
 use pmp_synergy::{Outcome, Simulation};
 
+use crate::holding::handovers;
 use crate::{Annotations, Holding};
 
 /// One hand-over, as run.
@@ -39,25 +40,22 @@ pub(crate) fn measure(outcome: &Outcome, annotations: &Annotations, simulation: 
     let holdings = &annotations.holdings;
     let bodies = simulation.scene().bodies();
     let mut out = Vec::new();
-    for giver in holdings.iter().filter(|h| h.until.is_finite()) {
-        let handed = |h: &&Holding| h.tool == giver.tool && h.body != giver.body && h.from == giver.until;
-        for taker in holdings.iter().filter(handed) {
-            let t = simulation.time_as_run(giver.until);
-            let (Some(pose_g), Some(pose_t)) =
-                (frame_at(outcome, simulation, giver, t), frame_at(outcome, simulation, taker, t))
-            else {
-                continue;
-            };
-            out.push(HandOver {
-                key: format!("{}.until", giver.key),
-                tool: giver.tool.clone(),
-                from: bodies[giver.body].name.clone(),
-                to: bodies[taker.body].name.clone(),
-                t,
-                gap: (pose_g.translation.vector - pose_t.translation.vector).norm(),
-                turn: pose_g.rotation.angle_to(&pose_t.rotation),
-            });
-        }
+    for (giver, taker) in handovers(holdings) {
+        let t = simulation.time_as_run(giver.until);
+        let (Some(pose_g), Some(pose_t)) =
+            (frame_at(outcome, simulation, giver, t), frame_at(outcome, simulation, taker, t))
+        else {
+            continue;
+        };
+        out.push(HandOver {
+            key: format!("{}.until", giver.key),
+            tool: giver.tool.clone(),
+            from: bodies[giver.body].name.clone(),
+            to: bodies[taker.body].name.clone(),
+            t,
+            gap: (pose_g.translation.vector - pose_t.translation.vector).norm(),
+            turn: pose_g.rotation.angle_to(&pose_t.rotation),
+        });
     }
     out
 }

@@ -27,3 +27,12 @@ impl Holding {
         self.from <= t && t < self.until
     }
 }
+
+/// Every hand-over among `holdings`, as (giver, taker): one body lets a tool go at the instant
+/// another takes it up.
+pub(crate) fn handovers(holdings: &[Holding]) -> impl Iterator<Item = (&Holding, &Holding)> {
+    holdings.iter().filter(|g| g.until.is_finite()).flat_map(move |g| {
+        let taken = move |t: &&Holding| t.tool == g.tool && t.body != g.body && t.from == g.until;
+        holdings.iter().filter(taken).map(move |t| (g, t))
+    })
+}

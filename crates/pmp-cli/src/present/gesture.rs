@@ -22,7 +22,7 @@ pub struct Marks<'a> {
     pub deadlines: &'a [f64],
     /// When a goal changed (drawn as dashed lines and as markers on the path).
     pub events: &'a [f64],
-    /// When a tool changed hands (drawn as dotted lines).
+    /// When a tool changed hands (drawn as dashed lines of their own colour).
     pub handovers: &'a [f64],
 }
 
@@ -604,25 +604,30 @@ mod tests {
         }
     }
 
+    /// Fig. 6's gesture figure: the paper arm (`models`), its gate closing at 1 s, no status
+    /// lines, goal changes, via points, obstacles or limits.
+    fn fig6_view<'a>(outcome: &'a pmp::synergy::Outcome, models: &'a [&'a Model]) -> super::GestureView<'a> {
+        super::GestureView {
+            title: "fig6",
+            status: &[],
+            outcome,
+            models,
+            gate_names: &[],
+            marks: super::Marks { deadlines: &[1.0], events: &[], handovers: &[] },
+            via: &[],
+            surroundings: None,
+            limits: &[],
+        }
+    }
+
     /// gesture.png's posture panel for Fig. 6: the hand path behind, then at each of the six
     /// instants the arm's three links and the hand, the first at the start posture.
     #[test]
     fn the_gesture_figure_draws_the_arm_at_six_instants() {
         let arm = Model::paper_arm();
         let outcome = pmp::figures::fig6_reach(pmp::synergy::Integrator::default()).run().unwrap();
-        let marks = super::Marks { deadlines: &[1.0], events: &[], handovers: &[] };
-        let gates = ["Γ".into()];
-        let view = super::GestureView {
-            title: "fig6",
-            status: &[],
-            outcome: &outcome,
-            models: &[&arm],
-            gate_names: &gates,
-            marks,
-            via: &[],
-            surroundings: None,
-            limits: &[],
-        };
+        let (models, gates) = ([&arm], ["Γ".into()]);
+        let view = super::GestureView { gate_names: &gates, ..fig6_view(&outcome, &models) };
         let figure = view.figure();
         let panel = figure.panels().iter().find(|p| p.name().starts_with("posture")).expect("a posture panel");
         // The hand path, then per instant three links and the hand marker.
@@ -643,17 +648,9 @@ mod tests {
     fn goal_changes_and_hand_overs_are_marked_in_time() {
         let arm = Model::paper_arm();
         let outcome = pmp::figures::fig6_reach(pmp::synergy::Integrator::default()).run().unwrap();
-        let view = super::GestureView {
-            title: "fig6",
-            status: &[],
-            outcome: &outcome,
-            models: &[&arm],
-            gate_names: &[],
-            marks: super::Marks { deadlines: &[1.0], events: &[0.3], handovers: &[0.5, 0.7] },
-            via: &[],
-            surroundings: None,
-            limits: &[],
-        };
+        let models = [&arm];
+        let marks = super::Marks { deadlines: &[1.0], events: &[0.3], handovers: &[0.5, 0.7] };
+        let view = super::GestureView { marks, ..fig6_view(&outcome, &models) };
         let figure = view.figure();
         for name in ["hand speed", "distance to the goal (dashed: moving target)"] {
             let panel = figure.panels().iter().find(|p| p.name() == name).expect(name);
@@ -674,17 +671,8 @@ mod tests {
         let names: Vec<String> = arm.variables().iter().map(|v| v.name.clone()).collect();
         assert!(names.iter().all(|n| !n.starts_with('q')), "{names:?}");
         let status = crate::present::status::status_lines(&outcome.report);
-        let view = super::GestureView {
-            title: "fig6",
-            status: &status,
-            outcome: &outcome,
-            models: &[&arm],
-            gate_names: &[],
-            marks: super::Marks { deadlines: &[1.0], events: &[], handovers: &[] },
-            via: &[],
-            surroundings: None,
-            limits: &[],
-        };
+        let models = [&arm];
+        let view = super::GestureView { status: &status, ..fig6_view(&outcome, &models) };
         let labels = |view: &super::GestureView| -> Vec<String> {
             let figure = view.figure();
             let panel = figure.panels().iter().find(|p| p.name() == "joint angles: right").expect("a joint panel");
@@ -714,17 +702,8 @@ mod tests {
         // Fig. 6's reach leaves every plane: two path panels, then the postures.
         let arm = Model::paper_arm();
         let outcome = pmp::figures::fig6_reach(pmp::synergy::Integrator::default()).run().unwrap();
-        let view = super::GestureView {
-            title: "fig6",
-            status: &[],
-            outcome: &outcome,
-            models: &[&arm],
-            gate_names: &[],
-            marks: super::Marks { deadlines: &[1.0], events: &[], handovers: &[] },
-            via: &[],
-            surroundings: None,
-            limits: &[],
-        };
+        let models = [&arm];
+        let view = fig6_view(&outcome, &models);
         let figure = view.figure();
         let names: Vec<&str> = figure.panels().iter().map(|p| p.name()).take(3).collect();
         assert_eq!(

@@ -10,6 +10,7 @@ use pmp_urdf::{Collision, Geometry, Robot};
 use super::BetweenBodies;
 use crate::check::{LENGTH, POSITION, SIZE, TIME, axis_angle, err, vec3, within};
 use crate::format::{ToolShapeSpec, ToolSpec};
+use crate::holding::handovers;
 use crate::{Holding, ScenarioError, Warning};
 
 /// The frame name of tool `name`: what tasks write as `frame`.
@@ -237,31 +238,28 @@ pub(super) fn schedule(
 /// apart after a gesture stretched from 4.9 to 43 s).
 pub(super) fn blocked_grips(holdings: &[Holding], between: &[BetweenBodies], bodies: &[&str]) -> Vec<Warning> {
     let mut out = Vec::new();
-    for giver in holdings.iter().filter(|h| h.until.is_finite()) {
+    for (giver, taker) in handovers(holdings) {
         let frame = frame_name(&giver.tool);
-        let handed = |h: &&Holding| h.tool == giver.tool && h.body != giver.body && h.from == giver.until;
-        for taker in holdings.iter().filter(handed) {
-            let pair =
-                |t: &&BetweenBodies| (t.a, t.b) == (giver.body, taker.body) || (t.a, t.b) == (taker.body, giver.body);
-            for t in between.iter().filter(pair) {
-                if t.allowed.iter().any(|(x, y)| *x == frame || *y == frame) {
-                    continue;
-                }
-                let (g, k) = (bodies[giver.body], bodies[taker.body]);
-                // The pairs in the task's order of bodies: [link of the first, link of the second].
-                let (first, second) = (bodies[t.a], bodies[t.b]);
-                out.push(Warning::new(
-                    "grip_kept_apart",
-                    t.key.clone(),
-                    format!(
-                        "tool `{}` changes hands from `{g}` to `{k}`, and this task keeps every pair of their \
-                         links apart: its barrier holds each hand off the tool the other holds, and they meet \
-                         late or not at all; allow the grips, as `allow = [[\"{frame}\", \"LINK OF {second}\"], \
-                         [\"LINK OF {first}\", \"{frame}\"]]` (the links that grip it)",
-                        giver.tool
-                    ),
-                ));
-            }
+        // A body–body task between the two, with no allowed pair on the tool.
+        let blocking = |t: &&BetweenBodies| {
+            ((t.a, t.b) == (giver.body, taker.body) || (t.a, t.b) == (taker.body, giver.body))
+                && !t.allowed.iter().any(|(x, y)| *x == frame || *y == frame)
+        };
+        for t in between.iter().filter(blocking) {
+            let (g, k) = (bodies[giver.body], bodies[taker.body]);
+            // The pairs in the task's order of bodies: [link of the first, link of the second].
+            let (first, second) = (bodies[t.a], bodies[t.b]);
+            out.push(Warning::new(
+                "grip_kept_apart",
+                t.key.clone(),
+                format!(
+                    "tool `{}` changes hands from `{g}` to `{k}`, and this task keeps every pair of their links \
+                     apart: its barrier holds each hand off the tool the other holds, and they meet late or not \
+                     at all; allow the grips, as `allow = [[\"{frame}\", \"LINK OF {second}\"], \
+                     [\"LINK OF {first}\", \"{frame}\"]]` (the links that grip it)",
+                    giver.tool
+                ),
+            ));
         }
     }
     out

@@ -14,8 +14,7 @@
 //! the measurement of the next run takes it into account.
 
 use super::options::Timing;
-use super::timeline::Change;
-use super::timeline::gate_events;
+use super::timeline::{Change, gate_events};
 use super::warp::Warp;
 use super::{Method, Outcome, RunOptions, Scheduled, Simulation};
 use crate::LimitKind;

@@ -231,11 +231,18 @@ impl Simulation {
                 // of 1 and would add a spurious tiny step).
                 let (start, dt) = (flow.t, euler.dt);
                 let steps = ((until - start) / dt * (1.0 - 1e-12)).ceil().max(0.0) as usize;
+                // Tasks close only at gate events: look for them only on a step that crosses one
+                // (the events do not change within this call: a retiming comes between calls).
+                let next_event = |t: f64| self.events.iter().copied().find(|&e| e > t).unwrap_or(f64::INFINITY);
+                let mut next = next_event(flow.t);
                 for k in 0..steps {
                     let h = (start + (k + 1) as f64 * dt).min(until) - flow.t;
                     run.poll(flow.t)?;
                     euler.step(flow, run, h)?;
-                    flow.note_closed()?;
+                    if flow.t >= next {
+                        flow.note_closed()?;
+                        next = next_event(flow.t);
+                    }
                 }
                 Ok(())
             }
