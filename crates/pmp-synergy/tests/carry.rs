@@ -116,3 +116,29 @@ fn carry_now_counts_the_fields_it_changed_and_checks_its_arguments() {
     assert!(sim.schedule_carry(f64::NAN, BodyId(0), hand, true).is_err());
     assert!(sim.schedule_carry(-1.0, BodyId(0), hand, true).is_err(), "before now");
 }
+
+#[test]
+fn a_task_whose_gate_closes_before_the_end_is_judged_there() {
+    // The reach on a gate closing at 1 s, the run going on to 1.5 s (a second gate): the task is
+    // judged at its deadline (Euler: at the first tick past it), for both integrators.
+    for integrator in [Integrator::default(), Integrator::Euler { dt: 1e-3 }] {
+        let arm = Model::paper_arm();
+        let hand = arm.frame_id("hand_tip").unwrap();
+        let mut scene = Scene::new();
+        let body = scene.add_body("arm", arm, vec![0.0, 0.0, 0.0, 30f64.to_radians(), 0.0, 0.0, 0.0]).unwrap();
+        let gate = scene.add_gate(Gate::terminal(0.0, 1.0).unwrap());
+        let later = scene.add_gate(Gate::terminal(1.0, 0.5).unwrap());
+        let goal = Vector3::new(-0.1, -0.45, 0.1);
+        scene.add_field(body, gate, PositionField::reach(hand, goal, gate, 1.0, 50.0).unwrap()).unwrap();
+        scene.add_field(body, later, pmp_field::RangeOfMotion::new(1.0, 50.0).unwrap()).unwrap();
+        let outcome = Simulation::new(scene, integrator)
+            .unwrap()
+            .run(&RunOptions::default())
+            .map_err(|e| format!("{integrator:?}: {e}"))
+            .unwrap();
+        let task = &outcome.report.tasks[0];
+        let tick = if matches!(integrator, Integrator::Euler { .. }) { 1e-3 } else { 1e-12 };
+        assert!((1.0..=1.0 + tick).contains(&task.at), "{integrator:?}: judged at {}", task.at);
+        assert!(outcome.report.final_time >= 1.5 - 1e-9 && task.reached, "{integrator:?}: {task:?}");
+    }
+}

@@ -254,7 +254,10 @@ impl Flow {
                         self.weights[g] = 1.0;
                     } else {
                         self.sigma[g] = gate.sigma(t);
-                        self.weights[g] = gate.gamma(t) / gamma_star;
+                        // A gate not open yet weighs nothing, also at the lead gate's own start,
+                        // where Γ* = 0 too (0/0 made a later gate's fields NaN at t = 0).
+                        let gamma = gate.gamma(t);
+                        self.weights[g] = if gamma == 0.0 { 0.0 } else { gamma / gamma_star };
                     }
                 }
                 self.s_rate = gamma_star * self.warp.factor_at_real(t);
