@@ -84,6 +84,40 @@ pub fn rnea(
     newton_euler(model, data, q, Some((v, a)), gravity, tau)
 }
 
+/// [`rnea`], and the wrench the base exerts on the body to make that motion: its force (N) and
+/// its moment about the base frame's origin (N·m), in the frame the poses are in. The bodies
+/// fixed to the base count ([`Model::base_inertial`]): they stand on it too. For a chain rooted
+/// at a sole, this is the ground's push when that foot carries the body alone; the torques of
+/// another foot's share are Jᵀ of that share, taken off `tau`, and the share off this wrench.
+///
+/// By Newton and Euler on the whole body it is the rate of its momentum less gravity's wrench:
+/// at rest, the weight held up, F = −M g, moment c × F.
+pub fn rnea_reaction(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    gravity: &Vector3<f64>,
+    tau: &mut [f64],
+) -> Result<(Vector3<f64>, Vector3<f64>), ChainError> {
+    rnea(model, data, q, v, a, gravity, tau)?;
+    // The inward pass left each root joint's subtree wrench about its origin oᵢ.
+    let (mut force, mut moment) = match model.base_body {
+        Some(b) => {
+            let f = -gravity * b.mass;
+            (f, b.com.cross(&f))
+        }
+        None => (Vector3::zeros(), Vector3::zeros()),
+    };
+    for i in (0..model.nodes.len()).filter(|&i| model.nodes[i].parent.is_none()) {
+        let (f, m) = (data.dynamics.force[i], data.dynamics.moment[i]);
+        force += f;
+        moment += m + data.node_pose[i].translation.vector.cross(&f);
+    }
+    Ok((force, moment))
+}
+
 /// The gravity torques g(q): [`rnea`] at rest (q̇ = q̈ = 0), the torques that hold the posture.
 pub fn gravity_torques(
     model: &Model,

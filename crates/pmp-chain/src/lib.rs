@@ -51,7 +51,7 @@ pub mod synthetic;
 pub use builder::{JointSpec, ModelBuilder};
 pub use com::CenterOfMass;
 pub use data::Data;
-pub use dynamics::{gravity_torques, rnea};
+pub use dynamics::{gravity_torques, rnea, rnea_reaction};
 pub use error::ChainError;
 pub use inertial::Inertial;
 pub use model::{FrameId, JointKind, Limits, Model, Variable};

@@ -221,3 +221,111 @@ fn rnea_does_not_allocate() {
     });
     assert_eq!(count, 0);
 }
+
+/// A small tree on a massive base: a trunk (revolute) with two branches, one ending in a
+/// prismatic slide, a link fixed to the trunk, masses everywhere.
+fn tree() -> Model {
+    let mut b = ModelBuilder::new("tree", "base");
+    let body = |m: f64, x: f64, y: f64, z: f64| {
+        let i = Matrix3::new(0.02, 0.001, 0.0, 0.001, 0.03, 0.002, 0.0, 0.002, 0.01) * m;
+        Inertial::new(m, Vector3::new(x, y, z), i).unwrap()
+    };
+    b.add_joint(JointSpec::revolute("trunk", "base", "torso").at(0.0, 0.0, 0.3).axis(Vector3::z())).unwrap();
+    b.add_joint(JointSpec::fixed("head_mount", "torso", "head").at(0.0, 0.0, 0.4)).unwrap();
+    b.add_joint(JointSpec::revolute("left", "torso", "left_arm").at(0.0, 0.2, 0.3).axis(Vector3::new(1.0, 0.5, 0.0)))
+        .unwrap();
+    b.add_joint(JointSpec::prismatic("slide", "left_arm", "left_hand").at(0.0, 0.3, 0.0).axis(Vector3::y())).unwrap();
+    b.add_joint(JointSpec::revolute("right", "torso", "right_arm").at(0.0, -0.2, 0.3).axis(Vector3::x())).unwrap();
+    for (link, inertial) in [
+        ("base", body(3.0, 0.02, 0.0, 0.05)),
+        ("torso", body(8.0, 0.0, 0.01, 0.15)),
+        ("head", body(2.0, 0.0, 0.0, 0.08)),
+        ("left_arm", body(1.5, 0.0, 0.15, 0.0)),
+        ("left_hand", body(0.4, 0.0, 0.05, 0.01)),
+        ("right_arm", body(1.5, 0.0, -0.15, 0.0)),
+    ] {
+        b.set_inertial(link, inertial).unwrap();
+    }
+    b.build().unwrap()
+}
+
+/// The whole body's linear and angular momentum (about the origin) at q with velocity v, link
+/// by link from forward kinematics alone: each link's centre of mass and orientation at q ± δv,
+/// central differences for their rates (ω from Ṙ Rᵀ). Independent of the Newton–Euler passes.
+fn momentum(model: &Model, q: &[f64], v: &[f64]) -> (Vector3<f64>, Vector3<f64>) {
+    let delta = 1e-5;
+    let at = |s: f64| {
+        let qs: Vec<f64> = q.iter().zip(v).map(|(q, v)| q + s * v).collect();
+        let mut data = Data::new(model);
+        data.update(model, &qs).unwrap();
+        data
+    };
+    let (minus, mid, plus) = (at(-delta), at(0.0), at(delta));
+    let (mut p, mut l) = (Vector3::zeros(), Vector3::zeros());
+    for name in model.frames() {
+        let frame = model.frame_id(name).unwrap();
+        let Some(inertial) = model.link_inertial(frame) else { continue };
+        let centre = |d: &Data| (d.frame_pose(frame) * nalgebra::Point3::from(inertial.com)).coords;
+        let c = centre(&mid);
+        let cdot = (centre(&plus) - centre(&minus)) / (2.0 * delta);
+        let r = mid.frame_pose(frame).rotation;
+        let rdot =
+            (plus.frame_pose(frame).rotation.matrix() - minus.frame_pose(frame).rotation.matrix()) / (2.0 * delta);
+        let w = rdot * r.matrix().transpose();
+        let omega = Vector3::new(w[(2, 1)] - w[(1, 2)], w[(0, 2)] - w[(2, 0)], w[(1, 0)] - w[(0, 1)]) / 2.0;
+        let inertia = r.matrix() * inertial.inertia * r.matrix().transpose();
+        p += cdot * inertial.mass;
+        l += c.cross(&(cdot * inertial.mass)) + inertia * omega;
+    }
+    (p, l)
+}
+
+/// The base's reaction is the rate of the whole body's momentum less gravity's wrench (Newton
+/// and Euler on the whole body): at rest exactly the weight held up at the centre of mass; in
+/// motion, against the momentum's rate by central differences along q(t) = q + v t + a t²/2.
+/// The bound: nested differences (δ = 1e-5 inside h = 1e-4) leave ~1e-16/(δh) ≈ 1e-7 of
+/// round-off and O(h²) ≈ 1e-8 of truncation on forces of tens of newtons: 1e-5 relative.
+#[test]
+fn the_base_reaction_is_the_momentum_rate_less_gravity() {
+    let model = tree();
+    let gravity = Vector3::new(0.0, 0.0, -G);
+    let mass = model.total_mass();
+    let mut rng = SplitMix64::new(5);
+    let mut data = Data::new(&model);
+    let mut tau = vec![0.0; model.dof()];
+    for _ in 0..20 {
+        let mut draw = |s: f64| (0..model.dof()).map(|_| s * (2.0 * rng.unit() - 1.0)).collect::<Vec<f64>>();
+        let (q, v, a) = (draw(1.5), draw(2.0), draw(5.0));
+        let zero = vec![0.0; model.dof()];
+        // At rest: F = −M g at the centre of mass.
+        let (f, m) = pmp_chain::rnea_reaction(&model, &mut data, &q, &zero, &zero, &gravity, &mut tau).unwrap();
+        let c = pmp_chain::CenterOfMass::new(&model).update(&model, &data).unwrap().coords;
+        assert!((f - (-gravity * mass)).norm() < 1e-12 * mass * G, "{f}");
+        assert!((m - c.cross(&f)).norm() < 1e-12 * mass * G, "{m} against {}", c.cross(&f));
+        // The torques are rnea's.
+        let mut plain = vec![0.0; model.dof()];
+        let (f, m) = pmp_chain::rnea_reaction(&model, &mut data, &q, &v, &a, &gravity, &mut tau).unwrap();
+        rnea(&model, &mut data, &q, &v, &a, &gravity, &mut plain).unwrap();
+        assert_eq!(tau, plain);
+        // In motion: F = Ṗ − M g, N = L̇ − c × M g.
+        let h = 1e-4;
+        let state = |t: f64| {
+            let qt: Vec<f64> = (0..q.len()).map(|i| q[i] + v[i] * t + 0.5 * a[i] * t * t).collect();
+            let vt: Vec<f64> = (0..q.len()).map(|i| v[i] + a[i] * t).collect();
+            momentum(&model, &qt, &vt)
+        };
+        let ((p0, l0), (p1, l1)) = (state(-h), state(h));
+        let (pdot, ldot) = ((p1 - p0) / (2.0 * h), (l1 - l0) / (2.0 * h));
+        let weight = -gravity * mass;
+        let scale = weight.norm() + pdot.norm();
+        assert!((f - (pdot + weight)).norm() < 1e-5 * scale, "force {f} against {}", pdot + weight);
+        let turn = ldot + c_at(&model, &q).cross(&weight);
+        assert!((m - turn).norm() < 1e-5 * (scale + ldot.norm()), "moment {m} against {turn}");
+    }
+}
+
+fn c_at(model: &Model, q: &[f64]) -> Vector3<f64> {
+    let mut data = Data::new(model);
+    data.update(model, q).unwrap();
+    pmp_chain::CenterOfMass::new(model).update(model, &data).unwrap().coords
+}

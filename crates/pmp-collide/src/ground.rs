@@ -28,8 +28,23 @@ pub fn ground_contacts(
     feet: &[&str],
     tolerance: f64,
 ) -> Result<Vec<[f64; 2]>, CollideError> {
-    let mut points: Vec<Point3<f64>> = Vec::new();
+    let each = foot_contacts(collision, model, data, feet, tolerance)?;
+    Ok(each.iter().flatten().map(|p| [p.x, p.y]).collect())
+}
+
+/// [`ground_contacts`] foot by foot, in 3-D: the points of each link of `feet` (in its order)
+/// that stand on the ground, in the base frame; a foot whose lowest point is raised above the
+/// others by more than `tolerance` has none.
+pub fn foot_contacts(
+    collision: &CollisionModel,
+    model: &Model,
+    data: &Data,
+    feet: &[&str],
+    tolerance: f64,
+) -> Result<Vec<Vec<Point3<f64>>>, CollideError> {
+    let mut each: Vec<Vec<Point3<f64>>> = Vec::new();
     for &foot in feet {
+        let mut points = Vec::new();
         let bad = |reason: String| CollideError::BadFoot { link: foot.to_owned(), reason };
         let frame = model.frame_id(foot).map_err(|_| bad("not a link of the chain".into()))?;
         let link = collision.link(frame).filter(|l| !l.shapes().is_empty()).ok_or_else(|| {
@@ -46,7 +61,9 @@ pub fn ground_contacts(
                 points.push(convert::point_from_parry(support.support_point(&pose, dir)));
             }
         }
+        each.push(points);
     }
-    let lowest = points.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
-    Ok(points.iter().filter(|p| p.z <= lowest + tolerance).map(|p| [p.x, p.y]).collect())
+    let lowest = each.iter().flatten().map(|p| p.z).fold(f64::INFINITY, f64::min);
+    each.iter_mut().for_each(|points| points.retain(|p| p.z <= lowest + tolerance));
+    Ok(each)
 }

@@ -89,7 +89,7 @@ pub use barrier::Barrier;
 pub use capsule::{BoundingCapsule, CYLINDER_RIM_POINTS, Sphere, bounding_capsule, cover_spheres};
 pub use error::{CollideError, MeshError};
 pub use field::{ObstacleField, ObstaclePairs, Proximity};
-pub use ground::ground_contacts;
+pub use ground::{foot_contacts, ground_contacts};
 pub use link_pairs::{BodyPairs, ExcludedPair, Exclusion, PairProximity, SelfPairs};
 pub use mesh::{MeshHull, MeshInfo, MeshVertices, load_mesh_vertices, mesh_hull};
 pub use model::{CollisionModel, LinkGeometry, LinkShape};

@@ -1,7 +1,7 @@
 //! Where the feet touch the ground: `ground_contacts` against the geometry written in the URDF.
 
 use pmp_chain::Data;
-use pmp_collide::{CollideError, CollisionModel, ground_contacts};
+use pmp_collide::{CollideError, CollisionModel, foot_contacts, ground_contacts};
 use pmp_urdf::{Robot, Selection};
 
 /// Talos (robots/talos) rooted at its left sole in its half-sitting posture: each foot is a
@@ -44,4 +44,22 @@ fn talos_stands_on_the_corners_of_its_soles() {
     assert!(matches!(&sole, CollideError::BadFoot { link, .. } if link == "left_sole_link"), "{sole}");
     assert!(sole.to_string().contains("leg_left_6_link"), "the message lists the links with shapes: {sole}");
     assert!(ground_contacts(&collision, model, &data, &["shoe"], 0.005).is_err());
+
+    // Foot by foot: the same points, each on its own foot's side (the right sole 0.17 m to the
+    // right), 3 mm below the left sole, the frame's ground (the right foot 0.3 mm lower: the
+    // posture's degrees to four decimals leave the legs that much unequal). A foot lifted by
+    // centimetres stands on nothing.
+    let each = foot_contacts(&collision, model, &data, &feet, 0.005).unwrap();
+    let flat: Vec<[f64; 2]> = each.iter().flatten().map(|p| [p.x, p.y]).collect();
+    assert_eq!(flat, ground_contacts(&collision, model, &data, &feet, 0.005).unwrap());
+    assert!(each[0].iter().all(|p| p.y.abs() < 0.066) && each[1].iter().all(|p| (p.y + 0.17).abs() < 0.066));
+    assert!(each[0].iter().all(|p| (p.z + 0.003).abs() < 1e-12), "{each:?}");
+    assert!(each[1].iter().all(|p| (p.z + 0.003).abs() < 1e-3), "{each:?}");
+    let mut lifted = q.clone();
+    // The right leg's hip pitch (index 17) raises its foot when bent a little more.
+    lifted[17] -= 0.1;
+    lifted[18] += 0.2;
+    data.update(model, &lifted).unwrap();
+    let each = foot_contacts(&collision, model, &data, &feet, 0.005).unwrap();
+    assert!(!each[0].is_empty() && each[1].is_empty(), "{each:?}");
 }

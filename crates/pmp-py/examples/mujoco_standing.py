@@ -92,6 +92,9 @@ class Stood:
     hand_error: float  # |hand − pmp's hand| (the left foot where it stood), at the end of the hold
     com_clearance: float  # the least, over the gesture, of MuJoCo's centre of mass inside the feet
     pmp_reached: bool
+    effort: dict  # joint → its servo's peak |torque| over the gesture and the hold (N·m)
+    effort_ratio: float  # the largest of those over the joint's URDF effort limit
+    effort_joint: str  # whose
 
     def fell(self) -> bool:
         """A foot left the floor or slid on it by more than a centimetre: a step or a fall (the
@@ -131,9 +134,11 @@ def stand(balance: bool = True) -> Stood:
     hand = model.body("arm_right_7_link").id
     drop = tilt = slip = lift = 0.0
     com = np.inf
+    peak = np.zeros(len(names))
     for k in range(len(q) + int(HOLD * RATE)):
         data.ctrl[act] = q[min(k, len(q) - 1)]
         mujoco.mj_step(model, data)
+        peak = np.maximum(peak, np.abs(data.actuator_force[act]))
         drop = max(drop, base0[2] - data.qpos[2])
         up = data.xmat[model.body("base_link").id].reshape(3, 3)[:, 2]
         tilt = max(tilt, float(np.arccos(np.clip(up[2], -1, 1))))
@@ -148,7 +153,20 @@ def stand(balance: bool = True) -> Stood:
     foot_r, foot_p = ref.xmat[left].reshape(3, 3), ref.xpos[left]
     world = left0[1] @ foot_r.T  # base rotation that puts the left foot back
     hand_ref = left0[0] + world @ (ref.xpos[hand] - foot_p)
-    return Stood(drop, tilt, slip, lift, float(np.linalg.norm(data.xpos[hand] - hand_ref)), com, report["reached"])
+    limits = effort_limits()
+    ratio = [p / limits[n] for p, n in zip(peak, names)]
+    worst = int(np.argmax(ratio))
+    effort = {n: float(p) for n, p in zip(names, peak)}
+    hand_error = float(np.linalg.norm(data.xpos[hand] - hand_ref))
+    return Stood(drop, tilt, slip, lift, hand_error, com, report["reached"], effort, ratio[worst], names[worst])
+
+
+def effort_limits() -> dict:
+    """Each joint's `<limit effort>` (N·m) from the URDF."""
+    import xml.etree.ElementTree as ET
+
+    joints = ET.parse(TALOS).getroot().iter("joint")
+    return {j.get("name"): float(j.find("limit").get("effort")) for j in joints if j.find("limit") is not None}
 
 
 if __name__ == "__main__":

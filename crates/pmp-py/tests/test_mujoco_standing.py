@@ -9,8 +9,16 @@ crates/pmp-py/examples/mujoco_standing.py (its docstring says how); here it is a
   centre of mass stays over them; and the hand ends within 2 cm of where pmp put it (the servos
   sag under gravity by a few mrad per joint, over a 1 m lever; measured 5 mm);
 - without it, the same reach carries the centre of mass past the toes and Talos falls;
+- every joint's servo stays within its URDF effort limit (measured: 0.64 of it at the most, the
+  right knee), as pmp's report said it would: there, the ground's push is shared between the
+  feet (the balance task's feet are the body's stance). Fixed at its left sole alone, pmp would
+  have put the whole body on that ankle: 4× its roll joint's limit, where MuJoCo measures 0.16.
+  Per joint, pmp's peak torques are within 17 % of MuJoCo's on every leg joint that carries a
+  fifth of its limit (measured; the test guards 20 %). No closer agreement is owed: how two feet
+  share one push is statically indeterminate, and the two choose differently, MuJoCo by its
+  contacts' and servos' compliance, pmp by the least effort;
 - the scenario asks for 2 s; the zero-moment point is a rate limit of the balance task's body,
-  so the gesture runs in 3.68 s. Run as built in 2 s (`timing = "as_built"`) the centre of mass
+  so the gesture runs in 3.70 s. Run as built in 2 s (`timing = "as_built"`) the centre of mass
   stays over the feet but the zero-moment point does not: pmp's report says so (`zmp_outside`),
   and in MuJoCo Talos rolls over its toes and falls.
 """
@@ -38,6 +46,22 @@ def test_talos_stands_through_the_reach_with_its_balance_task():
     assert not stood.fell(), stood
     assert stood.hand_error <= HAND, stood
     assert stood.com_clearance > 0.0, "MuJoCo's centre of mass stays over the feet"
+    assert stood.effort_ratio < 1.0, f"{stood.effort_joint}: {stood.effort_ratio} of its effort limit"
+
+
+def test_the_shared_push_predicts_what_the_servos_need():
+    report, _ = pmp.run_scenario_str(harness.scenario_text(True))
+    (body,) = report["bodies"]
+    (effort,) = [u for u in body["rate_limits"] if u["kind"] == "effort"]
+    assert max(effort["peak_over_limit"]) <= 1.0 and report["timing"]["limits_kept"]
+    stood = harness.stand(balance=True)
+    limits = harness.effort_limits()
+    for name, predicted in zip(body["joint_names"], effort["peak"]):
+        measured = stood.effort[name]
+        print(f"{name:20s} pmp {predicted:7.2f} N·m   MuJoCo {measured:7.2f} N·m   limit {limits[name]:5.0f}")
+        assert measured <= limits[name], name
+        if name.startswith("leg_") and measured >= 0.2 * limits[name]:
+            assert abs(predicted - measured) <= 0.2 * measured, (name, predicted, measured)
 
 
 def test_without_its_balance_task_talos_falls():

@@ -17,7 +17,6 @@ executable-gesture rule: a late finish is fine, a broken limit is not); and the 
 least 30 % of them (the field is what keeps it in)."""
 
 import re
-import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
@@ -60,17 +59,10 @@ class Robot:
         joints = [self.model.joints[self.model.getJointId(n)].idx_q for n in self.names]
         self.lower = self.model.lowerPositionLimit[joints]
         self.upper = self.model.upperPositionLimit[joints]
-        # The robot's own joints (a <transmission> names joints too).
-        limits = {j.get("name"): j.find("limit") for j in ET.parse(urdf).getroot().findall("joint")}
-        # The URDF's velocity limits, with accelerations and jerks chosen here. Not its efforts:
-        # inverse dynamics of a chain fixed at one sole puts the whole weight on that ankle,
-        # which is not double support (see scenarios/reach_while_standing.toml).
-        self.limits = {
-            "urdf": False,
-            "velocity": [float(limits[n].get("velocity")) for n in self.names],
-            "acceleration": 20.0,
-            "jerk": 1000.0,
-        }
+        # The URDF's velocity and effort limits, with accelerations and jerks chosen here. The
+        # efforts with the ground's push shared between both feet (the balance task's feet are
+        # the body's stance; see scenarios/reach_while_standing.toml).
+        self.limits = {"urdf": True, "acceleration": 20.0, "jerk": 1000.0}
 
     def pin_q(self, q):
         """Pinocchio's configuration: the free flyer at the identity, the joints outside the
@@ -223,6 +215,18 @@ def test_a_posture_of_balance_needs_less_slowing(talos_robot):
     body = centred["bodies"][0]
     least, _, _ = talos_robot.check(np.stack([record[c] for c in body["record_columns"]], axis=1))
     assert least >= MARGIN - STEP_ERROR
+
+
+def test_the_feet_friction_is_a_key_of_the_balance_task(talos_robot):
+    # With effort limits, the ground's push is shared between the feet inside friction cones of
+    # this coefficient (see scenarios/README.md, "Standing on both feet: efforts").
+    scene = talos_robot.scene([0.6, -0.2, 0.45], balance=False)
+    scene.balance("robot", "reach", feet=talos_robot.feet, margin=MARGIN, friction=0.8)
+    assert "friction = 0.8" in scene.to_toml()
+    bad = talos_robot.scene([0.6, -0.2, 0.45], balance=False)
+    bad.balance("robot", "reach", feet=talos_robot.feet, friction=-1.0)
+    with pytest.raises(ValueError, match=r"tasks\[4\]\.friction"):
+        bad.run()
 
 
 def reach_while_standing(robot, seed, *, all_reached=True):

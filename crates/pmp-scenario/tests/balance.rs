@@ -92,6 +92,12 @@ attract = -5"#,
             "",
         ),
         (
+            r#"feet = ["leg_left_6_link", "leg_right_6_link"]
+friction = 0"#,
+            "tasks[1].friction",
+            "",
+        ),
+        (
             // A second balance task on the same body (each foot on its own) would replace the
             // first's polygon in the body's rate limits: refused.
             r#"feet = ["leg_left_6_link"]
@@ -180,4 +186,39 @@ fn a_balance_that_attracts_leans_less() {
     assert!(attracted.outcome.report.reached, "{:?}", attracted.outcome.report.tasks);
     assert!(a.com_clearance >= b.com_clearance, "{a:?} against {b:?}");
     assert!(a.slower_by < 0.75 * b.slower_by, "{a:?} against {b:?}");
+}
+
+/// Effort limits in double support, on scenarios/reach_while_standing.toml (the URDF's efforts):
+/// the balance task's feet are the body's stance, and the ground's push is shared between them
+/// (`pmp_synergy::Stance`). Shared, every joint keeps its limit, the left ankle's roll (the
+/// chain's root joint) far inside. The same polygon given as bare `support` points has no
+/// feet to share with: the chain's fixed left sole carries the whole body, and its ankle roll
+/// needs more than its limit even standing still (the body's weight, 93 kg, at ~0.1 m sideways
+/// of it against a 100 N·m limit), which no slowing can mend.
+#[test]
+fn standing_on_both_feet_shares_the_push_and_keeps_the_efforts() {
+    let file = repo().join("scenarios/reach_while_standing.toml");
+    let text = std::fs::read_to_string(&file).unwrap();
+    let dir = file.parent().unwrap();
+    let effort = |run: &pmp_scenario::ScenarioRun| {
+        let body = &run.outcome.report.bodies[0];
+        let effort = body.limit_use.iter().find(|u| u.kind == pmp_synergy::LimitKind::Effort).unwrap().clone();
+        (body.joint_names.clone(), effort)
+    };
+    let shared = run_str(&text, dir).unwrap();
+    let (names, used) = effort(&shared);
+    assert_eq!(names[0], "leg_left_6_joint");
+    assert!(used.ratio.iter().all(|r| *r <= 1.0), "{:?}", used.ratio);
+    assert!(used.ratio[0] < 0.3, "the root ankle's roll: {}", used.ratio[0]);
+    let timing = shared.outcome.report.timing.clone().unwrap();
+    assert!(timing.limits_kept, "{timing:?}");
+    // The same polygon as points: no stance.
+    let polygon = shared.annotations.barriers.iter().find_map(|b| b.balance.clone()).unwrap();
+    let points: Vec<String> = polygon.polygon().iter().map(|p| format!("[{}, {}]", p.x, p.y)).collect();
+    let bare = text
+        .replace(r#"feet = ["leg_left_6_link", "leg_right_6_link"]"#, &format!("support = [{}]", points.join(", ")));
+    assert_ne!(bare, text);
+    let alone = run_str(&format!("timing = \"as_built\"\n{bare}"), dir).unwrap();
+    let (_, used) = effort(&alone);
+    assert!(used.ratio[0] > 1.0 && used.stretch[0].is_infinite(), "{:?}", used.ratio);
 }

@@ -21,6 +21,9 @@ pub enum SynergyError {
     /// A body's rate limit out of its range (`key`: `velocity`, `acceleration[3]`…).
     #[error("limits of body `{body}`: `{key}` = {value}: {reason}")]
     Limit { body: String, key: String, value: f64, reason: String },
+    /// A [`Stance`](crate::Stance) that cannot be stood on.
+    #[error("stance: {reason}")]
+    Stance { reason: String },
     /// [`Simulation::step`](crate::Simulation::step) on a scene whose bodies have rate limits,
     /// before [`Simulation::fit`](crate::Simulation::fit) timed the gesture to keep them.
     #[error("body `{body}` has rate limits: call Simulation::fit before stepping, so that the gesture keeps them")]

@@ -14,9 +14,11 @@
 //! (bodies, compliances, fields bound to gates), `sim/` (running a scene: evaluation, the two
 //! integrators each with its workspace, gate events, records, the end report; its module doc
 //! has the map), `record` and `report` (what a run gives back), `trajectory` (a record
-//! resampled at a fixed rate for a robot's controller), `lu`, `krylov`, `woodbury` and
-//! `cluster` (the linear algebra of the implicit stages), `error` (one enum, the failing step's
-//! cause kept as its source).
+//! resampled at a fixed rate for a robot's controller), `limits` and `rates` (a body's rate
+//! limits and how much of them a record used), `stance` (the ground's push shared between the
+//! feet, for the effort limits of a body standing on more than its root), `lu`, `krylov`,
+//! `woodbury` and `cluster` (the linear algebra of the implicit stages), `error` (one enum, the
+//! failing step's cause kept as its source).
 
 pub mod analysis;
 mod cluster;
@@ -31,6 +33,7 @@ mod record;
 mod report;
 mod scene;
 mod sim;
+mod stance;
 mod trajectory;
 mod woodbury;
 
@@ -43,4 +46,5 @@ pub use record::{BodySample, FieldInfo, Record, Sample, TaskTrace};
 pub use report::{BodyReport, LimitBound, Report, Stats, TaskReport, TimingReport};
 pub use scene::{Body, BodyId, Compliance, FieldId, Scene};
 pub use sim::{Integrator, Interrupt, Outcome, Retiming, RunOptions, Simulation, Timing};
+pub use stance::{Foot, Stance};
 pub use trajectory::{JointTrajectory, Trajectory, TrajectoryError, TrajectoryJoint};

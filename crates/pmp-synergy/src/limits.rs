@@ -7,7 +7,7 @@
 
 use pmp_chain::Model;
 
-use crate::SynergyError;
+use crate::{Stance, SynergyError};
 
 /// Which limit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -18,7 +18,8 @@ pub enum LimitKind {
     Acceleration,
     /// |d³q/dt³| (rad/s³).
     Jerk,
-    /// |τ| of inverse dynamics, gravity included (N·m; N).
+    /// |τ| of inverse dynamics, gravity included (N·m; N); the ground's push shared between
+    /// the feet of a [`Stance`](crate::Stance) ([`RateLimits::stance`]).
     Effort,
     /// The whole body's zero-moment point inside its support polygon ([`RateLimits::support`]):
     /// not a joint's limit, the body's.
@@ -79,6 +80,11 @@ pub struct RateLimits {
     /// cart–table model: p = c̄ − c_z/(g + c̈_z) c̈̄, the base frame's x–y plane the ground): a
     /// gesture too fast for its balance is slowed there, as for a joint's acceleration.
     pub support: Option<pmp_field::BalanceField>,
+    /// The feet the body stands on besides its root ([`Stance`]): the effort limits then take
+    /// the ground's push on every foot, split between them to need the least effort, instead
+    /// of the whole body carried by the root (a chain rooted at one sole). Without it, a
+    /// fixed base carries everything.
+    pub stance: Option<Stance>,
 }
 
 impl RateLimits {
@@ -138,6 +144,9 @@ impl RateLimits {
             if let Some((j, &v)) = values.iter().enumerate().find(|(_, v)| v.is_nan() || **v <= 0.0) {
                 return Err(bad(format!("{}[{j}]", kind.name()), v, "must be positive (∞: no limit), not NaN".into()));
             }
+        }
+        if let Some(stance) = &self.stance {
+            stance.check(model)?;
         }
         if self.effort.is_some() && !model.has_inertia() {
             return Err(SynergyError::Limit {

@@ -5,6 +5,7 @@ use nalgebra::{Vector2, Vector3};
 use pmp_chain::{Data, Model};
 
 use crate::limits::{LimitKind, LimitUse, RateLimits};
+use crate::stance::{Part, Split};
 use crate::{Record, SynergyError};
 
 /// Central differences of q at uniform spacing `h`, the record padded at both ends with its
@@ -36,7 +37,8 @@ impl Differences {
 /// How much of `limits` body `body` of `record` used, by central differences of its postures
 /// at the record's spacing (the samples must be evenly spaced but for the last, which is the
 /// end posture held; the first is held before the gesture). One [`LimitUse`] per kind given.
-/// Effort needs `model`'s inertias; gravity is −9.81 m/s² along the base frame's z.
+/// Effort needs `model`'s inertias; gravity is −9.81 m/s² along the base frame's z; with a
+/// [`RateLimits::stance`], the ground's push is shared between its feet ([`Stance`](crate::Stance)).
 pub fn limit_use(
     record: &Record,
     body: usize,
@@ -157,6 +159,7 @@ pub(crate) fn measure(
     let gravity = Vector3::new(0.0, 0.0, -G);
     let mut dynamics =
         limits.effort.as_ref().map(|_| (Data::new(model), vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]));
+    let mut split = limits.stance.as_ref().map(|stance| Split::new(stance, model));
     let (mut v, mut a, mut jerk) = (vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]);
     let mut sample_need = need.take();
     for k in 0..n {
@@ -172,10 +175,24 @@ pub(crate) fn measure(
                 LimitKind::Balance => continue,
                 LimitKind::Effort => {
                     let (data, tau, tau_g, zero) = dynamics.as_mut().expect("effort limits");
-                    pmp_chain::rnea(model, data, series[k], &v, &a, &gravity, tau)
-                        .map_err(|e| SynergyError::Body { body: record.bodies[body].clone(), source: e })?;
-                    pmp_chain::rnea(model, data, series[k], zero, zero, &gravity, tau_g)
-                        .map_err(|e| SynergyError::Body { body: record.bodies[body].clone(), source: e })?;
+                    let failed = |e| SynergyError::Body { body: record.bodies[body].clone(), source: e };
+                    // Standing on more feet than the root, the ground's push is shared: the
+                    // motion's and gravity's torques each with their own least-effort split.
+                    // Slowed by s, the torque (1 − 1/s²) τ_g + τ/s² is then the torque of a
+                    // split the feet can make too (their cones are convex), so the stretch
+                    // below stays one the robot can keep.
+                    let parts =
+                        [(&v[..], &a[..], Part::Motion, &mut *tau), (&zero[..], &zero[..], Part::Gravity, &mut *tau_g)];
+                    for (v, a, part, out) in parts {
+                        match split.as_mut() {
+                            Some(split) => {
+                                let reaction = pmp_chain::rnea_reaction(model, data, series[k], v, a, &gravity, out)
+                                    .map_err(failed)?;
+                                split.share(model, data, &reaction, limit, part, out);
+                            }
+                            None => pmp_chain::rnea(model, data, series[k], v, a, &gravity, out).map_err(failed)?,
+                        }
+                    }
                     for j in 0..dof {
                         let (t, g, l) = (tau[j].abs(), tau_g[j].abs(), limit[j]);
                         if t > u.peak[j] {

@@ -77,6 +77,7 @@ fn limit_use_of_a_minimum_jerk_joint_matches_its_closed_form() {
         jerk: Some(vec![30.0]),
         effort: None,
         support: None,
+        stance: None,
     };
     let uses = limit_use(&record, 0, &model, &limits).unwrap();
     let (v, a, j) = (15.0 * delta / 8.0, 10.0 * delta / 3f64.sqrt(), 60.0 * delta);
@@ -104,6 +105,7 @@ fn a_gesture_too_fast_for_its_limits_ends_late_keeping_them_at_every_sample() {
         jerk: Some(vec![100.0; 7]),
         effort: None,
         support: None,
+        stance: None,
     };
     let as_built = reach(limits()).run(&RunOptions { timing: Timing::AsBuilt, ..options() }).unwrap();
     let before = peaks(&as_built.record);

@@ -283,15 +283,18 @@ class Scene:
         influence: Optional[float] = None,
         k: Optional[float] = None,
         attract: Optional[float] = None,
+        friction: Optional[float] = None,
         name: Optional[str] = None,
     ) -> str:
         """Keeps the whole body's centre of mass over its feet (the paper's §6): its ground
         projection inside the convex hull of the ``feet``'s ground contacts (links whose
         collision shapes stand on the ground at the start) or of ``support`` points ([x, y] in
         the base frame, m), by ``margin`` (m, default 0.01). Root the body at a sole, z up.
-        ``attract`` (N/m) also pulls it toward the polygon's centroid (a posture of balance)."""
+        ``attract`` (N/m) also pulls it toward the polygon's centroid (a posture of balance).
+        With ``feet`` and effort limits, the ground's push is shared between the feet inside
+        friction cones of coefficient ``friction`` (default 0.5) to need the least effort."""
         points = None if support is None else [[float(v) for v in p] for p in support]
-        keys = {"feet": None if feet is None else list(feet), "support": points, "margin": margin}
+        keys = {"feet": None if feet is None else list(feet), "support": points, "margin": margin, "friction": friction}
         return self.task("balance", body, gate, influence=influence, k=k, attract=attract, name=name, **keys)
 
     @_renamed_model("geometry", '"shapes" or "capsules"')

@@ -1,10 +1,11 @@
 //! Standing (the paper's §6): `kind = "balance"`, the whole body's centre of mass kept over the
 //! feet.
 
+use nalgebra::{Point3, Vector3};
 use pmp_chain::Data;
-use pmp_collide::{CollisionModel, ground_contacts};
+use pmp_collide::{CollisionModel, foot_contacts};
 use pmp_field::{BalanceField, CentreOfMassField};
-use pmp_synergy::BodyId;
+use pmp_synergy::{BodyId, Foot, Stance};
 
 use super::BarrierNote;
 use super::bodies::BuiltBody;
@@ -17,6 +18,9 @@ use crate::format::{BalanceTask, GatingSpec, TaskKindSpec};
 /// (m): a sole modelled a few millimetres thick, or tilted by a degree over its 20 cm, stays one
 /// flat contact.
 const GROUND_TOLERANCE: f64 = 0.005;
+
+/// Contact points of a foot closer than this (m) are one contact of its stance.
+const CONTACT_MERGE: f64 = 1e-3;
 
 impl TaskScene<'_> {
     /// The balance barrier on the body's centre of mass, over the polygon of `support` or of
@@ -47,9 +51,14 @@ impl TaskScene<'_> {
         let margin = within(&format!("{path}.margin"), t.margin.unwrap_or(0.01), LENGTH)?;
         let influence = within(&format!("{path}.influence"), t.influence.unwrap_or(0.05), SIZE)?;
         let k = within(&format!("{path}.k"), t.k.unwrap_or(1.0), GAIN)?;
-        let (points, key) = match (&t.support, &t.feet) {
-            (Some(points), None) => (points.clone(), format!("{path}.support")),
-            (None, Some(feet)) => (feet_contacts(body, feet, &format!("{path}.feet"))?, format!("{path}.feet")),
+        let friction = within(&format!("{path}.friction"), t.friction.unwrap_or(0.5), GAIN)?;
+        let (points, key, stance) = match (&t.support, &t.feet) {
+            (Some(points), None) => (points.clone(), format!("{path}.support"), None),
+            (None, Some(feet)) => {
+                let key = format!("{path}.feet");
+                let (stance, points) = stance(body, feet, friction, &key)?;
+                (points, key, Some(stance))
+            }
             _ => return Err(err(path, "a balance task needs exactly one of `support` (points) and `feet` (links)")),
         };
         let field = BalanceField::new(&points, margin, influence, k).map_err(|e| err(&key, e))?.named(&name);
@@ -66,6 +75,7 @@ impl TaskScene<'_> {
         // balance is slowed where it must be, as for a joint's acceleration.
         let mut limits = self.scene.bodies()[bi].limits.clone();
         limits.support = Some(field.clone());
+        limits.stance = stance;
         self.scene.set_limits(BodyId(bi), limits).map_err(|e| err(path, e))?;
         let centroid = field.centroid();
         let id = self.scene.add_field(BodyId(bi), gate, field).map_err(|e| err(path, e))?;
@@ -84,9 +94,44 @@ impl TaskScene<'_> {
     }
 }
 
-/// The ground contacts of `feet` (links of `body`) at its start posture: their collision
-/// shapes' lowest points (only their meshes are read).
-fn feet_contacts(body: &BuiltBody, feet: &[String], key: &str) -> Result<Vec<[f64; 2]>, ScenarioError> {
+/// The feet `feet` (links of `body`) with their ground contacts at its start posture
+/// ([`feet_contacts`]): as a stance, each point once in its link's frame, and as the support
+/// polygon's points on the ground.
+fn stance(
+    body: &BuiltBody,
+    feet: &[String],
+    friction: f64,
+    key: &str,
+) -> Result<(Stance, Vec<[f64; 2]>), ScenarioError> {
+    let (points, data) = feet_contacts(body, feet, key)?;
+    let ground = points.iter().flatten().map(|p| [p.x, p.y]).collect();
+    let mut out = Vec::new();
+    for (name, points) in feet.iter().zip(points) {
+        let frame = body.model.frame_id(name).map_err(|e| err(key, e))?;
+        let inverse = data.frame_pose(frame).inverse();
+        let mut local: Vec<Vector3<f64>> = Vec::new();
+        for p in points {
+            let p = (inverse * p).coords;
+            // The fan of support directions finds a box's corner several times, and a sphere's
+            // bottom as 16 points within r/100 of it: one contact each (pushes a millimetre
+            // apart differ in moment by a thousandth of their force times a metre).
+            if !local.iter().any(|q| (q - p).norm() < CONTACT_MERGE) {
+                local.push(p);
+            }
+        }
+        if !local.is_empty() {
+            out.push(Foot { frame, points: local });
+        }
+    }
+    Ok((Stance::new(out, friction).map_err(|e| err(key, e))?, ground))
+}
+
+/// Each foot's ground contacts (base frame).
+type FootPoints = Vec<Vec<Point3<f64>>>;
+
+/// The ground contacts of `feet` (links of `body`) at its start posture, foot by foot: their
+/// collision shapes' lowest points (only their meshes are read); and the kinematics there.
+fn feet_contacts(body: &BuiltBody, feet: &[String], key: &str) -> Result<(FootPoints, Data), ScenarioError> {
     let robot = body.robot.as_ref().ok_or_else(|| {
         err(key, format!("body `{}` is a built-in model without collision shapes: give `support` points", body.name))
     })?;
@@ -97,5 +142,6 @@ fn feet_contacts(body: &BuiltBody, feet: &[String], key: &str) -> Result<Vec<[f6
     let collision = CollisionModel::from_robot_links(robot, &feet).map_err(|e| err(key, e))?;
     let mut data = Data::new(&body.model);
     data.update(&body.model, &body.q0).map_err(|e| err(key, e))?;
-    ground_contacts(&collision, &body.model, &data, &feet, GROUND_TOLERANCE).map_err(|e| err(key, e))
+    let points = foot_contacts(&collision, &body.model, &data, &feet, GROUND_TOLERANCE).map_err(|e| err(key, e))?;
+    Ok((points, data))
 }

@@ -241,6 +241,10 @@ pub struct BalanceTask {
     pub influence: Option<f64>,
     /// Gain (default 1).
     pub k: Option<f64>,
+    /// The ground's friction coefficient μ under the `feet` (default 0.5): with effort limits,
+    /// the ground's push is split between the feet inside their friction cones (see
+    /// `pmp_synergy::Stance`).
+    pub friction: Option<f64>,
     /// A posture of balance (N/m, none by default): also pull the centre of mass's ground
     /// projection toward the polygon's centroid with this stiffness (a field named
     /// `NAME_centre`, paced on the same gate).
