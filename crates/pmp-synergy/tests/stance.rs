@@ -36,6 +36,27 @@ fn biped() -> Model {
     b.build().unwrap()
 }
 
+/// The same biped rooted at its pelvis (the pelvis frame at its centre of mass, upright): its
+/// legs hang from the hips to the soles, the ground 0.95 m below.
+fn biped_from_the_pelvis() -> Model {
+    let mut b = ModelBuilder::new("biped", "pelvis");
+    b.add_joint(JointSpec::continuous("left_hip", "pelvis", "left_shin").at(0.0, 0.1, -0.1).axis(Vector3::x()))
+        .unwrap();
+    b.add_joint(JointSpec::continuous("left_ankle", "left_shin", "left_foot").at(0.0, 0.1, -0.8).axis(Vector3::x()))
+        .unwrap();
+    b.add_joint(JointSpec::fixed("left_sole_joint", "left_foot", "left_sole").at(0.0, 0.0, -0.05)).unwrap();
+    b.add_joint(JointSpec::continuous("right_hip", "pelvis", "right_shin").at(0.0, -0.1, -0.1).axis(Vector3::x()))
+        .unwrap();
+    b.add_joint(
+        JointSpec::continuous("right_ankle", "right_shin", "right_foot").at(0.0, -0.1, -0.8).axis(Vector3::x()),
+    )
+    .unwrap();
+    b.add_joint(JointSpec::fixed("right_sole_joint", "right_foot", "right_sole").at(0.0, 0.0, -0.05)).unwrap();
+    let inertia = Matrix3::from_diagonal(&Vector3::new(0.3, 0.2, 0.3));
+    b.set_inertial("pelvis", Inertial::new(MASS, Vector3::zeros(), inertia).unwrap()).unwrap();
+    b.build().unwrap()
+}
+
 /// Each sole's corners (m, in its frame): 20 × 10 cm.
 fn corners() -> Vec<Vector3<f64>> {
     [(0.1, 0.05), (0.1, -0.05), (-0.1, 0.05), (-0.1, -0.05)].iter().map(|&(x, y)| Vector3::new(x, y, 0.0)).collect()
@@ -114,4 +135,31 @@ fn with_too_little_friction_the_joints_take_what_the_feet_cannot() {
     // the body's 1 m height that may lower a torque by 1e-6 Mg · 1 m below the exact statics.
     assert!(worst >= floor - 1e-6 * MASS * G, "{tau:?} against at least {floor}");
     assert!(worst < 0.5 * MASS * G * 0.2, "{tau:?}: sharing needs less than half the one-legged torque");
+}
+
+/// Which link is the root is the model's choice, not the body's: rooted at its pelvis, with no
+/// foot fixed, the biped on both feet has the same least-effort split and the same torques (in
+/// magnitude: a joint run from the other side turns the other way). The pelvis, now the fixed
+/// base, carries nothing: the feet carry the whole body (floating-base inverse dynamics). On the
+/// friction-limited stance, where the torques are not zero. The bound: the two problems are the
+/// same (same contacts, same edges, the same objective of the same pushes) but for the moments'
+/// reference point in the weighted balance rows, so each solution is within the solver's own
+/// error of the exact split: its ridge's bias, √ρ‖λ‖/2 of the 100 N·m limit (0.056 N·m, as in
+/// the truss), and the balance rows' miss of 1e-6 body weights over the body's 1 m (3e-4 N·m).
+/// Twice their sum: 0.12 N·m, against torques of 4.4 N·m here and 0 or 59 N·m if the base's
+/// reaction or the feet were taken wrong.
+#[test]
+fn rooted_at_the_pelvis_the_biped_needs_the_same_torques() {
+    let (sole, pelvis) = (biped(), biped_from_the_pelvis());
+    let both = ["left_sole", "right_sole"];
+    let from_sole = standing_torques(&sole, Some(feet(&sole, &both, 0.05)));
+    let from_pelvis = standing_torques(&pelvis, Some(feet(&pelvis, &both, 0.05)));
+    let scale = from_sole.iter().fold(0.0_f64, |m, t| m.max(t.abs()));
+    assert!(scale > 1.0, "{from_sole:?}");
+    for (i, name) in ["left_ankle", "left_hip", "right_hip", "right_ankle"].iter().enumerate() {
+        let j = pelvis.variables().iter().position(|v| v.name == *name).unwrap();
+        assert!((from_sole[i] - from_pelvis[j]).abs() < 0.12, "{name}: {from_sole:?} against {from_pelvis:?}");
+    }
+    // Without the stance, the fixed pelvis would hold the body up: no torque at all.
+    assert!(standing_torques(&pelvis, None).iter().all(|t| t.abs() < 1e-12), "a fixed pelvis");
 }
