@@ -10,7 +10,7 @@ crates/pmp-py/examples/mujoco_standing.py (its docstring says how); here it is a
   sag under gravity by a few mrad per joint, over a 1 m lever; measured 5 mm);
 - without it, the same reach carries the centre of mass past the toes and Talos falls;
 - every joint's servo stays within its URDF effort limit (measured: 0.64 of it at the most, the
-  right knee), as pmp's report said it would: there, the ground's push is shared between the
+  right hip pitch), as pmp's report said it would: there, the ground's push is shared between the
   feet (the balance task's feet are the body's stance). Fixed at its left sole alone, pmp would
   have put the whole body on that ankle: 4× its roll joint's limit, where MuJoCo measures 0.16.
   Per joint, pmp's peak torques are within 17 % of MuJoCo's on every leg joint that carries a
