@@ -123,7 +123,8 @@ pub(crate) enum Part {
 /// The workspace of [`share`](Self::share) for one stance and model: the columns (one friction
 /// edge at one contact each), the least-squares problem, and each [`Part`]'s last passive set.
 /// Consecutive samples of a record share most of their active contacts: the solver starts from
-/// the last sample's. Allocation-free once made.
+/// the last sample's. Its buffers are made once (only the GEMM of the normal equations packs
+/// into scratch of its own, matrixmultiply's).
 #[derive(Debug)]
 pub(crate) struct Split {
     stance: Stance,
@@ -220,7 +221,7 @@ impl Split {
 
 /// min ‖A x − b‖² + ridge·‖x‖² over x ≥ 0: Lawson and Hanson's active-set algorithm (1974,
 /// ch. 23, NNLS) on the normal equations (small dense problems: tens of unknowns), started from
-/// a given passive set. Allocation-free once made.
+/// a given passive set. Its buffers are made once.
 #[derive(Debug)]
 pub(crate) struct Nnls {
     at: DMatrix<f64>,
