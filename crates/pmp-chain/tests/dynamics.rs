@@ -319,13 +319,7 @@ fn the_base_reaction_is_the_momentum_rate_less_gravity() {
         let weight = -gravity * mass;
         let scale = weight.norm() + pdot.norm();
         assert!((f - (pdot + weight)).norm() < 1e-5 * scale, "force {f} against {}", pdot + weight);
-        let turn = ldot + c_at(&model, &q).cross(&weight);
+        let turn = ldot + c.cross(&weight);
         assert!((m - turn).norm() < 1e-5 * (scale + ldot.norm()), "moment {m} against {turn}");
     }
-}
-
-fn c_at(model: &Model, q: &[f64]) -> Vector3<f64> {
-    let mut data = Data::new(model);
-    data.update(model, q).unwrap();
-    pmp_chain::CenterOfMass::new(model).update(model, &data).unwrap().coords
 }

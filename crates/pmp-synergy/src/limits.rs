@@ -80,10 +80,10 @@ pub struct RateLimits {
     /// cart–table model: p = c̄ − c_z/(g + c̈_z) c̈̄, the base frame's x–y plane the ground): a
     /// gesture too fast for its balance is slowed there, as for a joint's acceleration.
     pub support: Option<pmp_field::BalanceField>,
-    /// The feet the body stands on besides its root ([`Stance`]): the effort limits then take
-    /// the ground's push on every foot, split between them to need the least effort, instead
-    /// of the whole body carried by the root (a chain rooted at one sole). Without it, a
-    /// fixed base carries everything.
+    /// The feet the body stands on ([`Stance`]; the root's sole among them, or no foot at the
+    /// root): the effort limits then take the ground's push on every foot, split between them
+    /// to need the least effort, instead of the whole body carried by the root (a chain rooted
+    /// at one sole). Without it, the fixed base carries everything.
     pub stance: Option<Stance>,
 }
 

@@ -157,9 +157,11 @@ pub(crate) fn measure(
         })
         .collect();
     let gravity = Vector3::new(0.0, 0.0, -G);
-    let mut dynamics =
-        limits.effort.as_ref().map(|_| (Data::new(model), vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]));
-    let mut split = limits.stance.as_ref().map(|stance| Split::new(stance, model));
+    // The effort's workspace: the kinematics, τ, τ_g, a zero vector, the stance's split.
+    let mut dynamics = limits.effort.as_ref().map(|_| {
+        let split = limits.stance.as_ref().map(|stance| Split::new(stance, model));
+        (Data::new(model), vec![0.0; dof], vec![0.0; dof], vec![0.0; dof], split)
+    });
     let (mut v, mut a, mut jerk) = (vec![0.0; dof], vec![0.0; dof], vec![0.0; dof]);
     let mut sample_need = need.take();
     for k in 0..n {
@@ -174,7 +176,7 @@ pub(crate) fn measure(
                 LimitKind::Jerk => &jerk,
                 LimitKind::Balance => continue,
                 LimitKind::Effort => {
-                    let (data, tau, tau_g, zero) = dynamics.as_mut().expect("effort limits");
+                    let (data, tau, tau_g, zero, split) = dynamics.as_mut().expect("effort limits");
                     let failed = |e| SynergyError::Body { body: record.bodies[body].clone(), source: e };
                     // Standing on more feet than the root, the ground's push is shared: the
                     // motion's and gravity's torques each with their own least-effort split.

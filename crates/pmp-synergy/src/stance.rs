@@ -129,14 +129,15 @@ pub(crate) enum Part {
 pub(crate) struct Split {
     stance: Stance,
     edges: [Vector3<f64>; 4],
-    /// 6 × m: each column's wrench, in weights and weight·LEVER.
-    wrench: DMatrix<f64>,
+    /// The body's weight (N): the unit of the pushes λ.
+    weight: f64,
     /// n × m: each column's torques (N·m) when it pushes with the body's weight.
     torque: DMatrix<f64>,
+    /// (6 + n) × m: each column's wrench (in weights and weight·LEVER, weighted) over its
+    /// torques in limits; b, what they must make.
     a: DMatrix<f64>,
     b: DVector<f64>,
     taken: DVector<f64>,
-    column: Vec<f64>,
     solver: Nnls,
     warm: [Vec<bool>; 2],
 }
@@ -149,12 +150,11 @@ impl Split {
         Self {
             stance: stance.clone(),
             edges,
-            wrench: DMatrix::zeros(6, m),
+            weight: model.total_mass().max(1e-9) * 9.81,
             torque: DMatrix::zeros(dof, m),
             a: DMatrix::zeros(6 + dof, m),
             b: DVector::zeros(6 + dof),
             taken: DVector::zeros(dof),
-            column: vec![0.0; dof],
             solver: Nnls::new(m, 6 + dof),
             warm: [vec![false; m], vec![false; m]],
         }
@@ -175,8 +175,9 @@ impl Split {
         part: Part,
         tau: &mut [f64],
     ) {
-        let dof = model.dof();
-        let weight = model.total_mass().max(1e-9) * 9.81;
+        let (dof, weight) = (model.dof(), self.weight);
+        // Rows: the balance of wrenches (weighted), then τ_j / τ_max,j (a free joint weighs
+        // nothing).
         let mut c = 0;
         for foot in &self.stance.feet {
             let pose = data.frame_pose(foot.frame);
@@ -185,25 +186,21 @@ impl Split {
                 for u in &self.edges {
                     let m = p.coords.cross(u);
                     for i in 0..3 {
-                        self.wrench[(i, c)] = u[i];
-                        self.wrench[(3 + i, c)] = m[i] / LEVER;
+                        self.a[(i, c)] = u[i] * WEIGHT;
+                        self.a[(3 + i, c)] = m[i] / LEVER * WEIGHT;
                     }
-                    self.column.fill(0.0);
-                    data.add_force_torques(model, foot.frame, &p, &(u * weight), &mut self.column);
-                    self.torque.column_mut(c).copy_from_slice(&self.column);
+                    let mut column = self.torque.column_mut(c);
+                    column.fill(0.0);
+                    data.add_force_torques(model, foot.frame, &p, &(u * weight), column.as_mut_slice());
                     c += 1;
                 }
             }
         }
-        // Rows: the balance of wrenches (weighted), then τ_j / τ_max,j (a free joint weighs
-        // nothing).
         let (force, moment) = reaction;
         for i in 0..3 {
             self.b[i] = WEIGHT * force[i] / weight;
             self.b[3 + i] = WEIGHT * moment[i] / (weight * LEVER);
         }
-        self.a.rows_mut(0, 6).copy_from(&self.wrench);
-        self.a.rows_mut(0, 6).scale_mut(WEIGHT);
         for j in 0..dof {
             let scale = if limits[j].is_finite() { 1.0 / limits[j] } else { 0.0 };
             for c in 0..self.a.ncols() {
